@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.25)
+project(CogStereoVK VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(COGSTEREO_BUILD_TESTS "Build the doctest suite" ON)
+option(COGSTEREO_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+find_package(Vulkan REQUIRED)
+find_package(Threads REQUIRED)
+
+include(cmake/Shaders.cmake)
+cogstereo_probe_shader_features()
+cogstereo_embed_shaders(cogstereo_shaders ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
+
+# -ffp-contract=off: the C++ references must round a*b+c twice, as lavapipe does, so that
+# exact comparisons against the shaders are meaningful (../shared/design.md §2).
+set(COGSTEREO_WARNINGS -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+set(COGSTEREO_FP -ffp-contract=off)
+
+add_library(cogstereo
+  runtime/vk/context.cpp
+  runtime/vk/device_info.cpp
+  runtime/vk/allocator.cpp
+  runtime/vk/pipeline.cpp
+  runtime/vk/pipeline_cache.cpp
+  runtime/vk/recorder.cpp
+  runtime/graph/tensor.cpp
+  runtime/graph/graph.cpp
+  runtime/graph/memory_plan.cpp
+  runtime/graph/executor.cpp
+  runtime/ops/layout.cpp
+  runtime/ops/op_registry.cpp
+  runtime/ops/elementwise.cpp
+  runtime/ops/elementwise_ref.cpp
+  runtime/ops/conv2d.cpp
+  runtime/ops/conv2d_ref.cpp
+)
+target_include_directories(cogstereo
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
+target_link_libraries(cogstereo PUBLIC Vulkan::Vulkan PRIVATE cogstereo_shaders Threads::Threads)
+target_compile_options(cogstereo PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
+target_compile_definitions(cogstereo PRIVATE COGSTEREO_VERSION="${PROJECT_VERSION}")
+
+add_executable(cogstereo_cli runtime/cli/main.cpp)
+set_target_properties(cogstereo_cli PROPERTIES OUTPUT_NAME cogstereo)
+target_link_libraries(cogstereo_cli PRIVATE cogstereo)
+target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
+target_compile_options(cogstereo_cli PRIVATE ${COGSTEREO_WARNINGS})
+
+if(COGSTEREO_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(COGSTEREO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,7 @@
+#pragma once
+// The whole public API: a Context (device), HostTensors, a Graph and the Executor that runs it.
+#include "cogstereo/context.hpp"
+#include "cogstereo/error.hpp"
+#include "cogstereo/executor.hpp"
+#include "cogstereo/graph.hpp"
+#include "cogstereo/tensor.hpp"

@@ -1,0 +1,89 @@
+#pragma once
+// A Context owns one Vulkan instance and one logical device: everything else is built on it.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cogstereo {
+
+enum class DeviceType { DiscreteGpu, IntegratedGpu, VirtualGpu, Cpu, Other };
+const char* deviceTypeName(DeviceType type);
+std::string vulkanVersionString(uint32_t version);  // "1.3.230"
+
+// Every limit, feature and driver quirk the runtime consults, read once from the device.
+// Code decides from these fields, never from scattered vendor checks (ncnn's GpuInfo idea).
+struct DeviceInfo {
+  uint32_t index = 0;  // position in the instance's physical-device list
+  std::string name;
+  DeviceType type = DeviceType::Other;
+  uint32_t vendorId = 0, deviceId = 0, driverId = 0;
+  uint32_t apiVersion = 0, driverVersion = 0;
+  std::string driverName, driverInfo;
+  uint8_t pipelineCacheUuid[16] = {};
+
+  // limits
+  uint64_t maxStorageBufferRange = 0;
+  uint64_t maxTexelBufferElements = 0;
+  uint64_t maxMemoryAllocationSize = 0;
+  uint64_t minStorageBufferOffsetAlignment = 0;
+  uint64_t minTexelBufferOffsetAlignment = 0;
+  uint32_t maxComputeSharedMemorySize = 0;
+  uint32_t maxComputeWorkGroupInvocations = 0;
+  uint32_t maxComputeWorkGroupCount[3] = {};
+  uint32_t maxComputeWorkGroupSize[3] = {};
+  uint32_t maxPushConstantsSize = 0;
+  uint64_t deviceLocalBytes = 0;  // largest device-local heap
+
+  // features
+  uint32_t subgroupSize = 0;
+  bool subgroupBasic = false, subgroupShuffle = false, subgroupArithmetic = false;
+  bool shaderFloat16 = false;          // fp16 arithmetic
+  bool storageBuffer16BitAccess = false;
+  bool rgba32fUniformTexelBuffer = false;
+  bool timestamps = false;  // compute queue has timestampValidBits > 0
+  float timestampPeriodNs = 0.0f;
+
+  // quirks and policies derived from the above
+  bool isCpu() const { return type == DeviceType::Cpu; }
+  // Shared-memory tiling pays on GPUs and costs on CPU drivers: on llvmpipe every shared load
+  // is a loop over the SIMD lanes and barriers are coroutine switches (../shared/design.md §2).
+  bool preferSharedMemory() const { return !isCpu(); }
+};
+
+// All Vulkan devices the loader sees, without creating a logical device.
+std::vector<DeviceInfo> listDevices();
+
+struct ContextOptions {
+  // Device choice: a decimal index, or a case-insensitive substring of the device name.
+  // Empty: COGSTEREO_DEVICE from the environment, else the best GPU, else a CPU device.
+  std::string device;
+  // Enable VK_LAYER_KHRONOS_validation. Also turned on by COGSTEREO_VALIDATION=1.
+  bool validation = false;
+  // Where the persistent VkPipelineCache lives. Empty: COGSTEREO_CACHE_DIR, else
+  // $XDG_CACHE_HOME/cogstereo, else ~/.cache/cogstereo. "none" disables it.
+  std::string pipelineCacheDir;
+};
+
+class Context {
+ public:
+  explicit Context(const ContextOptions& options = {});
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  const DeviceInfo& device() const;
+  bool validationEnabled() const;
+  // Messages the validation layer reported (warnings and errors) since creation.
+  std::vector<std::string> validationMessages() const;
+  // Writes the pipeline cache now (also done on destruction).
+  void savePipelineCache();
+
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cogstereo

@@ -1,0 +1,69 @@
+#pragma once
+// The Executor compiles a Graph for one Context: it plans memory, uploads constants, creates
+// every pipeline and descriptor set, warms each pipeline up and records one command buffer.
+// run() then only copies inputs in, submits once and copies outputs out.
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cogstereo/context.hpp"
+#include "cogstereo/graph.hpp"
+#include "cogstereo/tensor.hpp"
+
+namespace cogstereo {
+
+struct CompileOptions {
+  bool profile = false;  // timestamp queries around every node
+  bool warmup = true;    // one small dispatch per pipeline at compile (lavapipe JITs at first use)
+  // Force the shared-memory kernels on or off; unset: DeviceInfo::preferSharedMemory().
+  std::optional<bool> useSharedMemory;
+  // Largest block the activation memory plan may use; 0: the device's binding limits decide.
+  uint64_t maxArenaBytes = 0;
+};
+
+// Where each intermediate tensor lives: tensors whose lifetimes do not overlap may share bytes.
+struct MemoryPlan {
+  struct Slot {
+    int tensor = -1;
+    int arena = 0;
+    uint64_t offset = 0, bytes = 0;
+    int firstUse = 0, lastUse = 0;  // node indices; inputs start at -1, outputs end at nodes.size()
+  };
+  std::vector<Slot> slots;
+  std::vector<uint64_t> arenaBytes;
+  uint64_t totalBytes() const;
+  uint64_t unaliasedBytes() const;  // what one allocation per tensor would take
+};
+
+struct NodeTiming {
+  std::string node, op;
+  double ms = 0.0;
+  double gflop = 0.0;
+};
+
+class Executor {
+ public:
+  Executor(Context& context, const Graph& graph, const CompileOptions& options = {});
+  ~Executor();
+  Executor(const Executor&) = delete;
+  Executor& operator=(const Executor&) = delete;
+
+  // inputs: one HostTensor per graph input, by name, with exactly the declared shape.
+  std::map<std::string, HostTensor> run(const std::map<std::string, HostTensor>& inputs);
+
+  const MemoryPlan& memoryPlan() const;
+  // Per-node GPU times of the last run (empty unless compiled with profile = true).
+  const std::vector<NodeTiming>& lastTimings() const;
+  uint64_t weightBytes() const;
+  size_t pipelineCount() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cogstereo

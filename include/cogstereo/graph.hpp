@@ -1,0 +1,108 @@
+#pragma once
+// A Graph is a list of nodes over tensors, built in execution order. Shapes are inferred as
+// nodes are added, so a wrong shape fails at the call that made it, naming the node.
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "cogstereo/tensor.hpp"
+
+namespace cogstereo {
+
+enum class Activation { None, ReLU, ReLU6, LeakyReLU, Sigmoid, Tanh, GELU };
+const char* activationName(Activation a);
+
+struct ActivationSpec {
+  Activation kind = Activation::None;
+  float alpha = 0.01f;  // LeakyReLU negative slope
+};
+
+enum class BinaryOp { Add, Mul };
+
+struct Conv2dParams {
+  int strideH = 1, strideW = 1;
+  int padH = 0, padW = 0;  // zero padding on each side
+  int dilationH = 1, dilationW = 1;
+  int groups = 1;
+};
+
+// Node attributes, one struct per op family.
+struct ActivationAttrs {
+  ActivationSpec act;
+};
+struct BinaryAttrs {
+  BinaryOp op = BinaryOp::Add;
+};
+struct Conv2dAttrs {
+  Conv2dParams params;
+  ActivationSpec act;  // applied after the bias
+  bool hasBias = false;
+};
+using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs>;
+
+enum class OpKind { Activation, Binary, Conv2d };
+enum class TensorKind { Input, Constant, Intermediate };
+
+struct TensorRef {
+  int id = -1;
+};
+
+class Graph {
+ public:
+  struct TensorInfo {
+    std::string name;
+    Shape shape;
+    TensorKind kind = TensorKind::Intermediate;
+    int producer = -1;  // node index, -1 for inputs and constants
+  };
+  struct Node {
+    OpKind op;
+    std::string name;  // unique, e.g. "conv2d_3" or the name the builder gave
+    std::vector<int> inputs;
+    int output = -1;
+    NodeAttrs attrs;
+  };
+
+  TensorRef input(const std::string& name, Shape shape);
+  TensorRef constant(const std::string& name, HostTensor value);
+
+  TensorRef activation(TensorRef x, ActivationSpec act, const std::string& name = "");
+  // Elementwise a (op) b. b broadcasts where its extent is 1 (N, C, H or W), as in NumPy.
+  TensorRef binary(BinaryOp op, TensorRef a, TensorRef b, const std::string& name = "");
+  TensorRef add(TensorRef a, TensorRef b, const std::string& name = "") { return binary(BinaryOp::Add, a, b, name); }
+  TensorRef mul(TensorRef a, TensorRef b, const std::string& name = "") { return binary(BinaryOp::Mul, a, b, name); }
+
+  // x {N, Cin, H, W}; weight a constant {Cout, Cin/groups, KH, KW}; bias a constant {1, Cout, 1, 1}.
+  TensorRef conv2d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, Conv2dParams params,
+                   ActivationSpec act = {}, const std::string& name = "");
+  // Linear layer over a token matrix x {B, K, 1, M}; weight {N, K, 1, 1} (PyTorch's [N, K]);
+  // bias {1, N, 1, 1}. Gives {B, N, 1, M}. It is a 1x1 convolution and runs the same kernel.
+  TensorRef linear(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, ActivationSpec act = {},
+                   const std::string& name = "");
+
+  void output(const std::string& name, TensorRef t);
+
+  const std::vector<TensorInfo>& tensors() const { return tensors_; }
+  const std::vector<Node>& nodes() const { return nodes_; }
+  const std::map<std::string, int>& outputs() const { return outputs_; }
+  const std::map<int, HostTensor>& constants() const { return constants_; }
+  const TensorInfo& info(TensorRef t) const;
+  Shape shape(TensorRef t) const { return info(t).shape; }
+
+ private:
+  int addTensor(TensorInfo info);
+  const TensorInfo& checked(TensorRef t, const std::string& what) const;
+  std::string nodeName(const std::string& given, const char* op) const;
+  TensorRef addNode(OpKind op, std::string name, std::vector<int> inputs, NodeAttrs attrs, Shape outShape);
+
+  std::vector<TensorInfo> tensors_;
+  std::vector<Node> nodes_;
+  std::map<std::string, int> outputs_;
+  std::map<int, HostTensor> constants_;
+  std::map<std::string, int> names_;  // tensor and node names, to keep them unique
+};
+
+}  // namespace cogstereo

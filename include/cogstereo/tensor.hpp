@@ -1,0 +1,36 @@
+#pragma once
+// Host-side tensors: 4-D NCHW float32, the form data takes when it enters or leaves a graph.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace cogstereo {
+
+// Every tensor is 4-D NCHW. A token matrix (M tokens of K features, batch B) is {B, K, 1, M}:
+// features are channels, so a linear layer is a 1x1 convolution over it.
+struct Shape {
+  int64_t n = 1, c = 1, h = 1, w = 1;
+
+  int64_t numel() const { return n * c * h * w; }
+  bool operator==(const Shape&) const = default;
+  std::string str() const;  // "1x3x480x640"
+};
+
+enum class DType { F32 };
+
+struct HostTensor {
+  Shape shape;
+  std::vector<float> data;  // numel() floats, NCHW order
+
+  HostTensor() = default;
+  explicit HostTensor(Shape s, float fill = 0.0f);
+  HostTensor(Shape s, std::vector<float> values);  // values.size() must equal s.numel()
+
+  float& at(int64_t n, int64_t c, int64_t h, int64_t w) { return data[index(n, c, h, w)]; }
+  float at(int64_t n, int64_t c, int64_t h, int64_t w) const { return data[index(n, c, h, w)]; }
+  int64_t index(int64_t n, int64_t c, int64_t h, int64_t w) const {
+    return ((n * shape.c + c) * shape.h + h) * shape.w + w;
+  }
+};
+
+}  // namespace cogstereo

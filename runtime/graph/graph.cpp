@@ -1,0 +1,124 @@
+// Graph construction with shape inference at each node.
+#include "cogstereo/graph.hpp"
+
+#include "cogstereo/error.hpp"
+#include "ops/ops.hpp"
+
+namespace cogstereo {
+
+const char* activationName(Activation a) {
+  switch (a) {
+    case Activation::None:
+      return "none";
+    case Activation::ReLU:
+      return "relu";
+    case Activation::ReLU6:
+      return "relu6";
+    case Activation::LeakyReLU:
+      return "leaky_relu";
+    case Activation::Sigmoid:
+      return "sigmoid";
+    case Activation::Tanh:
+      return "tanh";
+    case Activation::GELU:
+      return "gelu";
+  }
+  return "?";
+}
+
+namespace {
+void checkShape(const std::string& what, const Shape& s) {
+  if (s.n < 1 || s.c < 1 || s.h < 1 || s.w < 1)
+    throw Error(ErrorKind::InvalidArgument, what + ": shape " + s.str() + " has an extent below 1");
+}
+}  // namespace
+
+int Graph::addTensor(TensorInfo info) {
+  if (names_.count(info.name)) throw Error(ErrorKind::InvalidArgument, "name '" + info.name + "' is used twice in the graph");
+  names_[info.name] = static_cast<int>(tensors_.size());
+  tensors_.push_back(std::move(info));
+  return static_cast<int>(tensors_.size() - 1);
+}
+
+const Graph::TensorInfo& Graph::checked(TensorRef t, const std::string& what) const {
+  if (t.id < 0 || t.id >= static_cast<int>(tensors_.size()))
+    throw Error(ErrorKind::InvalidArgument, what + ": tensor id " + std::to_string(t.id) + " is not in this graph");
+  return tensors_[t.id];
+}
+
+const Graph::TensorInfo& Graph::info(TensorRef t) const { return checked(t, "Graph::info"); }
+
+std::string Graph::nodeName(const std::string& given, const char* op) const {
+  return given.empty() ? std::string(op) + "_" + std::to_string(nodes_.size()) : given;
+}
+
+TensorRef Graph::input(const std::string& name, Shape shape) {
+  checkShape("input '" + name + "'", shape);
+  return {addTensor({name, shape, TensorKind::Input, -1})};
+}
+
+TensorRef Graph::constant(const std::string& name, HostTensor value) {
+  checkShape("constant '" + name + "'", value.shape);
+  if (static_cast<int64_t>(value.data.size()) != value.shape.numel())
+    throw Error(ErrorKind::InvalidArgument, "constant '" + name + "' of shape " + value.shape.str() + " holds " +
+                                                std::to_string(value.data.size()) + " values");
+  const int id = addTensor({name, value.shape, TensorKind::Constant, -1});
+  constants_[id] = std::move(value);
+  return {id};
+}
+
+TensorRef Graph::addNode(OpKind op, std::string name, std::vector<int> inputs, NodeAttrs attrs, Shape outShape) {
+  const int nodeIndex = static_cast<int>(nodes_.size());
+  const int out = addTensor({name + ":out", outShape, TensorKind::Intermediate, nodeIndex});
+  nodes_.push_back({op, std::move(name), std::move(inputs), out, std::move(attrs)});
+  return {out};
+}
+
+TensorRef Graph::activation(TensorRef x, ActivationSpec act, const std::string& name) {
+  const std::string n = nodeName(name, activationName(act.kind));
+  const Shape s = checked(x, n).shape;
+  return addNode(OpKind::Activation, n, {x.id}, ActivationAttrs{act}, s);
+}
+
+TensorRef Graph::binary(BinaryOp op, TensorRef a, TensorRef b, const std::string& name) {
+  const std::string n = nodeName(name, op == BinaryOp::Add ? "add" : "mul");
+  const Shape s = ops::inferBinaryShape(n, checked(a, n).shape, checked(b, n).shape);
+  return addNode(OpKind::Binary, n, {a.id, b.id}, BinaryAttrs{op}, s);
+}
+
+TensorRef Graph::conv2d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, Conv2dParams params,
+                        ActivationSpec act, const std::string& name) {
+  const std::string n = nodeName(name, "conv2d");
+  const TensorInfo& xi = checked(x, n);
+  const TensorInfo& wi = checked(weight, n);
+  if (wi.kind != TensorKind::Constant)
+    throw Error(ErrorKind::InvalidArgument, n + ": the weight must be a constant (it is laid out for the kernel at compile)");
+  const TensorInfo* bi = bias ? &checked(*bias, n) : nullptr;
+  if (bi && bi->kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the bias must be a constant");
+  const Shape s = ops::inferConv2dShape(n, xi.shape, wi.shape, bi ? &bi->shape : nullptr, params);
+  std::vector<int> inputs = {x.id, weight.id};
+  if (bias) inputs.push_back(bias->id);
+  return addNode(OpKind::Conv2d, n, std::move(inputs), Conv2dAttrs{params, act, bias.has_value()}, s);
+}
+
+TensorRef Graph::linear(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, ActivationSpec act,
+                        const std::string& name) {
+  const std::string n = nodeName(name, "linear");
+  const Shape xs = checked(x, n).shape, ws = checked(weight, n).shape;
+  if (xs.h != 1)
+    throw Error(ErrorKind::InvalidArgument, n + ": linear takes a token matrix {B, K, 1, M}, got " + xs.str());
+  if (ws.h != 1 || ws.w != 1 || ws.c != xs.c)
+    throw Error(ErrorKind::InvalidArgument, n + ": weight " + ws.str() + " does not fit input " + xs.str() +
+                                                "; expected {N, " + std::to_string(xs.c) + ", 1, 1}");
+  return conv2d(x, weight, bias, Conv2dParams{}, act, n);
+}
+
+void Graph::output(const std::string& name, TensorRef t) {
+  checked(t, "output '" + name + "'");
+  if (outputs_.count(name)) throw Error(ErrorKind::InvalidArgument, "output '" + name + "' is declared twice");
+  if (tensors_[t.id].kind == TensorKind::Constant)
+    throw Error(ErrorKind::InvalidArgument, "output '" + name + "' is a constant; outputs must be computed");
+  outputs_[name] = t.id;
+}
+
+}  // namespace cogstereo

@@ -1,0 +1,190 @@
+// Conv2d (and linear, its 1x1 case): groups = 1 runs the implicit-GEMM kernel, grouped and
+// depthwise layers the direct kernel. Weights are re-laid out here, once, at compile.
+#include <algorithm>
+
+#include "cogstereo/error.hpp"
+#include "ops/layout.hpp"
+#include "ops/ops.hpp"
+
+namespace cogstereo::ops {
+
+namespace {
+
+std::string str(int64_t v) { return std::to_string(v); }
+
+struct ConvGeometry {
+  Shape x, w, y;
+  int64_t cinPerGroup, coutPerGroup, taps;
+};
+
+ConvGeometry geometry(const Graph& graph, const Graph::Node& node) {
+  ConvGeometry g;
+  g.x = graph.tensors()[node.inputs[0]].shape;
+  g.w = graph.tensors()[node.inputs[1]].shape;
+  g.y = graph.tensors()[node.output].shape;
+  const auto& p = std::get<Conv2dAttrs>(node.attrs).params;
+  g.cinPerGroup = g.x.c / p.groups;
+  g.coutPerGroup = g.w.n / p.groups;
+  g.taps = g.w.h * g.w.w;
+  return g;
+}
+
+std::vector<float> packBias(const Graph& graph, const Graph::Node& node, int64_t cout) {
+  std::vector<float> bias(static_cast<size_t>(ceilDiv(cout, 4) * 4), 0.0f);
+  if (std::get<Conv2dAttrs>(node.attrs).hasBias) {
+    const HostTensor& b = graph.constants().at(node.inputs[2]);
+    std::copy(b.data.begin(), b.data.end(), bias.begin());
+  }
+  return bias;
+}
+
+void checkIndexRange(const std::string& node, const char* what, int64_t texels) {
+  if (texels > INT32_MAX)
+    throw Error(ErrorKind::Unsupported, node + ": the " + what + " has " + str(texels) +
+                                            " texels; kernels index with 32 bits (at most 2^31 - 1)");
+}
+
+void checkGroups(const std::string& node, const uint32_t groups[3], const DeviceInfo& dev) {
+  for (int i = 0; i < 3; ++i)
+    if (groups[i] > dev.maxComputeWorkGroupCount[i])
+      throw Error(ErrorKind::Unsupported, node + ": needs " + str(groups[i]) + " workgroups along axis " + str(i) +
+                                              " but the device allows " + str(dev.maxComputeWorkGroupCount[i]));
+}
+
+// groups = 1: implicit GEMM, TM pixels x TN4 vec4 channels per invocation.
+NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeometry& g, const PlanOptions& opt) {
+  const auto& attrs = std::get<Conv2dAttrs>(node.attrs);
+  const auto& p = attrs.params;
+  const int64_t cin4 = channels4(g.x), cout4 = channels4(g.y), M = g.y.h * g.y.w;
+  constexpr uint32_t TM = 8, BK4 = 4;
+  // Tile family by output width: narrow layers would waste most of a 128-channel tile.
+  const uint32_t TN4 = static_cast<uint32_t>(std::min<int64_t>(4, cout4));
+  uint32_t LX = 1;
+  while (LX < 8 && LX * TN4 < cout4) LX *= 2;
+  const uint32_t LY = 64 / LX;
+  bool shared = opt.useSharedMemory;
+  const uint64_t sharedBytes = (uint64_t(LY) * TM * BK4 + uint64_t(BK4) * 4 * LX * TN4) * 16;
+  if (sharedBytes > opt.device->maxComputeSharedMemorySize) shared = false;
+
+  NodeKernels k;
+  // Weights: texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4, lane = input channel % 4.
+  std::vector<float> w(static_cast<size_t>(g.taps * cin4 * 4 * cout4 * 4), 0.0f);
+  const HostTensor& wt = graph.constants().at(node.inputs[1]);
+  for (int64_t co = 0; co < g.w.n; ++co)
+    for (int64_t ci = 0; ci < g.w.c; ++ci)
+      for (int64_t t = 0; t < g.taps; ++t)
+        w[static_cast<size_t>(((t * cin4 * 4 + ci) * cout4) * 4 + co)] =
+            wt.data[static_cast<size_t>((co * g.w.c + ci) * g.taps + t)];
+  k.prepared.push_back(std::move(w));
+  k.prepared.push_back(packBias(graph, node, g.y.c));
+
+  KernelDispatch d;
+  d.pipeline.shader = "conv_gemm";
+  d.pipeline.spec = {LX, LY, TM, TN4,
+                     static_cast<uint32_t>(g.w.h), static_cast<uint32_t>(g.w.w),
+                     static_cast<uint32_t>(p.strideH), static_cast<uint32_t>(p.strideW),
+                     static_cast<uint32_t>(p.padH), static_cast<uint32_t>(p.padW),
+                     static_cast<uint32_t>(p.dilationH), static_cast<uint32_t>(p.dilationW),
+                     static_cast<uint32_t>(attrs.act.kind), shared, BK4};
+  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
+                         vk::BindingType::StorageBuffer};
+  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
+                {KernelBinding::Source::Prepared, 0, false},
+                {KernelBinding::Source::Prepared, 1, false},
+                {KernelBinding::Source::Tensor, node.output, true}};
+  d.push = {static_cast<uint32_t>(g.x.h), static_cast<uint32_t>(g.x.w), static_cast<uint32_t>(cin4),
+            static_cast<uint32_t>(g.y.h), static_cast<uint32_t>(g.y.w), static_cast<uint32_t>(g.y.c),
+            static_cast<uint32_t>(cout4), static_cast<uint32_t>(M), bitsOf(attrs.act.alpha)};
+  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+  d.groups[0] = static_cast<uint32_t>(ceilDiv(cout4, LX * TN4));
+  d.groups[1] = static_cast<uint32_t>(ceilDiv(M, LY * TM));
+  d.groups[2] = static_cast<uint32_t>(g.y.n);
+  checkGroups(node.name, d.groups, *opt.device);
+  k.dispatches.push_back(std::move(d));
+  return k;
+}
+
+// groups > 1: one output texel per invocation; depthwise (one input channel per output) reads
+// whole texels.
+NodeKernels planDirect(const Graph& graph, const Graph::Node& node, const ConvGeometry& g, const PlanOptions& opt) {
+  const auto& attrs = std::get<Conv2dAttrs>(node.attrs);
+  const auto& p = attrs.params;
+  const int64_t cout4 = channels4(g.y);
+  const bool depthwise = g.cinPerGroup == 1 && g.coutPerGroup == 1;
+  constexpr uint32_t kLocal = 64;
+
+  NodeKernels k;
+  // Weights: texel (oc4 * cinPerGroup + icg) * taps + tap, lane j = output channel oc4 * 4 + j.
+  std::vector<float> w(static_cast<size_t>(cout4 * g.cinPerGroup * g.taps * 4), 0.0f);
+  const HostTensor& wt = graph.constants().at(node.inputs[1]);
+  for (int64_t co = 0; co < g.w.n; ++co)
+    for (int64_t icg = 0; icg < g.cinPerGroup; ++icg)
+      for (int64_t t = 0; t < g.taps; ++t)
+        w[static_cast<size_t>((((co / 4) * g.cinPerGroup + icg) * g.taps + t) * 4 + co % 4)] =
+            wt.data[static_cast<size_t>((co * g.cinPerGroup + icg) * g.taps + t)];
+  k.prepared.push_back(std::move(w));
+  k.prepared.push_back(packBias(graph, node, g.y.c));
+
+  const int64_t total = packedTexels(g.y);
+  KernelDispatch d;
+  d.pipeline.shader = "conv_direct";
+  d.pipeline.spec = {kLocal,
+                     static_cast<uint32_t>(g.w.h), static_cast<uint32_t>(g.w.w),
+                     static_cast<uint32_t>(p.strideH), static_cast<uint32_t>(p.strideW),
+                     static_cast<uint32_t>(p.padH), static_cast<uint32_t>(p.padW),
+                     static_cast<uint32_t>(p.dilationH), static_cast<uint32_t>(p.dilationW),
+                     static_cast<uint32_t>(attrs.act.kind), depthwise};
+  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
+                         vk::BindingType::StorageBuffer};
+  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
+                {KernelBinding::Source::Prepared, 0, false},
+                {KernelBinding::Source::Prepared, 1, false},
+                {KernelBinding::Source::Tensor, node.output, true}};
+  foldGroups(ceilDiv(total, kLocal), *opt.device, d.groups, node.name);
+  d.push = {static_cast<uint32_t>(g.x.h), static_cast<uint32_t>(g.x.w), static_cast<uint32_t>(channels4(g.x)),
+            static_cast<uint32_t>(g.y.h), static_cast<uint32_t>(g.y.w), static_cast<uint32_t>(g.y.c),
+            static_cast<uint32_t>(cout4), static_cast<uint32_t>(g.cinPerGroup),
+            static_cast<uint32_t>(g.coutPerGroup), static_cast<uint32_t>(total), d.groups[0],
+            bitsOf(attrs.act.alpha)};
+  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+  k.dispatches.push_back(std::move(d));
+  return k;
+}
+
+}  // namespace
+
+Shape inferConv2dShape(const std::string& node, const Shape& x, const Shape& w, const Shape* bias,
+                       const Conv2dParams& p) {
+  auto fail = [&](const std::string& why) { throw Error(ErrorKind::InvalidArgument, node + ": " + why); };
+  if (p.groups < 1) fail("groups = " + str(p.groups) + ", expected >= 1");
+  if (p.strideH < 1 || p.strideW < 1) fail("stride " + str(p.strideH) + "x" + str(p.strideW) + ", expected >= 1");
+  if (p.dilationH < 1 || p.dilationW < 1)
+    fail("dilation " + str(p.dilationH) + "x" + str(p.dilationW) + ", expected >= 1");
+  if (p.padH < 0 || p.padW < 0) fail("padding " + str(p.padH) + "x" + str(p.padW) + ", expected >= 0");
+  if (x.c % p.groups || w.n % p.groups)
+    fail("groups = " + str(p.groups) + " must divide input channels " + str(x.c) + " and output channels " + str(w.n));
+  if (w.c != x.c / p.groups)
+    fail("weight " + w.str() + " expects " + str(w.c * p.groups) + " input channels, input " + x.str() + " has " +
+         str(x.c));
+  if (bias && !(*bias == Shape{1, w.n, 1, 1}))
+    fail("bias " + bias->str() + ", expected 1x" + str(w.n) + "x1x1");
+  const int64_t oh = (x.h + 2 * p.padH - p.dilationH * (w.h - 1) - 1) / p.strideH + 1;
+  const int64_t ow = (x.w + 2 * p.padW - p.dilationW * (w.w - 1) - 1) / p.strideW + 1;
+  if (x.h + 2 * p.padH < p.dilationH * (w.h - 1) + 1 || x.w + 2 * p.padW < p.dilationW * (w.w - 1) + 1)
+    fail("input " + x.str() + " is smaller than the " + str(w.h) + "x" + str(w.w) + " kernel (dilation " +
+         str(p.dilationH) + "x" + str(p.dilationW) + ", padding " + str(p.padH) + "x" + str(p.padW) + ")");
+  return {x.n, w.n, oh, ow};
+}
+
+NodeKernels planConv2d(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  const ConvGeometry g = geometry(graph, node);
+  checkIndexRange(node.name, "input", packedTexels(g.x));
+  checkIndexRange(node.name, "output", packedTexels(g.y));
+  checkIndexRange(node.name, "weight", g.taps * channels4(g.x) * 4 * channels4(g.y));
+  const auto& p = std::get<Conv2dAttrs>(node.attrs).params;
+  NodeKernels k = p.groups == 1 ? planGemm(graph, node, g, options) : planDirect(graph, node, g, options);
+  k.flops = 2.0 * static_cast<double>(g.y.numel()) * static_cast<double>(g.cinPerGroup * g.taps);
+  return k;
+}
+
+}  // namespace cogstereo::ops

@@ -1,0 +1,75 @@
+// Activations and broadcasting binary ops: one shader, the op a specialization constant.
+#include "cogstereo/error.hpp"
+#include "ops/layout.hpp"
+#include "ops/ops.hpp"
+
+namespace cogstereo::ops {
+
+namespace {
+constexpr uint32_t kLocalSize = 128;
+constexpr uint32_t kPerInvocation = 8;
+
+std::string dimError(const std::string& node, const Shape& a, const Shape& b) {
+  return node + ": shapes " + a.str() + " and " + b.str() +
+         " do not broadcast; each extent of the second must equal the first's or be 1";
+}
+}  // namespace
+
+Shape inferBinaryShape(const std::string& node, const Shape& a, const Shape& b) {
+  const int64_t ad[4] = {a.n, a.c, a.h, a.w}, bd[4] = {b.n, b.c, b.h, b.w};
+  for (int i = 0; i < 4; ++i)
+    if (bd[i] != ad[i] && bd[i] != 1) throw Error(ErrorKind::InvalidArgument, dimError(node, a, b));
+  return a;
+}
+
+NodeKernels planElementwise(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  const Shape out = graph.tensors()[node.output].shape;
+  const int64_t total = packedTexels(out);
+  if (total > INT32_MAX) throw Error(ErrorKind::Unsupported, node.name + ": " + out.str() + " exceeds 2^31 texels");
+
+  int op = 0, act = 0;
+  float alpha = 0.0f;
+  bool broadcast = false;
+  int32_t bStride[4] = {0, 0, 0, 0};
+  int32_t splat = 0;
+  const int aId = node.inputs[0];
+  int bId = aId;  // unused for activations; bound so the layout stays fixed
+  if (node.op == OpKind::Activation) {
+    const auto& attrs = std::get<ActivationAttrs>(node.attrs);
+    act = static_cast<int>(attrs.act.kind);
+    alpha = attrs.act.alpha;
+  } else {
+    const auto& attrs = std::get<BinaryAttrs>(node.attrs);
+    op = attrs.op == BinaryOp::Add ? 1 : 2;
+    bId = node.inputs[1];
+    const Shape b = graph.tensors()[bId].shape;
+    broadcast = !(b == out);
+    const int64_t bc4 = channels4(b);
+    bStride[0] = static_cast<int32_t>(b.n == 1 ? 0 : bc4 * b.h * b.w);
+    bStride[1] = static_cast<int32_t>(b.c == 1 ? 0 : b.h * b.w);
+    bStride[2] = static_cast<int32_t>(b.h == 1 ? 0 : b.w);
+    bStride[3] = static_cast<int32_t>(b.w == 1 ? 0 : 1);
+    splat = b.c == 1 && out.c > 1;
+  }
+
+  KernelDispatch d;
+  d.pipeline.shader = "elementwise";
+  d.pipeline.spec = {kLocalSize, static_cast<uint32_t>(op), static_cast<uint32_t>(act), broadcast, kPerInvocation};
+  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
+  d.bindings = {{KernelBinding::Source::Tensor, aId, false},
+                {KernelBinding::Source::Tensor, bId, false},
+                {KernelBinding::Source::Tensor, node.output, true}};
+  foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
+  d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(channels4(out)), static_cast<uint32_t>(out.h),
+            static_cast<uint32_t>(out.w), static_cast<uint32_t>(out.c), bitsOf(alpha),
+            static_cast<uint32_t>(bStride[0]), static_cast<uint32_t>(bStride[1]), static_cast<uint32_t>(bStride[2]),
+            static_cast<uint32_t>(bStride[3]), static_cast<uint32_t>(splat), d.groups[0]};
+  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+
+  NodeKernels k;
+  k.dispatches.push_back(std::move(d));
+  k.flops = static_cast<double>(out.numel());
+  return k;
+}
+
+}  // namespace cogstereo::ops

@@ -1,0 +1,65 @@
+// Dispatches a node to its op family: kernel planning and the CPU reference run.
+#include "cogstereo/error.hpp"
+#include "ops/ops.hpp"
+#include "ops/reference.hpp"
+
+namespace cogstereo::ops {
+
+void foldGroups(uint64_t groups, const DeviceInfo& device, uint32_t out[3], const std::string& node) {
+  const uint64_t maxX = device.maxComputeWorkGroupCount[0];
+  const uint64_t x = groups < maxX ? groups : maxX;
+  const uint64_t y = (groups + x - 1) / x;
+  if (y > device.maxComputeWorkGroupCount[1])
+    throw Error(ErrorKind::Unsupported, node + ": " + std::to_string(groups) +
+                                            " workgroups exceed the device's dispatch limits");
+  out[0] = static_cast<uint32_t>(x ? x : 1);
+  out[1] = static_cast<uint32_t>(y ? y : 1);
+  out[2] = 1;
+}
+
+NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
+  const Graph::Node& n = graph.nodes()[node];
+  switch (n.op) {
+    case OpKind::Activation:
+    case OpKind::Binary:
+      return planElementwise(graph, n, options);
+    case OpKind::Conv2d:
+      return planConv2d(graph, n, options);
+  }
+  throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
+}
+
+std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::map<std::string, HostTensor>& inputs) {
+  std::vector<HostTensor> values(graph.tensors().size());
+  for (size_t i = 0; i < graph.tensors().size(); ++i) {
+    const auto& t = graph.tensors()[i];
+    if (t.kind == TensorKind::Input) {
+      auto it = inputs.find(t.name);
+      if (it == inputs.end()) throw Error(ErrorKind::InvalidArgument, "input '" + t.name + "' was not given");
+      values[i] = it->second;
+    } else if (t.kind == TensorKind::Constant) {
+      values[i] = graph.constants().at(static_cast<int>(i));
+    }
+  }
+  for (const Graph::Node& n : graph.nodes()) {
+    const auto in = [&](int k) -> const HostTensor& { return values[n.inputs[k]]; };
+    switch (n.op) {
+      case OpKind::Activation:
+        values[n.output] = referenceActivation(in(0), std::get<ActivationAttrs>(n.attrs).act);
+        break;
+      case OpKind::Binary:
+        values[n.output] = referenceBinary(std::get<BinaryAttrs>(n.attrs).op, in(0), in(1));
+        break;
+      case OpKind::Conv2d: {
+        const auto& a = std::get<Conv2dAttrs>(n.attrs);
+        values[n.output] = referenceConv2d(in(0), in(1), a.hasBias ? &in(2) : nullptr, a.params, a.act);
+        break;
+      }
+    }
+  }
+  std::map<std::string, HostTensor> out;
+  for (const auto& [name, id] : graph.outputs()) out[name] = values[id];
+  return out;
+}
+
+}  // namespace cogstereo::ops

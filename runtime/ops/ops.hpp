@@ -1,0 +1,60 @@
+#pragma once
+// Op families: shape inference (used by Graph as nodes are added), the kernels each node
+// dispatches (used by the Executor), and FLOP counts. One .cpp per family; the plain C++
+// reference of each lives beside it (reference.hpp).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cogstereo/context.hpp"
+#include "cogstereo/graph.hpp"
+#include "vk/pipeline.hpp"
+
+namespace cogstereo::ops {
+
+// ---- shape inference; errors name the node and the offending shapes
+Shape inferBinaryShape(const std::string& node, const Shape& a, const Shape& b);
+Shape inferConv2dShape(const std::string& node, const Shape& x, const Shape& weight, const Shape* bias,
+                       const Conv2dParams& params);
+
+// ---- kernel planning
+struct KernelBinding {
+  enum class Source { Tensor, Prepared };  // a graph tensor (NC4HW4), or data the op prepared
+  Source source = Source::Tensor;
+  int index = -1;  // tensor id, or index into NodeKernels::prepared
+  bool write = false;
+};
+
+struct KernelDispatch {
+  vk::PipelineDesc pipeline;
+  std::vector<uint32_t> push;  // push-constant words
+  std::vector<KernelBinding> bindings;
+  uint32_t groups[3] = {1, 1, 1};
+};
+
+struct NodeKernels {
+  std::vector<KernelDispatch> dispatches;
+  std::vector<std::vector<float>> prepared;  // constants in the layout the kernel reads
+  double flops = 0.0;
+};
+
+struct PlanOptions {
+  const DeviceInfo* device = nullptr;
+  bool useSharedMemory = false;
+};
+
+NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options);
+NodeKernels planElementwise(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planConv2d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+
+// Splits a 1-D workgroup count into x * y within the device's x limit (the kernel recombines).
+void foldGroups(uint64_t groups, const DeviceInfo& device, uint32_t out[3], const std::string& node);
+
+inline uint32_t bitsOf(float f) {
+  uint32_t u;
+  static_assert(sizeof(u) == sizeof(f));
+  __builtin_memcpy(&u, &f, sizeof(u));
+  return u;
+}
+
+}  // namespace cogstereo::ops

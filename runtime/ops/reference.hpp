@@ -1,0 +1,23 @@
+#pragma once
+// Plain C++ references of every op: the ground truth shader tests compare against. Written
+// for clarity, summing in the documented order with separate multiply and add (the library is
+// built with -ffp-contract=off), which is what makes exact comparisons possible.
+#include <map>
+#include <string>
+
+#include "cogstereo/graph.hpp"
+#include "cogstereo/tensor.hpp"
+
+namespace cogstereo::ops {
+
+float referenceActivate(float x, const ActivationSpec& act);
+HostTensor referenceActivation(const HostTensor& x, const ActivationSpec& act);
+HostTensor referenceBinary(BinaryOp op, const HostTensor& a, const HostTensor& b);
+// Sum order per output: ky, kx, then the group's input channels; then + bias, then activation.
+HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
+                           const Conv2dParams& params, const ActivationSpec& act);
+
+// Runs a whole graph on the CPU with the references above.
+std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::map<std::string, HostTensor>& inputs);
+
+}  // namespace cogstereo::ops

@@ -1,0 +1,305 @@
+// Instance and device creation, device choice, the validation-layer hook.
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+
+#include "vk/allocator.hpp"
+#include "vk/check.hpp"
+#include "vk/context_impl.hpp"
+#include "vk/device_info.hpp"
+#include "vk/pipeline.hpp"
+#include "vk/pipeline_cache.hpp"
+
+namespace cogstereo {
+
+const char* deviceTypeName(DeviceType type) {
+  switch (type) {
+    case DeviceType::DiscreteGpu:
+      return "discrete GPU";
+    case DeviceType::IntegratedGpu:
+      return "integrated GPU";
+    case DeviceType::VirtualGpu:
+      return "virtual GPU";
+    case DeviceType::Cpu:
+      return "CPU";
+    default:
+      return "other";
+  }
+}
+
+std::string vulkanVersionString(uint32_t v) {
+  return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) + "." +
+         std::to_string(VK_API_VERSION_PATCH(v));
+}
+
+namespace {
+
+constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+
+bool envFlag(const char* name) {
+  const char* v = std::getenv(name);
+  return v && *v && std::strcmp(v, "0") != 0;
+}
+
+bool hasInstanceLayer(const char* name) {
+  uint32_t count = 0;
+  vkEnumerateInstanceLayerProperties(&count, nullptr);
+  std::vector<VkLayerProperties> layers(count);
+  vkEnumerateInstanceLayerProperties(&count, layers.data());
+  return std::any_of(layers.begin(), layers.end(), [&](const auto& l) { return std::strcmp(l.layerName, name) == 0; });
+}
+
+bool hasInstanceExtension(const char* name) {
+  uint32_t count = 0;
+  vkEnumerateInstanceExtensionProperties(nullptr, &count, nullptr);
+  std::vector<VkExtensionProperties> exts(count);
+  vkEnumerateInstanceExtensionProperties(nullptr, &count, exts.data());
+  return std::any_of(exts.begin(), exts.end(), [&](const auto& e) { return std::strcmp(e.extensionName, name) == 0; });
+}
+
+bool hasDeviceExtension(VkPhysicalDevice physical, const char* name) {
+  uint32_t count = 0;
+  vkEnumerateDeviceExtensionProperties(physical, nullptr, &count, nullptr);
+  std::vector<VkExtensionProperties> exts(count);
+  vkEnumerateDeviceExtensionProperties(physical, nullptr, &count, exts.data());
+  return std::any_of(exts.begin(), exts.end(), [&](const auto& e) { return std::strcmp(e.extensionName, name) == 0; });
+}
+
+VKAPI_ATTR VkBool32 VKAPI_CALL onValidationMessage(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                   VkDebugUtilsMessageTypeFlagsEXT,
+                                                   const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
+  auto* impl = static_cast<Context::Impl*>(user);
+  std::string text = std::string(severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT ? "error: " : "warning: ") +
+                     (data->pMessage ? data->pMessage : "");
+  std::fprintf(stderr, "[vulkan validation] %s\n", text.c_str());
+  std::lock_guard lock(impl->messagesMutex);
+  impl->messages.push_back(std::move(text));
+  return VK_FALSE;
+}
+
+VkInstance createInstance(bool validation, Context::Impl* impl, VkDebugUtilsMessengerEXT* messenger) {
+  VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+  app.pApplicationName = "cogstereo";
+  app.pEngineName = "CogStereo-VK";
+  app.apiVersion = VK_API_VERSION_1_1;
+
+  std::vector<const char*> layers, extensions;
+  VkInstanceCreateFlags flags = 0;
+  // MoltenVK and other layered drivers only enumerate with the portability extension.
+  if (hasInstanceExtension(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME)) {
+    extensions.push_back(VK_KHR_PORTABILITY_ENUMERATION_EXTENSION_NAME);
+    flags |= VK_INSTANCE_CREATE_ENUMERATE_PORTABILITY_BIT_KHR;
+  }
+  if (validation) {
+    if (!hasInstanceLayer(kValidationLayer))
+      throw Error(ErrorKind::Unsupported, std::string("validation was requested but the layer ") + kValidationLayer +
+                                              " is not installed (Debian package vulkan-validationlayers)");
+    if (!hasInstanceExtension(VK_EXT_DEBUG_UTILS_EXTENSION_NAME))
+      throw Error(ErrorKind::Unsupported, "validation was requested but VK_EXT_debug_utils is missing");
+    layers.push_back(kValidationLayer);
+    extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+  }
+
+  VkInstanceCreateInfo ci{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+  ci.flags = flags;
+  ci.pApplicationInfo = &app;
+  ci.enabledLayerCount = static_cast<uint32_t>(layers.size());
+  ci.ppEnabledLayerNames = layers.data();
+  ci.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
+  ci.ppEnabledExtensionNames = extensions.data();
+
+  VkDebugUtilsMessengerCreateInfoEXT mci{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+  mci.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+  mci.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                    VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+  mci.pfnUserCallback = onValidationMessage;
+  mci.pUserData = impl;
+  if (validation) ci.pNext = &mci;  // also catches messages from vkCreateInstance itself
+
+  VkInstance instance = VK_NULL_HANDLE;
+  VkResult r = vkCreateInstance(&ci, nullptr, &instance);
+  if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
+    throw Error(ErrorKind::Unsupported,
+                "no Vulkan 1.1 driver found (install mesa-vulkan-drivers for the lavapipe CPU driver)");
+  vk::check(r, "vkCreateInstance");
+  if (validation) {
+    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT"));
+    vk::check(create(instance, &mci, nullptr, messenger), "vkCreateDebugUtilsMessengerEXT");
+  }
+  return instance;
+}
+
+std::vector<VkPhysicalDevice> physicalDevices(VkInstance instance) {
+  uint32_t count = 0;
+  VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, nullptr));
+  std::vector<VkPhysicalDevice> devices(count);
+  VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, devices.data()));
+  return devices;
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+std::string describeDevices(const std::vector<DeviceInfo>& devices) {
+  std::string s;
+  for (const auto& d : devices)
+    s += (s.empty() ? "" : ", ") + std::to_string(d.index) + ": " + d.name + " (" + deviceTypeName(d.type) + ")";
+  return s.empty() ? "none" : s;
+}
+
+int typeRank(DeviceType t) {
+  switch (t) {
+    case DeviceType::DiscreteGpu:
+      return 0;
+    case DeviceType::IntegratedGpu:
+      return 1;
+    case DeviceType::VirtualGpu:
+      return 2;
+    case DeviceType::Other:
+      return 3;
+    default:
+      return 4;  // CPU last: a real GPU wins whenever there is one
+  }
+}
+
+// request: "" (best device), a decimal index, or a case-insensitive name substring.
+size_t chooseDevice(const std::vector<DeviceInfo>& devices, const std::string& request) {
+  if (devices.empty()) throw Error(ErrorKind::Unsupported, "no Vulkan device found (install mesa-vulkan-drivers for lavapipe)");
+  if (request.empty()) {
+    size_t best = 0;
+    for (size_t i = 1; i < devices.size(); ++i)
+      if (typeRank(devices[i].type) < typeRank(devices[best].type)) best = i;
+    return best;
+  }
+  if (std::all_of(request.begin(), request.end(), [](unsigned char c) { return std::isdigit(c); })) {
+    const unsigned long index = std::stoul(request);
+    if (index >= devices.size())
+      throw Error(ErrorKind::InvalidArgument, "device index " + request + " is out of range; available devices: " +
+                                                  describeDevices(devices));
+    return index;
+  }
+  for (size_t i = 0; i < devices.size(); ++i)
+    if (lower(devices[i].name).find(lower(request)) != std::string::npos) return i;
+  throw Error(ErrorKind::InvalidArgument,
+              "no device matches '" + request + "'; available devices: " + describeDevices(devices));
+}
+
+}  // namespace
+
+std::vector<DeviceInfo> listDevices() {
+  VkDebugUtilsMessengerEXT none = VK_NULL_HANDLE;
+  VkInstance instance = createInstance(false, nullptr, &none);
+  std::vector<DeviceInfo> out;
+  try {
+    auto devices = physicalDevices(instance);
+    for (uint32_t i = 0; i < devices.size(); ++i) out.push_back(vk::readDeviceInfo(devices[i], i));
+  } catch (...) {
+    vkDestroyInstance(instance, nullptr);
+    throw;
+  }
+  vkDestroyInstance(instance, nullptr);
+  return out;
+}
+
+Context::Impl::~Impl() {
+  if (device) vkDeviceWaitIdle(device);
+  pipelines.reset();
+  if (pipelineCache) pipelineCache->save();
+  pipelineCache.reset();
+  allocator.reset();
+  if (commandPool) vkDestroyCommandPool(device, commandPool, nullptr);
+  if (device) vkDestroyDevice(device, nullptr);
+  if (messenger) {
+    auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(instance, "vkDestroyDebugUtilsMessengerEXT"));
+    if (destroy) destroy(instance, messenger, nullptr);
+  }
+  if (instance) vkDestroyInstance(instance, nullptr);
+}
+
+void Context::Impl::submitAndWait(VkCommandBuffer cmd) {
+  VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  VkFence fence = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateFence(device, &fci, nullptr, &fence));
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &cmd;
+  VkResult r = vkQueueSubmit(queue, 1, &si, fence);
+  if (r == VK_SUCCESS) r = vkWaitForFences(device, 1, &fence, VK_TRUE, std::numeric_limits<uint64_t>::max());
+  vkDestroyFence(device, fence, nullptr);
+  vk::check(r, "vkQueueSubmit/vkWaitForFences");
+}
+
+Context::Context(const ContextOptions& options) : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.validation = options.validation || envFlag("COGSTEREO_VALIDATION");
+  s.instance = createInstance(s.validation, &s, &s.messenger);
+
+  auto devices = physicalDevices(s.instance);
+  std::vector<DeviceInfo> infos;
+  for (uint32_t i = 0; i < devices.size(); ++i) infos.push_back(vk::readDeviceInfo(devices[i], i));
+  std::string request = options.device;
+  if (request.empty()) {
+    const char* env = std::getenv("COGSTEREO_DEVICE");
+    if (env) request = env;
+  }
+  const size_t chosen = chooseDevice(infos, request);
+  s.physical = devices[chosen];
+  s.info = infos[chosen];
+
+  if (VK_API_VERSION_MAJOR(s.info.apiVersion) == 1 && VK_API_VERSION_MINOR(s.info.apiVersion) < 1)
+    throw Error(ErrorKind::Unsupported, "device '" + s.info.name + "' supports Vulkan " +
+                                            std::to_string(VK_API_VERSION_MINOR(s.info.apiVersion)) +
+                                            ".x only; CogStereo-VK needs Vulkan 1.1");
+  if (!s.info.rgba32fUniformTexelBuffer)
+    throw Error(ErrorKind::Unsupported,
+                "device '" + s.info.name + "' cannot read R32G32B32A32_SFLOAT uniform texel buffers, which every kernel uses");
+  const int family = vk::computeQueueFamily(s.physical);
+  if (family < 0) throw Error(ErrorKind::Unsupported, "device '" + s.info.name + "' has no compute queue");
+  s.queueFamily = static_cast<uint32_t>(family);
+
+  const float priority = 1.0f;
+  VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+  qci.queueFamilyIndex = s.queueFamily;
+  qci.queueCount = 1;
+  qci.pQueuePriorities = &priority;
+  std::vector<const char*> extensions;
+  // The spec requires enabling it wherever it is offered (MoltenVK).
+  if (hasDeviceExtension(s.physical, "VK_KHR_portability_subset")) extensions.push_back("VK_KHR_portability_subset");
+  VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+  dci.queueCreateInfoCount = 1;
+  dci.pQueueCreateInfos = &qci;
+  dci.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
+  dci.ppEnabledExtensionNames = extensions.data();
+  VK_CHECK(vkCreateDevice(s.physical, &dci, nullptr, &s.device));
+  vkGetDeviceQueue(s.device, s.queueFamily, 0, &s.queue);
+
+  VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  pci.queueFamilyIndex = s.queueFamily;
+  VK_CHECK(vkCreateCommandPool(s.device, &pci, nullptr, &s.commandPool));
+
+  s.allocator = std::make_unique<vk::Allocator>(s.physical, s.device, s.info);
+  s.pipelineCache = std::make_unique<vk::PersistentPipelineCache>(s.device, s.info, options.pipelineCacheDir);
+  s.pipelines = std::make_unique<vk::PipelineRegistry>(s.device, s.pipelineCache->handle());
+}
+
+Context::~Context() = default;
+
+const DeviceInfo& Context::device() const { return impl_->info; }
+bool Context::validationEnabled() const { return impl_->validation; }
+
+std::vector<std::string> Context::validationMessages() const {
+  std::lock_guard lock(impl_->messagesMutex);
+  return impl_->messages;
+}
+
+void Context::savePipelineCache() { impl_->pipelineCache->save(); }
+
+}  // namespace cogstereo

@@ -1,0 +1,107 @@
+#include "vk/pipeline.hpp"
+
+#include "vk/check.hpp"
+#include "vk/shader_registry.hpp"
+
+namespace cogstereo::vk {
+
+std::string PipelineDesc::key() const {
+  std::string k = shader + "|";
+  for (uint32_t v : spec) k += std::to_string(v) + ",";
+  k += "|";
+  for (BindingType b : bindings) k += b == BindingType::TexelBuffer ? 't' : 's';
+  return k + "|" + std::to_string(pushBytes);
+}
+
+PipelineRegistry::PipelineRegistry(VkDevice device, VkPipelineCache cache) : device_(device), cache_(cache) {}
+
+PipelineRegistry::~PipelineRegistry() {
+  for (auto& [key, p] : pipelines_) {
+    vkDestroyPipeline(device_, p->pipeline, nullptr);
+    vkDestroyPipelineLayout(device_, p->layout, nullptr);
+    vkDestroyDescriptorSetLayout(device_, p->setLayout, nullptr);
+  }
+  for (auto& [name, m] : modules_) vkDestroyShaderModule(device_, m, nullptr);
+}
+
+size_t PipelineRegistry::size() const {
+  std::lock_guard lock(mutex_);
+  return pipelines_.size();
+}
+
+const Pipeline& PipelineRegistry::get(const PipelineDesc& desc) {
+  std::lock_guard lock(mutex_);
+  const std::string key = desc.key();
+  auto it = pipelines_.find(key);
+  if (it != pipelines_.end()) return *it->second;
+  auto p = create(desc);
+  const Pipeline& ref = *p;
+  pipelines_.emplace(key, std::move(p));
+  return ref;
+}
+
+std::unique_ptr<Pipeline> PipelineRegistry::create(const PipelineDesc& desc) {
+  VkShaderModule module = VK_NULL_HANDLE;
+  if (auto m = modules_.find(desc.shader); m != modules_.end()) {
+    module = m->second;
+  } else {
+    const auto& shaders = embeddedShaders();
+    auto s = shaders.find(desc.shader);
+    if (s == shaders.end())
+      throw Error(ErrorKind::Unsupported, "shader '" + desc.shader + "' is not in this build (its compiler feature was rejected?)");
+    VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    smci.codeSize = s->second.size() * sizeof(uint32_t);
+    smci.pCode = s->second.data();
+    VK_CHECK(vkCreateShaderModule(device_, &smci, nullptr, &module));
+    modules_[desc.shader] = module;
+  }
+
+  auto p = std::make_unique<Pipeline>();
+  p->desc = desc;
+  std::vector<VkDescriptorSetLayoutBinding> bindings(desc.bindings.size());
+  for (size_t i = 0; i < bindings.size(); ++i) {
+    bindings[i].binding = static_cast<uint32_t>(i);
+    bindings[i].descriptorType = desc.bindings[i] == BindingType::TexelBuffer ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
+                                                                              : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    bindings[i].descriptorCount = 1;
+    bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+  }
+  VkDescriptorSetLayoutCreateInfo dlci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  dlci.bindingCount = static_cast<uint32_t>(bindings.size());
+  dlci.pBindings = bindings.data();
+  VK_CHECK(vkCreateDescriptorSetLayout(device_, &dlci, nullptr, &p->setLayout));
+
+  VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, desc.pushBytes};
+  VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  plci.setLayoutCount = 1;
+  plci.pSetLayouts = &p->setLayout;
+  plci.pushConstantRangeCount = desc.pushBytes ? 1 : 0;
+  plci.pPushConstantRanges = &range;
+  VK_CHECK(vkCreatePipelineLayout(device_, &plci, nullptr, &p->layout));
+
+  std::vector<VkSpecializationMapEntry> entries(desc.spec.size());
+  for (size_t i = 0; i < entries.size(); ++i)
+    entries[i] = {static_cast<uint32_t>(i), static_cast<uint32_t>(i * sizeof(uint32_t)), sizeof(uint32_t)};
+  VkSpecializationInfo si{};
+  si.mapEntryCount = static_cast<uint32_t>(entries.size());
+  si.pMapEntries = entries.data();
+  si.dataSize = desc.spec.size() * sizeof(uint32_t);
+  si.pData = desc.spec.data();
+
+  VkComputePipelineCreateInfo cpci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  cpci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  cpci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  cpci.stage.module = module;
+  cpci.stage.pName = "main";
+  cpci.stage.pSpecializationInfo = &si;
+  cpci.layout = p->layout;
+  VkResult r = vkCreateComputePipelines(device_, cache_, 1, &cpci, nullptr, &p->pipeline);
+  if (r != VK_SUCCESS) {
+    vkDestroyPipelineLayout(device_, p->layout, nullptr);
+    vkDestroyDescriptorSetLayout(device_, p->setLayout, nullptr);
+    check(r, ("vkCreateComputePipelines(" + desc.key() + ")").c_str());
+  }
+  return p;
+}
+
+}  // namespace cogstereo::vk

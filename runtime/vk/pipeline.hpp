@@ -1,0 +1,53 @@
+#pragma once
+// Compute pipelines built from the embedded SPIR-V: one per (shader, specialization constants),
+// created once and shared by every node that needs it.
+#include <vulkan/vulkan.h>
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace cogstereo::vk {
+
+enum class BindingType { TexelBuffer, StorageBuffer };
+
+struct PipelineDesc {
+  std::string shader;          // file name in shaders/ without .comp
+  std::vector<uint32_t> spec;  // specialization constants 0..n-1, 32 bits each (bools as 0/1)
+  std::vector<BindingType> bindings;
+  uint32_t pushBytes = 0;
+
+  std::string key() const;
+};
+
+struct Pipeline {
+  PipelineDesc desc;
+  VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VkPipeline pipeline = VK_NULL_HANDLE;
+};
+
+class PipelineRegistry {
+ public:
+  PipelineRegistry(VkDevice device, VkPipelineCache cache);
+  ~PipelineRegistry();
+  PipelineRegistry(const PipelineRegistry&) = delete;
+  PipelineRegistry& operator=(const PipelineRegistry&) = delete;
+
+  const Pipeline& get(const PipelineDesc& desc);
+  size_t size() const;
+
+ private:
+  std::unique_ptr<Pipeline> create(const PipelineDesc& desc);
+
+  VkDevice device_;
+  VkPipelineCache cache_;
+  std::map<std::string, VkShaderModule> modules_;
+  std::map<std::string, std::unique_ptr<Pipeline>> pipelines_;
+  mutable std::mutex mutex_;
+};
+
+}  // namespace cogstereo::vk

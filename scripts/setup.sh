@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs every Debian package CogStereo-VK needs, only the ones that are missing.
+# Runs as root with no prompts (CI, fresh Debian 12 machines); uses sudo otherwise.
+set -euo pipefail
+
+packages=(
+  # build
+  cmake g++ make pkg-config
+  # Vulkan: loader, lavapipe (software driver), validation layers, shader compiler
+  libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools spirv-tools
+  # libraries
+  libeigen3-dev libopencv-dev libstb-dev doctest-dev
+  # weights/: PyTorch reference and converter (Debian's python, not pyenv's)
+  python3-torch python3-numpy python3-opencv
+  # sample data: Middlebury 2014 Motorcycle ships in scikit-image
+  python3-skimage
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+
+echo "setup: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" </dev/null

@@ -1,0 +1,76 @@
+#version 450
+// Grouped and depthwise convolution over NC4HW4 tensors, one output texel (4 channels of one
+// pixel) per invocation, bias and activation fused. Depthwise layers are memory-bound, so a
+// plain direct loop serves them; groups = 1 goes to conv_gemm instead.
+// Sum order per output: (ky, kx, input channel of the group), as in the C++ reference.
+#extension GL_GOOGLE_include_directive : require
+#include "activation.glsl"
+
+layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const int KH = 3;
+layout(constant_id = 2) const int KW = 3;
+layout(constant_id = 3) const int SH = 1;
+layout(constant_id = 4) const int SW = 1;
+layout(constant_id = 5) const int PH = 1;
+layout(constant_id = 6) const int PW = 1;
+layout(constant_id = 7) const int DH = 1;
+layout(constant_id = 8) const int DW = 1;
+layout(constant_id = 9) const int ACT = 0;
+layout(constant_id = 10) const bool DEPTHWISE = false;  // one input channel per output, same index
+
+layout(binding = 0) uniform samplerBuffer X;
+layout(binding = 1) uniform samplerBuffer Wt;  // texel (oc4 * cinPerGroup + icg) * KH * KW + tap: 4 output lanes
+layout(binding = 2) uniform samplerBuffer Bias;
+layout(binding = 3) writeonly buffer Y { vec4 y[]; };
+
+layout(push_constant) uniform Push {
+  int inH, inW, cin4;
+  int outH, outW, cout, cout4;
+  int cinPerGroup, coutPerGroup;
+  int total;  // output texels
+  int groupsX;
+  float alpha;
+} p;
+
+void main() {
+  const int group = int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x);
+  const int idx = group * int(gl_WorkGroupSize.x) + int(gl_LocalInvocationID.x);
+  if (idx >= p.total) return;
+  const int outPlane = p.outH * p.outW;
+  const int ox = idx % p.outW;
+  const int oy = (idx / p.outW) % p.outH;
+  const int oc4 = (idx / outPlane) % p.cout4;
+  const int n = idx / (outPlane * p.cout4);
+  const int inPlane = p.inH * p.inW;
+  const int xOff = n * p.cin4 * inPlane;
+
+  ivec4 firstIn = ivec4(0);  // first input channel of each lane's group
+  for (int j = 0; j < 4; ++j) firstIn[j] = (min(oc4 * 4 + j, p.cout - 1) / p.coutPerGroup) * p.cinPerGroup;
+
+  vec4 acc = vec4(0.0);
+  for (int ky = 0; ky < KH; ++ky) {
+    for (int kx = 0; kx < KW; ++kx) {
+      const int iy = oy * SH - PH + ky * DH;
+      const int ix = ox * SW - PW + kx * DW;
+      const bool ok = iy >= 0 && iy < p.inH && ix >= 0 && ix < p.inW;
+      const int pix = ok ? iy * p.inW + ix : 0;
+      const int tap = ky * KW + kx;
+      if (DEPTHWISE) {
+        const vec4 v = texelFetch(X, xOff + oc4 * inPlane + pix);
+        acc += (ok ? v : vec4(0.0)) * texelFetch(Wt, oc4 * KH * KW + tap);
+      } else {
+        for (int icg = 0; icg < p.cinPerGroup; ++icg) {
+          const vec4 w = texelFetch(Wt, (oc4 * p.cinPerGroup + icg) * KH * KW + tap);
+          vec4 v;
+          for (int j = 0; j < 4; ++j) {
+            const int c = firstIn[j] + icg;
+            v[j] = texelFetch(X, xOff + (c >> 2) * inPlane + pix)[c & 3];
+          }
+          acc += (ok ? v : vec4(0.0)) * w;
+        }
+      }
+    }
+  }
+  const vec4 r = activate(acc + texelFetch(Bias, oc4), ACT, p.alpha);
+  y[idx] = mix(vec4(0.0), r, lessThan(ivec4(oc4 * 4) + ivec4(0, 1, 2, 3), ivec4(p.cout)));
+}

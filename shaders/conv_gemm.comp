@@ -1,0 +1,152 @@
+#version 450
+// Convolution (groups = 1) as an implicit GEMM over NC4HW4 tensors, bias and activation fused.
+// A linear layer is the 1x1 case over a token matrix {B, K, 1, M}.
+//
+// GEMM view: rows m = output pixels (oy * outW + ox), columns n = output channels,
+// k = (ky, kx, input channel). Each invocation owns TM pixels x TN4 vec4 of channels
+// (8 x 16 by default: register blocking, ../shared/design.md §2). The input is read as vec4
+// along k (4 channels of one pixel per texel), the weights as vec4 along n.
+// Every output is summed in k order (ky, kx, channel) inside one invocation, so results are
+// reproducible and equal, bit for bit on lavapipe, to a plain C++ loop in that order.
+//
+// USE_SHARED stages BK4 texels of k per step in shared memory, which GPUs need and CPU
+// drivers pay for; the runtime picks it from DeviceInfo.
+#extension GL_GOOGLE_include_directive : require
+#include "activation.glsl"
+
+layout(local_size_x_id = 0, local_size_y_id = 1) in;
+layout(constant_id = 2) const int TM = 8;
+layout(constant_id = 3) const int TN4 = 4;
+layout(constant_id = 4) const int KH = 1;
+layout(constant_id = 5) const int KW = 1;
+layout(constant_id = 6) const int SH = 1;
+layout(constant_id = 7) const int SW = 1;
+layout(constant_id = 8) const int PH = 0;
+layout(constant_id = 9) const int PW = 0;
+layout(constant_id = 10) const int DH = 1;
+layout(constant_id = 11) const int DW = 1;
+layout(constant_id = 12) const int ACT = 0;
+layout(constant_id = 13) const bool USE_SHARED = false;
+layout(constant_id = 14) const int BK4 = 4;
+
+layout(binding = 0) uniform samplerBuffer X;     // input, NC4HW4
+layout(binding = 1) uniform samplerBuffer Wt;    // texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4
+layout(binding = 2) uniform samplerBuffer Bias;  // cout4 texels
+layout(binding = 3) writeonly buffer Y { vec4 y[]; };
+
+layout(push_constant) uniform Push {
+  int inH, inW, cin4;
+  int outH, outW, cout, cout4;
+  int M;  // outH * outW
+  float alpha;
+} p;
+
+const int LX = int(gl_WorkGroupSize.x);
+const int LY = int(gl_WorkGroupSize.y);
+shared vec4 sA[LY * TM * BK4];
+shared vec4 sB[BK4 * 4 * LX * TN4];
+
+void main() {
+  const int lx = int(gl_LocalInvocationID.x);
+  const int ly = int(gl_LocalInvocationID.y);
+  const int tileN4 = int(gl_WorkGroupID.x) * LX * TN4;
+  const int tileM = int(gl_WorkGroupID.y) * LY * TM;
+  const int n4Base = tileN4 + lx * TN4;
+  const int mBase = tileM + ly * TM;
+  const int batch = int(gl_WorkGroupID.z);
+  const int inPlane = p.inH * p.inW;
+  const int xOff = batch * p.cin4 * inPlane;
+
+  vec4 acc[TM][TN4];
+  int oyS[TM], oxS[TM];
+  for (int i = 0; i < TM; ++i) {
+    for (int j = 0; j < TN4; ++j) acc[i][j] = vec4(0.0);
+    const int m = min(mBase + i, p.M - 1);
+    const int oy = m / p.outW;
+    oyS[i] = oy * SH - PH;
+    oxS[i] = (m - oy * p.outW) * SW - PW;
+  }
+  int nCol[TN4];
+  for (int j = 0; j < TN4; ++j) nCol[j] = min(n4Base + j, p.cout4 - 1);
+
+  for (int ky = 0; ky < KH; ++ky) {
+    for (int kx = 0; kx < KW; ++kx) {
+      const int tap = ky * KW + kx;
+      if (!USE_SHARED) {
+        int base[TM];
+        bool ok[TM];
+        for (int i = 0; i < TM; ++i) {
+          const int iy = oyS[i] + ky * DH;
+          const int ix = oxS[i] + kx * DW;
+          ok[i] = iy >= 0 && iy < p.inH && ix >= 0 && ix < p.inW;
+          base[i] = xOff + (ok[i] ? iy * p.inW + ix : 0);
+        }
+        for (int c4 = 0; c4 < p.cin4; ++c4) {
+          vec4 a[TM];
+          for (int i = 0; i < TM; ++i) {
+            const vec4 v = texelFetch(X, base[i] + c4 * inPlane);
+            a[i] = ok[i] ? v : vec4(0.0);
+          }
+          const int wRow = (tap * p.cin4 + c4) * 4;
+          for (int lane = 0; lane < 4; ++lane) {
+            for (int j = 0; j < TN4; ++j) {
+              const vec4 b = texelFetch(Wt, (wRow + lane) * p.cout4 + nCol[j]);
+              for (int i = 0; i < TM; ++i) acc[i][j] += a[i][lane] * b;
+            }
+          }
+        }
+      } else {
+        const int li = ly * LX + lx;
+        const int threads = LX * LY;
+        for (int c0 = 0; c0 < p.cin4; c0 += BK4) {
+          for (int e = li; e < LY * TM * BK4; e += threads) {
+            const int r = e / BK4;
+            const int c4 = c0 + (e - r * BK4);
+            const int m = tileM + r;
+            const int mm = min(m, p.M - 1);
+            const int oy = mm / p.outW;
+            const int iy = oy * SH - PH + ky * DH;
+            const int ix = (mm - oy * p.outW) * SW - PW + kx * DW;
+            const bool ok = m < p.M && c4 < p.cin4 && iy >= 0 && iy < p.inH && ix >= 0 && ix < p.inW;
+            const vec4 v = texelFetch(X, ok ? xOff + c4 * inPlane + iy * p.inW + ix : 0);
+            sA[e] = ok ? v : vec4(0.0);
+          }
+          for (int e = li; e < BK4 * 4 * LX * TN4; e += threads) {
+            const int row = e / (LX * TN4);
+            const int c4 = c0 + row / 4;
+            const int n4 = tileN4 + (e - row * LX * TN4);
+            const bool ok = c4 < p.cin4 && n4 < p.cout4;
+            const vec4 v = texelFetch(Wt, ok ? ((tap * p.cin4 + c4) * 4 + (row & 3)) * p.cout4 + n4 : 0);
+            sB[e] = ok ? v : vec4(0.0);
+          }
+          barrier();
+          for (int c = 0; c < BK4; ++c) {
+            vec4 a[TM];
+            for (int i = 0; i < TM; ++i) a[i] = sA[(ly * TM + i) * BK4 + c];
+            for (int lane = 0; lane < 4; ++lane) {
+              for (int j = 0; j < TN4; ++j) {
+                const vec4 b = sB[(c * 4 + lane) * LX * TN4 + lx * TN4 + j];
+                for (int i = 0; i < TM; ++i) acc[i][j] += a[i][lane] * b;
+              }
+            }
+          }
+          barrier();
+        }
+      }
+    }
+  }
+
+  const int yOff = batch * p.cout4 * p.M;
+  for (int j = 0; j < TN4; ++j) {
+    const int n4 = n4Base + j;
+    if (n4 >= p.cout4) continue;
+    const vec4 bias = texelFetch(Bias, n4);
+    const bvec4 real = lessThan(ivec4(n4 * 4) + ivec4(0, 1, 2, 3), ivec4(p.cout));
+    for (int i = 0; i < TM; ++i) {
+      const int m = mBase + i;
+      if (m >= p.M) continue;
+      const vec4 v = activate(acc[i][j] + bias, ACT, p.alpha);
+      y[yOff + n4 * p.M + m] = mix(vec4(0.0), v, real);
+    }
+  }
+}

@@ -1,0 +1,56 @@
+#version 450
+// Elementwise ops on NC4HW4 tensors: an activation of A, or A (+|*) B with B broadcast where
+// its extent is 1. Reads through texel buffers (branch-free gathers on lavapipe), writes vec4.
+#extension GL_GOOGLE_include_directive : require
+#include "activation.glsl"
+
+layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const int OP = 0;  // 0: activation of A, 1: A + B, 2: A * B
+layout(constant_id = 2) const int ACT = 0;
+layout(constant_id = 3) const bool BROADCAST = false;  // B is not laid out like A
+layout(constant_id = 4) const int PER_INVOCATION = 8;  // texels per invocation
+
+layout(binding = 0) uniform samplerBuffer A;
+layout(binding = 1) uniform samplerBuffer B;
+layout(binding = 2) writeonly buffer Out { vec4 outData[]; };
+
+layout(push_constant) uniform Push {
+  int total;  // texels of the output
+  int c4, h, w;
+  int channels;  // real channel count; lanes past it are padding and written as zero
+  float alpha;
+  int bStrideN, bStrideC4, bStrideH, bStrideW;  // B texel strides, 0 on broadcast dims
+  int bSplatChannel;  // B has one channel: use its lane 0 for all four lanes
+  int groupsX;        // the dispatch is folded into 2-D when it exceeds the x limit
+} p;
+
+void main() {
+  const int groupSize = int(gl_WorkGroupSize.x);
+  const int group = int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x);
+  const int first = group * groupSize * PER_INVOCATION + int(gl_LocalInvocationID.x);
+  const bool padded = (p.channels & 3) != 0;
+  for (int k = 0; k < PER_INVOCATION; ++k) {
+    const int i = first + k * groupSize;
+    if (i >= p.total) return;
+    vec4 a = texelFetch(A, i);
+    vec4 r;
+    int c4 = 0;
+    if (BROADCAST || padded) c4 = (i / (p.h * p.w)) % p.c4;
+    if (OP == 0) {
+      r = activate(a, ACT, p.alpha);
+    } else {
+      int bi = i;
+      if (BROADCAST) {
+        const int x = i % p.w;
+        const int y = (i / p.w) % p.h;
+        const int n = i / (p.w * p.h * p.c4);
+        bi = n * p.bStrideN + c4 * p.bStrideC4 + y * p.bStrideH + x * p.bStrideW;
+      }
+      vec4 b = texelFetch(B, bi);
+      if (p.bSplatChannel != 0) b = vec4(b.x);
+      r = OP == 1 ? a + b : a * b;
+    }
+    if (padded && c4 == p.c4 - 1) r = mix(vec4(0.0), r, lessThan(ivec4(c4 * 4) + ivec4(0, 1, 2, 3), ivec4(p.channels)));
+    outData[i] = r;
+  }
+}
