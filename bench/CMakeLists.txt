@@ -1,1 +1,3 @@
-
+add_executable(cogstereo-bench-kernels kernel_bench.cpp)
+target_link_libraries(cogstereo-bench-kernels PRIVATE cogstereo)
+target_compile_options(cogstereo-bench-kernels PRIVATE ${COGSTEREO_WARNINGS})

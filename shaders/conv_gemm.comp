@@ -12,6 +12,7 @@
 // USE_SHARED stages BK4 texels of k per step in shared memory, which GPUs need and CPU
 // drivers pay for; the runtime picks it from DeviceInfo.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 #include "activation.glsl"
 
 layout(local_size_x_id = 0, local_size_y_id = 1) in;
@@ -41,33 +42,37 @@ layout(push_constant) uniform Push {
   float alpha;
 } p;
 
-const int LX = int(gl_WorkGroupSize.x);
-const int LY = int(gl_WorkGroupSize.y);
-shared vec4 sA[LY * TM * BK4];
-shared vec4 sB[BK4 * 4 * LX * TN4];
+// A 1x1, stride-1, unpadded layer (every linear layer) never reads outside the input.
+const bool POINTWISE = KH == 1 && KW == 1 && SH == 1 && SW == 1 && PH == 0 && PW == 0;
+// Invocations along x own consecutive pixel blocks, along y channel blocks: lavapipe runs
+// x in SIMD lanes, so x stays a multiple of 8 whatever the layer's width.
+const int LM = int(gl_WorkGroupSize.x);
+const int LN = int(gl_WorkGroupSize.y);
+shared vec4 sA[LM * TM * BK4];
+shared vec4 sB[BK4 * 4 * LN * TN4];
 
 void main() {
-  const int lx = int(gl_LocalInvocationID.x);
-  const int ly = int(gl_LocalInvocationID.y);
-  const int tileN4 = int(gl_WorkGroupID.x) * LX * TN4;
-  const int tileM = int(gl_WorkGroupID.y) * LY * TM;
-  const int n4Base = tileN4 + lx * TN4;
-  const int mBase = tileM + ly * TM;
+  const int lm = int(gl_LocalInvocationID.x);
+  const int ln = int(gl_LocalInvocationID.y);
+  const int tileM = int(gl_WorkGroupID.x) * LM * TM;
+  const int tileN4 = int(gl_WorkGroupID.y) * LN * TN4;
+  const int mBase = tileM + lm * TM;
+  const int n4Base = tileN4 + ln * TN4;
   const int batch = int(gl_WorkGroupID.z);
   const int inPlane = p.inH * p.inW;
   const int xOff = batch * p.cin4 * inPlane;
 
   vec4 acc[TM][TN4];
   int oyS[TM], oxS[TM];
-  for (int i = 0; i < TM; ++i) {
-    for (int j = 0; j < TN4; ++j) acc[i][j] = vec4(0.0);
+  [[unroll]] for (int i = 0; i < TM; ++i) {
+    [[unroll]] for (int j = 0; j < TN4; ++j) acc[i][j] = vec4(0.0);
     const int m = min(mBase + i, p.M - 1);
     const int oy = m / p.outW;
     oyS[i] = oy * SH - PH;
     oxS[i] = (m - oy * p.outW) * SW - PW;
   }
   int nCol[TN4];
-  for (int j = 0; j < TN4; ++j) nCol[j] = min(n4Base + j, p.cout4 - 1);
+  [[unroll]] for (int j = 0; j < TN4; ++j) nCol[j] = min(n4Base + j, p.cout4 - 1);
 
   for (int ky = 0; ky < KH; ++ky) {
     for (int kx = 0; kx < KW; ++kx) {
@@ -75,7 +80,7 @@ void main() {
       if (!USE_SHARED) {
         int base[TM];
         bool ok[TM];
-        for (int i = 0; i < TM; ++i) {
+        [[unroll]] for (int i = 0; i < TM; ++i) {
           const int iy = oyS[i] + ky * DH;
           const int ix = oxS[i] + kx * DW;
           ok[i] = iy >= 0 && iy < p.inH && ix >= 0 && ix < p.inW;
@@ -83,23 +88,23 @@ void main() {
         }
         for (int c4 = 0; c4 < p.cin4; ++c4) {
           vec4 a[TM];
-          for (int i = 0; i < TM; ++i) {
+          [[unroll]] for (int i = 0; i < TM; ++i) {
             const vec4 v = texelFetch(X, base[i] + c4 * inPlane);
-            a[i] = ok[i] ? v : vec4(0.0);
+            a[i] = POINTWISE || ok[i] ? v : vec4(0.0);
           }
           const int wRow = (tap * p.cin4 + c4) * 4;
-          for (int lane = 0; lane < 4; ++lane) {
-            for (int j = 0; j < TN4; ++j) {
+          [[unroll]] for (int lane = 0; lane < 4; ++lane) {
+            [[unroll]] for (int j = 0; j < TN4; ++j) {
               const vec4 b = texelFetch(Wt, (wRow + lane) * p.cout4 + nCol[j]);
-              for (int i = 0; i < TM; ++i) acc[i][j] += a[i][lane] * b;
+              [[unroll]] for (int i = 0; i < TM; ++i) acc[i][j] += a[i][lane] * b;
             }
           }
         }
       } else {
-        const int li = ly * LX + lx;
-        const int threads = LX * LY;
+        const int li = ln * LM + lm;
+        const int threads = LM * LN;
         for (int c0 = 0; c0 < p.cin4; c0 += BK4) {
-          for (int e = li; e < LY * TM * BK4; e += threads) {
+          for (int e = li; e < LM * TM * BK4; e += threads) {
             const int r = e / BK4;
             const int c4 = c0 + (e - r * BK4);
             const int m = tileM + r;
@@ -111,22 +116,22 @@ void main() {
             const vec4 v = texelFetch(X, ok ? xOff + c4 * inPlane + iy * p.inW + ix : 0);
             sA[e] = ok ? v : vec4(0.0);
           }
-          for (int e = li; e < BK4 * 4 * LX * TN4; e += threads) {
-            const int row = e / (LX * TN4);
+          for (int e = li; e < BK4 * 4 * LN * TN4; e += threads) {
+            const int row = e / (LN * TN4);
             const int c4 = c0 + row / 4;
-            const int n4 = tileN4 + (e - row * LX * TN4);
+            const int n4 = tileN4 + (e - row * LN * TN4);
             const bool ok = c4 < p.cin4 && n4 < p.cout4;
             const vec4 v = texelFetch(Wt, ok ? ((tap * p.cin4 + c4) * 4 + (row & 3)) * p.cout4 + n4 : 0);
             sB[e] = ok ? v : vec4(0.0);
           }
           barrier();
-          for (int c = 0; c < BK4; ++c) {
+          [[unroll]] for (int c = 0; c < BK4; ++c) {
             vec4 a[TM];
-            for (int i = 0; i < TM; ++i) a[i] = sA[(ly * TM + i) * BK4 + c];
-            for (int lane = 0; lane < 4; ++lane) {
-              for (int j = 0; j < TN4; ++j) {
-                const vec4 b = sB[(c * 4 + lane) * LX * TN4 + lx * TN4 + j];
-                for (int i = 0; i < TM; ++i) acc[i][j] += a[i][lane] * b;
+            [[unroll]] for (int i = 0; i < TM; ++i) a[i] = sA[(lm * TM + i) * BK4 + c];
+            [[unroll]] for (int lane = 0; lane < 4; ++lane) {
+              [[unroll]] for (int j = 0; j < TN4; ++j) {
+                const vec4 b = sB[(c * 4 + lane) * LN * TN4 + ln * TN4 + j];
+                [[unroll]] for (int i = 0; i < TM; ++i) acc[i][j] += a[i][lane] * b;
               }
             }
           }
@@ -137,12 +142,12 @@ void main() {
   }
 
   const int yOff = batch * p.cout4 * p.M;
-  for (int j = 0; j < TN4; ++j) {
+  [[unroll]] for (int j = 0; j < TN4; ++j) {
     const int n4 = n4Base + j;
     if (n4 >= p.cout4) continue;
     const vec4 bias = texelFetch(Bias, n4);
     const bvec4 real = lessThan(ivec4(n4 * 4) + ivec4(0, 1, 2, 3), ivec4(p.cout));
-    for (int i = 0; i < TM; ++i) {
+    [[unroll]] for (int i = 0; i < TM; ++i) {
       const int m = mBase + i;
       if (m >= p.M) continue;
       const vec4 v = activate(acc[i][j] + bias, ACT, p.alpha);

@@ -51,7 +51,8 @@ void checkGroups(const std::string& node, const uint32_t groups[3], const Device
                                               " but the device allows " + str(dev.maxComputeWorkGroupCount[i]));
 }
 
-// groups = 1: implicit GEMM, TM pixels x TN4 vec4 channels per invocation.
+// groups = 1: implicit GEMM, TM pixels x TN4 vec4 channels per invocation (tile sizes
+// measured on lavapipe with bench/kernel_bench.cpp).
 NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeometry& g, const PlanOptions& opt) {
   const auto& attrs = std::get<Conv2dAttrs>(node.attrs);
   const auto& p = attrs.params;
@@ -59,11 +60,14 @@ NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeom
   constexpr uint32_t TM = 8, BK4 = 4;
   // Tile family by output width: narrow layers would waste most of a 128-channel tile.
   const uint32_t TN4 = static_cast<uint32_t>(std::min<int64_t>(4, cout4));
-  uint32_t LX = 1;
-  while (LX < 8 && LX * TN4 < cout4) LX *= 2;
-  const uint32_t LY = 64 / LX;
+  // Channel blocks along y, only as many as the layer is wide; pixel blocks along x. lavapipe
+  // runs x in its 8 SIMD lanes and gains nothing from more (16 costs on the 3x3 conv); GPUs
+  // get 64-invocation workgroups.
+  uint32_t LN = 1;
+  while (LN < 8 && LN * TN4 < cout4) LN *= 2;
+  const uint32_t LM = opt.device->isCpu() ? 8 : 64 / LN;
   bool shared = opt.useSharedMemory;
-  const uint64_t sharedBytes = (uint64_t(LY) * TM * BK4 + uint64_t(BK4) * 4 * LX * TN4) * 16;
+  const uint64_t sharedBytes = (uint64_t(LM) * TM * BK4 + uint64_t(BK4) * 4 * LN * TN4) * 16;
   if (sharedBytes > opt.device->maxComputeSharedMemorySize) shared = false;
 
   NodeKernels k;
@@ -80,7 +84,7 @@ NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeom
 
   KernelDispatch d;
   d.pipeline.shader = "conv_gemm";
-  d.pipeline.spec = {LX, LY, TM, TN4,
+  d.pipeline.spec = {LM, LN, TM, TN4,
                      static_cast<uint32_t>(g.w.h), static_cast<uint32_t>(g.w.w),
                      static_cast<uint32_t>(p.strideH), static_cast<uint32_t>(p.strideW),
                      static_cast<uint32_t>(p.padH), static_cast<uint32_t>(p.padW),
@@ -96,8 +100,8 @@ NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeom
             static_cast<uint32_t>(g.y.h), static_cast<uint32_t>(g.y.w), static_cast<uint32_t>(g.y.c),
             static_cast<uint32_t>(cout4), static_cast<uint32_t>(M), bitsOf(attrs.act.alpha)};
   d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-  d.groups[0] = static_cast<uint32_t>(ceilDiv(cout4, LX * TN4));
-  d.groups[1] = static_cast<uint32_t>(ceilDiv(M, LY * TM));
+  d.groups[0] = static_cast<uint32_t>(ceilDiv(M, LM * TM));
+  d.groups[1] = static_cast<uint32_t>(ceilDiv(cout4, LN * TN4));
   d.groups[2] = static_cast<uint32_t>(g.y.n);
   checkGroups(node.name, d.groups, *opt.device);
   k.dispatches.push_back(std::move(d));
