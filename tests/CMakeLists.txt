@@ -1,1 +1,30 @@
+find_package(doctest REQUIRED)
+include(doctest)
 
+add_executable(cogstereo_tests
+  main.cpp
+  test_device.cpp
+  test_allocator.cpp
+  test_memory_plan.cpp
+  test_elementwise.cpp
+  test_conv2d.cpp
+  test_linear.cpp
+  test_graph.cpp
+  test_errors.cpp
+  test_determinism.cpp
+  test_pipeline_cache.cpp
+)
+target_link_libraries(cogstereo_tests PRIVATE cogstereo doctest::doctest)
+target_include_directories(cogstereo_tests PRIVATE ${CMAKE_SOURCE_DIR}/runtime)
+# The references in the tests must round like lavapipe: no fused multiply-add.
+target_compile_options(cogstereo_tests PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
+
+# Runs a fixed graph and writes its output bits, for the LP_NUM_THREADS comparison.
+add_executable(graph_digest tools/graph_digest.cpp)
+target_link_libraries(graph_digest PRIVATE cogstereo)
+target_compile_definitions(cogstereo_tests PRIVATE GRAPH_DIGEST_PATH="$<TARGET_FILE:graph_digest>")
+add_dependencies(cogstereo_tests graph_digest)
+
+# Every test case is its own ctest test; all of them run with the validation layer on, and
+# a test fails on any validation message (see main.cpp).
+doctest_discover_tests(cogstereo_tests PROPERTIES ENVIRONMENT "COGSTEREO_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")

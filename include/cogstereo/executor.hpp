@@ -20,8 +20,11 @@ struct CompileOptions {
   bool warmup = true;    // one small dispatch per pipeline at compile (lavapipe JITs at first use)
   // Force the shared-memory kernels on or off; unset: DeviceInfo::preferSharedMemory().
   std::optional<bool> useSharedMemory;
-  // Largest block the activation memory plan may use; 0: the device's binding limits decide.
+  // Largest block the activation memory plan may use; 0: maxMemoryAllocationSize.
   uint64_t maxArenaBytes = 0;
+  // Fill all activation memory with NaN before every run, so that a kernel which skips an
+  // element, or reads one before it is written, cannot go unnoticed (tests, conformance).
+  bool poisonMemory = false;
 };
 
 // Where each intermediate tensor lives: tensors whose lifetimes do not overlap may share bytes.

@@ -45,6 +45,7 @@ struct Executor::Impl {
   std::vector<Graph::Node> nodes;
   std::vector<double> nodeFlops;
   bool profile = false;
+  bool poison = false;
 
   MemoryPlan plan;
   std::vector<vk::Allocation> arenas;
@@ -185,6 +186,7 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   tensors = graph.tensors();
   nodes = graph.nodes();
   profile = options.profile && ctx.info.timestamps;
+  poison = options.poisonMemory;
   tensorRange.assign(tensors.size(), {});
   if (nodes.empty() && graph.outputs().empty()) throw Error(ErrorKind::InvalidArgument, "the graph has no nodes and no outputs");
 
@@ -348,6 +350,9 @@ void Executor::Impl::record() {
   vk::Recorder rec(cmd);
   rec.begin();
   if (queries) rec.resetQueries(queries, static_cast<uint32_t>(nodes.size() + 1));
+  constexpr uint32_t kQuietNaN = 0x7fc00000u;
+  if (poison)
+    for (const auto& a : arenas) rec.fill({a.buffer, a.offset, a.size}, kQuietNaN);
   for (const IoSlot& in : inputs)
     if (tensorRange[in.tensor].size) rec.copy({staging.buffer, staging.offset + in.stagingOffset, in.bytes}, tensorRange[in.tensor]);
   if (queries) rec.timestamp(queries, 0);

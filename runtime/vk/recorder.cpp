@@ -60,6 +60,12 @@ void Recorder::copy(const BufferRange& src, const BufferRange& dst) {
   vkCmdCopyBuffer(cmd_, src.buffer, dst.buffer, 1, &region);
 }
 
+void Recorder::fill(const BufferRange& dst, uint32_t word) {
+  const BufferRange writes[] = {dst};
+  sync(VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, {}, writes);
+  vkCmdFillBuffer(cmd_, dst.buffer, dst.offset, dst.size, word);
+}
+
 void Recorder::dispatch(const Pipeline& pipeline, VkDescriptorSet set, const void* push, const uint32_t groups[3],
                         std::span<const BufferRange> reads, std::span<const BufferRange> writes) {
   sync(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT, VK_ACCESS_SHADER_WRITE_BIT, reads, writes);

@@ -26,6 +26,7 @@ class Recorder {
 
   void begin();
   void copy(const BufferRange& src, const BufferRange& dst);
+  void fill(const BufferRange& dst, uint32_t word);
   void dispatch(const Pipeline& pipeline, VkDescriptorSet set, const void* push, const uint32_t groups[3],
                 std::span<const BufferRange> reads, std::span<const BufferRange> writes);
   void resetQueries(VkQueryPool pool, uint32_t count);

@@ -1,0 +1,109 @@
+// Whole graphs: device against the CPU reference run, record once and run many, memory plan.
+#include <doctest/doctest.h>
+
+#include "graph/memory_plan.hpp"
+#include "ops/reference.hpp"
+#include "test_util.hpp"
+#include "tools/sample_graph.hpp"
+
+using namespace testutil;
+
+TEST_CASE("the sample graph matches the reference run, stage by stage outputs") {
+  const Graph g = buildSampleGraph();
+  Executor exec(context(), g, poisoned());
+  const HostTensor image = randomTensor(sampleInputShape(), 21);
+  const auto out = exec.run({{"image", image}});
+  const auto ref = cogstereo::ops::referenceRun(g, {{"image", image}});
+  REQUIRE(out.size() == 2);
+  for (const auto& [name, t] : ref) {
+    CAPTURE(name);
+    const Comparison cmp = compare(out.at(name), t, {1e-5, 1e-5});
+    CHECK_MESSAGE(cmp.violations == 0, cmp.str());
+  }
+}
+
+TEST_CASE("a compiled graph runs many times: same inputs give the same bits, new inputs new results") {
+  const Graph g = buildSampleGraph();
+  Executor exec(context(), g, poisoned());
+  const HostTensor a = randomTensor(sampleInputShape(), 1), b = randomTensor(sampleInputShape(), 2);
+  const auto ra1 = exec.run({{"image", a}});
+  const auto rb = exec.run({{"image", b}});
+  const auto ra2 = exec.run({{"image", a}});
+  CHECK(sameBits(ra1.at("features"), ra2.at("features")));
+  CHECK(sameBits(ra1.at("gate"), ra2.at("gate")));
+  CHECK(mismatches(ra1.at("features"), rb.at("features")) > 0);
+  const auto refB = cogstereo::ops::referenceRun(g, {{"image", b}});
+  CHECK(compare(rb.at("features"), refB.at("features"), {1e-5, 1e-5}).violations == 0);
+}
+
+TEST_CASE("the executor's memory plan aliases dead tensors and never overlaps live ones") {
+  // A chain of 12 same-sized layers: with aliasing two or three buffers suffice.
+  Graph g;
+  auto x = g.input("x", {1, 16, 20, 20});
+  TensorRef t = x;
+  for (int i = 0; i < 12; ++i)
+    t = g.conv2d(t, g.constant("w" + std::to_string(i), randomTensor({16, 16, 3, 3}, i, -0.2f, 0.2f)), std::nullopt,
+                 {.padH = 1, .padW = 1}, {Activation::ReLU});
+  g.output("y", t);
+  Executor exec(context(), g, poisoned());
+  const MemoryPlan& plan = exec.memoryPlan();
+  CHECK(cogstereo::graph::planIsSound(plan));
+  CHECK(plan.slots.size() == 13);
+  CHECK(plan.totalBytes() <= plan.unaliasedBytes() * 3 / 13);
+  const HostTensor in = randomTensor({1, 16, 20, 20}, 3);
+  const Comparison cmp = compare(exec.run({{"x", in}}).at("y"), cogstereo::ops::referenceRun(g, {{"x", in}}).at("y"),
+                                 {1e-5, 1e-5});
+  CHECK_MESSAGE(cmp.violations == 0, cmp.str());
+}
+
+TEST_CASE("activation memory split across arenas still computes the same result") {
+  const Graph g = buildSampleGraph();
+  CompileOptions small = poisoned();
+  small.maxArenaBytes = 64 << 10;  // far below the graph's need: forces several arenas
+  Executor split(context(), g, small);
+  Executor whole(context(), g, poisoned());
+  CHECK(split.memoryPlan().arenaBytes.size() > 1);
+  CHECK(cogstereo::graph::planIsSound(split.memoryPlan()));
+  const HostTensor image = randomTensor(sampleInputShape(), 8);
+  CHECK(sameBits(split.run({{"image", image}}).at("features"), whole.run({{"image", image}}).at("features")));
+}
+
+TEST_CASE("an input can be an output, and unused inputs are accepted") {
+  Graph g;
+  auto a = g.input("a", {1, 5, 2, 3});
+  g.input("unused", {1, 1, 1, 1});
+  g.output("same", a);
+  g.output("relu", g.activation(a, {Activation::ReLU}));
+  Executor exec(context(), g, poisoned());
+  const HostTensor in = randomTensor({1, 5, 2, 3}, 1);
+  const auto out = exec.run({{"a", in}, {"unused", HostTensor({1, 1, 1, 1})}});
+  CHECK(sameBits(out.at("same"), in));
+  CHECK(mismatches(out.at("relu"), cogstereo::ops::referenceActivation(in, {Activation::ReLU})) == 0);
+}
+
+TEST_CASE("profiling reports one timing per node") {
+  const Graph g = buildSampleGraph();
+  CompileOptions o;
+  o.profile = true;
+  Executor exec(context(), g, o);
+  exec.run({{"image", randomTensor(sampleInputShape(), 1)}});
+  if (!context().device().timestamps) {
+    CHECK(exec.lastTimings().empty());
+    return;
+  }
+  REQUIRE(exec.lastTimings().size() == g.nodes().size());
+  for (const auto& t : exec.lastTimings()) CHECK(t.ms >= 0.0);
+  CHECK(exec.lastTimings()[0].node == "stem");
+  CHECK(exec.lastTimings()[0].gflop > 0.0);
+}
+
+TEST_CASE("identical node configurations share one pipeline") {
+  Graph g;
+  auto x = g.input("x", {1, 8, 6, 6});
+  auto a = g.activation(x, {Activation::ReLU});
+  auto b = g.activation(a, {Activation::ReLU});
+  auto c = g.activation(b, {Activation::Sigmoid});
+  g.output("y", c);
+  Executor exec(context(), g);
+  CHECK(exec.pipelineCount() == 2);
+}

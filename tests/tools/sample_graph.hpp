@@ -1,0 +1,44 @@
+#pragma once
+// A small graph with one node of every kernel family and a shape of every kind (padding
+// lanes, strides, broadcast), shared by the graph tests and the digest tool.
+#include <random>
+
+#include "cogstereo/graph.hpp"
+
+namespace testutil {
+
+inline cogstereo::HostTensor sampleTensor(cogstereo::Shape s, uint32_t seed, float scale) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-scale, scale);
+  cogstereo::HostTensor t(s);
+  for (float& v : t.data) v = u(rng);
+  return t;
+}
+
+inline cogstereo::Shape sampleInputShape() { return {1, 3, 30, 42}; }
+
+inline cogstereo::Graph buildSampleGraph() {
+  using namespace cogstereo;
+  Graph g;
+  auto x = g.input("image", sampleInputShape());
+  auto stem = g.conv2d(x, g.constant("stem.w", sampleTensor({18, 3, 3, 3}, 1, 0.4f)),
+                       g.constant("stem.b", sampleTensor({1, 18, 1, 1}, 2, 0.1f)),
+                       {.strideH = 2, .strideW = 2, .padH = 1, .padW = 1}, {Activation::ReLU6}, "stem");
+  auto dw = g.conv2d(stem, g.constant("dw.w", sampleTensor({18, 1, 3, 3}, 3, 0.4f)), std::nullopt,
+                     {.padH = 1, .padW = 1, .groups = 18}, {Activation::ReLU6}, "dw");
+  auto pw = g.conv2d(dw, g.constant("pw.w", sampleTensor({18, 18, 1, 1}, 4, 0.3f)), std::nullopt, {}, {}, "pw");
+  auto res = g.add(pw, stem, "residual");
+  auto gate = g.activation(g.conv2d(res, g.constant("gate.w", sampleTensor({1, 18, 1, 1}, 5, 0.3f)), std::nullopt, {},
+                                    {}, "gate_conv"),
+                           {Activation::Sigmoid}, "gate");
+  auto gated = g.mul(res, gate, "gated");  // one channel broadcast over 18
+  auto scale = g.mul(gated, g.constant("layer_scale", sampleTensor({1, 18, 1, 1}, 6, 1.0f)), "layer_scale");
+  auto mlp = g.conv2d(scale, g.constant("mlp.w", sampleTensor({40, 18, 1, 1}, 7, 0.3f)),
+                      g.constant("mlp.b", sampleTensor({1, 40, 1, 1}, 8, 0.1f)), {}, {Activation::GELU}, "mlp");
+  auto out = g.activation(mlp, {Activation::Tanh}, "tanh");
+  g.output("features", out);
+  g.output("gate", gate);
+  return g;
+}
+
+}  // namespace testutil
