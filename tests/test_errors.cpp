@@ -36,7 +36,9 @@ TEST_CASE("a tensor too large for one binding is rejected at compile, naming ten
   } catch (const Error& e) {
     CHECK(e.kind() == ErrorKind::Unsupported);
     const std::string msg = e.what();
-    CHECK(msg.find("node 'relu' writes tensor 'relu:out' (" + big.str() + ")") != std::string::npos);
+    std::string expected = "node 'relu' writes tensor 'relu:out' (";
+    expected += big.str();
+    CHECK(msg.find(expected) != std::string::npos);
     CHECK(msg.find("(maxStorageBufferRange)") != std::string::npos);
     CHECK(msg.find(std::to_string(dev.maxStorageBufferRange)) != std::string::npos);
   }

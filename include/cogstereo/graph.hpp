@@ -102,7 +102,7 @@ class Graph {
   std::vector<Node> nodes_;
   std::map<std::string, int> outputs_;
   std::map<int, HostTensor> constants_;
-  std::map<std::string, int> names_;  // tensor and node names, to keep them unique
+  std::map<std::string, int> names_;  // tensor names; a node's output is "<node>:out", so node names are unique too
 };
 
 }  // namespace cogstereo

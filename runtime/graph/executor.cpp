@@ -188,7 +188,6 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   profile = options.profile && ctx.info.timestamps;
   poison = options.poisonMemory;
   tensorRange.assign(tensors.size(), {});
-  if (nodes.empty() && graph.outputs().empty()) throw Error(ErrorKind::InvalidArgument, "the graph has no nodes and no outputs");
 
   for (size_t t = 0; t < tensors.size(); ++t)
     if (tensors[t].kind == TensorKind::Input) inputs.push_back({tensors[t].name, static_cast<int>(t), tensors[t].shape});

@@ -38,6 +38,17 @@ std::vector<float> packBias(const Graph& graph, const Graph::Node& node, int64_t
   return bias;
 }
 
+// Both conv kernels read the input, the prepared weights (0) and bias (1) through texel
+// buffers and write the output.
+void bindInputWeightsBiasOutput(const Graph::Node& node, KernelDispatch& d) {
+  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
+                         vk::BindingType::StorageBuffer};
+  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
+                {KernelBinding::Source::Prepared, 0, false},
+                {KernelBinding::Source::Prepared, 1, false},
+                {KernelBinding::Source::Tensor, node.output, true}};
+}
+
 void checkIndexRange(const std::string& node, const char* what, int64_t texels) {
   if (texels > INT32_MAX)
     throw Error(ErrorKind::Unsupported, node + ": the " + what + " has " + str(texels) +
@@ -90,12 +101,7 @@ NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeom
                      static_cast<uint32_t>(p.padH), static_cast<uint32_t>(p.padW),
                      static_cast<uint32_t>(p.dilationH), static_cast<uint32_t>(p.dilationW),
                      static_cast<uint32_t>(attrs.act.kind), shared, BK4};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
-                         vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
-                {KernelBinding::Source::Prepared, 0, false},
-                {KernelBinding::Source::Prepared, 1, false},
-                {KernelBinding::Source::Tensor, node.output, true}};
+  bindInputWeightsBiasOutput(node, d);
   d.push = {static_cast<uint32_t>(g.x.h), static_cast<uint32_t>(g.x.w), static_cast<uint32_t>(cin4),
             static_cast<uint32_t>(g.y.h), static_cast<uint32_t>(g.y.w), static_cast<uint32_t>(g.y.c),
             static_cast<uint32_t>(cout4), static_cast<uint32_t>(M), bitsOf(attrs.act.alpha)};
@@ -138,12 +144,7 @@ NodeKernels planDirect(const Graph& graph, const Graph::Node& node, const ConvGe
                      static_cast<uint32_t>(p.padH), static_cast<uint32_t>(p.padW),
                      static_cast<uint32_t>(p.dilationH), static_cast<uint32_t>(p.dilationW),
                      static_cast<uint32_t>(attrs.act.kind), depthwise};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
-                         vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
-                {KernelBinding::Source::Prepared, 0, false},
-                {KernelBinding::Source::Prepared, 1, false},
-                {KernelBinding::Source::Tensor, node.output, true}};
+  bindInputWeightsBiasOutput(node, d);
   foldGroups(ceilDiv(total, kLocal), *opt.device, d.groups, node.name);
   d.push = {static_cast<uint32_t>(g.x.h), static_cast<uint32_t>(g.x.w), static_cast<uint32_t>(channels4(g.x)),
             static_cast<uint32_t>(g.y.h), static_cast<uint32_t>(g.y.w), static_cast<uint32_t>(g.y.c),
