@@ -21,7 +21,8 @@ cogstereo_embed_shaders(cogstereo_shaders ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
 
 # -ffp-contract=off: the C++ references must round a*b+c twice, as lavapipe does, so that
 # exact comparisons against the shaders are meaningful (../shared/design.md §2).
-set(COGSTEREO_WARNINGS -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+# -Wno-restrict: GCC 12 reports false positives inside std::string's operator+ (GCC bug 105329).
+set(COGSTEREO_WARNINGS -Wall -Wextra -Wpedantic -Wno-missing-field-initializers -Wno-restrict)
 set(COGSTEREO_FP -ffp-contract=off)
 
 add_library(cogstereo
@@ -41,6 +42,10 @@ add_library(cogstereo
   runtime/ops/elementwise_ref.cpp
   runtime/ops/conv2d.cpp
   runtime/ops/conv2d_ref.cpp
+  runtime/weights/json.cpp
+  runtime/weights/weight_store.cpp
+  runtime/weights/batchnorm_fold.cpp
+  runtime/weights/safetensors_writer.cpp
 )
 target_include_directories(cogstereo
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -13,6 +13,7 @@ add_executable(cogstereo_tests
   test_errors.cpp
   test_determinism.cpp
   test_pipeline_cache.cpp
+  test_weights.cpp
 )
 target_link_libraries(cogstereo_tests PRIVATE cogstereo doctest::doctest)
 target_include_directories(cogstereo_tests PRIVATE ${CMAKE_SOURCE_DIR}/runtime)

@@ -1,7 +1,9 @@
 #pragma once
-// The whole public API: a Context (device), HostTensors, a Graph and the Executor that runs it.
+// The whole public API: a Context (device), HostTensors, a Graph and the Executor that runs it,
+// and the WeightStore that reads converted checkpoints.
 #include "cogstereo/context.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/executor.hpp"
 #include "cogstereo/graph.hpp"
 #include "cogstereo/tensor.hpp"
+#include "cogstereo/weights.hpp"

@@ -1,0 +1,31 @@
+#pragma once
+// A small strict JSON parser for safetensors headers: objects, arrays, strings, numbers,
+// true/false/null. Rejects trailing data, duplicate object keys and nesting past a limit,
+// and reports the byte offset of the first error.
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace cogstereo::json {
+
+struct Value {
+  enum class Type { Null, Bool, Number, String, Array, Object };
+  Type type = Type::Null;
+  bool boolean = false;
+  double number = 0.0;
+  bool isInteger = false;  // the literal had no fraction or exponent
+  int64_t integer = 0;     // valid when isInteger and it fits
+  std::string string;
+  std::vector<Value> array;
+  std::vector<std::pair<std::string, Value>> object;  // in file order
+
+  const Value* find(std::string_view key) const;
+};
+
+// Throws cogstereo::Error (InvalidArgument) with "offset N: what was wrong".
+Value parse(std::string_view text);
+
+}  // namespace cogstereo::json
