@@ -40,6 +40,7 @@ layout(push_constant) uniform Push {
   int outH, outW, cout, cout4;
   int M;  // outH * outW
   float alpha;
+  int zFold;  // gl_WorkGroupID.z = batch * zFold + f: M tiles beyond the x limit continue in f
 } p;
 
 // A 1x1, stride-1, unpadded layer (every linear layer) never reads outside the input.
@@ -48,17 +49,19 @@ const bool POINTWISE = KH == 1 && KW == 1 && SH == 1 && SW == 1 && PH == 0 && PW
 // x in SIMD lanes, so x stays a multiple of 8 whatever the layer's width.
 const int LM = int(gl_WorkGroupSize.x);
 const int LN = int(gl_WorkGroupSize.y);
-shared vec4 sA[LM * TM * BK4];
-shared vec4 sB[BK4 * 4 * LN * TN4];
+// Sized 1 when unused, so devices with little shared memory still accept the kernel.
+shared vec4 sA[USE_SHARED ? LM * TM * BK4 : 1];
+shared vec4 sB[USE_SHARED ? BK4 * 4 * LN * TN4 : 1];
 
 void main() {
   const int lm = int(gl_LocalInvocationID.x);
   const int ln = int(gl_LocalInvocationID.y);
-  const int tileM = int(gl_WorkGroupID.x) * LM * TM;
+  const int mTile = int(gl_WorkGroupID.x) + int(gl_WorkGroupID.z % p.zFold) * int(gl_NumWorkGroups.x);
+  const int tileM = mTile * LM * TM;
   const int tileN4 = int(gl_WorkGroupID.y) * LN * TN4;
   const int mBase = tileM + lm * TM;
   const int n4Base = tileN4 + ln * TN4;
-  const int batch = int(gl_WorkGroupID.z);
+  const int batch = int(gl_WorkGroupID.z) / p.zFold;
   const int inPlane = p.inH * p.inW;
   const int xOff = batch * p.cin4 * inPlane;
 

@@ -2,6 +2,8 @@
 // The Executor compiles a Graph for one Context: it plans memory, uploads constants, creates
 // every pipeline and descriptor set, warms each pipeline up and records one command buffer.
 // run() then only copies inputs in, submits once and copies outputs out.
+// The Context must outlive its Executors. One Executor is used by one thread at a time;
+// Executors of one Context may run on different threads (the queue is locked).
 #include <cstdint>
 #include <map>
 #include <memory>

@@ -56,6 +56,7 @@ struct Executor::Impl {
 
   std::vector<VkBufferView> views;
   VkDescriptorPool pool = VK_NULL_HANDLE;
+  VkCommandPool commandPool = VK_NULL_HANDLE;  // per executor: executors may record on different threads
   std::vector<Step> steps;
   std::set<const vk::Pipeline*> pipelines;
   VkCommandBuffer cmd = VK_NULL_HANDLE;
@@ -77,7 +78,8 @@ struct Executor::Impl {
 
 Executor::Impl::~Impl() {
   VkDevice dev = ctx.device;
-  if (cmd) vkFreeCommandBuffers(dev, ctx.commandPool, 1, &cmd);
+  if (cmd) vkFreeCommandBuffers(dev, commandPool, 1, &cmd);
+  if (commandPool) vkDestroyCommandPool(dev, commandPool, nullptr);
   if (queries) vkDestroyQueryPool(dev, queries, nullptr);
   if (pool) vkDestroyDescriptorPool(dev, pool, nullptr);
   for (VkBufferView v : views) vkDestroyBufferView(dev, v, nullptr);
@@ -142,7 +144,7 @@ void Executor::Impl::uploadWeights(const std::vector<std::vector<float>>& blobs,
   constexpr VkDeviceSize kChunk = 64ull << 20;
   vk::Allocation chunk = ctx.allocator->allocate(kChunk, vk::MemoryUsage::Staging, "weight upload staging");
   VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = ctx.commandPool;
+  ai.commandPool = commandPool;
   ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
   ai.commandBufferCount = 1;
   VkCommandBuffer upload = VK_NULL_HANDLE;
@@ -162,11 +164,11 @@ void Executor::Impl::uploadWeights(const std::vector<std::vector<float>>& blobs,
       }
     }
   } catch (...) {
-    vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &upload);
+    vkFreeCommandBuffers(ctx.device, commandPool, 1, &upload);
     ctx.allocator->free(chunk);
     throw;
   }
-  vkFreeCommandBuffers(ctx.device, ctx.commandPool, 1, &upload);
+  vkFreeCommandBuffers(ctx.device, commandPool, 1, &upload);
   ctx.allocator->free(chunk);
 }
 
@@ -185,6 +187,10 @@ VkBufferView Executor::Impl::texelView(const vk::BufferRange& r) {
 void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) {
   tensors = graph.tensors();
   nodes = graph.nodes();
+  VkCommandPoolCreateInfo cpci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  cpci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  cpci.queueFamilyIndex = ctx.queueFamily;
+  VK_CHECK(vkCreateCommandPool(ctx.device, &cpci, nullptr, &commandPool));
   profile = options.profile && ctx.info.timestamps;
   poison = options.poisonMemory;
   tensorRange.assign(tensors.size(), {});
@@ -316,7 +322,7 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
     }
 
   VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = ctx.commandPool;
+  ai.commandPool = commandPool;
   ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
   ai.commandBufferCount = 1;
   VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &cmd));

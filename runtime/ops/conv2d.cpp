@@ -76,10 +76,12 @@ NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeom
   // get 64-invocation workgroups.
   uint32_t LN = 1;
   while (LN < 8 && LN * TN4 < cout4) LN *= 2;
-  const uint32_t LM = opt.device->isCpu() ? 8 : 64 / LN;
-  bool shared = opt.useSharedMemory;
-  const uint64_t sharedBytes = (uint64_t(LM) * TM * BK4 + uint64_t(BK4) * 4 * LN * TN4) * 16;
-  if (sharedBytes > opt.device->maxComputeSharedMemorySize) shared = false;
+  uint32_t LM = opt.device->isCpu() ? 8 : 64 / LN;
+  const bool shared = opt.useSharedMemory;
+  // Shared tiles stay within the device limit by shrinking the pixel block count (LM).
+  if (shared)
+    while (LM > 8 && (uint64_t(LM) * TM * BK4 + uint64_t(BK4) * 4 * LN * TN4) * 16 > opt.device->maxComputeSharedMemorySize)
+      LM /= 2;
 
   NodeKernels k;
   // Weights: texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4, lane = input channel % 4.
@@ -102,14 +104,19 @@ NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeom
                      static_cast<uint32_t>(p.dilationH), static_cast<uint32_t>(p.dilationW),
                      static_cast<uint32_t>(attrs.act.kind), shared, BK4};
   bindInputWeightsBiasOutput(node, d);
+  // Pixel tiles beyond the device's x limit (65535 on many devices: 4 M pixels) fold into z.
+  const int64_t mTiles = ceilDiv(M, LM * TM);
+  const int64_t maxX = opt.device->maxComputeWorkGroupCount[0];
+  const int64_t zFold = ceilDiv(mTiles, maxX);
+  d.groups[0] = static_cast<uint32_t>(ceilDiv(mTiles, zFold));
+  d.groups[1] = static_cast<uint32_t>(ceilDiv(cout4, LN * TN4));
+  d.groups[2] = static_cast<uint32_t>(g.y.n * zFold);
+  checkGroups(node.name, d.groups, *opt.device);
   d.push = {static_cast<uint32_t>(g.x.h), static_cast<uint32_t>(g.x.w), static_cast<uint32_t>(cin4),
             static_cast<uint32_t>(g.y.h), static_cast<uint32_t>(g.y.w), static_cast<uint32_t>(g.y.c),
-            static_cast<uint32_t>(cout4), static_cast<uint32_t>(M), bitsOf(attrs.act.alpha)};
+            static_cast<uint32_t>(cout4), static_cast<uint32_t>(M), bitsOf(attrs.act.alpha),
+            static_cast<uint32_t>(zFold)};
   d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-  d.groups[0] = static_cast<uint32_t>(ceilDiv(M, LM * TM));
-  d.groups[1] = static_cast<uint32_t>(ceilDiv(cout4, LN * TN4));
-  d.groups[2] = static_cast<uint32_t>(g.y.n);
-  checkGroups(node.name, d.groups, *opt.device);
   k.dispatches.push_back(std::move(d));
   return k;
 }

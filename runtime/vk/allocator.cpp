@@ -68,10 +68,20 @@ int Allocator::createBlock(VkDeviceSize size, MemoryUsage usage, const std::stri
     throw Error(ErrorKind::OutOfMemory, "out of device memory: a block of " + mib(size) + " for " + what + " failed (" +
                                             resultName(r) + ")");
   }
-  VK_CHECK(vkBindBufferMemory(device_, block->buffer, block->memory, 0));
-  if (memory_.memoryTypes[mai.memoryTypeIndex].propertyFlags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) {
+  VkResult bound = vkBindBufferMemory(device_, block->buffer, block->memory, 0);
+  if (bound != VK_SUCCESS) {
+    destroyBlock(*block);
+    check(bound, "vkBindBufferMemory");
+  }
+  // Only coherent memory is written through the mapping; other memory goes through staging.
+  const VkMemoryPropertyFlags flags = memory_.memoryTypes[mai.memoryTypeIndex].propertyFlags;
+  if ((flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) && (flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT)) {
     void* p = nullptr;
-    VK_CHECK(vkMapMemory(device_, block->memory, 0, VK_WHOLE_SIZE, 0, &p));
+    const VkResult mapped = vkMapMemory(device_, block->memory, 0, VK_WHOLE_SIZE, 0, &p);
+    if (mapped != VK_SUCCESS) {
+      destroyBlock(*block);
+      check(mapped, "vkMapMemory");
+    }
     block->mapped = static_cast<char*>(p);
   }
   block->freeRanges[0] = size;

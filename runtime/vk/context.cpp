@@ -178,7 +178,7 @@ size_t chooseDevice(const std::vector<DeviceInfo>& devices, const std::string& r
     return best;
   }
   if (std::all_of(request.begin(), request.end(), [](unsigned char c) { return std::isdigit(c); })) {
-    const unsigned long index = std::stoul(request);
+    const unsigned long index = request.size() > 6 ? devices.size() : std::stoul(request);
     if (index >= devices.size())
       throw Error(ErrorKind::InvalidArgument, "device index " + request + " is out of range; available devices: " +
                                                   describeDevices(devices));
@@ -213,7 +213,6 @@ Context::Impl::~Impl() {
   if (pipelineCache) pipelineCache->save();
   pipelineCache.reset();
   allocator.reset();
-  if (commandPool) vkDestroyCommandPool(device, commandPool, nullptr);
   if (device) vkDestroyDevice(device, nullptr);
   if (messenger) {
     auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
@@ -230,7 +229,11 @@ void Context::Impl::submitAndWait(VkCommandBuffer cmd) {
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   si.commandBufferCount = 1;
   si.pCommandBuffers = &cmd;
-  VkResult r = vkQueueSubmit(queue, 1, &si, fence);
+  VkResult r;
+  {
+    std::lock_guard lock(queueMutex);
+    r = vkQueueSubmit(queue, 1, &si, fence);
+  }
   if (r == VK_SUCCESS) r = vkWaitForFences(device, 1, &fence, VK_TRUE, std::numeric_limits<uint64_t>::max());
   vkDestroyFence(device, fence, nullptr);
   vk::check(r, "vkQueueSubmit/vkWaitForFences");
@@ -280,10 +283,6 @@ Context::Context(const ContextOptions& options) : impl_(std::make_unique<Impl>()
   VK_CHECK(vkCreateDevice(s.physical, &dci, nullptr, &s.device));
   vkGetDeviceQueue(s.device, s.queueFamily, 0, &s.queue);
 
-  VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-  pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-  pci.queueFamilyIndex = s.queueFamily;
-  VK_CHECK(vkCreateCommandPool(s.device, &pci, nullptr, &s.commandPool));
 
   s.allocator = std::make_unique<vk::Allocator>(s.physical, s.device, s.info);
   s.pipelineCache = std::make_unique<vk::PersistentPipelineCache>(s.device, s.info, options.pipelineCacheDir);

@@ -24,10 +24,10 @@ struct Context::Impl {
   VkDevice device = VK_NULL_HANDLE;
   VkQueue queue = VK_NULL_HANDLE;
   uint32_t queueFamily = 0;
-  VkCommandPool commandPool = VK_NULL_HANDLE;
   DeviceInfo info;
   bool validation = false;
 
+  std::mutex queueMutex;  // vkQueueSubmit needs external synchronisation
   mutable std::mutex messagesMutex;
   std::vector<std::string> messages;
 

@@ -71,8 +71,13 @@ DeviceInfo readDeviceInfo(VkPhysicalDevice physical, uint32_t index) {
   VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
   VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
   VkPhysicalDeviceMaintenance3Properties maint3{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
-  subgroup.pNext = &driver;
-  driver.pNext = &maint3;
+  VkPhysicalDeviceProperties basic{};
+  vkGetPhysicalDeviceProperties(physical, &basic);
+  // Driver properties and float16 features are core in 1.2; chaining them on a 1.1 device
+  // would be an invalid pNext chain.
+  const bool vulkan12 = basic.apiVersion >= VK_API_VERSION_1_2;
+  subgroup.pNext = &maint3;
+  if (vulkan12) maint3.pNext = &driver;
   VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
   props.pNext = &subgroup;
   vkGetPhysicalDeviceProperties2(physical, &props);
@@ -86,9 +91,11 @@ DeviceInfo readDeviceInfo(VkPhysicalDevice physical, uint32_t index) {
   info.apiVersion = p.apiVersion;
   info.driverVersion = p.driverVersion;
   std::memcpy(info.pipelineCacheUuid, p.pipelineCacheUUID, sizeof(info.pipelineCacheUuid));
-  info.driverId = driver.driverID;
-  info.driverName = driver.driverName;
-  info.driverInfo = driver.driverInfo;
+  if (vulkan12) {
+    info.driverId = driver.driverID;
+    info.driverName = driver.driverName;
+    info.driverInfo = driver.driverInfo;
+  }
 
   info.maxStorageBufferRange = l.maxStorageBufferRange;
   info.maxTexelBufferElements = l.maxTexelBufferElements;
@@ -112,7 +119,7 @@ DeviceInfo readDeviceInfo(VkPhysicalDevice physical, uint32_t index) {
 
   VkPhysicalDevice16BitStorageFeatures storage16{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_16BIT_STORAGE_FEATURES};
   VkPhysicalDeviceShaderFloat16Int8Features f16{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_FLOAT16_INT8_FEATURES};
-  storage16.pNext = &f16;
+  if (vulkan12) storage16.pNext = &f16;
   VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
   features.pNext = &storage16;
   vkGetPhysicalDeviceFeatures2(physical, &features);

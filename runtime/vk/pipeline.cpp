@@ -77,7 +77,10 @@ std::unique_ptr<Pipeline> PipelineRegistry::create(const PipelineDesc& desc) {
   plci.pSetLayouts = &p->setLayout;
   plci.pushConstantRangeCount = desc.pushBytes ? 1 : 0;
   plci.pPushConstantRanges = &range;
-  VK_CHECK(vkCreatePipelineLayout(device_, &plci, nullptr, &p->layout));
+  if (VkResult r = vkCreatePipelineLayout(device_, &plci, nullptr, &p->layout); r != VK_SUCCESS) {
+    vkDestroyDescriptorSetLayout(device_, p->setLayout, nullptr);
+    check(r, "vkCreatePipelineLayout");
+  }
 
   std::vector<VkSpecializationMapEntry> entries(desc.spec.size());
   for (size_t i = 0; i < entries.size(); ++i)

@@ -86,8 +86,9 @@ void Recorder::end() {
   if (!pendingWrites_.empty()) {
     VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
     mb.srcAccessMask = kWorkAccess;
-    mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-    vkCmdPipelineBarrier(cmd_, kWorkStages, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, nullptr, 0, nullptr);
+    mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT | kWorkAccess;
+    vkCmdPipelineBarrier(cmd_, kWorkStages, VK_PIPELINE_STAGE_HOST_BIT | kWorkStages, 0, 1, &mb, 0, nullptr, 0,
+                         nullptr);
     ++barriers_;
   }
   VK_CHECK(vkEndCommandBuffer(cmd_));

@@ -31,7 +31,8 @@ class Recorder {
                 std::span<const BufferRange> reads, std::span<const BufferRange> writes);
   void resetQueries(VkQueryPool pool, uint32_t count);
   void timestamp(VkQueryPool pool, uint32_t query);
-  // Makes every pending write visible to the host (results read after the fence) and ends.
+  // Makes every pending write visible to the host (results read after the fence) and to the
+  // commands of later submissions (weights uploaded in one, read in the next), and ends.
   void end();
 
   size_t barrierCount() const { return barriers_; }

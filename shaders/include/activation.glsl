@@ -33,7 +33,9 @@ vec4 activate(vec4 v, int act, float alpha) {
   if (act == ACT_RELU6) return clamp(v, vec4(0.0), vec4(6.0));
   if (act == ACT_LEAKY_RELU) return mix(v, v * alpha, lessThan(v, vec4(0.0)));
   if (act == ACT_SIGMOID) return 1.0 / (1.0 + exp(-v));
-  if (act == ACT_TANH) return tanh(v);
+  // Clamped: some drivers evaluate tanh as a ratio of exponentials that overflows to NaN;
+  // tanh(9) is 1 in fp32 already.
+  if (act == ACT_TANH) return tanh(clamp(v, vec4(-9.0), vec4(9.0)));
   if (act == ACT_GELU) return geluErf(v);
   return v;
 }
