@@ -14,6 +14,8 @@ add_executable(cogstereo_tests
   test_determinism.cpp
   test_pipeline_cache.cpp
   test_weights.cpp
+  test_goldens.cpp
+  seeded_weights.cpp
 )
 target_link_libraries(cogstereo_tests PRIVATE cogstereo doctest::doctest)
 target_include_directories(cogstereo_tests PRIVATE ${CMAKE_SOURCE_DIR}/runtime)
@@ -23,9 +25,20 @@ target_compile_options(cogstereo_tests PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO
 # Runs a fixed graph and writes its output bits, for the LP_NUM_THREADS comparison.
 add_executable(graph_digest tools/graph_digest.cpp)
 target_link_libraries(graph_digest PRIVATE cogstereo)
-target_compile_definitions(cogstereo_tests PRIVATE GRAPH_DIGEST_PATH="$<TARGET_FILE:graph_digest>")
+target_compile_definitions(cogstereo_tests PRIVATE GRAPH_DIGEST_PATH="$<TARGET_FILE:graph_digest>"
+                                                  COGSTEREO_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
 add_dependencies(cogstereo_tests graph_digest)
 
 # Every test case is its own ctest test; all of them run with the validation layer on, and
 # a test fails on any validation message (see main.cpp).
 doctest_discover_tests(cogstereo_tests PROPERTIES ENVIRONMENT "COGSTEREO_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
+
+# The Python side (weights/): reference models, converter, LU-KSS reference. Debian's
+# interpreter, which has python3-torch; each test file is one ctest test.
+file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/weights/tests/test_*.py)
+foreach(test_file IN LISTS python_tests)
+  get_filename_component(test_name ${test_file} NAME_WE)
+  add_test(NAME python.${test_name}
+           COMMAND /usr/bin/python3 -m unittest -v weights/tests/${test_name}.py
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+endforeach()

@@ -1,0 +1,45 @@
+"""The model registry shared by the converter and the golden generator: every model name the
+runtime knows, how to build its reference, and the config stored in converted files."""
+import json
+from dataclasses import asdict
+
+from .reference import cogstereo, dav2, igev
+
+
+def names():
+    return sorted(list(igev.CONFIGS) + list(dav2.CONFIGS) + list(cogstereo.CONFIGS))
+
+
+def family(name):
+    if name in igev.CONFIGS:
+        return "igev"
+    if name in dav2.CONFIGS:
+        return "dav2"
+    if name in cogstereo.CONFIGS:
+        return "cogstereo"
+    raise KeyError(f"unknown model '{name}'; known models: {', '.join(names())}")
+
+
+def build(name):
+    kind = family(name)
+    if kind == "igev":
+        return igev.IGEVStereo(igev.CONFIGS[name])
+    if kind == "dav2":
+        return dav2.DepthAnythingV2(dav2.CONFIGS[name])
+    return cogstereo.CogStereo(cogstereo.CONFIGS[name])
+
+
+def config_json(name):
+    """The config as the runtime reads it from the safetensors metadata."""
+    kind = family(name)
+    cfg = {"igev": igev.CONFIGS, "dav2": dav2.CONFIGS, "cogstereo": cogstereo.CONFIGS}[kind][name]
+    d = asdict(cfg)
+    if kind == "cogstereo":  # spell out the parts, so the runtime needs no second lookup
+        d["igev_config"] = asdict(igev.CONFIGS[cfg.igev])
+        d["dav2_config"] = asdict(dav2.CONFIGS[cfg.dav2])
+    return json.dumps(d, sort_keys=True)
+
+
+def expected_tensors(model):
+    """name -> shape of every tensor a converted file holds (BatchNorm counters excluded)."""
+    return {k: tuple(v.shape) for k, v in model.state_dict().items() if not k.endswith("num_batches_tracked")}
