@@ -29,6 +29,26 @@ struct Conv2dParams {
   int groups = 1;
 };
 
+struct AttentionParams {
+  int heads = 1;
+  float scale = 0.0f;  // 0: 1 / sqrt(head dim)
+  int dim = 0;         // channels of q, k, v and the output (heads * head dim)
+  // Channel offsets into the q, k, v tensors, so one fused QKV tensor serves all three
+  // (multiples of 4).
+  int qOffset = 0, kOffset = 0, vOffset = 0;
+};
+
+struct ConvTranspose2dParams {
+  int strideH = 1, strideW = 1;
+  int padH = 0, padW = 0;
+  int outputPadH = 0, outputPadW = 0;
+};
+
+enum class ResizeMode {
+  BilinearAlignCorners,  // PyTorch bilinear, align_corners=True: src = dst * (in - 1) / (out - 1)
+  Nearest,               // PyTorch nearest: src = floor(dst * in / out)
+};
+
 // Node attributes, one struct per op family.
 struct ActivationAttrs {
   ActivationSpec act;
@@ -41,9 +61,29 @@ struct Conv2dAttrs {
   ActivationSpec act;  // applied after the bias
   bool hasBias = false;
 };
-using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs>;
+struct LayerNormAttrs {
+  float eps = 1e-6f;
+};
+struct AttentionAttrs {
+  AttentionParams params;
+};
+struct ConvTranspose2dAttrs {
+  ConvTranspose2dParams params;
+  ActivationSpec act;
+  bool hasBias = false;
+};
+struct ResizeAttrs {
+  ResizeMode mode = ResizeMode::BilinearAlignCorners;
+};
+struct PrependTokenAttrs {};
+struct TokensToImageAttrs {
+  int skip = 0;  // leading tokens dropped (the class token)
+};
+using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
+                               ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs>;
 
-enum class OpKind { Activation, Binary, Conv2d };
+enum class OpKind { Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage };
+const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
 
 struct TensorRef {
@@ -82,6 +122,27 @@ class Graph {
   // bias {1, N, 1, 1}. Gives {B, N, 1, M}. It is a 1x1 convolution and runs the same kernel.
   TensorRef linear(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, ActivationSpec act = {},
                    const std::string& name = "");
+
+  // Normalises over the channels of every (n, h, w) position: the features of each token.
+  // gamma, beta: constants {1, C, 1, 1}.
+  TensorRef layerNorm(TensorRef x, TensorRef gamma, TensorRef beta, float eps, const std::string& name = "");
+
+  // softmax(q k^T * scale) v per head, streamed (never an Nq x Nk matrix in memory).
+  // q {B, *, 1, Nq}, k and v {B, *, 1, Nk}; channels [offset, offset + dim) of each are used.
+  // Gives {B, dim, 1, Nq}. Nq and Nk may differ (cross-attention).
+  TensorRef attention(TensorRef q, TensorRef k, TensorRef v, AttentionParams params, const std::string& name = "");
+
+  // x {N, Cin, H, W}; weight a constant {Cin, Cout, KH, KW} (PyTorch's layout); bias {1, Cout, 1, 1}.
+  // Output size (in - 1) * stride - 2 * pad + k + outputPad.
+  TensorRef convTranspose2d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, ConvTranspose2dParams params,
+                            ActivationSpec act = {}, const std::string& name = "");
+
+  TensorRef resize(TensorRef x, int64_t outH, int64_t outW, ResizeMode mode, const std::string& name = "");
+
+  // {B, C, h, w} image -> {B, C, 1, 1 + h*w} tokens (row-major), `token` {1, C, 1, 1} first.
+  TensorRef prependToken(TensorRef image, TensorRef token, const std::string& name = "");
+  // {B, C, 1, skip + h*w} tokens -> {B, C, h, w}, dropping the first `skip`.
+  TensorRef tokensToImage(TensorRef tokens, int skip, int64_t h, int64_t w, const std::string& name = "");
 
   void output(const std::string& name, TensorRef t);
 

@@ -406,8 +406,7 @@ std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string
                                    VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
     for (size_t i = 0; i < nodes.size(); ++i) {
       const double ms = static_cast<double>(ts[i + 1] - ts[i]) * ctx.info.timestampPeriodNs * 1e-6;
-      const char* op = nodes[i].op == OpKind::Conv2d ? "conv2d" : nodes[i].op == OpKind::Binary ? "binary" : "activation";
-      timings.push_back({nodes[i].name, op, ms, nodeFlops[i] * 1e-9});
+      timings.push_back({nodes[i].name, opKindName(nodes[i].op), ms, nodeFlops[i] * 1e-9});
     }
   }
   return result;

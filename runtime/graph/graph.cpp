@@ -1,6 +1,8 @@
 // Graph construction with shape inference at each node.
 #include "cogstereo/graph.hpp"
 
+#include <cmath>
+
 #include "cogstereo/error.hpp"
 #include "ops/ops.hpp"
 
@@ -22,6 +24,30 @@ const char* activationName(Activation a) {
       return "tanh";
     case Activation::GELU:
       return "gelu";
+  }
+  return "?";
+}
+
+const char* opKindName(OpKind op) {
+  switch (op) {
+    case OpKind::Activation:
+      return "activation";
+    case OpKind::Binary:
+      return "binary";
+    case OpKind::Conv2d:
+      return "conv2d";
+    case OpKind::LayerNorm:
+      return "layer_norm";
+    case OpKind::Attention:
+      return "attention";
+    case OpKind::ConvTranspose2d:
+      return "conv_transpose2d";
+    case OpKind::Resize:
+      return "resize";
+    case OpKind::PrependToken:
+      return "prepend_token";
+    case OpKind::TokensToImage:
+      return "tokens_to_image";
   }
   return "?";
 }
@@ -111,6 +137,66 @@ TensorRef Graph::linear(TensorRef x, TensorRef weight, std::optional<TensorRef> 
     throw Error(ErrorKind::InvalidArgument, n + ": weight " + ws.str() + " does not fit input " + xs.str() +
                                                 "; expected {N, " + std::to_string(xs.c) + ", 1, 1}");
   return conv2d(x, weight, bias, Conv2dParams{}, act, n);
+}
+
+TensorRef Graph::layerNorm(TensorRef x, TensorRef gamma, TensorRef beta, float eps, const std::string& name) {
+  const std::string n = nodeName(name, "layer_norm");
+  const Shape xs = checked(x, n).shape;
+  for (TensorRef p : {gamma, beta}) {
+    const TensorInfo& pi = checked(p, n);
+    if (pi.kind != TensorKind::Constant || !(pi.shape == Shape{1, xs.c, 1, 1}))
+      throw Error(ErrorKind::InvalidArgument, n + ": gamma and beta must be constants 1x" + std::to_string(xs.c) +
+                                                  "x1x1, got " + pi.shape.str());
+  }
+  if (!(eps > 0.0f)) throw Error(ErrorKind::InvalidArgument, n + ": eps must be positive");
+  return addNode(OpKind::LayerNorm, n, {x.id, gamma.id, beta.id}, LayerNormAttrs{eps}, xs);
+}
+
+TensorRef Graph::attention(TensorRef q, TensorRef k, TensorRef v, AttentionParams params, const std::string& name) {
+  const std::string n = nodeName(name, "attention");
+  const Shape s = ops::inferAttentionShape(n, checked(q, n).shape, checked(k, n).shape, checked(v, n).shape, params);
+  if (params.scale == 0.0f) params.scale = 1.0f / std::sqrt(static_cast<float>(params.dim / params.heads));
+  return addNode(OpKind::Attention, n, {q.id, k.id, v.id}, AttentionAttrs{params}, s);
+}
+
+TensorRef Graph::convTranspose2d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias,
+                                 ConvTranspose2dParams params, ActivationSpec act, const std::string& name) {
+  const std::string n = nodeName(name, "conv_transpose2d");
+  const TensorInfo& wi = checked(weight, n);
+  if (wi.kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the weight must be a constant");
+  const TensorInfo* bi = bias ? &checked(*bias, n) : nullptr;
+  if (bi && bi->kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the bias must be a constant");
+  const Shape s = ops::inferConvTranspose2dShape(n, checked(x, n).shape, wi.shape, bi ? &bi->shape : nullptr, params);
+  std::vector<int> inputs = {x.id, weight.id};
+  if (bias) inputs.push_back(bias->id);
+  return addNode(OpKind::ConvTranspose2d, n, std::move(inputs), ConvTranspose2dAttrs{params, act, bias.has_value()}, s);
+}
+
+TensorRef Graph::resize(TensorRef x, int64_t outH, int64_t outW, ResizeMode mode, const std::string& name) {
+  const std::string n = nodeName(name, "resize");
+  const Shape xs = checked(x, n).shape;
+  if (outH < 1 || outW < 1)
+    throw Error(ErrorKind::InvalidArgument, n + ": output size " + std::to_string(outH) + "x" + std::to_string(outW) +
+                                                " must be at least 1x1");
+  return addNode(OpKind::Resize, n, {x.id}, ResizeAttrs{mode}, Shape{xs.n, xs.c, outH, outW});
+}
+
+TensorRef Graph::prependToken(TensorRef image, TensorRef token, const std::string& name) {
+  const std::string n = nodeName(name, "prepend_token");
+  const Shape xs = checked(image, n).shape;
+  const TensorInfo& ti = checked(token, n);
+  if (!(ti.shape == Shape{1, xs.c, 1, 1}))
+    throw Error(ErrorKind::InvalidArgument, n + ": token " + ti.shape.str() + ", expected 1x" + std::to_string(xs.c) + "x1x1");
+  return addNode(OpKind::PrependToken, n, {image.id, token.id}, PrependTokenAttrs{}, Shape{xs.n, xs.c, 1, 1 + xs.h * xs.w});
+}
+
+TensorRef Graph::tokensToImage(TensorRef tokens, int skip, int64_t h, int64_t w, const std::string& name) {
+  const std::string n = nodeName(name, "tokens_to_image");
+  const Shape ts = checked(tokens, n).shape;
+  if (ts.h != 1 || skip < 0 || h < 1 || w < 1 || ts.w != skip + h * w)
+    throw Error(ErrorKind::InvalidArgument, n + ": tokens " + ts.str() + " do not hold " + std::to_string(skip) + " + " +
+                                                std::to_string(h) + "x" + std::to_string(w) + " tokens");
+  return addNode(OpKind::TokensToImage, n, {tokens.id}, TokensToImageAttrs{skip}, Shape{ts.n, ts.c, h, w});
 }
 
 void Graph::output(const std::string& name, TensorRef t) {

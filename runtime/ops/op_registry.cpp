@@ -25,6 +25,17 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
       return planElementwise(graph, n, options);
     case OpKind::Conv2d:
       return planConv2d(graph, n, options);
+    case OpKind::LayerNorm:
+      return planLayerNorm(graph, n, options);
+    case OpKind::Attention:
+      return planAttention(graph, n, options);
+    case OpKind::ConvTranspose2d:
+      return planConvTranspose2d(graph, n, options);
+    case OpKind::Resize:
+      return planResize(graph, n, options);
+    case OpKind::PrependToken:
+    case OpKind::TokensToImage:
+      return planTokens(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -53,6 +64,30 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
       case OpKind::Conv2d: {
         const auto& a = std::get<Conv2dAttrs>(n.attrs);
         values[n.output] = referenceConv2d(in(0), in(1), a.hasBias ? &in(2) : nullptr, a.params, a.act);
+        break;
+      }
+      case OpKind::LayerNorm:
+        values[n.output] = referenceLayerNorm(in(0), in(1), in(2), std::get<LayerNormAttrs>(n.attrs).eps);
+        break;
+      case OpKind::Attention:
+        values[n.output] = referenceAttention(in(0), in(1), in(2), std::get<AttentionAttrs>(n.attrs).params);
+        break;
+      case OpKind::ConvTranspose2d: {
+        const auto& a = std::get<ConvTranspose2dAttrs>(n.attrs);
+        values[n.output] = referenceConvTranspose2d(in(0), in(1), a.hasBias ? &in(2) : nullptr, a.params, a.act);
+        break;
+      }
+      case OpKind::Resize: {
+        const Shape& s = graph.tensors()[n.output].shape;
+        values[n.output] = referenceResize(in(0), s.h, s.w, std::get<ResizeAttrs>(n.attrs).mode);
+        break;
+      }
+      case OpKind::PrependToken:
+        values[n.output] = referencePrependToken(in(0), in(1));
+        break;
+      case OpKind::TokensToImage: {
+        const Shape& s = graph.tensors()[n.output].shape;
+        values[n.output] = referenceTokensToImage(in(0), std::get<TokensToImageAttrs>(n.attrs).skip, s.h, s.w);
         break;
       }
     }

@@ -16,6 +16,10 @@ namespace cogstereo::ops {
 Shape inferBinaryShape(const std::string& node, const Shape& a, const Shape& b);
 Shape inferConv2dShape(const std::string& node, const Shape& x, const Shape& weight, const Shape* bias,
                        const Conv2dParams& params);
+Shape inferAttentionShape(const std::string& node, const Shape& q, const Shape& k, const Shape& v,
+                          const AttentionParams& params);
+Shape inferConvTranspose2dShape(const std::string& node, const Shape& x, const Shape& weight, const Shape* bias,
+                                const ConvTranspose2dParams& params);
 
 // ---- kernel planning
 struct KernelBinding {
@@ -46,6 +50,11 @@ struct PlanOptions {
 NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options);
 NodeKernels planElementwise(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planConv2d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planLayerNorm(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planAttention(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planResize(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // prepend / to image
 
 // Splits a 1-D workgroup count into x * y within the device's x limit (the kernel recombines).
 void foldGroups(uint64_t groups, const DeviceInfo& device, uint32_t out[3], const std::string& node);

@@ -17,6 +17,16 @@ HostTensor referenceBinary(BinaryOp op, const HostTensor& a, const HostTensor& b
 HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
                            const Conv2dParams& params, const ActivationSpec& act);
 
+// Per (n, h, w): (x - mean) / sqrt(biased variance + eps) * gamma + beta, statistics in double.
+HostTensor referenceLayerNorm(const HostTensor& x, const HostTensor& gamma, const HostTensor& beta, float eps);
+// Per head: softmax over keys of (q . k) * scale, in double, then the weighted sum of v.
+HostTensor referenceAttention(const HostTensor& q, const HostTensor& k, const HostTensor& v, const AttentionParams& p);
+HostTensor referenceConvTranspose2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
+                                    const ConvTranspose2dParams& params, const ActivationSpec& act);
+HostTensor referenceResize(const HostTensor& x, int64_t outH, int64_t outW, ResizeMode mode);
+HostTensor referencePrependToken(const HostTensor& image, const HostTensor& token);
+HostTensor referenceTokensToImage(const HostTensor& tokens, int skip, int64_t h, int64_t w);
+
 // Runs a whole graph on the CPU with the references above.
 std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::map<std::string, HostTensor>& inputs);
 
