@@ -14,6 +14,7 @@ option(COGSTEREO_BUILD_BENCH "Build the benchmarks in bench/" ON)
 
 find_package(Vulkan REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
 include(cmake/Shaders.cmake)
 cogstereo_probe_shader_features()
@@ -49,11 +50,13 @@ add_library(cogstereo
   runtime/weights/weight_store.cpp
   runtime/weights/batchnorm_fold.cpp
   runtime/weights/safetensors_writer.cpp
+  runtime/io/image_io.cpp
+  runtime/models/dav2_host.cpp
 )
 target_include_directories(cogstereo
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
-target_link_libraries(cogstereo PUBLIC Vulkan::Vulkan PRIVATE cogstereo_shaders Threads::Threads)
+target_link_libraries(cogstereo PUBLIC Vulkan::Vulkan PRIVATE cogstereo_shaders Threads::Threads ${OpenCV_LIBS})
 target_compile_options(cogstereo PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
 target_compile_definitions(cogstereo PRIVATE COGSTEREO_VERSION="${PROJECT_VERSION}")
 

@@ -15,6 +15,7 @@ add_executable(cogstereo_tests
   test_pipeline_cache.cpp
   test_weights.cpp
   test_goldens.cpp
+  test_dav2_host.cpp
   seeded_weights.cpp
 )
 target_link_libraries(cogstereo_tests PRIVATE cogstereo doctest::doctest)
