@@ -52,6 +52,7 @@ add_library(cogstereo
   runtime/weights/safetensors_writer.cpp
   runtime/io/image_io.cpp
   runtime/models/dav2_host.cpp
+  runtime/models/dav2.cpp
 )
 target_include_directories(cogstereo
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -16,6 +16,7 @@ add_executable(cogstereo_tests
   test_weights.cpp
   test_goldens.cpp
   test_dav2_host.cpp
+  test_dav2_model.cpp
   seeded_weights.cpp
 )
 target_link_libraries(cogstereo_tests PRIVATE cogstereo doctest::doctest)
