@@ -61,7 +61,12 @@ target_link_libraries(cogstereo PUBLIC Vulkan::Vulkan PRIVATE cogstereo_shaders 
 target_compile_options(cogstereo PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
 target_compile_definitions(cogstereo PRIVATE COGSTEREO_VERSION="${PROJECT_VERSION}")
 
-add_executable(cogstereo_cli runtime/cli/main.cpp)
+add_executable(cogstereo_cli
+  runtime/cli/main.cpp
+  runtime/cli/args.cpp
+  runtime/cli/devices_command.cpp
+  runtime/cli/graph_demo_command.cpp
+  runtime/cli/mono_command.cpp)
 set_target_properties(cogstereo_cli PROPERTIES OUTPUT_NAME cogstereo)
 target_link_libraries(cogstereo_cli PRIVATE cogstereo)
 target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)

@@ -17,6 +17,7 @@ add_executable(cogstereo_tests
   test_goldens.cpp
   test_dav2_host.cpp
   test_dav2_model.cpp
+  test_cli.cpp
   seeded_weights.cpp
 )
 target_link_libraries(cogstereo_tests PRIVATE cogstereo doctest::doctest)
@@ -28,8 +29,9 @@ target_compile_options(cogstereo_tests PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO
 add_executable(graph_digest tools/graph_digest.cpp)
 target_link_libraries(graph_digest PRIVATE cogstereo)
 target_compile_definitions(cogstereo_tests PRIVATE GRAPH_DIGEST_PATH="$<TARGET_FILE:graph_digest>"
-                                                  COGSTEREO_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
-add_dependencies(cogstereo_tests graph_digest)
+                                                  COGSTEREO_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
+                                                  COGSTEREO_CLI_PATH="$<TARGET_FILE:cogstereo_cli>")
+add_dependencies(cogstereo_tests graph_digest cogstereo_cli)
 
 # Every test case is its own ctest test; all of them run with the validation layer on, and
 # a test fails on any validation message (see main.cpp).

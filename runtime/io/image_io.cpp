@@ -18,6 +18,7 @@ void checkMap(const HostTensor& map, const std::string& path) {
 }  // namespace
 
 Image8 readImage8(const std::string& path) {
+  if (!std::ifstream(path).good()) throw Error(ErrorKind::Io, "cannot read image '" + path + "': no such file or not readable");
   cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (m.empty()) throw Error(ErrorKind::Io, "cannot read image '" + path + "': missing, unreadable or not an image");
   if (m.depth() == CV_16U) m.convertTo(m, CV_8U, 1.0 / 257.0);

@@ -1,0 +1,16 @@
+#pragma once
+// One function per cogstereo command; each parses its own options (cli/args.hpp).
+#include "cli/args.hpp"
+#include "cogstereo/context.hpp"
+
+namespace cogstereo::cli {
+
+int devicesCommand(int argc, char** argv);
+int graphDemoCommand(int argc, char** argv);
+int monoCommand(int argc, char** argv);
+
+// --device and --validation, shared by every command that opens a device.
+void addDeviceOptions(Args& args);
+ContextOptions contextOptions(const Args& args);
+
+}  // namespace cogstereo::cli

@@ -1,0 +1,61 @@
+// cogstereo devices: every Vulkan device with the limits and features the runtime reads.
+#include <cstdio>
+
+#include "cli/commands.hpp"
+#include "vk/shader_registry.hpp"
+
+namespace cogstereo::cli {
+
+namespace {
+std::string bytes(uint64_t b) {
+  char s[64];
+  if (b >= (1ull << 30)) std::snprintf(s, sizeof s, "%.1f GiB", b / double(1ull << 30));
+  else std::snprintf(s, sizeof s, "%.1f MiB", b / double(1ull << 20));
+  return s;
+}
+
+void printDevice(const DeviceInfo& d) {
+  std::printf("%u: %s (%s)\n", d.index, d.name.c_str(), deviceTypeName(d.type));
+  std::printf("   driver %s %s, Vulkan %s, vendor 0x%04x device 0x%04x\n", d.driverName.c_str(), d.driverInfo.c_str(),
+              vulkanVersionString(d.apiVersion).c_str(), d.vendorId, d.deviceId);
+  std::printf("   maxStorageBufferRange %s, maxTexelBufferElements %llu, maxMemoryAllocationSize %s\n",
+              bytes(d.maxStorageBufferRange).c_str(), static_cast<unsigned long long>(d.maxTexelBufferElements),
+              bytes(d.maxMemoryAllocationSize).c_str());
+  std::printf("   shared memory %u B, workgroup invocations %u, subgroup %u (shuffle %s, arithmetic %s)\n",
+              d.maxComputeSharedMemorySize, d.maxComputeWorkGroupInvocations, d.subgroupSize,
+              d.subgroupShuffle ? "yes" : "no", d.subgroupArithmetic ? "yes" : "no");
+  std::printf("   fp16 arithmetic %s, 16-bit storage %s, timestamps %s (%.2f ns), device-local %s\n",
+              d.shaderFloat16 ? "yes" : "no", d.storageBuffer16BitAccess ? "yes" : "no", d.timestamps ? "yes" : "no",
+              d.timestampPeriodNs, bytes(d.deviceLocalBytes).c_str());
+  std::printf("   kernels: %s\n", d.preferSharedMemory() ? "shared-memory tiling" : "texel-buffer register blocking (CPU device)");
+}
+}  // namespace
+
+int devicesCommand(int argc, char** argv) {
+  Args args("devices", "Lists the Vulkan devices and the limits, features and quirks the runtime reads from each.");
+  if (!args.parse(argc, argv, 2)) return 0;
+  const auto list = listDevices();
+  if (list.empty()) {
+    std::fprintf(stderr, "cogstereo devices: no Vulkan device found (install mesa-vulkan-drivers for lavapipe)\n");
+    return 1;
+  }
+  for (const auto& d : list) printDevice(d);
+  std::string features;
+  for (const auto& f : vk::shaderCompilerFeatures()) features += (features.empty() ? "" : ", ") + f;
+  std::printf("shader compiler features in this build: %s\n", features.empty() ? "none" : features.c_str());
+  return 0;
+}
+
+void addDeviceOptions(Args& args) {
+  args.option("device", "N|NAME", "device index or name substring (also COGSTEREO_DEVICE)")
+      .flag("validation", "enable the Vulkan validation layer (also COGSTEREO_VALIDATION=1)");
+}
+
+ContextOptions contextOptions(const Args& args) {
+  ContextOptions o;
+  if (auto d = args.get("device")) o.device = *d;
+  o.validation = args.has("validation");
+  return o;
+}
+
+}  // namespace cogstereo::cli
