@@ -50,6 +50,7 @@ add_library(cogstereo
   runtime/weights/weight_store.cpp
   runtime/weights/batchnorm_fold.cpp
   runtime/weights/safetensors_writer.cpp
+  runtime/weights/seeded_weights.cpp
   runtime/io/image_io.cpp
   runtime/models/dav2_host.cpp
   runtime/models/dav2.cpp

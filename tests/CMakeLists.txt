@@ -18,7 +18,6 @@ add_executable(cogstereo_tests
   test_dav2_host.cpp
   test_dav2_model.cpp
   test_cli.cpp
-  seeded_weights.cpp
 )
 target_link_libraries(cogstereo_tests PRIVATE cogstereo doctest::doctest)
 target_include_directories(cogstereo_tests PRIVATE ${CMAKE_SOURCE_DIR}/runtime)

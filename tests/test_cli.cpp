@@ -7,7 +7,6 @@
 
 #include "cogstereo/dav2.hpp"
 #include "cogstereo/io.hpp"
-#include "seeded_weights.hpp"
 #include "test_util.hpp"
 #include "weights/json.hpp"
 

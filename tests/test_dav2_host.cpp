@@ -6,7 +6,6 @@
 
 #include "cogstereo/weights.hpp"
 #include "models/dav2_host.hpp"
-#include "seeded_weights.hpp"
 #include "test_util.hpp"
 
 using namespace testutil;

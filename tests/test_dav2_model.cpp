@@ -6,7 +6,6 @@
 
 #include "cogstereo/dav2.hpp"
 #include "ops/reference.hpp"
-#include "seeded_weights.hpp"
 #include "test_util.hpp"
 #include "weights/json.hpp"
 

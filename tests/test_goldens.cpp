@@ -8,7 +8,6 @@
 #include <filesystem>
 
 #include "cogstereo/weights.hpp"
-#include "seeded_weights.hpp"
 #include "weights/json.hpp"
 
 namespace fs = std::filesystem;
@@ -53,7 +52,7 @@ TEST_CASE("every golden file loads, and its seeded weights regenerate bit for bi
       if (t.name.rfind("check.", 0) != 0) continue;
       const std::string key = t.name.substr(6);
       const std::vector<float> python = golden.floats(t.name, t.shape);
-      const std::vector<float> cpp = testutil::seededTensor(seed, key, t.shape);
+      const std::vector<float> cpp = cogstereo::seededTensor(seed, key, t.shape);
       CHECK_MESSAGE(std::memcmp(python.data(), cpp.data(), cpp.size() * 4) == 0, key);
       ++checked;
     }
@@ -61,7 +60,7 @@ TEST_CASE("every golden file loads, and its seeded weights regenerate bit for bi
 
     // The full weight set, written by C++, passes the loader's model validation.
     const std::string weights = (fs::temp_directory_path() / ("cogstereo_seeded_" + std::to_string(::getpid()))).string();
-    testutil::writeSeededWeights(weights, seed, keys, {{"model", golden.metadataValue("model")}});
+    cogstereo::writeSeededWeights(weights, seed, keys, {{"model", golden.metadataValue("model")}});
     WeightStore store(weights);
     CHECK(store.validate(keys).empty());
     fs::remove(weights);

@@ -1,4 +1,4 @@
-"""Deterministic test weights that C++ regenerates bit for bit (tests/seeded_weights.cpp), so
+"""Deterministic test weights that C++ regenerates bit for bit (runtime/weights/seeded_weights.cpp), so
 goldens need not carry megabytes of weights: only the key list, the seed and the outputs.
 
 Each value comes from SplitMix64 over (seed, FNV-1a hash of the key, element index), turned

@@ -79,4 +79,10 @@ struct NamedTensor {
 void writeSafetensors(const std::string& path, const std::vector<NamedTensor>& tensors,
                       const std::map<std::string, std::string>& metadata = {});
 
+// Deterministic weights for tests and benchmarks, bit for bit those of weights/seeded.py:
+// SplitMix64 over (seed, FNV-1a of the key, index), scaled by a rule chosen from the key.
+std::vector<float> seededTensor(uint64_t seed, const std::string& name, const std::vector<int64_t>& shape);
+void writeSeededWeights(const std::string& path, uint64_t seed, const std::vector<ExpectedWeight>& keys,
+                        const std::map<std::string, std::string>& metadata);
+
 }  // namespace cogstereo

@@ -1,10 +1,10 @@
 // Mirrors weights/seeded.py exactly: SplitMix64 over (seed, FNV-1a(key), index), 24-bit
 // uniforms, float64 arithmetic rounded once to float32, the same per-key value rules.
-#include "seeded_weights.hpp"
-
 #include <cmath>
 
-namespace testutil {
+#include "cogstereo/weights.hpp"
+
+namespace cogstereo {
 
 namespace {
 
@@ -51,11 +51,11 @@ std::vector<float> seededTensor(uint64_t seed, const std::string& name, const st
   return out;
 }
 
-void writeSeededWeights(const std::string& path, uint64_t seed, const std::vector<cogstereo::ExpectedWeight>& keys,
+void writeSeededWeights(const std::string& path, uint64_t seed, const std::vector<ExpectedWeight>& keys,
                         const std::map<std::string, std::string>& metadata) {
-  std::vector<cogstereo::NamedTensor> tensors;
+  std::vector<NamedTensor> tensors;
   for (const auto& k : keys) tensors.push_back({k.name, k.shape, seededTensor(seed, k.name, k.shape)});
-  cogstereo::writeSafetensors(path, tensors, metadata);
+  writeSafetensors(path, tensors, metadata);
 }
 
-}  // namespace testutil
+}  // namespace cogstereo
