@@ -16,6 +16,11 @@ packages=(
   python3-skimage
 )
 
+# --bench: also OpenBLAS, for the PyTorch side of the benchmarks (used through LD_LIBRARY_PATH
+# only: the system's libblas alternative is left as it was, so tests see the same libraries).
+bench_packages=(libopenblas0-pthread)
+if [ "${1:-}" = "--bench" ]; then packages+=("${bench_packages[@]}"); fi
+
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
@@ -33,4 +38,8 @@ SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
+blas_before=$(update-alternatives --query libblas.so.3-x86_64-linux-gnu 2>/dev/null | sed -n 's/^Value: //p')
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" </dev/null
+if [ -n "$blas_before" ]; then
+  $SUDO update-alternatives --set libblas.so.3-x86_64-linux-gnu "$blas_before" >/dev/null
+fi

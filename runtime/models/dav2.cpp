@@ -95,6 +95,32 @@ Dav2Config Dav2Config::fromWeights(const WeightStore& weights) {
   return cfg;
 }
 
+Dav2Config Dav2Config::builtin(const std::string& name) {
+  Dav2Config c;
+  c.name = name;
+  if (name == "dav2-vits") c.embedDim = 384, c.depth = 12, c.heads = 6, c.tappedBlocks = {2, 5, 8, 11}, c.features = 64,
+                           c.outChannels = {48, 96, 192, 384};
+  else if (name == "dav2-vitb") c.embedDim = 768, c.depth = 12, c.heads = 12, c.tappedBlocks = {2, 5, 8, 11},
+                                c.features = 128, c.outChannels = {96, 192, 384, 768};
+  else if (name == "dav2-vitl") c.embedDim = 1024, c.depth = 24, c.heads = 16, c.tappedBlocks = {4, 11, 17, 23},
+                                c.features = 256, c.outChannels = {256, 512, 1024, 1024};
+  else throw Error(ErrorKind::InvalidArgument, "unknown Depth-Anything-V2 model '" + name + "'; known: dav2-vits, dav2-vitb, dav2-vitl");
+  return c;
+}
+
+std::string Dav2Config::toJson() const {
+  auto list = [](const std::vector<int64_t>& v) {
+    std::string s = "[";
+    for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+    return s + "]";
+  };
+  return "{\"depth\": " + std::to_string(depth) + ", \"embed_dim\": " + std::to_string(embedDim) +
+         ", \"features\": " + std::to_string(features) + ", \"mlp_ratio\": " + std::to_string(mlpRatio) +
+         ", \"num_heads\": " + std::to_string(heads) + ", \"out_channels\": " + list(outChannels) +
+         ", \"patch_size\": " + std::to_string(patchSize) + ", \"pretrained_grid\": " + std::to_string(pretrainedGrid) +
+         ", \"tapped_blocks\": " + list(tappedBlocks) + "}";
+}
+
 std::vector<ExpectedWeight> Dav2Config::expectedWeights() const {
   const int64_t C = embedDim, G = pretrainedGrid, F = features, hidden = C * mlpRatio;
   std::vector<ExpectedWeight> e = {{"pretrained.cls_token", {1, 1, C}},
