@@ -17,6 +17,10 @@ Stage names written into `record` by `forward(x, record)` and returned by `featu
   dpt_path_{n}       1 x F x ...      fusion block outputs: path_4 at h x w ... path_1 at 8h x 8w
   dpt_out1           1 x F/2 x 8h x 8w  output_conv1, before the bilinear resize to 14h x 14w
   depth              1 x 14h x 14w    relative inverse depth (forward's return value)
+  input              1 x 3 x H x W    the preprocessed image (infer_image's record only)
+
+tokens_{i} are channels-last views of the token rows (as upstream feeds them to the DPT
+projects); call .contiguous() before dumping raw bytes.
 """
 
 import math
@@ -159,6 +163,8 @@ class DINOv2(nn.Module):
 
     def tapped_token_maps(self, x, record: dict) -> List[torch.Tensor]:
         """Runs the blocks up to the last tap; returns the tapped outputs as 1 x C x h x w maps."""
+        if x.shape[-2] % self.cfg.patch_size or x.shape[-1] % self.cfg.patch_size:
+            raise ValueError(f"input {tuple(x.shape[-2:])} is not a multiple of the patch size")
         grid_h, grid_w = x.shape[-2] // self.cfg.patch_size, x.shape[-1] // self.cfg.patch_size
         tokens = self.patch_embed(x)
         tokens = torch.cat((self.cls_token.expand(tokens.shape[0], -1, -1), tokens), dim=1)
@@ -333,12 +339,16 @@ def preprocess(bgr_uint8: np.ndarray, input_size: int = 518) -> torch.Tensor:
 
 
 @torch.no_grad()
-def infer_image(model: DepthAnythingV2, bgr_uint8: np.ndarray, input_size: int = 518) -> np.ndarray:
-    """Relative inverse depth at the image's own size, HxW float32."""
+def infer_image(model: DepthAnythingV2, bgr_uint8: np.ndarray, input_size: int = 518,
+                record: Optional[dict] = None) -> np.ndarray:
+    """Relative inverse depth at the image's own size, HxW float32. `record` also gets "input"."""
     h, w = bgr_uint8.shape[:2]
-    depth = model(preprocess(bgr_uint8, input_size))
+    x = preprocess(bgr_uint8, input_size).to(next(model.parameters()).device)
+    if record is not None:
+        record["input"] = x
+    depth = model(x, record)
     depth = F.interpolate(depth[:, None], (h, w), mode="bilinear", align_corners=True)
-    return depth[0, 0].numpy()
+    return depth[0, 0].cpu().numpy()
 
 
 # ---------------------------------------------------------------------------------------------
