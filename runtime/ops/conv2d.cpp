@@ -3,6 +3,8 @@
 #include <algorithm>
 
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_limits.hpp"
+#include "ops/gemm_tiles.hpp"
 #include "ops/layout.hpp"
 #include "ops/ops.hpp"
 
@@ -49,34 +51,15 @@ void bindInputWeightsBiasOutput(const Graph::Node& node, KernelDispatch& d) {
                 {KernelBinding::Source::Tensor, node.output, true}};
 }
 
-void checkIndexRange(const std::string& node, const char* what, int64_t texels) {
-  if (texels > INT32_MAX)
-    throw Error(ErrorKind::Unsupported, node + ": the " + what + " has " + str(texels) +
-                                            " texels; kernels index with 32 bits (at most 2^31 - 1)");
-}
-
-void checkGroups(const std::string& node, const uint32_t groups[3], const DeviceInfo& dev) {
-  for (int i = 0; i < 3; ++i)
-    if (groups[i] > dev.maxComputeWorkGroupCount[i])
-      throw Error(ErrorKind::Unsupported, node + ": needs " + str(groups[i]) + " workgroups along axis " + str(i) +
-                                              " but the device allows " + str(dev.maxComputeWorkGroupCount[i]));
-}
-
-// groups = 1: implicit GEMM, TM pixels x TN4 vec4 channels per invocation (tile sizes
-// measured on lavapipe with bench/kernel_bench.cpp).
+// groups = 1: implicit GEMM, TM pixels x TN4 vec4 channels per invocation (gemm_tiles.hpp).
 NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeometry& g, const PlanOptions& opt) {
   const auto& attrs = std::get<Conv2dAttrs>(node.attrs);
   const auto& p = attrs.params;
   const int64_t cin4 = channels4(g.x), cout4 = channels4(g.y), M = g.y.h * g.y.w;
-  constexpr uint32_t TM = 8, BK4 = 4;
-  // Tile family by output width: narrow layers would waste most of a 128-channel tile.
-  const uint32_t TN4 = static_cast<uint32_t>(std::min<int64_t>(4, cout4));
-  // Channel blocks along y, only as many as the layer is wide; pixel blocks along x. lavapipe
-  // runs x in its 8 SIMD lanes and gains nothing from more (16 costs on the 3x3 conv); GPUs
-  // get 64-invocation workgroups.
-  uint32_t LN = 1;
-  while (LN < 8 && LN * TN4 < cout4) LN *= 2;
-  uint32_t LM = opt.device->isCpu() ? 8 : 64 / LN;
+  constexpr uint32_t BK4 = 4;
+  const GemmTiles tiles = gemmTiles(cout4, *opt.device);
+  const uint32_t TM = tiles.TM, TN4 = tiles.TN4, LN = tiles.LN;
+  uint32_t LM = tiles.LM;
   const bool shared = opt.useSharedMemory;
   // Shared tiles stay within the device limit by shrinking the pixel block count (LM).
   if (shared)
