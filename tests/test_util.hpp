@@ -92,6 +92,20 @@ inline CompileOptions poisoned() {
   return o;
 }
 
+// A 1x1 convolution that sums the channels of t. Its weights are zero on t's padding lanes, so
+// NaN left there (poisoned memory a kernel did not overwrite) makes its output NaN: a check
+// that the kernel writing t keeps the padding lanes zero.
+inline TensorRef paddingProbe(Graph& g, TensorRef t, const std::string& name) {
+  const int64_t c = g.shape(t).c;
+  return g.conv2d(t, g.constant(name + ".ones", HostTensor({1, c, 1, 1}, 1.0f)), std::nullopt, {}, {}, name);
+}
+
+inline bool allFinite(const HostTensor& t) {
+  for (float v : t.data)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
 inline bool isLavapipe() { return context().device().driverId == 10 /* VK_DRIVER_ID_MESA_LLVMPIPE */; }
 
 }  // namespace testutil

@@ -2,6 +2,7 @@
 #include "cogstereo/graph.hpp"
 
 #include <cmath>
+#include <utility>
 
 #include "cogstereo/error.hpp"
 #include "ops/ops.hpp"
@@ -142,11 +143,13 @@ TensorRef Graph::linear(TensorRef x, TensorRef weight, std::optional<TensorRef> 
 TensorRef Graph::layerNorm(TensorRef x, TensorRef gamma, TensorRef beta, float eps, const std::string& name) {
   const std::string n = nodeName(name, "layer_norm");
   const Shape xs = checked(x, n).shape;
-  for (TensorRef p : {gamma, beta}) {
+  for (const auto& [p, what] : {std::pair{gamma, "gamma"}, std::pair{beta, "beta"}}) {
     const TensorInfo& pi = checked(p, n);
-    if (pi.kind != TensorKind::Constant || !(pi.shape == Shape{1, xs.c, 1, 1}))
-      throw Error(ErrorKind::InvalidArgument, n + ": gamma and beta must be constants 1x" + std::to_string(xs.c) +
-                                                  "x1x1, got " + pi.shape.str());
+    if (pi.kind != TensorKind::Constant)
+      throw Error(ErrorKind::InvalidArgument, n + ": " + what + " must be a constant; '" + pi.name + "' is not");
+    if (!(pi.shape == Shape{1, xs.c, 1, 1}))
+      throw Error(ErrorKind::InvalidArgument, n + ": " + what + " " + pi.shape.str() + ", expected 1x" +
+                                                  std::to_string(xs.c) + "x1x1");
   }
   if (!(eps > 0.0f)) throw Error(ErrorKind::InvalidArgument, n + ": eps must be positive");
   return addNode(OpKind::LayerNorm, n, {x.id, gamma.id, beta.id}, LayerNormAttrs{eps}, xs);

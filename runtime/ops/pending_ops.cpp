@@ -1,4 +1,4 @@
-// Kernels and references of the ops being written (layer norm, resize, token moves, attention,
+// Kernels and references of the ops being written (resize, token moves, attention,
 // conv_transpose2d): each moves to its own file as it lands.
 #include "cogstereo/error.hpp"
 #include "ops/ops.hpp"
@@ -6,17 +6,11 @@
 
 namespace cogstereo::ops {
 
-NodeKernels planLayerNorm(const Graph&, const Graph::Node& n, const PlanOptions&) {
-  throw Error(ErrorKind::Unsupported, n.name + ": not built yet");
-}
 NodeKernels planResize(const Graph&, const Graph::Node& n, const PlanOptions&) {
   throw Error(ErrorKind::Unsupported, n.name + ": not built yet");
 }
 NodeKernels planTokens(const Graph&, const Graph::Node& n, const PlanOptions&) {
   throw Error(ErrorKind::Unsupported, n.name + ": not built yet");
-}
-HostTensor referenceLayerNorm(const HostTensor&, const HostTensor&, const HostTensor&, float) {
-  throw Error(ErrorKind::Unsupported, "referenceLayerNorm: not built yet");
 }
 HostTensor referenceAttention(const HostTensor&, const HostTensor&, const HostTensor&, const AttentionParams&) {
   throw Error(ErrorKind::Unsupported, "referenceAttention: not built yet");
