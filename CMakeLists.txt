@@ -45,6 +45,7 @@ add_library(cogstereo
   runtime/ops/dispatch_limits.cpp
   runtime/ops/attention.cpp
   runtime/ops/conv_transpose2d.cpp
+  runtime/ops/conv_transpose2d_ref.cpp
   runtime/ops/layer_norm.cpp
   runtime/ops/layer_norm_ref.cpp
   runtime/ops/pending_ops.cpp

@@ -1,6 +1,7 @@
-// Kernel benchmark: GFLOPS from GPU timestamps for the GEMM shapes of a ViT-S block and the
-// 3x3 convolution that dominates IGEV, each a one-node graph. The time of an empty dispatch,
-// measured the same way in the same run, is reported beside them (uVkCompute's practice).
+// Kernel benchmark: GFLOPS from GPU timestamps for the GEMM shapes of a ViT-S block, the
+// 3x3 convolution that dominates IGEV and the transposed convolutions of DAv2 and IGEV, each a
+// one-node graph. The time of an empty dispatch, measured the same way in the same run, is
+// reported beside them (uVkCompute's practice).
 //   cogstereo-bench-kernels [--device N|NAME] [--reps N] [--shared on|off]
 #include <algorithm>
 #include <cstdio>
@@ -21,6 +22,12 @@ struct Case {
   Conv2dParams params;
 };
 
+struct TransposedCase {
+  const char* name;
+  Shape input, weight;  // weight {Cin, Cout, KH, KW}
+  ConvTranspose2dParams params;
+};
+
 HostTensor random(Shape s, std::mt19937& rng) {
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   HostTensor t(s);
@@ -36,6 +43,15 @@ double medianNodeMs(Executor& exec, const HostTensor& input, int reps) {
   }
   std::sort(ms.begin(), ms.end());
   return ms[ms.size() / 2];
+}
+
+// One row of the table: the graph's single node, timed.
+void report(Context& ctx, const Graph& g, const CompileOptions& options, const char* name, const HostTensor& input,
+            int reps) {
+  Executor exec(ctx, g, options);
+  const double ms = medianNodeMs(exec, input, reps);
+  const double gflop = exec.lastTimings().at(0).gflop;
+  std::printf("%-34s %10.3f %10.3f %10.1f\n", name, gflop, ms, gflop / (ms * 1e-3));
 }
 
 }  // namespace
@@ -85,11 +101,25 @@ int main(int argc, char** argv) {
       auto w = g.constant("w", random(c.weight, rng));
       auto b = g.constant("b", random({1, c.weight.n, 1, 1}, rng));
       g.output("y", g.conv2d(x, w, b, c.params));
-      Executor exec(ctx, g, options);
-      const HostTensor input = random(c.input, rng);
-      const double ms = medianNodeMs(exec, input, reps);
-      const double gflop = exec.lastTimings().at(0).gflop;
-      std::printf("%-34s %10.3f %10.3f %10.1f\n", c.name, gflop, ms, gflop / (ms * 1e-3));
+      report(ctx, g, options, c.name, random(c.input, rng), reps);
+    }
+
+    const TransposedCase transposed[] = {
+        {"convT k4s4 256->256 @37x49 (DAv2-L)", {1, 256, 37, 49}, {256, 256, 4, 4}, {.strideH = 4, .strideW = 4}},
+        {"convT k2s2 512->512 @37x49 (DAv2-L)", {1, 512, 37, 49}, {512, 512, 2, 2}, {.strideH = 2, .strideW = 2}},
+        {"convT k4s4 48->48 @37x49 (DAv2-S)", {1, 48, 37, 49}, {48, 48, 4, 4}, {.strideH = 4, .strideW = 4}},
+        {"convT k4s2p1 160->96 @15x20 (IGEV)", {1, 160, 15, 20}, {160, 96, 4, 4},
+         {.strideH = 2, .strideW = 2, .padH = 1, .padW = 1}},
+        {"convT k4s2p1 64->9 @240x320 (IGEV)", {1, 64, 240, 320}, {64, 9, 4, 4},
+         {.strideH = 2, .strideW = 2, .padH = 1, .padW = 1}},
+    };
+    for (const TransposedCase& c : transposed) {
+      Graph g;
+      auto x = g.input("x", c.input);
+      auto w = g.constant("w", random(c.weight, rng));
+      auto b = g.constant("b", random({1, c.weight.c, 1, 1}, rng));
+      g.output("y", g.convTranspose2d(x, w, b, c.params));
+      report(ctx, g, options, c.name, random(c.input, rng), reps);
     }
   } catch (const Error& e) {
     std::fprintf(stderr, "cogstereo-bench-kernels: %s\n", e.what());

@@ -1,5 +1,5 @@
-// Kernels and references of the ops being written (resize, token moves, attention,
-// conv_transpose2d): each moves to its own file as it lands.
+// Kernels and references of the ops being written (resize, token moves, attention): each moves to
+// its own file as it lands.
 #include "cogstereo/error.hpp"
 #include "ops/ops.hpp"
 #include "ops/reference.hpp"
@@ -14,10 +14,6 @@ NodeKernels planTokens(const Graph&, const Graph::Node& n, const PlanOptions&) {
 }
 HostTensor referenceAttention(const HostTensor&, const HostTensor&, const HostTensor&, const AttentionParams&) {
   throw Error(ErrorKind::Unsupported, "referenceAttention: not built yet");
-}
-HostTensor referenceConvTranspose2d(const HostTensor&, const HostTensor&, const HostTensor*, const ConvTranspose2dParams&,
-                                    const ActivationSpec&) {
-  throw Error(ErrorKind::Unsupported, "referenceConvTranspose2d: not built yet");
 }
 HostTensor referenceResize(const HostTensor&, int64_t, int64_t, ResizeMode) {
   throw Error(ErrorKind::Unsupported, "referenceResize: not built yet");

@@ -21,6 +21,8 @@ HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const 
 HostTensor referenceLayerNorm(const HostTensor& x, const HostTensor& gamma, const HostTensor& beta, float eps);
 // Per head: softmax over keys of (q . k) * scale, in double, then the weighted sum of v.
 HostTensor referenceAttention(const HostTensor& q, const HostTensor& k, const HostTensor& v, const AttentionParams& p);
+// Weight {Cin, Cout, KH, KW}. Sum order per output: ky, kx (the taps that reach it), then input
+// channels; then + bias, then activation.
 HostTensor referenceConvTranspose2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
                                     const ConvTranspose2dParams& params, const ActivationSpec& act);
 HostTensor referenceResize(const HostTensor& x, int64_t outH, int64_t outW, ResizeMode mode);

@@ -1,0 +1,133 @@
+#version 450
+// ConvTranspose2d (groups = 1) over NC4HW4 tensors as implicit GEMMs, one per output phase
+// (the sub-pixel decomposition), bias and activation fused.
+//
+// PyTorch: out[co, y, x] += in[ci, iy, ix] * w[ci, co, ky, kx] where y = iy * SH - PH + ky.
+// Write y + PH = ry + SH * qy with the phase ry = (y + PH) mod SH: row y takes exactly the taps
+// ky = ry + j * SH (< KH), each from input row iy = qy - j. Every output row of one phase uses
+// the same taps, so the pixels of a phase (ry, rx) form a dense GEMM: m = its pixels (qy, qx),
+// n = output channels, k = (jy, jx, input channel). Workgroups along z pick the phase; nothing
+// is scattered and no tap is multiplied by a zero that stride insertion would have made.
+//
+// The GEMM body is conv_gemm's (TM pixels x TN4 vec4 channels per invocation, texel-buffer
+// reads). Sum order per output: ky ascending, kx ascending, then input channels — the C++
+// reference's order, so lavapipe (which never fuses multiply-add) matches it bit for bit.
+// No shared-memory variant: this op is a few percent of any model's FLOPs.
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
+#include "activation.glsl"
+
+layout(local_size_x_id = 0, local_size_y_id = 1) in;
+layout(constant_id = 2) const int TM = 8;
+layout(constant_id = 3) const int TN4 = 4;
+layout(constant_id = 4) const int KH = 4;
+layout(constant_id = 5) const int KW = 4;
+layout(constant_id = 6) const int SH = 2;
+layout(constant_id = 7) const int SW = 2;
+layout(constant_id = 8) const int PH = 0;
+layout(constant_id = 9) const int PW = 0;
+layout(constant_id = 10) const int ACT = 0;
+
+layout(binding = 0) uniform samplerBuffer X;     // input, NC4HW4
+layout(binding = 1) uniform samplerBuffer Wt;    // texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4, tap = ky * KW + kx
+layout(binding = 2) uniform samplerBuffer Bias;  // cout4 texels
+layout(binding = 3) writeonly buffer Y { vec4 y[]; };
+
+layout(push_constant) uniform Push {
+  int inH, inW, cin4;
+  int outH, outW, cout, cout4;
+  float alpha;
+  int zFold;  // gl_WorkGroupID.z = (batch * SH * SW + phase) * zFold + f: pixel tiles beyond the x limit continue in f
+} p;
+
+const int LM = int(gl_WorkGroupSize.x);
+const int LN = int(gl_WorkGroupSize.y);
+const int TAPS_Y = (KH + SH - 1) / SH;  // most taps any phase has
+const int TAPS_X = (KW + SW - 1) / SW;
+
+// The first q of phase r, whose output index r - pad + stride * q is the first one >= 0, and how
+// many of the phase's outputs fall inside [0, size).
+ivec2 phaseRange(int r, int pad, int stride, int size) {
+  const int q0 = max(0, (pad - r + stride - 1) / stride);
+  const int first = r - pad + stride * q0;
+  return ivec2(q0, first < size ? (size - first + stride - 1) / stride : 0);
+}
+
+void main() {
+  const int lm = int(gl_LocalInvocationID.x);
+  const int ln = int(gl_LocalInvocationID.y);
+  const int zPhase = int(gl_WorkGroupID.z) / p.zFold;
+  const int phase = zPhase % (SH * SW);
+  const int batch = zPhase / (SH * SW);
+  const int ry = phase / SW, rx = phase % SW;
+  const ivec2 rows = phaseRange(ry, PH, SH, p.outH);
+  const ivec2 cols = phaseRange(rx, PW, SW, p.outW);
+  const int M = rows.y * cols.y;  // pixels of this phase
+  if (M == 0) return;             // the whole workgroup: a phase without outputs (stride > output)
+
+  const int mTile = int(gl_WorkGroupID.x) + int(gl_WorkGroupID.z % p.zFold) * int(gl_NumWorkGroups.x);
+  const int mBase = mTile * LM * TM + lm * TM;
+  const int n4Base = int(gl_WorkGroupID.y) * LN * TN4 + ln * TN4;
+  const int inPlane = p.inH * p.inW;
+  const int xOff = batch * p.cin4 * inPlane;
+
+  vec4 acc[TM][TN4];
+  int qyS[TM], qxS[TM];  // the input pixel of tap (0, 0); tap (jy, jx) reads (qy - jy, qx - jx)
+  [[unroll]] for (int i = 0; i < TM; ++i) {
+    [[unroll]] for (int j = 0; j < TN4; ++j) acc[i][j] = vec4(0.0);
+    const int m = min(mBase + i, M - 1);
+    const int t = m / cols.y;
+    qyS[i] = rows.x + t;
+    qxS[i] = cols.x + m - t * cols.y;
+  }
+  int nCol[TN4];
+  [[unroll]] for (int j = 0; j < TN4; ++j) nCol[j] = min(n4Base + j, p.cout4 - 1);
+
+  for (int jy = 0; jy < TAPS_Y; ++jy) {
+    const int ky = ry + jy * SH;
+    if (ky >= KH) break;  // uniform: the phase has fewer taps
+    for (int jx = 0; jx < TAPS_X; ++jx) {
+      const int kx = rx + jx * SW;
+      if (kx >= KW) break;
+      const int tap = ky * KW + kx;
+      int base[TM];
+      bool ok[TM];
+      [[unroll]] for (int i = 0; i < TM; ++i) {
+        const int iy = qyS[i] - jy;
+        const int ix = qxS[i] - jx;
+        ok[i] = iy >= 0 && iy < p.inH && ix >= 0 && ix < p.inW;
+        base[i] = xOff + (ok[i] ? iy * p.inW + ix : 0);
+      }
+      for (int c4 = 0; c4 < p.cin4; ++c4) {
+        vec4 a[TM];
+        [[unroll]] for (int i = 0; i < TM; ++i) {
+          const vec4 v = texelFetch(X, base[i] + c4 * inPlane);
+          a[i] = ok[i] ? v : vec4(0.0);
+        }
+        const int wRow = (tap * p.cin4 + c4) * 4;
+        [[unroll]] for (int lane = 0; lane < 4; ++lane) {
+          [[unroll]] for (int j = 0; j < TN4; ++j) {
+            const vec4 b = texelFetch(Wt, (wRow + lane) * p.cout4 + nCol[j]);
+            [[unroll]] for (int i = 0; i < TM; ++i) acc[i][j] += a[i][lane] * b;
+          }
+        }
+      }
+    }
+  }
+
+  const int outPlane = p.outH * p.outW;
+  const int yOff = batch * p.cout4 * outPlane;
+  [[unroll]] for (int j = 0; j < TN4; ++j) {
+    const int n4 = n4Base + j;
+    if (n4 >= p.cout4) continue;
+    const vec4 bias = texelFetch(Bias, n4);
+    const bvec4 real = lessThan(ivec4(n4 * 4) + ivec4(0, 1, 2, 3), ivec4(p.cout));
+    [[unroll]] for (int i = 0; i < TM; ++i) {
+      if (mBase + i >= M) continue;
+      const int oy = ry - PH + SH * qyS[i];
+      const int ox = rx - PW + SW * qxS[i];
+      const vec4 v = activate(acc[i][j] + bias, ACT, p.alpha);
+      y[yOff + n4 * outPlane + oy * p.outW + ox] = mix(vec4(0.0), v, real);
+    }
+  }
+}
