@@ -48,6 +48,9 @@ add_library(cogstereo
   runtime/ops/conv_transpose2d_ref.cpp
   runtime/ops/layer_norm.cpp
   runtime/ops/layer_norm_ref.cpp
+  runtime/ops/resize.cpp
+  runtime/ops/resize_ref.cpp
+  runtime/ops/resize_taps.cpp
   runtime/ops/pending_ops.cpp
   runtime/weights/json.cpp
   runtime/weights/weight_store.cpp

@@ -11,6 +11,7 @@ add_executable(cogstereo_tests
   test_linear.cpp
   test_layer_norm.cpp
   test_conv_transpose2d.cpp
+  test_resize.cpp
   test_graph.cpp
   test_errors.cpp
   test_determinism.cpp

@@ -25,6 +25,7 @@ HostTensor referenceAttention(const HostTensor& q, const HostTensor& k, const Ho
 // channels; then + bias, then activation.
 HostTensor referenceConvTranspose2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
                                     const ConvTranspose2dParams& params, const ActivationSpec& act);
+// Bit-identical to PyTorch 1.13's CPU kernels (resize_ref.cpp says how).
 HostTensor referenceResize(const HostTensor& x, int64_t outH, int64_t outW, ResizeMode mode);
 HostTensor referencePrependToken(const HostTensor& image, const HostTensor& token);
 HostTensor referenceTokensToImage(const HostTensor& tokens, int skip, int64_t h, int64_t w);

@@ -1,0 +1,58 @@
+// Resize (bilinear align_corners=True, nearest): the plan turns PyTorch's per-axis source
+// indices and weights into a table the kernel reads (shaders/resize.comp).
+#include "cogstereo/error.hpp"
+#include "ops/dispatch_limits.hpp"
+#include "ops/layout.hpp"
+#include "ops/ops.hpp"
+#include "ops/resize_taps.hpp"
+
+namespace cogstereo::ops {
+
+namespace {
+constexpr uint32_t kLocalSize = 128;
+constexpr uint32_t kPerInvocation = 8;
+
+// Texel (i0, i1, w0, w1) per output row, then per output column. Indices are exact in fp32
+// (checkIndexRange keeps every extent below 2^24).
+void appendTaps(std::vector<float>& table, int64_t in, int64_t out, ResizeMode mode) {
+  for (const ResizeTap& t : resizeTaps(in, out, mode))
+    table.insert(table.end(), {static_cast<float>(t.i0), static_cast<float>(t.i1), t.w0, t.w1});
+}
+}  // namespace
+
+NodeKernels planResize(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  const ResizeMode mode = std::get<ResizeAttrs>(node.attrs).mode;
+  const Shape x = graph.tensors()[node.inputs[0]].shape;
+  const Shape y = graph.tensors()[node.output].shape;
+  checkIndexRange(node.name, "input", packedTexels(x));
+  checkIndexRange(node.name, "output", packedTexels(y));
+  for (int64_t extent : {x.h, x.w, y.h, y.w})
+    if (extent >= (int64_t{1} << 24))
+      throw Error(ErrorKind::Unsupported, node.name + ": extent " + std::to_string(extent) +
+                                              " is too large for the fp32 tap table (at most 2^24 - 1)");
+
+  NodeKernels k;
+  std::vector<float> table;
+  appendTaps(table, x.h, y.h, mode);
+  appendTaps(table, x.w, y.w, mode);
+  k.prepared.push_back(std::move(table));
+
+  const int64_t total = packedTexels(y);
+  KernelDispatch d;
+  d.pipeline.shader = "resize";
+  d.pipeline.spec = {kLocalSize, mode == ResizeMode::Nearest, kPerInvocation};
+  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
+  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
+                {KernelBinding::Source::Prepared, 0, false},
+                {KernelBinding::Source::Tensor, node.output, true}};
+  foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
+  d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(x.h), static_cast<uint32_t>(x.w),
+            static_cast<uint32_t>(y.h), static_cast<uint32_t>(y.w), d.groups[0]};
+  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+  k.dispatches.push_back(std::move(d));
+  // Bilinear: 6 multiplies and 3 adds per output element; nearest is a copy.
+  k.flops = mode == ResizeMode::Nearest ? 0.0 : 9.0 * static_cast<double>(y.numel());
+  return k;
+}
+
+}  // namespace cogstereo::ops

@@ -1,0 +1,44 @@
+#version 450
+// Resize of an NC4HW4 tensor: bilinear (align_corners=True) or nearest. Where each output row
+// and column reads, and with what weights, comes from a table the plan computed the way
+// PyTorch's CPU kernel does (runtime/ops/resize_taps.hpp); this kernel only gathers and blends.
+// The blend is PyTorch's NCHW one, fma(t0, wy0, t1 * wy1) with t = fma(a, wx0, b * wx1):
+// GPUs fuse fma() and so reproduce it; lavapipe rounds each fma twice (about 1 ulp away).
+layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const bool NEAREST = false;
+layout(constant_id = 2) const int PER_INVOCATION = 8;  // output texels per invocation
+
+layout(binding = 0) uniform samplerBuffer X;
+layout(binding = 1) uniform samplerBuffer Taps;  // outH rows, then outW columns: (i0, i1, w0, w1)
+layout(binding = 2) writeonly buffer Y { vec4 y[]; };
+
+layout(push_constant) uniform Push {
+  int total;  // output texels
+  int inH, inW, outH, outW;
+  int groupsX;  // the dispatch is folded into 2-D when it exceeds the x limit
+} p;
+
+void main() {
+  const int groupSize = int(gl_WorkGroupSize.x);
+  const int group = int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x);
+  const int first = group * groupSize * PER_INVOCATION + int(gl_LocalInvocationID.x);
+  for (int k = 0; k < PER_INVOCATION; ++k) {
+    const int i = first + k * groupSize;
+    if (i >= p.total) return;
+    const int ox = i % p.outW;
+    const int oy = (i / p.outW) % p.outH;
+    const int plane = i / (p.outW * p.outH);  // n * c4 + c4
+    const int base = plane * p.inH * p.inW;
+    const vec4 row = texelFetch(Taps, oy);
+    const vec4 col = texelFetch(Taps, p.outH + ox);
+    const int y0 = int(row.x) * p.inW, x0 = int(col.x);
+    if (NEAREST) {
+      y[i] = texelFetch(X, base + y0 + x0);
+    } else {
+      const int y1 = int(row.y) * p.inW, x1 = int(col.y);
+      const vec4 t0 = fma(texelFetch(X, base + y0 + x0), vec4(col.z), texelFetch(X, base + y0 + x1) * col.w);
+      const vec4 t1 = fma(texelFetch(X, base + y1 + x0), vec4(col.z), texelFetch(X, base + y1 + x1) * col.w);
+      y[i] = fma(t0, vec4(row.z), t1 * row.w);
+    }
+  }
+}
