@@ -51,6 +51,8 @@ add_library(cogstereo
   runtime/ops/resize.cpp
   runtime/ops/resize_ref.cpp
   runtime/ops/resize_taps.cpp
+  runtime/ops/tokens.cpp
+  runtime/ops/tokens_ref.cpp
   runtime/ops/pending_ops.cpp
   runtime/weights/json.cpp
   runtime/weights/weight_store.cpp

@@ -12,6 +12,7 @@ add_executable(cogstereo_tests
   test_layer_norm.cpp
   test_conv_transpose2d.cpp
   test_resize.cpp
+  test_tokens.cpp
   test_graph.cpp
   test_errors.cpp
   test_determinism.cpp
