@@ -43,8 +43,17 @@ add_library(cogstereo
   runtime/ops/elementwise_ref.cpp
   runtime/ops/conv2d.cpp
   runtime/ops/conv2d_ref.cpp
+  runtime/ops/dispatch_limits.cpp
   runtime/ops/attention.cpp
   runtime/ops/conv_transpose2d.cpp
+  runtime/ops/conv_transpose2d_ref.cpp
+  runtime/ops/layer_norm.cpp
+  runtime/ops/layer_norm_ref.cpp
+  runtime/ops/resize.cpp
+  runtime/ops/resize_ref.cpp
+  runtime/ops/resize_taps.cpp
+  runtime/ops/tokens.cpp
+  runtime/ops/tokens_ref.cpp
   runtime/ops/pending_ops.cpp
   runtime/weights/json.cpp
   runtime/weights/weight_store.cpp

@@ -21,8 +21,11 @@ HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const 
 HostTensor referenceLayerNorm(const HostTensor& x, const HostTensor& gamma, const HostTensor& beta, float eps);
 // Per head: softmax over keys of (q . k) * scale, in double, then the weighted sum of v.
 HostTensor referenceAttention(const HostTensor& q, const HostTensor& k, const HostTensor& v, const AttentionParams& p);
+// Weight {Cin, Cout, KH, KW}. Sum order per output: ky, kx (the taps that reach it), then input
+// channels; then + bias, then activation.
 HostTensor referenceConvTranspose2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
                                     const ConvTranspose2dParams& params, const ActivationSpec& act);
+// Bit-identical to PyTorch 1.13's CPU kernels (resize_ref.cpp says how).
 HostTensor referenceResize(const HostTensor& x, int64_t outH, int64_t outW, ResizeMode mode);
 HostTensor referencePrependToken(const HostTensor& image, const HostTensor& token);
 HostTensor referenceTokensToImage(const HostTensor& tokens, int skip, int64_t h, int64_t w);
