@@ -43,6 +43,7 @@ add_library(cogstereo
   runtime/ops/conv2d.cpp
   runtime/ops/conv2d_ref.cpp
   runtime/ops/attention.cpp
+  runtime/ops/attention_ref.cpp
   runtime/ops/conv_transpose2d.cpp
   runtime/ops/pending_ops.cpp
   runtime/weights/json.cpp

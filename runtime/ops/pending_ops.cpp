@@ -18,9 +18,6 @@ NodeKernels planTokens(const Graph&, const Graph::Node& n, const PlanOptions&) {
 HostTensor referenceLayerNorm(const HostTensor&, const HostTensor&, const HostTensor&, float) {
   throw Error(ErrorKind::Unsupported, "referenceLayerNorm: not built yet");
 }
-HostTensor referenceAttention(const HostTensor&, const HostTensor&, const HostTensor&, const AttentionParams&) {
-  throw Error(ErrorKind::Unsupported, "referenceAttention: not built yet");
-}
 HostTensor referenceConvTranspose2d(const HostTensor&, const HostTensor&, const HostTensor*, const ConvTranspose2dParams&,
                                     const ActivationSpec&) {
   throw Error(ErrorKind::Unsupported, "referenceConvTranspose2d: not built yet");
