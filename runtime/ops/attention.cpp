@@ -1,4 +1,6 @@
-// Fused multi-head attention: shape inference here; the kernel plan follows.
+// Fused multi-head attention (shaders/attention.comp): shape inference and the kernel plan.
+#include <cmath>
+
 #include "cogstereo/error.hpp"
 #include "ops/layout.hpp"
 #include "ops/ops.hpp"
@@ -19,8 +21,87 @@ Shape inferAttentionShape(const std::string& node, const Shape& q, const Shape& 
   return {q.n, p.dim, 1, q.w};
 }
 
-NodeKernels planAttention(const Graph&, const Graph::Node& node, const PlanOptions&) {
-  throw Error(ErrorKind::Unsupported, node.name + ": the attention kernel is not built yet");
+namespace {
+
+// Keys per online-softmax step. With 4, the score block, its exponentials and the rescaled
+// output stay cheap; 8 spills more and measured 10-15% slower on lavapipe, 2 pays too many
+// rescales (bench/kernel_bench.cpp, DAv2-S and UG-SCA shapes).
+constexpr uint32_t kKeysPerBlock = 4;
+
+struct QueryBlock {
+  uint32_t lanes;    // workgroup x
+  uint32_t queries;  // per invocation
+};
+
+QueryBlock queryBlock(const DeviceInfo& dev, int headDim) {
+  // lavapipe runs x in 8 SIMD lanes (a 4-wide x halves throughput). Each invocation holds queries x
+  // headDim / 4 texels of q and as many of output: 16 queries gave the best rate (75-80
+  // GFLOPS against 66 for 8 x 8 keys) but at head dim 128 its JIT takes ~21 s instead of ~5 s
+  // for 8 queries (~10% slower), so the arrays are capped at 256 texels each.
+  if (dev.isCpu()) return {8, headDim <= 64 ? 16u : 8u};
+  // GPUs: 64-invocation workgroups and few registers per invocation (not tuned on hardware).
+  return {64, 2};
+}
+
+void checkTexels(const std::string& node, const char* what, const Shape& s) {
+  if (packedTexels(s) > INT32_MAX)
+    throw Error(ErrorKind::Unsupported, node + ": " + what + " " + s.str() + " has " + std::to_string(packedTexels(s)) +
+                                            " texels; the kernel indexes with 32 bits (at most 2^31 - 1)");
+}
+
+}  // namespace
+
+NodeKernels planAttention(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  const AttentionParams& p = std::get<AttentionAttrs>(node.attrs).params;
+  const Shape q = graph.tensors()[node.inputs[0]].shape;
+  const Shape k = graph.tensors()[node.inputs[1]].shape;
+  const Shape v = graph.tensors()[node.inputs[2]].shape;
+  const Shape out = graph.tensors()[node.output].shape;
+  checkTexels(node.name, "q", q);
+  checkTexels(node.name, "k", k);
+  checkTexels(node.name, "v", v);
+  checkTexels(node.name, "output", out);
+  const int headDim = p.dim / p.heads;
+  // The head dim sizes the register arrays, so it is a compile-time constant of the shader.
+  if (headDim % 4 || headDim > 128)
+    throw Error(ErrorKind::Unsupported, node.name + ": head dim " + std::to_string(headDim) +
+                                            " (dim " + std::to_string(p.dim) + " / " + std::to_string(p.heads) +
+                                            " heads); the kernel supports multiples of 4 up to 128");
+  const DeviceInfo& dev = *options.device;
+  const QueryBlock block = queryBlock(dev, headDim);
+  const float scale = p.scale != 0.0f ? p.scale : 1.0f / std::sqrt(static_cast<float>(headDim));
+
+  KernelDispatch d;
+  d.pipeline.shader = "attention";
+  d.pipeline.spec = {block.lanes, block.queries, kKeysPerBlock, static_cast<uint32_t>(headDim / 4)};
+  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
+                         vk::BindingType::StorageBuffer};
+  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
+                {KernelBinding::Source::Tensor, node.inputs[1], false},
+                {KernelBinding::Source::Tensor, node.inputs[2], false},
+                {KernelBinding::Source::Tensor, node.output, true}};
+  const int64_t queryBlocks = ceilDiv(q.w, block.lanes * block.queries);
+  foldGroups(static_cast<uint64_t>(queryBlocks), dev, d.groups, node.name);
+  const int64_t batchHeads = q.n * p.heads;
+  if (batchHeads > dev.maxComputeWorkGroupCount[2])
+    throw Error(ErrorKind::Unsupported, node.name + ": batch x heads = " + std::to_string(batchHeads) +
+                                            " exceeds the device's z workgroup limit " +
+                                            std::to_string(dev.maxComputeWorkGroupCount[2]));
+  d.groups[2] = static_cast<uint32_t>(batchHeads);
+  d.push = {static_cast<uint32_t>(q.w),          static_cast<uint32_t>(k.w),
+            static_cast<uint32_t>(p.heads),      static_cast<uint32_t>(channels4(q)),
+            static_cast<uint32_t>(channels4(k)), static_cast<uint32_t>(channels4(v)),
+            static_cast<uint32_t>(p.qOffset / 4), static_cast<uint32_t>(p.kOffset / 4),
+            static_cast<uint32_t>(p.vOffset / 4), static_cast<uint32_t>(p.dim / 4),
+            bitsOf(scale),                       static_cast<uint32_t>(queryBlocks),
+            d.groups[0]};
+  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+
+  NodeKernels kernels;
+  kernels.dispatches.push_back(std::move(d));
+  // q k^T and the weighted sum of v: 2 multiply-adds per (query, key, channel).
+  kernels.flops = 4.0 * static_cast<double>(q.n) * static_cast<double>(q.w) * static_cast<double>(k.w) * p.dim;
+  return kernels;
 }
 
 }  // namespace cogstereo::ops

@@ -1,0 +1,120 @@
+#version 450
+// Fused multi-head attention over token matrices {B, C, 1, N} in NC4HW4 (texel (b * C4 + c4) * N
+// + token): out[b, h * dh + j, n] = sum_m softmax_m(scale * q_n . k_m) v_m[j].
+//
+// Streamed, flash-attention style: keys are visited in blocks of KB, and each query keeps a
+// running maximum, a running sum of exponentials and an unnormalised output, rescaled by
+// exp(old max - new max) after every block (1 unless the maximum grew). No Nq x Nk matrix
+// ever exists.
+//
+// Register blocking: each invocation owns TQ queries of one head, so each k and v texel it
+// fetches serves TQ queries, and its TQ x DH4 query texels are read once, before the key loop
+// (re-fetching them per key block measured 30% slower on lavapipe).
+// Lanes along x own interleaved queries (query = block + t * LX + lane), so the 8 lanes of a
+// lavapipe SIMD gather read neighbouring texels. Every loop bound that indexes a register array
+// is a specialization constant and unrolled, so the arrays stay in registers (a rolled head-dim
+// loop indexes them dynamically, which lavapipe makes 5-7x slower).
+// Each output is summed in key order inside one invocation: reproducible, no atomics.
+#extension GL_EXT_control_flow_attributes : require
+
+layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const int TQ = 16;  // queries per invocation
+layout(constant_id = 2) const int KB = 4;   // keys per block
+layout(constant_id = 3) const int DH4 = 16;  // head dim / 4
+
+layout(binding = 0) uniform samplerBuffer Q;
+layout(binding = 1) uniform samplerBuffer K;
+layout(binding = 2) uniform samplerBuffer V;
+layout(binding = 3) writeonly buffer Out { vec4 outData[]; };
+
+layout(push_constant) uniform Push {
+  int nq, nk;
+  int heads;
+  int qC4, kC4, vC4;  // channel texels (C4) of each tensor
+  int q4, k4, v4;     // channel offsets / 4
+  int outC4;          // dim / 4
+  float scale;
+  int queryBlocks;    // ceil(nq / (LX * TQ)): workgroups per (batch, head)
+  int groupsX;        // the block index is folded into x and y when it exceeds the x limit
+} p;
+
+const int LX = int(gl_WorkGroupSize.x);
+// Below any real score, yet finite: exp(kLowest - max) is 0 without producing inf - inf.
+const float kLowest = -3.0e38;
+
+void main() {
+  const int block = int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x);
+  if (block >= p.queryBlocks) return;
+  const int b = int(gl_WorkGroupID.z) / p.heads;
+  const int h = int(gl_WorkGroupID.z) - b * p.heads;
+  const int first = block * LX * TQ + int(gl_LocalInvocationID.x);
+
+  int query[TQ];
+  [[unroll]] for (int t = 0; t < TQ; ++t) query[t] = min(first + t * LX, p.nq - 1);
+
+  const int qBase = (b * p.qC4 + p.q4 + h * DH4) * p.nq;
+  vec4 q[TQ][DH4];
+  [[unroll]] for (int i = 0; i < DH4; ++i)
+    [[unroll]] for (int t = 0; t < TQ; ++t) q[t][i] = texelFetch(Q, qBase + i * p.nq + query[t]);
+
+  vec4 acc[TQ][DH4];
+  float runMax[TQ], runSum[TQ];
+  [[unroll]] for (int t = 0; t < TQ; ++t) {
+    runMax[t] = kLowest;
+    runSum[t] = 0.0;
+    [[unroll]] for (int i = 0; i < DH4; ++i) acc[t][i] = vec4(0.0);
+  }
+
+  const int kBase = (b * p.kC4 + p.k4 + h * DH4) * p.nk;
+  const int vBase = (b * p.vC4 + p.v4 + h * DH4) * p.nk;
+  for (int m0 = 0; m0 < p.nk; m0 += KB) {
+    int key[KB];
+    [[unroll]] for (int j = 0; j < KB; ++j) key[j] = min(m0 + j, p.nk - 1);
+
+    float s[TQ][KB];
+    [[unroll]] for (int t = 0; t < TQ; ++t)
+      [[unroll]] for (int j = 0; j < KB; ++j) s[t][j] = 0.0;
+    [[unroll]] for (int i = 0; i < DH4; ++i) {
+      vec4 kv[KB];
+      [[unroll]] for (int j = 0; j < KB; ++j) kv[j] = texelFetch(K, kBase + i * p.nk + key[j]);
+      [[unroll]] for (int t = 0; t < TQ; ++t)
+        [[unroll]] for (int j = 0; j < KB; ++j) s[t][j] += dot(q[t][i], kv[j]);
+    }
+
+    // Online softmax: keys past the end (the last block's clamped copies) get weight 0.
+    float rescale[TQ];
+    [[unroll]] for (int t = 0; t < TQ; ++t) {
+      float blockMax = kLowest;
+      [[unroll]] for (int j = 0; j < KB; ++j) {
+        s[t][j] = m0 + j < p.nk ? s[t][j] * p.scale : kLowest;
+        blockMax = max(blockMax, s[t][j]);
+      }
+      const float newMax = max(runMax[t], blockMax);
+      rescale[t] = exp(runMax[t] - newMax);
+      float sum = 0.0;
+      [[unroll]] for (int j = 0; j < KB; ++j) {
+        s[t][j] = exp(s[t][j] - newMax);
+        sum += s[t][j];
+      }
+      runSum[t] = runSum[t] * rescale[t] + sum;
+      runMax[t] = newMax;
+    }
+
+    [[unroll]] for (int i = 0; i < DH4; ++i) {
+      vec4 vv[KB];
+      [[unroll]] for (int j = 0; j < KB; ++j) vv[j] = texelFetch(V, vBase + i * p.nk + key[j]);
+      [[unroll]] for (int t = 0; t < TQ; ++t) {
+        vec4 a = acc[t][i] * rescale[t];
+        [[unroll]] for (int j = 0; j < KB; ++j) a += s[t][j] * vv[j];
+        acc[t][i] = a;
+      }
+    }
+  }
+
+  const int outBase = (b * p.outC4 + h * DH4) * p.nq;
+  [[unroll]] for (int t = 0; t < TQ; ++t) {
+    const int n = first + t * LX;
+    if (n >= p.nq) continue;
+    [[unroll]] for (int i = 0; i < DH4; ++i) outData[outBase + i * p.nq + n] = acc[t][i] / runSum[t];
+  }
+}
