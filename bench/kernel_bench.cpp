@@ -1,10 +1,13 @@
-// Kernel benchmark: GFLOPS from GPU timestamps for the GEMM shapes of a ViT-S block and the
-// 3x3 convolution that dominates IGEV, each a one-node graph. The time of an empty dispatch,
-// measured the same way in the same run, is reported beside them (uVkCompute's practice).
-//   cogstereo-bench-kernels [--device N|NAME] [--reps N] [--shared on|off]
+// Kernel benchmark: GFLOPS from GPU timestamps for the GEMM shapes of a ViT-S block, the 3x3
+// convolution that dominates IGEV and the fused attention of DAv2-S and CogStereo's UG-SCA,
+// each a one-node graph. The time of an empty dispatch, measured the same way in the same run,
+// is reported beside them (uVkCompute's practice).
+//   cogstereo-bench-kernels [--device N|NAME] [--reps N] [--shared on|off] [--only TEXT]
+// --only runs the cases whose name contains TEXT (e.g. "attention").
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -28,10 +31,17 @@ HostTensor random(Shape s, std::mt19937& rng) {
   return t;
 }
 
-double medianNodeMs(Executor& exec, const HostTensor& input, int reps) {
+struct AttentionCase {
+  const char* name;
+  int64_t queries, keys;
+  AttentionParams params;
+  bool fusedQkv;  // q, k, v at channel offsets of one {1, 3 dim, 1, N} tensor, as ViT's qkv layer gives
+};
+
+double medianNodeMs(Executor& exec, const std::map<std::string, HostTensor>& inputs, int reps) {
   std::vector<double> ms;
   for (int r = 0; r < reps; ++r) {
-    exec.run({{"x", input}});
+    exec.run(inputs);
     ms.push_back(exec.lastTimings().at(0).ms);
   }
   std::sort(ms.begin(), ms.end());
@@ -45,13 +55,15 @@ int main(int argc, char** argv) {
   CompileOptions options;
   options.profile = true;
   int reps = 5;
+  std::string only;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--device" && i + 1 < argc) ctxOptions.device = argv[++i];
     else if (a == "--reps" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
     else if (a == "--shared" && i + 1 < argc) options.useSharedMemory = std::string(argv[++i]) == "on";
+    else if (a == "--only" && i + 1 < argc) only = argv[++i];
     else {
-      std::fprintf(stderr, "usage: %s [--device N|NAME] [--reps N] [--shared on|off]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--device N|NAME] [--reps N] [--shared on|off] [--only TEXT]\n", argv[0]);
       return 2;
     }
   }
@@ -69,7 +81,7 @@ int main(int argc, char** argv) {
       Graph g;
       g.output("y", g.activation(g.input("x", {1, 4, 1, 1}), {Activation::ReLU}));
       Executor exec(ctx, g, options);
-      std::printf("%-34s %10.3f ms\n", "empty dispatch (1 texel)", medianNodeMs(exec, random({1, 4, 1, 1}, rng), reps));
+      std::printf("%-34s %10.3f ms\n", "empty dispatch (1 texel)", medianNodeMs(exec, {{"x", random({1, 4, 1, 1}, rng)}}, reps));
     }
 
     const Case cases[] = {
@@ -79,15 +91,43 @@ int main(int argc, char** argv) {
         {"conv3x3 128->128 @120x160", {1, 128, 120, 160}, {128, 128, 3, 3}, {.padH = 1, .padW = 1}},
     };
     std::printf("%-34s %10s %10s %10s\n", "kernel", "GFLOP", "ms", "GFLOPS");
+    auto selected = [&](const char* name) { return std::string(name).find(only) != std::string::npos; };
     for (const Case& c : cases) {
+      if (!selected(c.name)) continue;
       Graph g;
       auto x = g.input("x", c.input);
       auto w = g.constant("w", random(c.weight, rng));
       auto b = g.constant("b", random({1, c.weight.n, 1, 1}, rng));
       g.output("y", g.conv2d(x, w, b, c.params));
       Executor exec(ctx, g, options);
-      const HostTensor input = random(c.input, rng);
-      const double ms = medianNodeMs(exec, input, reps);
+      const double ms = medianNodeMs(exec, {{"x", random(c.input, rng)}}, reps);
+      const double gflop = exec.lastTimings().at(0).gflop;
+      std::printf("%-34s %10.3f %10.3f %10.1f\n", c.name, gflop, ms, gflop / (ms * 1e-3));
+    }
+
+    const AttentionCase attentionCases[] = {
+        {"attention DAv2-S 1814 tok, 6x64", 1814, 1814, {.heads = 6, .dim = 384, .kOffset = 384, .vOffset = 768}, true},
+        {"attention UG-SCA 19200x1813, 1x128", 19200, 1813, {.heads = 1, .dim = 128}, false},
+    };
+    for (const AttentionCase& c : attentionCases) {
+      if (!selected(c.name)) continue;
+      Graph g;
+      std::map<std::string, HostTensor> inputs;
+      if (c.fusedQkv) {
+        auto qkv = g.input("qkv", {1, 3 * c.params.dim, 1, c.queries});
+        g.output("y", g.attention(qkv, qkv, qkv, c.params));
+        inputs["qkv"] = random({1, 3 * c.params.dim, 1, c.queries}, rng);
+      } else {
+        auto q = g.input("q", {1, c.params.dim, 1, c.queries});
+        auto k = g.input("k", {1, c.params.dim, 1, c.keys});
+        auto v = g.input("v", {1, c.params.dim, 1, c.keys});
+        g.output("y", g.attention(q, k, v, c.params));
+        inputs["q"] = random({1, c.params.dim, 1, c.queries}, rng);
+        inputs["k"] = random({1, c.params.dim, 1, c.keys}, rng);
+        inputs["v"] = random({1, c.params.dim, 1, c.keys}, rng);
+      }
+      Executor exec(ctx, g, options);
+      const double ms = medianNodeMs(exec, inputs, reps);
       const double gflop = exec.lastTimings().at(0).gflop;
       std::printf("%-34s %10.3f %10.3f %10.1f\n", c.name, gflop, ms, gflop / (ms * 1e-3));
     }
