@@ -45,6 +45,7 @@ add_library(cogstereo
   runtime/ops/conv2d_ref.cpp
   runtime/ops/dispatch_limits.cpp
   runtime/ops/attention.cpp
+  runtime/ops/attention_ref.cpp
   runtime/ops/conv_transpose2d.cpp
   runtime/ops/conv_transpose2d_ref.cpp
   runtime/ops/layer_norm.cpp
@@ -54,7 +55,6 @@ add_library(cogstereo
   runtime/ops/resize_taps.cpp
   runtime/ops/tokens.cpp
   runtime/ops/tokens_ref.cpp
-  runtime/ops/pending_ops.cpp
   runtime/weights/json.cpp
   runtime/weights/weight_store.cpp
   runtime/weights/batchnorm_fold.cpp
