@@ -7,7 +7,9 @@
 #include <iterator>
 #include <string>
 
+#include "cogstereo/dav2.hpp"
 #include "test_util.hpp"
+#include "weights/json.hpp"
 
 namespace {
 std::string readAll(const std::string& path) {
@@ -15,10 +17,10 @@ std::string readAll(const std::string& path) {
   return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
 }
 
-std::string digestWithThreads(int threads) {
+std::string digestWithThreads(int threads, const std::string& extra = "") {
   const auto dir = std::filesystem::temp_directory_path();
   const std::string out = (dir / ("cogstereo_digest_" + std::to_string(threads) + "_" + std::to_string(::getpid()))).string();
-  const std::string cmd = "LP_NUM_THREADS=" + std::to_string(threads) + " '" GRAPH_DIGEST_PATH "' '" + out + "'";
+  const std::string cmd = "LP_NUM_THREADS=" + std::to_string(threads) + " '" GRAPH_DIGEST_PATH "' '" + out + "' " + extra;
   REQUIRE(std::system(cmd.c_str()) == 0);
   std::string bits = readAll(out);
   std::filesystem::remove(out);
@@ -33,4 +35,23 @@ TEST_CASE("LP_NUM_THREADS=1 and 2 give bit-identical outputs, run after run") {
   REQUIRE(one.size() > 1000);
   CHECK(one == two);
   CHECK(two == twoAgain);
+}
+
+TEST_CASE("Depth-Anything-V2 gives bit-identical depth across runs and LP_NUM_THREADS=1 and 2") {
+  using namespace cogstereo;
+  WeightStore golden(std::string(COGSTEREO_TEST_DATA) + "/dav2-tiny_56x84.safetensors");
+  std::vector<ExpectedWeight> keys;
+  for (const auto& e : json::parse(golden.metadataValue("weight_keys")).array) {
+    ExpectedWeight k{e.array.at(0).string, {}};
+    for (const auto& d : e.array.at(1).array) k.shape.push_back(d.integer);
+    keys.push_back(k);
+  }
+  const std::string weights = (std::filesystem::temp_directory_path() / ("cogstereo_det_" + std::to_string(::getpid()))).string();
+  writeSeededWeights(weights, 13, keys, {{"family", "dav2"}, {"model", "dav2-tiny"}, {"config", golden.metadataValue("config")}});
+  const std::string one = digestWithThreads(1, "--dav2 '" + weights + "'");
+  const std::string two = digestWithThreads(2, "--dav2 '" + weights + "'");
+  REQUIRE(one.size() == 40 * 50 * 4);
+  CHECK(one == two);
+  CHECK(two == digestWithThreads(2, "--dav2 '" + weights + "'"));
+  std::filesystem::remove(weights);
 }

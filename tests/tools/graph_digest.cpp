@@ -1,25 +1,40 @@
-// Runs the sample graph once on the default device and writes the raw bits of its outputs
+// Runs a fixed computation once on the default device and writes the raw bits of its outputs
 // to a file, so a test can compare runs under different LP_NUM_THREADS settings.
-//   graph_digest OUT_FILE
+//   graph_digest OUT_FILE                   the sample graph (one node of each kernel family)
+//   graph_digest OUT_FILE --dav2 WEIGHTS    Depth-Anything-V2 on a fixed 40x50 image
 #include <cstdio>
 #include <fstream>
+#include <string>
 
 #include "cogstereo/cogstereo.hpp"
+#include "cogstereo/dav2.hpp"
 #include "sample_graph.hpp"
 
+namespace {
+void write(std::ofstream& f, const cogstereo::HostTensor& t) {
+  f.write(reinterpret_cast<const char*>(t.data.data()), static_cast<std::streamsize>(t.data.size() * sizeof(float)));
+}
+}  // namespace
+
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: graph_digest OUT_FILE\n");
+  if (argc != 2 && !(argc == 4 && std::string(argv[2]) == "--dav2")) {
+    std::fprintf(stderr, "usage: graph_digest OUT_FILE [--dav2 WEIGHTS]\n");
     return 2;
   }
   try {
     cogstereo::Context ctx;
-    const cogstereo::Graph g = testutil::buildSampleGraph();
-    cogstereo::Executor exec(ctx, g);
-    const auto out = exec.run({{"image", testutil::sampleTensor(testutil::sampleInputShape(), 99, 1.0f)}});
     std::ofstream f(argv[1], std::ios::binary);
-    for (const auto& [name, t] : out)
-      f.write(reinterpret_cast<const char*>(t.data.data()), static_cast<std::streamsize>(t.data.size() * sizeof(float)));
+    if (argc == 4) {
+      cogstereo::Image8 image{40, 50, std::vector<unsigned char>(40 * 50 * 3)};
+      for (size_t i = 0; i < image.bgr.size(); ++i) image.bgr[i] = static_cast<unsigned char>((i * 2654435761u) >> 24);
+      cogstereo::DepthAnythingV2 model(ctx, argv[3], 40, 50, 56);
+      write(f, model.run(image));
+    } else {
+      const cogstereo::Graph g = testutil::buildSampleGraph();
+      cogstereo::Executor exec(ctx, g);
+      for (const auto& [name, t] : exec.run({{"image", testutil::sampleTensor(testutil::sampleInputShape(), 99, 1.0f)}}))
+        write(f, t);
+    }
     return f ? 0 : 1;
   } catch (const cogstereo::Error& e) {
     std::fprintf(stderr, "graph_digest: %s\n", e.what());
