@@ -14,11 +14,11 @@ ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
 sys.path.insert(0, ROOT)
 from weights import convert, models, safetensors_io, seeded  # noqa: E402
 
-SPEC_KEYS = os.path.join(ROOT, "..", "shared", "spec", "keys")
+SPEC_KEYS = os.path.join(ROOT, "weights", "keys")  # the public checkpoints' key lists
 
 
 def spec_shapes(filename):
-    """name -> shape from a ../shared/spec/keys/ list, num_batches_tracked dropped."""
+    """name -> shape from a weights/keys/ list, num_batches_tracked dropped."""
     out = {}
     with open(os.path.join(SPEC_KEYS, filename)) as f:
         for line in f:

@@ -17,9 +17,7 @@ REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, REPO)
 from weights.reference import dav2  # noqa: E402
 
-KEYS_DIR = os.path.join(REPO, "..", "shared", "spec", "keys")
-if not os.path.isdir(KEYS_DIR):
-    KEYS_DIR = "/work/shared/spec/keys"
+KEYS_DIR = os.path.join(REPO, "weights", "keys")  # the public checkpoints' key lists
 
 
 def seeded_model(name, seed=0):

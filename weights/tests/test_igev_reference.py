@@ -2,8 +2,8 @@
 
     /usr/bin/python3 -m unittest discover -s weights/tests -p 'test_igev*.py'     (from the repo root)
 
-The checkpoint key list is spec/keys/igev_sceneflow.txt; where the spec folder is not beside the
-repo (set IGEV_KEYS to point at the file), its embedded SHA-256 still pins the key list.
+The checkpoint key list is weights/keys/igev_sceneflow.txt (IGEV_KEYS overrides the path); its
+embedded SHA-256 also pins the list.
 """
 import hashlib
 import os
@@ -24,7 +24,7 @@ H, W, ITERS = 64, 96, 3
 
 
 def find_keys_file():
-    candidates = [os.environ.get("IGEV_KEYS", "")]
+    candidates = [os.environ.get("IGEV_KEYS", ""), os.path.join(HERE, "..", "keys", "igev_sceneflow.txt")]
     for up in ("../..", "../../.."):  # <repo>/shared/spec or <repo>/../shared/spec
         candidates.append(os.path.join(HERE, up, "shared", "spec", "keys", "igev_sceneflow.txt"))
     return next((p for p in candidates if p and os.path.isfile(p)), None)
