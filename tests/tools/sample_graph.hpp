@@ -33,9 +33,19 @@ inline cogstereo::Graph buildSampleGraph() {
                            {Activation::Sigmoid}, "gate");
   auto gated = g.mul(res, gate, "gated");  // one channel broadcast over 18
   auto scale = g.mul(gated, g.constant("layer_scale", sampleTensor({1, 18, 1, 1}, 6, 1.0f)), "layer_scale");
-  auto mlp = g.conv2d(scale, g.constant("mlp.w", sampleTensor({40, 18, 1, 1}, 7, 0.3f)),
+  // A ViT-style detour: the 15x21 grid as tokens behind a class token, normalised, and back.
+  auto tokens = g.prependToken(scale, g.constant("cls", sampleTensor({1, 18, 1, 1}, 9, 1.0f)), "tokens");
+  auto norm = g.layerNorm(tokens, g.constant("norm.gamma", sampleTensor({1, 18, 1, 1}, 10, 1.0f)),
+                          g.constant("norm.beta", sampleTensor({1, 18, 1, 1}, 11, 0.1f)), 1e-6f, "norm");
+  auto grid = g.tokensToImage(norm, 1, 15, 21, "grid");
+  auto mlp = g.conv2d(grid, g.constant("mlp.w", sampleTensor({40, 18, 1, 1}, 7, 0.3f)),
                       g.constant("mlp.b", sampleTensor({1, 40, 1, 1}, 8, 0.1f)), {}, {Activation::GELU}, "mlp");
-  auto out = g.activation(mlp, {Activation::Tanh}, "tanh");
+  auto act = g.activation(mlp, {Activation::Tanh}, "tanh");
+  // A DPT-style head: transposed-conv upsampling, then a bilinear resize to an odd size.
+  auto up = g.convTranspose2d(act, g.constant("up.w", sampleTensor({40, 6, 2, 2}, 12, 0.3f)),
+                              g.constant("up.b", sampleTensor({1, 6, 1, 1}, 13, 0.1f)),
+                              {.strideH = 2, .strideW = 2}, {Activation::ReLU}, "up");
+  auto out = g.resize(up, 37, 47, ResizeMode::BilinearAlignCorners, "resize");
   g.output("features", out);
   g.output("gate", gate);
   return g;
