@@ -15,7 +15,8 @@ layout(binding = 2) writeonly buffer Y { vec4 y[]; };
 layout(push_constant) uniform Push {
   int total;  // output texels
   int inH, inW, outH, outW;
-  int groupsX;  // the dispatch is folded into 2-D when it exceeds the x limit
+  int groupsX;     // the dispatch is folded into 2-D when it exceeds the x limit
+  int firstPlane;  // this dispatch writes output planes from here on (large outputs are sliced)
 } p;
 
 void main() {
@@ -27,7 +28,7 @@ void main() {
     if (i >= p.total) return;
     const int ox = i % p.outW;
     const int oy = (i / p.outW) % p.outH;
-    const int plane = i / (p.outW * p.outH);  // n * c4 + c4
+    const int plane = p.firstPlane + i / (p.outW * p.outH);  // n * c4 + c4
     const int base = plane * p.inH * p.inW;
     const vec4 row = texelFetch(Taps, oy);
     const vec4 col = texelFetch(Taps, p.outH + ox);

@@ -143,3 +143,17 @@ TEST_CASE("resize rejects an empty output size with a clear message") {
   CHECK_THROWS_WITH(g.resize(x, 3, -1, ResizeMode::BilinearAlignCorners, "up2"),
                     "up2: output size 3x-1 must be at least 1x1");
 }
+
+TEST_CASE("an output larger than one storage binding is written in plane slices") {
+  // DAv2-L's head resize writes 1x128x518x686 (173 MiB); 96 channels already exceed the
+  // 128 MiB that lavapipe binds. The graph is the plain resize, no probe, to keep memory low.
+  const int64_t channels = 4 * static_cast<int64_t>(context().device().maxStorageBufferRange / (518 * 686 * 16) + 1);
+  const HostTensor x = randomTensor({1, channels, 296, 392}, 9);
+  Graph g;
+  g.output("y", g.resize(g.input("x", x.shape), 518, 686, ResizeMode::BilinearAlignCorners));
+  Executor exec(context(), g, poisoned());
+  const HostTensor y = exec.run({{"x", x}}).at("y");
+  const HostTensor ref = cogstereo::ops::referenceResize(x, 518, 686, ResizeMode::BilinearAlignCorners);
+  const Comparison cmp = compare(y, ref, {3e-7, 0.0});
+  CHECK_MESSAGE(cmp.violations == 0, cmp.str());
+}

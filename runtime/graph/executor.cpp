@@ -248,7 +248,8 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
       s.node = static_cast<int>(i);
       for (size_t b = 0; b < d.bindings.size(); ++b) {
         const auto& kb = d.bindings[b];
-        const uint64_t bytes = kb.source == ops::KernelBinding::Source::Tensor
+        const uint64_t bytes = kb.byteSize ? kb.byteSize
+                               : kb.source == ops::KernelBinding::Source::Tensor
                                    ? static_cast<uint64_t>(ops::packedBytes(tensors[kb.index].shape))
                                    : blobs[preparedBlob[i][kb.index]].size() * sizeof(float);
         const std::string what = kb.source == ops::KernelBinding::Source::Tensor
@@ -301,8 +302,12 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
       std::vector<VkBufferView> viewInfo(d.bindings.size());
       for (size_t b = 0; b < d.bindings.size(); ++b) {
         const auto& kb = d.bindings[b];
-        const vk::BufferRange r =
+        vk::BufferRange r =
             kb.source == ops::KernelBinding::Source::Tensor ? tensorRange[kb.index] : blobRange(preparedBlob[i][kb.index]);
+        if (kb.byteSize) {
+          r.offset += kb.byteOffset;
+          r.size = kb.byteSize;
+        }
         (kb.write ? s.writes : s.reads).push_back(r);
         writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         writes[b].dstSet = s.set;

@@ -27,6 +27,9 @@ struct KernelBinding {
   Source source = Source::Tensor;
   int index = -1;  // tensor id, or index into NodeKernels::prepared
   bool write = false;
+  // A byte range of a tensor (size 0: all of it), for writes too large for one storage
+  // binding: the op then issues one dispatch per range.
+  uint64_t byteOffset = 0, byteSize = 0;
 };
 
 struct KernelDispatch {

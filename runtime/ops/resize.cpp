@@ -1,5 +1,8 @@
 // Resize (bilinear align_corners=True, nearest): the plan turns PyTorch's per-axis source
 // indices and weights into a table the kernel reads (shaders/resize.comp).
+#include <algorithm>
+#include <numeric>
+
 #include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
@@ -37,19 +40,37 @@ NodeKernels planResize(const Graph& graph, const Graph::Node& node, const PlanOp
   appendTaps(table, x.w, y.w, mode);
   k.prepared.push_back(std::move(table));
 
-  const int64_t total = packedTexels(y);
-  KernelDispatch d;
-  d.pipeline.shader = "resize";
-  d.pipeline.spec = {kLocalSize, mode == ResizeMode::Nearest, kPerInvocation};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
-                {KernelBinding::Source::Prepared, 0, false},
-                {KernelBinding::Source::Tensor, node.output, true}};
-  foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(x.h), static_cast<uint32_t>(x.w),
-            static_cast<uint32_t>(y.h), static_cast<uint32_t>(y.w), d.groups[0]};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-  k.dispatches.push_back(std::move(d));
+  // An output larger than one storage binding (DAv2-L's 1x128x518x686 head map is 173 MiB,
+  // lavapipe binds 128 MiB) is written in slices of whole channel planes, each its own
+  // dispatch and binding; slice starts keep the storage-offset alignment.
+  const uint64_t planeBytes = static_cast<uint64_t>(y.h * y.w) * 16;
+  const int64_t planes = y.n * channels4(y);
+  const uint64_t align = std::max<uint64_t>(options.device->minStorageBufferOffsetAlignment, 16);
+  const int64_t step = static_cast<int64_t>(align / std::gcd(planeBytes, align));  // planes per aligned start
+  int64_t perSlice = static_cast<int64_t>(options.device->maxStorageBufferRange / planeBytes) / step * step;
+  if (perSlice < 1)
+    throw Error(ErrorKind::Unsupported, node.name + ": one output plane of " + std::to_string(planeBytes) +
+                                            " bytes exceeds the device's storage binding limit");
+  perSlice = std::min(perSlice, planes);
+  for (int64_t first = 0; first < planes; first += perSlice) {
+    const int64_t count = std::min(perSlice, planes - first);
+    const int64_t total = count * y.h * y.w;
+    KernelDispatch d;
+    d.pipeline.shader = "resize";
+    d.pipeline.spec = {kLocalSize, mode == ResizeMode::Nearest, kPerInvocation};
+    d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
+    KernelBinding out{KernelBinding::Source::Tensor, node.output, true};
+    if (count != planes) {
+      out.byteOffset = static_cast<uint64_t>(first) * planeBytes;
+      out.byteSize = static_cast<uint64_t>(count) * planeBytes;
+    }
+    d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false}, {KernelBinding::Source::Prepared, 0, false}, out};
+    foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
+    d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(x.h), static_cast<uint32_t>(x.w),
+              static_cast<uint32_t>(y.h), static_cast<uint32_t>(y.w), d.groups[0], static_cast<uint32_t>(first)};
+    d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+    k.dispatches.push_back(std::move(d));
+  }
   // Bilinear: 6 multiplies and 3 adds per output element; nearest is a copy.
   k.flops = mode == ResizeMode::Nearest ? 0.0 : 9.0 * static_cast<double>(y.numel());
   return k;
