@@ -50,6 +50,8 @@ add_library(cogstereo
   runtime/ops/conv_transpose2d_ref.cpp
   runtime/ops/layer_norm.cpp
   runtime/ops/layer_norm_ref.cpp
+  runtime/ops/instance_norm.cpp
+  runtime/ops/instance_norm_ref.cpp
   runtime/ops/resize.cpp
   runtime/ops/resize_ref.cpp
   runtime/ops/resize_taps.cpp

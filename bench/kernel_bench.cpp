@@ -1,6 +1,6 @@
 // Kernel benchmark: GFLOPS from GPU timestamps for the GEMM shapes of a ViT-S block, the
 // 3x3 convolution that dominates IGEV, the transposed convolutions of DAv2 and IGEV and the
-// fused attention of DAv2-S and CogStereo's UG-SCA, each a one-node graph. The time of an
+// fused attention of DAv2-S and CogStereo's UG-SCA and IGEV's instance norms, each a one-node graph. The time of an
 // empty dispatch, measured the same way in the same run, is reported beside them
 // (uVkCompute's practice).
 //   cogstereo-bench-kernels [--device N|NAME] [--reps N] [--shared on|off] [--only TEXT]
@@ -135,6 +135,19 @@ int main(int argc, char** argv) {
       auto b = g.constant("b", random({1, c.weight.c, 1, 1}, rng));
       g.output("y", g.convTranspose2d(x, w, b, c.params));
       report(ctx, g, options, c.name, {{"x", random(c.input, rng)}}, reps);
+    }
+
+    // IGEV's instance norms: one workgroup per 4-channel plane, so few workgroups for few channels.
+    const std::pair<const char*, Shape> instanceNorms[] = {
+        {"instance norm 48 @120x160 (IGEV)", {1, 48, 120, 160}},
+        {"instance norm 96 @120x160 (IGEV)", {1, 96, 120, 160}},
+        {"instance norm 32 @240x320 (IGEV)", {1, 32, 240, 320}},
+    };
+    for (const auto& [name, shape] : instanceNorms) {
+      if (!selected(name)) continue;
+      Graph g;
+      g.output("y", g.instanceNorm(g.input("x", shape), 1e-5f, {Activation::LeakyReLU, 0.01f}));
+      report(ctx, g, options, name, {{"x", random(shape, rng)}}, reps);
     }
 
     const AttentionCase attentionCases[] = {

@@ -75,14 +75,22 @@ struct ConvTranspose2dAttrs {
 struct ResizeAttrs {
   ResizeMode mode = ResizeMode::BilinearAlignCorners;
 };
+struct InstanceNormAttrs {
+  float eps = 1e-5f;
+  ActivationSpec act;  // applied after normalising (IGEV follows IN with LeakyReLU or ReLU)
+};
 struct PrependTokenAttrs {};
 struct TokensToImageAttrs {
   int skip = 0;  // leading tokens dropped (the class token)
 };
 using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
-                               ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs>;
+                               ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs,
+                               InstanceNormAttrs>;
 
-enum class OpKind { Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage };
+enum class OpKind {
+  Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage,
+  InstanceNorm,
+};
 const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
 
@@ -126,6 +134,10 @@ class Graph {
   // Normalises over the channels of every (n, h, w) position: the features of each token.
   // gamma, beta: constants {1, C, 1, 1}.
   TensorRef layerNorm(TensorRef x, TensorRef gamma, TensorRef beta, float eps, const std::string& name = "");
+
+  // InstanceNorm2d (affine=False): normalises each (n, c) plane over H x W with its own
+  // statistics (biased variance), then applies act.
+  TensorRef instanceNorm(TensorRef x, float eps = 1e-5f, ActivationSpec act = {}, const std::string& name = "");
 
   // softmax(q k^T * scale) v per head, streamed (never an Nq x Nk matrix in memory).
   // q {B, *, 1, Nq}, k and v {B, *, 1, Nk}; channels [offset, offset + dim) of each are used.

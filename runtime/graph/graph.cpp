@@ -49,6 +49,8 @@ const char* opKindName(OpKind op) {
       return "prepend_token";
     case OpKind::TokensToImage:
       return "tokens_to_image";
+    case OpKind::InstanceNorm:
+      return "instance_norm";
   }
   return "?";
 }
@@ -153,6 +155,16 @@ TensorRef Graph::layerNorm(TensorRef x, TensorRef gamma, TensorRef beta, float e
   }
   if (!(eps > 0.0f)) throw Error(ErrorKind::InvalidArgument, n + ": eps must be positive");
   return addNode(OpKind::LayerNorm, n, {x.id, gamma.id, beta.id}, LayerNormAttrs{eps}, xs);
+}
+
+TensorRef Graph::instanceNorm(TensorRef x, float eps, ActivationSpec act, const std::string& name) {
+  const std::string n = nodeName(name, "instance_norm");
+  const Shape xs = checked(x, n).shape;
+  // PyTorch refuses it too: a single value has no spread to normalise by.
+  if (xs.h * xs.w < 2)
+    throw Error(ErrorKind::InvalidArgument, n + ": instance norm needs more than 1 spatial element, got " + xs.str());
+  if (!(eps > 0.0f)) throw Error(ErrorKind::InvalidArgument, n + ": eps must be positive");
+  return addNode(OpKind::InstanceNorm, n, {x.id}, InstanceNormAttrs{eps, act}, xs);
 }
 
 TensorRef Graph::attention(TensorRef q, TensorRef k, TensorRef v, AttentionParams params, const std::string& name) {

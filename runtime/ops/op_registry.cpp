@@ -36,6 +36,8 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
     case OpKind::PrependToken:
     case OpKind::TokensToImage:
       return planTokens(graph, n, options);
+    case OpKind::InstanceNorm:
+      return planInstanceNorm(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -88,6 +90,11 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
       case OpKind::TokensToImage: {
         const Shape& s = graph.tensors()[n.output].shape;
         values[n.output] = referenceTokensToImage(in(0), std::get<TokensToImageAttrs>(n.attrs).skip, s.h, s.w);
+        break;
+      }
+      case OpKind::InstanceNorm: {
+        const auto& a = std::get<InstanceNormAttrs>(n.attrs);
+        values[n.output] = referenceInstanceNorm(in(0), a.eps, a.act);
         break;
       }
     }

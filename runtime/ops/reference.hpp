@@ -19,6 +19,8 @@ HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const 
 
 // Per (n, h, w): (x - mean) / sqrt(biased variance + eps) * gamma + beta, statistics in double.
 HostTensor referenceLayerNorm(const HostTensor& x, const HostTensor& gamma, const HostTensor& beta, float eps);
+// Per (n, c): act((x - mean) / sqrt(biased variance + eps)), statistics in double.
+HostTensor referenceInstanceNorm(const HostTensor& x, float eps, const ActivationSpec& act);
 // Per head: softmax over keys of (q . k) * scale, in double, then the weighted sum of v.
 HostTensor referenceAttention(const HostTensor& q, const HostTensor& k, const HostTensor& v, const AttentionParams& p);
 // Weight {Cin, Cout, KH, KW}. Sum order per output: ky, kx (the taps that reach it), then input
