@@ -52,6 +52,8 @@ add_library(cogstereo
   runtime/ops/layer_norm_ref.cpp
   runtime/ops/instance_norm.cpp
   runtime/ops/instance_norm_ref.cpp
+  runtime/ops/concat.cpp
+  runtime/ops/concat_ref.cpp
   runtime/ops/resize.cpp
   runtime/ops/resize_ref.cpp
   runtime/ops/resize_taps.cpp

@@ -1,6 +1,6 @@
 #version 450
-// Elementwise ops on NC4HW4 tensors: an activation of A, or A (+|*) B with B broadcast where
-// its extent is 1. Reads through texel buffers (branch-free gathers on lavapipe), writes vec4.
+// Elementwise ops on NC4HW4 tensors (and NC4DHW4 volumes): an activation of A, or A (+|*) B
+// with B broadcast where its extent is 1. Reads through texel buffers (branch-free gathers on lavapipe), writes vec4.
 #extension GL_GOOGLE_include_directive : require
 #include "activation.glsl"
 
@@ -16,10 +16,10 @@ layout(binding = 2) writeonly buffer Out { vec4 outData[]; };
 
 layout(push_constant) uniform Push {
   int total;  // texels of the output
-  int c4, h, w;
+  int c4, d, h, w;  // d: depth of a volume, 1 for images
   int channels;  // real channel count; lanes past it are padding and written as zero
   float alpha;
-  int bStrideN, bStrideC4, bStrideH, bStrideW;  // B texel strides, 0 on broadcast dims
+  int bStrideN, bStrideC4, bStrideD, bStrideH, bStrideW;  // B texel strides, 0 on broadcast dims
   int bSplatChannel;  // B has one channel: use its lane 0 for all four lanes
   int groupsX;        // the dispatch is folded into 2-D when it exceeds the x limit
 } p;
@@ -35,7 +35,7 @@ void main() {
     vec4 a = texelFetch(A, i);
     vec4 r;
     int c4 = 0;
-    if (BROADCAST || padded) c4 = (i / (p.h * p.w)) % p.c4;
+    if (BROADCAST || padded) c4 = (i / (p.d * p.h * p.w)) % p.c4;
     if (OP == 0) {
       r = activate(a, ACT, p.alpha);
     } else {
@@ -43,8 +43,9 @@ void main() {
       if (BROADCAST) {
         const int x = i % p.w;
         const int y = (i / p.w) % p.h;
-        const int n = i / (p.w * p.h * p.c4);
-        bi = n * p.bStrideN + c4 * p.bStrideC4 + y * p.bStrideH + x * p.bStrideW;
+        const int z = (i / (p.w * p.h)) % p.d;
+        const int n = i / (p.w * p.h * p.d * p.c4);
+        bi = n * p.bStrideN + c4 * p.bStrideC4 + z * p.bStrideD + y * p.bStrideH + x * p.bStrideW;
       }
       vec4 b = texelFetch(B, bi);
       if (p.bSplatChannel != 0) b = vec4(b.x);

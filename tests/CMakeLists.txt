@@ -12,6 +12,7 @@ add_executable(cogstereo_tests
   test_linear.cpp
   test_layer_norm.cpp
   test_instance_norm.cpp
+  test_concat.cpp
   test_conv_transpose2d.cpp
   test_resize.cpp
   test_tokens.cpp

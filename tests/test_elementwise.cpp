@@ -78,6 +78,34 @@ TEST_CASE("binary ops with every broadcast form match the reference") {
       }
 }
 
+TEST_CASE("binary ops broadcast over a volume's depth, as IGEV's feature gate does") {
+  // {N, C, D, H, W} volume times a {N, C, 1, H, W} gate; also a per-channel constant, a full
+  // volume and a depth profile {1, C, D, 1, 1}.
+  Shape a{2, 6, 5, 7};
+  a.d = 3;
+  Shape depthProfile{1, 6, 1, 1};
+  depthProfile.d = 3;
+  const Shape bs[] = {a, {2, 6, 5, 7}, {1, 6, 1, 1}, depthProfile};
+  for (BinaryOp op : {BinaryOp::Add, BinaryOp::Mul})
+    for (const Shape& b : bs) {
+      CAPTURE(b.str());
+      const HostTensor ta = randomTensor(a, 5), tb = randomTensor(b, 6);
+      const HostTensor y = runBinary(op, ta, tb, false);
+      CHECK(y.shape == a);
+      CHECK(mismatches(y, cogstereo::ops::referenceBinary(op, ta, tb)) == 0);
+    }
+}
+
+TEST_CASE("ops written for images reject a volume, naming it") {
+  Graph g;
+  Shape v{1, 8, 6, 7};
+  v.d = 4;
+  auto x = g.input("x", v);
+  CHECK_THROWS_WITH(g.resize(x, 12, 14, ResizeMode::Nearest, "up"),
+                    "up: input 0 is the volume 1x8x4x6x7; resize takes images (depth 1)");
+  CHECK(g.shape(g.activation(x, {Activation::ReLU})) == v);
+}
+
 TEST_CASE("elementwise covers tensors larger than one dispatch row of workgroups") {
   // 1x64x240x320 = 1.2 M texels: far more workgroups than one x row on many GPUs allows.
   const HostTensor x = randomTensor({1, 64, 240, 320}, 5);

@@ -79,17 +79,18 @@ struct InstanceNormAttrs {
   float eps = 1e-5f;
   ActivationSpec act;  // applied after normalising (IGEV follows IN with LeakyReLU or ReLU)
 };
+struct ConcatAttrs {};
 struct PrependTokenAttrs {};
 struct TokensToImageAttrs {
   int skip = 0;  // leading tokens dropped (the class token)
 };
 using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
                                ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs,
-                               InstanceNormAttrs>;
+                               InstanceNormAttrs, ConcatAttrs>;
 
 enum class OpKind {
   Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage,
-  InstanceNorm,
+  InstanceNorm, Concat,
 };
 const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
@@ -138,6 +139,11 @@ class Graph {
   // InstanceNorm2d (affine=False): normalises each (n, c) plane over H x W with its own
   // statistics (biased variance), then applies act.
   TensorRef instanceNorm(TensorRef x, float eps = 1e-5f, ActivationSpec act = {}, const std::string& name = "");
+
+  // torch.cat along channels: same N, H, W; channel counts need not be multiples of 4. More
+  // than kConcatMaxInputs inputs become a chain of concat nodes (the kernel binds that many).
+  static constexpr size_t kConcatMaxInputs = 4;
+  TensorRef concat(const std::vector<TensorRef>& inputs, const std::string& name = "");
 
   // softmax(q k^T * scale) v per head, streamed (never an Nq x Nk matrix in memory).
   // q {B, *, 1, Nq}, k and v {B, *, 1, Nk}; channels [offset, offset + dim) of each are used.

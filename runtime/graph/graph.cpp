@@ -51,14 +51,29 @@ const char* opKindName(OpKind op) {
       return "tokens_to_image";
     case OpKind::InstanceNorm:
       return "instance_norm";
+    case OpKind::Concat:
+      return "concat";
   }
   return "?";
 }
 
 namespace {
 void checkShape(const std::string& what, const Shape& s) {
-  if (s.n < 1 || s.c < 1 || s.h < 1 || s.w < 1)
+  if (s.n < 1 || s.c < 1 || s.h < 1 || s.w < 1 || s.d < 1)
     throw Error(ErrorKind::InvalidArgument, what + ": shape " + s.str() + " has an extent below 1");
+}
+
+// Ops written for volumes (N, C, D, H, W). Every other op indexes images only, so a volume
+// reaching one is an error at the call, not a silently wrong result.
+bool acceptsVolumes(OpKind op) {
+  switch (op) {
+    case OpKind::Activation:
+    case OpKind::Binary:
+    case OpKind::Concat:
+      return true;
+    default:
+      return false;
+  }
 }
 }  // namespace
 
@@ -97,6 +112,13 @@ TensorRef Graph::constant(const std::string& name, HostTensor value) {
 }
 
 TensorRef Graph::addNode(OpKind op, std::string name, std::vector<int> inputs, NodeAttrs attrs, Shape outShape) {
+  if (!acceptsVolumes(op))
+    for (size_t i = 0; i < inputs.size(); ++i) {
+      const TensorInfo& t = tensors_[inputs[i]];
+      if (t.shape.isVolume() && t.kind != TensorKind::Constant)
+        throw Error(ErrorKind::InvalidArgument, name + ": input " + std::to_string(i) + " is the volume " +
+                                                    t.shape.str() + "; " + opKindName(op) + " takes images (depth 1)");
+    }
   const int nodeIndex = static_cast<int>(nodes_.size());
   const int out = addTensor({name + ":out", outShape, TensorKind::Intermediate, nodeIndex});
   nodes_.push_back({op, std::move(name), std::move(inputs), out, std::move(attrs)});
@@ -165,6 +187,30 @@ TensorRef Graph::instanceNorm(TensorRef x, float eps, ActivationSpec act, const 
     throw Error(ErrorKind::InvalidArgument, n + ": instance norm needs more than 1 spatial element, got " + xs.str());
   if (!(eps > 0.0f)) throw Error(ErrorKind::InvalidArgument, n + ": eps must be positive");
   return addNode(OpKind::InstanceNorm, n, {x.id}, InstanceNormAttrs{eps, act}, xs);
+}
+
+TensorRef Graph::concat(const std::vector<TensorRef>& inputs, const std::string& name) {
+  const std::string n = nodeName(name, "concat");
+  if (inputs.empty()) throw Error(ErrorKind::InvalidArgument, n + ": concat needs at least one input");
+  const Shape first = checked(inputs[0], n).shape;
+  Shape out = first;
+  out.c = 0;
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    const Shape s = checked(inputs[i], n).shape;
+    if (s.n != first.n || s.h != first.h || s.w != first.w || s.d != first.d)
+      throw Error(ErrorKind::InvalidArgument, n + ": input " + std::to_string(i) + " is " + s.str() +
+                                                  "; every input must have input 0's N, H, W and depth (" + first.str() + ")");
+    out.c += s.c;
+  }
+  if (inputs.size() > kConcatMaxInputs) {
+    const std::vector<TensorRef> head(inputs.begin(), inputs.begin() + kConcatMaxInputs);
+    std::vector<TensorRef> rest = {concat(head, n + ".head")};
+    rest.insert(rest.end(), inputs.begin() + kConcatMaxInputs, inputs.end());
+    return concat(rest, n);
+  }
+  std::vector<int> ids;
+  for (TensorRef t : inputs) ids.push_back(t.id);
+  return addNode(OpKind::Concat, n, std::move(ids), ConcatAttrs{}, out);
 }
 
 TensorRef Graph::attention(TensorRef q, TensorRef k, TensorRef v, AttentionParams params, const std::string& name) {

@@ -4,7 +4,8 @@
 namespace cogstereo {
 
 std::string Shape::str() const {
-  return std::to_string(n) + "x" + std::to_string(c) + "x" + std::to_string(h) + "x" + std::to_string(w);
+  const std::string depth = d == 1 ? "" : std::to_string(d) + "x";
+  return std::to_string(n) + "x" + std::to_string(c) + "x" + depth + std::to_string(h) + "x" + std::to_string(w);
 }
 
 HostTensor::HostTensor(Shape s, float fill) : shape(s), data(static_cast<size_t>(s.numel()), fill) {}

@@ -16,8 +16,8 @@ std::string dimError(const std::string& node, const Shape& a, const Shape& b) {
 }  // namespace
 
 Shape inferBinaryShape(const std::string& node, const Shape& a, const Shape& b) {
-  const int64_t ad[4] = {a.n, a.c, a.h, a.w}, bd[4] = {b.n, b.c, b.h, b.w};
-  for (int i = 0; i < 4; ++i)
+  const int64_t ad[5] = {a.n, a.c, a.d, a.h, a.w}, bd[5] = {b.n, b.c, b.d, b.h, b.w};
+  for (int i = 0; i < 5; ++i)
     if (bd[i] != ad[i] && bd[i] != 1) throw Error(ErrorKind::InvalidArgument, dimError(node, a, b));
   return a;
 }
@@ -30,7 +30,7 @@ NodeKernels planElementwise(const Graph& graph, const Graph::Node& node, const P
   int op = 0, act = 0;
   float alpha = 0.0f;
   bool broadcast = false;
-  int32_t bStride[4] = {0, 0, 0, 0};
+  int32_t bStride[5] = {0, 0, 0, 0, 0};  // n, c4, depth, h, w
   int32_t splat = 0;
   const int aId = node.inputs[0];
   int bId = aId;  // unused for activations; bound so the layout stays fixed
@@ -45,10 +45,11 @@ NodeKernels planElementwise(const Graph& graph, const Graph::Node& node, const P
     const Shape b = graph.tensors()[bId].shape;
     broadcast = !(b == out);
     const int64_t bc4 = channels4(b);
-    bStride[0] = static_cast<int32_t>(b.n == 1 ? 0 : bc4 * b.h * b.w);
-    bStride[1] = static_cast<int32_t>(b.c == 1 ? 0 : b.h * b.w);
-    bStride[2] = static_cast<int32_t>(b.h == 1 ? 0 : b.w);
-    bStride[3] = static_cast<int32_t>(b.w == 1 ? 0 : 1);
+    bStride[0] = static_cast<int32_t>(b.n == 1 ? 0 : bc4 * b.d * b.h * b.w);
+    bStride[1] = static_cast<int32_t>(b.c == 1 ? 0 : b.d * b.h * b.w);
+    bStride[2] = static_cast<int32_t>(b.d == 1 ? 0 : b.h * b.w);
+    bStride[3] = static_cast<int32_t>(b.h == 1 ? 0 : b.w);
+    bStride[4] = static_cast<int32_t>(b.w == 1 ? 0 : 1);
     splat = b.c == 1 && out.c > 1;
   }
 
@@ -60,10 +61,11 @@ NodeKernels planElementwise(const Graph& graph, const Graph::Node& node, const P
                 {KernelBinding::Source::Tensor, bId, false},
                 {KernelBinding::Source::Tensor, node.output, true}};
   foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(channels4(out)), static_cast<uint32_t>(out.h),
-            static_cast<uint32_t>(out.w), static_cast<uint32_t>(out.c), bitsOf(alpha),
-            static_cast<uint32_t>(bStride[0]), static_cast<uint32_t>(bStride[1]), static_cast<uint32_t>(bStride[2]),
-            static_cast<uint32_t>(bStride[3]), static_cast<uint32_t>(splat), d.groups[0]};
+  d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(channels4(out)), static_cast<uint32_t>(out.d),
+            static_cast<uint32_t>(out.h), static_cast<uint32_t>(out.w), static_cast<uint32_t>(out.c), bitsOf(alpha)};
+  for (int32_t stride : bStride) d.push.push_back(static_cast<uint32_t>(stride));
+  d.push.push_back(static_cast<uint32_t>(splat));
+  d.push.push_back(d.groups[0]);
   d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
 
   NodeKernels k;

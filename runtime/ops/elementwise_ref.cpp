@@ -38,12 +38,14 @@ HostTensor referenceBinary(BinaryOp op, const HostTensor& a, const HostTensor& b
   const Shape& t = b.shape;
   for (int64_t n = 0; n < s.n; ++n)
     for (int64_t c = 0; c < s.c; ++c)
-      for (int64_t h = 0; h < s.h; ++h)
-        for (int64_t w = 0; w < s.w; ++w) {
-          const float av = a.at(n, c, h, w);
-          const float bv = b.at(t.n == 1 ? 0 : n, t.c == 1 ? 0 : c, t.h == 1 ? 0 : h, t.w == 1 ? 0 : w);
-          y.at(n, c, h, w) = op == BinaryOp::Add ? av + bv : av * bv;
-        }
+      for (int64_t z = 0; z < s.d; ++z)
+        for (int64_t h = 0; h < s.h; ++h)
+          for (int64_t w = 0; w < s.w; ++w) {
+            const float av = a.at(n, c, z, h, w);
+            const float bv =
+                b.at(t.n == 1 ? 0 : n, t.c == 1 ? 0 : c, t.d == 1 ? 0 : z, t.h == 1 ? 0 : h, t.w == 1 ? 0 : w);
+            y.at(n, c, z, h, w) = op == BinaryOp::Add ? av + bv : av * bv;
+          }
   return y;
 }
 

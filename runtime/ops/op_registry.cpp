@@ -38,6 +38,8 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
       return planTokens(graph, n, options);
     case OpKind::InstanceNorm:
       return planInstanceNorm(graph, n, options);
+    case OpKind::Concat:
+      return planConcat(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -95,6 +97,12 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
       case OpKind::InstanceNorm: {
         const auto& a = std::get<InstanceNormAttrs>(n.attrs);
         values[n.output] = referenceInstanceNorm(in(0), a.eps, a.act);
+        break;
+      }
+      case OpKind::Concat: {
+        std::vector<const HostTensor*> parts;
+        for (size_t k = 0; k < n.inputs.size(); ++k) parts.push_back(&in(static_cast<int>(k)));
+        values[n.output] = referenceConcat(parts);
         break;
       }
     }

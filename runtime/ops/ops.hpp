@@ -58,6 +58,7 @@ NodeKernels planAttention(const Graph& graph, const Graph::Node& node, const Pla
 NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planResize(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planInstanceNorm(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planConcat(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // prepend / to image
 
 // Splits a 1-D workgroup count into x * y within the device's x limit (the kernel recombines).

@@ -4,6 +4,7 @@
 // built with -ffp-contract=off), which is what makes exact comparisons possible.
 #include <map>
 #include <string>
+#include <vector>
 
 #include "cogstereo/graph.hpp"
 #include "cogstereo/tensor.hpp"
@@ -21,6 +22,7 @@ HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const 
 HostTensor referenceLayerNorm(const HostTensor& x, const HostTensor& gamma, const HostTensor& beta, float eps);
 // Per (n, c): act((x - mean) / sqrt(biased variance + eps)), statistics in double.
 HostTensor referenceInstanceNorm(const HostTensor& x, float eps, const ActivationSpec& act);
+HostTensor referenceConcat(const std::vector<const HostTensor*>& inputs);  // along channels
 // Per head: softmax over keys of (q . k) * scale, in double, then the weighted sum of v.
 HostTensor referenceAttention(const HostTensor& q, const HostTensor& k, const HostTensor& v, const AttentionParams& p);
 // Weight {Cin, Cout, KH, KW}. Sum order per output: ky, kx (the taps that reach it), then input

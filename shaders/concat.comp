@@ -1,0 +1,61 @@
+#version 450
+// Concatenation along channels of up to 4 NC4HW4 tensors. Each output texel gathers its four
+// lanes: output channel c comes from the input k with end[k-1] <= c < end[k], channel
+// c - end[k-1]. When an input's channel count is not a multiple of 4 the lanes after it shift
+// across texels, so each lane is fetched on its own; when a texel's lanes all come from one
+// input at a texel-aligned offset it is one fetch. Lanes past the last channel are zero.
+layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const int PER_INVOCATION = 8;  // output texels per invocation
+
+layout(binding = 0) uniform samplerBuffer X0;
+layout(binding = 1) uniform samplerBuffer X1;
+layout(binding = 2) uniform samplerBuffer X2;
+layout(binding = 3) uniform samplerBuffer X3;
+layout(binding = 4) writeonly buffer Y { vec4 y[]; };
+
+layout(push_constant) uniform Push {
+  int total;  // output texels
+  int plane;  // h * w
+  int c4;     // output channel texels
+  ivec4 end;  // exclusive end channel of each input; unused inputs repeat the last end
+  ivec4 inC4;  // channel texels of each input
+  int groupsX;  // the dispatch is folded into 2-D when it exceeds the x limit
+} p;
+
+vec4 fetchInput(int k, int texel) {
+  if (k == 0) return texelFetch(X0, texel);
+  if (k == 1) return texelFetch(X1, texel);
+  if (k == 2) return texelFetch(X2, texel);
+  return texelFetch(X3, texel);
+}
+
+int inputOf(int c) { return c < p.end.x ? 0 : c < p.end.y ? 1 : c < p.end.z ? 2 : 3; }
+int startOf(int k) { return k == 0 ? 0 : p.end[k - 1]; }
+
+void main() {
+  const int groupSize = int(gl_WorkGroupSize.x);
+  const int group = int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x);
+  const int first = group * groupSize * PER_INVOCATION + int(gl_LocalInvocationID.x);
+  const int channels = p.end.w;
+  for (int k = 0; k < PER_INVOCATION; ++k) {
+    const int i = first + k * groupSize;
+    if (i >= p.total) return;
+    const int pixel = i % p.plane;
+    const int nc4 = i / p.plane;
+    const int n = nc4 / p.c4, c0 = 4 * (nc4 - n * p.c4);
+    const int k0 = inputOf(c0), local0 = c0 - startOf(k0);
+    if ((local0 & 3) == 0 && inputOf(min(c0 + 3, channels - 1)) == k0) {
+      // Aligned: the input texel's own padding lanes are zero, as the output's must be.
+      y[i] = fetchInput(k0, (n * p.inC4[k0] + local0 / 4) * p.plane + pixel);
+      continue;
+    }
+    vec4 r = vec4(0.0);
+    for (int lane = 0; lane < 4; ++lane) {
+      const int c = c0 + lane;
+      if (c >= channels) break;
+      const int kc = inputOf(c), local = c - startOf(kc);
+      r[lane] = fetchInput(kc, (n * p.inC4[kc] + local / 4) * p.plane + pixel)[local & 3];
+    }
+    y[i] = r;
+  }
+}
