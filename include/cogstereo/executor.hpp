@@ -1,10 +1,11 @@
 #pragma once
 // The Executor compiles a Graph for one Context: it plans memory, uploads constants, creates
 // every pipeline and descriptor set, warms each pipeline up and records one command buffer.
-// run() then only copies inputs in, submits once and copies outputs out.
+// run() then only copies inputs in, submits (once, or once per graph mark) and copies outputs out.
 // The Context must outlive its Executors. One Executor is used by one thread at a time;
 // Executors of one Context may run on different threads (the queue is locked).
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -56,8 +57,13 @@ class Executor {
   Executor(const Executor&) = delete;
   Executor& operator=(const Executor&) = delete;
 
+  // Called after each of the graph's marks is reached: its label, and which of how many
+  // submissions has finished.
+  using ProgressFn = std::function<void(const std::string& label, size_t done, size_t total)>;
+
   // inputs: one HostTensor per graph input, by name, with exactly the declared shape.
-  std::map<std::string, HostTensor> run(const std::map<std::string, HostTensor>& inputs);
+  std::map<std::string, HostTensor> run(const std::map<std::string, HostTensor>& inputs,
+                                        const ProgressFn& progress = {});
 
   const MemoryPlan& memoryPlan() const;
   // Per-node GPU times of the last run (empty unless compiled with profile = true).

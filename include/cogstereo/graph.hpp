@@ -164,6 +164,16 @@ class Graph {
 
   void output(const std::string& name, TensorRef t);
 
+  // A progress point after the nodes added so far: the executor submits the work up to here
+  // as its own command buffer and reports `label` when it is done (IGEV: one per iteration).
+  // It also keeps each submission short, which GPU drivers' watchdogs require.
+  void mark(const std::string& label);
+  struct Mark {
+    size_t nodeCount = 0;  // nodes before the mark
+    std::string label;
+  };
+  const std::vector<Mark>& marks() const { return marks_; }
+
   const std::vector<TensorInfo>& tensors() const { return tensors_; }
   const std::vector<Node>& nodes() const { return nodes_; }
   const std::map<std::string, int>& outputs() const { return outputs_; }
@@ -181,6 +191,7 @@ class Graph {
   std::vector<Node> nodes_;
   std::map<std::string, int> outputs_;
   std::map<int, HostTensor> constants_;
+  std::vector<Mark> marks_;
   std::map<std::string, int> names_;  // tensor names; a node's output is "<node>:out", so node names are unique too
 };
 

@@ -59,7 +59,10 @@ struct Executor::Impl {
   VkCommandPool commandPool = VK_NULL_HANDLE;  // per executor: executors may record on different threads
   std::vector<Step> steps;
   std::set<const vk::Pipeline*> pipelines;
-  VkCommandBuffer cmd = VK_NULL_HANDLE;
+  // One command buffer per segment between the graph's marks (one when it has none).
+  std::vector<VkCommandBuffer> cmds;
+  std::vector<size_t> segmentEnd;  // node count at the end of each segment
+  std::vector<std::string> segmentLabel;
   VkQueryPool queries = VK_NULL_HANDLE;
   std::vector<NodeTiming> timings;
 
@@ -73,12 +76,12 @@ struct Executor::Impl {
   VkBufferView texelView(const vk::BufferRange& r);
   void warmUp();
   void record();
-  std::map<std::string, HostTensor> run(const std::map<std::string, HostTensor>& given);
+  std::map<std::string, HostTensor> run(const std::map<std::string, HostTensor>& given, const ProgressFn& progress);
 };
 
 Executor::Impl::~Impl() {
   VkDevice dev = ctx.device;
-  if (cmd) vkFreeCommandBuffers(dev, commandPool, 1, &cmd);
+  if (!cmds.empty()) vkFreeCommandBuffers(dev, commandPool, static_cast<uint32_t>(cmds.size()), cmds.data());
   if (commandPool) vkDestroyCommandPool(dev, commandPool, nullptr);
   if (queries) vkDestroyQueryPool(dev, queries, nullptr);
   if (pool) vkDestroyDescriptorPool(dev, pool, nullptr);
@@ -329,8 +332,17 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
   ai.commandPool = commandPool;
   ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &cmd));
+  for (const Graph::Mark& m : graph.marks()) {
+    segmentEnd.push_back(m.nodeCount);
+    segmentLabel.push_back(m.label);
+  }
+  if (segmentEnd.empty() || segmentEnd.back() != nodes.size()) {
+    segmentEnd.push_back(nodes.size());
+    segmentLabel.push_back("");
+  }
+  cmds.resize(segmentEnd.size());
+  ai.commandBufferCount = static_cast<uint32_t>(cmds.size());
+  VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, cmds.data()));
   if (profile) {
     VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
@@ -344,7 +356,7 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
 // lavapipe compiles a pipeline at its first dispatch (30-150 ms): pay it here, not in run().
 void Executor::Impl::warmUp() {
   std::set<const vk::Pipeline*> seen;
-  vk::Recorder rec(cmd);
+  vk::Recorder rec(cmds[0]);
   rec.begin();
   for (const Step& s : steps) {
     if (!seen.insert(s.pipeline).second) continue;
@@ -352,32 +364,42 @@ void Executor::Impl::warmUp() {
     rec.dispatch(*s.pipeline, s.set, s.push.data(), one, s.reads, s.writes);
   }
   rec.end();
-  ctx.submitAndWait(cmd);
-  VK_CHECK(vkResetCommandBuffer(cmd, 0));
+  ctx.submitAndWait(cmds[0]);
+  VK_CHECK(vkResetCommandBuffer(cmds[0], 0));
 }
 
+// Segments run in submission order on one queue; each one's end() barrier makes its writes
+// visible to the next, so tensors may cross segments like any other dependency.
 void Executor::Impl::record() {
-  vk::Recorder rec(cmd);
-  rec.begin();
-  if (queries) rec.resetQueries(queries, static_cast<uint32_t>(nodes.size() + 1));
-  constexpr uint32_t kQuietNaN = 0x7fc00000u;
-  if (poison)
-    for (const auto& a : arenas) rec.fill({a.buffer, a.offset, a.size}, kQuietNaN);
-  for (const IoSlot& in : inputs)
-    if (tensorRange[in.tensor].size) rec.copy({staging.buffer, staging.offset + in.stagingOffset, in.bytes}, tensorRange[in.tensor]);
-  if (queries) rec.timestamp(queries, 0);
-  for (size_t i = 0; i < steps.size(); ++i) {
-    const Step& s = steps[i];
-    rec.dispatch(*s.pipeline, s.set, s.push.data(), s.groups, s.reads, s.writes);
-    const bool lastOfNode = i + 1 == steps.size() || steps[i + 1].node != s.node;
-    if (queries && lastOfNode) rec.timestamp(queries, static_cast<uint32_t>(s.node + 1));
+  size_t step = 0;
+  for (size_t seg = 0; seg < cmds.size(); ++seg) {
+    vk::Recorder rec(cmds[seg]);
+    rec.begin();
+    if (seg == 0) {
+      if (queries) rec.resetQueries(queries, static_cast<uint32_t>(nodes.size() + 1));
+      constexpr uint32_t kQuietNaN = 0x7fc00000u;
+      if (poison)
+        for (const auto& a : arenas) rec.fill({a.buffer, a.offset, a.size}, kQuietNaN);
+      for (const IoSlot& in : inputs)
+        if (tensorRange[in.tensor].size)
+          rec.copy({staging.buffer, staging.offset + in.stagingOffset, in.bytes}, tensorRange[in.tensor]);
+      if (queries) rec.timestamp(queries, 0);
+    }
+    for (; step < steps.size() && static_cast<size_t>(steps[step].node) < segmentEnd[seg]; ++step) {
+      const Step& s = steps[step];
+      rec.dispatch(*s.pipeline, s.set, s.push.data(), s.groups, s.reads, s.writes);
+      const bool lastOfNode = step + 1 == steps.size() || steps[step + 1].node != s.node;
+      if (queries && lastOfNode) rec.timestamp(queries, static_cast<uint32_t>(s.node + 1));
+    }
+    if (seg + 1 == cmds.size())
+      for (const IoSlot& out : outputs)
+        rec.copy(tensorRange[out.tensor], {staging.buffer, staging.offset + out.stagingOffset, out.bytes});
+    rec.end();
   }
-  for (const IoSlot& out : outputs)
-    rec.copy(tensorRange[out.tensor], {staging.buffer, staging.offset + out.stagingOffset, out.bytes});
-  rec.end();
 }
 
-std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string, HostTensor>& given) {
+std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string, HostTensor>& given,
+                                                      const ProgressFn& progress) {
   auto inputNames = [&] {
     std::string s;
     for (const IoSlot& in : inputs) s += (s.empty() ? "" : ", ") + in.name;
@@ -399,7 +421,10 @@ std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string
                                                   " values for shape " + t.shape.str());
     ops::packNC4HW4(t, reinterpret_cast<float*>(base + in.stagingOffset));
   }
-  ctx.submitAndWait(cmd);
+  for (size_t seg = 0; seg < cmds.size(); ++seg) {
+    ctx.submitAndWait(cmds[seg]);
+    if (progress && !segmentLabel[seg].empty()) progress(segmentLabel[seg], seg + 1, cmds.size());
+  }
   std::map<std::string, HostTensor> result;
   for (const IoSlot& out : outputs)
     result[out.name] = ops::unpackNC4HW4(reinterpret_cast<const float*>(base + out.stagingOffset), out.shape);
@@ -424,7 +449,10 @@ Executor::Executor(Context& context, const Graph& graph, const CompileOptions& o
 
 Executor::~Executor() = default;
 
-std::map<std::string, HostTensor> Executor::run(const std::map<std::string, HostTensor>& inputs) { return impl_->run(inputs); }
+std::map<std::string, HostTensor> Executor::run(const std::map<std::string, HostTensor>& inputs,
+                                                 const ProgressFn& progress) {
+  return impl_->run(inputs, progress);
+}
 const MemoryPlan& Executor::memoryPlan() const { return impl_->plan; }
 const std::vector<NodeTiming>& Executor::lastTimings() const { return impl_->timings; }
 uint64_t Executor::weightBytes() const { return impl_->weightBytes; }

@@ -260,6 +260,12 @@ TensorRef Graph::tokensToImage(TensorRef tokens, int skip, int64_t h, int64_t w,
   return addNode(OpKind::TokensToImage, n, {tokens.id}, TokensToImageAttrs{skip}, Shape{ts.n, ts.c, h, w});
 }
 
+void Graph::mark(const std::string& label) {
+  if (!marks_.empty() && marks_.back().nodeCount == nodes_.size())
+    throw Error(ErrorKind::InvalidArgument, "mark '" + label + "': no node since mark '" + marks_.back().label + "'");
+  marks_.push_back({nodes_.size(), label});
+}
+
 void Graph::output(const std::string& name, TensorRef t) {
   checked(t, "output '" + name + "'");
   if (outputs_.count(name)) throw Error(ErrorKind::InvalidArgument, "output '" + name + "' is declared twice");
