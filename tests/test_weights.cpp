@@ -203,3 +203,29 @@ TEST_CASE("BatchNorm folded into its conv gives the conv-then-BN result") {
   CHECK_MESSAGE(cmp.violations == 0, cmp.str());
   fs::remove(path);
 }
+
+TEST_CASE("BatchNorm folds into transposed and 3-D convs along their output-channel axis") {
+  const std::string path = tempPath("bn_t.safetensors");
+  const HostTensor w2 = randomTensor({3, 5, 4, 4}, 1), w3 = randomTensor({5, 3, 2, 3, 3}, 2);  // [Cin, Cout, ..] / [O, I, D, H, W]
+  const HostTensor gamma = randomTensor({1, 5, 1, 1}, 3, 0.5f, 2.0f), beta = randomTensor({1, 5, 1, 1}, 4);
+  const HostTensor mean = randomTensor({1, 5, 1, 1}, 5), var = randomTensor({1, 5, 1, 1}, 6, 0.1f, 3.0f);
+  writeSafetensors(path, {{"t.weight", {3, 5, 4, 4}, w2.data}, {"v.weight", {5, 3, 2, 3, 3}, w3.data},
+                          {"bn.weight", {5}, gamma.data}, {"bn.bias", {5}, beta.data}, {"bn.running_mean", {5}, mean.data},
+                          {"bn.running_var", {5}, var.data}});
+  WeightStore store(path);
+  auto alpha = [&](int64_t o) { return gamma.data[o] / std::sqrt(var.data[o] + 1e-5f); };
+  const FoldedConv t = foldBatchNormTransposed(store, "t", "bn", {3, 5, 4, 4});
+  CHECK(t.weight.shape == Shape{3, 5, 4, 4});
+  for (int64_t i = 0; i < 3; ++i)
+    for (int64_t o = 0; o < 5; ++o)
+      for (int64_t k = 0; k < 16; ++k) CHECK(t.weight.data[(i * 5 + o) * 16 + k] == w2.data[(i * 5 + o) * 16 + k] * alpha(o));
+  const FoldedConv v = foldBatchNorm(store, "v", "bn", {5, 3, 2, 3, 3});
+  Shape vs{5, 3, 3, 3};
+  vs.d = 2;
+  CHECK(v.weight.shape == vs);
+  for (int64_t o = 0; o < 5; ++o) {
+    CHECK(v.bias.data[o] == beta.data[o] - mean.data[o] * alpha(o));
+    for (int64_t k = 0; k < 54; ++k) CHECK(v.weight.data[o * 54 + k] == w3.data[o * 54 + k] * alpha(o));
+  }
+  fs::remove(path);
+}

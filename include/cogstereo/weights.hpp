@@ -69,6 +69,10 @@ struct FoldedConv {
 };
 FoldedConv foldBatchNorm(const WeightStore& store, const std::string& conv, const std::string& bn,
                          const std::vector<int64_t>& weightShape, float eps = 1e-5f);
+// The same for a transposed conv, whose weight is {Cin, Cout, ...}: BatchNorm scales axis 1.
+// Either takes 2-D weights [O, I, KH, KW] or 3-D ones [O, I, KD, KH, KW] (a HostTensor with depth KD).
+FoldedConv foldBatchNormTransposed(const WeightStore& store, const std::string& conv, const std::string& bn,
+                                   const std::vector<int64_t>& weightShape, float eps = 1e-5f);
 
 // Writes float32 tensors as a safetensors file (for tests, goldens and debugging dumps).
 struct NamedTensor {

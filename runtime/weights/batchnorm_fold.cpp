@@ -6,29 +6,58 @@
 
 namespace cogstereo {
 
-FoldedConv foldBatchNorm(const WeightStore& store, const std::string& conv, const std::string& bn,
-                         const std::vector<int64_t>& weightShape, float eps) {
-  const int64_t cout = weightShape.at(0);
+namespace {
+
+// The weight's shape as a HostTensor shape: [O, I, KH, KW] -> {O, I, KH, KW}; a 3-D conv's
+// [O, I, KD, KH, KW] -> {O, I, KH, KW} with depth KD (the same memory order).
+Shape weightTensorShape(const std::vector<int64_t>& s) {
+  Shape ws{s.at(0), 1, 1, 1};
+  if (s.size() > 1) ws.c = s[1];
+  if (s.size() == 5) {
+    ws.d = s[2];
+    ws.h = s[3];
+    ws.w = s[4];
+  } else {
+    if (s.size() > 2) ws.h = s[2];
+    if (s.size() > 3) ws.w = s[3];
+  }
+  return ws;
+}
+
+// outAxis: the weight axis of the output channels (0 for a conv, 1 for a transposed conv).
+FoldedConv fold(const WeightStore& store, const std::string& conv, const std::string& bn,
+                const std::vector<int64_t>& weightShape, float eps, int outAxis) {
+  const int64_t cout = weightShape.at(outAxis);
   const std::vector<int64_t> vec{cout};
   std::vector<float> w = store.floats(conv + ".weight", weightShape);
   std::vector<float> b(static_cast<size_t>(cout), 0.0f);
   if (store.find(conv + ".bias")) b = store.floats(conv + ".bias", vec);
   const std::vector<float> gamma = store.floats(bn + ".weight", vec), beta = store.floats(bn + ".bias", vec);
   const std::vector<float> mean = store.floats(bn + ".running_mean", vec), var = store.floats(bn + ".running_var", vec);
-  const size_t perOut = w.size() / static_cast<size_t>(cout);
+  const size_t outer = outAxis == 0 ? 1 : static_cast<size_t>(weightShape[0]);
+  const size_t inner = w.size() / (outer * static_cast<size_t>(cout));  // elements per (outer, out channel)
   std::vector<float> bias(static_cast<size_t>(cout));
   for (size_t o = 0; o < static_cast<size_t>(cout); ++o) {
     // alpha and shift as PyTorch's CPU kernel forms them (../shared/spec/models.md §3.2)
     const float alpha = gamma[o] / std::sqrt(var[o] + eps);
     const float shift = beta[o] - mean[o] * alpha;
-    for (size_t i = 0; i < perOut; ++i) w[o * perOut + i] *= alpha;
+    for (size_t a = 0; a < outer; ++a)
+      for (size_t i = 0; i < inner; ++i) w[(a * static_cast<size_t>(cout) + o) * inner + i] *= alpha;
     bias[o] = b[o] * alpha + shift;
   }
-  Shape ws{weightShape[0], 1, 1, 1};
-  if (weightShape.size() > 1) ws.c = weightShape[1];
-  if (weightShape.size() > 2) ws.h = weightShape[2];
-  if (weightShape.size() > 3) ws.w = weightShape[3];
-  return {HostTensor(ws, std::move(w)), HostTensor(Shape{1, cout, 1, 1}, std::move(bias))};
+  return {HostTensor(weightTensorShape(weightShape), std::move(w)), HostTensor(Shape{1, cout, 1, 1}, std::move(bias))};
+}
+
+}  // namespace
+
+FoldedConv foldBatchNorm(const WeightStore& store, const std::string& conv, const std::string& bn,
+                         const std::vector<int64_t>& weightShape, float eps) {
+  return fold(store, conv, bn, weightShape, eps, 0);
+}
+
+FoldedConv foldBatchNormTransposed(const WeightStore& store, const std::string& conv, const std::string& bn,
+                                   const std::vector<int64_t>& weightShape, float eps) {
+  return fold(store, conv, bn, weightShape, eps, 1);
 }
 
 }  // namespace cogstereo
