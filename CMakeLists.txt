@@ -67,6 +67,12 @@ add_library(cogstereo
   runtime/io/image_io.cpp
   runtime/models/dav2_host.cpp
   runtime/models/dav2.cpp
+  runtime/models/config_fields.cpp
+  runtime/models/weight_reader.cpp
+  runtime/models/igev_builder.cpp
+  runtime/models/igev_graph.cpp
+  runtime/models/igev_config.cpp
+  runtime/models/igev.cpp
 )
 target_include_directories(cogstereo
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
@@ -80,7 +86,8 @@ add_executable(cogstereo_cli
   runtime/cli/args.cpp
   runtime/cli/devices_command.cpp
   runtime/cli/graph_demo_command.cpp
-  runtime/cli/mono_command.cpp)
+  runtime/cli/mono_command.cpp
+  runtime/cli/stereo_command.cpp)
 set_target_properties(cogstereo_cli PROPERTIES OUTPUT_NAME cogstereo)
 target_link_libraries(cogstereo_cli PRIVATE cogstereo)
 target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)

@@ -5,3 +5,7 @@ target_compile_options(cogstereo-bench-kernels PRIVATE ${COGSTEREO_WARNINGS})
 add_executable(cogstereo-bench-dav2 dav2_bench.cpp)
 target_link_libraries(cogstereo-bench-dav2 PRIVATE cogstereo)
 target_compile_options(cogstereo-bench-dav2 PRIVATE ${COGSTEREO_WARNINGS})
+
+add_executable(cogstereo-bench-igev igev_bench.cpp)
+target_link_libraries(cogstereo-bench-igev PRIVATE cogstereo)
+target_compile_options(cogstereo-bench-igev PRIVATE ${COGSTEREO_WARNINGS})

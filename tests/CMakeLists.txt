@@ -24,6 +24,7 @@ add_executable(cogstereo_tests
   test_goldens.cpp
   test_dav2_host.cpp
   test_dav2_model.cpp
+  test_igev_model.cpp
   test_cli.cpp
 )
 target_link_libraries(cogstereo_tests PRIVATE cogstereo doctest::doctest)

@@ -6,50 +6,15 @@
 
 #include "cogstereo/dav2.hpp"
 #include "ops/reference.hpp"
-#include "test_util.hpp"
-#include "weights/json.hpp"
+#include "golden_util.hpp"
 
 using namespace testutil;
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Golden {
-  WeightStore store;
-  std::string weightsPath;  // the seeded weights, rebuilt by C++
-};
-
-Golden loadGolden(const std::string& name) {
-  WeightStore g(std::string(COGSTEREO_TEST_DATA) + "/" + name + ".safetensors");
-  std::vector<ExpectedWeight> keys;
-  for (const auto& e : cogstereo::json::parse(g.metadataValue("weight_keys")).array) {
-    ExpectedWeight k{e.array.at(0).string, {}};
-    for (const auto& d : e.array.at(1).array) k.shape.push_back(d.integer);
-    keys.push_back(k);
-  }
-  const std::string path = (fs::temp_directory_path() / ("cogstereo_" + name + "_" + std::to_string(::getpid()))).string();
-  writeSeededWeights(path, std::stoull(g.metadataValue("seed")), keys,
-                     {{"family", "dav2"}, {"model", g.metadataValue("model")}, {"config", g.metadataValue("config")}});
-  return {std::move(g), path};
-}
-
-HostTensor stage(const WeightStore& g, const std::string& name, Shape as) {
-  const WeightInfo* info = g.find(name);
-  REQUIRE_MESSAGE(info != nullptr, name);
-  return g.hostTensor(name, info->shape, as);
-}
-
-// Compares with a tolerance relative to the reference's range (max |value|).
-void checkStage(const std::string& name, const HostTensor& ours, const HostTensor& ref, double relOfRange) {
-  double range = 0;
-  for (float v : ref.data) range = std::max(range, double(std::fabs(v)));
-  const Comparison c = compare(ours, ref, {relOfRange * range, 0.0});
-  MESSAGE(name << ": max abs " << c.maxAbs << " (" << c.maxAbs / range << " of its range " << range << ")");
-  CHECK_MESSAGE(c.violations == 0, name << ": " << c.str());
-}
-
 void runGolden(const std::string& name) {
-  Golden golden = loadGolden(name);
+  Golden golden = loadGolden(name, "dav2");
   const WeightStore weights(golden.weightsPath);
   const Dav2Config cfg = Dav2Config::fromWeights(weights);
   const WeightInfo* in = golden.store.find("input.dav2");
@@ -70,7 +35,6 @@ void runGolden(const std::string& name) {
   }
   checkStage("depth_network", out.at("depth_network"), stage(golden.store, "stage.depth", out.at("depth_network").shape), 1e-4);
   checkStage("depth", out.at("depth"), stage(golden.store, "stage.depth_resized", out.at("depth").shape), 1e-4);
-  fs::remove(golden.weightsPath);
 }
 
 }  // namespace
@@ -78,20 +42,19 @@ void runGolden(const std::string& name) {
 TEST_CASE("the expected DAv2 weights are exactly the reference's state_dict") {
   for (const char* name : {"dav2-tiny_56x84", "dav2-vits_60x80"}) {
     CAPTURE(name);
-    Golden golden = loadGolden(name);
+    Golden golden = loadGolden(name, "dav2");
     const WeightStore weights(golden.weightsPath);
     const auto expected = Dav2Config::fromWeights(weights).expectedWeights();
     CHECK(expected.size() == weights.tensors().size());
     CHECK(weights.validate(expected).empty());
-    fs::remove(golden.weightsPath);
-  }
+    }
 }
 
 TEST_CASE("DAv2 tiny matches the reference stage by stage") { runGolden("dav2-tiny_56x84"); }
 TEST_CASE("DAv2 ViT-S matches the reference stage by stage") { runGolden("dav2-vits_60x80"); }
 
 TEST_CASE("DAv2 rejects weights of another model and bad input sizes") {
-  Golden golden = loadGolden("dav2-tiny_56x84");
+  Golden golden = loadGolden("dav2-tiny_56x84", "dav2");
   const std::string igev = golden.weightsPath + ".igev";
   writeSafetensors(igev, {{"x", {1}, {0.0f}}}, {{"family", "igev"}, {"model", "igev"}, {"config", "{}"}});
   CHECK_THROWS_WITH(DepthAnythingV2(context(), igev, 56, 84, 56),
@@ -102,5 +65,4 @@ TEST_CASE("DAv2 rejects weights of another model and bad input sizes") {
   Image8 wrong{40, 40, std::vector<unsigned char>(40 * 40 * 3)};
   CHECK_THROWS_WITH(model.run(wrong), doctest::Contains("image is 40x40 but the model was built for 84x56"));
   fs::remove(igev);
-  fs::remove(golden.weightsPath);
 }

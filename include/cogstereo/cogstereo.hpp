@@ -2,8 +2,11 @@
 // The whole public API: a Context (device), HostTensors, a Graph and the Executor that runs it,
 // and the WeightStore that reads converted checkpoints.
 #include "cogstereo/context.hpp"
+#include "cogstereo/dav2.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/executor.hpp"
 #include "cogstereo/graph.hpp"
+#include "cogstereo/igev.hpp"
+#include "cogstereo/io.hpp"
 #include "cogstereo/tensor.hpp"
 #include "cogstereo/weights.hpp"

@@ -69,6 +69,13 @@ struct FoldedConv {
 };
 FoldedConv foldBatchNorm(const WeightStore& store, const std::string& conv, const std::string& bn,
                          const std::vector<int64_t>& weightShape, float eps = 1e-5f);
+// The fold itself, from values: bias may be empty (a conv without bias); outAxis is the
+// weight axis of the output channels (0 for a conv, 1 for a transposed conv).
+struct BatchNormValues {
+  std::vector<float> gamma, beta, mean, var;
+};
+FoldedConv foldBatchNormValues(std::vector<float> weight, const std::vector<int64_t>& weightShape,
+                               std::vector<float> bias, const BatchNormValues& bn, float eps, int outAxis);
 // The same for a transposed conv, whose weight is {Cin, Cout, ...}: BatchNorm scales axis 1.
 // Either takes 2-D weights [O, I, KH, KW] or 3-D ones [O, I, KD, KH, KW] (a HostTensor with depth KD).
 FoldedConv foldBatchNormTransposed(const WeightStore& store, const std::string& conv, const std::string& bn,

@@ -8,6 +8,7 @@ namespace cogstereo::cli {
 int devicesCommand(int argc, char** argv);
 int graphDemoCommand(int argc, char** argv);
 int monoCommand(int argc, char** argv);
+int stereoCommand(int argc, char** argv);
 
 // --device and --validation, shared by every command that opens a device.
 void addDeviceOptions(Args& args);

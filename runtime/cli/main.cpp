@@ -14,8 +14,9 @@ const char* kUsage =
     "commands:\n"
     "  devices      list the Vulkan devices and what the runtime reads from each\n"
     "  mono         relative depth from one image with Depth-Anything-V2\n"
+    "  stereo       disparity from a rectified stereo pair with IGEV-Stereo\n"
     "  graph-demo   run a small conv/linear graph on the device and check it against the CPU\n"
-    "               reference (the stereo models are not built yet)\n";
+    "               reference\n";
 
 struct Command {
   const char* name;
@@ -23,6 +24,7 @@ struct Command {
 };
 constexpr Command kCommands[] = {{"devices", cogstereo::cli::devicesCommand},
                                  {"mono", cogstereo::cli::monoCommand},
+                                 {"stereo", cogstereo::cli::stereoCommand},
                                  {"graph-demo", cogstereo::cli::graphDemoCommand}};
 
 }  // namespace

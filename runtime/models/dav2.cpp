@@ -2,6 +2,7 @@
 #include "cogstereo/dav2.hpp"
 
 #include "cogstereo/error.hpp"
+#include "models/config_fields.hpp"
 #include "models/dav2_host.hpp"
 #include "weights/json.hpp"
 
@@ -11,21 +12,6 @@ namespace {
 
 constexpr float kLayerNormEps = 1e-6f;
 constexpr int64_t kHeadHidden = 32;  // output_conv2's hidden width, the same for every size
-
-std::vector<int64_t> intList(const json::Value& v, const std::string& key, const std::string& path) {
-  const json::Value* list = v.find(key);
-  if (!list || list->type != json::Value::Type::Array)
-    throw Error(ErrorKind::InvalidArgument, "weights '" + path + "': config has no list '" + key + "'");
-  std::vector<int64_t> out;
-  for (const json::Value& e : list->array) out.push_back(e.integer);
-  return out;
-}
-
-int64_t intField(const json::Value& v, const std::string& key, const std::string& path) {
-  const json::Value* f = v.find(key);
-  if (!f || !f->isInteger) throw Error(ErrorKind::InvalidArgument, "weights '" + path + "': config has no integer '" + key + "'");
-  return f->integer;
-}
 
 // Builds nodes with the checkpoint's key names, loading each weight as it is used.
 class Builder {
@@ -81,6 +67,8 @@ Dav2Config Dav2Config::fromWeights(const WeightStore& weights) {
   const std::string& p = weights.path();
   Dav2Config cfg;
   cfg.name = model;
+  using models::intField;
+  using models::intList;
   cfg.embedDim = intField(c, "embed_dim", p);
   cfg.depth = intField(c, "depth", p);
   cfg.heads = intField(c, "num_heads", p);

@@ -24,31 +24,36 @@ Shape weightTensorShape(const std::vector<int64_t>& s) {
   return ws;
 }
 
-// outAxis: the weight axis of the output channels (0 for a conv, 1 for a transposed conv).
 FoldedConv fold(const WeightStore& store, const std::string& conv, const std::string& bn,
                 const std::vector<int64_t>& weightShape, float eps, int outAxis) {
+  const std::vector<int64_t> vec{weightShape.at(outAxis)};
+  BatchNormValues v{store.floats(bn + ".weight", vec), store.floats(bn + ".bias", vec),
+                    store.floats(bn + ".running_mean", vec), store.floats(bn + ".running_var", vec)};
+  std::vector<float> bias;
+  if (store.find(conv + ".bias")) bias = store.floats(conv + ".bias", vec);
+  return foldBatchNormValues(store.floats(conv + ".weight", weightShape), weightShape, std::move(bias), v, eps,
+                             outAxis);
+}
+
+}  // namespace
+
+FoldedConv foldBatchNormValues(std::vector<float> w, const std::vector<int64_t>& weightShape, std::vector<float> b,
+                               const BatchNormValues& bn, float eps, int outAxis) {
   const int64_t cout = weightShape.at(outAxis);
-  const std::vector<int64_t> vec{cout};
-  std::vector<float> w = store.floats(conv + ".weight", weightShape);
-  std::vector<float> b(static_cast<size_t>(cout), 0.0f);
-  if (store.find(conv + ".bias")) b = store.floats(conv + ".bias", vec);
-  const std::vector<float> gamma = store.floats(bn + ".weight", vec), beta = store.floats(bn + ".bias", vec);
-  const std::vector<float> mean = store.floats(bn + ".running_mean", vec), var = store.floats(bn + ".running_var", vec);
+  if (b.empty()) b.assign(static_cast<size_t>(cout), 0.0f);
   const size_t outer = outAxis == 0 ? 1 : static_cast<size_t>(weightShape[0]);
   const size_t inner = w.size() / (outer * static_cast<size_t>(cout));  // elements per (outer, out channel)
   std::vector<float> bias(static_cast<size_t>(cout));
   for (size_t o = 0; o < static_cast<size_t>(cout); ++o) {
     // alpha and shift as PyTorch's CPU kernel forms them (../shared/spec/models.md §3.2)
-    const float alpha = gamma[o] / std::sqrt(var[o] + eps);
-    const float shift = beta[o] - mean[o] * alpha;
+    const float alpha = bn.gamma[o] / std::sqrt(bn.var[o] + eps);
+    const float shift = bn.beta[o] - bn.mean[o] * alpha;
     for (size_t a = 0; a < outer; ++a)
       for (size_t i = 0; i < inner; ++i) w[(a * static_cast<size_t>(cout) + o) * inner + i] *= alpha;
     bias[o] = b[o] * alpha + shift;
   }
   return {HostTensor(weightTensorShape(weightShape), std::move(w)), HostTensor(Shape{1, cout, 1, 1}, std::move(bias))};
 }
-
-}  // namespace
 
 FoldedConv foldBatchNorm(const WeightStore& store, const std::string& conv, const std::string& bn,
                          const std::vector<int64_t>& weightShape, float eps) {

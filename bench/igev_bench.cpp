@@ -1,0 +1,109 @@
+// IGEV-Stereo on the device: whole-model time, time per stage and the five slowest nodes, and
+// the device memory it holds, with seeded weights of the sceneflow configuration (speed does
+// not depend on the values).
+//   cogstereo-bench-igev [--height 480 --width 640] [--iters 32] [--reps 1] [--device N|NAME]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include "cogstereo/cogstereo.hpp"
+
+using namespace cogstereo;
+
+namespace {
+
+// The stage a node belongs to, from the name the builder gave it (runtime/models/igev_graph.cpp).
+std::string stageOf(const std::string& node) {
+  auto starts = [&](const char* p) { return node.rfind(p, 0) == 0; };
+  if (starts("left.feature") || starts("right.feature")) return "feature (MobileNetV2 + neck, L+R)";
+  if (starts("left.stem") || starts("right.stem")) return "stem_2 + stem_4 (L+R)";
+  if (starts("left.") || starts("right.")) return "match conv + desc (L+R)";
+  if (starts("gwc_volume") || starts("corr_stem") || starts("corr_feature_att")) return "gwc volume + corr_stem + att";
+  if (starts("cost_agg")) return "cost_agg hourglass (3-D)";
+  if (starts("classifier") || starts("init_disp")) return "classifier + disparity regression";
+  if (starts("cnet")) return "cnet context encoder";
+  if (starts("context_zqr")) return "context_zqr_convs";
+  if (starts("all_pairs_corr")) return "all-pairs correlation";
+  if (starts("iter")) {
+    const std::string rest = node.substr(node.find('.') + 1);
+    if (rest.rfind("geo_feat", 0) == 0) return "update: geometry lookup";
+    if (rest.rfind("gru", 0) == 0) return "update: " + rest.substr(0, 5);
+    if (rest.rfind("encoder", 0) == 0) return "update: motion encoder";
+    if (rest.rfind("disp", 0) == 0) return "update: disp head";
+    if (rest.rfind("mask", 0) == 0) return "update: mask_feat_4 (last)";
+    return "update: pool / interp";
+  }
+  return "final upsample";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int height = 480, width = 640, iters = 32, reps = 1;
+  ContextOptions ctxOptions;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i], v = argv[i + 1];
+    if (a == "--height") height = std::stoi(v);
+    else if (a == "--width") width = std::stoi(v);
+    else if (a == "--iters") iters = std::stoi(v);
+    else if (a == "--reps") reps = std::max(1, std::stoi(v));
+    else if (a == "--device") ctxOptions.device = v;
+    else {
+      std::fprintf(stderr, "unknown option %s\n", a.c_str());
+      return 2;
+    }
+  }
+  try {
+    const IgevConfig cfg = IgevConfig::builtin("igev");
+    const std::string weights = (std::filesystem::temp_directory_path() / "cogstereo_bench_igev.safetensors").string();
+    writeSeededWeights(weights, 1, cfg.expectedWeights(), {{"family", "igev"}, {"model", "igev"}, {"config", cfg.toJson()}});
+    Context ctx(ctxOptions);
+    CompileOptions options;
+    options.profile = true;
+    const auto c0 = std::chrono::steady_clock::now();
+    IgevStereo net(ctx, weights, height, width, iters, options);
+    const double compileMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - c0).count();
+    Image8 left{height, width, std::vector<unsigned char>(static_cast<size_t>(height) * width * 3)}, right = left;
+    for (size_t i = 0; i < left.bgr.size(); ++i) {
+      left.bgr[i] = static_cast<unsigned char>((i * 2654435761u) >> 24);
+      right.bgr[i] = static_cast<unsigned char>(((i + 7) * 2654435761u) >> 24);
+    }
+
+    std::vector<double> wall;
+    std::map<std::string, double> nodeMs, stageMs;  // averaged over runs
+    double gflop = 0;
+    for (int r = 0; r < reps; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      net.run(left, right);
+      wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      gflop = 0;
+      for (const auto& t : net.executor().lastTimings()) {
+        nodeMs[t.node + " (" + t.op + ")"] += t.ms / reps;
+        stageMs[stageOf(t.node)] += t.ms / reps;
+        gflop += t.gflop;
+      }
+    }
+    std::sort(wall.begin(), wall.end());
+    const MemoryPlan& plan = net.executor().memoryPlan();
+    std::printf("igev %dx%d, %d iterations, on %s: median %.3f s over %d runs (%.1f GFLOP), compile %.0f ms\n", width,
+                height, iters, ctx.device().name.c_str(), wall[wall.size() / 2], reps, gflop, compileMs);
+    std::printf("device memory: activations %.1f MiB (%.1f MiB unaliased) + weights %.1f MiB\n",
+                plan.totalBytes() / 1048576.0, plan.unaliasedBytes() / 1048576.0,
+                net.executor().weightBytes() / 1048576.0);
+    std::printf("by stage:\n");
+    for (const auto& [stage, ms] : stageMs) std::printf("  %9.1f ms  %s\n", ms, stage.c_str());
+    std::vector<std::pair<double, std::string>> top;
+    for (const auto& [name, ms] : nodeMs) top.emplace_back(ms, name);
+    std::sort(top.rbegin(), top.rend());
+    std::printf("five slowest nodes:\n");
+    for (size_t i = 0; i < std::min<size_t>(5, top.size()); ++i) std::printf("  %9.1f ms  %s\n", top[i].first, top[i].second.c_str());
+    std::filesystem::remove(weights);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "cogstereo-bench-igev: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,27 @@
+#include "models/config_fields.hpp"
+
+#include "cogstereo/error.hpp"
+
+namespace cogstereo::models {
+
+int64_t intField(const json::Value& config, const std::string& key, const std::string& path) {
+  const json::Value* f = config.find(key);
+  if (!f || !f->isInteger)
+    throw Error(ErrorKind::InvalidArgument, "weights '" + path + "': config has no integer '" + key + "'");
+  return f->integer;
+}
+
+std::vector<int64_t> intList(const json::Value& config, const std::string& key, const std::string& path) {
+  const json::Value* list = config.find(key);
+  if (!list || list->type != json::Value::Type::Array)
+    throw Error(ErrorKind::InvalidArgument, "weights '" + path + "': config has no list '" + key + "'");
+  std::vector<int64_t> out;
+  for (const json::Value& e : list->array) {
+    if (!e.isInteger)
+      throw Error(ErrorKind::InvalidArgument, "weights '" + path + "': config list '" + key + "' holds a non-integer");
+    out.push_back(e.integer);
+  }
+  return out;
+}
+
+}  // namespace cogstereo::models

@@ -1,0 +1,15 @@
+#pragma once
+// Reading a model config (the JSON in a converted file's metadata): each missing or mistyped
+// field is an Error naming the field and the file.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "weights/json.hpp"
+
+namespace cogstereo::models {
+
+int64_t intField(const json::Value& config, const std::string& key, const std::string& path);
+std::vector<int64_t> intList(const json::Value& config, const std::string& key, const std::string& path);
+
+}  // namespace cogstereo::models

@@ -1,0 +1,64 @@
+#pragma once
+// Graph-building helpers for IGEV-Stereo: the layer patterns of upstream's modules (BasicConv,
+// BasicConv_IN, Conv2x, ResidualBlock, MobileNetV2 blocks, ...) with the checkpoint's key
+// names. Every weight comes through a WeightReader, once per key: the left and right branches
+// share the constant.
+#include <map>
+#include <optional>
+#include <string>
+
+#include "cogstereo/graph.hpp"
+#include "models/weight_reader.hpp"
+
+namespace cogstereo::models {
+
+class IgevBuilder {
+ public:
+  IgevBuilder(Graph& g, WeightReader& weights) : g_(g), w_(weights) {}
+
+  Graph& graph() { return g_; }
+
+  // A per-channel vector as a {1, n, 1, 1} constant.
+  TensorRef vec(const std::string& key, int64_t n);
+  // A weight of PyTorch shape [O, I, (D,) H, W] as a constant.
+  TensorRef weight(const std::string& key, const std::vector<int64_t>& shape);
+  // conv2d, weight [cout, cin/groups, k, k] from `key`.weight, bias from `key`.bias if `bias`.
+  TensorRef conv(TensorRef x, const std::string& node, const std::string& key, int64_t cout, int64_t cin, int64_t k,
+                 Conv2dParams p, ActivationSpec act = {}, bool bias = true);
+  // conv2d with the BatchNorm `bn` folded in (the conv's own bias, if any, folded too).
+  TensorRef convBn(TensorRef x, const std::string& node, const std::string& conv, const std::string& bn, int64_t cout,
+                   int64_t cinPerGroup, int64_t k, Conv2dParams p, ActivationSpec act, bool convBias = false);
+  // BasicConv_IN: conv (no bias), InstanceNorm, LeakyReLU (or `act`).
+  TensorRef convIn(TensorRef x, const std::string& node, const std::string& key, int64_t cout, int64_t cin, int64_t k,
+                   Conv2dParams p, ActivationSpec act = kLeaky);
+  // Conv2x / Conv2x_IN with deconv and concat: ConvTranspose k4 s2 p1, (nearest resize to the
+  // skip's size), concat with the skip, 3x3 conv to 2 * cout; instance or batch norm.
+  TensorRef upConcat(TensorRef x, TensorRef skip, const std::string& node, const std::string& key, int64_t cin,
+                     int64_t cout, bool batchNorm);
+  // ResidualBlock: relu(down(x) + relu(bn2(conv2(relu(bn1(conv1(x))))))).
+  TensorRef residualBlock(TensorRef x, const std::string& key, int64_t cin, int64_t cout, int stride);
+  // BasicConv 3-D: Conv3d (no bias) + BatchNorm3d + LeakyReLU.
+  TensorRef conv3dBn(TensorRef x, const std::string& key, int64_t cin, int64_t cout, int64_t k, int stride);
+  // BasicConv 3-D deconv: ConvTranspose3d k4 s2 p1 (+ BatchNorm3d + LeakyReLU when batchNorm).
+  TensorRef deconv3d(TensorRef x, const std::string& key, int64_t cin, int64_t cout, bool batchNorm);
+  // FeatureAtt: volume * sigmoid(conv1x1(LeakyReLU(BN(conv1x1(feat))))) broadcast over depth.
+  TensorRef featureAtt(TensorRef volume, TensorRef feat, const std::string& key, int64_t volumeChannels,
+                       int64_t featChannels);
+  // ConvGRU: h' = (1 - z) h + z q with z, r, q from 3x3 convs of [h, x...] plus the context
+  // (channels [0, 3h) of `context` are cz, cr, cq). convz and convr run as one conv.
+  TensorRef convGru(TensorRef h, TensorRef context, const std::vector<TensorRef>& x, const std::string& node,
+                    const std::string& key, int64_t hidden, int64_t inputChannels);
+
+  static constexpr ActivationSpec kLeaky{Activation::LeakyReLU, 0.01f};
+
+ private:
+  TensorRef cached(const std::string& key, HostTensor value);
+  std::vector<float> read(const std::string& key, const std::vector<int64_t>& shape) { return w_.floats(key, shape); }
+  BatchNormValues batchNorm(const std::string& bn, int64_t c);
+
+  Graph& g_;
+  WeightReader& w_;
+  std::map<std::string, TensorRef> constants_;
+};
+
+}  // namespace cogstereo::models

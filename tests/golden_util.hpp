@@ -1,0 +1,60 @@
+#pragma once
+// Reading the PyTorch reference's goldens (tests/data/*.safetensors, weights/make_goldens.py):
+// the seeded weights are rebuilt by C++ from the key list in the metadata, the stages are
+// compared with a tolerance relative to each stage's range.
+#include <doctest/doctest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "test_util.hpp"
+#include "weights/json.hpp"
+
+namespace testutil {
+
+struct Golden {
+  WeightStore store;
+  std::string weightsPath;  // the seeded weights, rebuilt by C++; removed with the Golden
+  Golden(WeightStore s, std::string p) : store(std::move(s)), weightsPath(std::move(p)) {}
+  Golden(Golden&&) = default;
+  ~Golden() {
+    if (!weightsPath.empty()) std::filesystem::remove(weightsPath);
+  }
+};
+
+// family: the converter's metadata "family" ("dav2", "igev").
+inline Golden loadGolden(const std::string& name, const std::string& family) {
+  WeightStore g(std::string(COGSTEREO_TEST_DATA) + "/" + name + ".safetensors");
+  std::vector<ExpectedWeight> keys;
+  for (const auto& e : cogstereo::json::parse(g.metadataValue("weight_keys")).array) {
+    ExpectedWeight k{e.array.at(0).string, {}};
+    for (const auto& d : e.array.at(1).array) k.shape.push_back(d.integer);
+    keys.push_back(k);
+  }
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("cogstereo_" + name + "_" + std::to_string(::getpid()))).string();
+  writeSeededWeights(path, std::stoull(g.metadataValue("seed")), keys,
+                     {{"family", family}, {"model", g.metadataValue("model")}, {"config", g.metadataValue("config")}});
+  return Golden(std::move(g), path);
+}
+
+inline HostTensor stage(const WeightStore& g, const std::string& name, Shape as) {
+  const WeightInfo* info = g.find(name);
+  REQUIRE_MESSAGE(info != nullptr, name);
+  return g.hostTensor(name, info->shape, as);
+}
+
+// Compares with a tolerance relative to the reference's range (max |value|); returns max abs.
+inline double checkStage(const std::string& name, const HostTensor& ours, const HostTensor& ref, double relOfRange) {
+  double range = 0;
+  for (float v : ref.data) range = std::max(range, double(std::fabs(v)));
+  const Comparison c = compare(ours, ref, {relOfRange * range, 0.0});
+  MESSAGE(name << ": max abs " << c.maxAbs << " (" << c.maxAbs / range << " of its range " << range << ")");
+  CHECK_MESSAGE(c.violations == 0, name << ": " << c.str());
+  return c.maxAbs;
+}
+
+}  // namespace testutil
