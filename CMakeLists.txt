@@ -48,6 +48,10 @@ add_library(cogstereo
   runtime/ops/attention_ref.cpp
   runtime/ops/conv_transpose2d.cpp
   runtime/ops/conv_transpose2d_ref.cpp
+  runtime/ops/conv3d.cpp
+  runtime/ops/conv3d_ref.cpp
+  runtime/ops/conv_transpose3d.cpp
+  runtime/ops/conv_transpose3d_ref.cpp
   runtime/ops/layer_norm.cpp
   runtime/ops/layer_norm_ref.cpp
   runtime/ops/instance_norm.cpp

@@ -14,6 +14,7 @@ add_executable(cogstereo_tests
   test_instance_norm.cpp
   test_concat.cpp
   test_conv_transpose2d.cpp
+  test_conv3d.cpp
   test_resize.cpp
   test_tokens.cpp
   test_graph.cpp

@@ -44,6 +44,12 @@ struct ConvTranspose2dParams {
   int outputPadH = 0, outputPadW = 0;
 };
 
+// IGEV's 3-D convolutions are cubes: one stride and one padding for D, H and W.
+struct Conv3dParams {
+  int stride = 1;  // equal along D, H and W
+  int pad = 0;     // zero padding on each side, equal along D, H, W
+};
+
 enum class ResizeMode {
   BilinearAlignCorners,  // PyTorch bilinear, align_corners=True: src = dst * (in - 1) / (out - 1)
   Nearest,               // PyTorch nearest: src = floor(dst * in / out)
@@ -80,17 +86,27 @@ struct InstanceNormAttrs {
   ActivationSpec act;  // applied after normalising (IGEV follows IN with LeakyReLU or ReLU)
 };
 struct ConcatAttrs {};
+struct Conv3dAttrs {
+  Conv3dParams params;
+  ActivationSpec act;  // applied after the bias
+  bool hasBias = false;
+};
+struct ConvTranspose3dAttrs {
+  Conv3dParams params;
+  ActivationSpec act;
+  bool hasBias = false;
+};
 struct PrependTokenAttrs {};
 struct TokensToImageAttrs {
   int skip = 0;  // leading tokens dropped (the class token)
 };
 using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
                                ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs,
-                               InstanceNormAttrs, ConcatAttrs>;
+                               InstanceNormAttrs, ConcatAttrs, Conv3dAttrs, ConvTranspose3dAttrs>;
 
 enum class OpKind {
   Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage,
-  InstanceNorm, Concat,
+  InstanceNorm, Concat, Conv3d, ConvTranspose3d,
 };
 const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
@@ -153,6 +169,19 @@ class Graph {
   // x {N, Cin, H, W}; weight a constant {Cin, Cout, KH, KW} (PyTorch's layout); bias {1, Cout, 1, 1}.
   // Output size (in - 1) * stride - 2 * pad + k + outputPad.
   TensorRef convTranspose2d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, ConvTranspose2dParams params,
+                            ActivationSpec act = {}, const std::string& name = "");
+
+  // 3-D convolution over a volume x {N, Cin, D, H, W} (Shape with d = D; see tensor.hpp).
+  // weight a constant Shape{Cout, Cin, KH, KW} with d = KD: PyTorch's [Cout, Cin, KD, KH, KW] in
+  // the same memory order. bias a constant {1, Cout, 1, 1}; act applied after the bias. Output
+  // per axis (in + 2 pad - k) / stride + 1. An input of depth 1 is a volume of depth 1 (Shape
+  // cannot tell it from an image), so a k3 p1 layer on it uses the middle weight slice only.
+  TensorRef conv3d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, Conv3dParams params,
+                   ActivationSpec act = {}, const std::string& name = "");
+  // Transposed 3-D convolution: weight Shape{Cin, Cout, KH, KW} with d = KD (PyTorch's
+  // ConvTranspose3d [Cin, Cout, KD, KH, KW]); out[co, z] += in[ci, iz] * w[ci, co, kz] with
+  // z = iz * stride - pad + kz; output per axis (in - 1) * stride - 2 pad + k.
+  TensorRef convTranspose3d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, Conv3dParams params,
                             ActivationSpec act = {}, const std::string& name = "");
 
   TensorRef resize(TensorRef x, int64_t outH, int64_t outW, ResizeMode mode, const std::string& name = "");

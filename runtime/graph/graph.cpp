@@ -53,6 +53,10 @@ const char* opKindName(OpKind op) {
       return "instance_norm";
     case OpKind::Concat:
       return "concat";
+    case OpKind::Conv3d:
+      return "conv3d";
+    case OpKind::ConvTranspose3d:
+      return "conv_transpose3d";
   }
   return "?";
 }
@@ -70,6 +74,8 @@ bool acceptsVolumes(OpKind op) {
     case OpKind::Activation:
     case OpKind::Binary:
     case OpKind::Concat:
+    case OpKind::Conv3d:
+    case OpKind::ConvTranspose3d:
       return true;
     default:
       return false;
@@ -231,6 +237,34 @@ TensorRef Graph::convTranspose2d(TensorRef x, TensorRef weight, std::optional<Te
   std::vector<int> inputs = {x.id, weight.id};
   if (bias) inputs.push_back(bias->id);
   return addNode(OpKind::ConvTranspose2d, n, std::move(inputs), ConvTranspose2dAttrs{params, act, bias.has_value()}, s);
+}
+
+TensorRef Graph::conv3d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, Conv3dParams params,
+                        ActivationSpec act, const std::string& name) {
+  const std::string n = nodeName(name, "conv3d");
+  const TensorInfo& wi = checked(weight, n);
+  if (wi.kind != TensorKind::Constant)
+    throw Error(ErrorKind::InvalidArgument, n + ": the weight must be a constant (it is laid out for the kernel at compile)");
+  const TensorInfo* bi = bias ? &checked(*bias, n) : nullptr;
+  if (bi && bi->kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the bias must be a constant");
+  const Shape s = ops::inferConv3dShape(n, checked(x, n).shape, wi.shape, bi ? &bi->shape : nullptr, params);
+  std::vector<int> inputs = {x.id, weight.id};
+  if (bias) inputs.push_back(bias->id);
+  return addNode(OpKind::Conv3d, n, std::move(inputs), Conv3dAttrs{params, act, bias.has_value()}, s);
+}
+
+TensorRef Graph::convTranspose3d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, Conv3dParams params,
+                                 ActivationSpec act, const std::string& name) {
+  const std::string n = nodeName(name, "conv_transpose3d");
+  const TensorInfo& wi = checked(weight, n);
+  if (wi.kind != TensorKind::Constant)
+    throw Error(ErrorKind::InvalidArgument, n + ": the weight must be a constant (it is laid out for the kernel at compile)");
+  const TensorInfo* bi = bias ? &checked(*bias, n) : nullptr;
+  if (bi && bi->kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the bias must be a constant");
+  const Shape s = ops::inferConvTranspose3dShape(n, checked(x, n).shape, wi.shape, bi ? &bi->shape : nullptr, params);
+  std::vector<int> inputs = {x.id, weight.id};
+  if (bias) inputs.push_back(bias->id);
+  return addNode(OpKind::ConvTranspose3d, n, std::move(inputs), ConvTranspose3dAttrs{params, act, bias.has_value()}, s);
 }
 
 TensorRef Graph::resize(TensorRef x, int64_t outH, int64_t outW, ResizeMode mode, const std::string& name) {

@@ -40,6 +40,10 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
       return planInstanceNorm(graph, n, options);
     case OpKind::Concat:
       return planConcat(graph, n, options);
+    case OpKind::Conv3d:
+      return planConv3d(graph, n, options);
+    case OpKind::ConvTranspose3d:
+      return planConvTranspose3d(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -103,6 +107,16 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
         std::vector<const HostTensor*> parts;
         for (size_t k = 0; k < n.inputs.size(); ++k) parts.push_back(&in(static_cast<int>(k)));
         values[n.output] = referenceConcat(parts);
+        break;
+      }
+      case OpKind::Conv3d: {
+        const auto& a = std::get<Conv3dAttrs>(n.attrs);
+        values[n.output] = referenceConv3d(in(0), in(1), a.hasBias ? &in(2) : nullptr, a.params, a.act);
+        break;
+      }
+      case OpKind::ConvTranspose3d: {
+        const auto& a = std::get<ConvTranspose3dAttrs>(n.attrs);
+        values[n.output] = referenceConvTranspose3d(in(0), in(1), a.hasBias ? &in(2) : nullptr, a.params, a.act);
         break;
       }
     }

@@ -20,6 +20,10 @@ Shape inferAttentionShape(const std::string& node, const Shape& q, const Shape& 
                           const AttentionParams& params);
 Shape inferConvTranspose2dShape(const std::string& node, const Shape& x, const Shape& weight, const Shape* bias,
                                 const ConvTranspose2dParams& params);
+Shape inferConv3dShape(const std::string& node, const Shape& x, const Shape& weight, const Shape* bias,
+                       const Conv3dParams& params);
+Shape inferConvTranspose3dShape(const std::string& node, const Shape& x, const Shape& weight, const Shape* bias,
+                                const Conv3dParams& params);
 
 // ---- kernel planning
 struct KernelBinding {
@@ -58,6 +62,8 @@ NodeKernels planAttention(const Graph& graph, const Graph::Node& node, const Pla
 NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planResize(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planInstanceNorm(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planConvTranspose3d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planConcat(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // prepend / to image
 

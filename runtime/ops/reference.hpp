@@ -29,6 +29,14 @@ HostTensor referenceAttention(const HostTensor& q, const HostTensor& k, const Ho
 // channels; then + bias, then activation.
 HostTensor referenceConvTranspose2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
                                     const ConvTranspose2dParams& params, const ActivationSpec& act);
+// Volumes; weight {Cout, Cin, KH, KW} with d = KD. Sum order per output: kz, ky, kx, then input
+// channels; then + bias, then activation.
+HostTensor referenceConv3d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
+                           const Conv3dParams& params, const ActivationSpec& act);
+// Weight {Cin, Cout, KH, KW} with d = KD. Sum order per output: kz, ky, kx (the taps that reach
+// it), then input channels; then + bias, then activation.
+HostTensor referenceConvTranspose3d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
+                                    const Conv3dParams& params, const ActivationSpec& act);
 // Bit-identical to PyTorch 1.13's CPU kernels (resize_ref.cpp says how).
 HostTensor referenceResize(const HostTensor& x, int64_t outH, int64_t outW, ResizeMode mode);
 HostTensor referencePrependToken(const HostTensor& image, const HostTensor& token);

@@ -1,0 +1,91 @@
+// Conv3d: shape inference and the implicit-GEMM plan (shaders/conv3d_gemm.comp). Weights are
+// re-laid out here, once, at compile.
+#include <algorithm>
+
+#include "cogstereo/error.hpp"
+#include "ops/dispatch_limits.hpp"
+#include "ops/gemm_tiles.hpp"
+#include "ops/layout.hpp"
+#include "ops/ops.hpp"
+
+namespace cogstereo::ops {
+
+namespace {
+std::string str(int64_t v) { return std::to_string(v); }
+std::string kernelStr(const Shape& w) { return str(w.d) + "x" + str(w.h) + "x" + str(w.w); }
+}  // namespace
+
+Shape inferConv3dShape(const std::string& node, const Shape& x, const Shape& w, const Shape* bias,
+                       const Conv3dParams& p) {
+  auto fail = [&](const std::string& why) { throw Error(ErrorKind::InvalidArgument, node + ": " + why); };
+  if (p.stride < 1) fail("stride " + str(p.stride) + ", expected >= 1");
+  if (p.pad < 0) fail("padding " + str(p.pad) + ", expected >= 0");
+  if (w.c != x.c)
+    fail("weight " + w.str() + " expects " + str(w.c) + " input channels, input " + x.str() + " has " + str(x.c));
+  if (bias && !(*bias == Shape{1, w.n, 1, 1})) fail("bias " + bias->str() + ", expected 1x" + str(w.n) + "x1x1");
+  if (x.d + 2 * p.pad < w.d || x.h + 2 * p.pad < w.h || x.w + 2 * p.pad < w.w)
+    fail("input " + x.str() + " is smaller than the " + kernelStr(w) + " kernel (padding " + str(p.pad) + ")");
+  Shape y{x.n, w.n, (x.h + 2 * p.pad - w.h) / p.stride + 1, (x.w + 2 * p.pad - w.w) / p.stride + 1};
+  y.d = (x.d + 2 * p.pad - w.d) / p.stride + 1;
+  return y;
+}
+
+NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOptions& opt) {
+  const auto& attrs = std::get<Conv3dAttrs>(node.attrs);
+  const Shape x = graph.tensors()[node.inputs[0]].shape;
+  const Shape w = graph.tensors()[node.inputs[1]].shape;  // {Cout, Cin, KH, KW}, d = KD
+  const Shape y = graph.tensors()[node.output].shape;
+  const int64_t cin4 = channels4(x), cout4 = channels4(y), taps = w.d * w.h * w.w, M = y.d * y.h * y.w;
+  checkIndexRange(node.name, "input", packedTexels(x));
+  checkIndexRange(node.name, "output", packedTexels(y));
+  checkIndexRange(node.name, "weight", taps * cin4 * 4 * cout4);
+
+  NodeKernels k;
+  // Weights: texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4, tap = (kz * KH + ky) * KW + kx,
+  // lane = input channel % 4; zero for padding channels.
+  std::vector<float> wp(static_cast<size_t>(taps * cin4 * 4 * cout4 * 4), 0.0f);
+  const HostTensor& wt = graph.constants().at(node.inputs[1]);
+  for (int64_t co = 0; co < w.n; ++co)
+    for (int64_t ci = 0; ci < w.c; ++ci)
+      for (int64_t t = 0; t < taps; ++t)
+        wp[static_cast<size_t>(((t * cin4 * 4 + ci) * cout4) * 4 + co)] = wt.data[static_cast<size_t>((co * w.c + ci) * taps + t)];
+  k.prepared.push_back(std::move(wp));
+  std::vector<float> bias(static_cast<size_t>(cout4 * 4), 0.0f);
+  if (attrs.hasBias) {
+    const HostTensor& b = graph.constants().at(node.inputs[2]);
+    std::copy(b.data.begin(), b.data.end(), bias.begin());
+  }
+  k.prepared.push_back(std::move(bias));
+
+  const GemmTiles tiles = gemmTiles(cout4, *opt.device);
+  KernelDispatch d;
+  d.pipeline.shader = "conv3d_gemm";
+  d.pipeline.spec = {tiles.LM, tiles.LN, tiles.TM, tiles.TN4,
+                     static_cast<uint32_t>(w.d), static_cast<uint32_t>(w.h), static_cast<uint32_t>(w.w),
+                     static_cast<uint32_t>(attrs.params.stride), static_cast<uint32_t>(attrs.params.pad),
+                     static_cast<uint32_t>(attrs.act.kind)};
+  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
+                         vk::BindingType::StorageBuffer};
+  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
+                {KernelBinding::Source::Prepared, 0, false},
+                {KernelBinding::Source::Prepared, 1, false},
+                {KernelBinding::Source::Tensor, node.output, true}};
+  // Voxel tiles beyond the device's x limit fold into z.
+  const int64_t mTiles = ceilDiv(M, int64_t{tiles.LM} * tiles.TM);
+  const int64_t zFold = ceilDiv(mTiles, opt.device->maxComputeWorkGroupCount[0]);
+  d.groups[0] = static_cast<uint32_t>(ceilDiv(mTiles, zFold));
+  d.groups[1] = static_cast<uint32_t>(ceilDiv(cout4, int64_t{tiles.LN} * tiles.TN4));
+  d.groups[2] = static_cast<uint32_t>(y.n * zFold);
+  checkGroups(node.name, d.groups, *opt.device);
+  d.push = {static_cast<uint32_t>(x.d), static_cast<uint32_t>(x.h), static_cast<uint32_t>(x.w),
+            static_cast<uint32_t>(cin4), static_cast<uint32_t>(y.d), static_cast<uint32_t>(y.h),
+            static_cast<uint32_t>(y.w), static_cast<uint32_t>(y.c), static_cast<uint32_t>(cout4),
+            static_cast<uint32_t>(M), bitsOf(attrs.act.alpha), static_cast<uint32_t>(zFold)};
+  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+  k.dispatches.push_back(std::move(d));
+  // 2 x MAC over every tap, padding included (PyTorch's convention, as conv2d counts).
+  k.flops = 2.0 * static_cast<double>(y.numel()) * static_cast<double>(x.c * taps);
+  return k;
+}
+
+}  // namespace cogstereo::ops

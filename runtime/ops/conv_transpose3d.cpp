@@ -1,0 +1,110 @@
+// ConvTranspose3d: shape inference and the phase-decomposed implicit-GEMM plan
+// (shaders/conv_transpose3d_gemm.comp). Weights are re-laid out here, once, at compile.
+#include <algorithm>
+
+#include "cogstereo/error.hpp"
+#include "ops/dispatch_limits.hpp"
+#include "ops/gemm_tiles.hpp"
+#include "ops/layout.hpp"
+#include "ops/ops.hpp"
+
+namespace cogstereo::ops {
+
+namespace {
+
+std::string str(int64_t v) { return std::to_string(v); }
+
+// Output indices of one axis that take tap k (o = i * stride - pad + k for some input i), for
+// the exact FLOP count: padding trims taps at the borders.
+int64_t tapsUsed(int64_t in, int64_t out, int64_t k, int64_t stride, int64_t pad) {
+  int64_t n = 0;
+  for (int64_t t = 0; t < k; ++t)
+    for (int64_t i = 0; i < in; ++i) {
+      const int64_t o = i * stride - pad + t;
+      n += o >= 0 && o < out;
+    }
+  return n;
+}
+
+}  // namespace
+
+Shape inferConvTranspose3dShape(const std::string& node, const Shape& x, const Shape& w, const Shape* bias,
+                                const Conv3dParams& p) {
+  auto fail = [&](const std::string& why) { throw Error(ErrorKind::InvalidArgument, node + ": " + why); };
+  if (p.stride < 1) fail("stride " + str(p.stride) + ", expected >= 1");
+  if (p.pad < 0) fail("padding " + str(p.pad) + ", expected >= 0");
+  if (w.n != x.c)
+    fail("weight " + w.str() + " expects " + str(w.n) + " input channels, input " + x.str() + " has " + str(x.c));
+  if (bias && !(*bias == Shape{1, w.c, 1, 1})) fail("bias " + bias->str() + ", expected 1x" + str(w.c) + "x1x1");
+  Shape y{x.n, w.c, (x.h - 1) * p.stride - 2 * p.pad + w.h, (x.w - 1) * p.stride - 2 * p.pad + w.w};
+  y.d = (x.d - 1) * p.stride - 2 * p.pad + w.d;
+  if (y.d < 1 || y.h < 1 || y.w < 1)
+    fail("the output would be " + str(y.d) + "x" + str(y.h) + "x" + str(y.w) + " (D x H x W)");
+  return y;
+}
+
+NodeKernels planConvTranspose3d(const Graph& graph, const Graph::Node& node, const PlanOptions& opt) {
+  const auto& attrs = std::get<ConvTranspose3dAttrs>(node.attrs);
+  const Conv3dParams& p = attrs.params;
+  const Shape x = graph.tensors()[node.inputs[0]].shape;
+  const Shape w = graph.tensors()[node.inputs[1]].shape;  // {Cin, Cout, KH, KW}, d = KD
+  const Shape y = graph.tensors()[node.output].shape;
+  const int64_t cin4 = channels4(x), cout4 = channels4(y), taps = w.d * w.h * w.w;
+  checkIndexRange(node.name, "input", packedTexels(x));
+  checkIndexRange(node.name, "output", packedTexels(y));
+  checkIndexRange(node.name, "weight", taps * cin4 * 4 * cout4);
+
+  NodeKernels k;
+  // Weights as conv3d_gemm lays them out: texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4,
+  // tap = (kz * KH + ky) * KW + kx, lane = input channel % 4.
+  std::vector<float> wp(static_cast<size_t>(taps * cin4 * 4 * cout4 * 4), 0.0f);
+  const HostTensor& wt = graph.constants().at(node.inputs[1]);
+  for (int64_t ci = 0; ci < w.n; ++ci)
+    for (int64_t co = 0; co < w.c; ++co)
+      for (int64_t t = 0; t < taps; ++t)
+        wp[static_cast<size_t>(((t * cin4 * 4 + ci) * cout4) * 4 + co)] = wt.data[static_cast<size_t>((ci * w.c + co) * taps + t)];
+  k.prepared.push_back(std::move(wp));
+  std::vector<float> bias(static_cast<size_t>(cout4 * 4), 0.0f);
+  if (attrs.hasBias) {
+    const HostTensor& b = graph.constants().at(node.inputs[2]);
+    std::copy(b.data.begin(), b.data.end(), bias.begin());
+  }
+  k.prepared.push_back(std::move(bias));
+
+  const GemmTiles tiles = gemmTiles(cout4, *opt.device);
+  KernelDispatch d;
+  d.pipeline.shader = "conv_transpose3d_gemm";
+  d.pipeline.spec = {tiles.LM, tiles.LN, tiles.TM, tiles.TN4,
+                     static_cast<uint32_t>(w.d), static_cast<uint32_t>(w.h), static_cast<uint32_t>(w.w),
+                     static_cast<uint32_t>(p.stride), static_cast<uint32_t>(p.pad), static_cast<uint32_t>(attrs.act.kind)};
+  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
+                         vk::BindingType::StorageBuffer};
+  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
+                {KernelBinding::Source::Prepared, 0, false},
+                {KernelBinding::Source::Prepared, 1, false},
+                {KernelBinding::Source::Tensor, node.output, true}};
+  // Voxel tiles cover the largest phase (phases differ by at most one index per axis); tiles
+  // beyond the device's x limit fold into z.
+  const int64_t s = p.stride;
+  const int64_t phases = s * s * s;
+  const int64_t maxPhaseVoxels = ceilDiv(y.d, s) * ceilDiv(y.h, s) * ceilDiv(y.w, s);
+  const int64_t mTiles = ceilDiv(maxPhaseVoxels, int64_t{tiles.LM} * tiles.TM);
+  const int64_t zFold = ceilDiv(mTiles, opt.device->maxComputeWorkGroupCount[0]);
+  d.groups[0] = static_cast<uint32_t>(ceilDiv(mTiles, zFold));
+  d.groups[1] = static_cast<uint32_t>(ceilDiv(cout4, int64_t{tiles.LN} * tiles.TN4));
+  d.groups[2] = static_cast<uint32_t>(y.n * phases * zFold);
+  checkGroups(node.name, d.groups, *opt.device);
+  d.push = {static_cast<uint32_t>(x.d), static_cast<uint32_t>(x.h), static_cast<uint32_t>(x.w),
+            static_cast<uint32_t>(cin4), static_cast<uint32_t>(y.d), static_cast<uint32_t>(y.h),
+            static_cast<uint32_t>(y.w), static_cast<uint32_t>(y.c), static_cast<uint32_t>(cout4),
+            bitsOf(attrs.act.alpha), static_cast<uint32_t>(zFold)};
+  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+  k.dispatches.push_back(std::move(d));
+
+  // 2 x MAC over the taps that land inside the output.
+  k.flops = 2.0 * static_cast<double>(y.n * w.n * w.c) * static_cast<double>(tapsUsed(x.d, y.d, w.d, s, p.pad)) *
+            static_cast<double>(tapsUsed(x.h, y.h, w.h, s, p.pad)) * static_cast<double>(tapsUsed(x.w, y.w, w.w, s, p.pad));
+  return k;
+}
+
+}  // namespace cogstereo::ops

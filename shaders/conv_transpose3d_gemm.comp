@@ -1,0 +1,144 @@
+#version 450
+// ConvTranspose3d over NC4DHW4 volumes as implicit GEMMs, one per output phase (the sub-voxel
+// decomposition of conv_transpose_gemm.comp, in three axes), bias and activation fused.
+//
+// PyTorch: out[co, z] += in[ci, iz] * w[ci, co, kz] where z = iz * S - P + kz (each axis alike).
+// Write z + P = rz + S * qz with the phase rz = (z + P) mod S: index z takes exactly the taps
+// kz = rz + j * S (< KD), each from input iz = qz - j. Every output voxel of one phase
+// (rz, ry, rx) uses the same taps, so a phase is a dense GEMM: m = its voxels (qz, qy, qx),
+// n = output channels, k = (jz, jy, jx, input channel). For k4 s2 p1 that is 8 phases of
+// 2x2x2 taps; nothing is scattered and no tap meets a zero inserted by the stride.
+//
+// The GEMM body is conv3d_gemm's (TM voxels x TN4 vec4 channels per invocation, texel-buffer
+// reads). Sum order per output: kz, ky, kx ascending, then input channels — the C++ reference's
+// order, so lavapipe (which never fuses multiply-add) matches it bit for bit.
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
+#include "activation.glsl"
+
+layout(local_size_x_id = 0, local_size_y_id = 1) in;
+layout(constant_id = 2) const int TM = 8;
+layout(constant_id = 3) const int TN4 = 4;
+layout(constant_id = 4) const int KD = 4;
+layout(constant_id = 5) const int KH = 4;
+layout(constant_id = 6) const int KW = 4;
+layout(constant_id = 7) const int S = 2;  // stride, the same along D, H, W
+layout(constant_id = 8) const int P = 1;  // padding, the same along D, H, W
+layout(constant_id = 9) const int ACT = 0;
+
+layout(binding = 0) uniform samplerBuffer X;     // input, NC4DHW4
+layout(binding = 1) uniform samplerBuffer Wt;    // texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4, tap = (kz * KH + ky) * KW + kx
+layout(binding = 2) uniform samplerBuffer Bias;  // cout4 texels
+layout(binding = 3) writeonly buffer Y { vec4 y[]; };
+
+layout(push_constant) uniform Push {
+  int inD, inH, inW, cin4;
+  int outD, outH, outW, cout;
+  int cout4;
+  float alpha;
+  int zFold;  // gl_WorkGroupID.z = (batch * S^3 + phase) * zFold + f: voxel tiles beyond the x limit continue in f
+} p;
+
+const int LM = int(gl_WorkGroupSize.x);
+const int LN = int(gl_WorkGroupSize.y);
+const int TAPS_Z = (KD + S - 1) / S;  // most taps any phase has along an axis
+const int TAPS_Y = (KH + S - 1) / S;
+const int TAPS_X = (KW + S - 1) / S;
+
+// The first q of phase r, whose output index r - P + S * q is the first one >= 0, and how many
+// of the phase's outputs fall inside [0, size).
+ivec2 phaseRange(int r, int size) {
+  const int q0 = max(0, (P - r + S - 1) / S);
+  const int first = r - P + S * q0;
+  return ivec2(q0, first < size ? (size - first + S - 1) / S : 0);
+}
+
+void main() {
+  const int lm = int(gl_LocalInvocationID.x);
+  const int ln = int(gl_LocalInvocationID.y);
+  const int zPhase = int(gl_WorkGroupID.z) / p.zFold;
+  const int phase = zPhase % (S * S * S);
+  const int batch = zPhase / (S * S * S);
+  const int rz = phase / (S * S), ry = (phase / S) % S, rx = phase % S;
+  const ivec2 slices = phaseRange(rz, p.outD);
+  const ivec2 rows = phaseRange(ry, p.outH);
+  const ivec2 cols = phaseRange(rx, p.outW);
+  const int phasePlane = rows.y * cols.y;
+  const int M = slices.y * phasePlane;  // voxels of this phase
+  if (M == 0) return;                   // the whole workgroup: a phase without outputs
+
+  const int mTile = int(gl_WorkGroupID.x) + int(gl_WorkGroupID.z % p.zFold) * int(gl_NumWorkGroups.x);
+  const int mBase = mTile * LM * TM + lm * TM;
+  const int n4Base = int(gl_WorkGroupID.y) * LN * TN4 + ln * TN4;
+  const int inPlane = p.inH * p.inW;
+  const int inVolume = p.inD * inPlane;
+  const int xOff = batch * p.cin4 * inVolume;
+
+  vec4 acc[TM][TN4];
+  int qzS[TM], qyS[TM], qxS[TM];  // the input voxel of tap (0, 0, 0); tap (jz, jy, jx) reads (qz - jz, qy - jy, qx - jx)
+  [[unroll]] for (int i = 0; i < TM; ++i) {
+    [[unroll]] for (int j = 0; j < TN4; ++j) acc[i][j] = vec4(0.0);
+    const int m = min(mBase + i, M - 1);
+    const int tz = m / phasePlane;
+    const int r = m - tz * phasePlane;
+    const int ty = r / cols.y;
+    qzS[i] = slices.x + tz;
+    qyS[i] = rows.x + ty;
+    qxS[i] = cols.x + r - ty * cols.y;
+  }
+  int nCol[TN4];
+  [[unroll]] for (int j = 0; j < TN4; ++j) nCol[j] = min(n4Base + j, p.cout4 - 1);
+
+  for (int jz = 0; jz < TAPS_Z; ++jz) {
+    const int kz = rz + jz * S;
+    if (kz >= KD) break;  // uniform: the phase has fewer taps
+    for (int jy = 0; jy < TAPS_Y; ++jy) {
+      const int ky = ry + jy * S;
+      if (ky >= KH) break;
+      for (int jx = 0; jx < TAPS_X; ++jx) {
+        const int kx = rx + jx * S;
+        if (kx >= KW) break;
+        const int tap = (kz * KH + ky) * KW + kx;
+        int base[TM];
+        bool ok[TM];
+        [[unroll]] for (int i = 0; i < TM; ++i) {
+          const int iz = qzS[i] - jz, iy = qyS[i] - jy, ix = qxS[i] - jx;
+          ok[i] = iz >= 0 && iz < p.inD && iy >= 0 && iy < p.inH && ix >= 0 && ix < p.inW;
+          base[i] = xOff + (ok[i] ? iz * inPlane + iy * p.inW + ix : 0);
+        }
+        for (int c4 = 0; c4 < p.cin4; ++c4) {
+          vec4 a[TM];
+          [[unroll]] for (int i = 0; i < TM; ++i) {
+            const vec4 v = texelFetch(X, base[i] + c4 * inVolume);
+            a[i] = ok[i] ? v : vec4(0.0);
+          }
+          const int wRow = (tap * p.cin4 + c4) * 4;
+          [[unroll]] for (int lane = 0; lane < 4; ++lane) {
+            [[unroll]] for (int j = 0; j < TN4; ++j) {
+              const vec4 b = texelFetch(Wt, (wRow + lane) * p.cout4 + nCol[j]);
+              [[unroll]] for (int i = 0; i < TM; ++i) acc[i][j] += a[i][lane] * b;
+            }
+          }
+        }
+      }
+    }
+  }
+
+  const int outPlane = p.outH * p.outW;
+  const int outVolume = p.outD * outPlane;
+  const int yOff = batch * p.cout4 * outVolume;
+  [[unroll]] for (int j = 0; j < TN4; ++j) {
+    const int n4 = n4Base + j;
+    if (n4 >= p.cout4) continue;
+    const vec4 bias = texelFetch(Bias, n4);
+    const bvec4 real = lessThan(ivec4(n4 * 4) + ivec4(0, 1, 2, 3), ivec4(p.cout));
+    [[unroll]] for (int i = 0; i < TM; ++i) {
+      if (mBase + i >= M) continue;
+      const int oz = rz - P + S * qzS[i];
+      const int oy = ry - P + S * qyS[i];
+      const int ox = rx - P + S * qxS[i];
+      const vec4 v = activate(acc[i][j] + bias, ACT, p.alpha);
+      y[yOff + n4 * outVolume + (oz * p.outH + oy) * p.outW + ox] = mix(vec4(0.0), v, real);
+    }
+  }
+}
