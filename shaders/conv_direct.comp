@@ -1,6 +1,6 @@
 #version 450
 // Grouped and depthwise convolution over NC4HW4 tensors, one output texel (4 channels of one
-// pixel) per invocation, bias and activation fused. Depthwise layers are memory-bound, so a
+// pixel) per invocation, bias, residual (conv2dAdd) and activation fused. Depthwise layers are memory-bound, so a
 // plain direct loop serves them; groups = 1 goes to conv_gemm instead.
 // Sum order per output: (ky, kx, input channel of the group), as in the C++ reference.
 #extension GL_GOOGLE_include_directive : require
@@ -17,11 +17,13 @@ layout(constant_id = 7) const int DH = 1;
 layout(constant_id = 8) const int DW = 1;
 layout(constant_id = 9) const int ACT = 0;
 layout(constant_id = 10) const bool DEPTHWISE = false;  // one input channel per output, same index
+layout(constant_id = 11) const bool RESIDUAL = false;
 
 layout(binding = 0) uniform samplerBuffer X;
 layout(binding = 1) uniform samplerBuffer Wt;  // texel (oc4 * cinPerGroup + icg) * KH * KW + tap: 4 output lanes
 layout(binding = 2) uniform samplerBuffer Bias;
 layout(binding = 3) writeonly buffer Y { vec4 y[]; };
+layout(binding = 4) uniform samplerBuffer R;  // residual, NC4HW4 (the input again when unused)
 
 layout(push_constant) uniform Push {
   int inH, inW, cin4;
@@ -30,6 +32,7 @@ layout(push_constant) uniform Push {
   int total;  // output texels
   int groupsX;
   float alpha;
+  int resC4, resOff4;  // residual: vec4 channels in all, and the first one added
 } p;
 
 void main() {
@@ -71,6 +74,8 @@ void main() {
       }
     }
   }
-  const vec4 r = activate(acc + texelFetch(Bias, oc4), ACT, p.alpha);
+  vec4 sum = acc + texelFetch(Bias, oc4);
+  if (RESIDUAL) sum += texelFetch(R, (n * p.resC4 + p.resOff4 + oc4) * outPlane + oy * p.outW + ox);
+  const vec4 r = activate(sum, ACT, p.alpha);
   y[idx] = mix(vec4(0.0), r, lessThan(ivec4(oc4 * 4) + ivec4(0, 1, 2, 3), ivec4(p.cout)));
 }

@@ -1,5 +1,6 @@
 #version 450
-// Convolution (groups = 1) as an implicit GEMM over NC4HW4 tensors, bias and activation fused.
+// Convolution (groups = 1) as an implicit GEMM over NC4HW4 tensors, bias, residual (conv2dAdd)
+// and activation fused.
 // A linear layer is the 1x1 case over a token matrix {B, K, 1, M}.
 //
 // GEMM view: rows m = output pixels (oy * outW + ox), columns n = output channels,
@@ -29,11 +30,13 @@ layout(constant_id = 11) const int DW = 1;
 layout(constant_id = 12) const int ACT = 0;
 layout(constant_id = 13) const bool USE_SHARED = false;
 layout(constant_id = 14) const int BK4 = 4;
+layout(constant_id = 15) const bool RESIDUAL = false;
 
 layout(binding = 0) uniform samplerBuffer X;     // input, NC4HW4
 layout(binding = 1) uniform samplerBuffer Wt;    // texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4
 layout(binding = 2) uniform samplerBuffer Bias;  // cout4 texels
 layout(binding = 3) writeonly buffer Y { vec4 y[]; };
+layout(binding = 4) uniform samplerBuffer R;     // residual, NC4HW4 (the input again when unused)
 
 layout(push_constant) uniform Push {
   int inH, inW, cin4;
@@ -41,6 +44,7 @@ layout(push_constant) uniform Push {
   int M;  // outH * outW
   float alpha;
   int zFold;  // gl_WorkGroupID.z = batch * zFold + f: M tiles beyond the x limit continue in f
+  int resC4, resOff4;  // residual: vec4 channels in all, and the first one added
 } p;
 
 // A 1x1, stride-1, unpadded layer (every linear layer) never reads outside the input.
@@ -145,6 +149,7 @@ void main() {
   }
 
   const int yOff = batch * p.cout4 * p.M;
+  const int rOff = (batch * p.resC4 + p.resOff4) * p.M;
   [[unroll]] for (int j = 0; j < TN4; ++j) {
     const int n4 = n4Base + j;
     if (n4 >= p.cout4) continue;
@@ -153,7 +158,9 @@ void main() {
     [[unroll]] for (int i = 0; i < TM; ++i) {
       const int m = mBase + i;
       if (m >= p.M) continue;
-      const vec4 v = activate(acc[i][j] + bias, ACT, p.alpha);
+      vec4 sum = acc[i][j] + bias;
+      if (RESIDUAL) sum += texelFetch(R, rOff + n4 * p.M + m);
+      const vec4 v = activate(sum, ACT, p.alpha);
       y[yOff + n4 * p.M + m] = mix(vec4(0.0), v, real);
     }
   }

@@ -106,3 +106,73 @@ TEST_CASE("conv2d shape inference rejects inconsistent layers with a clear messa
   CHECK_THROWS_WITH(g.conv2d(x, w, std::nullopt, {.strideH = 0}, {}, "conv_e"),
                     doctest::Contains("conv_e: stride 0x1, expected >= 1"));
 }
+
+namespace {
+
+// conv2dAdd: the residual is a wider tensor whose channels [offset, offset + cout) are added.
+struct ResidualCase {
+  const char* name;
+  ConvCase conv;
+  int residualChannels, offset;
+};
+
+const ResidualCase kResidualCases[] = {
+    {"gemm 3x3, offset 0", {"", {1, 8, 7, 9}, 10, 3, 3, {.padH = 1, .padW = 1}, {Activation::ReLU}, true}, 10, 0},
+    {"gemm 3x3, offset 256 of 384", {"", {2, 6, 5, 6}, 126, 3, 3, {.padH = 1, .padW = 1}, {Activation::LeakyReLU, 0.125f}, true},
+     384, 256},
+    {"gemm 1x1 stride 2, offset 4", {"", {1, 5, 8, 8}, 7, 1, 1, {.strideH = 2, .strideW = 2}, {}, false}, 13, 4},
+    {"depthwise, offset 0", {"", {1, 12, 6, 7}, 12, 3, 3, {.padH = 1, .padW = 1, .groups = 12}, {Activation::ReLU}, true},
+     12, 0},
+    {"grouped 2, offset 256", {"", {2, 6, 5, 5}, 10, 3, 3, {.padH = 1, .padW = 1, .groups = 2}, {}, true}, 270, 256},
+};
+
+HostTensor runConvAdd(const ResidualCase& c, const HostTensor& x, const HostTensor& w, const HostTensor& b,
+                      const HostTensor& r, bool shared) {
+  Graph g;
+  auto tx = g.input("x", x.shape);
+  auto tr = g.input("r", r.shape);
+  auto tw = g.constant("w", w);
+  std::optional<TensorRef> tb;
+  if (c.conv.bias) tb = g.constant("b", b);
+  g.output("y", g.conv2dAdd(tx, tw, tb, tr, c.offset, c.conv.p, c.conv.act));
+  CompileOptions o = poisoned();
+  o.useSharedMemory = shared;
+  Executor exec(context(), g, o);
+  return exec.run({{"x", x}, {"r", r}}).at("y");
+}
+
+}  // namespace
+
+TEST_CASE("conv2dAdd adds the residual's channel slice before the activation, bit for bit") {
+  for (const ResidualCase& c : kResidualCases)
+    for (bool shared : {false, true}) {
+      CAPTURE(c.name);
+      CAPTURE(shared);
+      const Shape ws = weightShape(c.conv);
+      const HostTensor x = exactTensor(c.conv.x, 1), w = exactTensor(ws, 2), b = exactTensor({1, c.conv.cout, 1, 1}, 3);
+      const Shape ys = reference(c.conv, x, w, b).shape;
+      const HostTensor r = exactTensor({ys.n, c.residualChannels, ys.h, ys.w}, 7);
+      const HostTensor ref = cogstereo::ops::referenceConv2d(x, w, c.conv.bias ? &b : nullptr, c.conv.p, c.conv.act,
+                                                             &r, c.offset);
+      CHECK(mismatches(runConvAdd(c, x, w, b, r, shared), ref) == 0);
+      // The residual must matter: the plain conv differs.
+      CHECK(mismatches(ref, reference(c.conv, x, w, b)) > 0);
+    }
+}
+
+TEST_CASE("conv2dAdd rejects a residual of the wrong shape or offset with a clear message") {
+  Graph g;
+  auto x = g.input("x", {1, 8, 4, 4});
+  auto w = g.constant("w", HostTensor({6, 8, 3, 3}));
+  const Conv2dParams same{.padH = 1, .padW = 1};
+  auto narrow = g.input("narrow", {1, 260, 4, 4});
+  CHECK_THROWS_WITH(g.conv2dAdd(x, w, std::nullopt, narrow, 256, same, {}, "gru_z"),
+                    doctest::Contains("gru_z: residual 1x260x4x4, expected 1x(>= 262)x4x4 (output 1x6x4x4 at channel offset 256)"));
+  auto small = g.input("small", {1, 6, 2, 4});
+  CHECK_THROWS_WITH(g.conv2dAdd(x, w, std::nullopt, small, 0, same, {}, "gru_r"),
+                    doctest::Contains("gru_r: residual 1x6x2x4, expected 1x(>= 6)x4x4"));
+  auto wide = g.input("wide", {1, 384, 4, 4});
+  CHECK_THROWS_WITH(g.conv2dAdd(x, w, std::nullopt, wide, 130, same, {}, "gru_q"),
+                    doctest::Contains("gru_q: residual channel offset 130, expected a multiple of 4"));
+  CHECK_NOTHROW(g.conv2dAdd(x, w, std::nullopt, wide, 128, same, {}, "gru_ok"));
+}

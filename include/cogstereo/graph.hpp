@@ -58,8 +58,11 @@ struct BinaryAttrs {
 };
 struct Conv2dAttrs {
   Conv2dParams params;
-  ActivationSpec act;  // applied after the bias
+  ActivationSpec act;  // applied after the bias (and the residual)
   bool hasBias = false;
+  // conv2dAdd: the residual is the last input; channels [residualOffset, + Cout) are added.
+  bool hasResidual = false;
+  int residualOffset = 0;
 };
 struct LayerNormAttrs {
   float eps = 1e-6f;
@@ -127,6 +130,11 @@ class Graph {
   // x {N, Cin, H, W}; weight a constant {Cout, Cin/groups, KH, KW}; bias a constant {1, Cout, 1, 1}.
   TensorRef conv2d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, Conv2dParams params,
                    ActivationSpec act = {}, const std::string& name = "");
+  // conv2d whose output adds residual's channels [residualOffset, residualOffset + Cout) before
+  // the activation: y = act((conv(x) + bias) + residual[:, residualOffset + co]). residual
+  // {N, >= residualOffset + Cout, outH, outW}; residualOffset a multiple of 4.
+  TensorRef conv2dAdd(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, TensorRef residual,
+                      int residualOffset, Conv2dParams params, ActivationSpec act = {}, const std::string& name = "");
   // Linear layer over a token matrix x {B, K, 1, M}; weight {N, K, 1, 1} (PyTorch's [N, K]);
   // bias {1, N, 1, 1}. Gives {B, N, 1, M}. It is a 1x1 convolution and runs the same kernel.
   TensorRef linear(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, ActivationSpec act = {},
@@ -175,6 +183,8 @@ class Graph {
   int addTensor(TensorInfo info);
   const TensorInfo& checked(TensorRef t, const std::string& what) const;
   std::string nodeName(const std::string& given, const char* op) const;
+  TensorRef addConv2d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, std::optional<TensorRef> residual,
+                      int residualOffset, Conv2dParams params, ActivationSpec act, const std::string& name);
   TensorRef addNode(OpKind op, std::string name, std::vector<int> inputs, NodeAttrs attrs, Shape outShape);
 
   std::vector<TensorInfo> tensors_;

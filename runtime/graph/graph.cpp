@@ -139,6 +139,17 @@ TensorRef Graph::binary(BinaryOp op, TensorRef a, TensorRef b, const std::string
 
 TensorRef Graph::conv2d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, Conv2dParams params,
                         ActivationSpec act, const std::string& name) {
+  return addConv2d(x, weight, bias, std::nullopt, 0, params, act, name);
+}
+
+TensorRef Graph::conv2dAdd(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, TensorRef residual,
+                           int residualOffset, Conv2dParams params, ActivationSpec act, const std::string& name) {
+  return addConv2d(x, weight, bias, residual, residualOffset, params, act, name);
+}
+
+TensorRef Graph::addConv2d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias,
+                           std::optional<TensorRef> residual, int residualOffset, Conv2dParams params,
+                           ActivationSpec act, const std::string& name) {
   const std::string n = nodeName(name, "conv2d");
   const TensorInfo& xi = checked(x, n);
   const TensorInfo& wi = checked(weight, n);
@@ -149,7 +160,22 @@ TensorRef Graph::conv2d(TensorRef x, TensorRef weight, std::optional<TensorRef> 
   const Shape s = ops::inferConv2dShape(n, xi.shape, wi.shape, bi ? &bi->shape : nullptr, params);
   std::vector<int> inputs = {x.id, weight.id};
   if (bias) inputs.push_back(bias->id);
-  return addNode(OpKind::Conv2d, n, std::move(inputs), Conv2dAttrs{params, act, bias.has_value()}, s);
+  Conv2dAttrs attrs{params, act, bias.has_value()};
+  if (residual) {
+    const Shape rs = checked(*residual, n).shape;
+    if (residualOffset < 0 || residualOffset % 4)
+      throw Error(ErrorKind::InvalidArgument, n + ": residual channel offset " + std::to_string(residualOffset) +
+                                                  ", expected a multiple of 4 (>= 0)");
+    if (rs.n != s.n || rs.h != s.h || rs.w != s.w || rs.d != 1 || rs.c < residualOffset + s.c)
+      throw Error(ErrorKind::InvalidArgument,
+                  n + ": residual " + rs.str() + ", expected " + std::to_string(s.n) + "x(>= " +
+                      std::to_string(residualOffset + s.c) + ")x" + std::to_string(s.h) + "x" + std::to_string(s.w) +
+                      " (output " + s.str() + " at channel offset " + std::to_string(residualOffset) + ")");
+    inputs.push_back(residual->id);
+    attrs.hasResidual = true;
+    attrs.residualOffset = residualOffset;
+  }
+  return addNode(OpKind::Conv2d, n, std::move(inputs), attrs, s);
 }
 
 TensorRef Graph::linear(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, ActivationSpec act,

@@ -41,14 +41,25 @@ std::vector<float> packBias(const Graph& graph, const Graph::Node& node, int64_t
 }
 
 // Both conv kernels read the input, the prepared weights (0) and bias (1) through texel
-// buffers and write the output.
+// buffers, write the output, and read the residual (conv2dAdd). Without one the input takes
+// the residual's binding, so that one pipeline layout serves both.
 void bindInputWeightsBiasOutput(const Graph::Node& node, KernelDispatch& d) {
+  const bool residual = std::get<Conv2dAttrs>(node.attrs).hasResidual;
   d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
-                         vk::BindingType::StorageBuffer};
+                         vk::BindingType::StorageBuffer, vk::BindingType::TexelBuffer};
   d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
                 {KernelBinding::Source::Prepared, 0, false},
                 {KernelBinding::Source::Prepared, 1, false},
-                {KernelBinding::Source::Tensor, node.output, true}};
+                {KernelBinding::Source::Tensor, node.output, true},
+                {KernelBinding::Source::Tensor, residual ? node.inputs.back() : node.inputs[0], false}};
+}
+
+// Push words locating the residual: its vec4 channel count and the first vec4 channel added.
+void pushResidual(const Graph& graph, const Graph::Node& node, std::vector<uint32_t>& push) {
+  const auto& attrs = std::get<Conv2dAttrs>(node.attrs);
+  const int64_t c4 = attrs.hasResidual ? channels4(graph.tensors()[node.inputs.back()].shape) : 0;
+  push.push_back(static_cast<uint32_t>(c4));
+  push.push_back(static_cast<uint32_t>(attrs.residualOffset / 4));
 }
 
 // groups = 1: implicit GEMM, TM pixels x TN4 vec4 channels per invocation (gemm_tiles.hpp).
@@ -85,7 +96,7 @@ NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeom
                      static_cast<uint32_t>(p.strideH), static_cast<uint32_t>(p.strideW),
                      static_cast<uint32_t>(p.padH), static_cast<uint32_t>(p.padW),
                      static_cast<uint32_t>(p.dilationH), static_cast<uint32_t>(p.dilationW),
-                     static_cast<uint32_t>(attrs.act.kind), shared, BK4};
+                     static_cast<uint32_t>(attrs.act.kind), shared, BK4, attrs.hasResidual};
   bindInputWeightsBiasOutput(node, d);
   // Pixel tiles beyond the device's x limit (65535 on many devices: 4 M pixels) fold into z.
   const int64_t mTiles = ceilDiv(M, LM * TM);
@@ -99,6 +110,7 @@ NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeom
             static_cast<uint32_t>(g.y.h), static_cast<uint32_t>(g.y.w), static_cast<uint32_t>(g.y.c),
             static_cast<uint32_t>(cout4), static_cast<uint32_t>(M), bitsOf(attrs.act.alpha),
             static_cast<uint32_t>(zFold)};
+  pushResidual(graph, node, d.push);
   d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
   k.dispatches.push_back(std::move(d));
   return k;
@@ -133,7 +145,7 @@ NodeKernels planDirect(const Graph& graph, const Graph::Node& node, const ConvGe
                      static_cast<uint32_t>(p.strideH), static_cast<uint32_t>(p.strideW),
                      static_cast<uint32_t>(p.padH), static_cast<uint32_t>(p.padW),
                      static_cast<uint32_t>(p.dilationH), static_cast<uint32_t>(p.dilationW),
-                     static_cast<uint32_t>(attrs.act.kind), depthwise};
+                     static_cast<uint32_t>(attrs.act.kind), depthwise, attrs.hasResidual};
   bindInputWeightsBiasOutput(node, d);
   foldGroups(ceilDiv(total, kLocal), *opt.device, d.groups, node.name);
   d.push = {static_cast<uint32_t>(g.x.h), static_cast<uint32_t>(g.x.w), static_cast<uint32_t>(channels4(g.x)),
@@ -141,6 +153,7 @@ NodeKernels planDirect(const Graph& graph, const Graph::Node& node, const ConvGe
             static_cast<uint32_t>(cout4), static_cast<uint32_t>(g.cinPerGroup),
             static_cast<uint32_t>(g.coutPerGroup), static_cast<uint32_t>(total), d.groups[0],
             bitsOf(attrs.act.alpha)};
+  pushResidual(graph, node, d.push);
   d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
   k.dispatches.push_back(std::move(d));
   return k;
@@ -175,6 +188,8 @@ NodeKernels planConv2d(const Graph& graph, const Graph::Node& node, const PlanOp
   const ConvGeometry g = geometry(graph, node);
   checkIndexRange(node.name, "input", packedTexels(g.x));
   checkIndexRange(node.name, "output", packedTexels(g.y));
+  if (std::get<Conv2dAttrs>(node.attrs).hasResidual)
+    checkIndexRange(node.name, "residual", packedTexels(graph.tensors()[node.inputs.back()].shape));
   checkIndexRange(node.name, "weight", g.taps * channels4(g.x) * 4 * channels4(g.y));
   const auto& p = std::get<Conv2dAttrs>(node.attrs).params;
   NodeKernels k = p.groups == 1 ? planGemm(graph, node, g, options) : planDirect(graph, node, g, options);

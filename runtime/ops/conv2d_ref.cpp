@@ -1,10 +1,12 @@
-// Plain C++ reference of Conv2d: direct loops, summing ky, kx, then the group's channels.
+// Plain C++ reference of Conv2d: direct loops, summing ky, kx, then the group's channels;
+// then bias, residual (conv2dAdd) and activation.
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
 
 HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
-                           const Conv2dParams& p, const ActivationSpec& act) {
+                           const Conv2dParams& p, const ActivationSpec& act, const HostTensor* residual,
+                           int residualOffset) {
   const Shape& xs = x.shape;
   const Shape& ws = weight.shape;
   const int64_t oh = (xs.h + 2 * p.padH - p.dilationH * (ws.h - 1) - 1) / p.strideH + 1;
@@ -27,6 +29,7 @@ HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const 
             }
           }
           if (bias) acc = acc + bias->data[static_cast<size_t>(co)];
+          if (residual) acc = acc + residual->at(n, residualOffset + co, oy, ox);
           y.at(n, co, oy, ox) = referenceActivate(acc, act);
         }
     }

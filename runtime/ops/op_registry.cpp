@@ -67,7 +67,9 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
         break;
       case OpKind::Conv2d: {
         const auto& a = std::get<Conv2dAttrs>(n.attrs);
-        values[n.output] = referenceConv2d(in(0), in(1), a.hasBias ? &in(2) : nullptr, a.params, a.act);
+        values[n.output] = referenceConv2d(in(0), in(1), a.hasBias ? &in(2) : nullptr, a.params, a.act,
+                                           a.hasResidual ? &in(static_cast<int>(n.inputs.size()) - 1) : nullptr,
+                                           a.residualOffset);
         break;
       }
       case OpKind::LayerNorm:

@@ -14,9 +14,11 @@ namespace cogstereo::ops {
 float referenceActivate(float x, const ActivationSpec& act);
 HostTensor referenceActivation(const HostTensor& x, const ActivationSpec& act);
 HostTensor referenceBinary(BinaryOp op, const HostTensor& a, const HostTensor& b);
-// Sum order per output: ky, kx, then the group's input channels; then + bias, then activation.
+// Sum order per output: ky, kx, then the group's input channels; then + bias, then
+// + residual channel residualOffset + co (conv2dAdd; residual may be null), then activation.
 HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
-                           const Conv2dParams& params, const ActivationSpec& act);
+                           const Conv2dParams& params, const ActivationSpec& act,
+                           const HostTensor* residual = nullptr, int residualOffset = 0);
 
 // Per (n, h, w): (x - mean) / sqrt(biased variance + eps) * gamma + beta, statistics in double.
 HostTensor referenceLayerNorm(const HostTensor& x, const HostTensor& gamma, const HostTensor& beta, float eps);
