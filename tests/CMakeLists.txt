@@ -16,6 +16,7 @@ add_executable(cogstereo_tests
   test_conv_transpose2d.cpp
   test_resize.cpp
   test_tokens.cpp
+  test_avg_pool.cpp
   test_graph.cpp
   test_errors.cpp
   test_determinism.cpp

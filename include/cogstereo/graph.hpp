@@ -84,13 +84,16 @@ struct PrependTokenAttrs {};
 struct TokensToImageAttrs {
   int skip = 0;  // leading tokens dropped (the class token)
 };
+struct AvgPool2dAttrs {
+  int kernel = 3, stride = 2, pad = 1;
+};
 using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
                                ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs,
-                               InstanceNormAttrs, ConcatAttrs>;
+                               InstanceNormAttrs, ConcatAttrs, AvgPool2dAttrs>;
 
 enum class OpKind {
   Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage,
-  InstanceNorm, Concat,
+  InstanceNorm, Concat, AvgPool2d,
 };
 const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
@@ -156,6 +159,10 @@ class Graph {
                             ActivationSpec act = {}, const std::string& name = "");
 
   TensorRef resize(TensorRef x, int64_t outH, int64_t outW, ResizeMode mode, const std::string& name = "");
+
+  // avg_pool2d with count_include_pad=True (divides by kernel*kernel at borders too), floor
+  // output size (in + 2*pad - kernel) / stride + 1. IGEV's pool2x is (3, 2, 1).
+  TensorRef avgPool2d(TensorRef x, int kernel, int stride, int pad, const std::string& name = "");
 
   // {B, C, h, w} image -> {B, C, 1, 1 + h*w} tokens (row-major), `token` {1, C, 1, 1} first.
   TensorRef prependToken(TensorRef image, TensorRef token, const std::string& name = "");

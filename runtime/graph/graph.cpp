@@ -53,6 +53,8 @@ const char* opKindName(OpKind op) {
       return "instance_norm";
     case OpKind::Concat:
       return "concat";
+    case OpKind::AvgPool2d:
+      return "avg_pool2d";
   }
   return "?";
 }
@@ -240,6 +242,21 @@ TensorRef Graph::resize(TensorRef x, int64_t outH, int64_t outW, ResizeMode mode
     throw Error(ErrorKind::InvalidArgument, n + ": output size " + std::to_string(outH) + "x" + std::to_string(outW) +
                                                 " must be at least 1x1");
   return addNode(OpKind::Resize, n, {x.id}, ResizeAttrs{mode}, Shape{xs.n, xs.c, outH, outW});
+}
+
+TensorRef Graph::avgPool2d(TensorRef x, int kernel, int stride, int pad, const std::string& name) {
+  const std::string n = nodeName(name, "avg_pool2d");
+  const Shape xs = checked(x, n).shape;
+  // PyTorch's own limits: a positive kernel and stride, padding at most half the kernel.
+  if (kernel < 1 || stride < 1 || pad < 0 || 2 * pad > kernel)
+    throw Error(ErrorKind::InvalidArgument, n + ": kernel " + std::to_string(kernel) + ", stride " + std::to_string(stride) +
+                                                ", pad " + std::to_string(pad) +
+                                                "; expected kernel >= 1, stride >= 1 and 0 <= pad <= kernel / 2");
+  const int64_t outH = (xs.h + 2 * pad - kernel) / stride + 1, outW = (xs.w + 2 * pad - kernel) / stride + 1;
+  if (xs.h + 2 * pad < kernel || xs.w + 2 * pad < kernel)
+    throw Error(ErrorKind::InvalidArgument, n + ": input " + xs.str() + " padded by " + std::to_string(pad) +
+                                                " is smaller than the kernel " + std::to_string(kernel));
+  return addNode(OpKind::AvgPool2d, n, {x.id}, AvgPool2dAttrs{kernel, stride, pad}, Shape{xs.n, xs.c, outH, outW});
 }
 
 TensorRef Graph::prependToken(TensorRef image, TensorRef token, const std::string& name) {

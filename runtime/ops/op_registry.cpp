@@ -40,6 +40,8 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
       return planInstanceNorm(graph, n, options);
     case OpKind::Concat:
       return planConcat(graph, n, options);
+    case OpKind::AvgPool2d:
+      return planAvgPool2d(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -103,6 +105,11 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
         std::vector<const HostTensor*> parts;
         for (size_t k = 0; k < n.inputs.size(); ++k) parts.push_back(&in(static_cast<int>(k)));
         values[n.output] = referenceConcat(parts);
+        break;
+      }
+      case OpKind::AvgPool2d: {
+        const auto& a = std::get<AvgPool2dAttrs>(n.attrs);
+        values[n.output] = referenceAvgPool2d(in(0), a.kernel, a.stride, a.pad);
         break;
       }
     }

@@ -31,6 +31,8 @@ HostTensor referenceConvTranspose2d(const HostTensor& x, const HostTensor& weigh
                                     const ConvTranspose2dParams& params, const ActivationSpec& act);
 // Bit-identical to PyTorch 1.13's CPU kernels (resize_ref.cpp says how).
 HostTensor referenceResize(const HostTensor& x, int64_t outH, int64_t outW, ResizeMode mode);
+// count_include_pad=True: the in-image taps summed rows then columns, divided by kernel^2.
+HostTensor referenceAvgPool2d(const HostTensor& x, int kernel, int stride, int pad);
 HostTensor referencePrependToken(const HostTensor& image, const HostTensor& token);
 HostTensor referenceTokensToImage(const HostTensor& tokens, int skip, int64_t h, int64_t w);
 

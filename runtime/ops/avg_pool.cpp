@@ -1,0 +1,39 @@
+// avg_pool2d (shaders/avg_pool.comp): one invocation per output texel, the window's taps
+// summed in PyTorch's order. Kernel, stride and pad are specialization constants.
+#include "ops/dispatch_limits.hpp"
+#include "ops/layout.hpp"
+#include "ops/ops.hpp"
+
+namespace cogstereo::ops {
+
+namespace {
+constexpr uint32_t kLocalSize = 128;
+constexpr uint32_t kPerInvocation = 8;
+}  // namespace
+
+NodeKernels planAvgPool2d(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  const auto& a = std::get<AvgPool2dAttrs>(node.attrs);
+  const Shape x = graph.tensors()[node.inputs[0]].shape;
+  const Shape y = graph.tensors()[node.output].shape;
+  checkIndexRange(node.name, "input", packedTexels(x));
+  checkIndexRange(node.name, "output", packedTexels(y));
+
+  KernelDispatch d;
+  d.pipeline.shader = "avg_pool";
+  d.pipeline.spec = {kLocalSize, kPerInvocation, static_cast<uint32_t>(a.kernel), static_cast<uint32_t>(a.stride),
+                     static_cast<uint32_t>(a.pad)};
+  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
+  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false}, {KernelBinding::Source::Tensor, node.output, true}};
+  const int64_t total = packedTexels(y);
+  foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
+  d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(x.h), static_cast<uint32_t>(x.w),
+            static_cast<uint32_t>(y.h), static_cast<uint32_t>(y.w), d.groups[0]};
+  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+
+  NodeKernels k;
+  k.dispatches.push_back(std::move(d));
+  k.flops = static_cast<double>(y.numel()) * (a.kernel * a.kernel);  // adds, then one divide
+  return k;
+}
+
+}  // namespace cogstereo::ops
