@@ -61,6 +61,8 @@ add_library(cogstereo
   runtime/ops/tokens_ref.cpp
   runtime/ops/avg_pool.cpp
   runtime/ops/avg_pool_ref.cpp
+  runtime/ops/gru_gates.cpp
+  runtime/ops/gru_gates_ref.cpp
   runtime/weights/json.cpp
   runtime/weights/weight_store.cpp
   runtime/weights/batchnorm_fold.cpp

@@ -17,6 +17,7 @@ add_executable(cogstereo_tests
   test_resize.cpp
   test_tokens.cpp
   test_avg_pool.cpp
+  test_gru_gates.cpp
   test_graph.cpp
   test_errors.cpp
   test_determinism.cpp

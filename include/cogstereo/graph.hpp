@@ -87,13 +87,14 @@ struct TokensToImageAttrs {
 struct AvgPool2dAttrs {
   int kernel = 3, stride = 2, pad = 1;
 };
+struct GruGateAttrs {};
 using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
                                ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs,
-                               InstanceNormAttrs, ConcatAttrs, AvgPool2dAttrs>;
+                               InstanceNormAttrs, ConcatAttrs, AvgPool2dAttrs, GruGateAttrs>;
 
 enum class OpKind {
   Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage,
-  InstanceNorm, Concat, AvgPool2d,
+  InstanceNorm, Concat, AvgPool2d, GruReset, GruUpdate,
 };
 const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
@@ -163,6 +164,13 @@ class Graph {
   // avg_pool2d with count_include_pad=True (divides by kernel*kernel at borders too), floor
   // output size (in + 2*pad - kernel) / stride + 1. IGEV's pool2x is (3, 2, 1).
   TensorRef avgPool2d(TensorRef x, int kernel, int stride, int pad, const std::string& name = "");
+
+  // ConvGRU gates, C = h's channels. zr {N, 2C, H, W} holds z = sigmoid(...) in channels [0, C)
+  // and r in [C, 2C) (already activated).
+  // gruReset: r * h.
+  TensorRef gruReset(TensorRef zr, TensorRef h, const std::string& name = "");
+  // gruUpdate: (1 - z) * h + z * q, computed as PyTorch does: ((1 - z) * h) + (z * q).
+  TensorRef gruUpdate(TensorRef h, TensorRef zr, TensorRef q, const std::string& name = "");
 
   // {B, C, h, w} image -> {B, C, 1, 1 + h*w} tokens (row-major), `token` {1, C, 1, 1} first.
   TensorRef prependToken(TensorRef image, TensorRef token, const std::string& name = "");

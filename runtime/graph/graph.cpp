@@ -55,11 +55,23 @@ const char* opKindName(OpKind op) {
       return "concat";
     case OpKind::AvgPool2d:
       return "avg_pool2d";
+    case OpKind::GruReset:
+      return "gru_reset";
+    case OpKind::GruUpdate:
+      return "gru_update";
   }
   return "?";
 }
 
 namespace {
+// zr must be cat[z, r] of h: h's shape with twice its channels.
+void checkGruGates(const std::string& node, const Shape& zr, const Shape& h) {
+  const Shape expected{h.n, 2 * h.c, h.h, h.w};
+  if (!(zr == expected))
+    throw Error(ErrorKind::InvalidArgument, node + ": zr " + zr.str() + " must be cat[z, r] of h " + h.str() +
+                                                ": expected " + expected.str());
+}
+
 void checkShape(const std::string& what, const Shape& s) {
   if (s.n < 1 || s.c < 1 || s.h < 1 || s.w < 1 || s.d < 1)
     throw Error(ErrorKind::InvalidArgument, what + ": shape " + s.str() + " has an extent below 1");
@@ -257,6 +269,22 @@ TensorRef Graph::avgPool2d(TensorRef x, int kernel, int stride, int pad, const s
     throw Error(ErrorKind::InvalidArgument, n + ": input " + xs.str() + " padded by " + std::to_string(pad) +
                                                 " is smaller than the kernel " + std::to_string(kernel));
   return addNode(OpKind::AvgPool2d, n, {x.id}, AvgPool2dAttrs{kernel, stride, pad}, Shape{xs.n, xs.c, outH, outW});
+}
+
+TensorRef Graph::gruReset(TensorRef zr, TensorRef h, const std::string& name) {
+  const std::string n = nodeName(name, "gru_reset");
+  const Shape hs = checked(h, n).shape;
+  checkGruGates(n, checked(zr, n).shape, hs);
+  return addNode(OpKind::GruReset, n, {zr.id, h.id}, GruGateAttrs{}, hs);
+}
+
+TensorRef Graph::gruUpdate(TensorRef h, TensorRef zr, TensorRef q, const std::string& name) {
+  const std::string n = nodeName(name, "gru_update");
+  const Shape hs = checked(h, n).shape;
+  checkGruGates(n, checked(zr, n).shape, hs);
+  const Shape qs = checked(q, n).shape;
+  if (!(qs == hs)) throw Error(ErrorKind::InvalidArgument, n + ": q " + qs.str() + " must have h's shape " + hs.str());
+  return addNode(OpKind::GruUpdate, n, {h.id, zr.id, q.id}, GruGateAttrs{}, hs);
 }
 
 TensorRef Graph::prependToken(TensorRef image, TensorRef token, const std::string& name) {

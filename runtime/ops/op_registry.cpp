@@ -42,6 +42,9 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
       return planConcat(graph, n, options);
     case OpKind::AvgPool2d:
       return planAvgPool2d(graph, n, options);
+    case OpKind::GruReset:
+    case OpKind::GruUpdate:
+      return planGruGate(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -112,6 +115,12 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
         values[n.output] = referenceAvgPool2d(in(0), a.kernel, a.stride, a.pad);
         break;
       }
+      case OpKind::GruReset:
+        values[n.output] = referenceGruReset(in(0), in(1));
+        break;
+      case OpKind::GruUpdate:
+        values[n.output] = referenceGruUpdate(in(0), in(1), in(2));
+        break;
     }
   }
   std::map<std::string, HostTensor> out;

@@ -33,6 +33,9 @@ HostTensor referenceConvTranspose2d(const HostTensor& x, const HostTensor& weigh
 HostTensor referenceResize(const HostTensor& x, int64_t outH, int64_t outW, ResizeMode mode);
 // count_include_pad=True: the in-image taps summed rows then columns, divided by kernel^2.
 HostTensor referenceAvgPool2d(const HostTensor& x, int kernel, int stride, int pad);
+// ConvGRU gates, zr = cat[z, r]: r * h, and ((1 - z) * h) + (z * q).
+HostTensor referenceGruReset(const HostTensor& zr, const HostTensor& h);
+HostTensor referenceGruUpdate(const HostTensor& h, const HostTensor& zr, const HostTensor& q);
 HostTensor referencePrependToken(const HostTensor& image, const HostTensor& token);
 HostTensor referenceTokensToImage(const HostTensor& tokens, int skip, int64_t h, int64_t w);
 
