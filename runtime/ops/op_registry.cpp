@@ -44,6 +44,11 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
       return planConv3d(graph, n, options);
     case OpKind::ConvTranspose3d:
       return planConvTranspose3d(graph, n, options);
+    case OpKind::AvgPool2d:
+      return planAvgPool2d(graph, n, options);
+    case OpKind::GruReset:
+    case OpKind::GruUpdate:
+      return planGruGate(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -121,6 +126,17 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
         values[n.output] = referenceConvTranspose3d(in(0), in(1), a.hasBias ? &in(2) : nullptr, a.params, a.act);
         break;
       }
+      case OpKind::AvgPool2d: {
+        const auto& a = std::get<AvgPool2dAttrs>(n.attrs);
+        values[n.output] = referenceAvgPool2d(in(0), a.kernel, a.stride, a.pad);
+        break;
+      }
+      case OpKind::GruReset:
+        values[n.output] = referenceGruReset(in(0), in(1));
+        break;
+      case OpKind::GruUpdate:
+        values[n.output] = referenceGruUpdate(in(0), in(1), in(2));
+        break;
     }
   }
   std::map<std::string, HostTensor> out;

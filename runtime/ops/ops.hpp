@@ -65,6 +65,8 @@ NodeKernels planInstanceNorm(const Graph& graph, const Graph::Node& node, const 
 NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planConvTranspose3d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planConcat(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planAvgPool2d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planGruGate(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // reset / update
 NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // prepend / to image
 
 // Splits a 1-D workgroup count into x * y within the device's x limit (the kernel recombines).
