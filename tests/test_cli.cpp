@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "cogstereo/dav2.hpp"
+#include "cogstereo/igev.hpp"
 #include "cogstereo/io.hpp"
 #include "test_util.hpp"
 #include "weights/json.hpp"
@@ -32,8 +33,8 @@ Run cli(const std::string& args) {
 }
 
 // A binary PPM (P6) test image: gradients, so depth is not constant.
-std::string writePpm(int w, int h) {
-  const fs::path p = tmp("image.ppm");
+std::string writePpm(int w, int h, const std::string& name = "image.ppm") {
+  const fs::path p = tmp(name);
   std::ofstream f(p, std::ios::binary);
   f << "P6\n" << w << " " << h << "\n255\n";
   for (int y = 0; y < h; ++y)
@@ -41,16 +42,18 @@ std::string writePpm(int w, int h) {
   return p.string();
 }
 
-std::string tinyWeights() {
-  WeightStore g(std::string(COGSTEREO_TEST_DATA) + "/dav2-tiny_56x84.safetensors");
+// Seeded weights with a golden's key list: dav2-tiny by default, or igev-tiny.
+std::string tinyWeights(const std::string& golden = "dav2-tiny_56x84", const std::string& family = "dav2") {
+  WeightStore g(std::string(COGSTEREO_TEST_DATA) + "/" + golden + ".safetensors");
   std::vector<ExpectedWeight> keys;
   for (const auto& e : cogstereo::json::parse(g.metadataValue("weight_keys")).array) {
     ExpectedWeight k{e.array.at(0).string, {}};
     for (const auto& d : e.array.at(1).array) k.shape.push_back(d.integer);
     keys.push_back(k);
   }
-  const std::string path = tmp("dav2-tiny.safetensors").string();
-  writeSeededWeights(path, 13, keys, {{"family", "dav2"}, {"model", "dav2-tiny"}, {"config", g.metadataValue("config")}});
+  const std::string path = tmp(golden + ".safetensors").string();
+  writeSeededWeights(path, 13, keys,
+                     {{"family", family}, {"model", g.metadataValue("model")}, {"config", g.metadataValue("config")}});
   return path;
 }
 
@@ -97,8 +100,51 @@ TEST_CASE("cogstereo mono errors name the problem") {
   for (const auto& p : {image, weights}) fs::remove(p);
 }
 
+TEST_CASE("cogstereo stereo writes the disparity as PFM and PNG at the image size") {
+  const std::string left = writePpm(70, 48, "left.ppm"), right = writePpm(70, 48, "right.ppm");
+  const std::string weights = tinyWeights("igev-tiny_64x96", "igev");
+  const std::string pfm = tmp("disp.pfm").string(), png = tmp("disp.png").string();
+  const Run r = cli("stereo --left '" + left + "' --right '" + right + "' --weights '" + weights + "' --out '" + pfm +
+                    "' --png '" + png + "' --iters 2");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  const HostTensor disp = readPfm(pfm);
+  CHECK(disp.shape == Shape{1, 1, 48, 70});
+  IgevStereo model(context(), weights, 48, 70, 2);
+  CHECK(sameBits(disp, model.run(readImage8(left), readImage8(right))));
+  CHECK(fs::file_size(png) > 100);
+  for (const auto& p : {left, right, weights, pfm, png}) fs::remove(p);
+}
+
+TEST_CASE("cogstereo stereo errors name the problem") {
+  const std::string left = writePpm(64, 48, "left.ppm"), right = writePpm(60, 48, "right.ppm");
+  const std::string small = writePpm(30, 20, "small.ppm");
+  const std::string weights = tinyWeights("igev-tiny_64x96", "igev"), dav2 = tinyWeights(), out = tmp("d.pfm").string();
+  auto run = [&](const std::string& l, const std::string& r, const std::string& w, const std::string& extra = "") {
+    return cli("stereo --left '" + l + "' --right '" + r + "' --weights '" + w + "' --out '" + out + "' " + extra);
+  };
+  Run r = run(left, right, weights);
+  CHECK(r.code == 1);
+  CHECK(r.err.find("left image is 64x48 but right image is 60x48; a stereo pair must have one size") != std::string::npos);
+  r = run(left, "/no/such.png", weights);
+  CHECK(r.code == 1);
+  CHECK(r.err.find("cannot read image '/no/such.png'") != std::string::npos);
+  r = run(left, left, dav2);
+  CHECK(r.code == 1);
+  CHECK(r.err.find("expected an IGEV-Stereo model") != std::string::npos);
+  r = run(small, small, weights);
+  CHECK(r.code == 1);
+  CHECK(r.err.find("image 30x20 is too small for IGEV") != std::string::npos);
+  r = run(left, left, weights, "--iters 0");
+  CHECK(r.code == 2);
+  CHECK(r.err.find("--iters") != std::string::npos);
+  r = run(left, left, weights, "--model cogstereo");
+  CHECK(r.code == 2);
+  CHECK(r.err.find("--model must be igev, got 'cogstereo'") != std::string::npos);
+  for (const auto& p : {left, right, small, weights, dav2}) fs::remove(p);
+}
+
 TEST_CASE("every command answers --help") {
-  for (const char* c : {"devices", "mono", "graph-demo"}) {
+  for (const char* c : {"devices", "mono", "stereo", "graph-demo"}) {
     CAPTURE(c);
     CHECK(cli(std::string(c) + " --help").code == 0);
   }

@@ -37,21 +37,40 @@ TEST_CASE("LP_NUM_THREADS=1 and 2 give bit-identical outputs, run after run") {
   CHECK(two == twoAgain);
 }
 
-TEST_CASE("Depth-Anything-V2 gives bit-identical depth across runs and LP_NUM_THREADS=1 and 2") {
+namespace {
+// Seeded weights with the key list of a golden file.
+std::string seededFromGolden(const std::string& golden, const std::string& family) {
   using namespace cogstereo;
-  WeightStore golden(std::string(COGSTEREO_TEST_DATA) + "/dav2-tiny_56x84.safetensors");
+  WeightStore g(std::string(COGSTEREO_TEST_DATA) + "/" + golden + ".safetensors");
   std::vector<ExpectedWeight> keys;
-  for (const auto& e : json::parse(golden.metadataValue("weight_keys")).array) {
+  for (const auto& e : json::parse(g.metadataValue("weight_keys")).array) {
     ExpectedWeight k{e.array.at(0).string, {}};
     for (const auto& d : e.array.at(1).array) k.shape.push_back(d.integer);
     keys.push_back(k);
   }
-  const std::string weights = (std::filesystem::temp_directory_path() / ("cogstereo_det_" + std::to_string(::getpid()))).string();
-  writeSeededWeights(weights, 13, keys, {{"family", "dav2"}, {"model", "dav2-tiny"}, {"config", golden.metadataValue("config")}});
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("cogstereo_det_" + family + std::to_string(::getpid()))).string();
+  writeSeededWeights(path, 13, keys, {{"family", family}, {"model", g.metadataValue("model")}, {"config", g.metadataValue("config")}});
+  return path;
+}
+}  // namespace
+
+TEST_CASE("Depth-Anything-V2 gives bit-identical depth across runs and LP_NUM_THREADS=1 and 2") {
+  const std::string weights = seededFromGolden("dav2-tiny_56x84", "dav2");
   const std::string one = digestWithThreads(1, "--dav2 '" + weights + "'");
   const std::string two = digestWithThreads(2, "--dav2 '" + weights + "'");
   REQUIRE(one.size() == 40 * 50 * 4);
   CHECK(one == two);
   CHECK(two == digestWithThreads(2, "--dav2 '" + weights + "'"));
+  std::filesystem::remove(weights);
+}
+
+TEST_CASE("IGEV-Stereo gives bit-identical disparity across runs and LP_NUM_THREADS=1 and 2") {
+  const std::string weights = seededFromGolden("igev-tiny_64x96", "igev");
+  const std::string one = digestWithThreads(1, "--igev '" + weights + "'");
+  const std::string two = digestWithThreads(2, "--igev '" + weights + "'");
+  REQUIRE(one.size() == 48 * 70 * 4);
+  CHECK(one == two);
+  CHECK(two == digestWithThreads(2, "--igev '" + weights + "'"));
   std::filesystem::remove(weights);
 }

@@ -2,6 +2,7 @@
 // to a file, so a test can compare runs under different LP_NUM_THREADS settings.
 //   graph_digest OUT_FILE                   the sample graph (one node of each kernel family)
 //   graph_digest OUT_FILE --dav2 WEIGHTS    Depth-Anything-V2 on a fixed 40x50 image
+//   graph_digest OUT_FILE --igev WEIGHTS    IGEV-Stereo, 3 iterations, on a fixed 48x70 pair
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -17,14 +18,23 @@ void write(std::ofstream& f, const cogstereo::HostTensor& t) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2 && !(argc == 4 && std::string(argv[2]) == "--dav2")) {
-    std::fprintf(stderr, "usage: graph_digest OUT_FILE [--dav2 WEIGHTS]\n");
+  const std::string model = argc == 4 ? argv[2] : "";
+  if (argc != 2 && !(argc == 4 && (model == "--dav2" || model == "--igev"))) {
+    std::fprintf(stderr, "usage: graph_digest OUT_FILE [--dav2 WEIGHTS | --igev WEIGHTS]\n");
     return 2;
   }
   try {
     cogstereo::Context ctx;
     std::ofstream f(argv[1], std::ios::binary);
-    if (argc == 4) {
+    if (model == "--igev") {
+      cogstereo::Image8 left{48, 70, std::vector<unsigned char>(48 * 70 * 3)}, right = left;
+      for (size_t i = 0; i < left.bgr.size(); ++i) {
+        left.bgr[i] = static_cast<unsigned char>((i * 2654435761u) >> 24);
+        right.bgr[i] = static_cast<unsigned char>(((i + 5) * 2654435761u) >> 24);
+      }
+      cogstereo::IgevStereo net(ctx, argv[3], 48, 70, 3);
+      write(f, net.run(left, right));
+    } else if (model == "--dav2") {
       cogstereo::Image8 image{40, 50, std::vector<unsigned char>(40 * 50 * 3)};
       for (size_t i = 0; i < image.bgr.size(); ++i) image.bgr[i] = static_cast<unsigned char>((i * 2654435761u) >> 24);
       cogstereo::DepthAnythingV2 model(ctx, argv[3], 40, 50, 56);
