@@ -63,6 +63,8 @@ add_library(cogstereo
   runtime/ops/avg_pool_ref.cpp
   runtime/ops/gru_gates.cpp
   runtime/ops/gru_gates_ref.cpp
+  runtime/ops/context_upsample.cpp
+  runtime/ops/context_upsample_ref.cpp
   runtime/weights/json.cpp
   runtime/weights/weight_store.cpp
   runtime/weights/batchnorm_fold.cpp

@@ -88,13 +88,17 @@ struct AvgPool2dAttrs {
   int kernel = 3, stride = 2, pad = 1;
 };
 struct GruGateAttrs {};
+struct ContextUpsampleAttrs {
+  float scale = 4.0f;
+};
 using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
                                ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs,
-                               InstanceNormAttrs, ConcatAttrs, AvgPool2dAttrs, GruGateAttrs>;
+                               InstanceNormAttrs, ConcatAttrs, AvgPool2dAttrs, GruGateAttrs,
+                               ContextUpsampleAttrs>;
 
 enum class OpKind {
   Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage,
-  InstanceNorm, Concat, AvgPool2d, GruReset, GruUpdate,
+  InstanceNorm, Concat, AvgPool2d, GruReset, GruUpdate, ContextUpsample,
 };
 const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
@@ -171,6 +175,12 @@ class Graph {
   TensorRef gruReset(TensorRef zr, TensorRef h, const std::string& name = "");
   // gruUpdate: (1 - z) * h + z * q, computed as PyTorch does: ((1 - z) * h) + (z * q).
   TensorRef gruUpdate(TensorRef h, TensorRef zr, TensorRef q, const std::string& name = "");
+
+  // IGEV's final upsampling: disp {N, 1, h, w}, logits {N, 9, f*h, f*w} (f integer, same on both
+  // axes) -> {N, 1, f*h, f*w}: w = softmax over the 9 channels (max-subtracted), out[Y, X] =
+  // sum_k w_k * v_k where v_k is the zero-padded 3x3 window (k = 3*(dy+1) + (dx+1)) of
+  // scale*disp around (Y/f, X/f). IGEV: scale 4, f 4.
+  TensorRef contextUpsample(TensorRef disp, TensorRef logits, float scale, const std::string& name = "");
 
   // {B, C, h, w} image -> {B, C, 1, 1 + h*w} tokens (row-major), `token` {1, C, 1, 1} first.
   TensorRef prependToken(TensorRef image, TensorRef token, const std::string& name = "");

@@ -59,6 +59,8 @@ const char* opKindName(OpKind op) {
       return "gru_reset";
     case OpKind::GruUpdate:
       return "gru_update";
+    case OpKind::ContextUpsample:
+      return "context_upsample";
   }
   return "?";
 }
@@ -285,6 +287,19 @@ TensorRef Graph::gruUpdate(TensorRef h, TensorRef zr, TensorRef q, const std::st
   const Shape qs = checked(q, n).shape;
   if (!(qs == hs)) throw Error(ErrorKind::InvalidArgument, n + ": q " + qs.str() + " must have h's shape " + hs.str());
   return addNode(OpKind::GruUpdate, n, {h.id, zr.id, q.id}, GruGateAttrs{}, hs);
+}
+
+TensorRef Graph::contextUpsample(TensorRef disp, TensorRef logits, float scale, const std::string& name) {
+  const std::string n = nodeName(name, "context_upsample");
+  const Shape ds = checked(disp, n).shape, ls = checked(logits, n).shape;
+  if (ds.c != 1) throw Error(ErrorKind::InvalidArgument, n + ": disp " + ds.str() + " must have 1 channel");
+  if (ls.c != 9) throw Error(ErrorKind::InvalidArgument, n + ": logits " + ls.str() + " must have 9 channels");
+  if (ls.n != ds.n)
+    throw Error(ErrorKind::InvalidArgument, n + ": logits " + ls.str() + " and disp " + ds.str() + " differ in batch");
+  if (ls.h % ds.h != 0 || ls.w % ds.w != 0 || ls.h / ds.h != ls.w / ds.w)
+    throw Error(ErrorKind::InvalidArgument, n + ": logits " + ls.str() + " must be an integer multiple f of disp " +
+                                                ds.str() + ", the same f on both axes");
+  return addNode(OpKind::ContextUpsample, n, {disp.id, logits.id}, ContextUpsampleAttrs{scale}, Shape{ds.n, 1, ls.h, ls.w});
 }
 
 TensorRef Graph::prependToken(TensorRef image, TensorRef token, const std::string& name) {

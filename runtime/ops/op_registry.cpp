@@ -45,6 +45,8 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
     case OpKind::GruReset:
     case OpKind::GruUpdate:
       return planGruGate(graph, n, options);
+    case OpKind::ContextUpsample:
+      return planContextUpsample(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -120,6 +122,9 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
         break;
       case OpKind::GruUpdate:
         values[n.output] = referenceGruUpdate(in(0), in(1), in(2));
+        break;
+      case OpKind::ContextUpsample:
+        values[n.output] = referenceContextUpsample(in(0), in(1), std::get<ContextUpsampleAttrs>(n.attrs).scale);
         break;
     }
   }

@@ -36,6 +36,11 @@ HostTensor referenceAvgPool2d(const HostTensor& x, int kernel, int stride, int p
 // ConvGRU gates, zr = cat[z, r]: r * h, and ((1 - z) * h) + (z * q).
 HostTensor referenceGruReset(const HostTensor& zr, const HostTensor& h);
 HostTensor referenceGruUpdate(const HostTensor& h, const HostTensor& zr, const HostTensor& q);
+// Per pixel: e_k = exp(l_k - max), w_k = e_k / (sum of e, k = 0..8), then the sum over k = 0..8
+// of (scale * disp at window tap k, 0 outside) * w_k. Both sums start at 0 and run in k order,
+// which is PyTorch's when the output plane is a multiple of 32 pixels (the tail of a plane
+// that is not, PyTorch 1.13 adds with 4 interleaved accumulators).
+HostTensor referenceContextUpsample(const HostTensor& disp, const HostTensor& logits, float scale);
 HostTensor referencePrependToken(const HostTensor& image, const HostTensor& token);
 HostTensor referenceTokensToImage(const HostTensor& tokens, int skip, int64_t h, int64_t w);
 
