@@ -65,6 +65,8 @@ add_library(cogstereo
   runtime/ops/gru_gates_ref.cpp
   runtime/ops/context_upsample.cpp
   runtime/ops/context_upsample_ref.cpp
+  runtime/ops/window_copy.cpp
+  runtime/ops/window_copy_ref.cpp
   runtime/weights/json.cpp
   runtime/weights/weight_store.cpp
   runtime/weights/batchnorm_fold.cpp

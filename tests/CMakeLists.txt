@@ -19,6 +19,7 @@ add_executable(cogstereo_tests
   test_avg_pool.cpp
   test_gru_gates.cpp
   test_context_upsample.cpp
+  test_pad_crop.cpp
   test_graph.cpp
   test_errors.cpp
   test_determinism.cpp

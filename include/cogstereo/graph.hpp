@@ -91,14 +91,22 @@ struct GruGateAttrs {};
 struct ContextUpsampleAttrs {
   float scale = 4.0f;
 };
+enum class PadMode { Replicate };
+struct PadAttrs {
+  int top = 0, bottom = 0, left = 0, right = 0;
+  PadMode mode = PadMode::Replicate;
+};
+struct CropAttrs {
+  int top = 0, left = 0;
+};
 using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
                                ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs,
                                InstanceNormAttrs, ConcatAttrs, AvgPool2dAttrs, GruGateAttrs,
-                               ContextUpsampleAttrs>;
+                               ContextUpsampleAttrs, PadAttrs, CropAttrs>;
 
 enum class OpKind {
   Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage,
-  InstanceNorm, Concat, AvgPool2d, GruReset, GruUpdate, ContextUpsample,
+  InstanceNorm, Concat, AvgPool2d, GruReset, GruUpdate, ContextUpsample, Pad, Crop,
 };
 const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
@@ -181,6 +189,11 @@ class Graph {
   // sum_k w_k * v_k where v_k is the zero-padded 3x3 window (k = 3*(dy+1) + (dx+1)) of
   // scale*disp around (Y/f, X/f). IGEV: scale 4, f 4.
   TensorRef contextUpsample(TensorRef disp, TensorRef logits, float scale, const std::string& name = "");
+
+  // Pads H and W (IGEV's InputPadder: replicate).
+  TensorRef pad(TensorRef x, int top, int bottom, int left, int right, PadMode mode, const std::string& name = "");
+  // x[:, :, top:top+h, left:left+w].
+  TensorRef crop(TensorRef x, int top, int left, int64_t h, int64_t w, const std::string& name = "");
 
   // {B, C, h, w} image -> {B, C, 1, 1 + h*w} tokens (row-major), `token` {1, C, 1, 1} first.
   TensorRef prependToken(TensorRef image, TensorRef token, const std::string& name = "");

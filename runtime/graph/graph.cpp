@@ -61,6 +61,10 @@ const char* opKindName(OpKind op) {
       return "gru_update";
     case OpKind::ContextUpsample:
       return "context_upsample";
+    case OpKind::Pad:
+      return "pad";
+    case OpKind::Crop:
+      return "crop";
   }
   return "?";
 }
@@ -300,6 +304,27 @@ TensorRef Graph::contextUpsample(TensorRef disp, TensorRef logits, float scale, 
     throw Error(ErrorKind::InvalidArgument, n + ": logits " + ls.str() + " must be an integer multiple f of disp " +
                                                 ds.str() + ", the same f on both axes");
   return addNode(OpKind::ContextUpsample, n, {disp.id, logits.id}, ContextUpsampleAttrs{scale}, Shape{ds.n, 1, ls.h, ls.w});
+}
+
+TensorRef Graph::pad(TensorRef x, int top, int bottom, int left, int right, PadMode mode, const std::string& name) {
+  const std::string n = nodeName(name, "pad");
+  const Shape xs = checked(x, n).shape;
+  if (top < 0 || bottom < 0 || left < 0 || right < 0)
+    throw Error(ErrorKind::InvalidArgument, n + ": pads (top " + std::to_string(top) + ", bottom " + std::to_string(bottom) +
+                                                ", left " + std::to_string(left) + ", right " + std::to_string(right) +
+                                                ") must not be negative");
+  return addNode(OpKind::Pad, n, {x.id}, PadAttrs{top, bottom, left, right, mode},
+                 Shape{xs.n, xs.c, xs.h + top + bottom, xs.w + left + right});
+}
+
+TensorRef Graph::crop(TensorRef x, int top, int left, int64_t h, int64_t w, const std::string& name) {
+  const std::string n = nodeName(name, "crop");
+  const Shape xs = checked(x, n).shape;
+  if (top < 0 || left < 0 || h < 1 || w < 1 || top + h > xs.h || left + w > xs.w)
+    throw Error(ErrorKind::InvalidArgument, n + ": rows [" + std::to_string(top) + ", " + std::to_string(top + h) +
+                                                ") and columns [" + std::to_string(left) + ", " + std::to_string(left + w) +
+                                                ") are not inside " + xs.str());
+  return addNode(OpKind::Crop, n, {x.id}, CropAttrs{top, left}, Shape{xs.n, xs.c, h, w});
 }
 
 TensorRef Graph::prependToken(TensorRef image, TensorRef token, const std::string& name) {

@@ -47,6 +47,9 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
       return planGruGate(graph, n, options);
     case OpKind::ContextUpsample:
       return planContextUpsample(graph, n, options);
+    case OpKind::Pad:
+    case OpKind::Crop:
+      return planWindowCopy(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -126,6 +129,17 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
       case OpKind::ContextUpsample:
         values[n.output] = referenceContextUpsample(in(0), in(1), std::get<ContextUpsampleAttrs>(n.attrs).scale);
         break;
+      case OpKind::Pad: {
+        const auto& a = std::get<PadAttrs>(n.attrs);
+        values[n.output] = referencePad(in(0), a.top, a.bottom, a.left, a.right);
+        break;
+      }
+      case OpKind::Crop: {
+        const auto& a = std::get<CropAttrs>(n.attrs);
+        const Shape& s = graph.tensors()[n.output].shape;
+        values[n.output] = referenceCrop(in(0), a.top, a.left, s.h, s.w);
+        break;
+      }
     }
   }
   std::map<std::string, HostTensor> out;

@@ -62,6 +62,7 @@ NodeKernels planConcat(const Graph& graph, const Graph::Node& node, const PlanOp
 NodeKernels planAvgPool2d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planGruGate(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // reset / update
 NodeKernels planContextUpsample(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planWindowCopy(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // pad / crop
 NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // prepend / to image
 
 // Splits a 1-D workgroup count into x * y within the device's x limit (the kernel recombines).

@@ -41,6 +41,8 @@ HostTensor referenceGruUpdate(const HostTensor& h, const HostTensor& zr, const H
 // which is PyTorch's when the output plane is a multiple of 32 pixels (the tail of a plane
 // that is not, PyTorch 1.13 adds with 4 interleaved accumulators).
 HostTensor referenceContextUpsample(const HostTensor& disp, const HostTensor& logits, float scale);
+HostTensor referencePad(const HostTensor& x, int top, int bottom, int left, int right);  // replicate
+HostTensor referenceCrop(const HostTensor& x, int top, int left, int64_t h, int64_t w);
 HostTensor referencePrependToken(const HostTensor& image, const HostTensor& token);
 HostTensor referenceTokensToImage(const HostTensor& tokens, int skip, int64_t h, int64_t w);
 

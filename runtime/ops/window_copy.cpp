@@ -1,0 +1,47 @@
+// Replicate padding and cropping of images (shaders/window_copy.comp): both copy a window of
+// the input, clamping to its edges, so they share one kernel.
+#include "ops/dispatch_limits.hpp"
+#include "ops/layout.hpp"
+#include "ops/ops.hpp"
+
+namespace cogstereo::ops {
+
+namespace {
+constexpr uint32_t kLocalSize = 128;
+constexpr uint32_t kPerInvocation = 8;
+}  // namespace
+
+NodeKernels planWindowCopy(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  int32_t offsetY = 0, offsetX = 0;
+  if (node.op == OpKind::Pad) {
+    const auto& a = std::get<PadAttrs>(node.attrs);
+    offsetY = -a.top;
+    offsetX = -a.left;
+  } else {
+    const auto& a = std::get<CropAttrs>(node.attrs);
+    offsetY = a.top;
+    offsetX = a.left;
+  }
+  const Shape x = graph.tensors()[node.inputs[0]].shape;
+  const Shape y = graph.tensors()[node.output].shape;
+  checkIndexRange(node.name, "input", packedTexels(x));
+  checkIndexRange(node.name, "output", packedTexels(y));
+
+  KernelDispatch d;
+  d.pipeline.shader = "window_copy";
+  d.pipeline.spec = {kLocalSize, kPerInvocation};
+  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
+  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false}, {KernelBinding::Source::Tensor, node.output, true}};
+  const int64_t total = packedTexels(y);
+  foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
+  d.push = {static_cast<uint32_t>(total),   static_cast<uint32_t>(x.h),     static_cast<uint32_t>(x.w),
+            static_cast<uint32_t>(y.h),     static_cast<uint32_t>(y.w),     static_cast<uint32_t>(offsetY),
+            static_cast<uint32_t>(offsetX), d.groups[0]};
+  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+
+  NodeKernels k;
+  k.dispatches.push_back(std::move(d));  // a copy: no FLOPs
+  return k;
+}
+
+}  // namespace cogstereo::ops
