@@ -1,8 +1,8 @@
 // Kernel benchmark: GFLOPS from GPU timestamps for the GEMM shapes of a ViT-S block, the
 // 3x3 convolution that dominates IGEV, the transposed convolutions of DAv2 and IGEV and the
-// fused attention of DAv2-S and CogStereo's UG-SCA and IGEV's instance norms, each a one-node graph. The time of an
-// empty dispatch, measured the same way in the same run, is reported beside them
-// (uVkCompute's practice).
+// fused attention of DAv2-S and CogStereo's UG-SCA and IGEV's instance norms, each a one-node graph; for the
+// memory-bound ops of IGEV's update loop, GB/s instead. The time of an empty dispatch, measured
+// the same way in the same run, is reported beside them (uVkCompute's practice).
 //   cogstereo-bench-kernels [--device N|NAME] [--reps N] [--shared on|off] [--only TEXT]
 // --only runs the cases whose name contains TEXT (e.g. "attention").
 #include <algorithm>
@@ -62,6 +62,14 @@ void report(Context& ctx, const Graph& g, const CompileOptions& options, const c
   const double ms = medianNodeMs(exec, inputs, reps);
   const double gflop = exec.lastTimings().at(0).gflop;
   std::printf("%-34s %10.3f %10.3f %10.1f\n", name, gflop, ms, gflop / (ms * 1e-3));
+}
+
+// One row for a memory-bound node: `bytes` is what it reads and writes (NC4HW4, 16 per texel).
+void reportBandwidth(Context& ctx, const Graph& g, const CompileOptions& options, const char* name,
+                     const std::map<std::string, HostTensor>& inputs, double bytes, int reps) {
+  Executor exec(ctx, g, options);
+  const double ms = medianNodeMs(exec, inputs, reps);
+  std::printf("%-34s %8.1f MB %10.3f %8.1f GB/s\n", name, bytes * 1e-6, ms, bytes / (ms * 1e-3) * 1e-9);
 }
 
 }  // namespace
@@ -148,6 +156,32 @@ int main(int argc, char** argv) {
       Graph g;
       g.output("y", g.instanceNorm(g.input("x", shape), 1e-5f, {Activation::LeakyReLU, 0.01f}));
       report(ctx, g, options, name, {{"x", random(shape, rng)}}, reps);
+    }
+
+    // IGEV's update loop at 480x640: the GRU update of a 1/4 hidden state (reads h, z, q, writes
+    // h), pool2x of it, and the final upsampling (reads 9 logits, writes 1 channel).
+    const double texel = 16.0, quarter = 120.0 * 160.0, full = 480.0 * 640.0;
+    if (selected("gruUpdate 128 @120x160")) {
+      Graph g;
+      auto h = g.input("h", {1, 128, 120, 160}), zr = g.input("zr", {1, 256, 120, 160}), q = g.input("q", {1, 128, 120, 160});
+      g.output("y", g.gruUpdate(h, zr, q));
+      reportBandwidth(ctx, g, options, "gruUpdate 128 @120x160",
+                      {{"h", random({1, 128, 120, 160}, rng)}, {"zr", random({1, 256, 120, 160}, rng)},
+                       {"q", random({1, 128, 120, 160}, rng)}},
+                      4 * 32 * quarter * texel, reps);
+    }
+    if (selected("avg_pool2d 3/2/1 128 @120x160")) {
+      Graph g;
+      g.output("y", g.avgPool2d(g.input("x", {1, 128, 120, 160}), 3, 2, 1));
+      reportBandwidth(ctx, g, options, "avg_pool2d 3/2/1 128 @120x160", {{"x", random({1, 128, 120, 160}, rng)}},
+                      (32 * quarter + 32 * quarter / 4) * texel, reps);
+    }
+    if (selected("contextUpsample 120x160->480x640")) {
+      Graph g;
+      g.output("y", g.contextUpsample(g.input("disp", {1, 1, 120, 160}), g.input("logits", {1, 9, 480, 640}), 4.0f));
+      reportBandwidth(ctx, g, options, "contextUpsample 120x160->480x640",
+                      {{"disp", random({1, 1, 120, 160}, rng)}, {"logits", random({1, 9, 480, 640}, rng)}},
+                      (quarter + 3 * full + full) * texel, reps);
     }
 
     const AttentionCase attentionCases[] = {

@@ -24,7 +24,7 @@ NodeKernels planContextUpsample(const Graph& graph, const Graph::Node& node, con
   d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
                 {KernelBinding::Source::Tensor, node.inputs[1], false},
                 {KernelBinding::Source::Tensor, node.output, true}};
-  const int64_t total = packedTexels(y);
+  const int64_t total = y.n * y.h * disp.w;  // cells: the f pixels of an output row under one disparity pixel
   foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
   d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(disp.h), static_cast<uint32_t>(disp.w), bitsOf(scale),
             d.groups[0]};
