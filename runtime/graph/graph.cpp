@@ -63,6 +63,12 @@ const char* opKindName(OpKind op) {
       return "gru_reset";
     case OpKind::GruUpdate:
       return "gru_update";
+    case OpKind::ContextUpsample:
+      return "context_upsample";
+    case OpKind::Pad:
+      return "pad";
+    case OpKind::Crop:
+      return "crop";
   }
   return "?";
 }
@@ -345,6 +351,40 @@ TensorRef Graph::gruUpdate(TensorRef h, TensorRef zr, TensorRef q, const std::st
   const Shape qs = checked(q, n).shape;
   if (!(qs == hs)) throw Error(ErrorKind::InvalidArgument, n + ": q " + qs.str() + " must have h's shape " + hs.str());
   return addNode(OpKind::GruUpdate, n, {h.id, zr.id, q.id}, GruGateAttrs{}, hs);
+}
+
+TensorRef Graph::contextUpsample(TensorRef disp, TensorRef logits, float scale, const std::string& name) {
+  const std::string n = nodeName(name, "context_upsample");
+  const Shape ds = checked(disp, n).shape, ls = checked(logits, n).shape;
+  if (ds.c != 1) throw Error(ErrorKind::InvalidArgument, n + ": disp " + ds.str() + " must have 1 channel");
+  if (ls.c != 9) throw Error(ErrorKind::InvalidArgument, n + ": logits " + ls.str() + " must have 9 channels");
+  if (ls.n != ds.n)
+    throw Error(ErrorKind::InvalidArgument, n + ": logits " + ls.str() + " and disp " + ds.str() + " differ in batch");
+  if (ls.h % ds.h != 0 || ls.w % ds.w != 0 || ls.h / ds.h != ls.w / ds.w)
+    throw Error(ErrorKind::InvalidArgument, n + ": logits " + ls.str() + " must be an integer multiple f of disp " +
+                                                ds.str() + ", the same f on both axes");
+  return addNode(OpKind::ContextUpsample, n, {disp.id, logits.id}, ContextUpsampleAttrs{scale}, Shape{ds.n, 1, ls.h, ls.w});
+}
+
+TensorRef Graph::pad(TensorRef x, int top, int bottom, int left, int right, PadMode mode, const std::string& name) {
+  const std::string n = nodeName(name, "pad");
+  const Shape xs = checked(x, n).shape;
+  if (top < 0 || bottom < 0 || left < 0 || right < 0)
+    throw Error(ErrorKind::InvalidArgument, n + ": pads (top " + std::to_string(top) + ", bottom " + std::to_string(bottom) +
+                                                ", left " + std::to_string(left) + ", right " + std::to_string(right) +
+                                                ") must not be negative");
+  return addNode(OpKind::Pad, n, {x.id}, PadAttrs{top, bottom, left, right, mode},
+                 Shape{xs.n, xs.c, xs.h + top + bottom, xs.w + left + right});
+}
+
+TensorRef Graph::crop(TensorRef x, int top, int left, int64_t h, int64_t w, const std::string& name) {
+  const std::string n = nodeName(name, "crop");
+  const Shape xs = checked(x, n).shape;
+  if (top < 0 || left < 0 || h < 1 || w < 1 || top + h > xs.h || left + w > xs.w)
+    throw Error(ErrorKind::InvalidArgument, n + ": rows [" + std::to_string(top) + ", " + std::to_string(top + h) +
+                                                ") and columns [" + std::to_string(left) + ", " + std::to_string(left + w) +
+                                                ") are not inside " + xs.str());
+  return addNode(OpKind::Crop, n, {x.id}, CropAttrs{top, left}, Shape{xs.n, xs.c, h, w});
 }
 
 TensorRef Graph::prependToken(TensorRef image, TensorRef token, const std::string& name) {

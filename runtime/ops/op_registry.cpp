@@ -49,6 +49,11 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
     case OpKind::GruReset:
     case OpKind::GruUpdate:
       return planGruGate(graph, n, options);
+    case OpKind::ContextUpsample:
+      return planContextUpsample(graph, n, options);
+    case OpKind::Pad:
+    case OpKind::Crop:
+      return planWindowCopy(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -137,6 +142,20 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
       case OpKind::GruUpdate:
         values[n.output] = referenceGruUpdate(in(0), in(1), in(2));
         break;
+      case OpKind::ContextUpsample:
+        values[n.output] = referenceContextUpsample(in(0), in(1), std::get<ContextUpsampleAttrs>(n.attrs).scale);
+        break;
+      case OpKind::Pad: {
+        const auto& a = std::get<PadAttrs>(n.attrs);
+        values[n.output] = referencePad(in(0), a.top, a.bottom, a.left, a.right);
+        break;
+      }
+      case OpKind::Crop: {
+        const auto& a = std::get<CropAttrs>(n.attrs);
+        const Shape& s = graph.tensors()[n.output].shape;
+        values[n.output] = referenceCrop(in(0), a.top, a.left, s.h, s.w);
+        break;
+      }
     }
   }
   std::map<std::string, HostTensor> out;
