@@ -1,5 +1,6 @@
 // Conv3d and ConvTranspose3d (implicit GEMMs over NC4DHW4 volumes) against the C++ references:
 // IGEV's layers at small, odd sizes, channel counts that are not multiples of 4, batch 2.
+// Conv3d inputs of up to 16 channels run the row kernel, wider ones and 1x1x1 layers the GEMM.
 // Exact-arithmetic inputs bit for bit; random inputs within the tolerance rule and, on
 // lavapipe (same sum order, no fused multiply-add), bit for bit too. All on NaN-poisoned memory
 // with a probe that NaN in padding lanes would show.
@@ -35,6 +36,8 @@ const Case kConvCases[] = {
     {"k3 s2 p1 8->16, odd extents (conv1.0)", volume(1, 8, 7, 9, 11), 16, 3, {2, 1}, kLeaky, true},
     {"k3 s2 p1 16->32, batch 2, even and odd", volume(2, 16, 6, 5, 8), 32, 3, {2, 1}, kLeaky, true},
     {"k3 s1 p1 48->48", volume(1, 48, 3, 4, 5), 48, 3, {1, 1}, kLeaky, true},
+    {"k3 s2 p1 21->6, batch 2, odd extents (gemm kernel)", volume(2, 21, 5, 7, 9), 6, 3, {2, 1}, {}, true},
+    {"k3 s1 p1 8->12, rows longer than one tile", volume(1, 8, 2, 3, 19), 12, 3, {1, 1}, kLeaky, true},
     {"k1 s1 p0 64->32 (agg_0.0)", volume(1, 64, 3, 5, 6), 32, 1, {1, 0}, kLeaky, true},
     {"k1 s1 p0 32->16, batch 2", volume(2, 32, 4, 3, 5), 16, 1, {1, 0}, kLeaky, true},
     {"k3 p1 8->1, no bias or activation (classifier)", volume(1, 8, 5, 6, 7), 1, 3, {1, 1}, {}, false},

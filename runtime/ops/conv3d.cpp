@@ -1,6 +1,7 @@
-// Conv3d: shape inference and the implicit-GEMM plan (shaders/conv3d_gemm.comp). Weights are
-// re-laid out here, once, at compile.
+// Conv3d: shape inference and the implicit-GEMM plans (shaders/conv3d_gemm.comp, and
+// shaders/conv3d_rows.comp for narrow inputs). Weights are re-laid out here, once, at compile.
 #include <algorithm>
+#include <iterator>
 
 #include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
@@ -13,6 +14,12 @@ namespace cogstereo::ops {
 namespace {
 std::string str(int64_t v) { return std::to_string(v); }
 std::string kernelStr(const Shape& w) { return str(w.d) + "x" + str(w.h) + "x" + str(w.w); }
+
+// Inputs of up to this many vec4 channel blocks run conv3d_rows (each input row segment read
+// once for all KW taps). CPU time per run on lavapipe, 1 thread, gemm -> rows: corr_stem 8->8
+// at 48x120x160 416 -> 280 ms, conv1.0 8->16 s2 81 -> 70 ms, conv1.1 16->16 111 -> 106 ms;
+// at 8 blocks (32->32) rows no longer gains (49.5 -> 51 ms).
+constexpr int64_t kRowsMaxCin4 = 4;
 }  // namespace
 
 Shape inferConv3dShape(const std::string& node, const Shape& x, const Shape& w, const Shape* bias,
@@ -58,29 +65,43 @@ NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOp
   k.prepared.push_back(std::move(bias));
 
   const GemmTiles tiles = gemmTiles(cout4, *opt.device);
+  const bool rows = cin4 <= kRowsMaxCin4 && w.w > 1;
+  const uint32_t spec[] = {tiles.LM, tiles.LN, tiles.TM, tiles.TN4,
+                           static_cast<uint32_t>(w.d), static_cast<uint32_t>(w.h), static_cast<uint32_t>(w.w),
+                           static_cast<uint32_t>(attrs.params.stride), static_cast<uint32_t>(attrs.params.pad),
+                           static_cast<uint32_t>(attrs.act.kind)};
   KernelDispatch d;
-  d.pipeline.shader = "conv3d_gemm";
-  d.pipeline.spec = {tiles.LM, tiles.LN, tiles.TM, tiles.TN4,
-                     static_cast<uint32_t>(w.d), static_cast<uint32_t>(w.h), static_cast<uint32_t>(w.w),
-                     static_cast<uint32_t>(attrs.params.stride), static_cast<uint32_t>(attrs.params.pad),
-                     static_cast<uint32_t>(attrs.act.kind)};
+  d.pipeline.spec.assign(std::begin(spec), std::end(spec));
   d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
                          vk::BindingType::StorageBuffer};
   d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
                 {KernelBinding::Source::Prepared, 0, false},
                 {KernelBinding::Source::Prepared, 1, false},
                 {KernelBinding::Source::Tensor, node.output, true}};
-  // Voxel tiles beyond the device's x limit fold into z.
-  const int64_t mTiles = ceilDiv(M, int64_t{tiles.LM} * tiles.TM);
+  // rows: one invocation per TM voxels of an output row; gemm: per TM consecutive voxels.
+  const int64_t tilesPerRow = ceilDiv(y.w, tiles.TM);
+  const int64_t rowTiles = y.d * y.h * tilesPerRow;
+  const int64_t mTiles = rows ? ceilDiv(rowTiles, tiles.LM) : ceilDiv(M, int64_t{tiles.LM} * tiles.TM);
+  // Tiles beyond the device's x limit fold into z.
   const int64_t zFold = ceilDiv(mTiles, opt.device->maxComputeWorkGroupCount[0]);
   d.groups[0] = static_cast<uint32_t>(ceilDiv(mTiles, zFold));
   d.groups[1] = static_cast<uint32_t>(ceilDiv(cout4, int64_t{tiles.LN} * tiles.TN4));
   d.groups[2] = static_cast<uint32_t>(y.n * zFold);
   checkGroups(node.name, d.groups, *opt.device);
-  d.push = {static_cast<uint32_t>(x.d), static_cast<uint32_t>(x.h), static_cast<uint32_t>(x.w),
-            static_cast<uint32_t>(cin4), static_cast<uint32_t>(y.d), static_cast<uint32_t>(y.h),
-            static_cast<uint32_t>(y.w), static_cast<uint32_t>(y.c), static_cast<uint32_t>(cout4),
-            static_cast<uint32_t>(M), bitsOf(attrs.act.alpha), static_cast<uint32_t>(zFold)};
+  if (rows) {
+    d.pipeline.shader = "conv3d_rows";
+    d.pipeline.spec.push_back(static_cast<uint32_t>(cin4));
+    d.push = {static_cast<uint32_t>(x.d), static_cast<uint32_t>(x.h), static_cast<uint32_t>(x.w),
+              static_cast<uint32_t>(y.d), static_cast<uint32_t>(y.h), static_cast<uint32_t>(y.w),
+              static_cast<uint32_t>(y.c), static_cast<uint32_t>(cout4), static_cast<uint32_t>(tilesPerRow),
+              static_cast<uint32_t>(rowTiles), bitsOf(attrs.act.alpha), static_cast<uint32_t>(zFold)};
+  } else {
+    d.pipeline.shader = "conv3d_gemm";
+    d.push = {static_cast<uint32_t>(x.d), static_cast<uint32_t>(x.h), static_cast<uint32_t>(x.w),
+              static_cast<uint32_t>(cin4), static_cast<uint32_t>(y.d), static_cast<uint32_t>(y.h),
+              static_cast<uint32_t>(y.w), static_cast<uint32_t>(y.c), static_cast<uint32_t>(cout4),
+              static_cast<uint32_t>(M), bitsOf(attrs.act.alpha), static_cast<uint32_t>(zFold)};
+  }
   d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
   k.dispatches.push_back(std::move(d));
   // 2 x MAC over every tap, padding included (PyTorch's convention, as conv2d counts).
