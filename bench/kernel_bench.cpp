@@ -1,6 +1,7 @@
 // Kernel benchmark: GFLOPS from GPU timestamps for the GEMM shapes of a ViT-S block, the
-// 3x3 convolution that dominates IGEV, the transposed convolutions of DAv2 and IGEV and the
-// fused attention of DAv2-S and CogStereo's UG-SCA and IGEV's instance norms, each a one-node graph. The time of an
+// 3x3 convolution that dominates IGEV, the transposed convolutions of DAv2 and IGEV, IGEV's 3-D
+// cost-volume convolutions (--only 3d), the fused attention of DAv2-S and CogStereo's UG-SCA
+// and IGEV's instance norms, each a one-node graph. The time of an
 // empty dispatch, measured the same way in the same run, is reported beside them
 // (uVkCompute's practice).
 //   cogstereo-bench-kernels [--device N|NAME] [--reps N] [--shared on|off] [--only TEXT]
@@ -38,6 +39,21 @@ struct TransposedCase {
   ConvTranspose2dParams params;
 };
 
+// IGEV's cost-volume layers at 480x640 (1/4 volume 48x120x160); weight {Cout, Cin, K, K} with
+// d = K, or {Cin, Cout, K, K} for the transposed ones.
+struct VolumeCase {
+  const char* name;
+  Shape input, weight;
+  Conv3dParams params;
+  bool transposed;
+};
+
+Shape volume(int64_t n, int64_t c, int64_t d, int64_t h, int64_t w) {
+  Shape s{n, c, h, w};
+  s.d = d;
+  return s;
+}
+
 HostTensor random(Shape s, std::mt19937& rng) {
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   HostTensor t(s);
@@ -61,7 +77,7 @@ void report(Context& ctx, const Graph& g, const CompileOptions& options, const c
   Executor exec(ctx, g, options);
   const double ms = medianNodeMs(exec, inputs, reps);
   const double gflop = exec.lastTimings().at(0).gflop;
-  std::printf("%-34s %10.3f %10.3f %10.1f\n", name, gflop, ms, gflop / (ms * 1e-3));
+  std::printf("%-44s %10.3f %10.3f %10.1f\n", name, gflop, ms, gflop / (ms * 1e-3));
 }
 
 }  // namespace
@@ -97,7 +113,7 @@ int main(int argc, char** argv) {
       Graph g;
       g.output("y", g.activation(g.input("x", {1, 4, 1, 1}), {Activation::ReLU}));
       Executor exec(ctx, g, options);
-      std::printf("%-34s %10.3f ms\n", "empty dispatch (1 texel)", medianNodeMs(exec, {{"x", random({1, 4, 1, 1}, rng)}}, reps));
+      std::printf("%-44s %10.3f ms\n", "empty dispatch (1 texel)", medianNodeMs(exec, {{"x", random({1, 4, 1, 1}, rng)}}, reps));
     }
 
     const Case cases[] = {
@@ -106,7 +122,7 @@ int main(int argc, char** argv) {
         {"GEMM 1369x384x1536 (ViT-S fc2)", {1, 1536, 1, 1369}, {384, 1536, 1, 1}, {}},
         {"conv3x3 128->128 @120x160", {1, 128, 120, 160}, {128, 128, 3, 3}, {.padH = 1, .padW = 1}},
     };
-    std::printf("%-34s %10s %10s %10s\n", "kernel", "GFLOP", "ms", "GFLOPS");
+    std::printf("%-44s %10s %10s %10s\n", "kernel", "GFLOP", "ms", "GFLOPS");
     auto selected = [&](const char* name) { return std::string(name).find(only) != std::string::npos; };
     for (const Case& c : cases) {
       if (!selected(c.name)) continue;
@@ -134,6 +150,26 @@ int main(int argc, char** argv) {
       auto w = g.constant("w", random(c.weight, rng));
       auto b = g.constant("b", random({1, c.weight.c, 1, 1}, rng));
       g.output("y", g.convTranspose2d(x, w, b, c.params));
+      report(ctx, g, options, c.name, {{"x", random(c.input, rng)}}, reps);
+    }
+
+    const VolumeCase volumes[] = {
+        {"conv3d k3 8->8 @48x120x160 (corr_stem)", volume(1, 8, 48, 120, 160), volume(8, 8, 3, 3, 3), {1, 1}, false},
+        {"conv3d k3s2 8->16 from 48x120x160 (conv1.0)", volume(1, 8, 48, 120, 160), volume(16, 8, 3, 3, 3), {2, 1}, false},
+        {"conv3d k3 16->16 @24x60x80 (conv1.1)", volume(1, 16, 24, 60, 80), volume(16, 16, 3, 3, 3), {1, 1}, false},
+        {"conv3d k3 32->32 @12x30x40 (agg_0.1)", volume(1, 32, 12, 30, 40), volume(32, 32, 3, 3, 3), {1, 1}, false},
+        {"convT3d k4s2p1 48->32 @6x15x20 (conv3_up)", volume(1, 48, 6, 15, 20), volume(48, 32, 4, 4, 4), {2, 1}, true},
+        {"convT3d k4s2p1 16->8 @24x60x80 (conv1_up)", volume(1, 16, 24, 60, 80), volume(16, 8, 4, 4, 4), {2, 1}, true},
+    };
+    for (const VolumeCase& c : volumes) {
+      if (!selected(c.name)) continue;
+      Graph g;
+      auto x = g.input("x", c.input);
+      auto w = g.constant("w", random(c.weight, rng));
+      const int64_t cout = c.transposed ? c.weight.c : c.weight.n;
+      auto b = g.constant("b", random({1, cout, 1, 1}, rng));
+      const ActivationSpec leaky{Activation::LeakyReLU, 0.01f};
+      g.output("y", c.transposed ? g.convTranspose3d(x, w, b, c.params, leaky) : g.conv3d(x, w, b, c.params, leaky));
       report(ctx, g, options, c.name, {{"x", random(c.input, rng)}}, reps);
     }
 
