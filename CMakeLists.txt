@@ -59,6 +59,8 @@ add_library(cogstereo
   runtime/ops/resize_taps.cpp
   runtime/ops/tokens.cpp
   runtime/ops/tokens_ref.cpp
+  runtime/ops/gwc_volume.cpp
+  runtime/ops/gwc_volume_ref.cpp
   runtime/weights/json.cpp
   runtime/weights/weight_store.cpp
   runtime/weights/batchnorm_fold.cpp

@@ -16,6 +16,8 @@ add_executable(cogstereo_tests
   test_conv_transpose2d.cpp
   test_resize.cpp
   test_tokens.cpp
+  test_gwc_volume.cpp
+  test_igev_stereo_ops_goldens.cpp
   test_graph.cpp
   test_errors.cpp
   test_determinism.cpp

@@ -84,13 +84,16 @@ struct PrependTokenAttrs {};
 struct TokensToImageAttrs {
   int skip = 0;  // leading tokens dropped (the class token)
 };
+struct GwcVolumeAttrs {
+  int groups = 1, disparities = 1;
+};
 using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
                                ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs,
-                               InstanceNormAttrs, ConcatAttrs>;
+                               InstanceNormAttrs, ConcatAttrs, GwcVolumeAttrs>;
 
 enum class OpKind {
   Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage,
-  InstanceNorm, Concat,
+  InstanceNorm, Concat, GwcVolume,
 };
 const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
@@ -161,6 +164,13 @@ class Graph {
   TensorRef prependToken(TensorRef image, TensorRef token, const std::string& name = "");
   // {B, C, 1, skip + h*w} tokens -> {B, C, h, w}, dropping the first `skip`.
   TensorRef tokensToImage(TensorRef tokens, int skip, int64_t h, int64_t w, const std::string& name = "");
+
+  // ---- stereo matching (IGEV-Stereo)
+  // Group-wise correlation volume: left, right {N, C, H, W}, C % groups == 0 -> a volume
+  // {N, groups, D = disparities, H, W} (Shape with d = disparities):
+  // V[g, d, y, x] = (sum over the group's C/groups channels c, in channel order, of L[c,y,x] * R[c,y,x-d]) / (C/groups)
+  // for x >= d, and 0 for x < d. (torch: mean over the group = sum then divide.)
+  TensorRef gwcVolume(TensorRef left, TensorRef right, int groups, int disparities, const std::string& name = "");
 
   void output(const std::string& name, TensorRef t);
 

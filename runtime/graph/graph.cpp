@@ -53,6 +53,8 @@ const char* opKindName(OpKind op) {
       return "instance_norm";
     case OpKind::Concat:
       return "concat";
+    case OpKind::GwcVolume:
+      return "gwc_volume";
   }
   return "?";
 }
@@ -258,6 +260,21 @@ TensorRef Graph::tokensToImage(TensorRef tokens, int skip, int64_t h, int64_t w,
     throw Error(ErrorKind::InvalidArgument, n + ": tokens " + ts.str() + " do not hold " + std::to_string(skip) + " + " +
                                                 std::to_string(h) + "x" + std::to_string(w) + " tokens");
   return addNode(OpKind::TokensToImage, n, {tokens.id}, TokensToImageAttrs{skip}, Shape{ts.n, ts.c, h, w});
+}
+
+TensorRef Graph::gwcVolume(TensorRef left, TensorRef right, int groups, int disparities, const std::string& name) {
+  const std::string n = nodeName(name, "gwc_volume");
+  const Shape l = checked(left, n).shape, r = checked(right, n).shape;
+  if (!(l == r))
+    throw Error(ErrorKind::InvalidArgument, n + ": left " + l.str() + " and right " + r.str() + " must have the same shape");
+  if (groups < 1 || l.c % groups != 0)
+    throw Error(ErrorKind::InvalidArgument, n + ": " + std::to_string(l.c) + " channels do not split into " +
+                                                std::to_string(groups) + " groups (C % groups must be 0)");
+  if (disparities < 1)
+    throw Error(ErrorKind::InvalidArgument, n + ": disparities must be at least 1, got " + std::to_string(disparities));
+  Shape out{l.n, groups, l.h, l.w};
+  out.d = disparities;
+  return addNode(OpKind::GwcVolume, n, {left.id, right.id}, GwcVolumeAttrs{groups, disparities}, out);
 }
 
 void Graph::output(const std::string& name, TensorRef t) {

@@ -40,6 +40,8 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
       return planInstanceNorm(graph, n, options);
     case OpKind::Concat:
       return planConcat(graph, n, options);
+    case OpKind::GwcVolume:
+      return planGwcVolume(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -103,6 +105,11 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
         std::vector<const HostTensor*> parts;
         for (size_t k = 0; k < n.inputs.size(); ++k) parts.push_back(&in(static_cast<int>(k)));
         values[n.output] = referenceConcat(parts);
+        break;
+      }
+      case OpKind::GwcVolume: {
+        const auto& a = std::get<GwcVolumeAttrs>(n.attrs);
+        values[n.output] = referenceGwcVolume(in(0), in(1), a.groups, a.disparities);
         break;
       }
     }

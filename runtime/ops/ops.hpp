@@ -59,6 +59,7 @@ NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, con
 NodeKernels planResize(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planInstanceNorm(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planConcat(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planGwcVolume(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // prepend / to image
 
 // Splits a 1-D workgroup count into x * y within the device's x limit (the kernel recombines).

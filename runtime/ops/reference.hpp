@@ -33,6 +33,10 @@ HostTensor referenceConvTranspose2d(const HostTensor& x, const HostTensor& weigh
 HostTensor referenceResize(const HostTensor& x, int64_t outH, int64_t outW, ResizeMode mode);
 HostTensor referencePrependToken(const HostTensor& image, const HostTensor& token);
 HostTensor referenceTokensToImage(const HostTensor& tokens, int skip, int64_t h, int64_t w);
+// V[n, g, z, y, x] = (sum over the group's channels, in channel order starting
+// from the first product, of L * R at x - z) / (C / groups),
+// 0 for x < z.
+HostTensor referenceGwcVolume(const HostTensor& left, const HostTensor& right, int groups, int disparities);
 
 // Runs a whole graph on the CPU with the references above.
 std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::map<std::string, HostTensor>& inputs);

@@ -1,0 +1,43 @@
+// IGEV's stereo ops against the PyTorch reference's tensors (tests/data/igev-tiny_64x96,
+// weights/reference/igev.py): each op fed the reference's own inputs, so a mismatch is the op's.
+#include <doctest/doctest.h>
+
+#include "test_util.hpp"
+
+using namespace testutil;
+
+namespace {
+
+const WeightStore& golden() {
+  static const WeightStore store(std::string(COGSTEREO_TEST_DATA) + "/igev-tiny_64x96.safetensors");
+  return store;
+}
+
+HostTensor stage(const std::string& name) {
+  const WeightInfo* info = golden().find("stage." + name);
+  REQUIRE_MESSAGE(info != nullptr, name);
+  const std::vector<int64_t>& d = info->shape;
+  Shape s;
+  if (d.size() == 5) s = {d[0], d[1], d[3], d[4], d[2]};
+  else s = {d[0], d[1], d[2], d[3]};
+  return golden().hostTensor("stage." + name, d, s);
+}
+
+// |ours - ref| <= relOfRange * max |ref|; reports the max abs error.
+void checkAgainst(const std::string& name, const HostTensor& ours, const HostTensor& ref, double relOfRange) {
+  double range = 0;
+  for (float v : ref.data) range = std::max(range, double(std::fabs(v)));
+  const Comparison c = compare(ours, ref, {relOfRange * range, 0.0});
+  MESSAGE(name << ": max abs error " << c.maxAbs << " (range " << range << ")");
+  CHECK_MESSAGE(c.violations == 0, name << ": " << c.str());
+}
+
+}  // namespace
+
+TEST_CASE("gwc volume of the reference's matching features equals its gwc_volume") {
+  const HostTensor l = stage("match_left"), r = stage("match_right"), want = stage("gwc_volume");
+  Graph g;
+  g.output("v", g.gwcVolume(g.input("l", l.shape), g.input("r", r.shape), 8, static_cast<int>(want.shape.d)));
+  Executor exec(context(), g, poisoned());
+  checkAgainst("gwc_volume", exec.run({{"l", l}, {"r", r}}).at("v"), want, 1e-6);
+}
