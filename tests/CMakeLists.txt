@@ -17,6 +17,7 @@ add_executable(cogstereo_tests
   test_resize.cpp
   test_tokens.cpp
   test_gwc_volume.cpp
+  test_disparity_regression.cpp
   test_igev_stereo_ops_goldens.cpp
   test_graph.cpp
   test_errors.cpp

@@ -41,3 +41,13 @@ TEST_CASE("gwc volume of the reference's matching features equals its gwc_volume
   Executor exec(context(), g, poisoned());
   checkAgainst("gwc_volume", exec.run({{"l", l}, {"r", r}}).at("v"), want, 1e-6);
 }
+
+TEST_CASE("disparity regression of the reference's cost logits equals its init_disp") {
+  const HostTensor squeezed = stage("cost_logits"), want = stage("init_disp");
+  Shape s{squeezed.shape.n, 1, squeezed.shape.h, squeezed.shape.w};
+  s.d = squeezed.shape.c;
+  Graph g;
+  g.output("d", g.disparityRegression(g.input("logits", s)));
+  Executor exec(context(), g, poisoned());
+  checkAgainst("init_disp", exec.run({{"logits", HostTensor(s, squeezed.data)}}).at("d"), want, 1e-5);
+}

@@ -87,13 +87,14 @@ struct TokensToImageAttrs {
 struct GwcVolumeAttrs {
   int groups = 1, disparities = 1;
 };
+struct DisparityRegressionAttrs {};
 using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
                                ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs,
-                               InstanceNormAttrs, ConcatAttrs, GwcVolumeAttrs>;
+                               InstanceNormAttrs, ConcatAttrs, GwcVolumeAttrs, DisparityRegressionAttrs>;
 
 enum class OpKind {
   Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage,
-  InstanceNorm, Concat, GwcVolume,
+  InstanceNorm, Concat, GwcVolume, DisparityRegression,
 };
 const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
@@ -171,6 +172,9 @@ class Graph {
   // V[g, d, y, x] = (sum over the group's C/groups channels c, in channel order, of L[c,y,x] * R[c,y,x-d]) / (C/groups)
   // for x >= d, and 0 for x < d. (torch: mean over the group = sum then divide.)
   TensorRef gwcVolume(TensorRef left, TensorRef right, int groups, int disparities, const std::string& name = "");
+  // Softmax over the depth of a one-channel volume {N, 1, D, H, W} (max-subtracted), then
+  // sum_d p_d * d -> {N, 1, H, W}  (IGEV's initial disparity, bins 0..D-1).
+  TensorRef disparityRegression(TensorRef logits, const std::string& name = "");
 
   void output(const std::string& name, TensorRef t);
 

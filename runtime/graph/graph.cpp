@@ -55,6 +55,8 @@ const char* opKindName(OpKind op) {
       return "concat";
     case OpKind::GwcVolume:
       return "gwc_volume";
+    case OpKind::DisparityRegression:
+      return "disparity_regression";
   }
   return "?";
 }
@@ -72,6 +74,7 @@ bool acceptsVolumes(OpKind op) {
     case OpKind::Activation:
     case OpKind::Binary:
     case OpKind::Concat:
+    case OpKind::DisparityRegression:
       return true;
     default:
       return false;
@@ -275,6 +278,15 @@ TensorRef Graph::gwcVolume(TensorRef left, TensorRef right, int groups, int disp
   Shape out{l.n, groups, l.h, l.w};
   out.d = disparities;
   return addNode(OpKind::GwcVolume, n, {left.id, right.id}, GwcVolumeAttrs{groups, disparities}, out);
+}
+
+TensorRef Graph::disparityRegression(TensorRef logits, const std::string& name) {
+  const std::string n = nodeName(name, "disparity_regression");
+  const Shape s = checked(logits, n).shape;
+  if (s.c != 1)
+    throw Error(ErrorKind::InvalidArgument, n + ": logits " + s.str() + " have " + std::to_string(s.c) +
+                                                " channels; expected a one-channel volume {N, 1, D, H, W}");
+  return addNode(OpKind::DisparityRegression, n, {logits.id}, DisparityRegressionAttrs{}, Shape{s.n, 1, s.h, s.w});
 }
 
 void Graph::output(const std::string& name, TensorRef t) {

@@ -42,6 +42,8 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
       return planConcat(graph, n, options);
     case OpKind::GwcVolume:
       return planGwcVolume(graph, n, options);
+    case OpKind::DisparityRegression:
+      return planDisparityRegression(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -112,6 +114,9 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
         values[n.output] = referenceGwcVolume(in(0), in(1), a.groups, a.disparities);
         break;
       }
+      case OpKind::DisparityRegression:
+        values[n.output] = referenceDisparityRegression(in(0));
+        break;
     }
   }
   std::map<std::string, HostTensor> out;

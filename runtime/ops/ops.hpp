@@ -60,6 +60,7 @@ NodeKernels planResize(const Graph& graph, const Graph::Node& node, const PlanOp
 NodeKernels planInstanceNorm(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planConcat(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planGwcVolume(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planDisparityRegression(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // prepend / to image
 
 // Splits a 1-D workgroup count into x * y within the device's x limit (the kernel recombines).

@@ -37,6 +37,8 @@ HostTensor referenceTokensToImage(const HostTensor& tokens, int skip, int64_t h,
 // from the first product, of L * R at x - z) / (C / groups),
 // 0 for x < z.
 HostTensor referenceGwcVolume(const HostTensor& left, const HostTensor& right, int groups, int disparities);
+// Per pixel of {N, 1, D, H, W}: p = exp(l - max) / sum, then sum_z p_z * z in z order.
+HostTensor referenceDisparityRegression(const HostTensor& logits);
 
 // Runs a whole graph on the CPU with the references above.
 std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::map<std::string, HostTensor>& inputs);
