@@ -71,6 +71,10 @@ add_library(cogstereo
   runtime/ops/context_upsample_ref.cpp
   runtime/ops/window_copy.cpp
   runtime/ops/window_copy_ref.cpp
+  runtime/ops/gwc_volume.cpp
+  runtime/ops/gwc_volume_ref.cpp
+  runtime/ops/disparity_regression.cpp
+  runtime/ops/disparity_regression_ref.cpp
   runtime/weights/json.cpp
   runtime/weights/weight_store.cpp
   runtime/weights/batchnorm_fold.cpp

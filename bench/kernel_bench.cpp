@@ -85,7 +85,7 @@ void reportBandwidth(Context& ctx, const Graph& g, const CompileOptions& options
                      const std::map<std::string, HostTensor>& inputs, double bytes, int reps) {
   Executor exec(ctx, g, options);
   const double ms = medianNodeMs(exec, inputs, reps);
-  std::printf("%-34s %8.1f MB %10.3f %8.1f GB/s\n", name, bytes * 1e-6, ms, bytes / (ms * 1e-3) * 1e-9);
+  std::printf("%-44s %8.1f MB %10.3f %8.1f GB/s\n", name, bytes * 1e-6, ms, bytes / (ms * 1e-3) * 1e-9);
 }
 
 }  // namespace

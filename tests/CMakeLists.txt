@@ -21,6 +21,9 @@ add_executable(cogstereo_tests
   test_gru_gates.cpp
   test_context_upsample.cpp
   test_pad_crop.cpp
+  test_gwc_volume.cpp
+  test_disparity_regression.cpp
+  test_igev_stereo_ops_goldens.cpp
   test_graph.cpp
   test_errors.cpp
   test_determinism.cpp

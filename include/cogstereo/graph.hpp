@@ -118,14 +118,20 @@ struct PadAttrs {
 struct CropAttrs {
   int top = 0, left = 0;
 };
+struct GwcVolumeAttrs {
+  int groups = 1, disparities = 1;
+};
+struct DisparityRegressionAttrs {};
 using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
                                ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs,
                                InstanceNormAttrs, ConcatAttrs, Conv3dAttrs, ConvTranspose3dAttrs, AvgPool2dAttrs,
-                               GruGateAttrs, ContextUpsampleAttrs, PadAttrs, CropAttrs>;
+                               GruGateAttrs, ContextUpsampleAttrs, PadAttrs, CropAttrs, GwcVolumeAttrs,
+                               DisparityRegressionAttrs>;
 
 enum class OpKind {
   Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage,
   InstanceNorm, Concat, Conv3d, ConvTranspose3d, AvgPool2d, GruReset, GruUpdate, ContextUpsample, Pad, Crop,
+  GwcVolume, DisparityRegression,
 };
 const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
@@ -236,6 +242,16 @@ class Graph {
   TensorRef prependToken(TensorRef image, TensorRef token, const std::string& name = "");
   // {B, C, 1, skip + h*w} tokens -> {B, C, h, w}, dropping the first `skip`.
   TensorRef tokensToImage(TensorRef tokens, int skip, int64_t h, int64_t w, const std::string& name = "");
+
+  // ---- stereo matching (IGEV-Stereo)
+  // Group-wise correlation volume: left, right {N, C, H, W}, C % groups == 0 -> a volume
+  // {N, groups, D = disparities, H, W} (Shape with d = disparities):
+  // V[g, d, y, x] = (sum over the group's C/groups channels c, in channel order, of L[c,y,x] * R[c,y,x-d]) / (C/groups)
+  // for x >= d, and 0 for x < d. (torch: mean over the group = sum then divide.)
+  TensorRef gwcVolume(TensorRef left, TensorRef right, int groups, int disparities, const std::string& name = "");
+  // Softmax over the depth of a one-channel volume {N, 1, D, H, W} (max-subtracted), then
+  // sum_d p_d * d -> {N, 1, H, W}  (IGEV's initial disparity, bins 0..D-1).
+  TensorRef disparityRegression(TensorRef logits, const std::string& name = "");
 
   void output(const std::string& name, TensorRef t);
 

@@ -69,6 +69,10 @@ const char* opKindName(OpKind op) {
       return "pad";
     case OpKind::Crop:
       return "crop";
+    case OpKind::GwcVolume:
+      return "gwc_volume";
+    case OpKind::DisparityRegression:
+      return "disparity_regression";
   }
   return "?";
 }
@@ -96,6 +100,7 @@ bool acceptsVolumes(OpKind op) {
     case OpKind::Concat:
     case OpKind::Conv3d:
     case OpKind::ConvTranspose3d:
+    case OpKind::DisparityRegression:
       return true;
     default:
       return false;
@@ -409,6 +414,28 @@ void Graph::mark(const std::string& label) {
   if (!marks_.empty() && marks_.back().nodeCount == nodes_.size())
     throw Error(ErrorKind::InvalidArgument, "mark '" + label + "': no node since mark '" + marks_.back().label + "'");
   marks_.push_back({nodes_.size(), label});
+TensorRef Graph::gwcVolume(TensorRef left, TensorRef right, int groups, int disparities, const std::string& name) {
+  const std::string n = nodeName(name, "gwc_volume");
+  const Shape l = checked(left, n).shape, r = checked(right, n).shape;
+  if (!(l == r))
+    throw Error(ErrorKind::InvalidArgument, n + ": left " + l.str() + " and right " + r.str() + " must have the same shape");
+  if (groups < 1 || l.c % groups != 0)
+    throw Error(ErrorKind::InvalidArgument, n + ": " + std::to_string(l.c) + " channels do not split into " +
+                                                std::to_string(groups) + " groups (C % groups must be 0)");
+  if (disparities < 1)
+    throw Error(ErrorKind::InvalidArgument, n + ": disparities must be at least 1, got " + std::to_string(disparities));
+  Shape out{l.n, groups, l.h, l.w};
+  out.d = disparities;
+  return addNode(OpKind::GwcVolume, n, {left.id, right.id}, GwcVolumeAttrs{groups, disparities}, out);
+}
+
+TensorRef Graph::disparityRegression(TensorRef logits, const std::string& name) {
+  const std::string n = nodeName(name, "disparity_regression");
+  const Shape s = checked(logits, n).shape;
+  if (s.c != 1)
+    throw Error(ErrorKind::InvalidArgument, n + ": logits " + s.str() + " have " + std::to_string(s.c) +
+                                                " channels; expected a one-channel volume {N, 1, D, H, W}");
+  return addNode(OpKind::DisparityRegression, n, {logits.id}, DisparityRegressionAttrs{}, Shape{s.n, 1, s.h, s.w});
 }
 
 void Graph::output(const std::string& name, TensorRef t) {

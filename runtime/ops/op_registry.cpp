@@ -54,6 +54,10 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
     case OpKind::Pad:
     case OpKind::Crop:
       return planWindowCopy(graph, n, options);
+    case OpKind::GwcVolume:
+      return planGwcVolume(graph, n, options);
+    case OpKind::DisparityRegression:
+      return planDisparityRegression(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -156,6 +160,14 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
         values[n.output] = referenceCrop(in(0), a.top, a.left, s.h, s.w);
         break;
       }
+      case OpKind::GwcVolume: {
+        const auto& a = std::get<GwcVolumeAttrs>(n.attrs);
+        values[n.output] = referenceGwcVolume(in(0), in(1), a.groups, a.disparities);
+        break;
+      }
+      case OpKind::DisparityRegression:
+        values[n.output] = referenceDisparityRegression(in(0));
+        break;
     }
   }
   std::map<std::string, HostTensor> out;

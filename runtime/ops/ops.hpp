@@ -69,6 +69,8 @@ NodeKernels planAvgPool2d(const Graph& graph, const Graph::Node& node, const Pla
 NodeKernels planGruGate(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // reset / update
 NodeKernels planContextUpsample(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planWindowCopy(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // pad / crop
+NodeKernels planGwcVolume(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planDisparityRegression(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // prepend / to image
 
 // Splits a 1-D workgroup count into x * y within the device's x limit (the kernel recombines).
