@@ -414,6 +414,8 @@ void Graph::mark(const std::string& label) {
   if (!marks_.empty() && marks_.back().nodeCount == nodes_.size())
     throw Error(ErrorKind::InvalidArgument, "mark '" + label + "': no node since mark '" + marks_.back().label + "'");
   marks_.push_back({nodes_.size(), label});
+}
+
 TensorRef Graph::gwcVolume(TensorRef left, TensorRef right, int groups, int disparities, const std::string& name) {
   const std::string n = nodeName(name, "gwc_volume");
   const Shape l = checked(left, n).shape, r = checked(right, n).shape;
