@@ -18,6 +18,7 @@ add_executable(cogstereo_tests
   test_tokens.cpp
   test_gwc_volume.cpp
   test_disparity_regression.cpp
+  test_all_pairs_correlation.cpp
   test_igev_stereo_ops_goldens.cpp
   test_graph.cpp
   test_errors.cpp

@@ -51,3 +51,18 @@ TEST_CASE("disparity regression of the reference's cost logits equals its init_d
   Executor exec(context(), g, poisoned());
   checkAgainst("init_disp", exec.run({{"logits", HostTensor(s, squeezed.data)}}).at("d"), want, 1e-5);
 }
+
+TEST_CASE("all-pairs correlation of the reference's matching features equals its all_pairs_corr") {
+  const HostTensor l = stage("match_left"), r = stage("match_right");
+  const HostTensor bhxx = stage("all_pairs_corr");  // (b, h, x1, x2)
+  const Shape s = l.shape;
+  HostTensor want({s.n, s.w, s.h, s.w});
+  for (int64_t n = 0; n < s.n; ++n)
+    for (int64_t y = 0; y < s.h; ++y)
+      for (int64_t x1 = 0; x1 < s.w; ++x1)
+        for (int64_t x2 = 0; x2 < s.w; ++x2) want.at(n, x2, y, x1) = bhxx.at(n, y, x1, x2);
+  Graph g;
+  g.output("c", g.allPairsCorrelation(g.input("l", s), g.input("r", s)));
+  Executor exec(context(), g, poisoned());
+  checkAgainst("all_pairs_corr", exec.run({{"l", l}, {"r", r}}).at("c"), want, 1e-6);
+}

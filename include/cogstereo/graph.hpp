@@ -88,13 +88,15 @@ struct GwcVolumeAttrs {
   int groups = 1, disparities = 1;
 };
 struct DisparityRegressionAttrs {};
+struct AllPairsCorrelationAttrs {};
 using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
                                ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs,
-                               InstanceNormAttrs, ConcatAttrs, GwcVolumeAttrs, DisparityRegressionAttrs>;
+                               InstanceNormAttrs, ConcatAttrs, GwcVolumeAttrs, DisparityRegressionAttrs,
+                               AllPairsCorrelationAttrs>;
 
 enum class OpKind {
   Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage,
-  InstanceNorm, Concat, GwcVolume, DisparityRegression,
+  InstanceNorm, Concat, GwcVolume, DisparityRegression, AllPairsCorrelation,
 };
 const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
@@ -175,6 +177,10 @@ class Graph {
   // Softmax over the depth of a one-channel volume {N, 1, D, H, W} (max-subtracted), then
   // sum_d p_d * d -> {N, 1, H, W}  (IGEV's initial disparity, bins 0..D-1).
   TensorRef disparityRegression(TensorRef logits, const std::string& name = "");
+  // All-pairs 1-D correlation, NOT scaled: left, right {N, C, H, W} -> {N, W, H, W} whose
+  // channel x2 at (y, x1) is sum_c L[c, y, x1] * R[c, y, x2] (channel x2 so that a pixel's row of
+  // correlations is packed 4 to a texel for the lookup).
+  TensorRef allPairsCorrelation(TensorRef left, TensorRef right, const std::string& name = "");
 
   void output(const std::string& name, TensorRef t);
 

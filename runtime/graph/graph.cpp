@@ -57,6 +57,8 @@ const char* opKindName(OpKind op) {
       return "gwc_volume";
     case OpKind::DisparityRegression:
       return "disparity_regression";
+    case OpKind::AllPairsCorrelation:
+      return "all_pairs_correlation";
   }
   return "?";
 }
@@ -287,6 +289,14 @@ TensorRef Graph::disparityRegression(TensorRef logits, const std::string& name) 
     throw Error(ErrorKind::InvalidArgument, n + ": logits " + s.str() + " have " + std::to_string(s.c) +
                                                 " channels; expected a one-channel volume {N, 1, D, H, W}");
   return addNode(OpKind::DisparityRegression, n, {logits.id}, DisparityRegressionAttrs{}, Shape{s.n, 1, s.h, s.w});
+}
+
+TensorRef Graph::allPairsCorrelation(TensorRef left, TensorRef right, const std::string& name) {
+  const std::string n = nodeName(name, "all_pairs_correlation");
+  const Shape l = checked(left, n).shape, r = checked(right, n).shape;
+  if (!(l == r))
+    throw Error(ErrorKind::InvalidArgument, n + ": left " + l.str() + " and right " + r.str() + " must have the same shape");
+  return addNode(OpKind::AllPairsCorrelation, n, {left.id, right.id}, AllPairsCorrelationAttrs{}, Shape{l.n, l.w, l.h, l.w});
 }
 
 void Graph::output(const std::string& name, TensorRef t) {

@@ -44,6 +44,8 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
       return planGwcVolume(graph, n, options);
     case OpKind::DisparityRegression:
       return planDisparityRegression(graph, n, options);
+    case OpKind::AllPairsCorrelation:
+      return planAllPairsCorrelation(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -116,6 +118,9 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
       }
       case OpKind::DisparityRegression:
         values[n.output] = referenceDisparityRegression(in(0));
+        break;
+      case OpKind::AllPairsCorrelation:
+        values[n.output] = referenceAllPairsCorrelation(in(0), in(1));
         break;
     }
   }

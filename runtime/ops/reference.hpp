@@ -39,6 +39,8 @@ HostTensor referenceTokensToImage(const HostTensor& tokens, int skip, int64_t h,
 HostTensor referenceGwcVolume(const HostTensor& left, const HostTensor& right, int groups, int disparities);
 // Per pixel of {N, 1, D, H, W}: p = exp(l - max) / sum, then sum_z p_z * z in z order.
 HostTensor referenceDisparityRegression(const HostTensor& logits);
+// out[n, x2, y, x1] = sum over c in order from 0 of L[n, c, y, x1] * R[n, c, y, x2].
+HostTensor referenceAllPairsCorrelation(const HostTensor& left, const HostTensor& right);
 
 // Runs a whole graph on the CPU with the references above.
 std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::map<std::string, HostTensor>& inputs);

@@ -1,0 +1,44 @@
+// All-pairs 1-D correlation as a batched GEMM (shaders/all_pairs_correlation.comp): per image
+// row, (W x C) @ (C x W), register-blocked like the convolution GEMM.
+#include "ops/dispatch_limits.hpp"
+#include "ops/layout.hpp"
+#include "ops/ops.hpp"
+
+namespace cogstereo::ops {
+
+namespace {
+constexpr uint32_t kLocalSize = 64;
+// Outputs per invocation: 8 left pixels x 4 texels (16) of right pixels, as in conv_gemm.
+constexpr int64_t kTileM = 8;
+constexpr int64_t kTileN4 = 4;
+}  // namespace
+
+NodeKernels planAllPairsCorrelation(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  const Shape in = graph.tensors()[node.inputs[0]].shape;
+  const Shape out = graph.tensors()[node.output].shape;
+  checkIndexRange(node.name, "input", packedTexels(in));
+  checkIndexRange(node.name, "output", packedTexels(out));
+  const int64_t w4 = channels4(out);
+  const int64_t mTiles = ceilDiv(in.w, kTileM), nTiles = ceilDiv(w4, kTileN4);
+  const int64_t invocations = in.n * in.h * nTiles * mTiles;
+
+  KernelDispatch d;
+  d.pipeline.shader = "all_pairs_correlation";
+  d.pipeline.spec = {kLocalSize, static_cast<uint32_t>(kTileM), static_cast<uint32_t>(kTileN4)};
+  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
+  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
+                {KernelBinding::Source::Tensor, node.inputs[1], false},
+                {KernelBinding::Source::Tensor, node.output, true}};
+  foldGroups(ceilDiv(invocations, kLocalSize), *options.device, d.groups, node.name);
+  d.push = {static_cast<uint32_t>(invocations), static_cast<uint32_t>(in.w),      static_cast<uint32_t>(in.h),
+            static_cast<uint32_t>(channels4(in)), static_cast<uint32_t>(w4),      static_cast<uint32_t>(mTiles),
+            static_cast<uint32_t>(nTiles),      d.groups[0]};
+  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+
+  NodeKernels k;
+  k.dispatches.push_back(std::move(d));
+  k.flops = 2.0 * static_cast<double>(in.c) * static_cast<double>(in.w * in.w * in.h * in.n);
+  return k;
+}
+
+}  // namespace cogstereo::ops
