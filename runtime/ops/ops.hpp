@@ -71,6 +71,7 @@ NodeKernels planContextUpsample(const Graph& graph, const Graph::Node& node, con
 NodeKernels planWindowCopy(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // pad / crop
 NodeKernels planGwcVolume(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planDisparityRegression(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planAllPairsCorrelation(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // prepend / to image
 
 // Splits a 1-D workgroup count into x * y within the device's x limit (the kernel recombines).
