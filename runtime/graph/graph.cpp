@@ -188,6 +188,8 @@ TensorRef Graph::addConv2d(TensorRef x, TensorRef weight, std::optional<TensorRe
   const TensorInfo& wi = checked(weight, n);
   if (wi.kind != TensorKind::Constant)
     throw Error(ErrorKind::InvalidArgument, n + ": the weight must be a constant (it is laid out for the kernel at compile)");
+  if (wi.shape.isVolume())
+    throw Error(ErrorKind::InvalidArgument, n + ": weight " + wi.shape.str() + " has a kernel depth; conv2d takes {Cout, Cin/groups, KH, KW}");
   const TensorInfo* bi = bias ? &checked(*bias, n) : nullptr;
   if (bi && bi->kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the bias must be a constant");
   const Shape s = ops::inferConv2dShape(n, xi.shape, wi.shape, bi ? &bi->shape : nullptr, params);
