@@ -1,5 +1,5 @@
 // Kernel benchmark: GFLOPS from GPU timestamps for the GEMM shapes of a ViT-S block, the
-// 3x3 convolution that dominates IGEV, the transposed convolutions of DAv2 and IGEV and the
+// 3x3 convolutions that dominate IGEV (implicit GEMM and Winograd), the transposed convolutions of DAv2 and IGEV and the
 // fused attention of DAv2-S and CogStereo's UG-SCA and IGEV's instance norms, each a one-node graph. The time of an
 // empty dispatch, measured the same way in the same run, is reported beside them
 // (uVkCompute's practice).
@@ -104,7 +104,6 @@ int main(int argc, char** argv) {
         {"GEMM 1369x1152x384 (ViT-S qkv)", {1, 384, 1, 1369}, {1152, 384, 1, 1}, {}},
         {"GEMM 1369x1536x384 (ViT-S fc1)", {1, 384, 1, 1369}, {1536, 384, 1, 1}, {}},
         {"GEMM 1369x384x1536 (ViT-S fc2)", {1, 1536, 1, 1369}, {384, 1536, 1, 1}, {}},
-        {"conv3x3 128->128 @120x160", {1, 128, 120, 160}, {128, 128, 3, 3}, {.padH = 1, .padW = 1}},
     };
     std::printf("%-34s %10s %10s %10s\n", "kernel", "GFLOP", "ms", "GFLOPS");
     auto selected = [&](const char* name) { return std::string(name).find(only) != std::string::npos; };
@@ -117,6 +116,28 @@ int main(int argc, char** argv) {
       g.output("y", g.conv2d(x, w, b, c.params));
       report(ctx, g, options, c.name, {{"x", random(c.input, rng)}}, reps);
     }
+
+    // IGEV's 3x3 convolutions, each on the exact implicit-GEMM path and on Winograd F(4x4, 3x3),
+    // same run; GFLOPS are effective: 2 x the direct convolution's MACs / time.
+    const Case convs[] = {
+        {"conv3x3 128->128 @120x160", {1, 128, 120, 160}, {128, 128, 3, 3}, {.padH = 1, .padW = 1}},
+        {"conv3x3 384->128 @120x160", {1, 384, 120, 160}, {128, 384, 3, 3}, {.padH = 1, .padW = 1}},
+        {"conv3x3 256->128 @60x80", {1, 256, 60, 80}, {128, 256, 3, 3}, {.padH = 1, .padW = 1}},
+        {"conv3x3 64->64 @480x640", {1, 64, 480, 640}, {64, 64, 3, 3}, {.padH = 1, .padW = 1}},
+    };
+    for (const Case& c : convs)
+      for (bool winograd : {false, true}) {
+        const std::string name = std::string(c.name) + (winograd ? " winograd" : " gemm");
+        if (!selected(name.c_str())) continue;
+        Graph g;
+        auto x = g.input("x", c.input);
+        auto w = g.constant("w", random(c.weight, rng));
+        auto b = g.constant("b", random({1, c.weight.n, 1, 1}, rng));
+        g.output("y", g.conv2d(x, w, b, c.params));
+        CompileOptions o = options;
+        o.winograd = winograd;
+        report(ctx, g, o, name.c_str(), {{"x", random(c.input, rng)}}, reps);
+      }
 
     const TransposedCase transposed[] = {
         {"convT k4s4 256->256 @37x49 (DAv2-L)", {1, 256, 37, 49}, {256, 256, 4, 4}, {.strideH = 4, .strideW = 4}},

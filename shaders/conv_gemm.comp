@@ -33,7 +33,9 @@ layout(constant_id = 14) const int BK4 = 4;
 layout(constant_id = 15) const bool RESIDUAL = false;
 
 layout(binding = 0) uniform samplerBuffer X;     // input, NC4HW4
-layout(binding = 1) uniform samplerBuffer Wt;    // texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4
+// Texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4, plus batch * weightSet: Winograd's 36
+// GEMMs (one per transformed tile position) run as one batch, each with its own weights.
+layout(binding = 1) uniform samplerBuffer Wt;
 layout(binding = 2) uniform samplerBuffer Bias;  // cout4 texels
 layout(binding = 3) writeonly buffer Y { vec4 y[]; };
 layout(binding = 4) uniform samplerBuffer R;     // residual, NC4HW4 (the input again when unused)
@@ -45,6 +47,7 @@ layout(push_constant) uniform Push {
   float alpha;
   int zFold;  // gl_WorkGroupID.z = batch * zFold + f: M tiles beyond the x limit continue in f
   int resC4, resOff4;  // residual: vec4 channels in all, and the first one added
+  int weightSet;       // weight texels per batch entry; 0: one set for the whole batch
 } p;
 
 // A 1x1, stride-1, unpadded layer (every linear layer) never reads outside the input.
@@ -79,7 +82,8 @@ void main() {
     oxS[i] = (m - oy * p.outW) * SW - PW;
   }
   int nCol[TN4];
-  [[unroll]] for (int j = 0; j < TN4; ++j) nCol[j] = min(n4Base + j, p.cout4 - 1);
+  const int wOff = batch * p.weightSet;
+  [[unroll]] for (int j = 0; j < TN4; ++j) nCol[j] = wOff + min(n4Base + j, p.cout4 - 1);
 
   for (int ky = 0; ky < KH; ++ky) {
     for (int kx = 0; kx < KW; ++kx) {
@@ -128,7 +132,7 @@ void main() {
             const int c4 = c0 + row / 4;
             const int n4 = tileN4 + (e - row * LN * TN4);
             const bool ok = c4 < p.cin4 && n4 < p.cout4;
-            const vec4 v = texelFetch(Wt, ok ? ((tap * p.cin4 + c4) * 4 + (row & 3)) * p.cout4 + n4 : 0);
+            const vec4 v = texelFetch(Wt, ok ? wOff + ((tap * p.cin4 + c4) * 4 + (row & 3)) * p.cout4 + n4 : 0);
             sB[e] = ok ? v : vec4(0.0);
           }
           barrier();

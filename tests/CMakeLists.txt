@@ -8,6 +8,7 @@ add_executable(cogstereo_tests
   test_memory_plan.cpp
   test_elementwise.cpp
   test_conv2d.cpp
+  test_conv2d_winograd.cpp
   test_attention.cpp
   test_linear.cpp
   test_layer_norm.cpp

@@ -48,6 +48,7 @@ HostTensor runConv(const ConvCase& c, const HostTensor& x, const HostTensor& w, 
   g.output("y", g.conv2d(tx, tw, tb, c.p, c.act));
   CompileOptions o = poisoned();
   o.useSharedMemory = shared;
+  o.winograd = false;  // Winograd rounds differently by design (test_conv2d_winograd.cpp)
   Executor exec(context(), g, o);
   return exec.run({{"x", x}}).at("y");
 }
@@ -137,6 +138,7 @@ HostTensor runConvAdd(const ResidualCase& c, const HostTensor& x, const HostTens
   g.output("y", g.conv2dAdd(tx, tw, tb, tr, c.offset, c.conv.p, c.conv.act));
   CompileOptions o = poisoned();
   o.useSharedMemory = shared;
+  o.winograd = false;
   Executor exec(context(), g, o);
   return exec.run({{"x", x}, {"r", r}}).at("y");
 }

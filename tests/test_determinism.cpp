@@ -37,6 +37,14 @@ TEST_CASE("LP_NUM_THREADS=1 and 2 give bit-identical outputs, run after run") {
   CHECK(two == twoAgain);
 }
 
+TEST_CASE("Winograd convolutions give bit-identical outputs across runs and LP_NUM_THREADS=1 and 2") {
+  const std::string one = digestWithThreads(1, "--winograd");
+  const std::string two = digestWithThreads(2, "--winograd");
+  REQUIRE(one.size() == 2 * 30 * 23 * 29 * 4);
+  CHECK(one == two);
+  CHECK(two == digestWithThreads(2, "--winograd"));
+}
+
 TEST_CASE("Depth-Anything-V2 gives bit-identical depth across runs and LP_NUM_THREADS=1 and 2") {
   using namespace cogstereo;
   WeightStore golden(std::string(COGSTEREO_TEST_DATA) + "/dav2-tiny_56x84.safetensors");

@@ -45,7 +45,9 @@ TEST_CASE("the executor's memory plan aliases dead tensors and never overlaps li
     t = g.conv2d(t, g.constant("w" + std::to_string(i), randomTensor({16, 16, 3, 3}, i, -0.2f, 0.2f)), std::nullopt,
                  {.padH = 1, .padW = 1}, {Activation::ReLU});
   g.output("y", t);
-  Executor exec(context(), g, poisoned());
+  CompileOptions o = poisoned();
+  o.winograd = false;  // tensors only: Winograd's scratch has its own test (test_conv2d_winograd.cpp)
+  Executor exec(context(), g, o);
   const MemoryPlan& plan = exec.memoryPlan();
   CHECK(cogstereo::graph::planIsSound(plan));
   CHECK(plan.slots.size() == 13);

@@ -60,3 +60,17 @@ TEST_CASE("the soundness check itself catches an overlap") {
   bad.arenaBytes = {90};  // the second slot ends at 96: outside its arena
   CHECK(!planIsSound(bad));
 }
+
+TEST_CASE("a node's scratch lives only at that node and reuses the bytes of dead tensors") {
+  // Tensors 0 -> 1 -> 2 in a chain, 0 and 2 ping-pong in the same bytes; node 3's scratch is
+  // live only beside tensor 2, so it takes the bytes of tensor 1 (dead after node 2).
+  const std::vector<PlanRequest> reqs = {{0, 1000, 0, 1}, {1, 1000, 1, 2}, {2, 1000, 2, 3}, {-1, 1000, 3, 3, 3}};
+  const auto plan = planMemory(reqs, 16, 1 << 20);
+  CHECK(planIsSound(plan));
+  CHECK(plan.totalBytes() == 2 * 1008);
+  CHECK(plan.slots[3].tensor == -1);
+  CHECK(plan.slots[3].scratchNode == 3);
+  CHECK(plan.slots[3].offset == plan.slots[1].offset);
+  CHECK(plan.slots[3].offset != plan.slots[2].offset);
+  CHECK_THROWS_WITH(planMemory({{-1, 2000, 4, 4, 4}}, 16, 1000), doctest::Contains("scratch of node #4 needs 2000 bytes"));
+}

@@ -27,6 +27,10 @@ struct CompileOptions {
   // Fill all activation memory with NaN before every run, so that a kernel which skips an
   // element, or reads one before it is written, cannot go unnoticed (tests, conformance).
   bool poisonMemory = false;
+  // Force 3x3 stride-1 pad-1 convolutions onto the Winograd F(4x4, 3x3) path or off it; unset:
+  // the rule in conv2d_winograd.cpp. Winograd results are close to, not bit-equal with, the
+  // direct sum.
+  std::optional<bool> winograd;
 };
 
 // Where each intermediate tensor lives: tensors whose lifetimes do not overlap may share bytes.
@@ -36,6 +40,7 @@ struct MemoryPlan {
     int arena = 0;
     uint64_t offset = 0, bytes = 0;
     int firstUse = 0, lastUse = 0;  // node indices; inputs start at -1, outputs end at nodes.size()
+    int scratchNode = -1;           // a node's scratch memory (tensor -1): that node
   };
   std::vector<Slot> slots;
   std::vector<uint64_t> arenaBytes;

@@ -52,6 +52,7 @@ struct Executor::Impl {
   vk::Allocation weights, staging;
   uint64_t weightBytes = 0;
   std::vector<vk::BufferRange> tensorRange;  // per graph tensor; empty size when unused
+  std::vector<std::vector<vk::BufferRange>> scratchRange;  // per node, per scratch index
   std::vector<IoSlot> inputs, outputs;
 
   std::vector<VkBufferView> views;
@@ -68,7 +69,7 @@ struct Executor::Impl {
 
   void compile(const Graph& graph, const CompileOptions& options);
   void checkBinding(const Step& step, const std::string& what, uint64_t bytes, vk::BindingType type) const;
-  void planActivations(const CompileOptions& options);
+  void planActivations(const CompileOptions& options, const std::vector<ops::NodeKernels>& kernels);
   void uploadWeights(const std::vector<std::vector<float>>& blobs, const std::vector<VkDeviceSize>& offsets);
   VkBufferView texelView(const vk::BufferRange& r);
   void warmUp();
@@ -103,7 +104,7 @@ void Executor::Impl::checkBinding(const Step& step, const std::string& what, uin
                                             " (maxTexelBufferElements); use a smaller input or split the tensor");
 }
 
-void Executor::Impl::planActivations(const CompileOptions& options) {
+void Executor::Impl::planActivations(const CompileOptions& options, const std::vector<ops::NodeKernels>& kernels) {
   const int end = static_cast<int>(nodes.size());
   std::vector<int> first(tensors.size(), INT32_MAX), last(tensors.size(), -1);
   // Inputs are live from the upload (before node 0); an input nobody reads still gets a slot.
@@ -121,6 +122,8 @@ void Executor::Impl::planActivations(const CompileOptions& options) {
     if (tensors[t].kind == TensorKind::Constant) continue;
     requests.push_back({static_cast<int>(t), static_cast<uint64_t>(ops::packedBytes(tensors[t].shape)), first[t], last[t]});
   }
+  for (int i = 0; i < end; ++i)
+    for (uint64_t bytes : kernels[i].scratchBytes) requests.push_back({-1, bytes, i, i, i});
   const DeviceInfo& dev = ctx.info;
   uint64_t maxArena = options.maxArenaBytes ? options.maxArenaBytes : dev.maxMemoryAllocationSize;
   if (!maxArena) maxArena = 1ull << 30;
@@ -128,9 +131,16 @@ void Executor::Impl::planActivations(const CompileOptions& options) {
   for (size_t a = 0; a < plan.arenaBytes.size(); ++a)
     arenas.push_back(ctx.allocator->allocate(plan.arenaBytes[a], vk::MemoryUsage::Device,
                                              "activation arena " + std::to_string(a) + " (" + mib(plan.arenaBytes[a]) + ")"));
-  for (const auto& s : plan.slots)
-    tensorRange[s.tensor] = {arenas[s.arena].buffer, arenas[s.arena].offset + s.offset,
-                             static_cast<VkDeviceSize>(ops::packedBytes(tensors[s.tensor].shape))};
+  scratchRange.assign(nodes.size(), {});
+  for (const auto& s : plan.slots) {  // in request order: a node's scratch comes in index order
+    const VkDeviceSize offset = arenas[s.arena].offset + s.offset;
+    if (s.tensor >= 0) {
+      tensorRange[s.tensor] = {arenas[s.arena].buffer, offset, static_cast<VkDeviceSize>(ops::packedBytes(tensors[s.tensor].shape))};
+    } else {
+      std::vector<vk::BufferRange>& node = scratchRange[s.scratchNode];
+      node.push_back({arenas[s.arena].buffer, offset, kernels[s.scratchNode].scratchBytes[node.size()]});
+    }
+  }
 }
 
 void Executor::Impl::uploadWeights(const std::vector<std::vector<float>>& blobs, const std::vector<VkDeviceSize>& offsets) {
@@ -204,6 +214,8 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   ops::PlanOptions popt;
   popt.device = &ctx.info;
   popt.useSharedMemory = options.useSharedMemory.value_or(ctx.info.preferSharedMemory());
+  popt.winograd = options.winograd;
+  popt.maxScratchBytes = options.maxArenaBytes;
   std::vector<ops::NodeKernels> kernels;
   for (size_t i = 0; i < nodes.size(); ++i) {
     kernels.push_back(ops::planNode(graph, static_cast<int>(i), popt));
@@ -248,13 +260,14 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
       s.node = static_cast<int>(i);
       for (size_t b = 0; b < d.bindings.size(); ++b) {
         const auto& kb = d.bindings[b];
-        const uint64_t bytes = kb.byteSize ? kb.byteSize
-                               : kb.source == ops::KernelBinding::Source::Tensor
-                                   ? static_cast<uint64_t>(ops::packedBytes(tensors[kb.index].shape))
-                                   : blobs[preparedBlob[i][kb.index]].size() * sizeof(float);
-        const std::string what = kb.source == ops::KernelBinding::Source::Tensor
-                                     ? "tensor '" + tensors[kb.index].name + "' (" + tensors[kb.index].shape.str() + ")"
-                                     : "its prepared weights";
+        using Source = ops::KernelBinding::Source;
+        const uint64_t bytes = kb.byteSize                    ? kb.byteSize
+                               : kb.source == Source::Tensor  ? static_cast<uint64_t>(ops::packedBytes(tensors[kb.index].shape))
+                               : kb.source == Source::Scratch ? kernels[i].scratchBytes[kb.index]
+                                                              : blobs[preparedBlob[i][kb.index]].size() * sizeof(float);
+        const std::string what = kb.source == Source::Tensor    ? "tensor '" + tensors[kb.index].name + "' (" + tensors[kb.index].shape.str() + ")"
+                                 : kb.source == Source::Scratch ? "its scratch memory"
+                                                                : "its prepared weights";
         checkBinding(s, what, bytes, d.pipeline.bindings[b]);
         (d.pipeline.bindings[b] == vk::BindingType::TexelBuffer ? texelDescriptors : storageDescriptors)++;
       }
@@ -262,7 +275,7 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
     }
 
   // 4. Memory: activations by lifetime, then staging for inputs and outputs.
-  planActivations(options);
+  planActivations(options, kernels);
   VkDeviceSize stagingBytes = 0;
   for (auto* list : {&inputs, &outputs})
     for (IoSlot& io : *list) {
@@ -302,8 +315,10 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
       std::vector<VkBufferView> viewInfo(d.bindings.size());
       for (size_t b = 0; b < d.bindings.size(); ++b) {
         const auto& kb = d.bindings[b];
-        vk::BufferRange r =
-            kb.source == ops::KernelBinding::Source::Tensor ? tensorRange[kb.index] : blobRange(preparedBlob[i][kb.index]);
+        using Source = ops::KernelBinding::Source;
+        vk::BufferRange r = kb.source == Source::Tensor    ? tensorRange[kb.index]
+                            : kb.source == Source::Scratch ? scratchRange[i][kb.index]
+                                                           : blobRange(preparedBlob[i][kb.index]);
         if (kb.byteSize) {
           r.offset += kb.byteOffset;
           r.size = kb.byteSize;

@@ -33,10 +33,12 @@ MemoryPlan planMemory(const std::vector<PlanRequest>& requests, uint64_t alignme
     const PlanRequest& req = requests[r];
     const uint64_t bytes = alignUp(std::max<uint64_t>(req.bytes, 1), alignment);
     if (bytes > maxArenaBytes)
-      throw Error(ErrorKind::OutOfMemory, "tensor #" + std::to_string(req.tensor) + " needs " + std::to_string(bytes) +
+      throw Error(ErrorKind::OutOfMemory, (req.tensor >= 0 ? "tensor #" + std::to_string(req.tensor)
+                                                           : "scratch of node #" + std::to_string(req.scratchNode)) +
+                                              " needs " + std::to_string(bytes) +
                                               " bytes, more than one memory block may hold (" +
                                               std::to_string(maxArenaBytes) + ")");
-    MemoryPlan::Slot slot{req.tensor, 0, 0, bytes, req.firstUse, req.lastUse};
+    MemoryPlan::Slot slot{req.tensor, 0, 0, bytes, req.firstUse, req.lastUse, req.scratchNode};
     bool done = false;
     for (size_t a = 0; a < placed.size() && !done; ++a) {
       std::vector<std::pair<uint64_t, uint64_t>> busy;  // [offset, end) of live neighbours

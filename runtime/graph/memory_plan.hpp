@@ -11,6 +11,7 @@ struct PlanRequest {
   int tensor = -1;
   uint64_t bytes = 0;
   int firstUse = 0, lastUse = 0;  // inclusive; a node's inputs and output overlap at its index
+  int scratchNode = -1;           // a node's scratch memory (tensor -1): that node
 };
 
 // Greedy by size: the largest tensors are placed first, each at the lowest offset that no

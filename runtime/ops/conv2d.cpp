@@ -1,8 +1,12 @@
-// Conv2d (and linear, its 1x1 case): groups = 1 runs the implicit-GEMM kernel, grouped and
-// depthwise layers the direct kernel. Weights are re-laid out here, once, at compile.
+// Conv2d (and linear, its 1x1 case): groups = 1 runs the implicit-GEMM kernel (or, for 3x3
+// stride-1 layers wide enough, Winograd: conv2d_winograd.cpp), grouped and depthwise layers
+// the direct kernel. Weights are re-laid out here, once, at compile.
 #include <algorithm>
+#include <tuple>
 
 #include "cogstereo/error.hpp"
+#include "ops/conv2d_winograd.hpp"
+#include "ops/conv_gemm_launch.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/gemm_tiles.hpp"
 #include "ops/layout.hpp"
@@ -54,29 +58,36 @@ void bindInputWeightsBiasOutput(const Graph::Node& node, KernelDispatch& d) {
                 {KernelBinding::Source::Tensor, residual ? node.inputs.back() : node.inputs[0], false}};
 }
 
-// Push words locating the residual: its vec4 channel count and the first vec4 channel added.
-void pushResidual(const Graph& graph, const Graph::Node& node, std::vector<uint32_t>& push) {
+// The residual's vec4 channel count and the first vec4 channel added ({0, 0} without one).
+std::pair<int64_t, int64_t> residualTexels(const Graph& graph, const Graph::Node& node) {
   const auto& attrs = std::get<Conv2dAttrs>(node.attrs);
-  const int64_t c4 = attrs.hasResidual ? channels4(graph.tensors()[node.inputs.back()].shape) : 0;
-  push.push_back(static_cast<uint32_t>(c4));
-  push.push_back(static_cast<uint32_t>(attrs.residualOffset / 4));
+  if (!attrs.hasResidual) return {0, 0};
+  return {channels4(graph.tensors()[node.inputs.back()].shape), attrs.residualOffset / 4};
+}
+
+// The GEMM kernel's view of a groups = 1 conv2d node.
+ConvGemmShape gemmShape(const Graph& graph, const Graph::Node& node, const ConvGeometry& g) {
+  const auto& attrs = std::get<Conv2dAttrs>(node.attrs);
+  ConvGemmShape s;
+  s.batch = g.y.n;
+  s.inH = g.x.h;
+  s.inW = g.x.w;
+  s.cin4 = channels4(g.x);
+  s.outH = g.y.h;
+  s.outW = g.y.w;
+  s.cout = g.y.c;
+  s.kh = static_cast<int>(g.w.h);
+  s.kw = static_cast<int>(g.w.w);
+  s.params = attrs.params;
+  s.act = attrs.act;
+  s.residual = attrs.hasResidual;
+  std::tie(s.resC4, s.resOff4) = residualTexels(graph, node);
+  return s;
 }
 
 // groups = 1: implicit GEMM, TM pixels x TN4 vec4 channels per invocation (gemm_tiles.hpp).
 NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeometry& g, const PlanOptions& opt) {
-  const auto& attrs = std::get<Conv2dAttrs>(node.attrs);
-  const auto& p = attrs.params;
-  const int64_t cin4 = channels4(g.x), cout4 = channels4(g.y), M = g.y.h * g.y.w;
-  constexpr uint32_t BK4 = 4;
-  const GemmTiles tiles = gemmTiles(cout4, *opt.device);
-  const uint32_t TM = tiles.TM, TN4 = tiles.TN4, LN = tiles.LN;
-  uint32_t LM = tiles.LM;
-  const bool shared = opt.useSharedMemory;
-  // Shared tiles stay within the device limit by shrinking the pixel block count (LM).
-  if (shared)
-    while (LM > 8 && (uint64_t(LM) * TM * BK4 + uint64_t(BK4) * 4 * LN * TN4) * 16 > opt.device->maxComputeSharedMemorySize)
-      LM /= 2;
-
+  const int64_t cin4 = channels4(g.x), cout4 = channels4(g.y);
   NodeKernels k;
   // Weights: texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4, lane = input channel % 4.
   std::vector<float> w(static_cast<size_t>(g.taps * cin4 * 4 * cout4 * 4), 0.0f);
@@ -88,30 +99,8 @@ NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeom
             wt.data[static_cast<size_t>((co * g.w.c + ci) * g.taps + t)];
   k.prepared.push_back(std::move(w));
   k.prepared.push_back(packBias(graph, node, g.y.c));
-
-  KernelDispatch d;
-  d.pipeline.shader = "conv_gemm";
-  d.pipeline.spec = {LM, LN, TM, TN4,
-                     static_cast<uint32_t>(g.w.h), static_cast<uint32_t>(g.w.w),
-                     static_cast<uint32_t>(p.strideH), static_cast<uint32_t>(p.strideW),
-                     static_cast<uint32_t>(p.padH), static_cast<uint32_t>(p.padW),
-                     static_cast<uint32_t>(p.dilationH), static_cast<uint32_t>(p.dilationW),
-                     static_cast<uint32_t>(attrs.act.kind), shared, BK4, attrs.hasResidual};
+  KernelDispatch d = convGemmDispatch(gemmShape(graph, node, g), opt, node.name);
   bindInputWeightsBiasOutput(node, d);
-  // Pixel tiles beyond the device's x limit (65535 on many devices: 4 M pixels) fold into z.
-  const int64_t mTiles = ceilDiv(M, LM * TM);
-  const int64_t maxX = opt.device->maxComputeWorkGroupCount[0];
-  const int64_t zFold = ceilDiv(mTiles, maxX);
-  d.groups[0] = static_cast<uint32_t>(ceilDiv(mTiles, zFold));
-  d.groups[1] = static_cast<uint32_t>(ceilDiv(cout4, LN * TN4));
-  d.groups[2] = static_cast<uint32_t>(g.y.n * zFold);
-  checkGroups(node.name, d.groups, *opt.device);
-  d.push = {static_cast<uint32_t>(g.x.h), static_cast<uint32_t>(g.x.w), static_cast<uint32_t>(cin4),
-            static_cast<uint32_t>(g.y.h), static_cast<uint32_t>(g.y.w), static_cast<uint32_t>(g.y.c),
-            static_cast<uint32_t>(cout4), static_cast<uint32_t>(M), bitsOf(attrs.act.alpha),
-            static_cast<uint32_t>(zFold)};
-  pushResidual(graph, node, d.push);
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
   k.dispatches.push_back(std::move(d));
   return k;
 }
@@ -153,13 +142,54 @@ NodeKernels planDirect(const Graph& graph, const Graph::Node& node, const ConvGe
             static_cast<uint32_t>(cout4), static_cast<uint32_t>(g.cinPerGroup),
             static_cast<uint32_t>(g.coutPerGroup), static_cast<uint32_t>(total), d.groups[0],
             bitsOf(attrs.act.alpha)};
-  pushResidual(graph, node, d.push);
+  const auto [resC4, resOff4] = residualTexels(graph, node);
+  d.push.push_back(static_cast<uint32_t>(resC4));
+  d.push.push_back(static_cast<uint32_t>(resOff4));
   d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
   k.dispatches.push_back(std::move(d));
   return k;
 }
 
 }  // namespace
+
+KernelDispatch convGemmDispatch(const ConvGemmShape& s, const PlanOptions& opt, const std::string& node) {
+  const int64_t cout4 = ceilDiv(s.cout, 4), M = s.outH * s.outW;
+  constexpr uint32_t BK4 = 4;
+  const GemmTiles tiles = gemmTiles(cout4, *opt.device);
+  const uint32_t TM = tiles.TM, TN4 = tiles.TN4, LN = tiles.LN;
+  uint32_t LM = tiles.LM;
+  const bool shared = opt.useSharedMemory;
+  // Shared tiles stay within the device limit by shrinking the pixel block count (LM).
+  if (shared)
+    while (LM > 8 && (uint64_t(LM) * TM * BK4 + uint64_t(BK4) * 4 * LN * TN4) * 16 > opt.device->maxComputeSharedMemorySize)
+      LM /= 2;
+  const Conv2dParams& p = s.params;
+  KernelDispatch d;
+  d.pipeline.shader = "conv_gemm";
+  d.pipeline.spec = {LM, LN, TM, TN4,
+                     static_cast<uint32_t>(s.kh), static_cast<uint32_t>(s.kw),
+                     static_cast<uint32_t>(p.strideH), static_cast<uint32_t>(p.strideW),
+                     static_cast<uint32_t>(p.padH), static_cast<uint32_t>(p.padW),
+                     static_cast<uint32_t>(p.dilationH), static_cast<uint32_t>(p.dilationW),
+                     static_cast<uint32_t>(s.act.kind), shared, BK4, s.residual};
+  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
+                         vk::BindingType::StorageBuffer, vk::BindingType::TexelBuffer};
+  // Pixel tiles beyond the device's x limit (65535 on many devices: 4 M pixels) fold into z.
+  const int64_t mTiles = ceilDiv(M, LM * TM);
+  const int64_t maxX = opt.device->maxComputeWorkGroupCount[0];
+  const int64_t zFold = ceilDiv(mTiles, maxX);
+  d.groups[0] = static_cast<uint32_t>(ceilDiv(mTiles, zFold));
+  d.groups[1] = static_cast<uint32_t>(ceilDiv(cout4, LN * TN4));
+  d.groups[2] = static_cast<uint32_t>(s.batch * zFold);
+  checkGroups(node, d.groups, *opt.device);
+  d.push = {static_cast<uint32_t>(s.inH), static_cast<uint32_t>(s.inW), static_cast<uint32_t>(s.cin4),
+            static_cast<uint32_t>(s.outH), static_cast<uint32_t>(s.outW), static_cast<uint32_t>(s.cout),
+            static_cast<uint32_t>(cout4), static_cast<uint32_t>(M), bitsOf(s.act.alpha),
+            static_cast<uint32_t>(zFold), static_cast<uint32_t>(s.resC4), static_cast<uint32_t>(s.resOff4),
+            static_cast<uint32_t>(s.weightSetTexels)};
+  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+  return d;
+}
 
 Shape inferConv2dShape(const std::string& node, const Shape& x, const Shape& w, const Shape* bias,
                        const Conv2dParams& p) {
@@ -192,7 +222,9 @@ NodeKernels planConv2d(const Graph& graph, const Graph::Node& node, const PlanOp
     checkIndexRange(node.name, "residual", packedTexels(graph.tensors()[node.inputs.back()].shape));
   checkIndexRange(node.name, "weight", g.taps * channels4(g.x) * 4 * channels4(g.y));
   const auto& p = std::get<Conv2dAttrs>(node.attrs).params;
-  NodeKernels k = p.groups == 1 ? planGemm(graph, node, g, options) : planDirect(graph, node, g, options);
+  NodeKernels k = useWinograd(graph, node, options) ? planWinograd(graph, node, packBias(graph, node, g.y.c), options)
+                  : p.groups == 1                  ? planGemm(graph, node, g, options)
+                                                   : planDirect(graph, node, g, options);
   k.flops = 2.0 * static_cast<double>(g.y.numel()) * static_cast<double>(g.cinPerGroup * g.taps);
   return k;
 }

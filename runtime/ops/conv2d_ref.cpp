@@ -4,9 +4,11 @@
 
 namespace cogstereo::ops {
 
-HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
-                           const Conv2dParams& p, const ActivationSpec& act, const HostTensor* residual,
-                           int residualOffset) {
+namespace {
+
+template <typename Acc>
+HostTensor conv2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias, const Conv2dParams& p,
+                  const ActivationSpec& act, const HostTensor* residual, int residualOffset) {
   const Shape& xs = x.shape;
   const Shape& ws = weight.shape;
   const int64_t oh = (xs.h + 2 * p.padH - p.dilationH * (ws.h - 1) - 1) / p.strideH + 1;
@@ -18,22 +20,36 @@ HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const 
       const int64_t c0 = (co / coutG) * cinG;
       for (int64_t oy = 0; oy < oh; ++oy)
         for (int64_t ox = 0; ox < ow; ++ox) {
-          float acc = 0.0f;
+          Acc acc = 0;
           for (int64_t ky = 0; ky < ws.h; ++ky) {
             const int64_t iy = oy * p.strideH - p.padH + ky * p.dilationH;
             if (iy < 0 || iy >= xs.h) continue;
             for (int64_t kx = 0; kx < ws.w; ++kx) {
               const int64_t ix = ox * p.strideW - p.padW + kx * p.dilationW;
               if (ix < 0 || ix >= xs.w) continue;
-              for (int64_t ci = 0; ci < cinG; ++ci) acc = acc + x.at(n, c0 + ci, iy, ix) * weight.at(co, ci, ky, kx);
+              for (int64_t ci = 0; ci < cinG; ++ci) acc = acc + Acc(x.at(n, c0 + ci, iy, ix)) * Acc(weight.at(co, ci, ky, kx));
             }
           }
           if (bias) acc = acc + bias->data[static_cast<size_t>(co)];
           if (residual) acc = acc + residual->at(n, residualOffset + co, oy, ox);
-          y.at(n, co, oy, ox) = referenceActivate(acc, act);
+          y.at(n, co, oy, ox) = referenceActivate(static_cast<float>(acc), act);
         }
     }
   return y;
+}
+
+}  // namespace
+
+HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
+                           const Conv2dParams& p, const ActivationSpec& act, const HostTensor* residual,
+                           int residualOffset) {
+  return conv2d<float>(x, weight, bias, p, act, residual, residualOffset);
+}
+
+HostTensor referenceConv2dInDouble(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
+                                   const Conv2dParams& p, const ActivationSpec& act, const HostTensor* residual,
+                                   int residualOffset) {
+  return conv2d<double>(x, weight, bias, p, act, residual, residualOffset);
 }
 
 }  // namespace cogstereo::ops

@@ -3,6 +3,7 @@
 // dispatches (used by the Executor), and FLOP counts. One .cpp per family; the plain C++
 // reference of each lives beside it (reference.hpp).
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,9 +24,10 @@ Shape inferConvTranspose2dShape(const std::string& node, const Shape& x, const S
 
 // ---- kernel planning
 struct KernelBinding {
-  enum class Source { Tensor, Prepared };  // a graph tensor (NC4HW4), or data the op prepared
+  // A graph tensor (NC4HW4), data the op prepared, or the node's scratch memory.
+  enum class Source { Tensor, Prepared, Scratch };
   Source source = Source::Tensor;
-  int index = -1;  // tensor id, or index into NodeKernels::prepared
+  int index = -1;  // tensor id, or index into NodeKernels::prepared or NodeKernels::scratchBytes
   bool write = false;
   // A byte range of a tensor (size 0: all of it), for writes too large for one storage
   // binding: the op then issues one dispatch per range.
@@ -42,12 +44,17 @@ struct KernelDispatch {
 struct NodeKernels {
   std::vector<KernelDispatch> dispatches;
   std::vector<std::vector<float>> prepared;  // constants in the layout the kernel reads
+  // Intermediates passed between this node's dispatches. The memory plan gives each a lifetime
+  // of this node alone, so scratch shares bytes with every tensor not live here.
+  std::vector<uint64_t> scratchBytes;
   double flops = 0.0;
 };
 
 struct PlanOptions {
   const DeviceInfo* device = nullptr;
   bool useSharedMemory = false;
+  std::optional<bool> winograd;  // CompileOptions::winograd
+  uint64_t maxScratchBytes = 0;  // one scratch buffer at most (CompileOptions::maxArenaBytes); 0: no limit
 };
 
 NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options);

@@ -19,6 +19,11 @@ HostTensor referenceBinary(BinaryOp op, const HostTensor& a, const HostTensor& b
 HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
                            const Conv2dParams& params, const ActivationSpec& act,
                            const HostTensor* residual = nullptr, int residualOffset = 0);
+// The same sum accumulated in double and rounded once before the activation: the ground truth
+// for kernels that sum differently (Winograd).
+HostTensor referenceConv2dInDouble(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
+                                   const Conv2dParams& params, const ActivationSpec& act,
+                                   const HostTensor* residual = nullptr, int residualOffset = 0);
 
 // Per (n, h, w): (x - mean) / sqrt(biased variance + eps) * gamma + beta, statistics in double.
 HostTensor referenceLayerNorm(const HostTensor& x, const HostTensor& gamma, const HostTensor& beta, float eps);

@@ -2,6 +2,7 @@
 // to a file, so a test can compare runs under different LP_NUM_THREADS settings.
 //   graph_digest OUT_FILE                   the sample graph (one node of each kernel family)
 //   graph_digest OUT_FILE --dav2 WEIGHTS    Depth-Anything-V2 on a fixed 40x50 image
+//   graph_digest OUT_FILE --winograd        two Winograd 3x3 convs (batch 2, odd sizes, residual)
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -17,8 +18,9 @@ void write(std::ofstream& f, const cogstereo::HostTensor& t) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2 && !(argc == 4 && std::string(argv[2]) == "--dav2")) {
-    std::fprintf(stderr, "usage: graph_digest OUT_FILE [--dav2 WEIGHTS]\n");
+  if (argc != 2 && !(argc == 4 && std::string(argv[2]) == "--dav2") &&
+      !(argc == 3 && std::string(argv[2]) == "--winograd")) {
+    std::fprintf(stderr, "usage: graph_digest OUT_FILE [--dav2 WEIGHTS | --winograd]\n");
     return 2;
   }
   try {
@@ -29,6 +31,19 @@ int main(int argc, char** argv) {
       for (size_t i = 0; i < image.bgr.size(); ++i) image.bgr[i] = static_cast<unsigned char>((i * 2654435761u) >> 24);
       cogstereo::DepthAnythingV2 model(ctx, argv[3], 40, 50, 56);
       write(f, model.run(image));
+    } else if (argc == 3) {
+      using namespace cogstereo;
+      const Conv2dParams same{.padH = 1, .padW = 1};
+      Graph g;
+      auto x = g.input("x", {2, 36, 23, 29});
+      auto a = g.conv2d(x, g.constant("a.w", testutil::sampleTensor({40, 36, 3, 3}, 11, 0.2f)),
+                        g.constant("a.b", testutil::sampleTensor({1, 40, 1, 1}, 12, 0.2f)), same, {Activation::ReLU});
+      g.output("y", g.conv2dAdd(a, g.constant("b.w", testutil::sampleTensor({30, 40, 3, 3}, 13, 0.2f)), std::nullopt, x,
+                                4, same, {Activation::Tanh}));
+      CompileOptions o;
+      o.winograd = true;
+      Executor exec(ctx, g, o);
+      for (const auto& [name, t] : exec.run({{"x", testutil::sampleTensor({2, 36, 23, 29}, 14, 1.0f)}})) write(f, t);
     } else {
       const cogstereo::Graph g = testutil::buildSampleGraph();
       cogstereo::Executor exec(ctx, g);

@@ -1,0 +1,26 @@
+#pragma once
+// The implicit-GEMM conv kernel (shaders/conv_gemm.comp) as a dispatch, for conv2d and for
+// Winograd's batched GEMM over transformed tiles.
+#include <cstdint>
+#include <string>
+
+#include "ops/ops.hpp"
+
+namespace cogstereo::ops {
+
+struct ConvGemmShape {
+  int64_t batch = 1, inH = 1, inW = 1, cin4 = 1, outH = 1, outW = 1, cout = 1;
+  int kh = 1, kw = 1;
+  Conv2dParams params;
+  ActivationSpec act;
+  bool residual = false;
+  int64_t resC4 = 0, resOff4 = 0;  // residual: vec4 channels in all, first vec4 channel added
+  int64_t weightSetTexels = 0;     // weight texels per batch entry; 0: the batch shares one set
+};
+
+// Pipeline, push constants and workgroup counts. The caller binds, in order: the input and
+// the weights, bias (texel buffers), the output (storage), the residual (texel buffer; any
+// texel buffer when there is none).
+KernelDispatch convGemmDispatch(const ConvGemmShape& shape, const PlanOptions& options, const std::string& node);
+
+}  // namespace cogstereo::ops
