@@ -3,6 +3,7 @@
 //   graph_digest OUT_FILE                   the sample graph (one node of each kernel family)
 //   graph_digest OUT_FILE --dav2 WEIGHTS    Depth-Anything-V2 on a fixed 40x50 image
 //   graph_digest OUT_FILE --igev WEIGHTS    IGEV-Stereo, 3 iterations, on a fixed 48x70 pair
+//   graph_digest OUT_FILE --winograd        two Winograd 3x3 convs (batch 2, odd sizes, residual)
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -18,9 +19,9 @@ void write(std::ofstream& f, const cogstereo::HostTensor& t) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string model = argc == 4 ? argv[2] : "";
-  if (argc != 2 && !(argc == 4 && (model == "--dav2" || model == "--igev"))) {
-    std::fprintf(stderr, "usage: graph_digest OUT_FILE [--dav2 WEIGHTS | --igev WEIGHTS]\n");
+  const std::string model = argc >= 3 ? argv[2] : "";
+  if (argc != 2 && !(argc == 4 && (model == "--dav2" || model == "--igev")) && !(argc == 3 && model == "--winograd")) {
+    std::fprintf(stderr, "usage: graph_digest OUT_FILE [--dav2 WEIGHTS | --igev WEIGHTS | --winograd]\n");
     return 2;
   }
   try {
@@ -39,6 +40,19 @@ int main(int argc, char** argv) {
       for (size_t i = 0; i < image.bgr.size(); ++i) image.bgr[i] = static_cast<unsigned char>((i * 2654435761u) >> 24);
       cogstereo::DepthAnythingV2 model(ctx, argv[3], 40, 50, 56);
       write(f, model.run(image));
+    } else if (model == "--winograd") {
+      using namespace cogstereo;
+      const Conv2dParams same{.padH = 1, .padW = 1};
+      Graph g;
+      auto x = g.input("x", {2, 36, 23, 29});
+      auto a = g.conv2d(x, g.constant("a.w", testutil::sampleTensor({40, 36, 3, 3}, 11, 0.2f)),
+                        g.constant("a.b", testutil::sampleTensor({1, 40, 1, 1}, 12, 0.2f)), same, {Activation::ReLU});
+      g.output("y", g.conv2dAdd(a, g.constant("b.w", testutil::sampleTensor({30, 40, 3, 3}, 13, 0.2f)), std::nullopt, x,
+                                4, same, {Activation::Tanh}));
+      CompileOptions o;
+      o.winograd = true;
+      Executor exec(ctx, g, o);
+      for (const auto& [name, t] : exec.run({{"x", testutil::sampleTensor({2, 36, 23, 29}, 14, 1.0f)}})) write(f, t);
     } else {
       const cogstereo::Graph g = testutil::buildSampleGraph();
       cogstereo::Executor exec(ctx, g);
