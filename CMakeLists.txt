@@ -65,6 +65,8 @@ add_library(cogstereo
   runtime/ops/disparity_regression_ref.cpp
   runtime/ops/all_pairs_correlation.cpp
   runtime/ops/all_pairs_correlation_ref.cpp
+  runtime/ops/geometry_lookup.cpp
+  runtime/ops/geometry_lookup_ref.cpp
   runtime/weights/json.cpp
   runtime/weights/weight_store.cpp
   runtime/weights/batchnorm_fold.cpp

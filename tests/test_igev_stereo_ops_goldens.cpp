@@ -66,3 +66,17 @@ TEST_CASE("all-pairs correlation of the reference's matching features equals its
   Executor exec(context(), g, poisoned());
   checkAgainst("all_pairs_corr", exec.run({{"l", l}, {"r", r}}).at("c"), want, 1e-6);
 }
+
+TEST_CASE("geometry lookup of the reference's geo volume, correlation and init_disp equals its geo_feat_0") {
+  const HostTensor geo = stage("geo_volume"), disp = stage("init_disp"), bhxx = stage("all_pairs_corr");
+  const Shape s{geo.shape.n, geo.shape.w, geo.shape.h, geo.shape.w};
+  HostTensor corr(s);
+  for (int64_t n = 0; n < s.n; ++n)
+    for (int64_t y = 0; y < s.h; ++y)
+      for (int64_t x1 = 0; x1 < s.w; ++x1)
+        for (int64_t x2 = 0; x2 < s.w; ++x2) corr.at(n, x2, y, x1) = bhxx.at(n, y, x1, x2);
+  Graph g;
+  g.output("f", g.geometryLookup(g.input("geo", geo.shape), g.input("corr", s), g.input("disp", disp.shape), 2, 2));
+  Executor exec(context(), g, poisoned());
+  checkAgainst("geo_feat_0", exec.run({{"geo", geo}, {"corr", corr}, {"disp", disp}}).at("f"), stage("geo_feat_0"), 1e-6);
+}

@@ -106,6 +106,6 @@ inline bool allFinite(const HostTensor& t) {
   return true;
 }
 
-inline bool isLavapipe() { return context().device().driverId == 10 /* VK_DRIVER_ID_MESA_LLVMPIPE */; }
+inline bool isLavapipe() { return context().device().driverId == 13 /* VK_DRIVER_ID_MESA_LLVMPIPE */; }
 
 }  // namespace testutil

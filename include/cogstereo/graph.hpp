@@ -89,14 +89,17 @@ struct GwcVolumeAttrs {
 };
 struct DisparityRegressionAttrs {};
 struct AllPairsCorrelationAttrs {};
+struct GeometryLookupAttrs {
+  int levels = 1, radius = 0;
+};
 using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
                                ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs,
                                InstanceNormAttrs, ConcatAttrs, GwcVolumeAttrs, DisparityRegressionAttrs,
-                               AllPairsCorrelationAttrs>;
+                               AllPairsCorrelationAttrs, GeometryLookupAttrs>;
 
 enum class OpKind {
   Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage,
-  InstanceNorm, Concat, GwcVolume, DisparityRegression, AllPairsCorrelation,
+  InstanceNorm, Concat, GwcVolume, DisparityRegression, AllPairsCorrelation, GeometryLookup,
 };
 const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
@@ -181,6 +184,18 @@ class Graph {
   // channel x2 at (y, x1) is sum_c L[c, y, x1] * R[c, y, x2] (channel x2 so that a pixel's row of
   // correlations is packed 4 to a texel for the lookup).
   TensorRef allPairsCorrelation(TensorRef left, TensorRef right, const std::string& name = "");
+  // IGEV's Combined_Geo_Encoding_Volume lookup: geo a volume {N, G, D, H, W}, corr {N, W, H, W}
+  // from allPairsCorrelation, disp {N, 1, H, W} (1/4-resolution pixels) ->
+  // {N, levels * (2*radius+1) * (G+1), H, W}. Per level i the channels are geo_i (G*(2r+1), index
+  // c*(2r+1) + tap) then corr_i (2r+1 taps), levels in order. Level 0 is geo/corr themselves; level
+  // i > 0 is avg_pool1d(kernel 2, stride 2, floor length) of level i-1 along D (geo) and along x2
+  // (corr): v_i[k] = (v_{i-1}[2k] + v_{i-1}[2k+1]) / 2. Positions: geo at d/2^i + j, corr at
+  // (x/2^i - d/2^i) + j, j = -r..r, in that fp32 op order; lerp0(v, p): l = floor(p), f = p - l,
+  // v[l]*(1-f) + v[l+1]*f with taps outside [0, L-1] reading 0.
+  // The pyramids are pooled on the fly, so levels is at most kGeometryMaxLevels.
+  static constexpr int kGeometryMaxLevels = 4;
+  TensorRef geometryLookup(TensorRef geo, TensorRef corr, TensorRef disp, int levels, int radius,
+                           const std::string& name = "");
 
   void output(const std::string& name, TensorRef t);
 

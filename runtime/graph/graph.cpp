@@ -59,6 +59,8 @@ const char* opKindName(OpKind op) {
       return "disparity_regression";
     case OpKind::AllPairsCorrelation:
       return "all_pairs_correlation";
+    case OpKind::GeometryLookup:
+      return "geometry_lookup";
   }
   return "?";
 }
@@ -77,6 +79,7 @@ bool acceptsVolumes(OpKind op) {
     case OpKind::Binary:
     case OpKind::Concat:
     case OpKind::DisparityRegression:
+    case OpKind::GeometryLookup:
       return true;
     default:
       return false;
@@ -297,6 +300,29 @@ TensorRef Graph::allPairsCorrelation(TensorRef left, TensorRef right, const std:
   if (!(l == r))
     throw Error(ErrorKind::InvalidArgument, n + ": left " + l.str() + " and right " + r.str() + " must have the same shape");
   return addNode(OpKind::AllPairsCorrelation, n, {left.id, right.id}, AllPairsCorrelationAttrs{}, Shape{l.n, l.w, l.h, l.w});
+}
+
+TensorRef Graph::geometryLookup(TensorRef geo, TensorRef corr, TensorRef disp, int levels, int radius,
+                                const std::string& name) {
+  const std::string n = nodeName(name, "geometry_lookup");
+  const Shape g = checked(geo, n).shape, c = checked(corr, n).shape, d = checked(disp, n).shape;
+  const Shape wantCorr{g.n, g.w, g.h, g.w}, wantDisp{g.n, 1, g.h, g.w};
+  if (!(c == wantCorr))
+    throw Error(ErrorKind::InvalidArgument, n + ": corr " + c.str() + " does not fit geo " + g.str() +
+                                                "; expected {N, W, H, W} = " + wantCorr.str());
+  if (!(d == wantDisp))
+    throw Error(ErrorKind::InvalidArgument, n + ": disp " + d.str() + " does not fit geo " + g.str() +
+                                                "; expected {N, 1, H, W} = " + wantDisp.str());
+  if (levels < 1 || levels > kGeometryMaxLevels)
+    throw Error(ErrorKind::InvalidArgument, n + ": levels must be 1 to " + std::to_string(kGeometryMaxLevels) +
+                                                ", got " + std::to_string(levels));
+  if ((g.d >> (levels - 1)) < 1 || (g.w >> (levels - 1)) < 1)
+    throw Error(ErrorKind::InvalidArgument, n + ": " + std::to_string(levels) + " levels pool depth " +
+                                                std::to_string(g.d) + " or width " + std::to_string(g.w) +
+                                                " to nothing (each level halves them, rounding down)");
+  if (radius < 0) throw Error(ErrorKind::InvalidArgument, n + ": radius must be at least 0, got " + std::to_string(radius));
+  const Shape out{g.n, int64_t{levels} * (2 * radius + 1) * (g.c + 1), g.h, g.w};
+  return addNode(OpKind::GeometryLookup, n, {geo.id, corr.id, disp.id}, GeometryLookupAttrs{levels, radius}, out);
 }
 
 void Graph::output(const std::string& name, TensorRef t) {

@@ -46,6 +46,8 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
       return planDisparityRegression(graph, n, options);
     case OpKind::AllPairsCorrelation:
       return planAllPairsCorrelation(graph, n, options);
+    case OpKind::GeometryLookup:
+      return planGeometryLookup(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -122,6 +124,11 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
       case OpKind::AllPairsCorrelation:
         values[n.output] = referenceAllPairsCorrelation(in(0), in(1));
         break;
+      case OpKind::GeometryLookup: {
+        const auto& a = std::get<GeometryLookupAttrs>(n.attrs);
+        values[n.output] = referenceGeometryLookup(in(0), in(1), in(2), a.levels, a.radius);
+        break;
+      }
     }
   }
   std::map<std::string, HostTensor> out;

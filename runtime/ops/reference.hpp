@@ -41,6 +41,10 @@ HostTensor referenceGwcVolume(const HostTensor& left, const HostTensor& right, i
 HostTensor referenceDisparityRegression(const HostTensor& logits);
 // out[n, x2, y, x1] = sum over c in order from 0 of L[n, c, y, x1] * R[n, c, y, x2].
 HostTensor referenceAllPairsCorrelation(const HostTensor& left, const HostTensor& right);
+// Builds both pyramids level by level as PyTorch's avg_pool1d does, then samples them
+// (Graph::geometryLookup gives the formulas).
+HostTensor referenceGeometryLookup(const HostTensor& geo, const HostTensor& corr, const HostTensor& disp, int levels,
+                                   int radius);
 
 // Runs a whole graph on the CPU with the references above.
 std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::map<std::string, HostTensor>& inputs);
