@@ -1,6 +1,7 @@
 // Kernel benchmark: GFLOPS from GPU timestamps for the GEMM shapes of a ViT-S block, the
 // 3x3 convolution that dominates IGEV, the transposed convolutions of DAv2 and IGEV and the
-// fused attention of DAv2-S and CogStereo's UG-SCA and IGEV's instance norms, each a one-node graph. The time of an
+// fused attention of DAv2-S and CogStereo's UG-SCA, IGEV's instance norms and its stereo ops (all-pairs
+// correlation, geometry lookup, gwc volume, disparity regression), each a one-node graph. The time of an
 // empty dispatch, measured the same way in the same run, is reported beside them
 // (uVkCompute's practice).
 //   cogstereo-bench-kernels [--device N|NAME] [--reps N] [--shared on|off] [--only TEXT]
@@ -148,6 +149,37 @@ int main(int argc, char** argv) {
       Graph g;
       g.output("y", g.instanceNorm(g.input("x", shape), 1e-5f, {Activation::LeakyReLU, 0.01f}));
       report(ctx, g, options, name, {{"x", random(shape, rng)}}, reps);
+    }
+
+    // IGEV's stereo ops at 480x640 (1/4 resolution 120x160): the all-pairs correlation (once per
+    // frame), the geometry lookup (32 times per frame), the gwc volume and the initial disparity.
+    const Shape features{1, 96, 120, 160};
+    Shape geoShape{1, 8, 120, 160}, logitsShape{1, 1, 120, 160};
+    geoShape.d = logitsShape.d = 48;
+    if (selected("all-pairs corr 96 ch @120x160")) {
+      Graph g;
+      g.output("c", g.allPairsCorrelation(g.input("l", features), g.input("r", features)));
+      report(ctx, g, options, "all-pairs corr 96 ch @120x160", {{"l", random(features, rng)}, {"r", random(features, rng)}}, reps);
+    }
+    if (selected("geometry lookup 8x48, L2 r4 @120x160")) {
+      Graph g;
+      const Shape corr{1, 160, 120, 160}, disp{1, 1, 120, 160};
+      g.output("f", g.geometryLookup(g.input("geo", geoShape), g.input("corr", corr), g.input("disp", disp), 2, 4));
+      HostTensor d = random(disp, rng);
+      for (float& v : d.data) v = (v + 1.0f) * 24.0f;  // 0..48, inside the volume as IGEV's are
+      report(ctx, g, options, "geometry lookup 8x48, L2 r4 @120x160",
+             {{"geo", random(geoShape, rng)}, {"corr", random(corr, rng)}, {"disp", d}}, reps);
+    }
+    if (selected("gwc volume 96 ch, 8 groups, D48 @120x160")) {
+      Graph g;
+      g.output("v", g.gwcVolume(g.input("l", features), g.input("r", features), 8, 48));
+      report(ctx, g, options, "gwc volume 96 ch, 8 groups, D48 @120x160",
+             {{"l", random(features, rng)}, {"r", random(features, rng)}}, reps);
+    }
+    if (selected("disparity regression D48 @120x160")) {
+      Graph g;
+      g.output("d", g.disparityRegression(g.input("logits", logitsShape)));
+      report(ctx, g, options, "disparity regression D48 @120x160", {{"logits", random(logitsShape, rng)}}, reps);
     }
 
     const AttentionCase attentionCases[] = {
