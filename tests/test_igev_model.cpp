@@ -58,11 +58,14 @@ void runGolden(const std::string& name) {
     const HostTensor r = stage(ref, "stage." + stageName, volumeShape(ref.find("stage." + stageName)->shape));
     checkStage(stageName, out.at(stageName), r, tol);
   };
+  // The feature nets' instance norms scale up the rounding of the convs before them (planes
+  // of small spread, seeded weights): measured up to 9e-6 of the range with Winograd, 5e-6
+  // without, so these stages get 3e-5; the later ones stay at 1e-5.
   for (const char* side : {"left", "right"}) {
-    for (int i = 0; i < 4; ++i) image(std::string("features_") + side + "." + std::to_string(i), 1e-5);
-    image(std::string("stem_2_") + side, 1e-5);
-    image(std::string("stem_4_") + side, 1e-5);
-    image(std::string("match_") + side, 1e-5);
+    for (int i = 0; i < 4; ++i) image(std::string("features_") + side + "." + std::to_string(i), 3e-5);
+    image(std::string("stem_2_") + side, 3e-5);
+    image(std::string("stem_4_") + side, 3e-5);
+    image(std::string("match_") + side, 3e-5);
   }
   volume("gwc_volume", 1e-5);
   volume("gwc_attended", 1e-5);
