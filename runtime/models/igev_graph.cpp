@@ -220,12 +220,13 @@ void buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int64_t h
   TensorRef maskFeat;
   for (int it = 0; it < options.iterations; ++it) {
     const std::string n = "iter" + std::to_string(it) + ".";
-    auto geo = g.geometryLookup(geoVolume, corr, disp, static_cast<int>(cfg.corrLevels), static_cast<int>(cfg.corrRadius),
-                                n + "geo_feat");
+    auto geo = g.geometryLookup(geoVolume, corr, disp, static_cast<int>(cfg.corrLevels),
+                                static_cast<int>(cfg.corrRadius), n + "geo_feat");
     if (it == 0) stage("geo_feat_0", geo);
     // gru16 (old net08), gru08 (new net16, old net04), motion, gru04 (new net08).
     const Shape s08 = g.shape(net[1]), s04 = g.shape(net[0]);
-    net[2] = b.convGru(net[2], context[2], {g.avgPool2d(net[1], 3, 2, 1, n + "pool_08")}, n + "gru16", "update_block.gru16", h, h);
+    net[2] = b.convGru(net[2], context[2], {g.avgPool2d(net[1], 3, 2, 1, n + "pool_08")}, n + "gru16",
+                       "update_block.gru16", h, h);
     net[1] = b.convGru(net[1], context[1],
                        {g.avgPool2d(net[0], 3, 2, 1, n + "pool_04"),
                         g.resize(net[2], s08.h, s08.w, ResizeMode::BilinearAlignCorners, n + "interp_16")},
