@@ -35,52 +35,40 @@ layout(push_constant) uniform Push {
   int groupsX;  // the dispatch is folded into 2-D when it exceeds the x limit
 } p;
 
-// Level `level` value k of the 4 groups whose level-0 values for depth z are at base + z * stride:
-// the pairwise tree written out per level, so that every value lives in a register.
-vec4 pooledGeo(int base, int stride, int k, int level) {
-  if (level == 0) return texelFetch(Geo, base + k * stride);
-  if (level == 1) {
-    const int z = base + 2 * k * stride;
-    precise vec4 pooled = (texelFetch(Geo, z) + texelFetch(Geo, z + stride)) * 0.5;
-    return pooled;
-  }
-  if (level == 2) {
-    const int z = base + 4 * k * stride;
-    precise vec4 a = (texelFetch(Geo, z) + texelFetch(Geo, z + stride)) * 0.5;
-    precise vec4 b = (texelFetch(Geo, z + 2 * stride) + texelFetch(Geo, z + 3 * stride)) * 0.5;
-    precise vec4 pooled = (a + b) * 0.5;
-    return pooled;
-  }
-  const int z = base + 8 * k * stride;
-  precise vec4 a = (texelFetch(Geo, z) + texelFetch(Geo, z + stride)) * 0.5;
-  precise vec4 b = (texelFetch(Geo, z + 2 * stride) + texelFetch(Geo, z + 3 * stride)) * 0.5;
-  precise vec4 c = (texelFetch(Geo, z + 4 * stride) + texelFetch(Geo, z + 5 * stride)) * 0.5;
-  precise vec4 e = (texelFetch(Geo, z + 6 * stride) + texelFetch(Geo, z + 7 * stride)) * 0.5;
-  precise vec4 ab = (a + b) * 0.5;
-  precise vec4 ce = (c + e) * 0.5;
-  precise vec4 pooled = (ab + ce) * 0.5;
+// One avg_pool1d(2, 2) step.
+float pair(float a, float b) {
+  precise float pooled = (a + b) * 0.5;
+  return pooled;
+}
+vec4 pair(vec4 a, vec4 b) {
+  precise vec4 pooled = (a + b) * 0.5;
   return pooled;
 }
 
-// Level `level` value k of a correlation row whose level-0 value x2 is lane x2 % 4 of texel
-// base + (x2 / 4) * stride. Up to level 2 the 2^level values share one texel.
-float pooledCorr(int base, int stride, int k, int level) {
-  if (level == 0) return texelFetch(Corr, base + (k >> 2) * stride)[k & 3];
-  if (level == 1) {
-    const vec4 t = texelFetch(Corr, base + (k >> 1) * stride);
-    const vec2 pair = (k & 1) == 0 ? t.xy : t.zw;
-    precise float pooled = (pair.x + pair.y) * 0.5;
-    return pooled;
-  }
-  if (level == 2) {
-    const vec4 t = texelFetch(Corr, base + k * stride);
-    precise float pooled = ((t.x + t.y) * 0.5 + (t.z + t.w) * 0.5) * 0.5;
-    return pooled;
-  }
-  const vec4 t = texelFetch(Corr, base + 2 * k * stride);
-  const vec4 u = texelFetch(Corr, base + (2 * k + 1) * stride);
-  precise float pooled = (((t.x + t.y) * 0.5 + (t.z + t.w) * 0.5) * 0.5 + ((u.x + u.y) * 0.5 + (u.z + u.w) * 0.5) * 0.5) * 0.5;
-  return pooled;
+// Level `level` value k of the 4 groups whose level-0 values for depth z are at base + z * stride:
+// the pairwise tree written out per level, so that every value lives in a register.
+vec4 pooledGeo(int base, int stride, int k, int level) {
+  const int z = base + (k << level) * stride;
+  if (level == 0) return texelFetch(Geo, z);
+  const vec4 a = pair(texelFetch(Geo, z), texelFetch(Geo, z + stride));
+  if (level == 1) return a;
+  const vec4 b = pair(texelFetch(Geo, z + 2 * stride), texelFetch(Geo, z + 3 * stride));
+  if (level == 2) return pair(a, b);
+  const vec4 c = pair(texelFetch(Geo, z + 4 * stride), texelFetch(Geo, z + 5 * stride));
+  const vec4 e = pair(texelFetch(Geo, z + 6 * stride), texelFetch(Geo, z + 7 * stride));
+  return pair(pair(a, b), pair(c, e));
+}
+
+// Taps read a window of WINDOW consecutive pooled values, each read once: tap j's floor lies
+// within one of floor(pos) + j (one fp32 rounding of pos + j), so with the window starting at
+// floor(pos) - R - 1, tap j's pair sits at window offset j, j + 1 or j + 2.
+const int WINDOW = TAPS + 3;
+const int MAX_VALUES = WINDOW << (LEVELS - 1);  // level-0 values behind the deepest window
+const int MAX_TEXELS = (MAX_VALUES + 6) / 4;     // texels holding them at any alignment
+
+// The clamp binds only where every tap reads outside the pyramid (then all are zero).
+int windowStart(float pos, int length) {
+  return int(clamp(floor(pos), -float(TAPS + 4), float(length + TAPS + 4))) - R - 1;
 }
 
 // floor(pos) as an int, clamped first so that a wild disparity stays defined (both taps read 0).
@@ -99,8 +87,10 @@ void main() {
   const float d = texelFetch(Disp, i).x;
   const int corrBase = n * p.w4s * plane + pixel;
 
-  // Every index below is a compile-time constant once the loops unroll, so the values stay in
-  // registers (a dynamically indexed array would live in memory on lavapipe).
+  // Every array index below is a compile-time constant once the loops unroll (loop bounds never
+  // depend on the level; guards do), so the values stay in registers: a dynamically indexed
+  // array would live in memory on lavapipe. Reads are unconditional at clamped indices, and a
+  // tap that falls outside the pyramid selects zero.
   float values[OUT4 * 4];
   [[unroll]] for (int k = OUT_VALUES; k < OUT4 * 4; ++k) values[k] = 0.0;  // padding lanes
 
@@ -110,16 +100,24 @@ void main() {
     precise const float dl = d * inv;
     const int geoLength = p.D >> level, corrLength = p.W >> level;
 
+    const int geoStart = windowStart(dl, geoLength);
+    vec4 geoWindow[G4 * WINDOW];
+    [[unroll]] for (int g4 = 0; g4 < G4; ++g4) {
+      const int base = (n * G4 + g4) * p.D * plane + pixel;
+      [[unroll]] for (int m = 0; m < WINDOW; ++m)
+        geoWindow[g4 * WINDOW + m] = pooledGeo(base, plane, clamp(geoStart + m, 0, geoLength - 1), level);
+    }
     [[unroll]] for (int tap = 0; tap < TAPS; ++tap) {
       precise const float pos = dl + float(tap - R);
       const float l = floor(pos);
       precise const float f = pos - l;
       const int k = tapIndex(l, geoLength);
       const bool in0 = k >= 0 && k < geoLength, in1 = k + 1 >= 0 && k + 1 < geoLength;
+      const int shift = k - (geoStart + 1 + tap);  // -1, 0 or 1 wherever in0 or in1
       [[unroll]] for (int g4 = 0; g4 < G4; ++g4) {
-        const int base = (n * G4 + g4) * p.D * plane + pixel;
-        const vec4 read0 = pooledGeo(base, plane, in0 ? k : 0, level);
-        const vec4 read1 = pooledGeo(base, plane, in1 ? k + 1 : 0, level);
+        const int w = g4 * WINDOW + tap;
+        const vec4 read0 = shift < 0 ? geoWindow[w] : shift == 0 ? geoWindow[w + 1] : geoWindow[w + 2];
+        const vec4 read1 = shift < 0 ? geoWindow[w + 1] : shift == 0 ? geoWindow[w + 2] : geoWindow[w + 3];
         const vec4 v0 = in0 ? read0 : vec4(0.0);
         const vec4 v1 = in1 ? read1 : vec4(0.0);
         precise const vec4 blended = v0 * (1.0 - f) + v1 * f;
@@ -128,15 +126,50 @@ void main() {
       }
     }
 
+    // The correlation packs 4 x2 per texel: the window's level-0 values are whole texels,
+    // shifted by the window's alignment (0 to 3 lanes at level 0, 0 or 2 at level 1, none deeper).
     precise const float xl = float(x) * inv - dl;
+    const int corrStart = windowStart(xl, corrLength);
+    const int first = corrStart * (1 << level);  // level-0 x2 of the window's first value
+    const int firstTexel = first >> 2, align = first & 3;
+    const int count = WINDOW << level;
+    const int texels = (count + (level >= 2 ? 0 : 3) + 3) / 4;
+    float lanes[MAX_TEXELS * 4];
+    [[unroll]] for (int t = 0; t < MAX_TEXELS; ++t) {
+      if (t < texels) {
+        const vec4 v = texelFetch(Corr, corrBase + clamp(firstTexel + t, 0, p.w4s - 1) * plane);
+        [[unroll]] for (int lane = 0; lane < 4; ++lane) lanes[4 * t + lane] = v[lane];
+      }
+    }
+    float level0[MAX_VALUES];
+    [[unroll]] for (int q = 0; q < MAX_VALUES; ++q) {
+      if (q < count) {
+        float v = lanes[q];
+        [[unroll]] for (int a = 1; a < 4; ++a)
+          if (level == 0 || (level == 1 && a == 2)) v = align == a ? lanes[q + a] : v;
+        level0[q] = v;
+      }
+    }
+    float corrWindow[WINDOW];
+    [[unroll]] for (int m = 0; m < WINDOW; ++m) {
+      const int b = m << level;
+      if (level == 0) corrWindow[m] = level0[b];
+      else if (level == 1) corrWindow[m] = pair(level0[b], level0[b + 1]);
+      else if (level == 2)
+        corrWindow[m] = pair(pair(level0[b], level0[b + 1]), pair(level0[b + 2], level0[b + 3]));
+      else
+        corrWindow[m] = pair(pair(pair(level0[b], level0[b + 1]), pair(level0[b + 2], level0[b + 3])),
+                             pair(pair(level0[b + 4], level0[b + 5]), pair(level0[b + 6], level0[b + 7])));
+    }
     [[unroll]] for (int tap = 0; tap < TAPS; ++tap) {
       precise const float pos = xl + float(tap - R);
       const float l = floor(pos);
       precise const float f = pos - l;
       const int k = tapIndex(l, corrLength);
       const bool in0 = k >= 0 && k < corrLength, in1 = k + 1 >= 0 && k + 1 < corrLength;
-      const float read0 = pooledCorr(corrBase, plane, in0 ? k : 0, level);
-      const float read1 = pooledCorr(corrBase, plane, in1 ? k + 1 : 0, level);
+      const int shift = k - (corrStart + 1 + tap);
+      const float read0 = shift < 0 ? corrWindow[tap] : shift == 0 ? corrWindow[tap + 1] : corrWindow[tap + 2];
+      const float read1 = shift < 0 ? corrWindow[tap + 1] : shift == 0 ? corrWindow[tap + 2] : corrWindow[tap + 3];
       const float v0 = in0 ? read0 : 0.0;
       const float v1 = in1 ? read1 : 0.0;
       precise const float blended = v0 * (1.0 - f) + v1 * f;
