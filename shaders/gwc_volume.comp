@@ -9,10 +9,17 @@
 // Texels past the input's channels read as zero, and so do its padding lanes, which makes the
 // output's padding lanes (groups past the last) 0 / CPG = 0 with no masking.
 #extension GL_EXT_control_flow_attributes : require
+//
+// Each invocation computes a block of XPI consecutive x by DPI consecutive disparities, which
+// needs the right features at only XPI + DPI - 1 positions: each right texel is read once for
+// up to DPI outputs instead of once per output (texel reads are what this kernel costs).
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int CPG = 12;  // channels per group
 layout(constant_id = 2) const int DPI = 8;   // disparities per invocation
+layout(constant_id = 3) const int XPI = 4;   // consecutive x per invocation
+
+const int SPAN = XPI + DPI - 1;  // right positions x - z that a block reads
 
 layout(binding = 0) uniform samplerBuffer L;
 layout(binding = 1) uniform samplerBuffer R;
@@ -24,51 +31,60 @@ layout(push_constant) uniform Push {
   int chunks;    // ceil(D / DPI)
   int g4s, c4s;  // texels of groups (output) and of channels (input)
   int groupsX;   // the dispatch is folded into 2-D when it exceeds the x limit
+  int xBlocks;   // ceil(W / XPI)
 } p;
 
 void main() {
   const int i = (int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x)) * int(gl_WorkGroupSize.x) +
                 int(gl_LocalInvocationID.x);
   if (i >= p.total) return;
-  // x fastest, so neighbouring invocations write neighbouring texels.
-  const int x = i % p.W;
-  int t = i / p.W;
+  // x blocks fastest, so neighbouring invocations write neighbouring texels.
+  const int x0 = (i % p.xBlocks) * XPI;
+  int t = i / p.xBlocks;
   const int y = t % p.H;
   t /= p.H;
-  const int chunk = t % p.chunks;
+  const int z0 = (t % p.chunks) * DPI;
   t /= p.chunks;
   const int g4 = t % p.g4s;
   const int n = t / p.g4s;
   const int plane = p.H * p.W;
-
   const int row = n * p.c4s * plane + y * p.W;
-  vec4 l[CPG];
+  const int first = x0 - z0 - (DPI - 1);  // right position of span entry 0
+
+  // Summed texel by texel of the group span, in channel order for every output. Each sum
+  // starts from its first product, not from 0 + it, so that a -0 stays -0 whichever way a
+  // compiler treats 0 + x. Reads are unconditional at clamped positions; the values at
+  // positions outside the row only reach outputs that are x < z zeros or not written.
+  vec4 sum[XPI * DPI];
   [[unroll]] for (int k = 0; k < CPG; ++k) {
     const int c4 = g4 * CPG + k;
-    l[k] = c4 < p.c4s ? texelFetch(L, row + c4 * plane + x) : vec4(0.0);
-  }
-
-  const int z0 = chunk * DPI;
-  const int outBase = (n * p.g4s + g4) * p.D * plane + y * p.W + x;
-  for (int z = z0; z < min(z0 + DPI, p.D); ++z) {
-    vec4 r = vec4(0.0);
-    if (x >= z) {
-      vec4 sum = vec4(0.0);
-      [[unroll]] for (int k = 0; k < CPG; ++k) {
-        const int c4 = g4 * CPG + k;
-        const vec4 rt = c4 < p.c4s ? texelFetch(R, row + c4 * plane + x - z) : vec4(0.0);
-        // Local channel j = 4k + lane belongs to lane j / CPG of the output texel. Each sum
-        // starts from its first product, not from 0 + it, so that a -0 stays -0 whichever way
-        // a compiler treats 0 + x.
+    const bool present = c4 < p.c4s;  // texels past the input's channels read as zero
+    const int texel = row + min(c4, p.c4s - 1) * plane;
+    vec4 l[XPI];
+    [[unroll]] for (int a = 0; a < XPI; ++a) {
+      const vec4 read = texelFetch(L, texel + min(x0 + a, p.W - 1));
+      l[a] = present ? read : vec4(0.0);
+    }
+    vec4 r[SPAN];
+    [[unroll]] for (int m = 0; m < SPAN; ++m) {
+      const vec4 read = texelFetch(R, texel + clamp(first + m, 0, p.W - 1));
+      r[m] = present ? read : vec4(0.0);
+    }
+    // Local channel j = 4k + lane belongs to lane j / CPG of the output texel.
+    [[unroll]] for (int a = 0; a < XPI; ++a)
+      [[unroll]] for (int b = 0; b < DPI; ++b)
         [[unroll]] for (int lane = 0; lane < 4; ++lane) {
           const int j = 4 * k + lane;
-          const float product = l[k][lane] * rt[lane];
-          if (j % CPG == 0) sum[j / CPG] = product;
-          else sum[j / CPG] += product;
+          const float product = l[a][lane] * r[a - b + DPI - 1][lane];
+          if (j % CPG == 0) sum[a * DPI + b][j / CPG] = product;
+          else sum[a * DPI + b][j / CPG] += product;
         }
-      }
-      r = sum / float(CPG);
-    }
-    v[outBase + z * plane] = r;
   }
+
+  const int outBase = (n * p.g4s + g4) * p.D * plane + y * p.W;
+  [[unroll]] for (int a = 0; a < XPI; ++a)
+    [[unroll]] for (int b = 0; b < DPI; ++b) {
+      const int x = x0 + a, z = z0 + b;
+      if (x < p.W && z < p.D) v[outBase + z * plane + x] = x >= z ? sum[a * DPI + b] / float(CPG) : vec4(0.0);
+    }
 }

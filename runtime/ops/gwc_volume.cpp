@@ -1,6 +1,6 @@
-// Group-wise correlation volume (shaders/gwc_volume.comp). The volume is written once and
-// read many times, so the kernel is shaped around the writes: one invocation per output texel
-// column (n, 4 groups, y, x) and a run of disparities, holding its left features in registers.
+// Group-wise correlation volume (shaders/gwc_volume.comp). One invocation per block of output
+// texels (n, 4 groups, y) x 4 consecutive x x 8 disparities: the block reads the right
+// features at 11 positions instead of 32, and the texel reads are what the kernel costs.
 #include <algorithm>
 
 #include "ops/dispatch_limits.hpp"
@@ -11,9 +11,12 @@ namespace cogstereo::ops {
 
 namespace {
 constexpr uint32_t kLocalSize = 64;
-// Disparities per invocation: enough reuse of the left texels, and still 2 x 6 x 19,200
-// invocations for IGEV's 8 groups x 48 disparities at 120x160.
+// Disparities and consecutive x per invocation: a block reads the right features at
+// x + d - 1 positions. 4 x 8 measured as fast as 8 x 8, 4 x 16 and 8 x 16 on lavapipe (all
+// 12-14 ms at IGEV's size, where the stores alone take about 11), with the fewest registers;
+// still 2 x 6 x 4,800 invocations for 8 groups x 48 disparities at 120x160.
 constexpr int64_t kDisparitiesPerInvocation = 8;
+constexpr int64_t kXPerInvocation = 4;
 }  // namespace
 
 NodeKernels planGwcVolume(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
@@ -24,12 +27,14 @@ NodeKernels planGwcVolume(const Graph& graph, const Graph::Node& node, const Pla
   checkIndexRange(node.name, "output volume", packedTexels(out));
   const int64_t perGroup = in.c / attrs.groups;
   const int64_t chunks = ceilDiv(attrs.disparities, kDisparitiesPerInvocation);
-  const int64_t invocations = out.n * channels4(out) * chunks * out.h * out.w;
+  const int64_t xBlocks = ceilDiv(out.w, kXPerInvocation);
+  const int64_t invocations = out.n * channels4(out) * chunks * out.h * xBlocks;
   checkIndexRange(node.name, "invocation grid", invocations);
 
   KernelDispatch d;
   d.pipeline.shader = "gwc_volume";
-  d.pipeline.spec = {kLocalSize, static_cast<uint32_t>(perGroup), static_cast<uint32_t>(kDisparitiesPerInvocation)};
+  d.pipeline.spec = {kLocalSize, static_cast<uint32_t>(perGroup), static_cast<uint32_t>(kDisparitiesPerInvocation),
+                     static_cast<uint32_t>(kXPerInvocation)};
   d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
   d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
                 {KernelBinding::Source::Tensor, node.inputs[1], false},
@@ -37,7 +42,7 @@ NodeKernels planGwcVolume(const Graph& graph, const Graph::Node& node, const Pla
   foldGroups(ceilDiv(invocations, kLocalSize), *options.device, d.groups, node.name);
   d.push = {static_cast<uint32_t>(invocations), static_cast<uint32_t>(in.w),           static_cast<uint32_t>(in.h),
             static_cast<uint32_t>(attrs.disparities), static_cast<uint32_t>(chunks),   static_cast<uint32_t>(channels4(out)),
-            static_cast<uint32_t>(channels4(in)),     d.groups[0]};
+            static_cast<uint32_t>(channels4(in)),     d.groups[0],                     static_cast<uint32_t>(xBlocks)};
   d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
 
   NodeKernels k;
