@@ -1,7 +1,7 @@
 // IGEV-Stereo on the device: whole-model time, time per stage and the five slowest nodes, and
 // the device memory it holds, with seeded weights of the sceneflow configuration (speed does
 // not depend on the values).
-//   cogstereo-bench-igev [--height 480 --width 640] [--iters 32] [--reps 1] [--device N|NAME]
+//   cogstereo-bench-igev [--height 480 --width 640] [--iters 32] [--reps 1] [--top 5] [--device N|NAME]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -42,7 +42,7 @@ std::string stageOf(const std::string& node) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int height = 480, width = 640, iters = 32, reps = 1;
+  int height = 480, width = 640, iters = 32, reps = 1, topNodes = 5;
   ContextOptions ctxOptions;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
     else if (a == "--width") width = std::stoi(v);
     else if (a == "--iters") iters = std::stoi(v);
     else if (a == "--reps") reps = std::max(1, std::stoi(v));
+    else if (a == "--top") topNodes = std::max(0, std::stoi(v));
     else if (a == "--device") ctxOptions.device = v;
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
@@ -98,8 +99,8 @@ int main(int argc, char** argv) {
     std::vector<std::pair<double, std::string>> top;
     for (const auto& [name, ms] : nodeMs) top.emplace_back(ms, name);
     std::sort(top.rbegin(), top.rend());
-    std::printf("five slowest nodes:\n");
-    for (size_t i = 0; i < std::min<size_t>(5, top.size()); ++i) std::printf("  %9.1f ms  %s\n", top[i].first, top[i].second.c_str());
+    std::printf("%d slowest nodes:\n", topNodes);
+    for (size_t i = 0; i < std::min<size_t>(topNodes, top.size()); ++i) std::printf("  %9.1f ms  %s\n", top[i].first, top[i].second.c_str());
     std::filesystem::remove(weights);
   } catch (const Error& e) {
     std::fprintf(stderr, "cogstereo-bench-igev: %s\n", e.what());

@@ -139,3 +139,22 @@ TEST_CASE("marks split the run into submissions, report progress in order and ch
   g.mark("first");
   CHECK_THROWS_WITH(g.mark("second"), "mark 'second': no node since mark 'first'");
 }
+
+TEST_CASE("nodes that prepare the same weights share one copy on the device") {
+  // A loop unrolled into nodes, as IGEV's GRU iterations are: one weight constant, 6 convs.
+  auto chain = [](int layers) {
+    Graph g;
+    TensorRef t = g.input("x", {1, 32, 12, 12});
+    auto w = g.constant("w", randomTensor({32, 32, 3, 3}, 7, -0.1f, 0.1f));
+    for (int i = 0; i < layers; ++i) t = g.conv2d(t, w, std::nullopt, {.padH = 1, .padW = 1}, {Activation::Tanh});
+    g.output("y", t);
+    return g;
+  };
+  Executor one(context(), chain(1)), six(context(), chain(6));
+  CHECK(six.weightBytes() == one.weightBytes());
+  const HostTensor in = randomTensor({1, 32, 12, 12}, 8);
+  const Graph g = chain(6);
+  const Comparison cmp = compare(six.run({{"x", in}}).at("y"), cogstereo::ops::referenceRun(g, {{"x", in}}).at("y"),
+                                 {1e-4, 1e-4});
+  CHECK_MESSAGE(cmp.violations == 0, cmp.str());
+}

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstring>
 #include <set>
+#include <unordered_map>
 
 #include "cogstereo/error.hpp"
 #include "graph/memory_plan.hpp"
@@ -20,6 +21,17 @@ namespace cogstereo {
 
 namespace {
 uint64_t alignUp(uint64_t v, uint64_t a) { return (v + a - 1) / a * a; }
+
+// FNV-1a over the words of a blob: a cheap key for finding identical prepared constants.
+uint64_t hashWords(const std::vector<float>& data) {
+  uint64_t h = 1469598103934665603ull;
+  for (float f : data) {
+    uint32_t w;
+    std::memcpy(&w, &f, sizeof(w));
+    h = (h ^ w) * 1099511628211ull;
+  }
+  return h;
+}
 std::string mib(uint64_t b) { return std::to_string(b >> 20) + " MiB"; }
 
 struct IoSlot {
@@ -219,21 +231,30 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   popt.useSharedMemory = options.useSharedMemory.value_or(ctx.info.preferSharedMemory());
   popt.winograd = options.winograd;
   popt.maxScratchBytes = options.maxArenaBytes;
+  // 2. Constants: graph constants that kernels bind directly (NC4HW4) and prepared blobs, in one
+  // range. Prepared blobs are kept once per content: a loop such as IGEV's 32 GRU iterations has
+  // a node per iteration, each preparing the same weights.
   std::vector<ops::NodeKernels> kernels;
-  for (size_t i = 0; i < nodes.size(); ++i) {
-    kernels.push_back(ops::planNode(graph, static_cast<int>(i), popt));
-    nodeFlops.push_back(kernels.back().flops);
-  }
-
-  // 2. Constants: graph constants that kernels bind directly (NC4HW4) and prepared blobs, in one range.
   std::vector<std::vector<float>> blobs;
+  std::unordered_multimap<uint64_t, size_t> blobByHash;
+  auto addPrepared = [&](std::vector<float>&& data) {
+    const uint64_t hash = hashWords(data);
+    const auto [first, last] = blobByHash.equal_range(hash);
+    for (auto it = first; it != last; ++it)
+      if (blobs[it->second].size() == data.size() &&
+          std::memcmp(blobs[it->second].data(), data.data(), data.size() * sizeof(float)) == 0)
+        return it->second;
+    blobByHash.emplace(hash, blobs.size());
+    blobs.push_back(std::move(data));
+    return blobs.size() - 1;
+  };
   std::map<int, size_t> constantBlob;                // graph tensor -> blob
   std::vector<std::vector<size_t>> preparedBlob(nodes.size());  // node, prepared index -> blob
   for (size_t i = 0; i < nodes.size(); ++i) {
-    for (auto& p : kernels[i].prepared) {
-      preparedBlob[i].push_back(blobs.size());
-      blobs.push_back(std::move(p));
-    }
+    kernels.push_back(ops::planNode(graph, static_cast<int>(i), popt));
+    nodeFlops.push_back(kernels.back().flops);
+    for (auto& p : kernels[i].prepared) preparedBlob[i].push_back(addPrepared(std::move(p)));
+    kernels[i].prepared.clear();
     for (const auto& d : kernels[i].dispatches)
       for (const auto& b : d.bindings)
         if (b.source == ops::KernelBinding::Source::Tensor && tensors[b.index].kind == TensorKind::Constant &&
