@@ -43,6 +43,7 @@ struct IoSlot {
 
 struct Step {
   int node = -1;
+  bool copy = false;  // a buffer copy from reads[0] to writes[0], no pipeline
   const vk::Pipeline* pipeline = nullptr;
   VkDescriptorSet set = VK_NULL_HANDLE;
   std::vector<uint32_t> push;
@@ -282,7 +283,8 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
     for (const auto& d : kernels[i].dispatches) {
       Step s;
       s.node = static_cast<int>(i);
-      for (size_t b = 0; b < d.bindings.size(); ++b) {
+      s.copy = d.copy;
+      for (size_t b = 0; b < d.bindings.size() && !d.copy; ++b) {
         const auto& kb = d.bindings[b];
         using Source = ops::KernelBinding::Source;
         const uint64_t bytes = kb.byteSize                    ? kb.byteSize
@@ -325,6 +327,22 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   for (size_t i = 0; i < nodes.size(); ++i)
     for (auto& d : kernels[i].dispatches) {
       Step& s = steps[stepIndex++];
+      auto rangeOf = [&](const ops::KernelBinding& kb) {
+        using Source = ops::KernelBinding::Source;
+        vk::BufferRange r = kb.source == Source::Tensor    ? tensorRange[kb.index]
+                            : kb.source == Source::Scratch ? scratchRange[i][kb.index]
+                                                           : blobRange(preparedBlob[i][kb.index]);
+        if (kb.byteSize) {
+          r.offset += kb.byteOffset;
+          r.size = kb.byteSize;
+        }
+        return r;
+      };
+      if (d.copy) {
+        s.reads = {rangeOf(d.bindings.at(0))};
+        s.writes = {rangeOf(d.bindings.at(1))};
+        continue;
+      }
       s.pipeline = &ctx.pipelines->get(d.pipeline);
       pipelines.insert(s.pipeline);
       s.push = d.push;
@@ -339,14 +357,7 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
       std::vector<VkBufferView> viewInfo(d.bindings.size());
       for (size_t b = 0; b < d.bindings.size(); ++b) {
         const auto& kb = d.bindings[b];
-        using Source = ops::KernelBinding::Source;
-        vk::BufferRange r = kb.source == Source::Tensor    ? tensorRange[kb.index]
-                            : kb.source == Source::Scratch ? scratchRange[i][kb.index]
-                                                           : blobRange(preparedBlob[i][kb.index]);
-        if (kb.byteSize) {
-          r.offset += kb.byteOffset;
-          r.size = kb.byteSize;
-        }
+        const vk::BufferRange r = rangeOf(kb);
         (kb.write ? s.writes : s.reads).push_back(r);
         writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         writes[b].dstSet = s.set;
@@ -395,7 +406,7 @@ void Executor::Impl::warmUp() {
   vk::Recorder rec(cmds[0]);
   rec.begin();
   for (const Step& s : steps) {
-    if (!seen.insert(s.pipeline).second) continue;
+    if (s.copy || !seen.insert(s.pipeline).second) continue;
     const uint32_t one[3] = {1, 1, 1};
     rec.dispatch(*s.pipeline, s.set, s.push.data(), one, s.reads, s.writes);
   }
@@ -423,7 +434,10 @@ void Executor::Impl::record() {
     }
     for (; step < steps.size() && static_cast<size_t>(steps[step].node) < segmentEnd[seg]; ++step) {
       const Step& s = steps[step];
-      rec.dispatch(*s.pipeline, s.set, s.push.data(), s.groups, s.reads, s.writes);
+      if (s.copy)
+        rec.copy(s.reads[0], s.writes[0]);
+      else
+        rec.dispatch(*s.pipeline, s.set, s.push.data(), s.groups, s.reads, s.writes);
       const bool lastOfNode = step + 1 == steps.size() || steps[step + 1].node != s.node;
       if (queries && lastOfNode) rec.timestamp(queries, static_cast<uint32_t>(s.node + 1));
     }

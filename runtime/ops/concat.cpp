@@ -1,5 +1,6 @@
-// Concatenation along channels (shaders/concat.comp): one gather kernel over the output, so a
-// texel whose lanes come from two inputs (channel counts not multiples of 4) has one writer.
+// Concatenation along channels: buffer copies when the inputs fill whole texels, else one gather
+// kernel over the output (shaders/concat.comp), so that a texel whose lanes come from two inputs
+// (channel counts not multiples of 4) has one writer.
 #include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
@@ -19,6 +20,31 @@ NodeKernels planConcat(const Graph& graph, const Graph::Node& node, const PlanOp
   if (count > Graph::kConcatMaxInputs)
     throw Error(ErrorKind::Unsupported, node.name + ": " + std::to_string(count) + " inputs; the kernel takes at most " +
                                             std::to_string(Graph::kConcatMaxInputs));
+
+  // When every input but the last fills whole texels, each input's texels land unchanged in the
+  // output (the last one's zero padding lanes become the output's): one buffer copy per input
+  // and batch, several times faster than the gather kernel on lavapipe.
+  bool texelAligned = true;
+  for (size_t k = 0; k + 1 < count; ++k) texelAligned = texelAligned && graph.tensors()[node.inputs[k]].shape.c % 4 == 0;
+  if (texelAligned) {
+    NodeKernels k;
+    const uint64_t plane = static_cast<uint64_t>(out.d * out.h * out.w) * 16;  // bytes of one channel texel plane
+    uint64_t c4Offset = 0;
+    for (const int id : node.inputs) {
+      const uint64_t inC4 = static_cast<uint64_t>(channels4(graph.tensors()[id].shape));
+      for (int64_t n = 0; n < out.n; ++n) {
+        KernelDispatch d;
+        d.copy = true;
+        const uint64_t bytes = inC4 * plane;
+        d.bindings = {{KernelBinding::Source::Tensor, id, false, static_cast<uint64_t>(n) * bytes, bytes},
+                      {KernelBinding::Source::Tensor, node.output, true,
+                       (static_cast<uint64_t>(n) * static_cast<uint64_t>(channels4(out)) + c4Offset) * plane, bytes}};
+        k.dispatches.push_back(std::move(d));
+      }
+      c4Offset += inC4;
+    }
+    return k;
+  }
 
   KernelDispatch d;
   d.pipeline.shader = "concat";

@@ -39,6 +39,9 @@ struct KernelBinding {
 };
 
 struct KernelDispatch {
+  // A buffer copy instead of a kernel: bindings[0] (read) to bindings[1] (write), same size;
+  // the pipeline, push constants and groups are unused. Concat is mostly copies.
+  bool copy = false;
   vk::PipelineDesc pipeline;
   std::vector<uint32_t> push;  // push-constant words
   std::vector<KernelBinding> bindings;
