@@ -1,6 +1,6 @@
-// IGEV-Stereo on the device: whole-model time, time per stage and the five slowest nodes, and
-// the device memory it holds, with seeded weights of the sceneflow configuration (speed does
-// not depend on the values).
+// IGEV-Stereo on the device: whole-model time (after one warm-up run), time per stage, the
+// slowest nodes and the device memory it holds, with seeded weights of the sceneflow
+// configuration (speed does not depend on the values).
 //   cogstereo-bench-igev [--height 480 --width 640] [--iters 32] [--reps 1] [--top 5] [--device N|NAME]
 #include <algorithm>
 #include <chrono>
@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
       right.bgr[i] = static_cast<unsigned char>(((i + 7) * 2654435761u) >> 24);
     }
 
+    net.run(left, right);  // warm-up, as bench/igev_pytorch.py does: first-touch of the arenas
     std::vector<double> wall;
     std::map<std::string, double> nodeMs, stageMs;  // averaged over runs
     double gflop = 0;

@@ -12,7 +12,7 @@ namespace cogstereo::cli {
 
 int stereoCommand(int argc, char** argv) {
   Args args("stereo", "Disparity (full-resolution pixels) of the left image of a rectified stereo pair.");
-  args.option("model", "NAME", "the network: igev (the CogStereo pipeline is not built yet)")
+  args.option("model", "NAME", "the network: igev (CogStereo itself comes later)")
       .option("left", "L", "the left image (PNG, JPEG, PPM/PGM, 8 or 16 bit, grey or colour)", true)
       .option("right", "R", "the right image, the same size as the left", true)
       .option("weights", "W.safetensors", "a converted igev file (weights/convert.py)", true)
