@@ -61,6 +61,10 @@ class WeightStore {
   std::unique_ptr<Impl> impl_;
 };
 
+// A PyTorch weight shape as a HostTensor shape: [O, I, KH, KW] -> {O, I, KH, KW}; a 3-D conv's
+// [O, I, KD, KH, KW] -> {O, I, KH, KW} with depth KD (the same memory order); [C] -> {C, 1, 1, 1}.
+Shape weightTensorShape(const std::vector<int64_t>& pytorchShape);
+
 // conv followed by eval-mode BatchNorm, as one conv: y = (conv(x) + b) * a + beta with
 // a = gamma / sqrt(var + eps), beta = shift - mean * a. Weight {Cout, Cin/g, KH, KW}.
 struct FoldedConv {

@@ -5,19 +5,6 @@ namespace cogstereo::models {
 namespace {
 constexpr float kBatchNormEps = 1e-5f;
 constexpr float kInstanceNormEps = 1e-5f;
-
-Shape tensorShape(const std::vector<int64_t>& s) {  // [O, I, (D,) H, W] as a HostTensor shape
-  Shape t{s.at(0), s.size() > 1 ? s[1] : 1, 1, 1};
-  if (s.size() == 5) {
-    t.d = s[2];
-    t.h = s[3];
-    t.w = s[4];
-  } else {
-    if (s.size() > 2) t.h = s[2];
-    if (s.size() > 3) t.w = s[3];
-  }
-  return t;
-}
 }  // namespace
 
 TensorRef IgevBuilder::cached(const std::string& key, HostTensor value) {
@@ -28,7 +15,7 @@ TensorRef IgevBuilder::cached(const std::string& key, HostTensor value) {
 
 TensorRef IgevBuilder::weight(const std::string& key, const std::vector<int64_t>& shape) {
   if (auto it = constants_.find(key); it != constants_.end()) return it->second;
-  return cached(key, HostTensor(tensorShape(shape), read(key, shape)));
+  return cached(key, HostTensor(weightTensorShape(shape), read(key, shape)));
 }
 
 TensorRef IgevBuilder::vec(const std::string& key, int64_t n) {

@@ -8,8 +8,19 @@ namespace cogstereo {
 
 namespace {
 
-// The weight's shape as a HostTensor shape: [O, I, KH, KW] -> {O, I, KH, KW}; a 3-D conv's
-// [O, I, KD, KH, KW] -> {O, I, KH, KW} with depth KD (the same memory order).
+FoldedConv fold(const WeightStore& store, const std::string& conv, const std::string& bn,
+                const std::vector<int64_t>& weightShape, float eps, int outAxis) {
+  const std::vector<int64_t> vec{weightShape.at(outAxis)};
+  BatchNormValues v{store.floats(bn + ".weight", vec), store.floats(bn + ".bias", vec),
+                    store.floats(bn + ".running_mean", vec), store.floats(bn + ".running_var", vec)};
+  std::vector<float> bias;
+  if (store.find(conv + ".bias")) bias = store.floats(conv + ".bias", vec);
+  return foldBatchNormValues(store.floats(conv + ".weight", weightShape), weightShape, std::move(bias), v, eps,
+                             outAxis);
+}
+
+}  // namespace
+
 Shape weightTensorShape(const std::vector<int64_t>& s) {
   Shape ws{s.at(0), 1, 1, 1};
   if (s.size() > 1) ws.c = s[1];
@@ -23,19 +34,6 @@ Shape weightTensorShape(const std::vector<int64_t>& s) {
   }
   return ws;
 }
-
-FoldedConv fold(const WeightStore& store, const std::string& conv, const std::string& bn,
-                const std::vector<int64_t>& weightShape, float eps, int outAxis) {
-  const std::vector<int64_t> vec{weightShape.at(outAxis)};
-  BatchNormValues v{store.floats(bn + ".weight", vec), store.floats(bn + ".bias", vec),
-                    store.floats(bn + ".running_mean", vec), store.floats(bn + ".running_var", vec)};
-  std::vector<float> bias;
-  if (store.find(conv + ".bias")) bias = store.floats(conv + ".bias", vec);
-  return foldBatchNormValues(store.floats(conv + ".weight", weightShape), weightShape, std::move(bias), v, eps,
-                             outAxis);
-}
-
-}  // namespace
 
 FoldedConv foldBatchNormValues(std::vector<float> w, const std::vector<int64_t>& weightShape, std::vector<float> b,
                                const BatchNormValues& bn, float eps, int outAxis) {
