@@ -104,10 +104,14 @@ TEST_CASE("the IGEV key list derived from the builder is exactly the reference's
     CAPTURE(name);
     const Golden golden = loadGolden(name, "igev");
     const WeightStore weights(golden.weightsPath);
-    const auto expected = IgevConfig::fromWeights(weights).expectedWeights();
+    const IgevConfig cfg = IgevConfig::fromWeights(weights);
+    const auto expected = cfg.expectedWeights();
     CHECK(expected.size() == weights.tensors().size());
     CHECK(weights.validate(expected).empty());
+    // The built-in config is the one weights/convert.py writes for this model.
+    CHECK(IgevConfig::builtin(cfg.name).toJson() == golden.store.metadataValue("config"));
   }
+  CHECK_THROWS_WITH(IgevConfig::builtin("igev-huge"), "unknown IGEV model 'igev-huge'; known: igev, igev-tiny");
 }
 
 TEST_CASE("IGEV tiny matches the reference stage by stage") { runGolden("igev-tiny_64x96"); }
