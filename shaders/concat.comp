@@ -14,9 +14,10 @@ layout(binding = 3) uniform samplerBuffer X3;
 layout(binding = 4) writeonly buffer Y { vec4 y[]; };
 
 layout(push_constant) uniform Push {
-  int total;  // output texels
-  int plane;  // h * w
+  int total;  // output texels this dispatch writes, from texel `first` on
+  int plane;  // d * h * w
   int c4;     // output channel texels
+  int first;  // the planner copies the planes that need no gathering and dispatches the rest
   ivec4 end;  // exclusive end channel of each input; unused inputs repeat the last end
   ivec4 inC4;  // channel texels of each input
   int groupsX;  // the dispatch is folded into 2-D when it exceeds the x limit
@@ -38,8 +39,9 @@ void main() {
   const int first = group * groupSize * PER_INVOCATION + int(gl_LocalInvocationID.x);
   const int channels = p.end.w;
   for (int k = 0; k < PER_INVOCATION; ++k) {
-    const int i = first + k * groupSize;
-    if (i >= p.total) return;
+    const int j = first + k * groupSize;
+    if (j >= p.total) return;
+    const int i = p.first + j;
     const int pixel = i % p.plane;
     const int nc4 = i / p.plane;
     const int n = nc4 / p.c4, c0 = 4 * (nc4 - n * p.c4);

@@ -1,6 +1,10 @@
-// Concatenation along channels: buffer copies when the inputs fill whole texels, else one gather
-// kernel over the output (shaders/concat.comp), so that a texel whose lanes come from two inputs
-// (channel counts not multiples of 4) has one writer.
+// Concatenation along channels. An output texel plane (4 channels over the whole image) whose
+// lanes all come from one input at a texel-aligned offset is that input's plane unchanged (a
+// last input's zero padding lanes become the output's), so it is a buffer copy, several times
+// faster than a kernel on lavapipe. Only planes that mix inputs (channel counts not multiples
+// of 4) go through the gather kernel (shaders/concat.comp), so each texel has one writer.
+#include <algorithm>
+
 #include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
@@ -11,6 +15,38 @@ namespace cogstereo::ops {
 namespace {
 constexpr uint32_t kLocalSize = 128;
 constexpr uint32_t kPerInvocation = 8;
+
+// The gather kernel over output texels [first, first + count).
+KernelDispatch gatherDispatch(const Graph& graph, const Graph::Node& node, const PlanOptions& options, int64_t first,
+                              int64_t count) {
+  const Shape out = graph.tensors()[node.output].shape;
+  const size_t inputs = node.inputs.size();
+  KernelDispatch d;
+  d.pipeline.shader = "concat";
+  d.pipeline.spec = {kLocalSize, kPerInvocation};
+  // Unused input slots are bound to input 0 so the layout stays fixed; no channel maps to them.
+  uint32_t ends[Graph::kConcatMaxInputs], inC4[Graph::kConcatMaxInputs];
+  uint32_t end = 0;
+  for (size_t k = 0; k < Graph::kConcatMaxInputs; ++k) {
+    const int id = node.inputs[k < inputs ? k : 0];
+    const Shape s = graph.tensors()[id].shape;
+    if (k < inputs) end += static_cast<uint32_t>(s.c);
+    ends[k] = end;
+    inC4[k] = static_cast<uint32_t>(channels4(s));
+    d.pipeline.bindings.push_back(vk::BindingType::TexelBuffer);
+    d.bindings.push_back({KernelBinding::Source::Tensor, id, false});
+  }
+  d.pipeline.bindings.push_back(vk::BindingType::StorageBuffer);
+  d.bindings.push_back({KernelBinding::Source::Tensor, node.output, true});
+  foldGroups(ceilDiv(count, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
+  d.push = {static_cast<uint32_t>(count), static_cast<uint32_t>(out.d * out.h * out.w),
+            static_cast<uint32_t>(channels4(out)), static_cast<uint32_t>(first)};
+  d.push.insert(d.push.end(), ends, ends + Graph::kConcatMaxInputs);  // input k starts at end k-1
+  d.push.insert(d.push.end(), inC4, inC4 + Graph::kConcatMaxInputs);
+  d.push.push_back(d.groups[0]);
+  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+  return d;
+}
 }  // namespace
 
 NodeKernels planConcat(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
@@ -21,61 +57,39 @@ NodeKernels planConcat(const Graph& graph, const Graph::Node& node, const PlanOp
     throw Error(ErrorKind::Unsupported, node.name + ": " + std::to_string(count) + " inputs; the kernel takes at most " +
                                             std::to_string(Graph::kConcatMaxInputs));
 
-  // When every input but the last fills whole texels, each input's texels land unchanged in the
-  // output (the last one's zero padding lanes become the output's): one buffer copy per input
-  // and batch, several times faster than the gather kernel on lavapipe.
-  bool texelAligned = true;
-  for (size_t k = 0; k + 1 < count; ++k) texelAligned = texelAligned && graph.tensors()[node.inputs[k]].shape.c % 4 == 0;
-  if (texelAligned) {
-    NodeKernels k;
-    const uint64_t plane = static_cast<uint64_t>(out.d * out.h * out.w) * 16;  // bytes of one channel texel plane
-    uint64_t c4Offset = 0;
-    for (const int id : node.inputs) {
-      const uint64_t inC4 = static_cast<uint64_t>(channels4(graph.tensors()[id].shape));
-      for (int64_t n = 0; n < out.n; ++n) {
+  std::vector<int64_t> start(count + 1, 0);  // first output channel of each input
+  for (size_t k = 0; k < count; ++k) start[k + 1] = start[k] + graph.tensors()[node.inputs[k]].shape.c;
+  auto sourceOf = [&](int64_t c4) -> int {  // the input a plane is a copy of, or -1 when it mixes inputs
+    const int64_t c0 = 4 * c4, last = std::min(c0 + 3, out.c - 1);
+    size_t k = 0;
+    while (start[k + 1] <= c0) ++k;
+    return (c0 - start[k]) % 4 == 0 && last < start[k + 1] ? static_cast<int>(k) : -1;
+  };
+  const int64_t outC4 = channels4(out), planeTexels = out.d * out.h * out.w;
+  const uint64_t planeBytes = static_cast<uint64_t>(planeTexels) * 16;
+
+  NodeKernels k;  // copies: no FLOPs
+  for (int64_t n = 0; n < out.n; ++n)
+    for (int64_t c4 = 0; c4 < outC4;) {
+      const int src = sourceOf(c4);
+      int64_t end = c4 + 1;  // a run of planes treated alike
+      if (src >= 0) {
+        while (end < outC4 && sourceOf(end) == src) ++end;
+        const int id = node.inputs[src];
+        const int64_t inC4 = channels4(graph.tensors()[id].shape), local4 = (4 * c4 - start[src]) / 4;
+        const uint64_t bytes = static_cast<uint64_t>(end - c4) * planeBytes;
         KernelDispatch d;
         d.copy = true;
-        const uint64_t bytes = inC4 * plane;
-        d.bindings = {{KernelBinding::Source::Tensor, id, false, static_cast<uint64_t>(n) * bytes, bytes},
-                      {KernelBinding::Source::Tensor, node.output, true,
-                       (static_cast<uint64_t>(n) * static_cast<uint64_t>(channels4(out)) + c4Offset) * plane, bytes}};
+        d.bindings = {
+            {KernelBinding::Source::Tensor, id, false, static_cast<uint64_t>(n * inC4 + local4) * planeBytes, bytes},
+            {KernelBinding::Source::Tensor, node.output, true, static_cast<uint64_t>(n * outC4 + c4) * planeBytes, bytes}};
         k.dispatches.push_back(std::move(d));
+      } else {
+        while (end < outC4 && sourceOf(end) < 0) ++end;
+        k.dispatches.push_back(gatherDispatch(graph, node, options, (n * outC4 + c4) * planeTexels, (end - c4) * planeTexels));
       }
-      c4Offset += inC4;
+      c4 = end;
     }
-    return k;
-  }
-
-  KernelDispatch d;
-  d.pipeline.shader = "concat";
-  d.pipeline.spec = {kLocalSize, kPerInvocation};
-  // Unused input slots are bound to input 0 so the layout stays fixed; no channel maps to them.
-  uint32_t offsets[Graph::kConcatMaxInputs + 1], inC4[Graph::kConcatMaxInputs];
-  uint32_t offset = 0;
-  for (size_t k = 0; k < Graph::kConcatMaxInputs; ++k) {
-    const int id = node.inputs[k < count ? k : 0];
-    const Shape s = graph.tensors()[id].shape;
-    offsets[k] = offset;
-    inC4[k] = static_cast<uint32_t>(channels4(s));
-    if (k < count) offset += static_cast<uint32_t>(s.c);
-    d.pipeline.bindings.push_back(vk::BindingType::TexelBuffer);
-    d.bindings.push_back({KernelBinding::Source::Tensor, id, false});
-  }
-  offsets[Graph::kConcatMaxInputs] = offset;
-  d.pipeline.bindings.push_back(vk::BindingType::StorageBuffer);
-  d.bindings.push_back({KernelBinding::Source::Tensor, node.output, true});
-
-  const int64_t total = packedTexels(out);
-  foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(out.d * out.h * out.w), static_cast<uint32_t>(channels4(out)),
-            0u /* std430 aligns the ivec4 that follows to 16 bytes */};
-  d.push.insert(d.push.end(), offsets + 1, offsets + Graph::kConcatMaxInputs + 1);  // ends; input k starts at end k-1
-  d.push.insert(d.push.end(), inC4, inC4 + Graph::kConcatMaxInputs);
-  d.push.push_back(d.groups[0]);
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-
-  NodeKernels k;
-  k.dispatches.push_back(std::move(d));  // a copy: no FLOPs
   return k;
 }
 
