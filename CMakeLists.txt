@@ -42,6 +42,7 @@ add_library(cogstereo
   runtime/ops/elementwise.cpp
   runtime/ops/elementwise_ref.cpp
   runtime/ops/conv2d.cpp
+  runtime/ops/gemm_weights.cpp
   runtime/ops/conv2d_winograd.cpp
   runtime/ops/conv2d_ref.cpp
   runtime/ops/dispatch_limits.cpp

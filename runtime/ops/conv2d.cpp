@@ -6,6 +6,7 @@
 
 #include "cogstereo/error.hpp"
 #include "ops/conv2d_winograd.hpp"
+#include "ops/gemm_weights.hpp"
 #include "ops/conv_gemm_launch.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/gemm_tiles.hpp"
@@ -35,13 +36,10 @@ ConvGeometry geometry(const Graph& graph, const Graph::Node& node) {
   return g;
 }
 
-std::vector<float> packBias(const Graph& graph, const Graph::Node& node, int64_t cout) {
-  std::vector<float> bias(static_cast<size_t>(ceilDiv(cout, 4) * 4), 0.0f);
-  if (std::get<Conv2dAttrs>(node.attrs).hasBias) {
-    const HostTensor& b = graph.constants().at(node.inputs[2]);
-    std::copy(b.data.begin(), b.data.end(), bias.begin());
-  }
-  return bias;
+// The node's bias as the kernels read it.
+std::vector<float> biasOf(const Graph& graph, const Graph::Node& node) {
+  const int64_t cout = graph.tensors()[node.output].shape.c;
+  return packBias(std::get<Conv2dAttrs>(node.attrs).hasBias ? &graph.constants().at(node.inputs[2]) : nullptr, cout);
 }
 
 // Both conv kernels read the input, the prepared weights (0) and bias (1) through texel
@@ -89,16 +87,8 @@ ConvGemmShape gemmShape(const Graph& graph, const Graph::Node& node, const ConvG
 NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeometry& g, const PlanOptions& opt) {
   const int64_t cin4 = channels4(g.x), cout4 = channels4(g.y);
   NodeKernels k;
-  // Weights: texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4, lane = input channel % 4.
-  std::vector<float> w(static_cast<size_t>(g.taps * cin4 * 4 * cout4 * 4), 0.0f);
-  const HostTensor& wt = graph.constants().at(node.inputs[1]);
-  for (int64_t co = 0; co < g.w.n; ++co)
-    for (int64_t ci = 0; ci < g.w.c; ++ci)
-      for (int64_t t = 0; t < g.taps; ++t)
-        w[static_cast<size_t>(((t * cin4 * 4 + ci) * cout4) * 4 + co)] =
-            wt.data[static_cast<size_t>((co * g.w.c + ci) * g.taps + t)];
-  k.prepared.push_back(std::move(w));
-  k.prepared.push_back(packBias(graph, node, g.y.c));
+  k.prepared.push_back(packGemmWeights(graph.constants().at(node.inputs[1]), false, cin4, cout4));
+  k.prepared.push_back(biasOf(graph, node));
   KernelDispatch d = convGemmDispatch(gemmShape(graph, node, g), opt, node.name);
   bindInputWeightsBiasOutput(node, d);
   k.dispatches.push_back(std::move(d));
@@ -124,7 +114,7 @@ NodeKernels planDirect(const Graph& graph, const Graph::Node& node, const ConvGe
         w[static_cast<size_t>((((co / 4) * g.cinPerGroup + icg) * g.taps + t) * 4 + co % 4)] =
             wt.data[static_cast<size_t>((co * g.cinPerGroup + icg) * g.taps + t)];
   k.prepared.push_back(std::move(w));
-  k.prepared.push_back(packBias(graph, node, g.y.c));
+  k.prepared.push_back(biasOf(graph, node));
 
   const int64_t total = packedTexels(g.y);
   KernelDispatch d;
@@ -222,7 +212,7 @@ NodeKernels planConv2d(const Graph& graph, const Graph::Node& node, const PlanOp
     checkIndexRange(node.name, "residual", packedTexels(graph.tensors()[node.inputs.back()].shape));
   checkIndexRange(node.name, "weight", g.taps * channels4(g.x) * 4 * channels4(g.y));
   const auto& p = std::get<Conv2dAttrs>(node.attrs).params;
-  NodeKernels k = useWinograd(graph, node, options) ? planWinograd(graph, node, packBias(graph, node, g.y.c), options)
+  NodeKernels k = useWinograd(graph, node, options) ? planWinograd(graph, node, biasOf(graph, node), options)
                   : p.groups == 1                  ? planGemm(graph, node, g, options)
                                                    : planDirect(graph, node, g, options);
   k.flops = 2.0 * static_cast<double>(g.y.numel()) * static_cast<double>(g.cinPerGroup * g.taps);

@@ -5,6 +5,7 @@
 #include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/gemm_tiles.hpp"
+#include "ops/gemm_weights.hpp"
 #include "ops/layout.hpp"
 #include "ops/ops.hpp"
 
@@ -55,21 +56,8 @@ NodeKernels planConvTranspose3d(const Graph& graph, const Graph::Node& node, con
   checkIndexRange(node.name, "weight", taps * cin4 * 4 * cout4);
 
   NodeKernels k;
-  // Weights as conv3d_gemm lays them out: texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4,
-  // tap = (kz * KH + ky) * KW + kx, lane = input channel % 4.
-  std::vector<float> wp(static_cast<size_t>(taps * cin4 * 4 * cout4 * 4), 0.0f);
-  const HostTensor& wt = graph.constants().at(node.inputs[1]);
-  for (int64_t ci = 0; ci < w.n; ++ci)
-    for (int64_t co = 0; co < w.c; ++co)
-      for (int64_t t = 0; t < taps; ++t)
-        wp[static_cast<size_t>(((t * cin4 * 4 + ci) * cout4) * 4 + co)] = wt.data[static_cast<size_t>((ci * w.c + co) * taps + t)];
-  k.prepared.push_back(std::move(wp));
-  std::vector<float> bias(static_cast<size_t>(cout4 * 4), 0.0f);
-  if (attrs.hasBias) {
-    const HostTensor& b = graph.constants().at(node.inputs[2]);
-    std::copy(b.data.begin(), b.data.end(), bias.begin());
-  }
-  k.prepared.push_back(std::move(bias));
+  k.prepared.push_back(packGemmWeights(graph.constants().at(node.inputs[1]), true, cin4, cout4));
+  k.prepared.push_back(packBias(attrs.hasBias ? &graph.constants().at(node.inputs[2]) : nullptr, y.c));
 
   const GemmTiles tiles = gemmTiles(cout4, *opt.device);
   KernelDispatch d;
