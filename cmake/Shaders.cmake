@@ -10,6 +10,7 @@ set(COGSTEREO_SPIRV_ENV vulkan1.1)
 function(cogstereo_probe_shader_features)
   set(features
     "GL_KHR_shader_subgroup_basic"
+    "GL_KHR_shader_subgroup_ballot"
     "GL_EXT_shader_explicit_arithmetic_types_float16"
     "GL_KHR_cooperative_matrix"
     "GL_EXT_bfloat16")

@@ -37,7 +37,7 @@ struct DeviceInfo {
 
   // features
   uint32_t subgroupSize = 0;
-  bool subgroupBasic = false, subgroupShuffle = false, subgroupArithmetic = false;
+  bool subgroupBasic = false, subgroupBallot = false, subgroupShuffle = false, subgroupArithmetic = false;
   bool shaderFloat16 = false;          // fp16 arithmetic
   bool storageBuffer16BitAccess = false;
   bool rgba32fUniformTexelBuffer = false;

@@ -75,6 +75,9 @@ class Executor {
   const std::vector<NodeTiming>& lastTimings() const;
   uint64_t weightBytes() const;
   size_t pipelineCount() const;
+  // The shaders the named node dispatches, in order ("copy" for a buffer copy); empty for an
+  // unknown name. Shows which kernel a layer got on this device.
+  std::vector<std::string> shadersOf(const std::string& node) const;
 
   struct Impl;
 

@@ -21,9 +21,9 @@ void printDevice(const DeviceInfo& d) {
   std::printf("   maxStorageBufferRange %s, maxTexelBufferElements %llu, maxMemoryAllocationSize %s\n",
               bytes(d.maxStorageBufferRange).c_str(), static_cast<unsigned long long>(d.maxTexelBufferElements),
               bytes(d.maxMemoryAllocationSize).c_str());
-  std::printf("   shared memory %u B, workgroup invocations %u, subgroup %u (shuffle %s, arithmetic %s)\n",
+  std::printf("   shared memory %u B, workgroup invocations %u, subgroup %u (ballot %s, shuffle %s, arithmetic %s)\n",
               d.maxComputeSharedMemorySize, d.maxComputeWorkGroupInvocations, d.subgroupSize,
-              d.subgroupShuffle ? "yes" : "no", d.subgroupArithmetic ? "yes" : "no");
+              d.subgroupBallot ? "yes" : "no", d.subgroupShuffle ? "yes" : "no", d.subgroupArithmetic ? "yes" : "no");
   std::printf("   fp16 arithmetic %s, 16-bit storage %s, timestamps %s (%.2f ns), device-local %s\n",
               d.shaderFloat16 ? "yes" : "no", d.storageBuffer16BitAccess ? "yes" : "no", d.timestamps ? "yes" : "no",
               d.timestampPeriodNs, bytes(d.deviceLocalBytes).c_str());

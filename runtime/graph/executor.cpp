@@ -508,4 +508,11 @@ const std::vector<NodeTiming>& Executor::lastTimings() const { return impl_->tim
 uint64_t Executor::weightBytes() const { return impl_->weightBytes; }
 size_t Executor::pipelineCount() const { return impl_->pipelines.size(); }
 
+std::vector<std::string> Executor::shadersOf(const std::string& node) const {
+  std::vector<std::string> names;
+  for (const Step& s : impl_->steps)
+    if (impl_->nodes[s.node].name == node) names.push_back(s.copy ? "copy" : s.pipeline->desc.shader);
+  return names;
+}
+
 }  // namespace cogstereo

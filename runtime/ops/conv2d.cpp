@@ -12,6 +12,7 @@
 #include "ops/gemm_tiles.hpp"
 #include "ops/layout.hpp"
 #include "ops/ops.hpp"
+#include "vk/shader_registry.hpp"
 
 namespace cogstereo::ops {
 
@@ -140,36 +141,57 @@ NodeKernels planDirect(const Graph& graph, const Graph::Node& node, const ConvGe
   return k;
 }
 
+// The pointwise case on a CPU driver whose SIMD lanes form an 8-wide subgroup, for layers wide
+// enough to give every lane its own columns: gemm_subgroup.
+bool useSubgroupGemm(const ConvGemmShape& s, int64_t cout4, const PlanOptions& opt) {
+  const Conv2dParams& p = s.params;
+  const bool pointwise = s.kh == 1 && s.kw == 1 && p.strideH == 1 && p.strideW == 1 && p.padH == 0 && p.padW == 0;
+  const DeviceInfo& dev = *opt.device;
+  return pointwise && cout4 >= kSubgroupGemmMinCout4 && !opt.useSharedMemory && dev.isCpu() && dev.subgroupSize == 8 &&
+         dev.subgroupBallot && vk::embeddedShaders().count("gemm_subgroup");
+}
+
 }  // namespace
 
 KernelDispatch convGemmDispatch(const ConvGemmShape& s, const PlanOptions& opt, const std::string& node) {
   const int64_t cout4 = ceilDiv(s.cout, 4), M = s.outH * s.outW;
-  constexpr uint32_t BK4 = 4;
-  const GemmTiles tiles = gemmTiles(cout4, *opt.device);
-  const uint32_t TM = tiles.TM, TN4 = tiles.TN4, LN = tiles.LN;
-  uint32_t LM = tiles.LM;
-  const bool shared = opt.useSharedMemory;
-  // Shared tiles stay within the device limit by shrinking the pixel block count (LM).
-  if (shared)
-    while (LM > 8 && (uint64_t(LM) * TM * BK4 + uint64_t(BK4) * 4 * LN * TN4) * 16 > opt.device->maxComputeSharedMemorySize)
-      LM /= 2;
-  const Conv2dParams& p = s.params;
   KernelDispatch d;
-  d.pipeline.shader = "conv_gemm";
-  d.pipeline.spec = {LM, LN, TM, TN4,
-                     static_cast<uint32_t>(s.kh), static_cast<uint32_t>(s.kw),
-                     static_cast<uint32_t>(p.strideH), static_cast<uint32_t>(p.strideW),
-                     static_cast<uint32_t>(p.padH), static_cast<uint32_t>(p.padW),
-                     static_cast<uint32_t>(p.dilationH), static_cast<uint32_t>(p.dilationW),
-                     static_cast<uint32_t>(s.act.kind), shared, BK4, s.residual};
+  int64_t rowsPerGroup = 0, columnsPerGroup = 0;  // pixels and vec4 channels of one workgroup
+  if (useSubgroupGemm(s, cout4, opt)) {
+    const SubgroupGemmTiles t = subgroupGemmTiles(cout4);
+    d.pipeline.shader = "gemm_subgroup";
+    d.pipeline.spec = {t.SG, t.TMS, t.TN4, static_cast<uint32_t>(s.act.kind), s.residual};
+    rowsPerGroup = t.SG * t.TMS;
+    columnsPerGroup = t.SG * t.TN4;
+  } else {
+    constexpr uint32_t BK4 = 4;
+    const GemmTiles tiles = gemmTiles(cout4, *opt.device);
+    const uint32_t TM = tiles.TM, TN4 = tiles.TN4, LN = tiles.LN;
+    uint32_t LM = tiles.LM;
+    const bool shared = opt.useSharedMemory;
+    // Shared tiles stay within the device limit by shrinking the pixel block count (LM).
+    if (shared)
+      while (LM > 8 && (uint64_t(LM) * TM * BK4 + uint64_t(BK4) * 4 * LN * TN4) * 16 > opt.device->maxComputeSharedMemorySize)
+        LM /= 2;
+    const Conv2dParams& p = s.params;
+    d.pipeline.shader = "conv_gemm";
+    d.pipeline.spec = {LM, LN, TM, TN4,
+                       static_cast<uint32_t>(s.kh), static_cast<uint32_t>(s.kw),
+                       static_cast<uint32_t>(p.strideH), static_cast<uint32_t>(p.strideW),
+                       static_cast<uint32_t>(p.padH), static_cast<uint32_t>(p.padW),
+                       static_cast<uint32_t>(p.dilationH), static_cast<uint32_t>(p.dilationW),
+                       static_cast<uint32_t>(s.act.kind), shared, BK4, s.residual};
+    rowsPerGroup = LM * TM;
+    columnsPerGroup = LN * TN4;
+  }
   d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
                          vk::BindingType::StorageBuffer, vk::BindingType::TexelBuffer};
   // Pixel tiles beyond the device's x limit (65535 on many devices: 4 M pixels) fold into z.
-  const int64_t mTiles = ceilDiv(M, LM * TM);
+  const int64_t mTiles = ceilDiv(M, rowsPerGroup);
   const int64_t maxX = opt.device->maxComputeWorkGroupCount[0];
   const int64_t zFold = ceilDiv(mTiles, maxX);
   d.groups[0] = static_cast<uint32_t>(ceilDiv(mTiles, zFold));
-  d.groups[1] = static_cast<uint32_t>(ceilDiv(cout4, LN * TN4));
+  d.groups[1] = static_cast<uint32_t>(ceilDiv(cout4, columnsPerGroup));
   d.groups[2] = static_cast<uint32_t>(s.batch * zFold);
   checkGroups(node, d.groups, *opt.device);
   d.push = {static_cast<uint32_t>(s.inH), static_cast<uint32_t>(s.inW), static_cast<uint32_t>(s.cin4),

@@ -114,6 +114,7 @@ DeviceInfo readDeviceInfo(VkPhysicalDevice physical, uint32_t index) {
   info.subgroupSize = subgroup.subgroupSize;
   const bool computeStage = subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT;
   info.subgroupBasic = computeStage && (subgroup.supportedOperations & VK_SUBGROUP_FEATURE_BASIC_BIT);
+  info.subgroupBallot = computeStage && (subgroup.supportedOperations & VK_SUBGROUP_FEATURE_BALLOT_BIT);
   info.subgroupShuffle = computeStage && (subgroup.supportedOperations & VK_SUBGROUP_FEATURE_SHUFFLE_BIT);
   info.subgroupArithmetic = computeStage && (subgroup.supportedOperations & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT);
 
