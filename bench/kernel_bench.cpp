@@ -146,6 +146,7 @@ int main(int argc, char** argv) {
     // same run; GFLOPS are effective: 2 x the direct convolution's MACs / time.
     const Case convs[] = {
         {"conv3x3 128->128 @120x160", {1, 128, 120, 160}, {128, 128, 3, 3}, {.padH = 1, .padW = 1}},
+        {"conv3x3 384->256 @120x160 (gru04 zr)", {1, 384, 120, 160}, {256, 384, 3, 3}, {.padH = 1, .padW = 1}},
         {"conv3x3 384->128 @120x160", {1, 384, 120, 160}, {128, 384, 3, 3}, {.padH = 1, .padW = 1}},
         {"conv3x3 256->128 @60x80", {1, 256, 60, 80}, {128, 256, 3, 3}, {.padH = 1, .padW = 1}},
         {"conv3x3 64->64 @480x640", {1, 64, 480, 640}, {64, 64, 3, 3}, {.padH = 1, .padW = 1}},

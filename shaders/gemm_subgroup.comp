@@ -6,7 +6,7 @@
 // gather whose 8 addresses are all the same; a gather costs several arithmetic steps, and
 // those wasted ones bound the kernel. Here the lanes also split the output channels: each lane
 // reads its own pixels and its own weight columns, and subgroupBroadcast hands every lane the
-// pixel values of the others. 3x fewer gathers for the same arithmetic.
+// pixel values of the others: fewer gathers for the same arithmetic.
 //
 // A workgroup is one subgroup and owns 8 * TMS pixels x 8 * TN4 vec4 of channels; lane l
 // loads pixels mBase + s * 8 + l and owns channel texels n4Base + j * 8 + l. Every output is

@@ -22,8 +22,8 @@ struct ConvCase {
 const ConvCase kCases[] = {
     {"1x1", {1, 16, 6, 10}, 24, 1, 1, {}, {}, true},
     {"1x1 odd channels", {1, 5, 3, 7}, 7, 1, 1, {}, {}, true},
-    // On lavapipe without shared memory, 1x1 layers of 64 channels and more run on gemm_subgroup.
-    {"1x1 64 channels, 35 pixels", {1, 20, 5, 7}, 64, 1, 1, {}, {Activation::ReLU}, true},
+    // On lavapipe without shared memory, 1x1 layers of 128 channels and more run on gemm_subgroup.
+    {"1x1 128 channels, 35 pixels", {1, 20, 5, 7}, 128, 1, 1, {}, {Activation::ReLU}, true},
     {"1x1 130 channels, batch 2", {2, 12, 3, 11}, 130, 1, 1, {}, {}, true},
     {"3x3 pad 1", {1, 8, 9, 11}, 16, 3, 3, {.padH = 1, .padW = 1}, {Activation::ReLU}, true},
     {"3x3 stride 2", {1, 3, 15, 17}, 32, 3, 3, {.strideH = 2, .strideW = 2, .padH = 1, .padW = 1},
@@ -125,7 +125,7 @@ const ResidualCase kResidualCases[] = {
     {"gemm 3x3, offset 256 of 384", {"", {2, 6, 5, 6}, 126, 3, 3, {.padH = 1, .padW = 1}, {Activation::LeakyReLU, 0.125f}, true},
      384, 256},
     {"gemm 1x1 stride 2, offset 4", {"", {1, 5, 8, 8}, 7, 1, 1, {.strideH = 2, .strideW = 2}, {}, false}, 13, 4},
-    {"gemm 1x1, 66 channels at offset 4 of 72", {"", {2, 9, 4, 5}, 66, 1, 1, {}, {Activation::ReLU}, true}, 72, 4},
+    {"gemm 1x1, 130 channels at offset 4 of 136", {"", {2, 9, 4, 5}, 130, 1, 1, {}, {Activation::ReLU}, true}, 136, 4},
     {"depthwise, offset 0", {"", {1, 12, 6, 7}, 12, 3, 3, {.padH = 1, .padW = 1, .groups = 12}, {Activation::ReLU}, true},
      12, 0},
     {"grouped 2, offset 256", {"", {2, 6, 5, 5}, 10, 3, 3, {.padH = 1, .padW = 1, .groups = 2}, {}, true}, 270, 256},
@@ -186,7 +186,7 @@ TEST_CASE("conv2dAdd rejects a residual of the wrong shape or offset with a clea
 TEST_CASE("wide 1x1 layers on lavapipe run on the subgroup GEMM, narrow ones and shared memory on conv_gemm") {
   if (!isLavapipe()) return;
   for (const auto& [cout, shared, kernel] :
-       {std::tuple{64, false, "gemm_subgroup"}, std::tuple{60, false, "conv_gemm"}, std::tuple{64, true, "conv_gemm"}}) {
+       {std::tuple{128, false, "gemm_subgroup"}, std::tuple{124, false, "conv_gemm"}, std::tuple{128, true, "conv_gemm"}}) {
     CAPTURE(cout);
     CAPTURE(shared);
     Graph g;

@@ -142,7 +142,7 @@ NodeKernels planDirect(const Graph& graph, const Graph::Node& node, const ConvGe
 }
 
 // The pointwise case on a CPU driver whose SIMD lanes form an 8-wide subgroup, for layers wide
-// enough to give every lane its own columns: gemm_subgroup.
+// enough to give every lane its own columns (gemm_tiles.hpp): gemm_subgroup.
 bool useSubgroupGemm(const ConvGemmShape& s, int64_t cout4, const PlanOptions& opt) {
   const Conv2dParams& p = s.params;
   const bool pointwise = s.kh == 1 && s.kw == 1 && p.strideH == 1 && p.strideW == 1 && p.padH == 0 && p.padW == 0;
@@ -158,7 +158,7 @@ KernelDispatch convGemmDispatch(const ConvGemmShape& s, const PlanOptions& opt, 
   KernelDispatch d;
   int64_t rowsPerGroup = 0, columnsPerGroup = 0;  // pixels and vec4 channels of one workgroup
   if (useSubgroupGemm(s, cout4, opt)) {
-    const SubgroupGemmTiles t = subgroupGemmTiles(cout4);
+    const SubgroupGemmTiles t = subgroupGemmTiles();
     d.pipeline.shader = "gemm_subgroup";
     d.pipeline.spec = {t.SG, t.TMS, t.TN4, static_cast<uint32_t>(s.act.kind), s.residual};
     rowsPerGroup = t.SG * t.TMS;

@@ -26,15 +26,16 @@ inline GemmTiles gemmTiles(int64_t cout4, const DeviceInfo& device) {
 
 // gemm_subgroup: a workgroup is one 8-lane subgroup and owns SG * TMS pixels x SG * TN4 vec4
 // of channels (32 vec4 accumulators per lane). Measured on lavapipe (bench/kernel_bench.cpp,
-// 2 vCPU Zen5): TMS = 2 with TN4 = 4 beats 1, 3 or 4 rows and 2 or 8 columns on every IGEV
-// Winograd GEMM and ViT-S linear layer; 64-channel layers take TN4 = 2 rather than leave half
-// their lanes idle, and narrower ones stay on conv_gemm.
+// 2 vCPU Zen5, runs interleaved with conv_gemm's): TMS = 2 with TN4 = 4 beats 1, 3 or 4 rows and
+// 2 or 8 columns; IGEV's Winograd GEMMs of 128 and 256 channels take about 10% less time than on
+// conv_gemm, ViT-S's linear layers 7-16%. Layers under 128 channels would leave lanes idle and
+// stay on conv_gemm.
 struct SubgroupGemmTiles {
   uint32_t SG, TMS, TN4;
 };
 
-constexpr int64_t kSubgroupGemmMinCout4 = 16;
+constexpr int64_t kSubgroupGemmMinCout4 = 32;
 
-inline SubgroupGemmTiles subgroupGemmTiles(int64_t cout4) { return {8, 2, cout4 >= 32 ? 4u : 2u}; }
+inline SubgroupGemmTiles subgroupGemmTiles() { return {8, 2, 4}; }
 
 }  // namespace cogstereo::ops
