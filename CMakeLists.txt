@@ -73,6 +73,8 @@ add_library(cogstereo
   runtime/ops/context_upsample_ref.cpp
   runtime/ops/window_copy.cpp
   runtime/ops/window_copy_ref.cpp
+  runtime/ops/reshape.cpp
+  runtime/ops/reshape_ref.cpp
   runtime/ops/gwc_volume.cpp
   runtime/ops/gwc_volume_ref.cpp
   runtime/ops/disparity_regression.cpp

@@ -22,6 +22,7 @@ add_executable(cogstereo_tests
   test_gru_gates.cpp
   test_context_upsample.cpp
   test_pad_crop.cpp
+  test_reshape.cpp
   test_gwc_volume.cpp
   test_disparity_regression.cpp
   test_all_pairs_correlation.cpp

@@ -126,16 +126,19 @@ struct AllPairsCorrelationAttrs {};
 struct GeometryLookupAttrs {
   int levels = 1, radius = 0;
 };
+struct ReshapeAttrs {};
+struct DepthToChannelsAttrs {};
 using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
                                ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs,
                                InstanceNormAttrs, ConcatAttrs, Conv3dAttrs, ConvTranspose3dAttrs, AvgPool2dAttrs,
                                GruGateAttrs, ContextUpsampleAttrs, PadAttrs, CropAttrs, GwcVolumeAttrs,
-                               DisparityRegressionAttrs, AllPairsCorrelationAttrs, GeometryLookupAttrs>;
+                               DisparityRegressionAttrs, AllPairsCorrelationAttrs, GeometryLookupAttrs, ReshapeAttrs,
+                               DepthToChannelsAttrs>;
 
 enum class OpKind {
   Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage,
   InstanceNorm, Concat, Conv3d, ConvTranspose3d, AvgPool2d, GruReset, GruUpdate, ContextUpsample, Pad, Crop,
-  GwcVolume, DisparityRegression, AllPairsCorrelation, GeometryLookup,
+  GwcVolume, DisparityRegression, AllPairsCorrelation, GeometryLookup, Reshape, DepthToChannels,
 };
 const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
@@ -241,6 +244,12 @@ class Graph {
   TensorRef pad(TensorRef x, int top, int bottom, int left, int right, PadMode mode, const std::string& name = "");
   // x[:, :, top:top+h, left:left+w].
   TensorRef crop(TensorRef x, int top, int left, int64_t h, int64_t w, const std::string& name = "");
+  // The same values under another shape of one packed layout: N and C kept, D x H x W
+  // regrouped (e.g. an image {N, C, h, w} as tokens {N, C, 1, h * w} and back). A copy.
+  TensorRef reshape(TensorRef x, Shape shape, const std::string& name = "");
+  // A one-channel volume {N, 1, D, H, W} as an image of D channels {N, D, H, W} (the cost
+  // volume's logits as a 2-D conv input).
+  TensorRef depthToChannels(TensorRef volume, const std::string& name = "");
 
   // {B, C, h, w} image -> {B, C, 1, 1 + h*w} tokens (row-major), `token` {1, C, 1, 1} first.
   TensorRef prependToken(TensorRef image, TensorRef token, const std::string& name = "");

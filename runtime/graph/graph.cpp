@@ -69,6 +69,10 @@ const char* opKindName(OpKind op) {
       return "pad";
     case OpKind::Crop:
       return "crop";
+    case OpKind::Reshape:
+      return "reshape";
+    case OpKind::DepthToChannels:
+      return "depth_to_channels";
     case OpKind::GwcVolume:
       return "gwc_volume";
     case OpKind::DisparityRegression:
@@ -106,6 +110,8 @@ bool acceptsVolumes(OpKind op) {
     case OpKind::ConvTranspose3d:
     case OpKind::DisparityRegression:
     case OpKind::GeometryLookup:
+    case OpKind::Reshape:
+    case OpKind::DepthToChannels:
       return true;
     default:
       return false;
@@ -387,6 +393,22 @@ TensorRef Graph::pad(TensorRef x, int top, int bottom, int left, int right, PadM
                                                 ") must not be negative");
   return addNode(OpKind::Pad, n, {x.id}, PadAttrs{top, bottom, left, right, mode},
                  Shape{xs.n, xs.c, xs.h + top + bottom, xs.w + left + right});
+}
+
+TensorRef Graph::reshape(TensorRef x, Shape shape, const std::string& name) {
+  const std::string n = nodeName(name, "reshape");
+  const Shape xs = checked(x, n).shape;
+  if (shape.n != xs.n || shape.c != xs.c || shape.d * shape.h * shape.w != xs.d * xs.h * xs.w || shape.numel() < 1)
+    throw Error(ErrorKind::InvalidArgument, n + ": cannot view " + xs.str() + " as " + shape.str() +
+                                                ": N and C must stay and D x H x W keep its size");
+  return addNode(OpKind::Reshape, n, {x.id}, ReshapeAttrs{}, shape);
+}
+
+TensorRef Graph::depthToChannels(TensorRef volume, const std::string& name) {
+  const std::string n = nodeName(name, "depth_to_channels");
+  const Shape xs = checked(volume, n).shape;
+  if (xs.c != 1) throw Error(ErrorKind::InvalidArgument, n + ": volume " + xs.str() + " must have one channel");
+  return addNode(OpKind::DepthToChannels, n, {volume.id}, DepthToChannelsAttrs{}, Shape{xs.n, xs.d, xs.h, xs.w});
 }
 
 TensorRef Graph::crop(TensorRef x, int top, int left, int64_t h, int64_t w, const std::string& name) {

@@ -62,6 +62,10 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
       return planAllPairsCorrelation(graph, n, options);
     case OpKind::GeometryLookup:
       return planGeometryLookup(graph, n, options);
+    case OpKind::Reshape:
+      return planReshape(graph, n, options);
+    case OpKind::DepthToChannels:
+      return planDepthToChannels(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -164,6 +168,12 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
         values[n.output] = referenceCrop(in(0), a.top, a.left, s.h, s.w);
         break;
       }
+      case OpKind::Reshape:
+        values[n.output] = HostTensor(graph.tensors()[n.output].shape, in(0).data);  // NCDHW order is kept
+        break;
+      case OpKind::DepthToChannels:
+        values[n.output] = referenceDepthToChannels(in(0));
+        break;
       case OpKind::GwcVolume: {
         const auto& a = std::get<GwcVolumeAttrs>(n.attrs);
         values[n.output] = referenceGwcVolume(in(0), in(1), a.groups, a.disparities);

@@ -79,6 +79,8 @@ NodeKernels planAvgPool2d(const Graph& graph, const Graph::Node& node, const Pla
 NodeKernels planGruGate(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // reset / update
 NodeKernels planContextUpsample(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planWindowCopy(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // pad / crop
+NodeKernels planReshape(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planDepthToChannels(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planGwcVolume(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planDisparityRegression(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planAllPairsCorrelation(const Graph& graph, const Graph::Node& node, const PlanOptions& options);

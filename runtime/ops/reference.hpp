@@ -58,6 +58,8 @@ HostTensor referenceGruUpdate(const HostTensor& h, const HostTensor& zr, const H
 HostTensor referenceContextUpsample(const HostTensor& disp, const HostTensor& logits, float scale);
 HostTensor referencePad(const HostTensor& x, int top, int bottom, int left, int right);  // replicate
 HostTensor referenceCrop(const HostTensor& x, int top, int left, int64_t h, int64_t w);
+// {N, 1, D, H, W} -> {N, D, H, W}: the same values, depth read as channels.
+HostTensor referenceDepthToChannels(const HostTensor& volume);
 HostTensor referencePrependToken(const HostTensor& image, const HostTensor& token);
 HostTensor referenceTokensToImage(const HostTensor& tokens, int skip, int64_t h, int64_t w);
 // V[n, g, z, y, x] = (sum over the group's channels, in channel order starting

@@ -1,0 +1,13 @@
+// Reference of depthToChannels: NCDHW order with C = 1 is already N, D, H, W order.
+#include "cogstereo/error.hpp"
+#include "ops/reference.hpp"
+
+namespace cogstereo::ops {
+
+HostTensor referenceDepthToChannels(const HostTensor& volume) {
+  const Shape& s = volume.shape;
+  if (s.c != 1) throw Error(ErrorKind::InvalidArgument, "depthToChannels: volume " + s.str() + " must have one channel");
+  return HostTensor(Shape{s.n, s.d, s.h, s.w}, volume.data);
+}
+
+}  // namespace cogstereo::ops
