@@ -3,6 +3,7 @@
 
 #include "cogstereo/error.hpp"
 #include "models/config_fields.hpp"
+#include "models/dav2_graph.hpp"
 #include "models/dav2_host.hpp"
 #include "weights/json.hpp"
 
@@ -16,43 +17,52 @@ constexpr int64_t kHeadHidden = 32;  // output_conv2's hidden width, the same fo
 // Builds nodes with the checkpoint's key names, loading each weight as it is used.
 class Builder {
  public:
-  Builder(Graph& g, const WeightStore& w) : g_(g), w_(w) {}
+  // prefix: prepended to every checkpoint key and node name (CogStereo's files hold DAv2 as "dav2.").
+  Builder(Graph& g, const WeightStore& w, std::string prefix) : g_(g), w_(w), prefix_(std::move(prefix)) {}
 
-  TensorRef vec(const std::string& key, int64_t n) {  // a per-channel constant {1, n, 1, 1}
-    return g_.constant(key, w_.hostTensor(key, {n}, Shape{1, n, 1, 1}));
+  // The checkpoint tensor `key` as a constant of shape `as`.
+  TensorRef constant(const std::string& key, const std::vector<int64_t>& stored, Shape as) {
+    return g_.constant(prefix_ + key, w_.hostTensor(prefix_ + key, stored, as));
   }
+  std::string node(const std::string& name) const { return prefix_ + name; }
+  std::vector<float> floats(const std::string& key, const std::vector<int64_t>& shape) const {
+    return w_.floats(prefix_ + key, shape);
+  }
+
+  TensorRef vec(const std::string& key, int64_t n) { return constant(key, {n}, Shape{1, n, 1, 1}); }
   TensorRef conv(TensorRef x, const std::string& key, int64_t cout, int64_t cin, int64_t k, Conv2dParams p,
                  ActivationSpec act = {}, bool bias = true) {
-    auto wt = g_.constant(key + ".weight", w_.hostTensor(key + ".weight", {cout, cin, k, k}, Shape{cout, cin, k, k}));
+    auto wt = constant(key + ".weight", {cout, cin, k, k}, Shape{cout, cin, k, k});
     std::optional<TensorRef> b;
     if (bias) b = vec(key + ".bias", cout);
-    return g_.conv2d(x, wt, b, p, act, key);
+    return g_.conv2d(x, wt, b, p, act, node(key));
   }
   TensorRef linear(TensorRef x, const std::string& key, int64_t out, int64_t in, ActivationSpec act = {}) {
-    auto wt = g_.constant(key + ".weight", w_.hostTensor(key + ".weight", {out, in}, Shape{out, in, 1, 1}));
-    return g_.linear(x, wt, vec(key + ".bias", out), act, key);
+    auto wt = constant(key + ".weight", {out, in}, Shape{out, in, 1, 1});
+    return g_.linear(x, wt, vec(key + ".bias", out), act, node(key));
   }
   TensorRef layerNorm(TensorRef x, const std::string& key, int64_t c) {
-    return g_.layerNorm(x, vec(key + ".weight", c), vec(key + ".bias", c), kLayerNormEps, key);
+    return g_.layerNorm(x, vec(key + ".weight", c), vec(key + ".bias", c), kLayerNormEps, node(key));
   }
   // Pre-activation residual unit: x + conv2(relu(conv1(relu(x)))).
   TensorRef residualUnit(TensorRef x, const std::string& key, int64_t f) {
-    auto a = g_.activation(x, {Activation::ReLU}, key + ".relu_in");
+    auto a = g_.activation(x, {Activation::ReLU}, node(key + ".relu_in"));
     auto b = conv(a, key + ".conv1", f, f, 3, {.padH = 1, .padW = 1}, {Activation::ReLU});
     auto c = conv(b, key + ".conv2", f, f, 3, {.padH = 1, .padW = 1});
-    return g_.add(c, x, key + ".add");
+    return g_.add(c, x, node(key + ".add"));
   }
   // FeatureFusionBlock: (x + RCU1(skip)) -> RCU2 -> bilinear (align corners) -> 1x1.
   TensorRef fusion(TensorRef x, std::optional<TensorRef> skip, const std::string& key, int64_t f, int64_t outH,
                    int64_t outW) {
-    if (skip) x = g_.add(x, residualUnit(*skip, key + ".resConfUnit1", f), key + ".skip_add");
+    if (skip) x = g_.add(x, residualUnit(*skip, key + ".resConfUnit1", f), node(key + ".skip_add"));
     x = residualUnit(x, key + ".resConfUnit2", f);
-    x = g_.resize(x, outH, outW, ResizeMode::BilinearAlignCorners, key + ".resize");
+    x = g_.resize(x, outH, outW, ResizeMode::BilinearAlignCorners, node(key + ".resize"));
     return conv(x, key + ".out_conv", f, f, 1, {});
   }
 
   Graph& g_;
   const WeightStore& w_;
+  std::string prefix_;
 };
 
 }  // namespace
@@ -166,35 +176,32 @@ std::vector<ExpectedWeight> Dav2Config::expectedWeights() const {
   return e;
 }
 
-Graph buildDav2Graph(const WeightStore& w, const Dav2Config& cfg, int64_t netH, int64_t netW, int64_t outH,
-                     int64_t outW, bool stages) {
+namespace models {
+
+Dav2Parts buildDav2(Graph& g, const WeightStore& w, const std::string& prefix, const Dav2Config& cfg, TensorRef image,
+                    Dav2Extent extent) {
+  const Shape in = g.shape(image);
+  const int64_t netH = in.h, netW = in.w;
   if (netH % cfg.patchSize || netW % cfg.patchSize || netH < cfg.patchSize || netW < cfg.patchSize)
     throw Error(ErrorKind::InvalidArgument, "network input " + std::to_string(netW) + "x" + std::to_string(netH) +
                                                 " must be a multiple of the patch size " + std::to_string(cfg.patchSize));
-  const std::vector<std::string> unexpected = w.validate(cfg.expectedWeights());
-  if (!unexpected.empty())
-    throw Error(ErrorKind::InvalidArgument, "weights '" + w.path() + "' hold " + std::to_string(unexpected.size()) +
-                                                " tensors the " + cfg.name + " model does not have, e.g. '" +
-                                                unexpected[0] + "'");
   const int64_t C = cfg.embedDim, gh = netH / cfg.patchSize, gw = netW / cfg.patchSize, N = 1 + gh * gw;
-  Graph g;
-  Builder b(g, w);
-  auto x = g.input("image", {1, 3, netH, netW});
+  Builder b(g, w, prefix);
+  Dav2Parts parts;
 
   // Tokens: patch embedding, class token first, positional table for this grid.
-  auto patches = b.conv(x, "pretrained.patch_embed.proj", C, 3, cfg.patchSize,
+  auto patches = b.conv(image, "pretrained.patch_embed.proj", C, 3, cfg.patchSize,
                         {.strideH = static_cast<int>(cfg.patchSize), .strideW = static_cast<int>(cfg.patchSize)});
-  auto cls = g.constant("pretrained.cls_token", w.hostTensor("pretrained.cls_token", {1, 1, C}, Shape{1, C, 1, 1}));
-  auto tokens = g.prependToken(patches, cls, "tokens");
+  auto cls = b.constant("pretrained.cls_token", {1, 1, C}, Shape{1, C, 1, 1});
+  auto tokens = g.prependToken(patches, cls, b.node("tokens"));
   const std::vector<float> table = models::dav2PositionTable(
-      w.floats("pretrained.pos_embed", {1, 1 + cfg.pretrainedGrid * cfg.pretrainedGrid, C}), cfg.pretrainedGrid, C, gh, gw);
+      b.floats("pretrained.pos_embed", {1, 1 + cfg.pretrainedGrid * cfg.pretrainedGrid, C}), cfg.pretrainedGrid, C, gh, gw);
   HostTensor pos(Shape{1, C, 1, N});  // rows are tokens in the table, channels in the graph
   for (int64_t t = 0; t < N; ++t)
     for (int64_t c = 0; c < C; ++c) pos.at(0, c, 0, t) = table[static_cast<size_t>(t * C + c)];
-  tokens = g.add(tokens, g.constant("pos_embed", std::move(pos)), "pos_embed");
+  tokens = g.add(tokens, g.constant(b.node("pos_embed"), std::move(pos)), b.node("pos_embed"));
 
-  std::vector<TensorRef> taps;
-  for (int64_t blk = 0; blk < cfg.depth; ++blk) {
+  for (int64_t blk = 0; blk <= cfg.tappedBlocks.back(); ++blk) {
     const std::string k = "pretrained.blocks." + std::to_string(blk) + ".";
     auto h = b.layerNorm(tokens, k + "norm1", C);
     auto qkv = b.linear(h, k + "attn.qkv", 3 * C, C);
@@ -203,23 +210,24 @@ Graph buildDav2Graph(const WeightStore& w, const Dav2Config& cfg, int64_t netH, 
     ap.dim = static_cast<int>(C);
     ap.kOffset = static_cast<int>(C);
     ap.vOffset = static_cast<int>(2 * C);
-    auto attn = g.attention(qkv, qkv, qkv, ap, k + "attn");
+    auto attn = g.attention(qkv, qkv, qkv, ap, b.node(k + "attn"));
     attn = b.linear(attn, k + "attn.proj", C, C);
-    tokens = g.add(tokens, g.mul(attn, b.vec(k + "ls1.gamma", C), k + "ls1"), k + "residual1");
+    tokens = g.add(tokens, g.mul(attn, b.vec(k + "ls1.gamma", C), b.node(k + "ls1")), b.node(k + "residual1"));
     h = b.layerNorm(tokens, k + "norm2", C);
     h = b.linear(h, k + "mlp.fc1", C * cfg.mlpRatio, C, {Activation::GELU});
     h = b.linear(h, k + "mlp.fc2", C, C * cfg.mlpRatio);
-    tokens = g.add(tokens, g.mul(h, b.vec(k + "ls2.gamma", C), k + "ls2"), k + "residual2");
+    tokens = g.add(tokens, g.mul(h, b.vec(k + "ls2.gamma", C), b.node(k + "ls2")), b.node(k + "residual2"));
     for (int64_t tap : cfg.tappedBlocks)
       if (tap == blk) {
         // Every tap goes through the same final LayerNorm; the class token is dropped.
-        auto normed = g.layerNorm(tokens, g.constant("norm.w." + std::to_string(blk), w.hostTensor("pretrained.norm.weight", {C}, Shape{1, C, 1, 1})),
-                                  g.constant("norm.b." + std::to_string(blk), w.hostTensor("pretrained.norm.bias", {C}, Shape{1, C, 1, 1})),
-                                  kLayerNormEps, "pretrained.norm." + std::to_string(blk));
-        taps.push_back(g.tokensToImage(normed, 1, gh, gw, "tokens_" + std::to_string(blk)));
-        if (stages) g.output("tokens_" + std::to_string(blk), taps.back());
+        const std::string n = std::to_string(blk);
+        auto normed = g.layerNorm(tokens, g.constant(b.node("norm.w." + n), w.hostTensor(prefix + "pretrained.norm.weight", {C}, Shape{1, C, 1, 1})),
+                                  g.constant(b.node("norm.b." + n), w.hostTensor(prefix + "pretrained.norm.bias", {C}, Shape{1, C, 1, 1})),
+                                  kLayerNormEps, b.node("pretrained.norm." + n));
+        parts.tokens.push_back(g.tokensToImage(normed, 1, gh, gw, b.node("tokens_" + n)));
       }
   }
+  if (extent == Dav2Extent::Tokens) return parts;
 
   // DPT head: reassemble at 4x, 2x, 1x and 1/2 of the patch grid, then fuse coarse to fine.
   const std::string hd = "depth_head.";
@@ -227,12 +235,12 @@ Graph buildDav2Graph(const WeightStore& w, const Dav2Config& cfg, int64_t netH, 
   std::vector<TensorRef> rn;
   for (int i = 0; i < 4; ++i) {
     const int64_t o = cfg.outChannels[i];
-    auto p = b.conv(taps[i], hd + "projects." + std::to_string(i), o, C, 1, {});
+    auto p = b.conv(parts.tokens[i], hd + "projects." + std::to_string(i), o, C, 1, {});
     const std::string rk = hd + "resize_layers." + std::to_string(i);
     if (i == 0 || i == 1) {
       const int k = i == 0 ? 4 : 2;
-      auto wt = g.constant(rk + ".weight", w.hostTensor(rk + ".weight", {o, o, k, k}, Shape{o, o, k, k}));
-      p = g.convTranspose2d(p, wt, b.vec(rk + ".bias", o), {.strideH = k, .strideW = k}, {}, rk);
+      auto wt = b.constant(rk + ".weight", {o, o, k, k}, Shape{o, o, k, k});
+      p = g.convTranspose2d(p, wt, b.vec(rk + ".bias", o), {.strideH = k, .strideW = k}, {}, b.node(rk));
     } else if (i == 3) {
       p = b.conv(p, rk, o, o, 3, {.strideH = 2, .strideW = 2, .padH = 1, .padW = 1});
     }
@@ -242,20 +250,41 @@ Graph buildDav2Graph(const WeightStore& w, const Dav2Config& cfg, int64_t netH, 
   const std::string sc = hd + "scratch.";
   auto sizeOf = [&](TensorRef t) { return g.shape(t); };
   auto path = b.fusion(rn[3], std::nullopt, sc + "refinenet4", F, sizeOf(rn[2]).h, sizeOf(rn[2]).w);
-  if (stages) g.output("dpt_path_4", path);
+  parts.paths.push_back(path);
   path = b.fusion(path, rn[2], sc + "refinenet3", F, sizeOf(rn[1]).h, sizeOf(rn[1]).w);
-  if (stages) g.output("dpt_path_3", path);
+  parts.paths.push_back(path);
   path = b.fusion(path, rn[1], sc + "refinenet2", F, sizeOf(rn[0]).h, sizeOf(rn[0]).w);
-  if (stages) g.output("dpt_path_2", path);
+  parts.paths.push_back(path);
   path = b.fusion(path, rn[0], sc + "refinenet1", F, 2 * sizeOf(rn[0]).h, 2 * sizeOf(rn[0]).w);
-  if (stages) g.output("dpt_path_1", path);
+  parts.paths.push_back(path);
+  if (extent == Dav2Extent::Paths) return parts;
 
   auto out = b.conv(path, sc + "output_conv1", F / 2, F, 3, {.padH = 1, .padW = 1});
-  out = g.resize(out, gh * cfg.patchSize, gw * cfg.patchSize, ResizeMode::BilinearAlignCorners, "head_resize");
+  out = g.resize(out, gh * cfg.patchSize, gw * cfg.patchSize, ResizeMode::BilinearAlignCorners, b.node("head_resize"));
   out = b.conv(out, sc + "output_conv2.0", kHeadHidden, F / 2, 3, {.padH = 1, .padW = 1}, {Activation::ReLU});
-  out = b.conv(out, sc + "output_conv2.2", 1, kHeadHidden, 1, {}, {Activation::ReLU});
-  if (stages) g.output("depth_network", out);
-  g.output("depth", g.resize(out, outH, outW, ResizeMode::BilinearAlignCorners, "depth_resize"));
+  parts.depth = b.conv(out, sc + "output_conv2.2", 1, kHeadHidden, 1, {}, {Activation::ReLU});
+  return parts;
+}
+
+}  // namespace models
+
+Graph buildDav2Graph(const WeightStore& w, const Dav2Config& cfg, int64_t netH, int64_t netW, int64_t outH,
+                     int64_t outW, bool stages) {
+  const std::vector<std::string> unexpected = w.validate(cfg.expectedWeights());
+  if (!unexpected.empty())
+    throw Error(ErrorKind::InvalidArgument, "weights '" + w.path() + "' hold " + std::to_string(unexpected.size()) +
+                                                " tensors the " + cfg.name + " model does not have, e.g. '" +
+                                                unexpected[0] + "'");
+  Graph g;
+  const models::Dav2Parts parts =
+      models::buildDav2(g, w, "", cfg, g.input("image", {1, 3, netH, netW}), models::Dav2Extent::Depth);
+  if (stages) {
+    for (size_t i = 0; i < parts.tokens.size(); ++i)
+      g.output("tokens_" + std::to_string(cfg.tappedBlocks[i]), parts.tokens[i]);
+    for (size_t i = 0; i < parts.paths.size(); ++i) g.output("dpt_path_" + std::to_string(4 - i), parts.paths[i]);
+    g.output("depth_network", *parts.depth);
+  }
+  g.output("depth", g.resize(*parts.depth, outH, outW, ResizeMode::BilinearAlignCorners, "depth_resize"));
   return g;
 }
 
