@@ -97,6 +97,9 @@ add_library(cogstereo
   runtime/models/igev_graph.cpp
   runtime/models/igev_config.cpp
   runtime/models/igev.cpp
+  runtime/models/cogstereo_config.cpp
+  runtime/models/cogstereo_graph.cpp
+  runtime/models/cogstereo_net.cpp
 )
 target_include_directories(cogstereo
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

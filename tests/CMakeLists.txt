@@ -37,6 +37,7 @@ add_executable(cogstereo_tests
   test_dav2_host.cpp
   test_dav2_model.cpp
   test_igev_model.cpp
+  test_cogstereo_model.cpp
   test_cli.cpp
 )
 target_link_libraries(cogstereo_tests PRIVATE cogstereo doctest::doctest)

@@ -57,4 +57,26 @@ inline double checkStage(const std::string& name, const HostTensor& ours, const 
   return c.maxAbs;
 }
 
+inline Shape volumeShape(const std::vector<int64_t>& s) {  // [N, C, D, H, W]
+  Shape v{s.at(0), s.at(1), s.at(3), s.at(4)};
+  v.d = s.at(2);
+  return v;
+}
+
+inline Shape imageShape(const std::vector<int64_t>& s) { return Shape{s.at(0), s.at(1), s.at(2), s.at(3)}; }
+
+inline HostTensor goldenImage(const WeightStore& g, const std::string& name) {
+  REQUIRE_MESSAGE(g.find(name) != nullptr, name);
+  return stage(g, name, imageShape(g.find(name)->shape));
+}
+
+// Our {N, 3h, H, W} context conv output, channels [first, first + count): the reference keeps cz, cr, cq apart.
+inline HostTensor channelSlice(const HostTensor& t, int64_t first, int64_t count) {
+  HostTensor out(Shape{t.shape.n, count, t.shape.h, t.shape.w});
+  for (int64_t c = 0; c < count; ++c)
+    for (int64_t y = 0; y < t.shape.h; ++y)
+      for (int64_t x = 0; x < t.shape.w; ++x) out.at(0, c, y, x) = t.at(0, first + c, y, x);
+  return out;
+}
+
 }  // namespace testutil

@@ -9,27 +9,6 @@ using namespace testutil;
 
 namespace {
 
-Shape volumeShape(const std::vector<int64_t>& s) {  // [N, C, D, H, W]
-  Shape v{s.at(0), s.at(1), s.at(3), s.at(4)};
-  v.d = s.at(2);
-  return v;
-}
-
-Shape imageShape(const std::vector<int64_t>& s) { return Shape{s.at(0), s.at(1), s.at(2), s.at(3)}; }
-
-HostTensor goldenImage(const WeightStore& g, const std::string& name) {
-  return stage(g, name, imageShape(g.find(name)->shape));
-}
-
-// Our {N, 3h, H, W} context conv output, channels [k h, (k+1) h).
-HostTensor channelSlice(const HostTensor& t, int64_t first, int64_t count) {
-  HostTensor out(Shape{t.shape.n, count, t.shape.h, t.shape.w});
-  for (int64_t c = 0; c < count; ++c)
-    for (int64_t y = 0; y < t.shape.h; ++y)
-      for (int64_t x = 0; x < t.shape.w; ++x) out.at(0, c, y, x) = t.at(0, first + c, y, x);
-  return out;
-}
-
 // Ours: channel x2 at (y, x1); the reference's: (b, h, x1, x2).
 HostTensor correlationAsReference(const HostTensor& t) {
   const int64_t w = t.shape.w, h = t.shape.h;

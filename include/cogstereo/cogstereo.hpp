@@ -1,6 +1,7 @@
 #pragma once
 // The whole public API: a Context (device), HostTensors, a Graph and the Executor that runs it,
 // and the WeightStore that reads converted checkpoints.
+#include "cogstereo/cogstereo_net.hpp"
 #include "cogstereo/context.hpp"
 #include "cogstereo/dav2.hpp"
 #include "cogstereo/error.hpp"

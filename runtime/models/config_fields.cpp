@@ -24,4 +24,32 @@ std::vector<int64_t> intList(const json::Value& config, const std::string& key, 
   return out;
 }
 
+namespace {
+
+const json::Value& typedField(const json::Value& config, const std::string& key, json::Value::Type type,
+                              const char* what, const std::string& path) {
+  const json::Value* f = config.find(key);
+  if (!f || f->type != type)
+    throw Error(ErrorKind::InvalidArgument, "weights '" + path + "': config has no " + what + " '" + key + "'");
+  return *f;
+}
+
+}  // namespace
+
+double numberField(const json::Value& config, const std::string& key, const std::string& path) {
+  return typedField(config, key, json::Value::Type::Number, "number", path).number;
+}
+
+bool boolField(const json::Value& config, const std::string& key, const std::string& path) {
+  return typedField(config, key, json::Value::Type::Bool, "true/false", path).boolean;
+}
+
+const std::string& stringField(const json::Value& config, const std::string& key, const std::string& path) {
+  return typedField(config, key, json::Value::Type::String, "string", path).string;
+}
+
+const json::Value& objectField(const json::Value& config, const std::string& key, const std::string& path) {
+  return typedField(config, key, json::Value::Type::Object, "object", path);
+}
+
 }  // namespace cogstereo::models

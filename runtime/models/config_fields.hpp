@@ -11,5 +11,10 @@ namespace cogstereo::models {
 
 int64_t intField(const json::Value& config, const std::string& key, const std::string& path);
 std::vector<int64_t> intList(const json::Value& config, const std::string& key, const std::string& path);
+double numberField(const json::Value& config, const std::string& key, const std::string& path);
+bool boolField(const json::Value& config, const std::string& key, const std::string& path);
+const std::string& stringField(const json::Value& config, const std::string& key, const std::string& path);
+// The object under `key`.
+const json::Value& objectField(const json::Value& config, const std::string& key, const std::string& path);
 
 }  // namespace cogstereo::models

@@ -5,6 +5,7 @@
 #include "models/config_fields.hpp"
 #include "models/dav2_graph.hpp"
 #include "models/dav2_host.hpp"
+#include "models/model_configs.hpp"
 #include "weights/json.hpp"
 
 namespace cogstereo {
@@ -73,10 +74,12 @@ Dav2Config Dav2Config::fromWeights(const WeightStore& weights) {
   if (family != "dav2")
     throw Error(ErrorKind::InvalidArgument, "weights '" + weights.path() + "' hold model '" + model +
                                                 "', expected a Depth-Anything-V2 model (dav2-vits, dav2-vitb, dav2-vitl)");
-  const json::Value c = json::parse(weights.metadataValue("config"));
-  const std::string& p = weights.path();
+  return models::dav2ConfigFromJson(json::parse(weights.metadataValue("config")), model, weights.path());
+}
+
+Dav2Config models::dav2ConfigFromJson(const json::Value& c, const std::string& name, const std::string& p) {
   Dav2Config cfg;
-  cfg.name = model;
+  cfg.name = name;
   using models::intField;
   using models::intList;
   cfg.embedDim = intField(c, "embed_dim", p);

@@ -3,6 +3,7 @@
 #include "cogstereo/error.hpp"
 #include "cogstereo/igev.hpp"
 #include "models/config_fields.hpp"
+#include "models/model_configs.hpp"
 #include "models/igev_graph.hpp"
 
 namespace cogstereo {
@@ -15,10 +16,14 @@ IgevConfig IgevConfig::fromWeights(const WeightStore& weights) {
   if (family != "igev")
     throw Error(ErrorKind::InvalidArgument, "weights '" + weights.path() + "' hold model '" + model +
                                                 "', expected an IGEV-Stereo model (igev, igev-tiny)");
-  const json::Value c = json::parse(weights.metadataValue("config"));
-  const std::string& p = weights.path();
+  return models::igevConfigFromJson(json::parse(weights.metadataValue("config")), model, weights.path());
+}
+
+namespace models {
+
+IgevConfig igevConfigFromJson(const json::Value& c, const std::string& name, const std::string& p) {
   IgevConfig cfg;
-  cfg.name = model;
+  cfg.name = name;
   const std::vector<int64_t> hidden = models::intList(c, "hidden_dims", p);
   cfg.gruLevels = models::intField(c, "n_gru_layers", p);
   cfg.corrLevels = models::intField(c, "corr_levels", p);
@@ -29,12 +34,14 @@ IgevConfig IgevConfig::fromWeights(const WeightStore& weights) {
   if (hidden.size() != 3 || hidden[0] != hidden[1] || hidden[1] != hidden[2] || hidden[0] % 4 || hidden[0] < 4 ||
       downsample != 2 || cfg.gruLevels != 3 || cfg.corrLevels < 1 || cfg.corrRadius < 0 ||
       cfg.maxDisp < 32 || cfg.maxDisp % 32)
-    throw Error(ErrorKind::InvalidArgument, "weights '" + p + "': IGEV config " + weights.metadataValue("config") +
+    throw Error(ErrorKind::InvalidArgument, "weights '" + p + "': the IGEV config of '" + name + "'" +
                                                 " is outside what the runtime supports (3 equal hidden dims, a multiple "
                                                 "of 4; n_downsample 2; 3 GRU levels; max_disp a multiple of 32)");
   cfg.hiddenDim = hidden[0];
   return cfg;
 }
+
+}  // namespace models
 
 IgevConfig IgevConfig::builtin(const std::string& name) {
   IgevConfig c;

@@ -147,8 +147,10 @@ TensorRef motionEncoder(IgevBuilder& b, TensorRef disp, TensorRef geo, const Ige
 
 }  // namespace
 
-void buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int64_t height, int64_t width,
-               const IgevGraphOptions& options) {
+IgevFrame buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int64_t height, int64_t width,
+                    const IgevGraphOptions& options, IgevHooks* hooks) {
+  IgevHooks noHooks;
+  if (!hooks) hooks = &noHooks;
   if (height < kIgevMinSide || width < kIgevMinSide)
     throw Error(ErrorKind::InvalidArgument, "image " + std::to_string(width) + "x" + std::to_string(height) +
                                                 " is too small for IGEV: both sides must be at least " +
@@ -199,6 +201,7 @@ void buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int64_t h
   auto logits = g.conv3d(geoVolume, b.weight("classifier.weight", {1, kGroups, 3, 3, 3}), std::nullopt,
                          {.stride = 1, .pad = 1}, {}, "classifier");
   stage("cost_logits", logits);
+  hooks->onCost(logits);
   auto disp = g.disparityRegression(logits, "init_disp");
   stage("init_disp", disp);
 
@@ -208,6 +211,7 @@ void buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int64_t h
     net.push_back(heads[l].first);
     const std::string k = "context_zqr_convs." + std::to_string(l);
     context.push_back(b.conv(heads[l].second, k, k, 3 * cfg.hiddenDim, cfg.hiddenDim, 3, kSame3));
+    if (l == 0) context.back() = hooks->onContext04(context.back());
     stage("net." + std::to_string(l), heads[l].first);
     stage("inp." + std::to_string(l), heads[l].second);
     stage("context." + std::to_string(l), context.back());
@@ -237,7 +241,7 @@ void buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int64_t h
                        n + "gru04", "update_block.gru04", h, g.shape(motion).c + h);
     auto hidden = b.conv(net[0], n + "disp_head.conv1", "update_block.disp_head.conv1", 256, h, 3, kSame3, kReLU);
     auto delta = b.conv(hidden, n + "disp_head.conv2", "update_block.disp_head.conv2", 1, 256, 3, kSame3);
-    disp = g.add(disp, delta, n + "disp");
+    disp = hooks->onIteration(it, g.add(disp, delta, n + "disp"), disp);
     stage("disp_iter_" + std::to_string(it), disp);
     if (it + 1 == options.iterations)  // upstream computes it every iteration; only the last is used
       maskFeat = b.conv(net[0], n + "mask_feat_4", "update_block.mask_feat_4.0", kMaskChannels, h, 3, kSame3, kReLU);
@@ -252,6 +256,7 @@ void buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int64_t h
   stage("disp_up", up);
   if (ph || pw) up = g.crop(up, top, left, height, width, "crop");
   g.output("disparity", up);
+  return {height, width, top, left, spxLogits};
 }
 
 }  // namespace models

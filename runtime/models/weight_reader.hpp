@@ -28,6 +28,19 @@ class StoreReader : public WeightReader {
   const WeightStore& store_;
 };
 
+// Another reader's tensors under a key prefix (CogStereo's files hold IGEV as "igev.").
+class PrefixReader : public WeightReader {
+ public:
+  PrefixReader(WeightReader& inner, std::string prefix) : inner_(inner), prefix_(std::move(prefix)) {}
+  std::vector<float> floats(const std::string& name, const std::vector<int64_t>& shape) override {
+    return inner_.floats(prefix_ + name, shape);
+  }
+
+ private:
+  WeightReader& inner_;
+  std::string prefix_;
+};
+
 // Answers zeros and records every request in order (a key asked twice is listed once).
 class KeyRecorder : public WeightReader {
  public:

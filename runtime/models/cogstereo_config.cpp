@@ -1,0 +1,82 @@
+// CogStereo's configuration: its parts' configs and the open choices of its own modules, from a
+// converted file's metadata (weights/convert.py --assemble writes them), and its key list.
+#include "cogstereo/cogstereo_net.hpp"
+#include "cogstereo/error.hpp"
+#include "models/config_fields.hpp"
+#include "models/model_configs.hpp"
+
+namespace cogstereo {
+
+namespace {
+
+CogModulesConfig modulesFromJson(const json::Value& c, const std::string& path) {
+  using namespace models;
+  CogModulesConfig m;
+  m.adapterChannels = intField(c, "adapter_channels", path);
+  m.attentionDim = intField(c, "attention_dim", path);
+  m.attentionHeads = intField(c, "attention_heads", path);
+  const std::string& feature = stringField(c, "feature", path);
+  if (feature != "tokens" && feature != "dpt")
+    throw Error(ErrorKind::InvalidArgument, "weights '" + path + "': modules.feature is '" + feature +
+                                                "', expected 'tokens' or 'dpt'");
+  m.feature = feature == "tokens" ? CogModulesConfig::Feature::Tokens : CogModulesConfig::Feature::Dpt;
+  m.gateByUncertainty = boolField(c, "gate_by_uncertainty", path);
+  m.theta = numberField(c, "theta", path);
+  m.knn = intField(c, "knn", path);
+  m.knnEps = numberField(c, "knn_eps", path);
+  m.ridge = numberField(c, "ridge", path);
+  const std::string& nonAnchor = stringField(c, "non_anchor", path);
+  if (nonAnchor != "global" && nonAnchor != "knn")
+    throw Error(ErrorKind::InvalidArgument, "weights '" + path + "': modules.non_anchor is '" + nonAnchor +
+                                                "', expected 'global' or 'knn'");
+  m.knnNonAnchor = nonAnchor == "knn";
+  if (m.adapterChannels < 1 || m.attentionDim < 4 || m.attentionHeads < 1 || m.attentionDim % (4 * m.attentionHeads) ||
+      !(m.theta >= 0.0 && m.theta <= 1.0) || m.knn < 1 || !(m.knnEps > 0.0) || !(m.ridge >= 0.0))
+    throw Error(ErrorKind::InvalidArgument,
+                "weights '" + path + "': CogStereo modules config is outside what the runtime supports "
+                "(attention_dim a multiple of 4 x attention_heads; theta in [0, 1]; knn >= 1; knn_eps > 0; ridge >= 0)");
+  return m;
+}
+
+}  // namespace
+
+CogStereoConfig CogStereoConfig::fromWeights(const WeightStore& weights) {
+  const std::string& family = weights.metadataValue("family");
+  const std::string& model = weights.metadataValue("model");
+  const std::string& path = weights.path();
+  if (family != "cogstereo")
+    throw Error(ErrorKind::InvalidArgument, "weights '" + path + "' hold model '" + model +
+                                                "', expected a CogStereo model (cogstereo-vits, -vitb, -vitl)");
+  const json::Value c = json::parse(weights.metadataValue("config"));
+  CogStereoConfig cfg;
+  cfg.name = model;
+  cfg.igev = models::igevConfigFromJson(models::objectField(c, "igev_config", path), models::stringField(c, "igev", path),
+                                        path);
+  cfg.dav2 = models::dav2ConfigFromJson(models::objectField(c, "dav2_config", path), models::stringField(c, "dav2", path),
+                                        path);
+  cfg.modules = modulesFromJson(models::objectField(c, "modules", path), path);
+  return cfg;
+}
+
+std::vector<ExpectedWeight> CogStereoConfig::expectedWeights() const {
+  std::vector<ExpectedWeight> keys;
+  for (ExpectedWeight k : igev.expectedWeights()) keys.push_back({"igev." + k.name, k.shape});
+  for (ExpectedWeight k : dav2.expectedWeights()) keys.push_back({"dav2." + k.name, k.shape});
+  const int64_t cu = modules.adapterChannels, d = modules.attentionDim, h = igev.hiddenDim;
+  const int64_t featureDim = modules.feature == CogModulesConfig::Feature::Tokens ? dav2.embedDim : dav2.features;
+  auto layer = [&](const std::string& key, std::vector<int64_t> weight) {
+    const int64_t out = weight[0];
+    keys.push_back({key + ".weight", std::move(weight)});
+    keys.push_back({key + ".bias", {out}});
+  };
+  layer("adapter.conv1", {cu, igev.disparities(), 3, 3});
+  layer("adapter.conv2", {1, cu, 3, 3});
+  layer("ugsca.query_conv", {d, 1, 3, 3});
+  layer("ugsca.query_proj", {d, d, 1, 1});
+  layer("ugsca.key_proj", {d, featureDim});
+  layer("ugsca.value_proj", {d, featureDim});
+  layer("ugsca.inject", {3 * h, d, 3, 3});
+  return keys;
+}
+
+}  // namespace cogstereo

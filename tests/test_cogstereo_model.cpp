@@ -1,0 +1,72 @@
+// CogStereo on the device against the PyTorch reference's goldens (weights/reference/
+// cogstereo.py, cogstereo-tiny at 64x96), stage by stage: DAv2's tokens, IGEV's front end, the
+// uncertainty map, UG-SCA's F_sc and the context it changes.
+#include <doctest/doctest.h>
+
+#include "cogstereo/cogstereo_net.hpp"
+#include "golden_util.hpp"
+
+using namespace testutil;
+
+namespace {
+
+struct CogRun {
+  Golden golden;
+  CogStereoConfig cfg;
+  std::map<std::string, HostTensor> out;
+};
+
+CogRun runCogStereo(const std::string& name) {
+  Golden golden = loadGolden(name, "cogstereo");
+  const WeightStore& ref = golden.store;
+  const WeightStore weights(golden.weightsPath);
+  const CogStereoConfig cfg = CogStereoConfig::fromWeights(weights);
+  const int iters = std::stoi(ref.metadataValue("iters"));
+  const HostTensor left = goldenImage(ref, "input.left"), right = goldenImage(ref, "input.right");
+  const HostTensor dav2 = goldenImage(ref, "input.dav2");
+  const Graph g = buildCogStereoGraph(weights, cfg, left.shape.h, left.shape.w, dav2.shape.h, dav2.shape.w,
+                                      {.iterations = iters, .stages = true});
+  Executor exec(context(), g, poisoned());
+  auto out = exec.run({{"left", igevNormalize(left)}, {"right", igevNormalize(right)}, {"dav2", dav2}});
+  return {std::move(golden), cfg, std::move(out)};
+}
+
+}  // namespace
+
+TEST_CASE("the CogStereo key list is exactly the reference's state_dict") {
+  const Golden golden = loadGolden("cogstereo-tiny_64x96", "cogstereo");
+  const WeightStore weights(golden.weightsPath);
+  const CogStereoConfig cfg = CogStereoConfig::fromWeights(weights);
+  const auto expected = cfg.expectedWeights();
+  CHECK(expected.size() == weights.tensors().size());
+  CHECK(weights.validate(expected).empty());
+  CHECK(cfg.igev.name == "igev-tiny");
+  CHECK(cfg.dav2.name == "dav2-tiny");
+  CHECK(cfg.modules.adapterChannels == 16);
+  CHECK(cfg.modules.attentionDim == 32);
+}
+
+TEST_CASE("CogStereo tiny matches the reference through the uncertainty map, UG-SCA and the context") {
+  const CogRun run = runCogStereo("cogstereo-tiny_64x96");
+  const WeightStore& ref = run.golden.store;
+  auto image = [&](const std::string& ours, const std::string& theirs, double tol) {
+    return checkStage(ours, run.out.at(ours), goldenImage(ref, "stage." + theirs), tol);
+  };
+  for (int64_t blk : run.cfg.dav2.tappedBlocks) {
+    const std::string n = "dav2_tokens_" + std::to_string(blk);
+    image(n, n, 1e-5);
+  }
+  for (int i = 0; i < 4; ++i) image("features_left." + std::to_string(i), "features_left." + std::to_string(i), 3e-5);
+  const HostTensor logits = run.out.at("cost_logits");
+  checkStage("cost_logits", logits, HostTensor(logits.shape, goldenImage(ref, "stage.cost_logits").data), 1e-5);
+  image("uncertainty_04", "uncertainty", 1e-5);
+  image("init_disp", "init_disp", 1e-5);
+  image("f_sc", "f_sc", 1e-5);
+  const int64_t h = run.cfg.igev.hiddenDim;
+  for (int l = 0; l < 3; ++l)
+    for (int k = 0; k < 3; ++k) {  // level 0 after UG-SCA's injection
+      const std::string n = "context." + std::to_string(l) + "." + std::to_string(k);
+      checkStage(n, channelSlice(run.out.at("context." + std::to_string(l)), k * h, h), goldenImage(ref, "stage." + n),
+                 1e-5);
+    }
+}
