@@ -46,8 +46,10 @@ TEST_CASE("the CogStereo key list is exactly the reference's state_dict") {
   CHECK(cfg.modules.attentionDim == 32);
 }
 
-TEST_CASE("CogStereo tiny matches the reference through the uncertainty map, UG-SCA and the context") {
-  const CogRun run = runCogStereo("cogstereo-tiny_64x96");
+namespace {
+
+void checkThroughContext(const std::string& name) {
+  const CogRun run = runCogStereo(name);
   const WeightStore& ref = run.golden.store;
   auto image = [&](const std::string& ours, const std::string& theirs, double tol) {
     return checkStage(ours, run.out.at(ours), goldenImage(ref, "stage." + theirs), tol);
@@ -56,6 +58,7 @@ TEST_CASE("CogStereo tiny matches the reference through the uncertainty map, UG-
     const std::string n = "dav2_tokens_" + std::to_string(blk);
     image(n, n, 1e-5);
   }
+  if (run.cfg.modules.feature == CogModulesConfig::Feature::Dpt) image("dav2_dpt_path_1", "dav2_dpt_path_1", 1e-5);
   for (int i = 0; i < 4; ++i) image("features_left." + std::to_string(i), "features_left." + std::to_string(i), 3e-5);
   const HostTensor logits = run.out.at("cost_logits");
   checkStage("cost_logits", logits, HostTensor(logits.shape, goldenImage(ref, "stage.cost_logits").data), 1e-5);
@@ -69,4 +72,16 @@ TEST_CASE("CogStereo tiny matches the reference through the uncertainty map, UG-
       checkStage(n, channelSlice(run.out.at("context." + std::to_string(l)), k * h, h), goldenImage(ref, "stage." + n),
                  1e-5);
     }
+}
+
+}  // namespace
+
+TEST_CASE("CogStereo tiny matches the reference through the uncertainty map, UG-SCA and the context") {
+  checkThroughContext("cogstereo-tiny_64x96");
+}
+
+// The other side of every open choice: the DPT map at 1/4 as keys, two heads, the uncertainty
+// gate on the injection (and knn means for the other pixels in LU-KSS).
+TEST_CASE("CogStereo tiny with DPT features, two heads and the gate matches the reference through the context") {
+  checkThroughContext("cogstereo-tiny-dpt_64x96");
 }

@@ -113,6 +113,7 @@ CASES = {
     "dav2-tiny_56x84": case_dav2("dav2-tiny", 56, 84, input_size=56, seed=13),
     "dav2-vits_60x80": case_dav2("dav2-vits", 60, 80, input_size=70, seed=14),
     "cogstereo-tiny_64x96": case_cogstereo("cogstereo-tiny", 64, 96, input_size=56, iters=3, seed=15),
+    "cogstereo-tiny-dpt_64x96": case_cogstereo("cogstereo-tiny-dpt", 64, 96, input_size=56, iters=3, seed=16),
 }
 
 

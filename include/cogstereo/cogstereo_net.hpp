@@ -49,7 +49,8 @@ struct CogStereoConfig {
 
 struct CogStereoGraphOptions {
   int iterations = 32;
-  // Also output the stages the goldens hold (IGEV's, DAv2's as "dav2_tokens_<block>", and
+  // Also output the stages the goldens hold (IGEV's, DAv2's as "dav2_tokens_<block>" and
+  // "dav2_dpt_path_<n>" (feature Dpt), and
   // "uncertainty_04" (log variance at 1/4), "f_sc", "anchor_graph", "lukss_fit_<k>").
   bool stages = false;
 };

@@ -107,9 +107,11 @@ Graph buildCogStereoGraph(const WeightStore& weights, const CogStereoConfig& cfg
   const models::Dav2Parts dav2 =
       models::buildDav2(g, weights, "dav2.", cfg.dav2, g.input("dav2", {1, 3, dav2Height, dav2Width}),
                         tokens ? models::Dav2Extent::Tokens : models::Dav2Extent::Paths);
-  if (options.stages)
+  if (options.stages) {
     for (size_t i = 0; i < dav2.tokens.size(); ++i)
       g.output("dav2_tokens_" + std::to_string(cfg.dav2.tappedBlocks[i]), dav2.tokens[i]);
+    for (size_t i = 0; i < dav2.paths.size(); ++i) g.output("dav2_dpt_path_" + std::to_string(4 - i), dav2.paths[i]);
+  }
 
   models::StoreReader store(weights);
   models::PrefixReader igevWeights(store, "igev.");

@@ -46,6 +46,11 @@ CONFIGS = {
     "cogstereo-vitl": CogStereoConfig(dav2="dav2-vitl"),  # the paper's choice
     "cogstereo-tiny": CogStereoConfig(igev="igev-tiny", dav2="dav2-tiny",
                                       modules=CogModulesConfig(adapter_channels=16, attention_dim=32)),
+    # the other side of every open choice, for tests: DPT keys, two heads, the gate, knn means
+    "cogstereo-tiny-dpt": CogStereoConfig(igev="igev-tiny", dav2="dav2-tiny",
+                                          modules=CogModulesConfig(adapter_channels=16, attention_dim=32,
+                                                                   attention_heads=2, feature="dpt",
+                                                                   gate_by_uncertainty=True, non_anchor="knn")),
 }
 
 
