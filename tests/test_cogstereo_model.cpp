@@ -85,3 +85,37 @@ TEST_CASE("CogStereo tiny matches the reference through the uncertainty map, UG-
 TEST_CASE("CogStereo tiny with DPT features, two heads and the gate matches the reference through the context") {
   checkThroughContext("cogstereo-tiny-dpt_64x96");
 }
+
+TEST_CASE("CogStereo rejects other models' weights, a bad DAv2 input size and mismatched pairs") {
+  const Golden golden = loadGolden("cogstereo-tiny_64x96", "cogstereo");
+  const Golden igev = loadGolden("igev-tiny_64x96", "igev");
+  CHECK_THROWS_WITH(CogStereo(context(), igev.weightsPath, 64, 96, 1, 56),
+                    doctest::Contains("hold model 'igev-tiny', expected a CogStereo model"));
+  CHECK_THROWS_WITH(CogStereo(context(), golden.weightsPath, 64, 96, 1, 50),
+                    doctest::Contains("DAv2 input size 50 must be a positive multiple of 14"));
+  CogStereo model(context(), golden.weightsPath, 64, 96, 1, 56);
+  const Image8 a{64, 96, std::vector<unsigned char>(64 * 96 * 3, 100)};
+  const Image8 b{64, 80, std::vector<unsigned char>(64 * 80 * 3, 100)};
+  CHECK_THROWS_WITH(model.run(a, b), doctest::Contains("left image is 96x64 but right image is 80x64"));
+  CHECK_THROWS_WITH(model.run(b, b), doctest::Contains("images are 80x64 but the model was built for 96x64"));
+}
+
+TEST_CASE("CogStereo pads sizes that are not multiples of 32 and gives both maps at the input size") {
+  const Golden golden = loadGolden("cogstereo-tiny_64x96", "cogstereo");
+  CogStereo model(context(), golden.weightsPath, 50, 70, 2, 56);
+  Image8 left{50, 70, std::vector<unsigned char>(50 * 70 * 3)}, right = left;
+  for (size_t i = 0; i < left.bgr.size(); ++i) {
+    left.bgr[i] = static_cast<unsigned char>((i * 7919) % 251);
+    right.bgr[i] = static_cast<unsigned char>((i * 7919 + 31) % 251);
+  }
+  std::vector<int> reported;
+  const CogStereo::Result r = model.run(left, right, [&](int done, int total) {
+    CHECK(total == 2);
+    reported.push_back(done);
+  });
+  CHECK(reported == std::vector<int>{1, 2});
+  CHECK(r.disparity.shape == Shape{1, 1, 50, 70});
+  CHECK(r.uncertainty.shape == Shape{1, 1, 50, 70});
+  CHECK(allFinite(r.disparity));
+  CHECK(allFinite(r.uncertainty));
+}
