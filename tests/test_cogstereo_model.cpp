@@ -42,8 +42,20 @@ TEST_CASE("the CogStereo key list is exactly the reference's state_dict") {
   CHECK(weights.validate(expected).empty());
   CHECK(cfg.igev.name == "igev-tiny");
   CHECK(cfg.dav2.name == "dav2-tiny");
-  CHECK(cfg.modules.adapterChannels == 16);
-  CHECK(cfg.modules.attentionDim == 32);
+  // The built-in config is the file's, and survives its own JSON.
+  const CogStereoConfig builtin = CogStereoConfig::builtin("cogstereo-tiny");
+  CHECK(builtin.igev.toJson() == cfg.igev.toJson());
+  CHECK(builtin.dav2.toJson() == cfg.dav2.toJson());
+  CHECK(builtin.modules == cfg.modules);
+  const std::string path = golden.weightsPath + ".builtin";
+  writeSeededWeights(path, 3, builtin.expectedWeights(),
+                     {{"family", "cogstereo"}, {"model", builtin.name}, {"config", builtin.toJson()}});
+  const CogStereoConfig back = CogStereoConfig::fromWeights(WeightStore(path));
+  std::filesystem::remove(path);
+  CHECK(back.modules == builtin.modules);
+  CHECK(back.igev.toJson() == builtin.igev.toJson());
+  CHECK(back.dav2.toJson() == builtin.dav2.toJson());
+  CHECK_THROWS_WITH(CogStereoConfig::builtin("cogstereo-vitg"), doctest::Contains("unknown CogStereo model 'cogstereo-vitg'"));
 }
 
 namespace {

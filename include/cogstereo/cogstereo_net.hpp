@@ -33,6 +33,8 @@ struct CogModulesConfig {
   double knnEps = 1.0;             // weights 1 / (distance + eps), distance in 1/4-resolution pixels
   double ridge = 1e-4;             // lambda of the centred least squares
   bool knnNonAnchor = false;       // other pixels: the mean (s, t) of their K nearest anchors, not of all
+
+  bool operator==(const CogModulesConfig&) const = default;
 };
 
 struct CogStereoConfig {
@@ -43,6 +45,10 @@ struct CogStereoConfig {
 
   // From a converted file's metadata; an Error names the file when it holds another model.
   static CogStereoConfig fromWeights(const WeightStore& weights);
+  // "cogstereo-vits", "cogstereo-vitb", "cogstereo-vitl" (IGEV + DAv2 of that size) and
+  // "cogstereo-tiny" (weights/reference/cogstereo.py's CONFIGS).
+  static CogStereoConfig builtin(const std::string& name);
+  std::string toJson() const;  // the metadata "config" entry, which fromWeights reads
   // Every tensor a converted file holds: igev.*, dav2.* and the modules' adapter.*, ugsca.*.
   std::vector<ExpectedWeight> expectedWeights() const;
 };

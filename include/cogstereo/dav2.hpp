@@ -25,7 +25,7 @@ struct Dav2Config {
 
   // From a converted file's metadata; an Error names the file when it holds another model.
   static Dav2Config fromWeights(const WeightStore& weights);
-  // The public configurations: "dav2-vits", "dav2-vitb", "dav2-vitl".
+  // The public configurations "dav2-vits", "dav2-vitb", "dav2-vitl", and "dav2-tiny" for tests.
   static Dav2Config builtin(const std::string& name);
   // The metadata "config" entry weights/convert.py writes for this config.
   std::string toJson() const;

@@ -1,5 +1,7 @@
 // CogStereo's configuration: its parts' configs and the open choices of its own modules, from a
 // converted file's metadata (weights/convert.py --assemble writes them), and its key list.
+#include <cstdio>
+
 #include "cogstereo/cogstereo_net.hpp"
 #include "cogstereo/error.hpp"
 #include "models/config_fields.hpp"
@@ -56,6 +58,44 @@ CogStereoConfig CogStereoConfig::fromWeights(const WeightStore& weights) {
                                         path);
   cfg.modules = modulesFromJson(models::objectField(c, "modules", path), path);
   return cfg;
+}
+
+CogStereoConfig CogStereoConfig::builtin(const std::string& name) {
+  CogStereoConfig cfg;
+  cfg.name = name;
+  if (name == "cogstereo-tiny") {
+    cfg.igev = IgevConfig::builtin("igev-tiny");
+    cfg.dav2 = Dav2Config::builtin("dav2-tiny");
+    cfg.modules.adapterChannels = 16;
+    cfg.modules.attentionDim = 32;
+    return cfg;
+  }
+  for (const char* size : {"vits", "vitb", "vitl"})
+    if (name == std::string("cogstereo-") + size) {
+      cfg.igev = IgevConfig::builtin("igev");
+      cfg.dav2 = Dav2Config::builtin(std::string("dav2-") + size);
+      return cfg;
+    }
+  throw Error(ErrorKind::InvalidArgument,
+              "unknown CogStereo model '" + name + "'; known: cogstereo-vits, cogstereo-vitb, cogstereo-vitl, cogstereo-tiny");
+}
+
+std::string CogStereoConfig::toJson() const {
+  const CogModulesConfig& m = modules;
+  auto number = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return std::string(buf);
+  };
+  const std::string mod =
+      "{\"adapter_channels\": " + std::to_string(m.adapterChannels) + ", \"attention_dim\": " + std::to_string(m.attentionDim) +
+      ", \"attention_heads\": " + std::to_string(m.attentionHeads) + ", \"feature\": \"" +
+      (m.feature == CogModulesConfig::Feature::Tokens ? "tokens" : "dpt") + "\", \"gate_by_uncertainty\": " +
+      (m.gateByUncertainty ? "true" : "false") + ", \"knn\": " + std::to_string(m.knn) + ", \"knn_eps\": " +
+      number(m.knnEps) + ", \"non_anchor\": \"" + (m.knnNonAnchor ? "knn" : "global") + "\", \"ridge\": " +
+      number(m.ridge) + ", \"theta\": " + number(m.theta) + "}";
+  return "{\"dav2\": \"" + dav2.name + "\", \"dav2_config\": " + dav2.toJson() + ", \"igev\": \"" + igev.name +
+         "\", \"igev_config\": " + igev.toJson() + ", \"modules\": " + mod + "}";
 }
 
 std::vector<ExpectedWeight> CogStereoConfig::expectedWeights() const {

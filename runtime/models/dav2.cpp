@@ -105,7 +105,9 @@ Dav2Config Dav2Config::builtin(const std::string& name) {
                                 c.features = 128, c.outChannels = {96, 192, 384, 768};
   else if (name == "dav2-vitl") c.embedDim = 1024, c.depth = 24, c.heads = 16, c.tappedBlocks = {4, 11, 17, 23},
                                 c.features = 256, c.outChannels = {256, 512, 1024, 1024};
-  else throw Error(ErrorKind::InvalidArgument, "unknown Depth-Anything-V2 model '" + name + "'; known: dav2-vits, dav2-vitb, dav2-vitl");
+  else if (name == "dav2-tiny") c.embedDim = 32, c.depth = 4, c.heads = 2, c.tappedBlocks = {0, 1, 2, 3}, c.features = 16,
+                                c.outChannels = {8, 16, 32, 32}, c.pretrainedGrid = 4;
+  else throw Error(ErrorKind::InvalidArgument, "unknown Depth-Anything-V2 model '" + name + "'; known: dav2-vits, dav2-vitb, dav2-vitl, dav2-tiny");
   return c;
 }
 
