@@ -87,6 +87,14 @@ add_library(cogstereo
   runtime/weights/safetensors_writer.cpp
   runtime/weights/seeded_weights.cpp
   runtime/io/image_io.cpp
+  runtime/io/pfm.cpp
+  runtime/io/kitti_png.cpp
+  runtime/io/calib.cpp
+  runtime/io/point_cloud.cpp
+  runtime/eval/metrics.cpp
+  runtime/eval/datasets.cpp
+  runtime/eval/ground_truth.cpp
+  runtime/eval/report.cpp
   runtime/models/dav2_host.cpp
   runtime/models/dav2.cpp
   runtime/models/config_fields.cpp
@@ -110,6 +118,7 @@ add_executable(cogstereo_cli
   runtime/cli/graph_demo_command.cpp
   runtime/cli/mono_command.cpp
   runtime/cli/stereo_command.cpp)
+
 set_target_properties(cogstereo_cli PROPERTIES OUTPUT_NAME cogstereo)
 target_link_libraries(cogstereo_cli PRIVATE cogstereo)
 target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)

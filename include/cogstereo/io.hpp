@@ -1,14 +1,19 @@
 #pragma once
-// Image and disparity/depth files: what the command line reads and writes.
+// Image, disparity, calibration and point-cloud files: what the command line reads and writes.
+#include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "cogstereo/tensor.hpp"
 
 namespace cogstereo {
 
-// An 8-bit image as H x W x 3 bytes, BGR order (OpenCV's), whatever the file held: 16-bit
-// images are scaled to 8 bits, grey and alpha images become 3 channels. PNG, JPEG, PPM/PGM,
-// BMP, TIFF. Throws Error(Io) naming the file when it cannot be read.
+// An 8-bit image as H x W x 3 bytes, BGR order (OpenCV's), whatever the file held, because the
+// networks expect 8-bit ranges: 16-bit images are scaled to 0..255, grey and alpha images become
+// 3 channels, a PFM image (Pf grey or PF colour) is read as float, clamped to 0..255 and rounded.
+// PNG, JPEG, PPM/PGM, PFM, BMP, TIFF. Throws Error(Io) naming the file when it is missing,
+// empty, a directory or not an image, Error(Unsupported) for other pixel depths.
 struct Image8 {
   int height = 0, width = 0;
   std::vector<unsigned char> bgr;
@@ -16,11 +21,38 @@ struct Image8 {
 Image8 readImage8(const std::string& path);
 
 // Single-channel float maps as Middlebury-style PFM ("Pf", bottom row first, little endian).
-// map: {1, 1, H, W}.
+// map: {1, 1, H, W}. readPfm rejects colour ("PF") files: a disparity map has one channel.
 void writePfm(const std::string& path, const HostTensor& map);
 HostTensor readPfm(const std::string& path);
 
-// A colour-mapped PNG of a map, scaled from its minimum (dark) to its maximum (bright).
+// A colour-mapped PNG of a map, scaled from its minimum (dark) to its maximum (bright); NaN
+// and infinite values do not stretch the range.
 void writeColorPng(const std::string& path, const HostTensor& map);
+
+// KITTI's disparity PNG: 16-bit grey, round(disparity * 256) clamped to 65535, and 0 for an
+// invalid pixel (non-finite, or a disparity that rounds to 0 or below). The reader returns
+// {1, 1, H, W} disparities with +inf where the file holds 0 (Middlebury's "no ground truth").
+void writeKittiPng(const std::string& path, const HostTensor& disparity);
+HostTensor readKittiPng(const std::string& path);
+
+// A rectified stereo camera: focal length and principal point in pixels, baseline in any unit
+// (the point cloud's unit: Middlebury mm, KITTI m), and the x difference of the two principal
+// points (doffs, Middlebury's calib.txt). cx, cy unset: the image centre.
+struct StereoCamera {
+  double focal = 0.0, baseline = 0.0, doffs = 0.0;
+  std::optional<double> cx, cy;
+};
+// Middlebury calib.txt (cam0=[f 0 cx; 0 f cy; 0 0 1], doffs=, baseline=) or a KITTI
+// calib_cam_to_cam.txt (P_rect_02 / P_rect_03, or a per-frame calib with P2 / P3): f, cx, cy from
+// the left projection, baseline = (tx_left - tx_right) / f. Throws Error naming the file and key.
+StereoCamera readStereoCalib(const std::string& path);
+// Throws Error(InvalidArgument) unless focal and baseline are positive and finite.
+void checkStereoCamera(const StereoCamera& camera);
+
+// A binary little-endian PLY of the points the disparity sees: Z = f * B / (d + doffs),
+// X = (x - cx) * Z / f, Y = (y - cy) * Z / f, coloured from the left image; pixels whose d is not
+// finite or <= 0 (or d + doffs <= 0) are skipped. Properties: float x y z, uchar red green blue.
+// Returns how many points were written.
+int64_t writePly(const std::string& path, const HostTensor& disparity, const Image8& left, const StereoCamera& camera);
 
 }  // namespace cogstereo

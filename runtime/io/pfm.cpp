@@ -1,0 +1,62 @@
+// PFM files: single-channel maps written and read, and grey or colour PFM images read.
+#include <cstring>
+#include <fstream>
+
+#include "cogstereo/error.hpp"
+#include "cogstereo/io.hpp"
+#include "io/pfm_image.hpp"
+
+namespace cogstereo {
+
+void writePfm(const std::string& path, const HostTensor& map) {
+  if (map.shape.n != 1 || map.shape.c != 1 || map.shape.isVolume() ||
+      static_cast<int64_t>(map.data.size()) != map.shape.numel())
+    throw Error(ErrorKind::InvalidArgument, "cannot write '" + path + "': expected a 1x1xHxW map, got " + map.shape.str());
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  if (!f) throw Error(ErrorKind::Io, "cannot write '" + path + "'");
+  const int64_t h = map.shape.h, w = map.shape.w;
+  f << "Pf\n" << w << " " << h << "\n-1\n";  // negative scale: little endian
+  for (int64_t y = h - 1; y >= 0; --y)
+    f.write(reinterpret_cast<const char*>(&map.data[static_cast<size_t>(y * w)]), static_cast<std::streamsize>(w * 4));
+  if (!f) throw Error(ErrorKind::Io, "writing '" + path + "' failed");
+}
+
+PfmImage readPfmImage(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error(ErrorKind::Io, "cannot read '" + path + "'");
+  std::string magic;
+  int64_t w = 0, h = 0;
+  double scale = 0;
+  f >> magic >> w >> h >> scale;
+  f.get();  // the single whitespace byte before the data
+  if ((magic != "Pf" && magic != "PF") || w < 1 || h < 1 || w > (1 << 20) || h > (1 << 20) || scale == 0)
+    throw Error(ErrorKind::InvalidArgument, "'" + path + "' is not a PFM file (expected a \"Pf\" or \"PF\" header)");
+  PfmImage img;
+  img.height = h;
+  img.width = w;
+  img.channels = magic == "PF" ? 3 : 1;
+  const int64_t row = w * img.channels;
+  img.values.resize(static_cast<size_t>(h * row));
+  for (int64_t y = h - 1; y >= 0; --y)  // PFM stores the bottom row first
+    f.read(reinterpret_cast<char*>(&img.values[static_cast<size_t>(y * row)]), static_cast<std::streamsize>(row * 4));
+  if (!f)
+    throw Error(ErrorKind::InvalidArgument, "'" + path + "' is truncated: expected " + std::to_string(w) + "x" +
+                                                std::to_string(h) + "x" + std::to_string(img.channels) + " floats");
+  if (scale > 0)  // big endian
+    for (float& v : img.values) {
+      uint32_t u;
+      std::memcpy(&u, &v, 4);
+      u = __builtin_bswap32(u);
+      std::memcpy(&v, &u, 4);
+    }
+  return img;
+}
+
+HostTensor readPfm(const std::string& path) {
+  PfmImage img = readPfmImage(path);
+  if (img.channels != 1)
+    throw Error(ErrorKind::InvalidArgument, "'" + path + "' is a colour PFM (\"PF\"); a disparity map has one channel (\"Pf\")");
+  return HostTensor(Shape{1, 1, img.height, img.width}, std::move(img.values));
+}
+
+}  // namespace cogstereo
