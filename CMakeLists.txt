@@ -117,8 +117,11 @@ add_executable(cogstereo_cli
   runtime/cli/devices_command.cpp
   runtime/cli/graph_demo_command.cpp
   runtime/cli/mono_command.cpp
-  runtime/cli/stereo_command.cpp)
-
+  runtime/cli/stereo_command.cpp
+  runtime/cli/stereo_model.cpp
+  runtime/cli/progress_bar.cpp
+  runtime/cli/run_timings.cpp
+  runtime/cli/eval_command.cpp)
 set_target_properties(cogstereo_cli PROPERTIES OUTPUT_NAME cogstereo)
 target_link_libraries(cogstereo_cli PRIVATE cogstereo)
 target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)

@@ -40,6 +40,10 @@ add_executable(cogstereo_tests
   test_io_formats.cpp
   test_eval_metrics.cpp
   test_eval_datasets.cpp
+  test_cli_outputs.cpp
+  test_progress_bar.cpp
+  # The command's progress bar is not in the library; its test compiles it in.
+  ${CMAKE_SOURCE_DIR}/runtime/cli/progress_bar.cpp
 )
 # OpenCV writes the test images (PNG at 8 and 16 bit, JPEG, masks) that the readers take.
 target_link_libraries(cogstereo_tests PRIVATE cogstereo doctest::doctest ${OpenCV_LIBS})

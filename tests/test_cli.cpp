@@ -8,56 +8,11 @@
 #include "cogstereo/dav2.hpp"
 #include "cogstereo/igev.hpp"
 #include "cogstereo/io.hpp"
+#include "cli_util.hpp"
 #include "test_util.hpp"
-#include "weights/json.hpp"
 
 using namespace testutil;
-namespace fs = std::filesystem;
-
-namespace {
-
-fs::path tmp(const std::string& name) { return fs::temp_directory_path() / ("cogstereo_cli_" + std::to_string(::getpid()) + "_" + name); }
-
-struct Run {
-  int code;
-  std::string err;
-};
-
-Run cli(const std::string& args) {
-  const fs::path err = tmp("stderr");
-  const std::string cmd = "'" COGSTEREO_CLI_PATH "' " + args + " > /dev/null 2> '" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  std::ifstream f(err);
-  std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  return {WEXITSTATUS(status), text};
-}
-
-// A binary PPM (P6) test image: gradients, so depth is not constant.
-std::string writePpm(int w, int h, const std::string& name = "image.ppm") {
-  const fs::path p = tmp(name);
-  std::ofstream f(p, std::ios::binary);
-  f << "P6\n" << w << " " << h << "\n255\n";
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) f.put(static_cast<char>(x * 4)).put(static_cast<char>(y * 4)).put(static_cast<char>((x * y) & 255));
-  return p.string();
-}
-
-// Seeded weights with a golden's key list: dav2-tiny by default, or igev-tiny.
-std::string tinyWeights(const std::string& golden = "dav2-tiny_56x84", const std::string& family = "dav2") {
-  WeightStore g(std::string(COGSTEREO_TEST_DATA) + "/" + golden + ".safetensors");
-  std::vector<ExpectedWeight> keys;
-  for (const auto& e : cogstereo::json::parse(g.metadataValue("weight_keys")).array) {
-    ExpectedWeight k{e.array.at(0).string, {}};
-    for (const auto& d : e.array.at(1).array) k.shape.push_back(d.integer);
-    keys.push_back(k);
-  }
-  const std::string path = tmp(golden + ".safetensors").string();
-  writeSeededWeights(path, 13, keys,
-                     {{"family", family}, {"model", g.metadataValue("model")}, {"config", g.metadataValue("config")}});
-  return path;
-}
-
-}  // namespace
+using namespace clitest;
 
 TEST_CASE("cogstereo mono writes the depth map as PFM and PNG at the image size") {
   const std::string image = writePpm(50, 40), weights = tinyWeights();
@@ -144,9 +99,14 @@ TEST_CASE("cogstereo stereo errors name the problem") {
 }
 
 TEST_CASE("every command answers --help") {
-  for (const char* c : {"devices", "mono", "stereo", "graph-demo"}) {
+  for (const char* c : {"devices", "mono", "stereo", "eval", "graph-demo"}) {
     CAPTURE(c);
-    CHECK(cli(std::string(c) + " --help").code == 0);
+    const Run r = cli(std::string(c) + " --help");
+    CHECK(r.code == 0);
+    CHECK(r.out.find(std::string("usage: cogstereo ") + c) == 0);
+    CHECK(r.out.find("  --help") != std::string::npos);
   }
-  CHECK(cli("--help").code == 0);
+  const Run top = cli("--help");
+  CHECK(top.code == 0);
+  CHECK(top.out.find("  eval ") != std::string::npos);
 }

@@ -1,5 +1,6 @@
 #include "cli/args.hpp"
 
+#include <cmath>
 #include <cstdio>
 
 namespace cogstereo::cli {
@@ -71,6 +72,21 @@ long long Args::integer(const std::string& name, long long fallback, long long l
   if (n < lo || n > hi)
     throw UsageError{"--" + name + " must be between " + std::to_string(lo) + " and " + std::to_string(hi) + ", got " + *v};
   return n;
+}
+
+std::optional<double> Args::number(const std::string& name) const {
+  auto v = get(name);
+  if (!v) return std::nullopt;
+  size_t used = 0;
+  double x = 0;
+  try {
+    x = std::stod(*v, &used);
+  } catch (...) {
+    used = 0;
+  }
+  if (used != v->size() || v->empty() || !std::isfinite(x))
+    throw UsageError{"--" + name + " must be a number, got '" + *v + "'"};
+  return x;
 }
 
 std::string Args::usage() const {

@@ -23,6 +23,8 @@ class Args {
   bool has(const std::string& name) const;
   // An integer option within [lo, hi], or `fallback` when absent.
   long long integer(const std::string& name, long long fallback, long long lo, long long hi) const;
+  // A finite number option, or nothing when absent.
+  std::optional<double> number(const std::string& name) const;
   std::string usage() const;
 
  private:

@@ -6,6 +6,7 @@
 namespace cogstereo::cli {
 
 int devicesCommand(int argc, char** argv);
+int evalCommand(int argc, char** argv);
 int graphDemoCommand(int argc, char** argv);
 int monoCommand(int argc, char** argv);
 int stereoCommand(int argc, char** argv);

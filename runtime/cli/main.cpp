@@ -15,6 +15,7 @@ const char* kUsage =
     "  devices      list the Vulkan devices and what the runtime reads from each\n"
     "  mono         relative depth from one image with Depth-Anything-V2\n"
     "  stereo       disparity from a rectified stereo pair with IGEV-Stereo\n"
+    "  eval         a stereo network's errors on Middlebury, KITTI 2012/2015, ETH3D or one pair\n"
     "  graph-demo   run a small conv/linear graph on the device and check it against the CPU\n"
     "               reference\n";
 
@@ -25,6 +26,7 @@ struct Command {
 constexpr Command kCommands[] = {{"devices", cogstereo::cli::devicesCommand},
                                  {"mono", cogstereo::cli::monoCommand},
                                  {"stereo", cogstereo::cli::stereoCommand},
+                                 {"eval", cogstereo::cli::evalCommand},
                                  {"graph-demo", cogstereo::cli::graphDemoCommand}};
 
 }  // namespace

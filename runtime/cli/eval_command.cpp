@@ -1,0 +1,108 @@
+// cogstereo eval: a stereo network's errors on a benchmark's training scenes, or on one pair.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "cli/commands.hpp"
+#include "cli/progress_bar.hpp"
+#include "cli/stereo_model.hpp"
+#include "cogstereo/error.hpp"
+#include "cogstereo/eval.hpp"
+#include "cogstereo/igev.hpp"
+#include "cogstereo/io.hpp"
+
+namespace cogstereo::cli {
+
+namespace {
+
+std::vector<EvalScene> scenesFromArgs(const Args& args) {
+  const bool dataset = args.has("dataset") || args.has("root");
+  const bool pair = args.has("left") || args.has("right") || args.has("gt") || args.has("mask");
+  if (dataset && pair) throw UsageError{"give either --dataset and --root, or --left, --right and --gt, not both"};
+  if (dataset) {
+    if (!args.has("dataset") || !args.has("root")) throw UsageError{"--dataset and --root go together"};
+    Benchmark b;
+    try {
+      b = parseBenchmark(args.value("dataset"));
+    } catch (const Error& e) {
+      throw UsageError{std::string("--dataset: ") + e.what()};
+    }
+    std::vector<EvalScene> scenes = findScenes(b, args.value("root"));
+    const auto most = static_cast<size_t>(args.integer("max-scenes", static_cast<long long>(scenes.size()), 1, 1 << 30));
+    if (scenes.size() > most) scenes.resize(most);
+    return scenes;
+  }
+  if (!args.has("left") || !args.has("right") || !args.has("gt"))
+    throw UsageError{"give --dataset and --root, or --left, --right and --gt"};
+  if (args.has("max-scenes")) throw UsageError{"--max-scenes applies to --dataset only"};
+  const std::string left = args.value("left");
+  return {{std::filesystem::path(left).filename().string(), left, args.value("right"), args.value("gt"),
+           args.get("mask").value_or(""), ""}};
+}
+
+}  // namespace
+
+int evalCommand(int argc, char** argv) {
+  Args args("eval", "Disparity errors (EPE, BP-0.5/1/2/3, D1) of a stereo network against ground truth, per scene and\n"
+                    "their mean, on all valid pixels and, where the benchmark has masks, non-occluded (noc) and\n"
+                    "occluded (occ) ones. Datasets: middlebury (MiddEval3 trainingF/H/Q, or MiddEval3 holding one of\n"
+                    "them), kitti2012, kitti2015, eth3d (two_view_training; ground truth beside the images or in\n"
+                    "two_view_training_gt).");
+  args.option("dataset", "NAME", "middlebury, kitti2012, kitti2015 or eth3d")
+      .option("root", "DIR", "the dataset's directory in its own layout")
+      .option("max-scenes", "N", "only the first N scenes (by name)")
+      .option("left", "L", "single-pair mode: the left image")
+      .option("right", "R", "single-pair mode: the right image")
+      .option("gt", "GT", "single-pair mode: ground truth, PFM (inf = invalid) or KITTI 16-bit PNG (0 = invalid)")
+      .option("mask", "M", "single-pair mode: Middlebury mask0nocc.png (255 noc, 128 occ, 0 ignored)")
+      .option("weights", "W.safetensors", "a converted igev file (weights/convert.py)", true)
+      .option("model", "NAME", "the network: igev (CogStereo itself comes later)")
+      .option("iters", "N", "GRU iterations (default 32)")
+      .option("csv", "F.csv", "also write the table as CSV")
+      .option("json", "F.json", "also write the table as JSON, with per-scene timings");
+  addDeviceOptions(args);
+  if (!args.parse(argc, argv, 2)) return 0;
+  const StereoModelKind kind = stereoModelKind(args.get("model").value_or("igev"));
+  const int iters = static_cast<int>(args.integer("iters", 32, 1, 1000));
+  const std::vector<EvalScene> scenes = scenesFromArgs(args);
+
+  Context ctx(contextOptions(args));
+  EvalRun run{args.get("dataset").value_or("pair"), kind.name, ctx.device().name, iters, {}};
+  std::unique_ptr<StereoModel> net;
+  int netHeight = 0, netWidth = 0;  // a model is compiled per image size; scenes of one size share it
+  for (size_t i = 0; i < scenes.size(); ++i) {
+    const EvalScene& s = scenes[i];
+    const Image8 left = readImage8(s.left), right = readImage8(s.right);
+    checkStereoPair(left, right);
+    const GroundTruth gt = loadGroundTruth(s);
+    if (gt.disparity.shape.h != left.height || gt.disparity.shape.w != left.width)
+      throw Error(ErrorKind::InvalidArgument, "ground truth '" + s.groundTruth + "' is " +
+                                                  std::to_string(gt.disparity.shape.w) + "x" +
+                                                  std::to_string(gt.disparity.shape.h) + " but the image '" + s.left +
+                                                  "' is " + std::to_string(left.width) + "x" + std::to_string(left.height));
+    if (!net || netHeight != left.height || netWidth != left.width) {
+      net.reset();  // free the previous size's device memory first
+      net = makeStereoModel(kind, ctx, args.value("weights"), left.height, left.width, iters);
+      netHeight = left.height;
+      netWidth = left.width;
+      run.model = net->name();
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    StereoOutput out;
+    {
+      ProgressBar bar("eval " + std::to_string(i + 1) + "/" + std::to_string(scenes.size()) + " " + s.name);
+      out = net->run(left, right, [&](int done, int total) { bar.update(done, total); });
+    }
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    run.rows.push_back({s.name, left.width, left.height, evaluateScene(out.disparity, gt.disparity, gt.mask), ms});
+  }
+  std::fputs(formatEvalTable(run).c_str(), stdout);
+  if (auto p = args.get("csv")) writeEvalCsv(*p, run);
+  if (auto p = args.get("json")) writeEvalJson(*p, run);
+  std::fprintf(stderr, "eval: %s on %s, %zu scene(s), %d iterations\n", run.model.c_str(), run.device.c_str(),
+               scenes.size(), iters);
+  return 0;
+}
+
+}  // namespace cogstereo::cli

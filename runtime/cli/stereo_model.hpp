@@ -1,0 +1,39 @@
+#pragma once
+// The stereo networks the commands can run, behind one interface: a model compiled for one
+// image size returns the disparity and, when the network has one, an uncertainty map.
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "cogstereo/context.hpp"
+#include "cogstereo/io.hpp"
+
+namespace cogstereo::cli {
+
+struct StereoOutput {
+  HostTensor disparity;                   // {1, 1, H, W}, full-resolution pixels
+  std::optional<HostTensor> uncertainty;  // {1, 1, H, W}, when the network estimates one
+};
+
+class StereoModel {
+ public:
+  virtual ~StereoModel() = default;
+  // Called after each refinement iteration with (done, total).
+  using Progress = std::function<void(int done, int total)>;
+  virtual StereoOutput run(const Image8& left, const Image8& right, const Progress& progress) = 0;
+  virtual std::string name() const = 0;  // from the weights' config, e.g. "igev"
+};
+
+// What a --model name can do, known before any weights are loaded.
+struct StereoModelKind {
+  std::string name;
+  bool hasUncertainty = false;
+};
+// "igev"; a UsageError listing the names otherwise.
+StereoModelKind stereoModelKind(const std::string& name);
+
+std::unique_ptr<StereoModel> makeStereoModel(const StereoModelKind& kind, Context& context, const std::string& weights,
+                                             int height, int width, int iterations);
+
+}  // namespace cogstereo::cli
