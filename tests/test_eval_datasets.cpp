@@ -113,11 +113,12 @@ TEST_CASE("middlebury: scenes of a training split, given as the split or as Midd
   CHECK(gt.mask->at(0, 0, 1, 0) == kMaskOccluded);
   CHECK(gt.mask->at(0, 0, 1, 1) == kMaskNonOccluded);
   CHECK(gt.mask->at(0, 0, 1, kW - 1) == kMaskInvalid);
-  // Scoring the ground truth itself: no error, 5 rows x 6 non-occluded columns.
+  // Scoring the ground truth itself: no error; 5 rows with ground truth, 6 non-occluded columns
+  // (a 0 in the mask where there is ground truth counts as occluded, as ETH3D's masks mean it).
   const SceneMetrics m = evaluateScene(gt.disparity, gt.disparity, gt.mask);
-  CHECK(m.all.pixels == 5 * 7);
+  CHECK(m.all.pixels == 5 * kW);
   CHECK(m.nonOccluded->pixels == 5 * 6);
-  CHECK(m.occluded->pixels == 5);
+  CHECK(m.occluded->pixels == 5 * 2);
   CHECK(m.all.epe == 0.0);
 
   fs::create_directories(t.path / "trainingH");

@@ -40,20 +40,18 @@ TEST_CASE("disparity metrics over every valid pixel, without a mask") {
 }
 
 TEST_CASE("disparity metrics by region of a Middlebury-style mask") {
-  // all: mask 0 drops the pixel with error 60.
-  checkMetrics(evaluateDisparity(kPred, kGt, &kMask, EvalRegion::All), 7, 23.4 / 7, 100.0 * 5 / 7, 100.0 * 5 / 7,
-               100.0 * 4 / 7, 300.0 / 7, 200.0 / 7);
+  // all: every pixel with ground truth, whatever the mask says.
+  checkMetrics(evaluateDisparity(kPred, kGt, &kMask, EvalRegion::All), 8, 83.4 / 8, 75.0, 75.0, 62.5, 50.0, 37.5);
   // noc (255): errors 0.4 1.5 4 0.5; the inf ground truth under 255 is not counted.
   checkMetrics(evaluateDisparity(kPred, kGt, &kMask, EvalRegion::NonOccluded), 4, 1.6, 50.0, 50.0, 25.0, 25.0, 0.0);
-  // occ (128): errors 3.5 (gt 40) 2.5 (gt 50) 11 (gt 200).
-  checkMetrics(evaluateDisparity(kPred, kGt, &kMask, EvalRegion::Occluded), 3, 17.0 / 3, 100.0, 100.0, 100.0, 200.0 / 3,
-               200.0 / 3);
+  // occ (not 255, the 0 with ground truth too): errors 3.5 (gt 40) 2.5 (gt 50) 60 (gt 60) 11 (gt 200).
+  checkMetrics(evaluateDisparity(kPred, kGt, &kMask, EvalRegion::Occluded), 4, 77.0 / 4, 100.0, 100.0, 100.0, 75.0, 75.0);
   const SceneMetrics s = evaluateScene(kPred, kGt, kMask);
   REQUIRE(s.nonOccluded);
   REQUIRE(s.occluded);
-  CHECK(s.all.pixels == 7);
+  CHECK(s.all.pixels == 8);
   CHECK(s.nonOccluded->pixels == 4);
-  CHECK(s.occluded->pixels == 3);
+  CHECK(s.occluded->pixels == 4);
   const SceneMetrics noMask = evaluateScene(kPred, kGt, std::nullopt);
   CHECK(noMask.all.pixels == 8);
   CHECK(!noMask.nonOccluded);

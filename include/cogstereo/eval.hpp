@@ -11,7 +11,8 @@
 namespace cogstereo {
 
 // Region codes of an evaluation mask, Middlebury's mask0nocc.png encoding (KITTI's disp_noc is
-// turned into the same codes): a mask is {1, 1, H, W} holding these values.
+// turned into the same codes): a mask is {1, 1, H, W} holding these values. 0 marks pixels
+// without ground truth; ETH3D's masks hold 255 and 0 (everything not non-occluded).
 inline constexpr float kMaskNonOccluded = 255.0f, kMaskOccluded = 128.0f, kMaskInvalid = 0.0f;
 
 enum class EvalRegion { All, NonOccluded, Occluded };
@@ -24,9 +25,10 @@ struct DisparityMetrics {
   DisparityMetrics();
 };
 
-// A pixel counts when its ground truth is finite and, with a mask, the mask's code is in the
-// region (All: non-occluded or occluded; a mask 0 is never counted). A non-finite prediction
-// counts as disparity 0. prediction, groundTruth and mask are {1, 1, H, W} of one size.
+// A pixel counts when its ground truth is finite (All) and, for the other regions, the mask says
+// non-occluded (255) or not (any other code: occluded), as the ETH3D and KITTI evaluations
+// split them. A non-finite prediction counts as disparity 0. prediction, groundTruth and mask
+// are {1, 1, H, W} of one size.
 DisparityMetrics evaluateDisparity(const HostTensor& prediction, const HostTensor& groundTruth, const HostTensor* mask,
                                    EvalRegion region);
 

@@ -55,7 +55,7 @@ int evalCommand(int argc, char** argv) {
       .option("left", "L", "single-pair mode: the left image")
       .option("right", "R", "single-pair mode: the right image")
       .option("gt", "GT", "single-pair mode: ground truth, PFM (inf = invalid) or KITTI 16-bit PNG (0 = invalid)")
-      .option("mask", "M", "single-pair mode: Middlebury mask0nocc.png (255 noc, 128 occ, 0 ignored)")
+      .option("mask", "M", "single-pair mode: mask0nocc.png (255 non-occluded, anything else occluded)")
       .option("weights", "W.safetensors", "a converted igev file (weights/convert.py)", true)
       .option("model", "NAME", "the network: igev (CogStereo itself comes later)")
       .option("iters", "N", "GRU iterations (default 32)")

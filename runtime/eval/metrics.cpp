@@ -19,11 +19,14 @@ void checkMap(const HostTensor& t, const HostTensor& prediction, const char* wha
                                                 std::to_string(prediction.shape.h));
 }
 
+// The mask only splits the pixels that have ground truth, as ETH3D's evaluation reads it (its
+// masks hold 255 or not): anything but 255 is occluded. On Middlebury a 0 ("unknown") comes with
+// an infinite ground truth, so it is not counted either way.
 bool inRegion(float code, EvalRegion region) {
   switch (region) {
-    case EvalRegion::All: return code == kMaskNonOccluded || code == kMaskOccluded;
+    case EvalRegion::All: return true;
     case EvalRegion::NonOccluded: return code == kMaskNonOccluded;
-    case EvalRegion::Occluded: return code == kMaskOccluded;
+    case EvalRegion::Occluded: return code != kMaskNonOccluded;
   }
   return false;
 }
