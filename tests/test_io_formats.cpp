@@ -143,7 +143,8 @@ TEST_CASE("KITTI disparity PNG: d * 256 rounded, 0 for invalid, clamped, and rea
   }
   const fs::path eight = tmp("k8.png");
   cv::imwrite(eight.string(), cv::Mat(2, 2, CV_8UC1, cv::Scalar(3)));
-  CHECK(errorOf([&] { readKittiPng(eight.string()); }).find("is not a KITTI disparity PNG (expected 16-bit grey") != std::string::npos);
+  CHECK(errorOf([&] { readKittiPng(eight.string()); }) ==
+        "'" + eight.string() + "' is not a KITTI disparity PNG (expected 16-bit grey, got 1 channel(s) of 8 bit)");
   CHECK(errorOf([&] { writeKittiPng(p.string(), HostTensor(Shape{1, 2, 2, 2})); }).find("expected a 1x1xHxW disparity, got 1x2x2x2") !=
         std::string::npos);
   fs::remove(p);

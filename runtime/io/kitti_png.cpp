@@ -29,7 +29,7 @@ HostTensor readKittiPng(const std::string& path) {
   if (m.depth() != CV_16U || m.channels() != 1)
     throw Error(ErrorKind::InvalidArgument, "'" + path + "' is not a KITTI disparity PNG (expected 16-bit grey, got " +
                                                 std::to_string(m.channels()) + " channel(s) of " +
-                                                (m.depth() == CV_8U ? "8" : "non-16") + " bit)");
+                                                (m.depth() == CV_8U ? "8 bit" : m.depth() == CV_16U ? "16 bit" : "another depth") + ")");
   HostTensor d(Shape{1, 1, m.rows, m.cols});
   for (int y = 0; y < m.rows; ++y)
     for (int x = 0; x < m.cols; ++x) {
