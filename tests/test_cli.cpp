@@ -85,6 +85,9 @@ TEST_CASE("cogstereo stereo errors name the problem") {
   CHECK(r.err.find("cannot read image '/no/such.png'") != std::string::npos);
   r = run(left, left, dav2);
   CHECK(r.code == 1);
+  CHECK(r.err.find("hold a dav2 model, not a stereo network (cogstereo or igev)") != std::string::npos);
+  r = run(left, left, dav2, "--model igev");
+  CHECK(r.code == 1);
   CHECK(r.err.find("expected an IGEV-Stereo model") != std::string::npos);
   r = run(small, small, weights);
   CHECK(r.code == 1);
@@ -93,8 +96,11 @@ TEST_CASE("cogstereo stereo errors name the problem") {
   CHECK(r.code == 2);
   CHECK(r.err.find("--iters") != std::string::npos);
   r = run(left, left, weights, "--model cogstereo");
+  CHECK(r.code == 1);
+  CHECK(r.err.find("hold model 'igev-tiny', expected a CogStereo model") != std::string::npos);
+  r = run(left, left, weights, "--model psmnet");
   CHECK(r.code == 2);
-  CHECK(r.err.find("--model must be igev, got 'cogstereo'") != std::string::npos);
+  CHECK(r.err.find("--model must be cogstereo or igev, got 'psmnet'") != std::string::npos);
   for (const auto& p : {left, right, small, weights, dav2}) fs::remove(p);
 }
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli_util.hpp"
+#include "cogstereo/cogstereo_net.hpp"
 #include "cogstereo/eval.hpp"
 #include "cogstereo/igev.hpp"
 #include "cogstereo/io.hpp"
@@ -164,7 +165,7 @@ TEST_CASE("cogstereo stereo output options are checked before the model is built
   CHECK(has(r.err, "nothing to write: give --out, --kitti, --ply or --uncertainty"));
   r = run("--uncertainty u.pfm");
   CHECK(r.code == 2);
-  CHECK(has(r.err, "--uncertainty: the igev model estimates no uncertainty (CogStereo's will)"));
+  CHECK(has(r.err, "--uncertainty: the igev model estimates no uncertainty (cogstereo does)"));
   r = run("--ply c.ply");
   CHECK(r.code == 2);
   CHECK(has(r.err, "--ply needs the camera: --focal F --baseline B, or --calib FILE"));
@@ -318,9 +319,12 @@ TEST_CASE("cogstereo eval errors name the problem") {
            {"--left '" + im0 + "' --right '" + im1 + "' --gt /no/gt.pfm" + w, 1, "cannot read '/no/gt.pfm'"},
            {"--left '" + im0 + "' --right '" + im1 + "' --gt '" + im0 + "'" + w, 1, "is not a KITTI disparity PNG"},
            {"--left '" + im0 + "' --right '" + im1 + "' --gt '" + smallGt + "' --mask /no/m.png" + w, 1, "cannot read mask '/no/m.png'"},
-           {"--dataset middlebury --root '" + root.string() + "' --weights '" + dav2 + "'", 1, "expected an IGEV-Stereo model"},
+           {"--dataset middlebury --root '" + root.string() + "' --weights '" + dav2 + "'", 1,
+            "hold a dav2 model, not a stereo network (cogstereo or igev)"},
+           {"--dataset middlebury --root '" + root.string() + "' --model igev --weights '" + dav2 + "'", 1,
+            "expected an IGEV-Stereo model"},
            {"--dataset middlebury --root '" + root.string() + "' --device no-such-gpu" + w, 1, "no device matches 'no-such-gpu'"},
-           {"--dataset middlebury --root '" + root.string() + "' --model psmnet" + w, 2, "--model must be igev, got 'psmnet'"},
+           {"--dataset middlebury --root '" + root.string() + "' --model psmnet" + w, 2, "--model must be cogstereo or igev, got 'psmnet'"},
            {"--dataset middlebury --root '" + root.string() + "' --iters -1" + w, 2, "--iters must be between 1 and 1000, got -1"},
            {"--dataset middlebury --root '" + root.string() + "' --csv", 2, "--csv needs a value"},
            {"--dataset middlebury --root '" + root.string() + "' --frobnicate 1" + w, 2, "unknown option '--frobnicate' for 'eval'"},
@@ -332,4 +336,22 @@ TEST_CASE("cogstereo eval errors name the problem") {
   }
   fs::remove_all(root);
   for (const auto& p : {weights, dav2, smallGt, smallImage}) fs::remove(p);
+}
+
+TEST_CASE("cogstereo stereo runs CogStereo from its weights alone and writes its uncertainty") {
+  const std::string left = writePpm(kW, kH, "cog_left.ppm"), right = writePpm(kW, kH, "cog_right.ppm", 2);
+  const std::string weights = tinyWeights("cogstereo-tiny_64x96", "cogstereo");
+  const std::string pfm = tmp("cog_disp.pfm").string(), png = tmp("cog_disp.png").string();
+  const std::string u = tmp("cog_u.pfm").string(), uPng = tmp("cog_u.png").string();
+  const Run r = cli("stereo --left '" + left + "' --right '" + right + "' --weights '" + weights + "' --out '" + pfm +
+                    "' --png '" + png + "' --uncertainty '" + u + "' --iters 2");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK(has(r.err, "stereo: cogstereo-tiny on "));
+  CogStereo net(context(), weights, kH, kW, 2);
+  const CogStereo::Result expected = net.run(readImage8(left), readImage8(right));
+  CHECK(sameBits(readPfm(pfm), expected.disparity));
+  CHECK(sameBits(readPfm(u), expected.uncertainty));
+  CHECK(readImage8(png).width == kW);
+  CHECK(readImage8(uPng).height == kH);
+  for (const auto& p : {left, right, weights, pfm, png, u, uPng}) fs::remove(p);
 }

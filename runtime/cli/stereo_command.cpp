@@ -36,10 +36,10 @@ StereoCamera cameraFromArgs(const Args& args) {
 
 int stereoCommand(int argc, char** argv) {
   Args args("stereo", "Disparity (full-resolution pixels) of the left image of a rectified stereo pair.");
-  args.option("model", "NAME", "the network: igev (CogStereo itself comes later)")
+  args.option("model", "NAME", "the network: cogstereo or igev (default: the one the weights hold)")
       .option("left", "L", "the left image (PNG, JPEG, PPM/PGM, PFM; 8 or 16 bit, grey or colour)", true)
       .option("right", "R", "the right image, the same size as the left", true)
-      .option("weights", "W.safetensors", "a converted igev file (weights/convert.py)", true)
+      .option("weights", "W.safetensors", "a converted cogstereo or igev file (weights/convert.py)", true)
       .option("out", "disp.pfm", "write the disparity as PFM (Middlebury)")
       .option("png", "disp.png", "also write a colour-mapped PNG (of the uncertainty too, beside its PFM)")
       .option("kitti", "disp.png", "write the disparity as a KITTI 16-bit PNG (d * 256, 0 = invalid)")
@@ -55,12 +55,12 @@ int stereoCommand(int argc, char** argv) {
       .option("iters", "N", "GRU iterations (default 32)");
   addDeviceOptions(args);
   if (!args.parse(argc, argv, 2)) return 0;
-  const StereoModelKind kind = stereoModelKind(args.get("model").value_or("igev"));
+  const StereoModelKind kind = stereoModelKind(args.get("model"), args.value("weights"));
   const int iters = static_cast<int>(args.integer("iters", 32, 1, 1000));
   if (!args.has("out") && !args.has("kitti") && !args.has("ply") && !args.has("uncertainty"))
     throw UsageError{"nothing to write: give --out, --kitti, --ply or --uncertainty"};
   if (args.has("uncertainty") && !kind.hasUncertainty)
-    throw UsageError{"--uncertainty: the " + kind.name + " model estimates no uncertainty (CogStereo's will)"};
+    throw UsageError{"--uncertainty: the " + kind.name + " model estimates no uncertainty (cogstereo does)"};
   const std::optional<StereoCamera> camera = args.has("ply") ? std::optional(cameraFromArgs(args)) : std::nullopt;
 
   const Image8 left = readImage8(args.value("left"));

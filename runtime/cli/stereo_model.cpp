@@ -2,7 +2,10 @@
 #include "cli/stereo_model.hpp"
 
 #include "cli/args.hpp"
+#include "cogstereo/cogstereo_net.hpp"
+#include "cogstereo/error.hpp"
 #include "cogstereo/igev.hpp"
+#include "cogstereo/weights.hpp"
 
 namespace cogstereo::cli {
 
@@ -21,17 +24,41 @@ class IgevModel : public StereoModel {
   IgevStereo net_;
 };
 
+class CogStereoModel : public StereoModel {
+ public:
+  CogStereoModel(Context& context, const std::string& weights, int height, int width, int iterations)
+      : net_(context, weights, height, width, iterations) {}
+  StereoOutput run(const Image8& left, const Image8& right, const Progress& progress) override {
+    CogStereo::Result r = net_.run(left, right, progress);
+    return {std::move(r.disparity), std::move(r.uncertainty)};
+  }
+  std::string name() const override { return net_.config().name; }
+
+ private:
+  CogStereo net_;
+};
+
 }  // namespace
 
-StereoModelKind stereoModelKind(const std::string& name) {
-  if (name == "igev") return {"igev", false};
-  throw UsageError{"--model must be igev, got '" + name + "' (CogStereo comes later)"};
+StereoModelKind stereoModelKind(const std::optional<std::string>& name, const std::string& weights) {
+  std::string model;
+  if (name) {
+    model = *name;
+  } else {  // the network the file holds
+    model = WeightStore(weights).metadataValue("family");
+    if (model != "cogstereo" && model != "igev")
+      throw Error(ErrorKind::InvalidArgument, "weights '" + weights + "' hold a " + model +
+                                                  " model, not a stereo network (cogstereo or igev)");
+  }
+  if (model == "cogstereo") return {"cogstereo", true};
+  if (model == "igev") return {"igev", false};
+  throw UsageError{"--model must be cogstereo or igev, got '" + model + "'"};
 }
 
 std::unique_ptr<StereoModel> makeStereoModel(const StereoModelKind& kind, Context& context, const std::string& weights,
                                              int height, int width, int iterations) {
-  if (kind.name == "igev") return std::make_unique<IgevModel>(context, weights, height, width, iterations);
-  throw UsageError{"--model must be igev, got '" + kind.name + "'"};
+  if (kind.name == "cogstereo") return std::make_unique<CogStereoModel>(context, weights, height, width, iterations);
+  return std::make_unique<IgevModel>(context, weights, height, width, iterations);
 }
 
 }  // namespace cogstereo::cli

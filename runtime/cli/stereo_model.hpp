@@ -30,8 +30,9 @@ struct StereoModelKind {
   std::string name;
   bool hasUncertainty = false;
 };
-// "igev"; a UsageError listing the names otherwise.
-StereoModelKind stereoModelKind(const std::string& name);
+// --model's value ("cogstereo" or "igev"; a UsageError otherwise) or, without one, the network
+// the weights file holds.
+StereoModelKind stereoModelKind(const std::optional<std::string>& name, const std::string& weights);
 
 std::unique_ptr<StereoModel> makeStereoModel(const StereoModelKind& kind, Context& context, const std::string& weights,
                                              int height, int width, int iterations);
