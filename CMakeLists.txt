@@ -81,6 +81,8 @@ add_library(cogstereo
   runtime/ops/all_pairs_correlation_ref.cpp
   runtime/ops/geometry_lookup.cpp
   runtime/ops/geometry_lookup_ref.cpp
+  runtime/ops/lukss.cpp
+  runtime/ops/lukss_ref.cpp
   runtime/weights/json.cpp
   runtime/weights/weight_store.cpp
   runtime/weights/batchnorm_fold.cpp

@@ -26,6 +26,7 @@ add_executable(cogstereo_tests
   test_disparity_regression.cpp
   test_all_pairs_correlation.cpp
   test_geometry_lookup.cpp
+  test_lukss.cpp
   test_igev_stereo_ops_goldens.cpp
   test_graph.cpp
   test_errors.cpp

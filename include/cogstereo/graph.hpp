@@ -126,16 +126,33 @@ struct AllPairsCorrelationAttrs {};
 struct GeometryLookupAttrs {
   int levels = 1, radius = 0;
 };
+// LU-KSS (CogStereo): scale/shift alignment of each GRU iteration's disparity to the previous one,
+// fitted over the K nearest low-uncertainty pixels ("anchors"). See Graph::lukssAnchors.
+struct LukssParams {
+  double theta = 0.2;         // anchors: U <= the theta-quantile of U, in [0, 1]
+  int knn = 8;                // K neighbours, 1..kLukssMaxKnn
+  float knnEps = 1.0f;        // weights 1 / (distance + knnEps)
+  float ridge = 1e-4f;        // added to the weighted variance of d_new
+  bool knnNonAnchor = false;  // non-anchors: mean (s, t) of their K nearest anchors, else of all anchors
+};
+struct LukssAnchorsAttrs {
+  LukssParams params;
+};
+struct LukssFitAttrs {
+  LukssParams params;
+};
+struct LukssApplyAttrs {};
 using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
                                ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs,
                                InstanceNormAttrs, ConcatAttrs, Conv3dAttrs, ConvTranspose3dAttrs, AvgPool2dAttrs,
                                GruGateAttrs, ContextUpsampleAttrs, PadAttrs, CropAttrs, GwcVolumeAttrs,
-                               DisparityRegressionAttrs, AllPairsCorrelationAttrs, GeometryLookupAttrs>;
+                               DisparityRegressionAttrs, AllPairsCorrelationAttrs, GeometryLookupAttrs,
+                               LukssAnchorsAttrs, LukssFitAttrs, LukssApplyAttrs>;
 
 enum class OpKind {
   Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage,
   InstanceNorm, Concat, Conv3d, ConvTranspose3d, AvgPool2d, GruReset, GruUpdate, ContextUpsample, Pad, Crop,
-  GwcVolume, DisparityRegression, AllPairsCorrelation, GeometryLookup,
+  GwcVolume, DisparityRegression, AllPairsCorrelation, GeometryLookup, LukssAnchors, LukssFit, LukssApply,
 };
 const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
@@ -272,6 +289,30 @@ class Graph {
   static constexpr int kGeometryMaxLevels = 4;
   TensorRef geometryLookup(TensorRef geo, TensorRef corr, TensorRef disp, int levels, int radius,
                            const std::string& name = "");
+
+  // ---- LU-KSS (CogStereo, spec/models.md 7.4), on one-channel maps {1, 1, h, w}
+  // The anchor graph, built once per frame from the uncertainty U {1, 1, h, w} ->
+  // {1, 1 + 2K, h, w}, K = p.knn. tau = the p.theta-quantile of U (torch.quantile's linear rule,
+  // position theta * (n - 1) in the sorted values); anchors are U <= sorted[floor(theta * (n - 1))],
+  // which is U <= tau (tau < sorted[floor + 1] unless torch's double lerp rounds up to it, which
+  // needs theta * (n - 1) within about 2^-29 of the next integer). NaN in U sorts above +inf and
+  // is never an anchor. Channel 0: 1 for anchors, else 0. Channels 1..K: the row-major pixel
+  // indices (exact floats) of the pixel's neighbours, nearest first, ties by (distance, y, x):
+  // for an anchor its K nearest other anchors, for a non-anchor (p.knnNonAnchor only, else none)
+  // its K nearest anchors. Channels K+1..2K: their weights 1/(distance + knnEps), divided by
+  // their sum (summed nearest first). Unused slots (fewer candidates than K): index -1, weight 0.
+  static constexpr int kLukssMaxKnn = 32;
+  TensorRef lukssAnchors(TensorRef uncertainty, const LukssParams& p, const std::string& name = "");
+  // Per pixel (s, t) -> {1, 2, h, w}. An anchor with neighbours n_i (weights w_i, x = dNew,
+  // y = dPrev there), sums in slot order: S0 = sum w, xm = (sum w x) / S0, ym = (sum w y) / S0,
+  // s = sum (w (x - xm)) (y - ym) / (sum (w (x - xm)) (x - xm) + ridge), t = ym - s xm; an anchor
+  // without neighbours (1, 0). A non-anchor: the mean (s, t) of all anchors (sums over fixed chunks
+  // of pixels, then over the chunks in order), or with p.knnNonAnchor of its listed anchors
+  // (slot order); (1, 0) when there are none. p must be the one the graph was built with.
+  TensorRef lukssFit(TensorRef dNew, TensorRef dPrev, TensorRef anchorGraph, const LukssParams& p,
+                     const std::string& name = "");
+  // s * dNew + t with (s, t) = fit's channels -> {1, 1, h, w}.
+  TensorRef lukssApply(TensorRef dNew, TensorRef fit, const std::string& name = "");
 
   void output(const std::string& name, TensorRef t);
 

@@ -62,6 +62,12 @@ NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
       return planAllPairsCorrelation(graph, n, options);
     case OpKind::GeometryLookup:
       return planGeometryLookup(graph, n, options);
+    case OpKind::LukssAnchors:
+      return planLukssAnchors(graph, n, options);
+    case OpKind::LukssFit:
+      return planLukssFit(graph, n, options);
+    case OpKind::LukssApply:
+      return planLukssApply(graph, n, options);
   }
   throw Error(ErrorKind::Unsupported, n.name + ": no kernel for this op");
 }
@@ -180,6 +186,15 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
         values[n.output] = referenceGeometryLookup(in(0), in(1), in(2), a.levels, a.radius);
         break;
       }
+      case OpKind::LukssAnchors:
+        values[n.output] = referenceLukssAnchors(in(0), std::get<LukssAnchorsAttrs>(n.attrs).params);
+        break;
+      case OpKind::LukssFit:
+        values[n.output] = referenceLukssFit(in(0), in(1), in(2), std::get<LukssFitAttrs>(n.attrs).params);
+        break;
+      case OpKind::LukssApply:
+        values[n.output] = referenceLukssApply(in(0), in(1));
+        break;
     }
   }
   std::map<std::string, HostTensor> out;

@@ -83,6 +83,9 @@ NodeKernels planGwcVolume(const Graph& graph, const Graph::Node& node, const Pla
 NodeKernels planDisparityRegression(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planAllPairsCorrelation(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planGeometryLookup(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planLukssAnchors(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planLukssFit(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
+NodeKernels planLukssApply(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // prepend / to image
 
 // Splits a 1-D workgroup count into x * y within the device's x limit (the kernel recombines).

@@ -73,6 +73,19 @@ HostTensor referenceAllPairsCorrelation(const HostTensor& left, const HostTensor
 HostTensor referenceGeometryLookup(const HostTensor& geo, const HostTensor& corr, const HostTensor& disp, int levels,
                                    int radius);
 
+// LU-KSS (Graph::lukssAnchors / lukssFit / lukssApply give the definitions). The anchors'
+// neighbours are found by brute force over all anchors, sorted by (squared distance, index).
+// The quantile's order statistic: rank floor(theta * (n - 1)) of the n values.
+int64_t lukssQuantileRank(int64_t pixels, double theta);
+// The value anchors are compared with: sorted U at that rank, NaN sorting last, -0 as +0.
+float referenceLukssThreshold(const HostTensor& uncertainty, double theta);
+HostTensor referenceLukssAnchors(const HostTensor& uncertainty, const LukssParams& p);
+// The global non-anchor mean sums s and t over chunks of this many pixels, then the chunks.
+constexpr int kLukssMeanChunk = 256;
+HostTensor referenceLukssFit(const HostTensor& dNew, const HostTensor& dPrev, const HostTensor& anchorGraph,
+                             const LukssParams& p);
+HostTensor referenceLukssApply(const HostTensor& dNew, const HostTensor& fit);
+
 // Runs a whole graph on the CPU with the references above.
 std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::map<std::string, HostTensor>& inputs);
 

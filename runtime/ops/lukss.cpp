@@ -1,0 +1,132 @@
+// LU-KSS (CogStereo, spec/models.md 7.4): the anchor graph, built once per frame, and the
+// per-iteration scale/shift fit and its application. All sums run in a fixed order and the
+// quantile is selected with integer counts, so results do not depend on scheduling.
+#include "ops/dispatch_limits.hpp"
+#include "ops/layout.hpp"
+#include "ops/ops.hpp"
+#include "ops/reference.hpp"
+
+namespace cogstereo::ops {
+
+namespace {
+constexpr uint32_t kLocalSize = 64;
+constexpr int kSelectChunk = 256;  // pixels each radix-select counter reads
+constexpr int kRadixPasses = 8;    // 4 bits each
+
+using S = KernelBinding::Source;
+using vk::BindingType;
+
+uint32_t u32(int64_t v) { return static_cast<uint32_t>(v); }
+
+KernelDispatch perPixel(const char* shader, std::vector<uint32_t> spec, std::vector<BindingType> types,
+                        std::vector<KernelBinding> bindings, int64_t pixels, const PlanOptions& options,
+                        const std::string& node) {
+  KernelDispatch d;
+  d.pipeline.shader = shader;
+  d.pipeline.spec = std::move(spec);
+  d.pipeline.bindings = std::move(types);
+  d.bindings = std::move(bindings);
+  foldGroups(ceilDiv(pixels, kLocalSize), *options.device, d.groups, node);
+  d.push = {u32(pixels), d.groups[0]};
+  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+  return d;
+}
+
+KernelDispatch single(const char* shader, std::vector<uint32_t> spec, std::vector<BindingType> types,
+                      std::vector<KernelBinding> bindings, std::vector<uint32_t> push, uint32_t groups = 1) {
+  KernelDispatch d;
+  d.pipeline.shader = shader;
+  d.pipeline.spec = std::move(spec);
+  d.pipeline.bindings = std::move(types);
+  d.bindings = std::move(bindings);
+  d.push = std::move(push);
+  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+  d.groups[0] = groups;
+  return d;
+}
+}  // namespace
+
+NodeKernels planLukssAnchors(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  const LukssParams& lp = std::get<LukssAnchorsAttrs>(node.attrs).params;
+  const Shape u = graph.tensors()[node.inputs[0]].shape;
+  const int64_t pixels = u.h * u.w;
+  checkIndexRange(node.name, "anchor graph", packedTexels(graph.tensors()[node.output].shape));
+  const int64_t chunks = ceilDiv(pixels, kSelectChunk);
+
+  NodeKernels k;
+  k.scratchBytes = {static_cast<uint64_t>(16 * chunks * 4), 16};  // histogram, select state
+  for (int pass = 0; pass < kRadixPasses; ++pass) {
+    const uint32_t shift = u32(28 - 4 * pass);
+    KernelDispatch hist;
+    hist.pipeline.shader = "lukss_histogram";
+    hist.pipeline.spec = {kLocalSize, kSelectChunk};
+    hist.pipeline.bindings = {BindingType::TexelBuffer, BindingType::StorageBuffer, BindingType::StorageBuffer};
+    hist.bindings = {{S::Tensor, node.inputs[0], false}, {S::Scratch, 1, false}, {S::Scratch, 0, true}};
+    foldGroups(ceilDiv(16 * chunks, kLocalSize), *options.device, hist.groups, node.name);
+    hist.push = {u32(pixels), u32(chunks), u32(pass), shift, hist.groups[0]};
+    hist.pipeline.pushBytes = static_cast<uint32_t>(hist.push.size() * 4);
+    k.dispatches.push_back(std::move(hist));
+    k.dispatches.push_back(single("lukss_select", {}, {BindingType::StorageBuffer, BindingType::StorageBuffer},
+                                  {{S::Scratch, 0, false}, {S::Scratch, 1, true}},
+                                  {u32(chunks), u32(pass), shift, u32(lukssQuantileRank(pixels, lp.theta))}));
+  }
+  KernelDispatch knn = perPixel("lukss_knn", {kLocalSize, u32(lp.knn), lp.knnNonAnchor, bitsOf(lp.knnEps)},
+                                {BindingType::TexelBuffer, BindingType::StorageBuffer, BindingType::StorageBuffer},
+                                {{S::Tensor, node.inputs[0], false}, {S::Scratch, 1, false}, {S::Tensor, node.output, true}},
+                                pixels, options, node.name);
+  knn.push = {u32(u.h), u32(u.w), knn.groups[0]};
+  knn.pipeline.pushBytes = static_cast<uint32_t>(knn.push.size() * 4);
+  k.dispatches.push_back(std::move(knn));
+  // Per pixel, roughly: the ring search's distance tests plus the weights.
+  k.flops = static_cast<double>(pixels) * (16.0 * kRadixPasses + 12.0 * lp.knn);
+  return k;
+}
+
+NodeKernels planLukssFit(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  const LukssParams& lp = std::get<LukssFitAttrs>(node.attrs).params;
+  const Shape x = graph.tensors()[node.inputs[0]].shape;
+  const int64_t pixels = x.h * x.w;
+  checkIndexRange(node.name, "anchor graph", packedTexels(graph.tensors()[node.inputs[2]].shape));
+  const int64_t chunks = ceilDiv(pixels, kLukssMeanChunk);
+  const uint32_t knn = u32(lp.knn);
+
+  NodeKernels k;
+  k.scratchBytes = {static_cast<uint64_t>(pixels * 16), static_cast<uint64_t>(chunks * 16), 16};
+  k.dispatches.push_back(perPixel(
+      "lukss_fit_anchor", {kLocalSize, knn, bitsOf(lp.ridge)},
+      {BindingType::TexelBuffer, BindingType::TexelBuffer, BindingType::TexelBuffer, BindingType::StorageBuffer},
+      {{S::Tensor, node.inputs[0], false}, {S::Tensor, node.inputs[1], false}, {S::Tensor, node.inputs[2], false},
+       {S::Scratch, 0, true}},
+      pixels, options, node.name));
+  if (!lp.knnNonAnchor) {
+    k.dispatches.push_back(single("lukss_mean_partial", {kLocalSize, u32(kLukssMeanChunk)},
+                                  {BindingType::TexelBuffer, BindingType::StorageBuffer},
+                                  {{S::Scratch, 0, false}, {S::Scratch, 1, true}}, {u32(pixels), u32(chunks)},
+                                  u32(ceilDiv(chunks, kLocalSize))));
+    k.dispatches.push_back(single("lukss_mean_total", {}, {BindingType::TexelBuffer, BindingType::StorageBuffer},
+                                  {{S::Scratch, 1, false}, {S::Scratch, 2, true}}, {u32(chunks)}));
+  }
+  k.dispatches.push_back(perPixel(
+      "lukss_fit_finish", {kLocalSize, knn, lp.knnNonAnchor},
+      {BindingType::TexelBuffer, BindingType::TexelBuffer, BindingType::TexelBuffer, BindingType::StorageBuffer},
+      {{S::Scratch, 0, false}, {S::Scratch, lp.knnNonAnchor ? 0 : 2, false}, {S::Tensor, node.inputs[2], false},
+       {S::Tensor, node.output, true}},
+      pixels, options, node.name));
+  // Per anchor: 3 sums, 2 divides, 2 centred products and sums per neighbour; then the mean.
+  k.flops = static_cast<double>(pixels) * (11.0 * lp.knn + 6.0);
+  return k;
+}
+
+NodeKernels planLukssApply(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  const int64_t pixels = graph.tensors()[node.output].shape.h * graph.tensors()[node.output].shape.w;
+  NodeKernels k;
+  k.dispatches.push_back(perPixel("lukss_apply", {kLocalSize},
+                                  {BindingType::TexelBuffer, BindingType::TexelBuffer, BindingType::StorageBuffer},
+                                  {{S::Tensor, node.inputs[0], false}, {S::Tensor, node.inputs[1], false},
+                                   {S::Tensor, node.output, true}},
+                                  pixels, options, node.name));
+  k.flops = 2.0 * static_cast<double>(pixels);
+  return k;
+}
+
+}  // namespace cogstereo::ops

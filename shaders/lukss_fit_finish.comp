@@ -1,0 +1,51 @@
+#version 450
+// LU-KSS's fit output {1, 2, H, W}, one invocation per pixel: an anchor keeps its own (s, t)
+// from lukss_fit_anchor; a non-anchor takes the global mean (lukss_mean_total), or with
+// NON_ANCHOR_KNN the mean of its listed anchors' (s, t) in slot order ((1, 0) if none).
+#extension GL_EXT_control_flow_attributes : require
+#extension GL_GOOGLE_include_directive : require
+
+layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const int K = 8;
+layout(constant_id = 2) const bool NON_ANCHOR_KNN = false;
+
+layout(binding = 0) uniform samplerBuffer AnchorFit;
+layout(binding = 1) uniform samplerBuffer Mean;  // unused with NON_ANCHOR_KNN
+layout(binding = 2) uniform samplerBuffer Graph;
+layout(binding = 3) writeonly buffer Y { vec4 y[]; };
+
+#include "lukss_graph.glsl"
+
+layout(push_constant) uniform Push {
+  int pixels;
+  int groupsX;
+} p;
+
+void main() {
+  const int i = (int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x)) * int(gl_WorkGroupSize.x) +
+                int(gl_LocalInvocationID.x);
+  if (i >= p.pixels) return;
+  const vec4 own = texelFetch(AnchorFit, i);
+  if (own.z != 0.0) {
+    y[i] = vec4(own.xy, 0.0, 0.0);
+    return;
+  }
+  if (!NON_ANCHOR_KNN) {
+    y[i] = vec4(texelFetch(Mean, 0).xy, 0.0, 0.0);
+    return;
+  }
+  vec4 g[GRAPH_C4];
+  readGraph(i, p.pixels, g);
+  precise float s = 0.0, t = 0.0;
+  float count = 0.0;
+  [[unroll]] for (int j = 0; j < K; ++j) {
+    const int q = int(graphChannel(g, 1 + j));
+    if (q >= 0) {
+      const vec4 f = texelFetch(AnchorFit, q);
+      s += f.x;
+      t += f.y;
+      count += 1.0;
+    }
+  }
+  y[i] = count > 0.0 ? vec4(s / count, t / count, 0.0, 0.0) : vec4(1.0, 0.0, 0.0, 0.0);
+}

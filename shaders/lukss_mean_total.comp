@@ -1,0 +1,23 @@
+#version 450
+// LU-KSS's global non-anchor fit, second level, one invocation: the chunks' sums added in
+// chunk order, then (sum s / count, sum t / count), or (1, 0) when there is no anchor at all.
+layout(local_size_x = 1) in;
+
+layout(binding = 0) uniform samplerBuffer Partial;
+layout(binding = 1) writeonly buffer Mean { vec4 mean[]; };
+
+layout(push_constant) uniform Push {
+  int chunks;
+} p;
+
+void main() {
+  precise float s = 0.0, t = 0.0;
+  float count = 0.0;
+  for (int c = 0; c < p.chunks; ++c) {
+    const vec4 v = texelFetch(Partial, c);
+    s += v.x;
+    t += v.y;
+    count += v.z;
+  }
+  mean[0] = count > 0.0 ? vec4(s / count, t / count, count, 0.0) : vec4(1.0, 0.0, 0.0, 0.0);
+}
