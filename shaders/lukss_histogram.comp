@@ -1,9 +1,10 @@
 #version 450
-// One pass of LU-KSS's radix select of the order statistic tau is read from: among the pixels of
-// U whose keys (lukss_key.glsl) match the prefix selected so far (the bits above SHIFT + 4), count
-// those whose 4-bit digit at SHIFT is BIN. One invocation per (chunk of CHUNK pixels, bin),
-// counting its chunk in pixel order: integer counts, no atomics, the same result however the
-// invocations are scheduled. hist[bin * chunks + chunk].
+// One pass of LU-KSS's radix select of the order statistic anchors are compared with: among the
+// pixels of U whose keys (lukss_key.glsl) match the prefix selected so far (the bits above
+// SHIFT + 4), count them by their 4-bit digit at SHIFT. One invocation per chunk of CHUNK pixels,
+// 16 counters in registers: integer counts, no atomics, the same result however the invocations
+// are scheduled. hist[bin * chunks + chunk].
+#extension GL_EXT_control_flow_attributes : require
 #extension GL_GOOGLE_include_directive : require
 #include "lukss_key.glsl"
 
@@ -25,15 +26,18 @@ layout(push_constant) uniform Push {
 void main() {
   const int i = (int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x)) * int(gl_WorkGroupSize.x) +
                 int(gl_LocalInvocationID.x);
-  if (i >= 16 * p.chunks) return;
-  const int bin = i / p.chunks, chunk = i - bin * p.chunks;
+  const int chunk = i;
+  if (chunk >= p.chunks) return;
   const uint mask = p.pass == 0 ? 0u : (0xFFFFFFFFu << uint(p.shift + 4));
   const uint prefix = p.pass == 0 ? 0u : state[0];
   const int end = min(p.pixels, (chunk + 1) * CHUNK);
-  uint count = 0u;
+  uint count[16];
+  [[unroll]] for (int b = 0; b < 16; ++b) count[b] = 0u;
   for (int q = chunk * CHUNK; q < end; ++q) {
     const uint key = lukssKey(texelFetch(U, q).x);
-    if ((key & mask) == prefix && ((key >> uint(p.shift)) & 15u) == uint(bin)) ++count;
+    // 16 means "not counted": the key does not match the prefix.
+    const uint digit = (key & mask) == prefix ? (key >> uint(p.shift)) & 15u : 16u;
+    [[unroll]] for (int b = 0; b < 16; ++b) count[b] += digit == uint(b) ? 1u : 0u;
   }
-  hist[i] = count;
+  [[unroll]] for (int b = 0; b < 16; ++b) hist[b * p.chunks + chunk] = count[b];
 }

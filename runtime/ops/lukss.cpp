@@ -10,7 +10,7 @@ namespace cogstereo::ops {
 
 namespace {
 constexpr uint32_t kLocalSize = 64;
-constexpr int kSelectChunk = 256;  // pixels each radix-select counter reads
+constexpr int kSelectChunk = 64;  // pixels each radix-select counting invocation reads
 constexpr int kRadixPasses = 8;    // 4 bits each
 
 using S = KernelBinding::Source;
@@ -62,7 +62,7 @@ NodeKernels planLukssAnchors(const Graph& graph, const Graph::Node& node, const 
     hist.pipeline.spec = {kLocalSize, kSelectChunk};
     hist.pipeline.bindings = {BindingType::TexelBuffer, BindingType::StorageBuffer, BindingType::StorageBuffer};
     hist.bindings = {{S::Tensor, node.inputs[0], false}, {S::Scratch, 1, false}, {S::Scratch, 0, true}};
-    foldGroups(ceilDiv(16 * chunks, kLocalSize), *options.device, hist.groups, node.name);
+    foldGroups(ceilDiv(chunks, kLocalSize), *options.device, hist.groups, node.name);
     hist.push = {u32(pixels), u32(chunks), u32(pass), shift, hist.groups[0]};
     hist.pipeline.pushBytes = static_cast<uint32_t>(hist.push.size() * 4);
     k.dispatches.push_back(std::move(hist));
