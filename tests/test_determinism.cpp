@@ -45,6 +45,14 @@ TEST_CASE("Winograd convolutions give bit-identical outputs across runs and LP_N
   CHECK(two == digestWithThreads(2, "--winograd"));
 }
 
+TEST_CASE("LU-KSS gives bit-identical anchor graphs and alignments across runs and LP_NUM_THREADS=1 and 2") {
+  const std::string one = digestWithThreads(1, "--lukss");
+  const std::string two = digestWithThreads(2, "--lukss");
+  REQUIRE(one.size() == 2 * (17 + 1) * 61 * 83 * 4);
+  CHECK(one == two);
+  CHECK(two == digestWithThreads(2, "--lukss"));
+}
+
 namespace {
 // Seeded weights with the key list of a golden file.
 std::string seededFromGolden(const std::string& golden, const std::string& family) {

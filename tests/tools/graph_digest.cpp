@@ -4,6 +4,7 @@
 //   graph_digest OUT_FILE --dav2 WEIGHTS    Depth-Anything-V2 on a fixed 40x50 image
 //   graph_digest OUT_FILE --igev WEIGHTS    IGEV-Stereo, 3 iterations, on a fixed 48x70 pair
 //   graph_digest OUT_FILE --winograd        two Winograd 3x3 convs (batch 2, odd sizes, residual)
+//   graph_digest OUT_FILE --lukss           LU-KSS anchors, fit and apply on a 61x83 map, both non-anchor modes
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -20,8 +21,8 @@ void write(std::ofstream& f, const cogstereo::HostTensor& t) {
 
 int main(int argc, char** argv) {
   const std::string model = argc >= 3 ? argv[2] : "";
-  if (argc != 2 && !(argc == 4 && (model == "--dav2" || model == "--igev")) && !(argc == 3 && model == "--winograd")) {
-    std::fprintf(stderr, "usage: graph_digest OUT_FILE [--dav2 WEIGHTS | --igev WEIGHTS | --winograd]\n");
+  if (argc != 2 && !(argc == 4 && (model == "--dav2" || model == "--igev")) && !(argc == 3 && (model == "--winograd" || model == "--lukss"))) {
+    std::fprintf(stderr, "usage: graph_digest OUT_FILE [--dav2 WEIGHTS | --igev WEIGHTS | --winograd | --lukss]\n");
     return 2;
   }
   try {
@@ -53,6 +54,24 @@ int main(int argc, char** argv) {
       o.winograd = true;
       Executor exec(ctx, g, o);
       for (const auto& [name, t] : exec.run({{"x", testutil::sampleTensor({2, 36, 23, 29}, 14, 1.0f)}})) write(f, t);
+    } else if (model == "--lukss") {
+      using namespace cogstereo;
+      const Shape map{1, 1, 61, 83};
+      Graph g;
+      auto u = g.input("u", map), x = g.input("x", map), y = g.input("y", map);
+      for (const bool knn : {false, true}) {
+        LukssParams p;
+        p.knnNonAnchor = knn;
+        auto graph = g.lukssAnchors(u, p);
+        auto fit = g.lukssFit(x, y, graph, p);
+        g.output(knn ? "knn_graph" : "global_graph", graph);
+        g.output(knn ? "knn_aligned" : "global_aligned", g.lukssApply(x, fit));
+      }
+      Executor exec(ctx, g);
+      for (const auto& [name, t] : exec.run({{"u", testutil::sampleTensor(map, 21, 1.0f)},
+                                             {"x", testutil::sampleTensor(map, 22, 5.0f)},
+                                             {"y", testutil::sampleTensor(map, 23, 5.0f)}}))
+        write(f, t);
     } else {
       const cogstereo::Graph g = testutil::buildSampleGraph();
       cogstereo::Executor exec(ctx, g);
