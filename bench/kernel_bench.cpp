@@ -1,7 +1,7 @@
 // Kernel benchmark: GFLOPS from GPU timestamps for the GEMM shapes of a ViT-S block, the
 // 3x3 convolutions that dominate IGEV (implicit GEMM and Winograd), the transposed convolutions
 // of DAv2 and IGEV, IGEV's 3-D cost-volume convolutions (--only 3d) and its stereo ops (all-pairs
-// correlation, geometry lookup, gwc volume, disparity regression), the fused attention of
+// correlation, geometry lookup, gwc volume, disparity regression), CogStereo's LU-KSS, the fused attention of
 // DAv2-S and CogStereo's UG-SCA and IGEV's instance norms, each a one-node graph; for the
 // memory-bound ops of IGEV's update loop, GB/s instead. The time of an empty dispatch, measured
 // the same way in the same run, is reported beside them (uVkCompute's practice).
@@ -272,6 +272,32 @@ int main(int argc, char** argv) {
       Graph g;
       g.output("d", g.disparityRegression(g.input("logits", logitsShape)));
       report(ctx, g, options, "disparity regression D48 @120x160", {{"logits", random(logitsShape, rng)}}, reps);
+    }
+
+    // CogStereo's LU-KSS at 1/4 of 480x640: the anchor graph once per frame (theta 0.2, K 8),
+    // then fit + apply in each of the 32 iterations.
+    if (selected("LU-KSS K8 @120x160")) {
+      const Shape map{1, 1, 120, 160};
+      Graph g;
+      const LukssParams p;
+      auto x = g.input("dnew", map);
+      auto graph = g.lukssAnchors(g.input("u", map), p, "anchors");
+      g.output("y", g.lukssApply(x, g.lukssFit(x, g.input("dprev", map), graph, p, "fit"), "apply"));
+      Executor exec(ctx, g, options);
+      const std::map<std::string, HostTensor> inputs = {
+          {"u", random(map, rng)}, {"dnew", random(map, rng)}, {"dprev", random(map, rng)}};
+      std::vector<double> anchors, iteration;
+      for (int r = 0; r < reps; ++r) {
+        exec.run(inputs);
+        std::map<std::string, double> ms;
+        for (const NodeTiming& t : exec.lastTimings()) ms[t.node] = t.ms;
+        anchors.push_back(ms.at("anchors"));
+        iteration.push_back(ms.at("fit") + ms.at("apply"));
+      }
+      std::sort(anchors.begin(), anchors.end());
+      std::sort(iteration.begin(), iteration.end());
+      std::printf("%-44s %10.3f ms once, %8.3f ms per iteration (fit + apply)\n", "LU-KSS K8 @120x160",
+                  anchors[anchors.size() / 2], iteration[iteration.size() / 2]);
     }
 
     const AttentionCase attentionCases[] = {
