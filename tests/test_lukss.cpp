@@ -242,6 +242,42 @@ TEST_CASE("LU-KSS theta edge cases: 0, 1, all-equal U, fewer anchors than K + 1,
   }
 }
 
+TEST_CASE("LU-KSS anchors follow torch.quantile where its double lerp rounds tau up to the next value") {
+  // theta 0.57 of 101 values: theta * 100 = 56.99999999999999, and torch's
+  // hi - (hi - lo) * 7.1e-15 rounds to hi when hi - lo is small enough, making 58 anchors rather
+  // than 57. The counts are torch 1.13's: (v <= torch.quantile(v.double(), 0.57)).sum().
+  struct Case {
+    const char* name;
+    double first, step;  // v_i = first + i * step in double, then float, as torch's v.float()
+    int64_t torchAnchors;
+  };
+  const Case cases[] = {
+      {"steps of 1e-3 below 1.057: rounds up", 1.0, 1e-3, 58},
+      {"steps of 0.0155: rounds up", 1.0, 0.0155, 58},
+      {"steps of 0.016: just too wide", 1.0, 0.016, 57},
+      {"steps of 1: no rounding", 1.0, 1.0, 57},
+      {"hi = 1.0, a power of two, steps of 0.0078: rounds up", 1.0 - 57 * 0.0078, 0.0078, 58},
+      {"hi = 1.0, steps of 0.008: half the spacing below 1 is too little", 1.0 - 57 * 0.008, 0.008, 57},
+      {"negative values, steps of 0.015: rounds up", -2.5, 0.015, 58},
+      {"negative values, steps of 0.016", -2.6, 0.016, 57},
+  };
+  LukssParams p;
+  p.theta = 0.57;
+  const Shape s{1, 1, 1, 101};
+  for (const Case& c : cases) {
+    const std::string name = c.name;
+    CAPTURE(name);
+    HostTensor u(s);
+    for (int64_t i = 0; i < 101; ++i)  // scattered over the row, so sorting matters
+      u.data[static_cast<size_t>((i * 37) % 101)] = static_cast<float>(c.first + static_cast<double>(i) * c.step);
+    const HostTensor graph = referenceLukssAnchors(u, p);
+    int64_t anchors = 0;
+    for (int64_t q = 0; q < 101; ++q) anchors += graph.data[static_cast<size_t>(q)] == 1.0f;
+    CHECK(anchors == c.torchAnchors);
+    checkAgainstReference(u, randomTensor(s, 19), randomTensor(s, 20), p);
+  }
+}
+
 TEST_CASE("LU-KSS gives the same bits on a rerun") {
   const Shape s{1, 1, 48, 64};
   LukssParams p;

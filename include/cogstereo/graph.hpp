@@ -292,14 +292,18 @@ class Graph {
 
   // ---- LU-KSS (CogStereo, spec/models.md 7.4), on one-channel maps {1, 1, h, w}
   // The anchor graph, built once per frame from the uncertainty U {1, 1, h, w} ->
-  // {1, 1 + 2K, h, w}, K = p.knn. tau = the p.theta-quantile of U (torch.quantile's linear rule,
-  // position theta * (n - 1) in the sorted values); anchors are U <= sorted[floor(theta * (n - 1))],
-  // which is U <= tau (tau < sorted[floor + 1] unless torch's double lerp rounds up to it, which
-  // needs theta * (n - 1) within about 2^-29 of the next integer). NaN in U sorts above +inf and
-  // is never an anchor. Channel 0: 1 for anchors, else 0. Channels 1..K: the row-major pixel
-  // indices (exact floats) of the pixel's neighbours, nearest first, ties by (distance, y, x):
+  // {1, 1 + 2K, h, w}, K = p.knn. Anchors are U <= tau, tau = the p.theta-quantile of U as
+  // torch.quantile computes it in double: lo = sorted[floor(theta * (n - 1))], hi the next value,
+  // w the fraction; lo + w (hi - lo) for w < 0.5, else hi - (hi - lo) (1 - w). On the GPU: a radix
+  // select of lo, and where that lerp may round to hi (theta * (n - 1) within 2^-27 below an
+  // integer) an exact test of whether it does. NaN in U sorts above +inf and is never an anchor;
+  // when lo is NaN there are no anchors, when lo or hi is not finite tau = lo. (torch would make
+  // tau NaN whenever U holds a NaN.) Channel 0: 1 for anchors, else 0. Channels 1..K: the row-major
+  // pixel indices (exact floats) of the pixel's neighbours, nearest first, ties by (distance, y, x):
   // for an anchor its K nearest other anchors, for a non-anchor (p.knnNonAnchor only, else none)
-  // its K nearest anchors. Channels K+1..2K: their weights 1/(distance + knnEps), divided by
+  // its K nearest anchors (all anchors when there are fewer, as lukss_reference.py does; the
+  // PyTorch twin in cogstereo_modules.py keeps max(1, min(K, anchors - 1)) of them, which differs
+  // only below K + 1 anchors). Channels K+1..2K: their weights 1/(distance + knnEps), divided by
   // their sum (summed nearest first). Unused slots (fewer candidates than K): index -1, weight 0.
   static constexpr int kLukssMaxKnn = 32;
   TensorRef lukssAnchors(TensorRef uncertainty, const LukssParams& p, const std::string& name = "");

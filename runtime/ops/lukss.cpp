@@ -1,6 +1,8 @@
 // LU-KSS (CogStereo, spec/models.md 7.4): the anchor graph, built once per frame, and the
 // per-iteration scale/shift fit and its application. All sums run in a fixed order and the
 // quantile is selected with integer counts, so results do not depend on scheduling.
+#include <cmath>
+
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 #include "ops/ops.hpp"
@@ -10,6 +12,28 @@ namespace cogstereo::ops {
 
 namespace {
 constexpr uint32_t kLocalSize = 64;
+
+// When torch.quantile's double lerp can round tau up to the next order statistic (see
+// shaders/lukss_threshold.comp): K = 2^-53 (1 + 2^-53) / c as a float pair, c = 1 - weight.
+struct LukssRounding {
+  bool possible = false;
+  float kHi = 0.0f, kLo = 0.0f;
+};
+
+LukssRounding lukssQuantileRounding(int64_t pixels, double theta) {
+  const double pos = theta * static_cast<double>(pixels - 1);
+  const int64_t rank = lukssQuantileRank(pixels, theta);
+  const double c = 1.0 - (pos - static_cast<double>(rank));  // exact: pos - rank and 1 - w (Sterbenz)
+  // Adjacent floats differ by at least 2^-24 of the larger, and half a double spacing is
+  // 2^-53 of it, so c > 2^-29 can never round up; 2^-27 leaves a margin.
+  LukssRounding r;
+  if (rank + 1 > pixels - 1 || c > 0.5 || c > std::ldexp(1.0, -27)) return r;
+  const long double k = std::ldexp(1.0L + std::ldexp(1.0L, -53), -53) / static_cast<long double>(c);
+  r.possible = true;
+  r.kHi = static_cast<float>(k);
+  r.kLo = static_cast<float>(k - static_cast<long double>(r.kHi));
+  return r;
+}
 constexpr int kSelectChunk = 64;  // pixels each radix-select counting invocation reads
 constexpr int kRadixPasses = 8;    // 4 bits each
 
@@ -69,6 +93,17 @@ NodeKernels planLukssAnchors(const Graph& graph, const Graph::Node& node, const 
     k.dispatches.push_back(single("lukss_select", {}, {BindingType::StorageBuffer, BindingType::StorageBuffer},
                                   {{S::Scratch, 0, false}, {S::Scratch, 1, true}},
                                   {u32(chunks), u32(pass), shift, u32(lukssQuantileRank(pixels, lp.theta))}));
+  }
+  const LukssRounding round = lukssQuantileRounding(pixels, lp.theta);
+  if (round.possible) {
+    k.dispatches.push_back(single("lukss_next_partial", {kLocalSize, kSelectChunk},
+                                  {BindingType::TexelBuffer, BindingType::StorageBuffer, BindingType::StorageBuffer},
+                                  {{S::Tensor, node.inputs[0], false}, {S::Scratch, 1, false}, {S::Scratch, 0, true}},
+                                  {u32(pixels), u32(chunks)}, u32(ceilDiv(chunks, kLocalSize))));
+    k.dispatches.push_back(single("lukss_threshold", {}, {BindingType::StorageBuffer, BindingType::StorageBuffer},
+                                  {{S::Scratch, 0, false}, {S::Scratch, 1, true}},
+                                  {u32(chunks), u32(lukssQuantileRank(pixels, lp.theta)), bitsOf(round.kHi),
+                                   bitsOf(round.kLo)}));
   }
   KernelDispatch knn = perPixel("lukss_knn", {kLocalSize, u32(lp.knn), lp.knnNonAnchor, bitsOf(lp.knnEps)},
                                 {BindingType::TexelBuffer, BindingType::StorageBuffer, BindingType::StorageBuffer},

@@ -1,6 +1,7 @@
 // Plain C++ reference of LU-KSS in the kernels' float arithmetic and summation order. The
-// quantile comes from a full sort and the neighbours from a brute-force scan of every anchor,
-// so the GPU's radix select and ring search are checked against independent methods.
+// quantile comes from a full sort and torch's double lerp, the neighbours from a brute-force
+// scan of every anchor, so the GPU's radix select, its rounding test and its ring search are
+// checked against independent methods.
 #include <algorithm>
 #include <cmath>
 #include <tuple>
@@ -36,20 +37,27 @@ int64_t lukssQuantileRank(int64_t pixels, double theta) {
   return static_cast<int64_t>(std::floor(theta * static_cast<double>(pixels - 1)));
 }
 
-float referenceLukssThreshold(const HostTensor& uncertainty, double theta) {
+double referenceLukssThreshold(const HostTensor& uncertainty, double theta) {
   std::vector<float> v = uncertainty.data;
   for (float& f : v)
     if (f == 0.0f) f = 0.0f;  // -0 and +0 are one value
   std::sort(v.begin(), v.end(), [](float a, float b) { return std::isnan(b) ? !std::isnan(a) : a < b; });
-  return v[static_cast<size_t>(lukssQuantileRank(static_cast<int64_t>(v.size()), theta))];
+  const int64_t n = static_cast<int64_t>(v.size());
+  const double pos = theta * static_cast<double>(n - 1);
+  const int64_t rank = lukssQuantileRank(n, theta);
+  const double lo = v[static_cast<size_t>(rank)], hi = v[static_cast<size_t>(std::min(rank + 1, n - 1))];
+  if (!std::isfinite(lo) || !std::isfinite(hi)) return lo;  // NaN lo: no anchors
+  // torch's lerp (aten/src/ATen/native/Lerp.h), in double as torch.quantile runs it here.
+  const double weight = pos - static_cast<double>(rank);
+  return weight < 0.5 ? lo + weight * (hi - lo) : hi - (hi - lo) * (1.0 - weight);
 }
 
 HostTensor referenceLukssAnchors(const HostTensor& uncertainty, const LukssParams& p) {
   const Shape& s = uncertainty.shape;
-  const float tau = referenceLukssThreshold(uncertainty, p.theta);
+  const double tau = referenceLukssThreshold(uncertainty, p.theta);
   std::vector<int64_t> anchors;
   for (int64_t q = 0; q < s.h * s.w; ++q)
-    if (uncertainty.data[static_cast<size_t>(q)] <= tau) anchors.push_back(q);  // false for NaN either side
+    if (static_cast<double>(uncertainty.data[static_cast<size_t>(q)]) <= tau) anchors.push_back(q);  // not NaN
   std::vector<bool> isAnchor(static_cast<size_t>(s.h * s.w), false);
   for (int64_t a : anchors) isAnchor[static_cast<size_t>(a)] = true;
 

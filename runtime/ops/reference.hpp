@@ -77,8 +77,9 @@ HostTensor referenceGeometryLookup(const HostTensor& geo, const HostTensor& corr
 // neighbours are found by brute force over all anchors, sorted by (squared distance, index).
 // The quantile's order statistic: rank floor(theta * (n - 1)) of the n values.
 int64_t lukssQuantileRank(int64_t pixels, double theta);
-// The value anchors are compared with: sorted U at that rank, NaN sorting last, -0 as +0.
-float referenceLukssThreshold(const HostTensor& uncertainty, double theta);
+// tau as torch.quantile computes it in double from sorted U (NaN last, -0 as +0): lo + w (hi - lo)
+// for w < 0.5, else hi - (hi - lo) (1 - w); lo itself when lo or hi is not finite.
+double referenceLukssThreshold(const HostTensor& uncertainty, double theta);
 HostTensor referenceLukssAnchors(const HostTensor& uncertainty, const LukssParams& p);
 // The global non-anchor mean sums s and t over chunks of this many pixels, then the chunks.
 constexpr int kLukssMeanChunk = 256;

@@ -13,6 +13,8 @@ uint lukssKey(float f) {
   return (b & 0x80000000u) != 0u ? ~b : (b | 0x80000000u);
 }
 
+float lukssValue(uint key) { return uintBitsToFloat((key & 0x80000000u) != 0u ? key & 0x7FFFFFFFu : ~key); }
+
 // Anchors are U <= the selected order statistic; when that is NaN, nothing is <= it.
 bool lukssIsAnchor(uint key, uint thresholdKey) { return thresholdKey != LUKSS_NAN_KEY && key <= thresholdKey; }
 
