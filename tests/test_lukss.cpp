@@ -1,8 +1,8 @@
 // LU-KSS (anchors, fit, apply) against the C++ reference on NaN-poisoned memory, and the C++
 // reference against the NumPy reference of spec/models.md 7.4 (tests/data/lukss_fixtures.inc).
-// The anchor graph is integer work plus one divide per weight, so it must match bit for bit;
-// the fit sums in the reference's order, which lavapipe (no FMA) reproduces exactly, other
-// devices within 1e-5 relative.
+// The anchor graph is integer work plus a sqrt and two divides per weight: bit for bit on
+// lavapipe, weights within 2 ulps elsewhere. The fit sums in the reference's order, which
+// lavapipe (no FMA) reproduces exactly, other devices within 1e-5.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -48,11 +48,29 @@ void checkClose(const HostTensor& got, const HostTensor& want) {
   }
 }
 
+// Anchor flags and neighbour indices exactly; weights too on lavapipe (its sqrt and divide are
+// IEEE), within 2 ulps (2.4e-7 relative) on devices whose sqrt or divide are not.
+void checkGraph(const HostTensor& got, const HostTensor& want, int knn) {
+  if (isLavapipe()) {
+    CHECK(mismatches(got, want) == 0);
+    return;
+  }
+  const int64_t plane = want.shape.h * want.shape.w;
+  const auto channels = [&](const HostTensor& t, int64_t from, int64_t to) {
+    HostTensor part({1, to - from, want.shape.h, want.shape.w});
+    part.data.assign(t.data.begin() + from * plane, t.data.begin() + to * plane);
+    return part;
+  };
+  CHECK(mismatches(channels(got, 0, 1 + knn), channels(want, 0, 1 + knn)) == 0);
+  const Comparison c = compare(channels(got, 1 + knn, 1 + 2 * knn), channels(want, 1 + knn, 1 + 2 * knn), {0.0, 2.4e-7});
+  CHECK_MESSAGE(c.violations == 0, c.str());
+}
+
 // Checks the GPU against the C++ reference on one input; returns the GPU run.
 Run checkAgainstReference(const HostTensor& u, const HostTensor& dNew, const HostTensor& dPrev, const LukssParams& p) {
   const Run r = runLukss(u, dNew, dPrev, p);
   const HostTensor graph = referenceLukssAnchors(u, p);
-  CHECK(mismatches(r.graph, graph) == 0);
+  checkGraph(r.graph, graph, p.knn);
   const HostTensor fit = referenceLukssFit(dNew, dPrev, graph, p);
   checkClose(r.fit, fit);
   checkClose(r.aligned, referenceLukssApply(dNew, fit));
