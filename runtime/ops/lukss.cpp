@@ -12,6 +12,8 @@ namespace cogstereo::ops {
 
 namespace {
 constexpr uint32_t kLocalSize = 64;
+constexpr int kSelectChunk = 64;  // pixels each radix-select counting invocation reads
+constexpr int kRadixPasses = 8;   // 4 bits each
 
 // When torch.quantile's double lerp can round tau up to the next order statistic (see
 // shaders/lukss_threshold.comp): K = 2^-53 (1 + 2^-53) / c as a float pair, c = 1 - weight.
@@ -23,7 +25,7 @@ struct LukssRounding {
 LukssRounding lukssQuantileRounding(int64_t pixels, double theta) {
   const double pos = theta * static_cast<double>(pixels - 1);
   const int64_t rank = lukssQuantileRank(pixels, theta);
-  const double c = 1.0 - (pos - static_cast<double>(rank));  // exact: pos - rank and 1 - w (Sterbenz)
+  const double c = 1.0 - (pos - static_cast<double>(rank));  // exact where it matters (Sterbenz)
   // Adjacent floats differ by at least 2^-24 of the larger, and half a double spacing is
   // 2^-53 of it, so c > 2^-29 can never round up; 2^-27 leaves a margin.
   LukssRounding r;
@@ -34,8 +36,6 @@ LukssRounding lukssQuantileRounding(int64_t pixels, double theta) {
   r.kLo = static_cast<float>(k - static_cast<long double>(r.kHi));
   return r;
 }
-constexpr int kSelectChunk = 64;  // pixels each radix-select counting invocation reads
-constexpr int kRadixPasses = 8;    // 4 bits each
 
 using S = KernelBinding::Source;
 using vk::BindingType;
