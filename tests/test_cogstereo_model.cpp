@@ -1,6 +1,7 @@
 // CogStereo on the device against the PyTorch reference's goldens (weights/reference/
 // cogstereo.py, cogstereo-tiny at 64x96), stage by stage: DAv2's tokens, IGEV's front end, the
-// uncertainty map, UG-SCA's F_sc and the context it changes.
+// uncertainty map, UG-SCA's F_sc and the context it changes, LU-KSS's anchors and fits, every
+// aligned disparity and the upsampled output.
 #include <doctest/doctest.h>
 
 #include "cogstereo/cogstereo_net.hpp"
@@ -60,7 +61,7 @@ TEST_CASE("the CogStereo key list is exactly the reference's state_dict") {
 
 namespace {
 
-void checkThroughContext(const std::string& name) {
+void checkStages(const std::string& name) {
   const CogRun run = runCogStereo(name);
   const WeightStore& ref = run.golden.store;
   auto image = [&](const std::string& ours, const std::string& theirs, double tol) {
@@ -84,18 +85,51 @@ void checkThroughContext(const std::string& name) {
       checkStage(n, channelSlice(run.out.at("context." + std::to_string(l)), k * h, h), goldenImage(ref, "stage." + n),
                  1e-5);
     }
+
+  // LU-KSS: the anchors (row-major pixel indices in the golden), each anchor's (s, t) per
+  // iteration, and the aligned disparities.
+  const HostTensor anchorGraph = run.out.at("anchor_graph");
+  const HostTensor anchors = stage(ref, "stage.anchors", {1, 1, 1, ref.find("stage.anchors")->shape[0]});
+  std::vector<int64_t> ours;
+  const int64_t pixels = anchorGraph.shape.h * anchorGraph.shape.w;
+  for (int64_t p = 0; p < pixels; ++p)
+    if (anchorGraph.data[static_cast<size_t>(p)] == 1.0f) ours.push_back(p);
+  std::vector<int64_t> theirs;
+  for (float a : anchors.data) theirs.push_back(static_cast<int64_t>(a));
+  CHECK(ours == theirs);
+  const int iters = std::stoi(ref.metadataValue("iters"));
+  for (int k = 0; k < iters && ours == theirs; ++k) {
+    const HostTensor fit = run.out.at("lukss_fit_" + std::to_string(k));
+    HostTensor s(Shape{1, 1, 1, static_cast<int64_t>(ours.size())}), t = s;
+    for (size_t i = 0; i < ours.size(); ++i) {
+      s.data[i] = fit.data[static_cast<size_t>(ours[i])];
+      t.data[i] = fit.data[static_cast<size_t>(pixels + ours[i])];
+    }
+    const Shape as = s.shape;
+    // s is a ratio of two small weighted sums over the seeded network's nearly flat disparity
+    // (s itself is about 0.03): it amplifies rounding, measured up to 7.3e-4 of its range,
+    // while the aligned disparities it gives stay within 5e-7 of theirs.
+    checkStage("lukss_s_" + std::to_string(k), s, stage(ref, "stage.lukss_s_" + std::to_string(k), as), 2e-3);
+    checkStage("lukss_t_" + std::to_string(k), t, stage(ref, "stage.lukss_t_" + std::to_string(k), as), 1e-4);
+    image("disp_iter_" + std::to_string(k), "disp_iter_" + std::to_string(k), 1e-4);
+  }
+  image("disp_up", "disp_up", 1e-4);
+  // The final disparity within 1e-3 px of the reference in fp32, as IGEV's.
+  const Comparison final = compare(run.out.at("disparity"), goldenImage(ref, "stage.disp_up"), {1e-3, 0.0});
+  MESSAGE("disparity: max abs " << final.maxAbs << " px");
+  CHECK_MESSAGE(final.violations == 0, final.str());
 }
 
 }  // namespace
 
-TEST_CASE("CogStereo tiny matches the reference through the uncertainty map, UG-SCA and the context") {
-  checkThroughContext("cogstereo-tiny_64x96");
+TEST_CASE("CogStereo tiny matches the reference stage by stage") {
+  checkStages("cogstereo-tiny_64x96");
 }
 
 // The other side of every open choice: the DPT map at 1/4 as keys, two heads, the uncertainty
-// gate on the injection (and knn means for the other pixels in LU-KSS).
-TEST_CASE("CogStereo tiny with DPT features, two heads and the gate matches the reference through the context") {
-  checkThroughContext("cogstereo-tiny-dpt_64x96");
+// gate on the injection and knn means for the other pixels in LU-KSS.
+TEST_CASE("CogStereo tiny with DPT features, two heads, the gate and knn means matches the reference stage by stage") {
+  checkStages("cogstereo-tiny-dpt_64x96");
 }
 
 TEST_CASE("CogStereo rejects other models' weights, a bad DAv2 input size and mismatched pairs") {

@@ -33,10 +33,11 @@ CogModulesConfig modulesFromJson(const json::Value& c, const std::string& path) 
                                                 "', expected 'global' or 'knn'");
   m.knnNonAnchor = nonAnchor == "knn";
   if (m.adapterChannels < 1 || m.attentionDim < 4 || m.attentionHeads < 1 || m.attentionDim % (4 * m.attentionHeads) ||
-      !(m.theta >= 0.0 && m.theta <= 1.0) || m.knn < 1 || !(m.knnEps > 0.0) || !(m.ridge >= 0.0))
+      !(m.theta >= 0.0 && m.theta <= 1.0) || m.knn < 1 || m.knn > Graph::kLukssMaxKnn || !(m.knnEps > 0.0) || !(m.ridge >= 0.0))
     throw Error(ErrorKind::InvalidArgument,
                 "weights '" + path + "': CogStereo modules config is outside what the runtime supports "
-                "(attention_dim a multiple of 4 x attention_heads; theta in [0, 1]; knn >= 1; knn_eps > 0; ridge >= 0)");
+                "(attention_dim a multiple of 4 x attention_heads; theta in [0, 1]; knn in 1.." +
+                    std::to_string(Graph::kLukssMaxKnn) + "; knn_eps > 0; ridge >= 0)");
   return m;
 }
 

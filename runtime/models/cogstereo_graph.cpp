@@ -28,6 +28,9 @@ class CogStereoHooks : public models::IgevHooks {
     x = b_.conv(x, "adapter.conv1", "adapter.conv1", m.adapterChannels, cfg_.igev.disparities(), 3, kSame3, kReLU);
     uncertainty_ = b_.conv(x, "adapter.conv2", "adapter.conv2", 1, m.adapterChannels, 3, kSame3);
     stage("uncertainty_04", uncertainty_);
+    // LU-KSS's anchors and their neighbours, once: they depend on U alone.
+    anchorGraph_ = g_.lukssAnchors(uncertainty_, lukssParams(), "lukss.anchors");
+    stage("anchor_graph", anchorGraph_);
   }
 
   // UG-SCA: softmax(phi_q(Conv(U)) phi_k(F)^T / sqrt(d)) phi_v(F), injected through a 3x3 conv
@@ -63,9 +66,26 @@ class CogStereoHooks : public models::IgevHooks {
     return g_.add(context, g_.mul(delta, gate, "ugsca.gated"), "ugsca.injected");
   }
 
+  // LU-KSS: the new disparity aligned to the previous one by each anchor's fitted (s, t), the
+  // other pixels by the mean of the anchors' (all, or their K nearest).
+  TensorRef onIteration(int k, TensorRef dispNew, TensorRef dispPrev) override {
+    const std::string n = "iter" + std::to_string(k) + ".lukss";
+    auto fit = g_.lukssFit(dispNew, dispPrev, anchorGraph_, lukssParams(), n + "_fit");
+    stage("lukss_fit_" + std::to_string(k), fit);
+    return g_.lukssApply(dispNew, fit, n);
+  }
+
   TensorRef uncertainty() const { return uncertainty_; }
 
  private:
+  LukssParams lukssParams() const {
+    const CogModulesConfig& m = cfg_.modules;
+    return {.theta = m.theta,
+            .knn = static_cast<int>(m.knn),
+            .knnEps = static_cast<float>(m.knnEps),
+            .ridge = static_cast<float>(m.ridge),
+            .knnNonAnchor = m.knnNonAnchor};
+  }
   void stage(const std::string& name, TensorRef t) {
     if (stages_) g_.output(name, t);
   }
@@ -89,7 +109,7 @@ class CogStereoHooks : public models::IgevHooks {
   models::WeightReader& w_;
   models::IgevBuilder b_;
   const CogStereoConfig& cfg_;
-  TensorRef features_, uncertainty_;
+  TensorRef features_, uncertainty_, anchorGraph_;
   bool stages_;
 };
 
