@@ -128,8 +128,13 @@ add_executable(cogstereo_cli
   runtime/cli/stereo_model.cpp
   runtime/cli/progress_bar.cpp
   runtime/cli/run_timings.cpp
-  runtime/cli/eval_command.cpp)
+  runtime/cli/eval_command.cpp
+  runtime/cli/demo_command.cpp)
 set_target_properties(cogstereo_cli PROPERTIES OUTPUT_NAME cogstereo)
+# The demo's defaults: the sample pair scripts/demo.sh lays out, and the bundled weights.
+target_compile_definitions(cogstereo_cli PRIVATE
+  COGSTEREO_SAMPLE_DIR="${CMAKE_BINARY_DIR}/samples/motorcycle"
+  COGSTEREO_BUNDLED_WEIGHTS="${CMAKE_SOURCE_DIR}/weights/bundled/cogstereo-demo.safetensors")
 target_link_libraries(cogstereo_cli PRIVATE cogstereo)
 target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
 target_compile_options(cogstereo_cli PRIVATE ${COGSTEREO_WARNINGS})

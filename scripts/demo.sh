@@ -1,13 +1,11 @@
 #!/usr/bin/env bash
-# The main job on a fresh machine: install what is missing, build, run.
-# IGEV-Stereo and Depth-Anything-V2 run (cogstereo stereo / mono), but no trained weights ship
-# with the project yet and the CogStereo demo on the bundled Motorcycle pair is still to come,
-# so this lists the Vulkan devices and runs the built-in graph that checks the runtime against
-# its CPU reference, and says so.
+# The main job on a fresh machine: install what is missing, build, lay out the Middlebury 2014
+# Motorcycle pair that python3-skimage ships, and run CogStereo on it (cogstereo demo): the
+# disparity PNG and its errors against the ground truth. Options go to cogstereo demo.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh
-echo "demo: no trained stereo weights are bundled yet, so the stereo demo cannot run; checking the device instead"
+/usr/bin/python3 weights/tools/sample_motorcycle.py build/samples
 ./build/cogstereo devices
-./build/cogstereo graph-demo "$@"
+./build/cogstereo demo "$@"

@@ -59,7 +59,8 @@ add_executable(graph_digest tools/graph_digest.cpp)
 target_link_libraries(graph_digest PRIVATE cogstereo)
 target_compile_definitions(cogstereo_tests PRIVATE GRAPH_DIGEST_PATH="$<TARGET_FILE:graph_digest>"
                                                   COGSTEREO_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
-                                                  COGSTEREO_CLI_PATH="$<TARGET_FILE:cogstereo_cli>")
+                                                  COGSTEREO_CLI_PATH="$<TARGET_FILE:cogstereo_cli>"
+                                                  COGSTEREO_TEST_BUNDLED_WEIGHTS="${CMAKE_SOURCE_DIR}/weights/bundled/cogstereo-demo.safetensors")
 add_dependencies(cogstereo_tests graph_digest cogstereo_cli)
 
 # Every test case is its own ctest test; all of them run with the validation layer on, and

@@ -105,7 +105,7 @@ TEST_CASE("cogstereo stereo errors name the problem") {
 }
 
 TEST_CASE("every command answers --help") {
-  for (const char* c : {"devices", "mono", "stereo", "eval", "graph-demo"}) {
+  for (const char* c : {"devices", "mono", "stereo", "eval", "demo", "graph-demo"}) {
     CAPTURE(c);
     const Run r = cli(std::string(c) + " --help");
     CHECK(r.code == 0);

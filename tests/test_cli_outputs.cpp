@@ -355,3 +355,29 @@ TEST_CASE("cogstereo stereo runs CogStereo from its weights alone and writes its
   CHECK(readImage8(uPng).height == kH);
   for (const auto& p : {left, right, weights, pfm, png, u, uPng}) fs::remove(p);
 }
+
+TEST_CASE("cogstereo demo runs CogStereo on a sample scene and prints its errors") {
+  const fs::path scene = tmp("demo_sample") / "motorcycle";
+  fs::remove_all(scene.parent_path());
+  writeScene(scene, 1);
+  const std::string weights = tinyWeights("cogstereo-tiny_64x96", "cogstereo");
+  const std::string out = tmp("demo.png").string();
+  Run r = cli("demo --sample '" + scene.string() + "' --weights '" + weights + "' --out '" + out + "' --iters 2");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK(has(r.out, "demo: cogstereo-tiny on "));
+  CHECK(has(r.out, "motorcycle all"));
+  CHECK(!has(r.out, "UNTRAINED"));
+  CHECK(readImage8(out).width == kW);
+  // Without --weights and nothing bundled: seeded weights, said plainly.
+  if (!fs::exists(COGSTEREO_TEST_BUNDLED_WEIGHTS)) {
+    r = cli("demo --sample '" + scene.string() + "' --out '" + out + "' --iters 1");
+    REQUIRE_MESSAGE(r.code == 0, r.err);
+    CHECK(has(r.out, "no trained CogStereo weights are bundled yet"));
+    CHECK(has(r.out, "SEEDED, UNTRAINED weights"));
+  }
+  r = cli("demo --sample '" + (scene.parent_path() / "missing").string() + "'");
+  CHECK(r.code == 1);
+  CHECK(has(r.err, "im0.png'; scripts/demo.sh lays it out with weights/tools/sample_motorcycle.py"));
+  fs::remove_all(scene.parent_path());
+  for (const auto& p : {weights, out}) fs::remove(p);
+}

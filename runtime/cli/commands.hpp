@@ -5,6 +5,7 @@
 
 namespace cogstereo::cli {
 
+int demoCommand(int argc, char** argv);
 int devicesCommand(int argc, char** argv);
 int evalCommand(int argc, char** argv);
 int graphDemoCommand(int argc, char** argv);

@@ -14,8 +14,9 @@ const char* kUsage =
     "commands:\n"
     "  devices      list the Vulkan devices and what the runtime reads from each\n"
     "  mono         relative depth from one image with Depth-Anything-V2\n"
-    "  stereo       disparity from a rectified stereo pair with IGEV-Stereo\n"
+    "  stereo       disparity from a rectified stereo pair with CogStereo or IGEV-Stereo\n"
     "  eval         a stereo network's errors on Middlebury, KITTI 2012/2015, ETH3D or one pair\n"
+    "  demo         CogStereo on the bundled Middlebury Motorcycle pair, with its errors\n"
     "  graph-demo   run a small conv/linear graph on the device and check it against the CPU\n"
     "               reference\n";
 
@@ -27,6 +28,7 @@ constexpr Command kCommands[] = {{"devices", cogstereo::cli::devicesCommand},
                                  {"mono", cogstereo::cli::monoCommand},
                                  {"stereo", cogstereo::cli::stereoCommand},
                                  {"eval", cogstereo::cli::evalCommand},
+                                 {"demo", cogstereo::cli::demoCommand},
                                  {"graph-demo", cogstereo::cli::graphDemoCommand}};
 
 }  // namespace

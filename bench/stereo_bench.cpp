@@ -1,7 +1,8 @@
-// IGEV-Stereo on the device: whole-model time (after one warm-up run), time per stage, the
-// slowest nodes and the device memory it holds, with seeded weights of the sceneflow
-// configuration (speed does not depend on the values).
-//   cogstereo-bench-igev [--height 480 --width 640] [--iters 32] [--reps 1] [--top 5] [--device N|NAME]
+// A stereo network on the device: whole-model time (after one warm-up run), time per stage, the
+// slowest nodes and the device memory it holds, with seeded weights (speed does not depend on
+// the values): IGEV-Stereo's sceneflow configuration, or CogStereo of a DAv2 size.
+//   cogstereo-bench-stereo [--model igev|cogstereo-vits|cogstereo-vitb|cogstereo-vitl] [--height 480 --width 640]
+//                          [--iters 32] [--reps 1] [--top 5] [--device N|NAME]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -18,6 +19,11 @@ namespace {
 // The stage a node belongs to, from the name the builder gave it (runtime/models/igev_graph.cpp).
 std::string stageOf(const std::string& node) {
   auto starts = [&](const char* p) { return node.rfind(p, 0) == 0; };
+  if (starts("dav2.")) return "CogStereo: DAv2 features (left)";
+  if (starts("adapter.")) return "CogStereo: uncertainty adapter";
+  if (starts("ugsca.")) return "CogStereo: UG-SCA";
+  if (starts("lukss.")) return "CogStereo: LU-KSS anchor graph";
+  if (starts("uncertainty_")) return "CogStereo: uncertainty upsample";
   if (starts("left.feature") || starts("right.feature")) return "feature (MobileNetV2 + neck, L+R)";
   if (starts("left.stem") || starts("right.stem")) return "stem_2 + stem_4 (L+R)";
   if (starts("left.") || starts("right.")) return "match conv + desc (L+R)";
@@ -30,6 +36,7 @@ std::string stageOf(const std::string& node) {
   if (starts("iter")) {
     const std::string rest = node.substr(node.find('.') + 1);
     if (rest.rfind("geo_feat", 0) == 0) return "update: geometry lookup";
+    if (rest.rfind("lukss", 0) == 0) return "update: LU-KSS";
     if (rest.rfind("gru", 0) == 0) return "update: " + rest.substr(0, 5);
     if (rest.rfind("encoder", 0) == 0) return "update: motion encoder";
     if (rest.rfind("disp", 0) == 0) return "update: disp head";
@@ -39,14 +46,45 @@ std::string stageOf(const std::string& node) {
   return "final upsample";
 }
 
+// The network under test: an IGEV or a CogStereo model, with seeded weights written for it.
+class Network {
+ public:
+  Network(Context& ctx, const std::string& model, int height, int width, int iters, const CompileOptions& options) {
+    weights_ = (std::filesystem::temp_directory_path() / ("cogstereo_bench_" + model + ".safetensors")).string();
+    if (model == "igev") {
+      const IgevConfig cfg = IgevConfig::builtin("igev");
+      writeSeededWeights(weights_, 1, cfg.expectedWeights(), {{"family", "igev"}, {"model", "igev"}, {"config", cfg.toJson()}});
+      igev_ = std::make_unique<IgevStereo>(ctx, weights_, height, width, iters, options);
+    } else {
+      const CogStereoConfig cfg = CogStereoConfig::builtin(model);
+      writeSeededWeights(weights_, 1, cfg.expectedWeights(),
+                         {{"family", "cogstereo"}, {"model", cfg.name}, {"config", cfg.toJson()}});
+      cog_ = std::make_unique<CogStereo>(ctx, weights_, height, width, iters, 518, options);
+    }
+  }
+  ~Network() { std::filesystem::remove(weights_); }
+  void run(const Image8& left, const Image8& right) {
+    if (igev_) igev_->run(left, right);
+    else cog_->run(left, right);
+  }
+  Executor& executor() { return igev_ ? igev_->executor() : cog_->executor(); }
+
+ private:
+  std::string weights_;
+  std::unique_ptr<IgevStereo> igev_;
+  std::unique_ptr<CogStereo> cog_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int height = 480, width = 640, iters = 32, reps = 1, topNodes = 5;
+  std::string model = "igev";
   ContextOptions ctxOptions;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--height") height = std::stoi(v);
+    if (a == "--model") model = v;
+    else if (a == "--height") height = std::stoi(v);
     else if (a == "--width") width = std::stoi(v);
     else if (a == "--iters") iters = std::stoi(v);
     else if (a == "--reps") reps = std::max(1, std::stoi(v));
@@ -58,14 +96,11 @@ int main(int argc, char** argv) {
     }
   }
   try {
-    const IgevConfig cfg = IgevConfig::builtin("igev");
-    const std::string weights = (std::filesystem::temp_directory_path() / "cogstereo_bench_igev.safetensors").string();
-    writeSeededWeights(weights, 1, cfg.expectedWeights(), {{"family", "igev"}, {"model", "igev"}, {"config", cfg.toJson()}});
     Context ctx(ctxOptions);
     CompileOptions options;
     options.profile = true;
     const auto c0 = std::chrono::steady_clock::now();
-    IgevStereo net(ctx, weights, height, width, iters, options);
+    Network net(ctx, model, height, width, iters, options);
     const double compileMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - c0).count();
     Image8 left{height, width, std::vector<unsigned char>(static_cast<size_t>(height) * width * 3)}, right = left;
     for (size_t i = 0; i < left.bgr.size(); ++i) {
@@ -90,8 +125,8 @@ int main(int argc, char** argv) {
     }
     std::sort(wall.begin(), wall.end());
     const MemoryPlan& plan = net.executor().memoryPlan();
-    std::printf("igev %dx%d, %d iterations, on %s: median %.3f s over %d runs (%.1f GFLOP), compile %.0f ms\n", width,
-                height, iters, ctx.device().name.c_str(), wall[wall.size() / 2], reps, gflop, compileMs);
+    std::printf("%s %dx%d, %d iterations, on %s: median %.3f s over %d runs (%.1f GFLOP), compile %.0f ms\n",
+                model.c_str(), width, height, iters, ctx.device().name.c_str(), wall[wall.size() / 2], reps, gflop, compileMs);
     std::printf("device memory: activations %.1f MiB (%.1f MiB unaliased) + weights %.1f MiB\n",
                 plan.totalBytes() / 1048576.0, plan.unaliasedBytes() / 1048576.0,
                 net.executor().weightBytes() / 1048576.0);
@@ -102,9 +137,8 @@ int main(int argc, char** argv) {
     std::sort(top.rbegin(), top.rend());
     std::printf("%d slowest nodes:\n", topNodes);
     for (size_t i = 0; i < std::min<size_t>(topNodes, top.size()); ++i) std::printf("  %9.1f ms  %s\n", top[i].first, top[i].second.c_str());
-    std::filesystem::remove(weights);
   } catch (const Error& e) {
-    std::fprintf(stderr, "cogstereo-bench-igev: %s\n", e.what());
+    std::fprintf(stderr, "cogstereo-bench-stereo: %s\n", e.what());
     return 1;
   }
   return 0;
