@@ -90,3 +90,13 @@ TEST_CASE("IGEV-Stereo gives bit-identical disparity across runs and LP_NUM_THRE
   CHECK(two == digestWithThreads(2, "--igev '" + weights + "'"));
   std::filesystem::remove(weights);
 }
+
+TEST_CASE("CogStereo gives bit-identical disparity and uncertainty across runs and LP_NUM_THREADS=1 and 2") {
+  const std::string weights = seededFromGolden("cogstereo-tiny_64x96", "cogstereo");
+  const std::string one = digestWithThreads(1, "--cogstereo '" + weights + "'");
+  const std::string two = digestWithThreads(2, "--cogstereo '" + weights + "'");
+  REQUIRE(one.size() == 2 * 48 * 70 * 4);
+  CHECK(one == two);
+  CHECK(two == digestWithThreads(2, "--cogstereo '" + weights + "'"));
+  std::filesystem::remove(weights);
+}

@@ -3,6 +3,7 @@
 //   graph_digest OUT_FILE                   the sample graph (one node of each kernel family)
 //   graph_digest OUT_FILE --dav2 WEIGHTS    Depth-Anything-V2 on a fixed 40x50 image
 //   graph_digest OUT_FILE --igev WEIGHTS    IGEV-Stereo, 3 iterations, on a fixed 48x70 pair
+//   graph_digest OUT_FILE --cogstereo WEIGHTS  CogStereo, 3 iterations, on the same pair: disparity, then uncertainty
 //   graph_digest OUT_FILE --winograd        two Winograd 3x3 convs (batch 2, odd sizes, residual)
 //   graph_digest OUT_FILE --lukss           LU-KSS anchors, fit and apply on a 61x83 map, both non-anchor modes
 #include <cstdio>
@@ -21,21 +22,28 @@ void write(std::ofstream& f, const cogstereo::HostTensor& t) {
 
 int main(int argc, char** argv) {
   const std::string model = argc >= 3 ? argv[2] : "";
-  if (argc != 2 && !(argc == 4 && (model == "--dav2" || model == "--igev")) && !(argc == 3 && (model == "--winograd" || model == "--lukss"))) {
-    std::fprintf(stderr, "usage: graph_digest OUT_FILE [--dav2 WEIGHTS | --igev WEIGHTS | --winograd | --lukss]\n");
+  if (argc != 2 && !(argc == 4 && (model == "--dav2" || model == "--igev" || model == "--cogstereo")) && !(argc == 3 && (model == "--winograd" || model == "--lukss"))) {
+    std::fprintf(stderr, "usage: graph_digest OUT_FILE [--dav2 WEIGHTS | --igev WEIGHTS | --cogstereo WEIGHTS | --winograd | --lukss]\n");
     return 2;
   }
   try {
     cogstereo::Context ctx;
     std::ofstream f(argv[1], std::ios::binary);
-    if (model == "--igev") {
+    if (model == "--igev" || model == "--cogstereo") {
       cogstereo::Image8 left{48, 70, std::vector<unsigned char>(48 * 70 * 3)}, right = left;
       for (size_t i = 0; i < left.bgr.size(); ++i) {
         left.bgr[i] = static_cast<unsigned char>((i * 2654435761u) >> 24);
         right.bgr[i] = static_cast<unsigned char>(((i + 5) * 2654435761u) >> 24);
       }
-      cogstereo::IgevStereo net(ctx, argv[3], 48, 70, 3);
-      write(f, net.run(left, right));
+      if (model == "--igev") {
+        cogstereo::IgevStereo net(ctx, argv[3], 48, 70, 3);
+        write(f, net.run(left, right));
+      } else {
+        cogstereo::CogStereo net(ctx, argv[3], 48, 70, 3, 56);
+        const cogstereo::CogStereo::Result r = net.run(left, right);
+        write(f, r.disparity);
+        write(f, r.uncertainty);
+      }
     } else if (model == "--dav2") {
       cogstereo::Image8 image{40, 50, std::vector<unsigned char>(40 * 50 * 3)};
       for (size_t i = 0; i < image.bgr.size(); ++i) image.bgr[i] = static_cast<unsigned char>((i * 2654435761u) >> 24);
