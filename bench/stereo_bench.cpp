@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
       right.bgr[i] = static_cast<unsigned char>(((i + 7) * 2654435761u) >> 24);
     }
 
-    net.run(left, right);  // warm-up, as bench/igev_pytorch.py does: first-touch of the arenas
+    net.run(left, right);  // warm-up, as bench/stereo_pytorch.py does: first-touch of the arenas
     std::vector<double> wall;
     std::map<std::string, double> nodeMs, stageMs;  // averaged over runs
     double gflop = 0;
