@@ -59,7 +59,7 @@ int demoCommand(int argc, char** argv) {
     weights = COGSTEREO_BUNDLED_WEIGHTS;
   } else {
     std::printf(
-        "demo: no trained CogStereo weights are bundled yet (weights/bundled/ is empty), so this runs\n"
+        "demo: no trained CogStereo weights are bundled yet (weights/bundled/ holds none), so this runs\n"
         "      CogStereo-tiny with SEEDED, UNTRAINED weights: the pipeline is real, the disparity is not\n"
         "      a result and its errors below mean nothing about the method.\n");
     seeded.emplace();

@@ -4,7 +4,6 @@
 //   F_sc = UG-SCA(U, DAv2 features), added once to the 1/4-level GRU context
 //   anchors from U once; every iteration the new disparity is aligned by LU-KSS
 #include "cogstereo/cogstereo_net.hpp"
-#include "cogstereo/error.hpp"
 #include "models/dav2_graph.hpp"
 #include "models/igev_builder.hpp"
 #include "models/igev_graph.hpp"
@@ -117,11 +116,7 @@ class CogStereoHooks : public models::IgevHooks {
 
 Graph buildCogStereoGraph(const WeightStore& weights, const CogStereoConfig& cfg, int64_t height, int64_t width,
                           int64_t dav2Height, int64_t dav2Width, const CogStereoGraphOptions& options) {
-  const std::vector<std::string> unexpected = weights.validate(cfg.expectedWeights());
-  if (!unexpected.empty())
-    throw Error(ErrorKind::InvalidArgument, "weights '" + weights.path() + "' hold " +
-                                                std::to_string(unexpected.size()) + " tensors the " + cfg.name +
-                                                " model does not have, e.g. '" + unexpected[0] + "'");
+  models::requireModelWeights(weights, cfg.expectedWeights(), cfg.name);
   Graph g;
   const bool tokens = cfg.modules.feature == CogModulesConfig::Feature::Tokens;
   const models::Dav2Parts dav2 =

@@ -6,6 +6,7 @@
 #include "models/dav2_graph.hpp"
 #include "models/dav2_host.hpp"
 #include "models/model_configs.hpp"
+#include "models/weight_reader.hpp"
 #include "weights/json.hpp"
 
 namespace cogstereo {
@@ -275,11 +276,7 @@ Dav2Parts buildDav2(Graph& g, const WeightStore& w, const std::string& prefix, c
 
 Graph buildDav2Graph(const WeightStore& w, const Dav2Config& cfg, int64_t netH, int64_t netW, int64_t outH,
                      int64_t outW, bool stages) {
-  const std::vector<std::string> unexpected = w.validate(cfg.expectedWeights());
-  if (!unexpected.empty())
-    throw Error(ErrorKind::InvalidArgument, "weights '" + w.path() + "' hold " + std::to_string(unexpected.size()) +
-                                                " tensors the " + cfg.name + " model does not have, e.g. '" +
-                                                unexpected[0] + "'");
+  models::requireModelWeights(w, cfg.expectedWeights(), cfg.name);
   Graph g;
   const models::Dav2Parts parts =
       models::buildDav2(g, w, "", cfg, g.input("image", {1, 3, netH, netW}), models::Dav2Extent::Depth);

@@ -263,11 +263,7 @@ IgevFrame buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int6
 
 Graph buildIgevGraph(const WeightStore& weights, const IgevConfig& cfg, int64_t height, int64_t width,
                      const IgevGraphOptions& options) {
-  const std::vector<std::string> unexpected = weights.validate(cfg.expectedWeights());
-  if (!unexpected.empty())
-    throw Error(ErrorKind::InvalidArgument, "weights '" + weights.path() + "' hold " +
-                                                std::to_string(unexpected.size()) + " tensors the " + cfg.name +
-                                                " model does not have, e.g. '" + unexpected[0] + "'");
+  models::requireModelWeights(weights, cfg.expectedWeights(), cfg.name);
   Graph g;
   models::StoreReader reader(weights);
   models::buildIgev(g, reader, cfg, height, width, options);
