@@ -1,0 +1,72 @@
+"""A tiny training run: its loss falls, an interrupted run resumes to the same bits, and the
+export is a file the runtime's converter format describes."""
+import json
+import os
+import sys
+import tempfile
+import unittest
+
+import torch
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+from weights import models, safetensors_io  # noqa: E402
+from weights.train import datasets, train  # noqa: E402
+
+
+def tiny(**overrides):
+    values = dict(model="cogstereo-tiny", steps=20, lr=2e-3, iters=2, height=64, width=96, max_disparity=64,
+                  dav2_size=56, log_every=1, checkpoint_every=100)
+    values.update(overrides)
+    return train.TrainConfig(**values)
+
+
+class TrainTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        torch.set_num_threads(1)  # one summation order: resumed runs must give the same bits
+        cls.data = datasets.SyntheticStereo(1, 64, 96, 16, seed=3)
+
+    def test_loss_falls_on_one_pair(self):
+        with tempfile.TemporaryDirectory() as out:
+            train.train(tiny(), self.data, out)
+            with open(os.path.join(out, "train.log")) as f:
+                log = [json.loads(line) for line in f]
+        self.assertEqual([e["step"] for e in log], list(range(1, 21)))
+        first = sum(e["total"] for e in log[:4]) / 4
+        last = sum(e["total"] for e in log[-4:]) / 4
+        self.assertLess(last, 0.8 * first, f"loss {first:.3f} -> {last:.3f}")
+        self.assertTrue(all(set(e) >= {"init", "sequence", "nll", "lr"} for e in log))
+
+    def test_resumed_run_gives_the_same_weights(self):
+        cfg = tiny(steps=4, checkpoint_every=2)
+        with tempfile.TemporaryDirectory() as a, tempfile.TemporaryDirectory() as b:
+            straight = train.train(cfg, self.data, a).state_dict()
+            train.train(cfg, self.data, b, until=2)
+            resumed = train.train(cfg, self.data, b, resume=True).state_dict()
+            with self.assertRaises(ValueError):
+                train.train(tiny(steps=4, lr=1e-3), self.data, b, resume=True)
+        self.assertEqual(straight.keys(), resumed.keys())
+        for k in straight:
+            self.assertTrue(torch.equal(straight[k], resumed[k]), k)
+
+    def test_stage_one_leaves_dav2_and_ugsca_untouched_and_exports(self):
+        cfg = tiny(steps=2)
+        before = train.build_model(cfg).state_dict()
+        with tempfile.TemporaryDirectory() as out:
+            model = train.train(cfg, self.data, out)
+            path = os.path.join(out, "cogstereo-tiny.safetensors")
+            train.export(model, cfg, path)
+            tensors, metadata = safetensors_io.load(path)
+        after = model.state_dict()
+        for k in after:
+            if k.startswith(("dav2.", "ugsca.")):
+                self.assertTrue(torch.equal(before[k], after[k]), k)
+        self.assertFalse(torch.equal(before["adapter.conv1.weight"], after["adapter.conv1.weight"]))
+        self.assertEqual(metadata["family"], "cogstereo")
+        self.assertEqual(set(tensors), set(models.expected_tensors(model)))
+        with self.assertRaises(ValueError):
+            train.build_model(tiny(stage=3))
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,195 @@
+"""Trains CogStereo's layers on our PyTorch reference (weights/reference/cogstereo.py):
+
+  stage 1: the IGEV backbone and the Uncertainty Adapter
+  stage 2: also UG-SCA (LU-KSS has no weights; it runs in both stages)
+  DAv2 is frozen in both, and BatchNorms stay in eval mode as IGEV trains them.
+
+Objective (losses.py): smooth-L1 on the initial disparity + the gamma-weighted L1 over every
+iteration's aligned disparity + nll_weight x the uncertainty NLL (the adapter's log variance at
+1/4, upsampled bilinearly to full resolution, against the last disparity). AdamW with a one-cycle
+schedule (IGEV's: 1% warm-up, linear annealing). Every `checkpoint_every` steps and at the end
+OUT/last.pt holds the model, optimizer, schedule, step and random states, so --resume continues
+bit for bit; OUT/train.log gets one JSON line per logged step; --export writes the weights
+through the converter for the runtime.
+
+  /usr/bin/python3 -m weights.train.train --model cogstereo-tiny --stage 1 --data synthetic:200 \\
+      --size 64x96 --steps 1000 --out runs/tiny [--igev sceneflow.pth] [--dav2 dav2.pth] [--resume] \\
+      [--export runs/tiny/cogstereo-tiny.safetensors]
+  --data: synthetic:N | sceneflow:ROOT | kitti2012:ROOT | kitti2015:ROOT | middlebury:ROOT
+"""
+import argparse
+import json
+import os
+import sys
+import time
+from dataclasses import asdict, dataclass
+
+import cv2
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from .. import convert, models
+from ..reference import dav2
+from . import datasets, losses
+
+
+@dataclass
+class TrainConfig:
+    model: str = "cogstereo-tiny"
+    stage: int = 1
+    steps: int = 1000
+    lr: float = 2e-4
+    weight_decay: float = 1e-5
+    iters: int = 8              # GRU iterations while training (IGEV: 22)
+    height: int = 64            # crop, multiples of 32
+    width: int = 96
+    max_disparity: int = 192
+    gamma: float = 0.9
+    nll_weight: float = 1.0
+    dav2_size: int = 56         # the short side DAv2 sees, a multiple of 14
+    seed: int = 0
+    log_every: int = 10
+    checkpoint_every: int = 100
+
+
+TRAINABLE = {1: ("igev.", "adapter."), 2: ("igev.", "adapter.", "ugsca.")}
+
+
+def build_model(cfg, igev_checkpoint=None, dav2_checkpoint=None):
+    """The reference model, PyTorch-initialised from cfg.seed, its parts from checkpoints if given."""
+    if cfg.stage not in TRAINABLE:
+        raise ValueError(f"stage must be 1 or 2, got {cfg.stage}")
+    torch.manual_seed(cfg.seed)
+    model = models.build(cfg.model)
+    if models.family(cfg.model) != "cogstereo":
+        raise ValueError(f"--model must be a cogstereo-* model, got {cfg.model!r}")
+    for part, path in (("igev", igev_checkpoint), ("dav2", dav2_checkpoint)):
+        if path:
+            state = convert.normalise_keys(convert.read_checkpoint(path))
+            getattr(model, part).load_state_dict(state, strict=True)
+    for name, p in model.named_parameters():
+        p.requires_grad = name.startswith(TRAINABLE[cfg.stage])
+    return model
+
+
+def set_train_mode(model):
+    model.train()
+    model.dav2.eval()  # frozen
+    for m in model.modules():
+        if isinstance(m, torch.nn.modules.batchnorm._BatchNorm):
+            m.eval()
+
+
+def dav2_input(left, size):
+    """DAv2's preprocessing of the left image (3xHxW RGB 0..255), as the runtime does it."""
+    bgr = cv2.cvtColor(left.permute(1, 2, 0).numpy().clip(0, 255).astype(np.uint8), cv2.COLOR_RGB2BGR)
+    return dav2.preprocess(bgr, size)
+
+
+def loss_terms(model, sample, cfg):
+    left, right, gt = sample["left"][None], sample["right"][None], sample["disparity"][None, None]
+    init, preds = model(left, right, dav2_input(sample["left"], cfg.dav2_size), iters=cfg.iters, test_mode=False)
+    mask = losses.valid_mask(gt, cfg.max_disparity)
+    u = F.interpolate(model.last_uncertainty, size=gt.shape[-2:], mode="bilinear", align_corners=True)
+    terms = {"init": losses.initial_disparity_loss(init, gt, mask),
+             "sequence": losses.sequence_loss(preds, gt, mask, cfg.gamma),
+             "nll": losses.uncertainty_nll(u, preds[-1], gt, mask)}
+    terms["total"] = terms["init"] + terms["sequence"] + cfg.nll_weight * terms["nll"]
+    return terms
+
+
+def make_dataset(spec, cfg):
+    kind, _, arg = spec.partition(":")
+    crop = (cfg.height, cfg.width)
+    if kind == "synthetic":
+        return datasets.SyntheticStereo(int(arg or 100), cfg.height, cfg.width, min(cfg.max_disparity, cfg.width // 4),
+                                        seed=cfg.seed)
+    files = {"sceneflow": lambda: datasets.sceneflow_files(arg),
+             "kitti2012": lambda: datasets.kitti_files(arg, 2012),
+             "kitti2015": lambda: datasets.kitti_files(arg, 2015),
+             "middlebury": lambda: datasets.middlebury_files(arg)}
+    if kind not in files:
+        raise ValueError(f"--data must be synthetic:N, sceneflow:ROOT, kitti2012:ROOT, kitti2015:ROOT or "
+                         f"middlebury:ROOT, got {spec!r}")
+    return datasets.StereoFiles(files[kind](), crop=crop, seed=cfg.seed)
+
+
+def train(cfg, data, out_dir, resume=False, igev_checkpoint=None, dav2_checkpoint=None, until=None):
+    """Runs to step `until` (default: cfg.steps; a session-sized piece of a longer run, which a
+    later --resume continues); returns the model. Step k trains on data[k % len(data)]."""
+    os.makedirs(out_dir, exist_ok=True)
+    model = build_model(cfg, igev_checkpoint, dav2_checkpoint)
+    params = [p for p in model.parameters() if p.requires_grad]
+    opt = torch.optim.AdamW(params, lr=cfg.lr, weight_decay=cfg.weight_decay, eps=1e-8)
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, cfg.lr, total_steps=cfg.steps + 100, pct_start=0.01,
+                                                cycle_momentum=False, anneal_strategy="linear")
+    step, ckpt = 0, os.path.join(out_dir, "last.pt")
+    if resume and os.path.exists(ckpt):
+        state = torch.load(ckpt)
+        if state["config"] != asdict(cfg):
+            raise ValueError(f"{ckpt} was written with another config: {state['config']}")
+        model.load_state_dict(state["model"])
+        opt.load_state_dict(state["optimizer"])
+        sched.load_state_dict(state["schedule"])
+        torch.set_rng_state(state["torch_rng"])
+        step = state["step"]
+    log = open(os.path.join(out_dir, "train.log"), "a")
+    set_train_mode(model)
+    until = cfg.steps if until is None else min(until, cfg.steps)
+    while step < until:
+        t0 = time.perf_counter()
+        terms = loss_terms(model, data[step % len(data)], cfg)
+        opt.zero_grad()
+        terms["total"].backward()
+        torch.nn.utils.clip_grad_norm_(params, 1.0)
+        opt.step()
+        sched.step()
+        step += 1
+        if step % cfg.log_every == 0 or step == cfg.steps:
+            entry = {"step": step, "lr": sched.get_last_lr()[0], "seconds": time.perf_counter() - t0}
+            entry.update({k: float(v) for k, v in terms.items()})
+            log.write(json.dumps(entry) + "\n")
+            log.flush()
+        if step % cfg.checkpoint_every == 0 or step == until:
+            torch.save({"config": asdict(cfg), "model": model.state_dict(), "optimizer": opt.state_dict(),
+                        "schedule": sched.state_dict(), "torch_rng": torch.get_rng_state(), "step": step}, ckpt)
+    log.close()
+    return model
+
+
+def export(model, cfg, path, sources=()):
+    """The trained weights as the runtime reads them (weights/convert.py's file format)."""
+    state = model.state_dict()
+    convert.write(path, cfg.model, state, models.expected_tensors(model), False, list(sources) or ["train.py"])
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    defaults = TrainConfig()
+    for field, value in asdict(defaults).items():
+        p.add_argument("--" + field.replace("_", "-"), type=type(value), default=value)
+    p.add_argument("--size", help="HxW crop (overrides --height/--width)")
+    p.add_argument("--data", default="synthetic:100")
+    p.add_argument("--out", required=True)
+    p.add_argument("--resume", action="store_true", help="continue from OUT/last.pt")
+    p.add_argument("--until", type=int, help="stop at this step (checkpointed); --resume goes on later")
+    p.add_argument("--igev", help="an IGEV checkpoint (e.g. sceneflow.pth) to start the backbone from")
+    p.add_argument("--dav2", help="a Depth-Anything-V2 checkpoint for the frozen monocular branch")
+    p.add_argument("--export", help="also write the trained weights as .safetensors for the runtime")
+    a = p.parse_args(argv)
+    values = {f: getattr(a, f) for f in asdict(defaults)}
+    if a.size:
+        values["height"], values["width"] = (int(v) for v in a.size.lower().split("x"))
+    cfg = TrainConfig(**values)
+    if cfg.height % 32 or cfg.width % 32:
+        print(f"train.py: the crop {cfg.height}x{cfg.width} must be multiples of 32", file=sys.stderr)
+        return 1
+    model = train(cfg, make_dataset(a.data, cfg), a.out, a.resume, a.igev, a.dav2, a.until)
+    if a.export:
+        export(model, cfg, a.export, [s for s in (a.igev, a.dav2) if s])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
