@@ -5,8 +5,9 @@
 // DAv2-S and CogStereo's UG-SCA and IGEV's instance norms, each a one-node graph; for the
 // memory-bound ops of IGEV's update loop, GB/s instead. The time of an empty dispatch, measured
 // the same way in the same run, is reported beside them (uVkCompute's practice).
-//   cogstereo-bench-kernels [--device N|NAME] [--reps N] [--shared on|off] [--only TEXT]
-// --only runs the cases whose name contains TEXT (e.g. "attention").
+//   cogstereo-bench-kernels [--device N|NAME] [--reps N] [--shared on|off] [--subgroup on|off] [--only TEXT]
+// --only runs the cases whose name contains TEXT (e.g. "attention"); --subgroup off keeps wide
+// pointwise layers (Winograd's GEMM, linear layers) on conv_gemm instead of gemm_subgroup.
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -103,8 +104,9 @@ int main(int argc, char** argv) {
     else if (a == "--reps" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
     else if (a == "--only" && i + 1 < argc) only = argv[++i];
     else if (a == "--shared" && i + 1 < argc) options.useSharedMemory = std::string(argv[++i]) == "on";
+    else if (a == "--subgroup" && i + 1 < argc) options.subgroupGemm = std::string(argv[++i]) == "on";
     else {
-      std::fprintf(stderr, "usage: %s [--device N|NAME] [--reps N] [--shared on|off] [--only TEXT]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--device N|NAME] [--reps N] [--shared on|off] [--subgroup on|off] [--only TEXT]\n", argv[0]);
       return 2;
     }
   }
@@ -114,8 +116,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "device '%s' has no timestamp queries; cannot benchmark\n", ctx.device().name.c_str());
       return 1;
     }
-    std::printf("device: %s, shared memory kernels: %s, median of %d runs\n", ctx.device().name.c_str(),
-                options.useSharedMemory.value_or(ctx.device().preferSharedMemory()) ? "on" : "off", reps);
+    std::printf("device: %s, shared memory kernels: %s, subgroup GEMM allowed: %s, median of %d runs\n",
+                ctx.device().name.c_str(),
+                options.useSharedMemory.value_or(ctx.device().preferSharedMemory()) ? "on" : "off",
+                options.subgroupGemm ? "yes" : "no", reps);
     std::mt19937 rng(1);
 
     {  // the fixed cost of one dispatch: a single-texel elementwise node

@@ -22,7 +22,6 @@ struct ConvCase {
 const ConvCase kCases[] = {
     {"1x1", {1, 16, 6, 10}, 24, 1, 1, {}, {}, true},
     {"1x1 odd channels", {1, 5, 3, 7}, 7, 1, 1, {}, {}, true},
-    // On lavapipe without shared memory, 1x1 layers of 128 channels and more run on gemm_subgroup.
     {"1x1 128 channels, 35 pixels", {1, 20, 5, 7}, 128, 1, 1, {}, {Activation::ReLU}, true},
     {"1x1 130 channels, batch 2", {2, 12, 3, 11}, 130, 1, 1, {}, {}, true},
     {"3x3 pad 1", {1, 8, 9, 11}, 16, 3, 3, {.padH = 1, .padW = 1}, {Activation::ReLU}, true},
@@ -183,18 +182,22 @@ TEST_CASE("conv2dAdd rejects a residual of the wrong shape or offset with a clea
   CHECK_NOTHROW(g.conv2dAdd(x, w, std::nullopt, wide, 128, same, {}, "gru_ok"));
 }
 
-TEST_CASE("wide 1x1 layers on lavapipe run on the subgroup GEMM, narrow ones and shared memory on conv_gemm") {
+TEST_CASE("on lavapipe Winograd's wide GEMMs run on the subgroup GEMM, linear layers and the rest on conv_gemm") {
   if (!isLavapipe()) return;
-  for (const auto& [cout, shared, kernel] :
-       {std::tuple{128, false, "gemm_subgroup"}, std::tuple{124, false, "conv_gemm"}, std::tuple{128, true, "conv_gemm"}}) {
-    CAPTURE(cout);
-    CAPTURE(shared);
+  auto kernels = [](int cout, int k, CompileOptions o) {
     Graph g;
-    g.output("y", g.conv2d(g.input("x", {1, 8, 4, 4}), g.constant("w", HostTensor({cout, 8, 1, 1})), std::nullopt, {},
-                           {}, "pw"));
-    CompileOptions o;
-    o.useSharedMemory = shared;
-    Executor exec(context(), g, o);
-    CHECK(exec.shadersOf("pw") == std::vector<std::string>{kernel});
-  }
+    g.output("y", g.conv2d(g.input("x", {1, 16, 8, 8}), g.constant("w", HostTensor({cout, 16, k, k})), std::nullopt,
+                           {.padH = k / 2, .padW = k / 2}, {}, "layer"));
+    o.winograd = k == 3;
+    return Executor(context(), g, o).shadersOf("layer");
+  };
+  const std::vector<std::string> winograd{"winograd_input", "gemm_subgroup", "winograd_output"};
+  CHECK(kernels(128, 3, {}) == winograd);
+  CHECK(kernels(124, 3, {})[1] == "conv_gemm");  // too narrow for 8 lanes x 16 channels
+  CHECK(kernels(128, 1, {}) == std::vector<std::string>{"conv_gemm"});  // a linear layer
+  CompileOptions shared, off;
+  shared.useSharedMemory = true;
+  off.subgroupGemm = false;
+  CHECK(kernels(128, 3, shared)[1] == "conv_gemm");
+  CHECK(kernels(128, 3, off)[1] == "conv_gemm");
 }

@@ -23,6 +23,10 @@ struct CompileOptions {
   bool warmup = true;    // one small dispatch per pipeline at compile (lavapipe JITs at first use)
   // Force the shared-memory kernels on or off; unset: DeviceInfo::preferSharedMemory().
   std::optional<bool> useSharedMemory;
+  // Let wide pointwise layers run gemm_subgroup.comp where it can (a CPU device with 8-lane
+  // subgroups, no shared memory); false keeps them on conv_gemm. Same bits either way: for
+  // benchmarks and driver tests.
+  bool subgroupGemm = true;
   // Largest block the activation memory plan may use; 0: maxMemoryAllocationSize.
   uint64_t maxArenaBytes = 0;
   // Fill all activation memory with NaN before every run, so that a kernel which skips an

@@ -230,6 +230,7 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   ops::PlanOptions popt;
   popt.device = &ctx.info;
   popt.useSharedMemory = options.useSharedMemory.value_or(ctx.info.preferSharedMemory());
+  popt.subgroupGemm = options.subgroupGemm;
   popt.winograd = options.winograd;
   popt.maxScratchBytes = options.maxArenaBytes;
   // 2. Constants: graph constants that kernels bind directly (NC4HW4) and prepared blobs, in one

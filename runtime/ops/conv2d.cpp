@@ -141,13 +141,15 @@ NodeKernels planDirect(const Graph& graph, const Graph::Node& node, const ConvGe
   return k;
 }
 
-// The pointwise case on a CPU driver whose SIMD lanes form an 8-wide subgroup, for layers wide
-// enough to give every lane its own columns (gemm_tiles.hpp): gemm_subgroup.
+// Winograd's batched GEMM on a CPU driver whose SIMD lanes form an 8-wide subgroup, for layers
+// wide enough to give every lane its own columns (gemm_tiles.hpp): gemm_subgroup. Plain linear
+// layers measured slower on it and stay on conv_gemm.
 bool useSubgroupGemm(const ConvGemmShape& s, int64_t cout4, const PlanOptions& opt) {
   const Conv2dParams& p = s.params;
   const bool pointwise = s.kh == 1 && s.kw == 1 && p.strideH == 1 && p.strideW == 1 && p.padH == 0 && p.padW == 0;
   const DeviceInfo& dev = *opt.device;
-  return pointwise && cout4 >= kSubgroupGemmMinCout4 && !opt.useSharedMemory && dev.isCpu() && dev.subgroupSize == 8 &&
+  const bool batchedWeights = s.weightSetTexels > 0;  // one weight set per batch entry: Winograd's GEMM
+  return opt.subgroupGemm && pointwise && batchedWeights && cout4 >= kSubgroupGemmMinCout4 && !opt.useSharedMemory && dev.isCpu() && dev.subgroupSize == 8 &&
          dev.subgroupBallot && vk::embeddedShaders().count("gemm_subgroup");
 }
 

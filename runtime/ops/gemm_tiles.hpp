@@ -25,11 +25,12 @@ inline GemmTiles gemmTiles(int64_t cout4, const DeviceInfo& device) {
 }
 
 // gemm_subgroup: a workgroup is one 8-lane subgroup and owns SG * TMS pixels x SG * TN4 vec4
-// of channels (32 vec4 accumulators per lane). Measured on lavapipe (bench/kernel_bench.cpp,
-// 2 vCPU Zen5, runs interleaved with conv_gemm's): TMS = 2 with TN4 = 4 beats 1, 3 or 4 rows and
-// 2 or 8 columns; IGEV's Winograd GEMMs of 128 and 256 channels take about 10% less time than on
-// conv_gemm, ViT-S's linear layers 7-16%. Layers under 128 channels would leave lanes idle and
-// stay on conv_gemm.
+// of channels (32 vec4 accumulators per lane). TMS = 2 with TN4 = 4 beat 1, 3 or 4 rows and 2 or
+// 8 columns on lavapipe. Against conv_gemm, `cogstereo-bench-kernels --only winograd --subgroup
+// on|off` (2 vCPU Zen5, alternating runs) puts it 5-10% ahead on IGEV's 128->128 and 384->256
+// Winograd convs and level, within noise, on the others; on ViT-S's linear layers (`--only GEMM`)
+// 5-15% behind, so only Winograd's batched GEMM uses it. Layers under 128 channels would leave
+// lanes idle.
 struct SubgroupGemmTiles {
   uint32_t SG, TMS, TN4;
 };
