@@ -56,15 +56,14 @@ int evalCommand(int argc, char** argv) {
       .option("right", "R", "single-pair mode: the right image")
       .option("gt", "GT", "single-pair mode: ground truth, PFM (inf = invalid) or KITTI 16-bit PNG (0 = invalid)")
       .option("mask", "M", "single-pair mode: mask0nocc.png (255 non-occluded, anything else occluded)")
-      .option("weights", "W.safetensors", "a converted cogstereo or igev file (weights/convert.py)", true)
-      .option("model", "NAME", "the network: cogstereo or igev (default: the one the weights hold)")
-      .option("iters", "N", "GRU iterations (default 32)")
       .option("csv", "F.csv", "also write the table as CSV")
       .option("json", "F.json", "also write the table as JSON, with per-scene timings");
+  addStereoModelOptions(args);
   addDeviceOptions(args);
   if (!args.parse(argc, argv, 2)) return 0;
-  const StereoModelKind kind = stereoModelKind(args.get("model"), args.value("weights"));
-  const int iters = static_cast<int>(args.integer("iters", 32, 1, 1000));
+  const StereoModelChoice choice = stereoModelChoice(args);
+  const StereoModelKind& kind = choice.kind;
+  const int iters = choice.iterations;
   const std::vector<EvalScene> scenes = scenesFromArgs(args);
 
   Context ctx(contextOptions(args));
@@ -83,7 +82,7 @@ int evalCommand(int argc, char** argv) {
                                                   "' is " + std::to_string(left.width) + "x" + std::to_string(left.height));
     if (!net || netHeight != left.height || netWidth != left.width) {
       net.reset();  // free the previous size's device memory first
-      net = makeStereoModel(kind, ctx, args.value("weights"), left.height, left.width, iters);
+      net = makeStereoModel(kind, ctx, choice.weights, left.height, left.width, iters);
       netHeight = left.height;
       netWidth = left.width;
       run.model = net->name();

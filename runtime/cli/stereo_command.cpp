@@ -36,10 +36,8 @@ StereoCamera cameraFromArgs(const Args& args) {
 
 int stereoCommand(int argc, char** argv) {
   Args args("stereo", "Disparity (full-resolution pixels) of the left image of a rectified stereo pair.");
-  args.option("model", "NAME", "the network: cogstereo or igev (default: the one the weights hold)")
-      .option("left", "L", "the left image (PNG, JPEG, PPM/PGM, PFM; 8 or 16 bit, grey or colour)", true)
+  args.option("left", "L", "the left image (PNG, JPEG, PPM/PGM, PFM; 8 or 16 bit, grey or colour)", true)
       .option("right", "R", "the right image, the same size as the left", true)
-      .option("weights", "W.safetensors", "a converted cogstereo or igev file (weights/convert.py)", true)
       .option("out", "disp.pfm", "write the disparity as PFM (Middlebury)")
       .option("png", "disp.png", "also write a colour-mapped PNG (of the uncertainty too, beside its PFM)")
       .option("kitti", "disp.png", "write the disparity as a KITTI 16-bit PNG (d * 256, 0 = invalid)")
@@ -51,12 +49,13 @@ int stereoCommand(int argc, char** argv) {
       .option("cy", "Y", "principal point y in pixels (default: the image centre)")
       .option("doffs", "D", "x difference of the principal points, Middlebury's doffs (default 0)")
       .option("uncertainty", "U.pfm", "write the model's uncertainty map as PFM (models that have one)")
-      .option("json", "timings.json", "write the timings: load+compile, inference, per stage")
-      .option("iters", "N", "GRU iterations (default 32)");
+      .option("json", "timings.json", "write the timings: load+compile, inference, per stage");
+  addStereoModelOptions(args);
   addDeviceOptions(args);
   if (!args.parse(argc, argv, 2)) return 0;
-  const StereoModelKind kind = stereoModelKind(args.get("model"), args.value("weights"));
-  const int iters = static_cast<int>(args.integer("iters", 32, 1, 1000));
+  const StereoModelChoice choice = stereoModelChoice(args);
+  const StereoModelKind& kind = choice.kind;
+  const int iters = choice.iterations;
   if (!args.has("out") && !args.has("kitti") && !args.has("ply") && !args.has("uncertainty"))
     throw UsageError{"nothing to write: give --out, --kitti, --ply or --uncertainty"};
   if (args.has("uncertainty") && !kind.hasUncertainty)
@@ -69,7 +68,7 @@ int stereoCommand(int argc, char** argv) {
   Context ctx(contextOptions(args));
   RunTimings timings{.device = ctx.device().name, .width = left.width, .height = left.height, .iterations = iters};
   const auto t0 = std::chrono::steady_clock::now();
-  auto net = makeStereoModel(kind, ctx, args.value("weights"), left.height, left.width, iters);
+  auto net = makeStereoModel(kind, ctx, choice.weights, left.height, left.width, iters);
   const auto t1 = std::chrono::steady_clock::now();
   StereoOutput out;
   {

@@ -55,6 +55,17 @@ StereoModelKind stereoModelKind(const std::optional<std::string>& name, const st
   throw UsageError{"--model must be cogstereo or igev, got '" + model + "'"};
 }
 
+void addStereoModelOptions(Args& args) {
+  args.option("weights", "W.safetensors", "a converted cogstereo or igev file (weights/convert.py)", true)
+      .option("model", "NAME", "the network: cogstereo or igev (default: the one the weights hold)")
+      .option("iters", "N", "GRU iterations (default 32)");
+}
+
+StereoModelChoice stereoModelChoice(const Args& args) {
+  const std::string weights = args.value("weights");
+  return {stereoModelKind(args.get("model"), weights), weights, static_cast<int>(args.integer("iters", 32, 1, 1000))};
+}
+
 std::unique_ptr<StereoModel> makeStereoModel(const StereoModelKind& kind, Context& context, const std::string& weights,
                                              int height, int width, int iterations) {
   if (kind.name == "cogstereo") return std::make_unique<CogStereoModel>(context, weights, height, width, iterations);

@@ -34,6 +34,16 @@ struct StereoModelKind {
 // the weights file holds.
 StereoModelKind stereoModelKind(const std::optional<std::string>& name, const std::string& weights);
 
+class Args;
+// --weights, --model and --iters, for every command that runs a stereo network.
+void addStereoModelOptions(Args& args);
+struct StereoModelChoice {
+  StereoModelKind kind;
+  std::string weights;
+  int iterations = 32;
+};
+StereoModelChoice stereoModelChoice(const Args& args);
+
 std::unique_ptr<StereoModel> makeStereoModel(const StereoModelKind& kind, Context& context, const std::string& weights,
                                              int height, int width, int iterations);
 
