@@ -20,11 +20,7 @@ include(cmake/Shaders.cmake)
 cogstereo_probe_shader_features()
 cogstereo_embed_shaders(cogstereo_shaders ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
 
-# -ffp-contract=off: the C++ references must round a*b+c twice, as lavapipe does, so that
-# exact comparisons against the shaders are meaningful (../shared/design.md §2).
-# -Wno-restrict: GCC 12 reports false positives inside std::string's operator+ (GCC bug 105329).
-set(COGSTEREO_WARNINGS -Wall -Wextra -Wpedantic -Wno-missing-field-initializers -Wno-restrict)
-set(COGSTEREO_FP -ffp-contract=off)
+include(cmake/CompilerFlags.cmake)
 
 add_library(cogstereo
   runtime/vk/context.cpp

@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
-# Configures and builds CogStereo-VK in build/ (Release by default).
+# Configures and builds CogStereo-VK (Release by default).
+#   BUILD_DIR   where to build (default build/)
+#   CXX         the C++ compiler (default: CMake's choice, g++ on Debian)
+# Further arguments go to CMake's configure step, e.g. -DCOGSTEREO_WERROR=ON.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cmake -S . -B build -DCMAKE_BUILD_TYPE="${CMAKE_BUILD_TYPE:-Release}"
-cmake --build build -j "$(nproc)"
+build_dir="${BUILD_DIR:-build}"
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${CMAKE_BUILD_TYPE:-Release}" "$@"
+cmake --build "$build_dir" -j "$(nproc)"

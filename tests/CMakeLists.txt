@@ -76,4 +76,5 @@ foreach(test_file IN LISTS python_tests)
   add_test(NAME python.${test_name}
            COMMAND /usr/bin/python3 -m unittest -v weights/tests/${test_name}.py
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(python.${test_name} PROPERTIES LABELS python)
 endforeach()

@@ -34,7 +34,8 @@ TEST_CASE("all-pairs correlation matches the reference bit for bit") {
       {"7 ch, 17 wide, 4 rows", {1, 7, 4, 17}},
       {"33 ch, 42 wide", {1, 33, 2, 42}},
   };
-  for (const auto& [name, shape] : cases) {
+  for (const auto& [label, shape] : cases) {
+    const char* name = label;  // CAPTURE's lambda cannot take a binding in Clang 14
     CAPTURE(name);
     for (bool exact : {true, false}) {
       CAPTURE(exact);

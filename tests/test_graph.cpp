@@ -15,7 +15,8 @@ TEST_CASE("the sample graph matches the reference run, stage by stage outputs") 
   const auto out = exec.run({{"image", image}});
   const auto ref = cogstereo::ops::referenceRun(g, {{"image", image}});
   REQUIRE(out.size() == 2);
-  for (const auto& [name, t] : ref) {
+  for (const auto& [output, t] : ref) {
+    const std::string& name = output;  // CAPTURE's lambda cannot take a binding in Clang 14
     CAPTURE(name);
     const Comparison cmp = compare(out.at(name), t, {1e-5, 1e-5});
     CHECK_MESSAGE(cmp.violations == 0, cmp.str());

@@ -456,9 +456,12 @@ std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string
     for (const IoSlot& in : inputs) s += (s.empty() ? "" : ", ") + in.name;
     return s.empty() ? std::string("none") : s;
   };
-  for (const auto& [name, t] : given)
+  // Not a structured binding: Clang before 16 cannot capture one in a lambda.
+  for (const auto& entry : given) {
+    const std::string& name = entry.first;
     if (std::none_of(inputs.begin(), inputs.end(), [&](const IoSlot& in) { return in.name == name; }))
       throw Error(ErrorKind::InvalidArgument, "unknown input '" + name + "'; the graph's inputs are: " + inputNames());
+  }
   char* base = static_cast<char*>(staging.mapped);
   for (const IoSlot& in : inputs) {
     auto it = given.find(in.name);

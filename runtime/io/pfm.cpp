@@ -1,5 +1,6 @@
 // PFM files: single-channel maps written and read, and grey or colour PFM images read.
-#include <cstring>
+#include <bit>
+#include <cstdint>
 #include <fstream>
 
 #include "cogstereo/error.hpp"
@@ -44,10 +45,8 @@ PfmImage readPfmImage(const std::string& path) {
                                                 std::to_string(h) + "x" + std::to_string(img.channels) + " floats");
   if (scale > 0)  // big endian
     for (float& v : img.values) {
-      uint32_t u;
-      std::memcpy(&u, &v, 4);
-      u = __builtin_bswap32(u);
-      std::memcpy(&v, &u, 4);
+      const uint32_t u = std::bit_cast<uint32_t>(v);
+      v = std::bit_cast<float>((u >> 24) | ((u >> 8) & 0xff00u) | ((u << 8) & 0xff0000u) | (u << 24));
     }
   return img;
 }

@@ -2,6 +2,7 @@
 // Op families: shape inference (used by Graph as nodes are added), the kernels each node
 // dispatches (used by the Executor), and FLOP counts. One .cpp per family; the plain C++
 // reference of each lives beside it (reference.hpp).
+#include <bit>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -94,11 +95,6 @@ NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOp
 // Splits a 1-D workgroup count into x * y within the device's x limit (the kernel recombines).
 void foldGroups(uint64_t groups, const DeviceInfo& device, uint32_t out[3], const std::string& node);
 
-inline uint32_t bitsOf(float f) {
-  uint32_t u;
-  static_assert(sizeof(u) == sizeof(f));
-  __builtin_memcpy(&u, &f, sizeof(u));
-  return u;
-}
+inline uint32_t bitsOf(float f) { return std::bit_cast<uint32_t>(f); }
 
 }  // namespace cogstereo::ops

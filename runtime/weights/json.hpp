@@ -11,6 +11,8 @@
 
 namespace cogstereo::json {
 
+struct Member;
+
 struct Value {
   enum class Type { Null, Bool, Number, String, Array, Object };
   Type type = Type::Null;
@@ -20,9 +22,16 @@ struct Value {
   int64_t integer = 0;     // valid when isInteger and it fits
   std::string string;
   std::vector<Value> array;
-  std::vector<std::pair<std::string, Value>> object;  // in file order
+  // A vector of a declared-only type is standard C++17; std::pair<std::string, Value> here would
+  // need Value complete, which GCC's library lets pass and Clang's instantiation rejects.
+  std::vector<Member> object;  // in file order
 
   const Value* find(std::string_view key) const;
+};
+
+struct Member {
+  std::string key;
+  Value value;
 };
 
 // Throws cogstereo::Error (InvalidArgument) with "offset N: what was wrong".
