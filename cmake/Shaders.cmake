@@ -1,5 +1,5 @@
 # Compiles shaders/*.comp to SPIR-V at build time and embeds the words in the library, so the
-# runtime needs neither a shader compiler nor shader files (../shared/design.md §2).
+# runtime needs neither a shader compiler nor shader files (docs/design.md §2).
 
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 set(COGSTEREO_SPIRV_ENV vulkan1.1)

@@ -4,7 +4,7 @@
 // texel (x2 / 4, y, x1) packs 4 consecutive x2, the axis the geometry lookup reads along.
 //
 // GEMM per image row: rows x1, columns x2, k = channels. Each invocation owns TM x1 by TN4
-// texels (4 TN4 values) of x2 (register blocking, ../shared/design.md §2). L texels are vec4
+// texels (4 TN4 values) of x2 (register blocking, docs/design.md §2). L texels are vec4
 // along k; R texels are vec4 along k too, so each group of 4 x2 is transposed in registers
 // into vec4 along x2 per channel. Every output is summed in channel order from 0 inside one
 // invocation, which a plain C++ loop reproduces bit for bit on lavapipe (no FMA).

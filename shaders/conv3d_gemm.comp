@@ -3,7 +3,7 @@
 //
 // GEMM view: rows m = output voxels ((oz * outH + oy) * outW + ox), columns n = output
 // channels, k = (kz, ky, kx, input channel). Each invocation owns TM voxels x TN4 vec4 of
-// channels (register blocking, ../shared/design.md §2); the input is read as vec4 along k (4
+// channels (register blocking, docs/design.md §2); the input is read as vec4 along k (4
 // channels of one voxel per texel), the weights as vec4 along n, both through texel buffers.
 // Every output is summed in k order (kz, ky, kx, channel) inside one invocation, so results are
 // reproducible and equal, bit for bit on lavapipe, to the C++ reference's loop in that order.

@@ -5,7 +5,7 @@
 //
 // GEMM view: rows m = output pixels (oy * outW + ox), columns n = output channels,
 // k = (ky, kx, input channel). Each invocation owns TM pixels x TN4 vec4 of channels
-// (8 x 16 by default: register blocking, ../shared/design.md §2). The input is read as vec4
+// (8 x 16 by default: register blocking, docs/design.md §2). The input is read as vec4
 // along k (4 channels of one pixel per texel), the weights as vec4 along n.
 // Every output is summed in k order (ky, kx, channel) inside one invocation, so results are
 // reproducible and equal, bit for bit on lavapipe, to a plain C++ loop in that order.

@@ -1,5 +1,5 @@
 // LU-KSS (anchors, fit, apply) against the C++ reference on NaN-poisoned memory, and the C++
-// reference against the NumPy reference of spec/models.md 7.4 (tests/data/lukss_fixtures.inc).
+// reference against the NumPy reference of docs/models.md §7.4 (tests/data/lukss_fixtures.inc).
 // The anchor graph is integer work plus a sqrt and two divides per weight: bit for bit on
 // lavapipe, weights within 2 ulps elsewhere. The fit sums in the reference's order, which
 // lavapipe (no FMA) reproduces exactly, other devices within 1e-5.

@@ -2,7 +2,7 @@
 // CogStereo (arXiv 2510.22119): IGEV-Stereo with frozen Depth-Anything-V2 features as a spatial
 // prior, an Uncertainty Adapter, UG-SCA (uncertainty-guided cross-attention into the 1/4-level
 // GRU context) and LU-KSS (a per-iteration scale/shift alignment over low-uncertainty anchors),
-// wired as ../shared/spec/models.md §7 proposes; weights/reference/cogstereo.py is its PyTorch
+// wired as docs/models.md §7 proposes; weights/reference/cogstereo.py is its PyTorch
 // twin. A model is compiled for one image size and iteration count.
 #include <cstdint>
 #include <functional>

@@ -47,7 +47,7 @@ struct DeviceInfo {
   // quirks and policies derived from the above
   bool isCpu() const { return type == DeviceType::Cpu; }
   // Shared-memory tiling pays on GPUs and costs on CPU drivers: on llvmpipe every shared load
-  // is a loop over the SIMD lanes and barriers are coroutine switches (../shared/design.md §2).
+  // is a loop over the SIMD lanes and barriers are coroutine switches (docs/design.md §2).
   bool preferSharedMemory() const { return !isCpu(); }
 };
 

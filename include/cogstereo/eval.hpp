@@ -96,7 +96,7 @@ void writeEvalJson(const std::string& path, const EvalRun& run);
 
 // OpenCV's StereoSGBM (3-way), the classical baseline: disparities 0..numDisparities-1, P1 and P2
 // of 8 and 32 x 3 x blockSize^2, unmatched pixels filled from the row's background. These
-// defaults give EPE 1.48 px and BP-2 9.0% on Motorcycle at quarter size (../shared/design.md §6).
+// defaults give EPE 1.48 px and BP-2 9.0% on Motorcycle at quarter size (docs/design.md §6).
 struct SgbmOptions {
   int numDisparities = 64;
   int blockSize = 3;

@@ -299,7 +299,7 @@ class Graph {
   TensorRef geometryLookup(TensorRef geo, TensorRef corr, TensorRef disp, int levels, int radius,
                            const std::string& name = "");
 
-  // ---- LU-KSS (CogStereo, spec/models.md 7.4), on one-channel maps {1, 1, h, w}
+  // ---- LU-KSS (CogStereo, docs/models.md §7.4), on one-channel maps {1, 1, h, w}
   // The anchor graph, built once per frame from the uncertainty U {1, 1, h, w} ->
   // {1, 1 + 2K, h, w}, K = p.knn. Anchors are U <= tau, tau = the p.theta-quantile of U as
   // torch.quantile computes it in double: lo = sorted[floor(theta * (n - 1))], hi the next value,

@@ -1,5 +1,5 @@
 // OpenCV's semi-global block matching, the classical baseline `cogstereo eval --model sgbm` scores
-// beside the networks with the same metrics (../shared/design.md §6 gives its Motorcycle figures).
+// beside the networks with the same metrics (docs/design.md §6 gives its Motorcycle figures).
 #include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>

@@ -1,5 +1,5 @@
 // CogStereo as a Graph: DAv2 on the left image, then IGEV with CogStereo's modules at its hook
-// points, as weights/reference/cogstereo.py wires them (../shared/spec/models.md §7.1):
+// points, as weights/reference/cogstereo.py wires them (docs/models.md §7.1):
 //   logits --Uncertainty Adapter--> U (1/4, once)
 //   F_sc = UG-SCA(U, DAv2 features), added once to the 1/4-level GRU context
 //   anchors from U once; every iteration the new disparity is aligned by LU-KSS

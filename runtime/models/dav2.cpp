@@ -1,4 +1,4 @@
-// Depth-Anything-V2 as a Graph, following ../shared/spec/models.md §2.3 node for node.
+// Depth-Anything-V2 as a Graph, following docs/models.md §2.3 node for node.
 #include "cogstereo/dav2.hpp"
 
 #include "cogstereo/error.hpp"

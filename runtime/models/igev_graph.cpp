@@ -1,4 +1,4 @@
-// IGEV-Stereo as a Graph, following ../shared/spec/models.md §1.2 module for module, with the
+// IGEV-Stereo as a Graph, following docs/models.md §1.2 module for module, with the
 // checkpoint's key names (upstream's, `module.` stripped).
 #include "cogstereo/error.hpp"
 #include "cogstereo/igev.hpp"

@@ -1,4 +1,4 @@
-// LU-KSS (CogStereo, spec/models.md 7.4): the anchor graph, built once per frame, and the
+// LU-KSS (CogStereo, docs/models.md §7.4): the anchor graph, built once per frame, and the
 // per-iteration scale/shift fit and its application. All sums run in a fixed order and the
 // quantile is selected with integer counts, so results do not depend on scheduling.
 #include <cmath>

@@ -43,7 +43,7 @@ FoldedConv foldBatchNormValues(std::vector<float> w, const std::vector<int64_t>&
   const size_t inner = w.size() / (outer * static_cast<size_t>(cout));  // elements per (outer, out channel)
   std::vector<float> bias(static_cast<size_t>(cout));
   for (size_t o = 0; o < static_cast<size_t>(cout); ++o) {
-    // alpha and shift as PyTorch's CPU kernel forms them (../shared/spec/models.md §3.2)
+    // alpha and shift as PyTorch's CPU kernel forms them (docs/models.md §3.2)
     const float alpha = bn.gamma[o] / std::sqrt(bn.var[o] + eps);
     const float shift = bn.beta[o] - bn.mean[o] * alpha;
     for (size_t a = 0; a < outer; ++a)

@@ -1,5 +1,5 @@
 """CogStereo: IGEV-Stereo + frozen Depth-Anything-V2 features + the Uncertainty Adapter, UG-SCA
-and LU-KSS (cogstereo_modules.py), wired as ../shared/spec/models.md §7.1 proposes:
+and LU-KSS (cogstereo_modules.py), wired as docs/models.md §7.1 proposes:
 
   logits --UncertaintyAdapter--> U (1/4, once)
   DAv2(left) --> F (last ViT tap, or the DPT fused features at 1/4), once

@@ -1,5 +1,5 @@
 """CogStereo's own modules (paper arXiv 2510.22119; no public code), as proposed in
-../shared/spec/models.md §7. Every hyper-parameter the paper leaves open is a config field.
+docs/models.md §7. Every hyper-parameter the paper leaves open is a config field.
 
   UncertaintyAdapter  two 3x3 convs with ReLU between, cost-volume logits -> log variance
   UGSCA               cross-attention: queries from the uncertainty map, keys and values from

@@ -1,7 +1,7 @@
 """Depth-Anything-V2 reference: DINOv2 ViT-S/B/L + DPT head, and its exact preprocessing.
 
-Written from shared/spec/models.md (sections 2, 3.2, 3.8-3.10). Module and parameter names follow
-the public checkpoints (shared/spec/keys/dav2_*.txt), so `depth_anything_v2_{vits,vitb,vitl}.pth`
+Written from docs/models.md (sections 2, 3.2, 3.8-3.10). Module and parameter names follow
+the public checkpoints (weights/keys/dav2_*.txt), so `depth_anything_v2_{vits,vitb,vitl}.pth`
 load with strict=True. The checkpoint's `pretrained.mask_token` and
 `depth_head.scratch.refinenet4.resConfUnit1.*` are loaded but never used, as upstream.
 

@@ -1,7 +1,7 @@
-"""IGEV-Stereo (Xu et al., CVPR 2023), our fp32 PyTorch reference, written from spec/models.md.
+"""IGEV-Stereo (Xu et al., CVPR 2023), our fp32 PyTorch reference, written from docs/models.md.
 
 Its state_dict has exactly the keys, order and shapes of the public sceneflow.pth
-(spec/keys/igev_sceneflow.txt) once the DataParallel prefix `module.` is stripped, so
+(weights/keys/igev_sceneflow.txt) once the DataParallel prefix `module.` is stripped, so
 `load_checkpoint(model, torch.load(path))` works with strict=True.
 
 Usage:

@@ -1,5 +1,5 @@
 """NumPy reference of LU-KSS (low-uncertainty K-nearest scale/shift alignment), the exact
-formulation of ../shared/spec/models.md §7.4 that the PyTorch module and the GPU kernels
+formulation of docs/models.md §7.4 that the PyTorch module and the GPU kernels
 must reproduce. Plain loops and float64, written for reading, not speed.
 
 Once per frame, from the uncertainty map U (log variance, h x w):

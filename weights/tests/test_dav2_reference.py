@@ -1,4 +1,4 @@
-"""Tests of weights/reference/dav2.py against shared/spec/models.md (sections 2 and 3.9).
+"""Tests of weights/reference/dav2.py against docs/models.md (sections 2 and 3.9).
 
   cd /work/main && /usr/bin/python3 -m unittest discover -s weights/tests -p 'test_dav2*.py'
 """

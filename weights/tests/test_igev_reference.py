@@ -24,9 +24,8 @@ H, W, ITERS = 64, 96, 3
 
 
 def find_keys_file():
+    """The committed key list of upstream's sceneflow.pth, or another given by $IGEV_KEYS."""
     candidates = [os.environ.get("IGEV_KEYS", ""), os.path.join(HERE, "..", "keys", "igev_sceneflow.txt")]
-    for up in ("../..", "../../.."):  # <repo>/shared/spec or <repo>/../shared/spec
-        candidates.append(os.path.join(HERE, up, "shared", "spec", "keys", "igev_sceneflow.txt"))
     return next((p for p in candidates if p and os.path.isfile(p)), None)
 
 
@@ -75,9 +74,9 @@ class TestCheckpointKeys(unittest.TestCase):
         lines = key_listing(IGEVStereo(CONFIGS["igev"]))
         self.assertEqual(len(lines), KEYS_COUNT)
         path = find_keys_file()
-        if path:
-            with open(path) as f:
-                self.assertEqual(lines, f.read().splitlines())
+        self.assertIsNotNone(path, "weights/keys/igev_sceneflow.txt is missing")
+        with open(path) as f:
+            self.assertEqual(lines, f.read().splitlines())
         digest = hashlib.sha256(("\n".join(lines) + "\n").encode()).hexdigest()
         self.assertEqual(digest, KEYS_SHA256)
 

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Lays out the Middlebury 2014 "Motorcycle" pair that Debian's python3-skimage ships (quarter
-size, 741x500, ../shared/design.md §6) as a MiddEval3 scene, so `cogstereo demo` and
+size, 741x500, docs/design.md §6) as a MiddEval3 scene, so `cogstereo demo` and
 `cogstereo eval --dataset middlebury` read it: OUT/motorcycle/{im0.png, im1.png, disp0GT.pfm}.
 The ground truth's +inf (no ground truth) stays +inf in the PFM, as Middlebury writes it.
 Middlebury data is free for research use with citation (Scharstein et al., GCPR 2014).

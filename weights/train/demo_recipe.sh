@@ -12,7 +12,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 runs=${1:?usage: demo_recipe.sh RUNS}
-# OpenBLAS for this command only, as the benchmarks use it (../shared/design.md §5).
+# OpenBLAS for this command only, as the benchmarks use it (docs/design.md §5).
 py=(env LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/openblas-pthread /usr/bin/python3)
 until=()
 if [ -n "${UNTIL:-}" ]; then until=(--until "$UNTIL"); fi

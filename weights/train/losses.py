@@ -9,9 +9,10 @@ over the pixels a validity mask keeps (ground truth present and below the maximu
   gradient_loss            our stand-in for the paper's ADDG gradient term (below)
   scale_shift_invariant_loss   the monocular pretraining objective of the DAv2 branch
 
-ADDG: the paper names a gradient loss but its definition could not be read here (neither
-../shared/spec nor the stored copies of arXiv 2510.22119 give it). We use the multi-scale
-gradient matching loss of MegaDepth/MiDaS on the disparity error R = d - d_gt:
+ADDG: docs/models.md §7.6 gives the paper's form, the L1 of the forward differences along x and
+y of the aligned disparity's error at one scale; its weight and the iterations it covers are
+left open. We use its multi-scale form, the gradient matching loss of MegaDepth/MiDaS, on the
+disparity error R = d - d_gt (scales=1 is the paper's single scale, as a mean over valid pairs):
   sum over scales s = 0..S-1 (R and the mask subsampled by 2^s) of
   mean over pixel pairs whose two pixels are valid of |R(x+1) - R(x)| (and the same along y).
 It punishes errors that change from pixel to pixel (blurred or misplaced edges, noise) and
