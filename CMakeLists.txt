@@ -22,6 +22,9 @@ cogstereo_embed_shaders(cogstereo_shaders ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
 
 include(cmake/CompilerFlags.cmake)
 
+# Each op's files (runtime/ops/<op>.cpp, <op>_ref.cpp): adding an op edits no build file.
+file(GLOB op_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/ops/*.cpp)
+
 add_library(cogstereo
   runtime/vk/context.cpp
   runtime/vk/device_info.cpp
@@ -33,54 +36,7 @@ add_library(cogstereo
   runtime/graph/graph.cpp
   runtime/graph/memory_plan.cpp
   runtime/graph/executor.cpp
-  runtime/ops/layout.cpp
-  runtime/ops/op_registry.cpp
-  runtime/ops/elementwise.cpp
-  runtime/ops/elementwise_ref.cpp
-  runtime/ops/conv2d.cpp
-  runtime/ops/gemm_weights.cpp
-  runtime/ops/conv2d_winograd.cpp
-  runtime/ops/conv2d_ref.cpp
-  runtime/ops/dispatch_limits.cpp
-  runtime/ops/attention.cpp
-  runtime/ops/attention_ref.cpp
-  runtime/ops/conv_transpose2d.cpp
-  runtime/ops/conv_transpose2d_ref.cpp
-  runtime/ops/conv3d.cpp
-  runtime/ops/conv3d_ref.cpp
-  runtime/ops/conv_transpose3d.cpp
-  runtime/ops/conv_transpose3d_ref.cpp
-  runtime/ops/layer_norm.cpp
-  runtime/ops/layer_norm_ref.cpp
-  runtime/ops/instance_norm.cpp
-  runtime/ops/instance_norm_ref.cpp
-  runtime/ops/concat.cpp
-  runtime/ops/concat_ref.cpp
-  runtime/ops/resize.cpp
-  runtime/ops/resize_ref.cpp
-  runtime/ops/resize_taps.cpp
-  runtime/ops/tokens.cpp
-  runtime/ops/tokens_ref.cpp
-  runtime/ops/avg_pool.cpp
-  runtime/ops/avg_pool_ref.cpp
-  runtime/ops/gru_gates.cpp
-  runtime/ops/gru_gates_ref.cpp
-  runtime/ops/context_upsample.cpp
-  runtime/ops/context_upsample_ref.cpp
-  runtime/ops/window_copy.cpp
-  runtime/ops/window_copy_ref.cpp
-  runtime/ops/reshape.cpp
-  runtime/ops/reshape_ref.cpp
-  runtime/ops/gwc_volume.cpp
-  runtime/ops/gwc_volume_ref.cpp
-  runtime/ops/disparity_regression.cpp
-  runtime/ops/disparity_regression_ref.cpp
-  runtime/ops/all_pairs_correlation.cpp
-  runtime/ops/all_pairs_correlation_ref.cpp
-  runtime/ops/geometry_lookup.cpp
-  runtime/ops/geometry_lookup_ref.cpp
-  runtime/ops/lukss.cpp
-  runtime/ops/lukss_ref.cpp
+  ${op_sources}
   runtime/weights/json.cpp
   runtime/weights/weight_store.cpp
   runtime/weights/batchnorm_fold.cpp

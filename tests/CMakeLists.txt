@@ -1,51 +1,11 @@
 find_package(doctest REQUIRED)
 include(doctest)
 
+# Every tests/test_*.cpp: a new test file needs no edit here.
+file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(cogstereo_tests
   main.cpp
-  test_device.cpp
-  test_allocator.cpp
-  test_memory_plan.cpp
-  test_elementwise.cpp
-  test_conv2d.cpp
-  test_conv2d_winograd.cpp
-  test_attention.cpp
-  test_linear.cpp
-  test_layer_norm.cpp
-  test_instance_norm.cpp
-  test_concat.cpp
-  test_conv_transpose2d.cpp
-  test_conv3d.cpp
-  test_resize.cpp
-  test_tokens.cpp
-  test_avg_pool.cpp
-  test_gru_gates.cpp
-  test_context_upsample.cpp
-  test_pad_crop.cpp
-  test_reshape.cpp
-  test_gwc_volume.cpp
-  test_disparity_regression.cpp
-  test_all_pairs_correlation.cpp
-  test_geometry_lookup.cpp
-  test_lukss.cpp
-  test_igev_stereo_ops_goldens.cpp
-  test_graph.cpp
-  test_errors.cpp
-  test_determinism.cpp
-  test_pipeline_cache.cpp
-  test_weights.cpp
-  test_goldens.cpp
-  test_dav2_host.cpp
-  test_dav2_model.cpp
-  test_igev_model.cpp
-  test_cogstereo_model.cpp
-  test_cli.cpp
-  test_io_formats.cpp
-  test_eval_metrics.cpp
-  test_sgbm.cpp
-  test_eval_datasets.cpp
-  test_cli_outputs.cpp
-  test_progress_bar.cpp
+  ${test_sources}
   # The command's progress bar is not in the library; its test compiles it in.
   ${CMAKE_SOURCE_DIR}/runtime/cli/progress_bar.cpp
 )

@@ -1,6 +1,7 @@
 #pragma once
 // A Graph is a list of nodes over tensors, built in execution order. Shapes are inferred as
 // nodes are added, so a wrong shape fails at the call that made it, naming the node.
+#include <cstddef>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -8,6 +9,7 @@
 #include <variant>
 #include <vector>
 
+#include "cogstereo/op_list.hpp"
 #include "cogstereo/tensor.hpp"
 
 namespace cogstereo {
@@ -106,7 +108,8 @@ struct TokensToImageAttrs {
 struct AvgPool2dAttrs {
   int kernel = 3, stride = 2, pad = 1;
 };
-struct GruGateAttrs {};
+struct GruResetAttrs {};
+struct GruUpdateAttrs {};
 struct ContextUpsampleAttrs {
   float scale = 4.0f;
 };
@@ -144,19 +147,32 @@ struct LukssFitAttrs {
   LukssParams params;
 };
 struct LukssApplyAttrs {};
-using NodeAttrs = std::variant<ActivationAttrs, BinaryAttrs, Conv2dAttrs, LayerNormAttrs, AttentionAttrs,
-                               ConvTranspose2dAttrs, ResizeAttrs, PrependTokenAttrs, TokensToImageAttrs,
-                               InstanceNormAttrs, ConcatAttrs, Conv3dAttrs, ConvTranspose3dAttrs, AvgPool2dAttrs,
-                               GruGateAttrs, ContextUpsampleAttrs, PadAttrs, CropAttrs, GwcVolumeAttrs,
-                               DisparityRegressionAttrs, AllPairsCorrelationAttrs, GeometryLookupAttrs, ReshapeAttrs,
-                               DepthToChannelsAttrs, LukssAnchorsAttrs, LukssFitAttrs, LukssApplyAttrs>;
-
 enum class OpKind {
-  Activation, Binary, Conv2d, LayerNorm, Attention, ConvTranspose2d, Resize, PrependToken, TokensToImage,
-  InstanceNorm, Concat, Conv3d, ConvTranspose3d, AvgPool2d, GruReset, GruUpdate, ContextUpsample, Pad, Crop,
-  GwcVolume, DisparityRegression, AllPairsCorrelation, GeometryLookup, Reshape, DepthToChannels,
-  LukssAnchors, LukssFit, LukssApply,
+#define COGSTEREO_OP_KIND(Kind, name, volumes) Kind,
+  COGSTEREO_OPS(COGSTEREO_OP_KIND)
+#undef COGSTEREO_OP_KIND
 };
+#define COGSTEREO_OP_COUNT(Kind, name, volumes) +1
+inline constexpr size_t kOpCount = 0 COGSTEREO_OPS(COGSTEREO_OP_COUNT);
+#undef COGSTEREO_OP_COUNT
+
+namespace detail {
+template <class... T>
+struct VariantAfterVoid;
+template <class... T>
+struct VariantAfterVoid<void, T...> {
+  using type = std::variant<T...>;
+};
+}  // namespace detail
+// The attributes of every op, alternative i belonging to OpKind i: a node's attrs.index() is its op.
+#define COGSTEREO_OP_ATTRS(Kind, name, volumes) , Kind##Attrs
+using NodeAttrs = detail::VariantAfterVoid<void COGSTEREO_OPS(COGSTEREO_OP_ATTRS)>::type;
+#undef COGSTEREO_OP_ATTRS
+static_assert(std::variant_size_v<NodeAttrs> == kOpCount);
+// The attributes struct of op K, e.g. OpAttrs<OpKind::Pad> is PadAttrs.
+template <OpKind K>
+using OpAttrs = std::variant_alternative_t<static_cast<size_t>(K), NodeAttrs>;
+
 const char* opKindName(OpKind op);
 enum class TensorKind { Input, Constant, Intermediate };
 
@@ -352,7 +368,8 @@ class Graph {
   std::string nodeName(const std::string& given, const char* op) const;
   TensorRef addConv2d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, std::optional<TensorRef> residual,
                       int residualOffset, Conv2dParams params, ActivationSpec act, const std::string& name);
-  TensorRef addNode(OpKind op, std::string name, std::vector<int> inputs, NodeAttrs attrs, Shape outShape);
+  // The node's op is the one its attrs belong to (NodeAttrs' alternative index).
+  TensorRef addNode(std::string name, std::vector<int> inputs, NodeAttrs attrs, Shape outShape);
 
   std::vector<TensorInfo> tensors_;
   std::vector<Node> nodes_;

@@ -1,7 +1,9 @@
 // All-pairs 1-D correlation as a batched GEMM (shaders/all_pairs_correlation.comp): per image
 // row, (W x C) @ (C x W), register-blocked like the convolution GEMM.
+#include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -42,3 +44,15 @@ NodeKernels planAllPairsCorrelation(const Graph& graph, const Graph::Node& node,
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::allPairsCorrelation(TensorRef left, TensorRef right, const std::string& name) {
+  const std::string n = nodeName(name, "all_pairs_correlation");
+  const Shape l = checked(left, n).shape, r = checked(right, n).shape;
+  if (!(l == r))
+    throw Error(ErrorKind::InvalidArgument, n + ": left " + l.str() + " and right " + r.str() + " must have the same shape");
+  return addNode(n, {left.id, right.id}, AllPairsCorrelationAttrs{}, Shape{l.n, l.w, l.h, l.w});
+}
+
+}  // namespace cogstereo

@@ -1,4 +1,5 @@
 // Plain C++ reference of IGEV's all-pairs correlation (a bmm per image row, not scaled).
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -15,6 +16,10 @@ HostTensor referenceAllPairsCorrelation(const HostTensor& left, const HostTensor
           out.at(n, x2, y, x1) = sum;
         }
   return out;
+}
+
+HostTensor referenceAllPairsCorrelationNode(const ReferenceNode& r) {
+  return referenceAllPairsCorrelation(r.in(0), r.in(1));
 }
 
 }  // namespace cogstereo::ops

@@ -3,10 +3,12 @@
 
 #include "cogstereo/error.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
 
+namespace {
 Shape inferAttentionShape(const std::string& node, const Shape& q, const Shape& k, const Shape& v,
                           const AttentionParams& p) {
   auto fail = [&](const std::string& why) { throw Error(ErrorKind::InvalidArgument, node + ": " + why); };
@@ -20,8 +22,6 @@ Shape inferAttentionShape(const std::string& node, const Shape& q, const Shape& 
     fail("channels [offset, offset + " + std::to_string(p.dim) + ") exceed q " + q.str() + ", k " + k.str() + " or v " + v.str());
   return {q.n, p.dim, 1, q.w};
 }
-
-namespace {
 
 // Keys per online-softmax step. With 4, the score block, its exponentials and the rescaled
 // output stay cheap; 8 spills more and measured 10-15% slower on lavapipe, 2 pays too many
@@ -105,3 +105,14 @@ NodeKernels planAttention(const Graph& graph, const Graph::Node& node, const Pla
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::attention(TensorRef q, TensorRef k, TensorRef v, AttentionParams params, const std::string& name) {
+  const std::string n = nodeName(name, "attention");
+  const Shape s = ops::inferAttentionShape(n, checked(q, n).shape, checked(k, n).shape, checked(v, n).shape, params);
+  if (params.scale == 0.0f) params.scale = 1.0f / std::sqrt(static_cast<float>(params.dim / params.heads));
+  return addNode(n, {q.id, k.id, v.id}, AttentionAttrs{params}, s);
+}
+
+}  // namespace cogstereo

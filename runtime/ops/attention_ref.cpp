@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -34,6 +35,10 @@ HostTensor referenceAttention(const HostTensor& q, const HostTensor& k, const Ho
       }
     }
   return out;
+}
+
+HostTensor referenceAttentionNode(const ReferenceNode& r) {
+  return referenceAttention(r.in(0), r.in(1), r.in(2), r.attrs<AttentionAttrs>().params);
 }
 
 }  // namespace cogstereo::ops

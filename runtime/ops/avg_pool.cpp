@@ -1,7 +1,9 @@
 // avg_pool2d (shaders/avg_pool.comp): one invocation per output texel, the window's taps
 // summed in PyTorch's order. Kernel, stride and pad are specialization constants.
+#include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -37,3 +39,22 @@ NodeKernels planAvgPool2d(const Graph& graph, const Graph::Node& node, const Pla
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::avgPool2d(TensorRef x, int kernel, int stride, int pad, const std::string& name) {
+  const std::string n = nodeName(name, "avg_pool2d");
+  const Shape xs = checked(x, n).shape;
+  // PyTorch's own limits: a positive kernel and stride, padding at most half the kernel.
+  if (kernel < 1 || stride < 1 || pad < 0 || 2 * pad > kernel)
+    throw Error(ErrorKind::InvalidArgument, n + ": kernel " + std::to_string(kernel) + ", stride " + std::to_string(stride) +
+                                                ", pad " + std::to_string(pad) +
+                                                "; expected kernel >= 1, stride >= 1 and 0 <= pad <= kernel / 2");
+  const int64_t outH = (xs.h + 2 * pad - kernel) / stride + 1, outW = (xs.w + 2 * pad - kernel) / stride + 1;
+  if (xs.h + 2 * pad < kernel || xs.w + 2 * pad < kernel)
+    throw Error(ErrorKind::InvalidArgument, n + ": input " + xs.str() + " padded by " + std::to_string(pad) +
+                                                " is smaller than the kernel " + std::to_string(kernel));
+  return addNode(n, {x.id}, AvgPool2dAttrs{kernel, stride, pad}, Shape{xs.n, xs.c, outH, outW});
+}
+
+}  // namespace cogstereo

@@ -1,4 +1,5 @@
 // Plain C++ reference of avg_pool2d (count_include_pad=True), in PyTorch's CPU order.
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -19,6 +20,11 @@ HostTensor referenceAvgPool2d(const HostTensor& x, int kernel, int stride, int p
           y.at(n, c, oy, ox) = sum / divisor;
         }
   return y;
+}
+
+HostTensor referenceAvgPool2dNode(const ReferenceNode& r) {
+  const auto& a = r.attrs<AvgPool2dAttrs>();
+  return referenceAvgPool2d(r.in(0), a.kernel, a.stride, a.pad);
 }
 
 }  // namespace cogstereo::ops

@@ -8,6 +8,7 @@
 #include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -94,3 +95,31 @@ NodeKernels planConcat(const Graph& graph, const Graph::Node& node, const PlanOp
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::concat(const std::vector<TensorRef>& inputs, const std::string& name) {
+  const std::string n = nodeName(name, "concat");
+  if (inputs.empty()) throw Error(ErrorKind::InvalidArgument, n + ": concat needs at least one input");
+  const Shape first = checked(inputs[0], n).shape;
+  Shape out = first;
+  out.c = 0;
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    const Shape s = checked(inputs[i], n).shape;
+    if (s.n != first.n || s.h != first.h || s.w != first.w || s.d != first.d)
+      throw Error(ErrorKind::InvalidArgument, n + ": input " + std::to_string(i) + " is " + s.str() +
+                                                  "; every input must have input 0's N, H, W and depth (" + first.str() + ")");
+    out.c += s.c;
+  }
+  if (inputs.size() > kConcatMaxInputs) {
+    const std::vector<TensorRef> head(inputs.begin(), inputs.begin() + kConcatMaxInputs);
+    std::vector<TensorRef> rest = {concat(head, n + ".head")};
+    rest.insert(rest.end(), inputs.begin() + kConcatMaxInputs, inputs.end());
+    return concat(rest, n);
+  }
+  std::vector<int> ids;
+  for (TensorRef t : inputs) ids.push_back(t.id);
+  return addNode(n, std::move(ids), ConcatAttrs{}, out);
+}
+
+}  // namespace cogstereo

@@ -1,5 +1,6 @@
 // Plain C++ reference of concatenation along channels: input k's channel c lands at channel
 // (sum of the earlier inputs' channels) + c. Volumes too: the depth rides along.
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -19,6 +20,12 @@ HostTensor referenceConcat(const std::vector<const HostTensor*>& inputs) {
     offset += t->shape.c;
   }
   return y;
+}
+
+HostTensor referenceConcatNode(const ReferenceNode& r) {
+  std::vector<const HostTensor*> parts;
+  for (size_t k = 0; k < r.inputCount(); ++k) parts.push_back(&r.in(k));
+  return referenceConcat(parts);
 }
 
 }  // namespace cogstereo::ops

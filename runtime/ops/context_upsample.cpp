@@ -1,7 +1,9 @@
 // IGEV's final upsampling (shaders/context_upsample.comp): softmax over the 9 logits of each
 // full-resolution pixel and the weighted sum of the 3x3 window of scale * disp, in one pass.
+#include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -38,3 +40,20 @@ NodeKernels planContextUpsample(const Graph& graph, const Graph::Node& node, con
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::contextUpsample(TensorRef disp, TensorRef logits, float scale, const std::string& name) {
+  const std::string n = nodeName(name, "context_upsample");
+  const Shape ds = checked(disp, n).shape, ls = checked(logits, n).shape;
+  if (ds.c != 1) throw Error(ErrorKind::InvalidArgument, n + ": disp " + ds.str() + " must have 1 channel");
+  if (ls.c != 9) throw Error(ErrorKind::InvalidArgument, n + ": logits " + ls.str() + " must have 9 channels");
+  if (ls.n != ds.n)
+    throw Error(ErrorKind::InvalidArgument, n + ": logits " + ls.str() + " and disp " + ds.str() + " differ in batch");
+  if (ls.h % ds.h != 0 || ls.w % ds.w != 0 || ls.h / ds.h != ls.w / ds.w)
+    throw Error(ErrorKind::InvalidArgument, n + ": logits " + ls.str() + " must be an integer multiple f of disp " +
+                                                ds.str() + ", the same f on both axes");
+  return addNode(n, {disp.id, logits.id}, ContextUpsampleAttrs{scale}, Shape{ds.n, 1, ls.h, ls.w});
+}
+
+}  // namespace cogstereo

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -30,6 +31,10 @@ HostTensor referenceContextUpsample(const HostTensor& disp, const HostTensor& lo
         y.at(n, 0, Y, X) = acc;
       }
   return y;
+}
+
+HostTensor referenceContextUpsampleNode(const ReferenceNode& r) {
+  return referenceContextUpsample(r.in(0), r.in(1), r.attrs<ContextUpsampleAttrs>().scale);
 }
 
 }  // namespace cogstereo::ops

@@ -11,6 +11,7 @@
 #include "ops/dispatch_limits.hpp"
 #include "ops/gemm_tiles.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 #include "vk/shader_registry.hpp"
 
@@ -205,6 +206,7 @@ KernelDispatch convGemmDispatch(const ConvGemmShape& s, const PlanOptions& opt, 
   return d;
 }
 
+namespace {
 Shape inferConv2dShape(const std::string& node, const Shape& x, const Shape& w, const Shape* bias,
                        const Conv2dParams& p) {
   auto fail = [&](const std::string& why) { throw Error(ErrorKind::InvalidArgument, node + ": " + why); };
@@ -227,6 +229,7 @@ Shape inferConv2dShape(const std::string& node, const Shape& x, const Shape& w, 
          str(p.dilationH) + "x" + str(p.dilationW) + ", padding " + str(p.padH) + "x" + str(p.padW) + ")");
   return {x.n, w.n, oh, ow};
 }
+}  // namespace
 
 NodeKernels planConv2d(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const ConvGeometry g = geometry(graph, node);
@@ -244,3 +247,62 @@ NodeKernels planConv2d(const Graph& graph, const Graph::Node& node, const PlanOp
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::conv2d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, Conv2dParams params,
+                        ActivationSpec act, const std::string& name) {
+  return addConv2d(x, weight, bias, std::nullopt, 0, params, act, name);
+}
+
+TensorRef Graph::conv2dAdd(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, TensorRef residual,
+                           int residualOffset, Conv2dParams params, ActivationSpec act, const std::string& name) {
+  return addConv2d(x, weight, bias, residual, residualOffset, params, act, name);
+}
+
+TensorRef Graph::addConv2d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias,
+                           std::optional<TensorRef> residual, int residualOffset, Conv2dParams params,
+                           ActivationSpec act, const std::string& name) {
+  const std::string n = nodeName(name, "conv2d");
+  const TensorInfo& xi = checked(x, n);
+  const TensorInfo& wi = checked(weight, n);
+  if (wi.kind != TensorKind::Constant)
+    throw Error(ErrorKind::InvalidArgument, n + ": the weight must be a constant (it is laid out for the kernel at compile)");
+  if (wi.shape.isVolume())
+    throw Error(ErrorKind::InvalidArgument, n + ": weight " + wi.shape.str() + " has a kernel depth; conv2d takes {Cout, Cin/groups, KH, KW}");
+  const TensorInfo* bi = bias ? &checked(*bias, n) : nullptr;
+  if (bi && bi->kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the bias must be a constant");
+  const Shape s = ops::inferConv2dShape(n, xi.shape, wi.shape, bi ? &bi->shape : nullptr, params);
+  std::vector<int> inputs = {x.id, weight.id};
+  if (bias) inputs.push_back(bias->id);
+  Conv2dAttrs attrs{params, act, bias.has_value()};
+  if (residual) {
+    const Shape rs = checked(*residual, n).shape;
+    if (residualOffset < 0 || residualOffset % 4)
+      throw Error(ErrorKind::InvalidArgument, n + ": residual channel offset " + std::to_string(residualOffset) +
+                                                  ", expected a multiple of 4 (>= 0)");
+    if (rs.n != s.n || rs.h != s.h || rs.w != s.w || rs.d != 1 || rs.c < residualOffset + s.c)
+      throw Error(ErrorKind::InvalidArgument,
+                  n + ": residual " + rs.str() + ", expected " + std::to_string(s.n) + "x(>= " +
+                      std::to_string(residualOffset + s.c) + ")x" + std::to_string(s.h) + "x" + std::to_string(s.w) +
+                      " (output " + s.str() + " at channel offset " + std::to_string(residualOffset) + ")");
+    inputs.push_back(residual->id);
+    attrs.hasResidual = true;
+    attrs.residualOffset = residualOffset;
+  }
+  return addNode(n, std::move(inputs), attrs, s);
+}
+
+TensorRef Graph::linear(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, ActivationSpec act,
+                        const std::string& name) {
+  const std::string n = nodeName(name, "linear");
+  const Shape xs = checked(x, n).shape, ws = checked(weight, n).shape;
+  if (xs.h != 1)
+    throw Error(ErrorKind::InvalidArgument, n + ": linear takes a token matrix {B, K, 1, M}, got " + xs.str());
+  if (ws.h != 1 || ws.w != 1 || ws.c != xs.c)
+    throw Error(ErrorKind::InvalidArgument, n + ": weight " + ws.str() + " does not fit input " + xs.str() +
+                                                "; expected {N, " + std::to_string(xs.c) + ", 1, 1}");
+  return conv2d(x, weight, bias, Conv2dParams{}, act, n);
+}
+
+}  // namespace cogstereo

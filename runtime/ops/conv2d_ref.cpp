@@ -1,5 +1,6 @@
 // Plain C++ reference of Conv2d: direct loops, summing ky, kx, then the group's channels;
 // then bias, residual (conv2dAdd) and activation.
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -50,6 +51,12 @@ HostTensor referenceConv2dInDouble(const HostTensor& x, const HostTensor& weight
                                    const Conv2dParams& p, const ActivationSpec& act, const HostTensor* residual,
                                    int residualOffset) {
   return conv2d<double>(x, weight, bias, p, act, residual, residualOffset);
+}
+
+HostTensor referenceConv2dNode(const ReferenceNode& r) {
+  const auto& a = r.attrs<Conv2dAttrs>();
+  return referenceConv2d(r.in(0), r.in(1), a.hasBias ? &r.in(2) : nullptr, a.params, a.act,
+                         a.hasResidual ? &r.in(r.inputCount() - 1) : nullptr, a.residualOffset);
 }
 
 }  // namespace cogstereo::ops

@@ -3,6 +3,7 @@
 // implicit-GEMM kernel (one weight set per tile position), and an output transform with bias,
 // residual and activation fused. 2.25x fewer multiplies than the direct sum, at the price of
 // different rounding (the transforms scale values by up to 8; tests allow for it).
+#include "cogstereo/error.hpp"
 #include "ops/conv2d_winograd.hpp"
 
 #include <algorithm>

@@ -8,6 +8,7 @@
 #include "ops/gemm_tiles.hpp"
 #include "ops/gemm_weights.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -21,7 +22,6 @@ std::string kernelStr(const Shape& w) { return str(w.d) + "x" + str(w.h) + "x" +
 // at 48x120x160 416 -> 280 ms, conv1.0 8->16 s2 81 -> 70 ms, conv1.1 16->16 111 -> 106 ms;
 // at 8 blocks (32->32) rows no longer gains (49.5 -> 51 ms).
 constexpr int64_t kRowsMaxCin4 = 4;
-}  // namespace
 
 Shape inferConv3dShape(const std::string& node, const Shape& x, const Shape& w, const Shape* bias,
                        const Conv3dParams& p) {
@@ -37,6 +37,7 @@ Shape inferConv3dShape(const std::string& node, const Shape& x, const Shape& w, 
   y.d = (x.d + 2 * p.pad - w.d) / p.stride + 1;
   return y;
 }
+}  // namespace
 
 NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOptions& opt) {
   const auto& attrs = std::get<Conv3dAttrs>(node.attrs);
@@ -98,3 +99,21 @@ NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOp
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::conv3d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, Conv3dParams params,
+                        ActivationSpec act, const std::string& name) {
+  const std::string n = nodeName(name, "conv3d");
+  const TensorInfo& wi = checked(weight, n);
+  if (wi.kind != TensorKind::Constant)
+    throw Error(ErrorKind::InvalidArgument, n + ": the weight must be a constant (it is laid out for the kernel at compile)");
+  const TensorInfo* bi = bias ? &checked(*bias, n) : nullptr;
+  if (bi && bi->kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the bias must be a constant");
+  const Shape s = ops::inferConv3dShape(n, checked(x, n).shape, wi.shape, bi ? &bi->shape : nullptr, params);
+  std::vector<int> inputs = {x.id, weight.id};
+  if (bias) inputs.push_back(bias->id);
+  return addNode(n, std::move(inputs), Conv3dAttrs{params, act, bias.has_value()}, s);
+}
+
+}  // namespace cogstereo

@@ -1,4 +1,5 @@
 // Plain C++ reference of Conv3d: direct loops, summing kz, ky, kx, then the input channels.
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -35,6 +36,11 @@ HostTensor referenceConv3d(const HostTensor& x, const HostTensor& weight, const 
             y.at(n, co, oz, oy, ox) = referenceActivate(acc, act);
           }
   return y;
+}
+
+HostTensor referenceConv3dNode(const ReferenceNode& r) {
+  const auto& a = r.attrs<Conv3dAttrs>();
+  return referenceConv3d(r.in(0), r.in(1), a.hasBias ? &r.in(2) : nullptr, a.params, a.act);
 }
 
 }  // namespace cogstereo::ops

@@ -7,6 +7,7 @@
 #include "ops/gemm_tiles.hpp"
 #include "ops/gemm_weights.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -25,8 +26,6 @@ int64_t tapsUsed(int64_t in, int64_t out, int64_t k, int64_t stride, int64_t pad
   return n;
 }
 
-}  // namespace
-
 Shape inferConvTranspose2dShape(const std::string& node, const Shape& x, const Shape& w, const Shape* bias,
                                 const ConvTranspose2dParams& p) {
   auto fail = [&](const std::string& why) { throw Error(ErrorKind::InvalidArgument, node + ": " + why); };
@@ -42,6 +41,7 @@ Shape inferConvTranspose2dShape(const std::string& node, const Shape& x, const S
   if (oh < 1 || ow < 1) fail("the output would be " + std::to_string(oh) + "x" + std::to_string(ow));
   return {x.n, w.c, oh, ow};
 }
+}  // namespace
 
 NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, const PlanOptions& opt) {
   const auto& attrs = std::get<ConvTranspose2dAttrs>(node.attrs);
@@ -95,3 +95,20 @@ NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, con
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::convTranspose2d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias,
+                                 ConvTranspose2dParams params, ActivationSpec act, const std::string& name) {
+  const std::string n = nodeName(name, "conv_transpose2d");
+  const TensorInfo& wi = checked(weight, n);
+  if (wi.kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the weight must be a constant");
+  const TensorInfo* bi = bias ? &checked(*bias, n) : nullptr;
+  if (bi && bi->kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the bias must be a constant");
+  const Shape s = ops::inferConvTranspose2dShape(n, checked(x, n).shape, wi.shape, bi ? &bi->shape : nullptr, params);
+  std::vector<int> inputs = {x.id, weight.id};
+  if (bias) inputs.push_back(bias->id);
+  return addNode(n, std::move(inputs), ConvTranspose2dAttrs{params, act, bias.has_value()}, s);
+}
+
+}  // namespace cogstereo

@@ -1,6 +1,7 @@
 // Plain C++ reference of ConvTranspose2d in gather form: each output sums the taps that reach
 // it (y = iy * stride - pad + ky), ky ascending, kx ascending, then input channels; then + bias,
 // then activation. That is the GPU kernel's order, so lavapipe matches it bit for bit.
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -36,6 +37,11 @@ HostTensor referenceConvTranspose2d(const HostTensor& x, const HostTensor& weigh
           y.at(n, co, oy, ox) = referenceActivate(acc, act);
         }
   return y;
+}
+
+HostTensor referenceConvTranspose2dNode(const ReferenceNode& r) {
+  const auto& a = r.attrs<ConvTranspose2dAttrs>();
+  return referenceConvTranspose2d(r.in(0), r.in(1), a.hasBias ? &r.in(2) : nullptr, a.params, a.act);
 }
 
 }  // namespace cogstereo::ops

@@ -7,6 +7,7 @@
 #include "ops/gemm_tiles.hpp"
 #include "ops/gemm_weights.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -27,8 +28,6 @@ int64_t tapsUsed(int64_t in, int64_t out, int64_t k, int64_t stride, int64_t pad
   return n;
 }
 
-}  // namespace
-
 Shape inferConvTranspose3dShape(const std::string& node, const Shape& x, const Shape& w, const Shape* bias,
                                 const Conv3dParams& p) {
   auto fail = [&](const std::string& why) { throw Error(ErrorKind::InvalidArgument, node + ": " + why); };
@@ -43,6 +42,7 @@ Shape inferConvTranspose3dShape(const std::string& node, const Shape& x, const S
     fail("the output would be " + str(y.d) + "x" + str(y.h) + "x" + str(y.w) + " (D x H x W)");
   return y;
 }
+}  // namespace
 
 NodeKernels planConvTranspose3d(const Graph& graph, const Graph::Node& node, const PlanOptions& opt) {
   const auto& attrs = std::get<ConvTranspose3dAttrs>(node.attrs);
@@ -96,3 +96,21 @@ NodeKernels planConvTranspose3d(const Graph& graph, const Graph::Node& node, con
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::convTranspose3d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, Conv3dParams params,
+                                 ActivationSpec act, const std::string& name) {
+  const std::string n = nodeName(name, "conv_transpose3d");
+  const TensorInfo& wi = checked(weight, n);
+  if (wi.kind != TensorKind::Constant)
+    throw Error(ErrorKind::InvalidArgument, n + ": the weight must be a constant (it is laid out for the kernel at compile)");
+  const TensorInfo* bi = bias ? &checked(*bias, n) : nullptr;
+  if (bi && bi->kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the bias must be a constant");
+  const Shape s = ops::inferConvTranspose3dShape(n, checked(x, n).shape, wi.shape, bi ? &bi->shape : nullptr, params);
+  std::vector<int> inputs = {x.id, weight.id};
+  if (bias) inputs.push_back(bias->id);
+  return addNode(n, std::move(inputs), ConvTranspose3dAttrs{params, act, bias.has_value()}, s);
+}
+
+}  // namespace cogstereo

@@ -1,6 +1,7 @@
 // Plain C++ reference of ConvTranspose3d in gather form: each output sums the taps that reach
 // it (z = iz * stride - pad + kz), kz, ky, kx ascending, then input channels; then + bias, then
 // activation. That is the GPU kernel's order, so lavapipe matches it bit for bit.
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -43,6 +44,11 @@ HostTensor referenceConvTranspose3d(const HostTensor& x, const HostTensor& weigh
             y.at(n, co, oz, oy, ox) = referenceActivate(acc, act);
           }
   return y;
+}
+
+HostTensor referenceConvTranspose3dNode(const ReferenceNode& r) {
+  const auto& a = r.attrs<ConvTranspose3dAttrs>();
+  return referenceConvTranspose3d(r.in(0), r.in(1), a.hasBias ? &r.in(2) : nullptr, a.params, a.act);
 }
 
 }  // namespace cogstereo::ops

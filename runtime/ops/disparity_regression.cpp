@@ -1,7 +1,9 @@
 // IGEV's initial disparity: softmax over the depth and the expected bin
 // (shaders/disparity_regression.comp), one invocation per pixel.
+#include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -33,3 +35,16 @@ NodeKernels planDisparityRegression(const Graph& graph, const Graph::Node& node,
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::disparityRegression(TensorRef logits, const std::string& name) {
+  const std::string n = nodeName(name, "disparity_regression");
+  const Shape s = checked(logits, n).shape;
+  if (s.c != 1)
+    throw Error(ErrorKind::InvalidArgument, n + ": logits " + s.str() + " have " + std::to_string(s.c) +
+                                                " channels; expected a one-channel volume {N, 1, D, H, W}");
+  return addNode(n, {logits.id}, DisparityRegressionAttrs{}, Shape{s.n, 1, s.h, s.w});
+}
+
+}  // namespace cogstereo

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -24,6 +25,10 @@ HostTensor referenceDisparityRegression(const HostTensor& logits) {
         out.at(n, 0, y, x) = disparity;
       }
   return out;
+}
+
+HostTensor referenceDisparityRegressionNode(const ReferenceNode& r) {
+  return referenceDisparityRegression(r.in(0));
 }
 
 }  // namespace cogstereo::ops

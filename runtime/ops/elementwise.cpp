@@ -1,6 +1,7 @@
 // Activations and broadcasting binary ops: one shader, the op a specialization constant.
 #include "cogstereo/error.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -13,7 +14,6 @@ std::string dimError(const std::string& node, const Shape& a, const Shape& b) {
   return node + ": shapes " + a.str() + " and " + b.str() +
          " do not broadcast; each extent of the second must equal the first's or be 1";
 }
-}  // namespace
 
 Shape inferBinaryShape(const std::string& node, const Shape& a, const Shape& b) {
   const int64_t ad[5] = {a.n, a.c, a.d, a.h, a.w}, bd[5] = {b.n, b.c, b.d, b.h, b.w};
@@ -73,5 +73,30 @@ NodeKernels planElementwise(const Graph& graph, const Graph::Node& node, const P
   k.flops = static_cast<double>(out.numel());
   return k;
 }
+}  // namespace
+
+NodeKernels planActivation(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  return planElementwise(graph, node, options);
+}
+
+NodeKernels planBinary(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  return planElementwise(graph, node, options);
+}
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::activation(TensorRef x, ActivationSpec act, const std::string& name) {
+  const std::string n = nodeName(name, activationName(act.kind));
+  const Shape s = checked(x, n).shape;
+  return addNode(n, {x.id}, ActivationAttrs{act}, s);
+}
+
+TensorRef Graph::binary(BinaryOp op, TensorRef a, TensorRef b, const std::string& name) {
+  const std::string n = nodeName(name, op == BinaryOp::Add ? "add" : "mul");
+  const Shape s = ops::inferBinaryShape(n, checked(a, n).shape, checked(b, n).shape);
+  return addNode(n, {a.id, b.id}, BinaryAttrs{op}, s);
+}
+
+}  // namespace cogstereo

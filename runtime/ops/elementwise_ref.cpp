@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -47,6 +48,14 @@ HostTensor referenceBinary(BinaryOp op, const HostTensor& a, const HostTensor& b
             y.at(n, c, z, h, w) = op == BinaryOp::Add ? av + bv : av * bv;
           }
   return y;
+}
+
+HostTensor referenceActivationNode(const ReferenceNode& r) {
+  return referenceActivation(r.in(0), r.attrs<ActivationAttrs>().act);
+}
+
+HostTensor referenceBinaryNode(const ReferenceNode& r) {
+  return referenceBinary(r.attrs<BinaryAttrs>().op, r.in(0), r.in(1));
 }
 
 }  // namespace cogstereo::ops

@@ -1,8 +1,10 @@
 // IGEV's geometry encoding lookup (shaders/geometry_lookup.comp): one invocation per pixel,
 // both pyramids pooled on the fly from the level-0 volume and correlation, so there is no
 // pyramid to build or store and each of the 32 lookups per frame reads only the taps it needs.
+#include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -51,3 +53,30 @@ NodeKernels planGeometryLookup(const Graph& graph, const Graph::Node& node, cons
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::geometryLookup(TensorRef geo, TensorRef corr, TensorRef disp, int levels, int radius,
+                                const std::string& name) {
+  const std::string n = nodeName(name, "geometry_lookup");
+  const Shape g = checked(geo, n).shape, c = checked(corr, n).shape, d = checked(disp, n).shape;
+  const Shape wantCorr{g.n, g.w, g.h, g.w}, wantDisp{g.n, 1, g.h, g.w};
+  if (!(c == wantCorr))
+    throw Error(ErrorKind::InvalidArgument, n + ": corr " + c.str() + " does not fit geo " + g.str() +
+                                                "; expected {N, W, H, W} = " + wantCorr.str());
+  if (!(d == wantDisp))
+    throw Error(ErrorKind::InvalidArgument, n + ": disp " + d.str() + " does not fit geo " + g.str() +
+                                                "; expected {N, 1, H, W} = " + wantDisp.str());
+  if (levels < 1 || levels > kGeometryMaxLevels)
+    throw Error(ErrorKind::InvalidArgument, n + ": levels must be 1 to " + std::to_string(kGeometryMaxLevels) +
+                                                ", got " + std::to_string(levels));
+  if ((g.d >> (levels - 1)) < 1 || (g.w >> (levels - 1)) < 1)
+    throw Error(ErrorKind::InvalidArgument, n + ": " + std::to_string(levels) + " levels pool depth " +
+                                                std::to_string(g.d) + " or width " + std::to_string(g.w) +
+                                                " to nothing (each level halves them, rounding down)");
+  if (radius < 0) throw Error(ErrorKind::InvalidArgument, n + ": radius must be at least 0, got " + std::to_string(radius));
+  const Shape out{g.n, int64_t{levels} * (2 * radius + 1) * (g.c + 1), g.h, g.w};
+  return addNode(n, {geo.id, corr.id, disp.id}, GeometryLookupAttrs{levels, radius}, out);
+}
+
+}  // namespace cogstereo

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -67,6 +68,11 @@ HostTensor referenceGeometryLookup(const HostTensor& geo, const HostTensor& corr
         }
       }
   return out;
+}
+
+HostTensor referenceGeometryLookupNode(const ReferenceNode& r) {
+  const auto& a = r.attrs<GeometryLookupAttrs>();
+  return referenceGeometryLookup(r.in(0), r.in(1), r.in(2), a.levels, a.radius);
 }
 
 }  // namespace cogstereo::ops

@@ -1,8 +1,10 @@
 // The elementwise gates of IGEV's ConvGRU (shaders/gru_gates.comp): r * h before conv_q, and
 // the update ((1 - z) * h) + (z * q) after it. One pass over h; z and r are read from the one
 // tensor the fused z/r convolution writes.
+#include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -10,7 +12,6 @@ namespace cogstereo::ops {
 namespace {
 constexpr uint32_t kLocalSize = 128;
 constexpr uint32_t kPerInvocation = 8;
-}  // namespace
 
 NodeKernels planGruGate(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const bool update = node.op == OpKind::GruUpdate;
@@ -40,5 +41,44 @@ NodeKernels planGruGate(const Graph& graph, const Graph::Node& node, const PlanO
   k.flops = static_cast<double>(h.numel()) * (update ? 4.0 : 1.0);
   return k;
 }
+}  // namespace
+
+NodeKernels planGruReset(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  return planGruGate(graph, node, options);
+}
+
+NodeKernels planGruUpdate(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  return planGruGate(graph, node, options);
+}
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+namespace {
+// zr must be cat[z, r] of h: h's shape with twice its channels.
+void checkGruGates(const std::string& node, const Shape& zr, const Shape& h) {
+  const Shape expected{h.n, 2 * h.c, h.h, h.w};
+  if (!(zr == expected))
+    throw Error(ErrorKind::InvalidArgument, node + ": zr " + zr.str() + " must be cat[z, r] of h " + h.str() +
+                                                ": expected " + expected.str());
+}
+}  // namespace
+
+TensorRef Graph::gruReset(TensorRef zr, TensorRef h, const std::string& name) {
+  const std::string n = nodeName(name, "gru_reset");
+  const Shape hs = checked(h, n).shape;
+  checkGruGates(n, checked(zr, n).shape, hs);
+  return addNode(n, {zr.id, h.id}, GruResetAttrs{}, hs);
+}
+
+TensorRef Graph::gruUpdate(TensorRef h, TensorRef zr, TensorRef q, const std::string& name) {
+  const std::string n = nodeName(name, "gru_update");
+  const Shape hs = checked(h, n).shape;
+  checkGruGates(n, checked(zr, n).shape, hs);
+  const Shape qs = checked(q, n).shape;
+  if (!(qs == hs)) throw Error(ErrorKind::InvalidArgument, n + ": q " + qs.str() + " must have h's shape " + hs.str());
+  return addNode(n, {h.id, zr.id, q.id}, GruUpdateAttrs{}, hs);
+}
+
+}  // namespace cogstereo

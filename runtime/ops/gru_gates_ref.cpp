@@ -1,4 +1,5 @@
 // Plain C++ references of the ConvGRU gates, zr = cat[z, r] along channels.
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -24,6 +25,14 @@ HostTensor referenceGruUpdate(const HostTensor& h, const HostTensor& zr, const H
           y.at(n, c, py, px) = (1.0f - z) * h.at(n, c, py, px) + z * q.at(n, c, py, px);
         }
   return y;
+}
+
+HostTensor referenceGruResetNode(const ReferenceNode& r) {
+  return referenceGruReset(r.in(0), r.in(1));
+}
+
+HostTensor referenceGruUpdateNode(const ReferenceNode& r) {
+  return referenceGruUpdate(r.in(0), r.in(1), r.in(2));
 }
 
 }  // namespace cogstereo::ops

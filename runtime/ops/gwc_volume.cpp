@@ -3,8 +3,10 @@
 // features at 11 positions instead of 32, and the texel reads are what the kernel costs.
 #include <algorithm>
 
+#include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -53,3 +55,22 @@ NodeKernels planGwcVolume(const Graph& graph, const Graph::Node& node, const Pla
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::gwcVolume(TensorRef left, TensorRef right, int groups, int disparities, const std::string& name) {
+  const std::string n = nodeName(name, "gwc_volume");
+  const Shape l = checked(left, n).shape, r = checked(right, n).shape;
+  if (!(l == r))
+    throw Error(ErrorKind::InvalidArgument, n + ": left " + l.str() + " and right " + r.str() + " must have the same shape");
+  if (groups < 1 || l.c % groups != 0)
+    throw Error(ErrorKind::InvalidArgument, n + ": " + std::to_string(l.c) + " channels do not split into " +
+                                                std::to_string(groups) + " groups (C % groups must be 0)");
+  if (disparities < 1)
+    throw Error(ErrorKind::InvalidArgument, n + ": disparities must be at least 1, got " + std::to_string(disparities));
+  Shape out{l.n, groups, l.h, l.w};
+  out.d = disparities;
+  return addNode(n, {left.id, right.id}, GwcVolumeAttrs{groups, disparities}, out);
+}
+
+}  // namespace cogstereo

@@ -1,4 +1,5 @@
 // Plain C++ reference of IGEV's group-wise correlation volume (build_gwc_volume).
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -20,6 +21,11 @@ HostTensor referenceGwcVolume(const HostTensor& left, const HostTensor& right, i
             v.at(n, g, z, y, x) = sum / static_cast<float>(perGroup);
           }
   return v;
+}
+
+HostTensor referenceGwcVolumeNode(const ReferenceNode& r) {
+  const auto& a = r.attrs<GwcVolumeAttrs>();
+  return referenceGwcVolume(r.in(0), r.in(1), a.groups, a.disparities);
 }
 
 }  // namespace cogstereo::ops

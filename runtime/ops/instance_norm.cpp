@@ -4,6 +4,7 @@
 #include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -39,3 +40,17 @@ NodeKernels planInstanceNorm(const Graph& graph, const Graph::Node& node, const 
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::instanceNorm(TensorRef x, float eps, ActivationSpec act, const std::string& name) {
+  const std::string n = nodeName(name, "instance_norm");
+  const Shape xs = checked(x, n).shape;
+  // PyTorch refuses it too: a single value has no spread to normalise by.
+  if (xs.h * xs.w < 2)
+    throw Error(ErrorKind::InvalidArgument, n + ": instance norm needs more than 1 spatial element, got " + xs.str());
+  if (!(eps > 0.0f)) throw Error(ErrorKind::InvalidArgument, n + ": eps must be positive");
+  return addNode(n, {x.id}, InstanceNormAttrs{eps, act}, xs);
+}
+
+}  // namespace cogstereo

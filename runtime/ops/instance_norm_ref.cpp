@@ -2,6 +2,7 @@
 // the normalised value rounded once, then the activation in float as the kernel applies it.
 #include <cmath>
 
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -22,6 +23,11 @@ HostTensor referenceInstanceNorm(const HostTensor& x, float eps, const Activatio
     for (int64_t i = 0; i < plane; ++i) out[i] = referenceActivate(static_cast<float>((in[i] - mean) * rstd), act);
   }
   return y;
+}
+
+HostTensor referenceInstanceNormNode(const ReferenceNode& r) {
+  const auto& a = r.attrs<InstanceNormAttrs>();
+  return referenceInstanceNorm(r.in(0), a.eps, a.act);
 }
 
 }  // namespace cogstereo::ops

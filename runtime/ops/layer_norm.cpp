@@ -3,6 +3,7 @@
 #include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -38,3 +39,22 @@ NodeKernels planLayerNorm(const Graph& graph, const Graph::Node& node, const Pla
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::layerNorm(TensorRef x, TensorRef gamma, TensorRef beta, float eps, const std::string& name) {
+  const std::string n = nodeName(name, "layer_norm");
+  const Shape xs = checked(x, n).shape;
+  for (const auto& [p, what] : {std::pair{gamma, "gamma"}, std::pair{beta, "beta"}}) {
+    const TensorInfo& pi = checked(p, n);
+    if (pi.kind != TensorKind::Constant)
+      throw Error(ErrorKind::InvalidArgument, n + ": " + what + " must be a constant; '" + pi.name + "' is not");
+    if (!(pi.shape == Shape{1, xs.c, 1, 1}))
+      throw Error(ErrorKind::InvalidArgument, n + ": " + what + " " + pi.shape.str() + ", expected 1x" +
+                                                  std::to_string(xs.c) + "x1x1");
+  }
+  if (!(eps > 0.0f)) throw Error(ErrorKind::InvalidArgument, n + ": eps must be positive");
+  return addNode(n, {x.id, gamma.id, beta.id}, LayerNormAttrs{eps}, xs);
+}
+
+}  // namespace cogstereo

@@ -1,6 +1,7 @@
 // Plain C++ reference of LayerNorm: statistics in double, two passes, then rounded once.
 #include <cmath>
 
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -26,6 +27,10 @@ HostTensor referenceLayerNorm(const HostTensor& x, const HostTensor& gamma, cons
         }
       }
   return y;
+}
+
+HostTensor referenceLayerNormNode(const ReferenceNode& r) {
+  return referenceLayerNorm(r.in(0), r.in(1), r.in(2), r.attrs<LayerNormAttrs>().eps);
 }
 
 }  // namespace cogstereo::ops

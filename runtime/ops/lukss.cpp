@@ -3,8 +3,10 @@
 // quantile is selected with integer counts, so results do not depend on scheduling.
 #include <cmath>
 
+#include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 #include "ops/reference.hpp"
 
@@ -165,3 +167,67 @@ NodeKernels planLukssApply(const Graph& graph, const Graph::Node& node, const Pl
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+namespace {
+// LU-KSS works on one map {1, 1, h, w} whose pixel indices are exact floats.
+void checkLukssMap(const std::string& node, const char* what, const Shape& s) {
+  if (s.n != 1 || s.c != 1)
+    throw Error(ErrorKind::InvalidArgument, node + ": " + what + " " + s.str() + " must be one map {1, 1, h, w}");
+  if (s.h * s.w >= (int64_t{1} << 24))
+    throw Error(ErrorKind::InvalidArgument, node + ": " + what + " " + s.str() + " has " + std::to_string(s.h * s.w) +
+                                                " pixels; pixel indices are floats, so at most 2^24 - 1");
+}
+
+void checkLukssParams(const std::string& node, const LukssParams& p) {
+  if (!(p.theta >= 0.0 && p.theta <= 1.0))
+    throw Error(ErrorKind::InvalidArgument, node + ": theta must be in [0, 1], got " + std::to_string(p.theta));
+  if (p.knn < 1 || p.knn > Graph::kLukssMaxKnn)
+    throw Error(ErrorKind::InvalidArgument, node + ": knn must be 1 to " + std::to_string(Graph::kLukssMaxKnn) +
+                                                ", got " + std::to_string(p.knn));
+  if (!(p.knnEps > 0.0f))
+    throw Error(ErrorKind::InvalidArgument, node + ": knnEps must be positive, got " + std::to_string(p.knnEps));
+  if (!(p.ridge >= 0.0f))
+    throw Error(ErrorKind::InvalidArgument, node + ": ridge must be at least 0, got " + std::to_string(p.ridge));
+}
+}  // namespace
+
+TensorRef Graph::lukssAnchors(TensorRef uncertainty, const LukssParams& p, const std::string& name) {
+  const std::string n = nodeName(name, "lukss_anchors");
+  const Shape u = checked(uncertainty, n).shape;
+  checkLukssParams(n, p);
+  checkLukssMap(n, "uncertainty", u);
+  if ((u.h - 1) * (u.h - 1) + (u.w - 1) * (u.w - 1) > int64_t{0xFFFFFFFF})
+    throw Error(ErrorKind::InvalidArgument, n + ": uncertainty " + u.str() +
+                                                " is too long for 32-bit squared pixel distances");
+  return addNode(n, {uncertainty.id}, LukssAnchorsAttrs{p}, Shape{1, 1 + 2 * int64_t{p.knn}, u.h, u.w});
+}
+
+TensorRef Graph::lukssFit(TensorRef dNew, TensorRef dPrev, TensorRef anchorGraph, const LukssParams& p,
+                          const std::string& name) {
+  const std::string n = nodeName(name, "lukss_fit");
+  const Shape x = checked(dNew, n).shape, y = checked(dPrev, n).shape, a = checked(anchorGraph, n).shape;
+  checkLukssParams(n, p);
+  checkLukssMap(n, "dNew", x);
+  if (!(y == x))
+    throw Error(ErrorKind::InvalidArgument, n + ": dPrev " + y.str() + " must have dNew's shape " + x.str());
+  const Shape want{1, 1 + 2 * int64_t{p.knn}, x.h, x.w};
+  if (!(a == want))
+    throw Error(ErrorKind::InvalidArgument, n + ": anchor graph " + a.str() + " does not fit dNew " + x.str() +
+                                                " and knn " + std::to_string(p.knn) + "; expected " + want.str());
+  return addNode(n, {dNew.id, dPrev.id, anchorGraph.id}, LukssFitAttrs{p}, Shape{1, 2, x.h, x.w});
+}
+
+TensorRef Graph::lukssApply(TensorRef dNew, TensorRef fit, const std::string& name) {
+  const std::string n = nodeName(name, "lukss_apply");
+  const Shape x = checked(dNew, n).shape, f = checked(fit, n).shape;
+  checkLukssMap(n, "dNew", x);
+  const Shape want{1, 2, x.h, x.w};
+  if (!(f == want))
+    throw Error(ErrorKind::InvalidArgument, n + ": fit " + f.str() + " does not fit dNew " + x.str() + "; expected " +
+                                                want.str());
+  return addNode(n, {dNew.id, fit.id}, LukssApplyAttrs{}, x);
+}
+
+}  // namespace cogstereo

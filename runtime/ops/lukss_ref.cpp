@@ -6,6 +6,7 @@
 #include <cmath>
 #include <tuple>
 
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -172,6 +173,18 @@ HostTensor referenceLukssApply(const HostTensor& dNew, const HostTensor& fit) {
     for (int64_t x = 0; x < dNew.shape.w; ++x)
       out.at(0, 0, y, x) = fit.at(0, 0, y, x) * dNew.at(0, 0, y, x) + fit.at(0, 1, y, x);
   return out;
+}
+
+HostTensor referenceLukssAnchorsNode(const ReferenceNode& r) {
+  return referenceLukssAnchors(r.in(0), r.attrs<LukssAnchorsAttrs>().params);
+}
+
+HostTensor referenceLukssFitNode(const ReferenceNode& r) {
+  return referenceLukssFit(r.in(0), r.in(1), r.in(2), r.attrs<LukssFitAttrs>().params);
+}
+
+HostTensor referenceLukssApplyNode(const ReferenceNode& r) {
+  return referenceLukssApply(r.in(0), r.in(1));
 }
 
 }  // namespace cogstereo::ops

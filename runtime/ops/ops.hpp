@@ -1,7 +1,7 @@
 #pragma once
-// Op families: shape inference (used by Graph as nodes are added), the kernels each node
-// dispatches (used by the Executor), and FLOP counts. One .cpp per family; the plain C++
-// reference of each lives beside it (reference.hpp).
+// What planning a node produces: the kernels it dispatches (run by the Executor), the constants
+// it prepares, its scratch memory and FLOP count. Each op's planner is in ops/<op>.cpp
+// (declared by op_table.hpp); planNode picks it by the node's op.
 #include <bit>
 #include <cstdint>
 #include <optional>
@@ -14,20 +14,6 @@
 
 namespace cogstereo::ops {
 
-// ---- shape inference; errors name the node and the offending shapes
-Shape inferBinaryShape(const std::string& node, const Shape& a, const Shape& b);
-Shape inferConv2dShape(const std::string& node, const Shape& x, const Shape& weight, const Shape* bias,
-                       const Conv2dParams& params);
-Shape inferAttentionShape(const std::string& node, const Shape& q, const Shape& k, const Shape& v,
-                          const AttentionParams& params);
-Shape inferConvTranspose2dShape(const std::string& node, const Shape& x, const Shape& weight, const Shape* bias,
-                                const ConvTranspose2dParams& params);
-Shape inferConv3dShape(const std::string& node, const Shape& x, const Shape& weight, const Shape* bias,
-                       const Conv3dParams& params);
-Shape inferConvTranspose3dShape(const std::string& node, const Shape& x, const Shape& weight, const Shape* bias,
-                                const Conv3dParams& params);
-
-// ---- kernel planning
 struct KernelBinding {
   // A graph tensor (NC4HW4), data the op prepared, or the node's scratch memory.
   enum class Source { Tensor, Prepared, Scratch };
@@ -67,30 +53,6 @@ struct PlanOptions {
 };
 
 NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options);
-NodeKernels planElementwise(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planConv2d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planLayerNorm(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planAttention(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planResize(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planInstanceNorm(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planConvTranspose3d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planConcat(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planAvgPool2d(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planGruGate(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // reset / update
-NodeKernels planContextUpsample(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planWindowCopy(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // pad / crop
-NodeKernels planReshape(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planDepthToChannels(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planGwcVolume(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planDisparityRegression(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planAllPairsCorrelation(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planGeometryLookup(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planLukssAnchors(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planLukssFit(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planLukssApply(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
-NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOptions& options);  // prepend / to image
 
 // Splits a 1-D workgroup count into x * y within the device's x limit (the kernel recombines).
 void foldGroups(uint64_t groups, const DeviceInfo& device, uint32_t out[3], const std::string& node);

@@ -6,6 +6,7 @@
 #include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 #include "ops/resize_taps.hpp"
 
@@ -77,3 +78,16 @@ NodeKernels planResize(const Graph& graph, const Graph::Node& node, const PlanOp
 }
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::resize(TensorRef x, int64_t outH, int64_t outW, ResizeMode mode, const std::string& name) {
+  const std::string n = nodeName(name, "resize");
+  const Shape xs = checked(x, n).shape;
+  if (outH < 1 || outW < 1)
+    throw Error(ErrorKind::InvalidArgument, n + ": output size " + std::to_string(outH) + "x" + std::to_string(outW) +
+                                                " must be at least 1x1");
+  return addNode(n, {x.id}, ResizeAttrs{mode}, Shape{xs.n, xs.c, outH, outW});
+}
+
+}  // namespace cogstereo

@@ -6,6 +6,7 @@
 //    are fp32 products wy * wx, summed with the pixels in double and rounded once.
 #include <cmath>
 
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 #include "ops/resize_taps.hpp"
 
@@ -43,6 +44,10 @@ HostTensor referenceResize(const HostTensor& x, int64_t outH, int64_t outW, Resi
           y.at(n, c, oy, ox) = s.c == 1 ? blendChannelsLast(a, b, cc, d, ty, tx) : blendChannelsFirst(a, b, cc, d, ty, tx);
         }
   return y;
+}
+
+HostTensor referenceResizeNode(const ReferenceNode& r) {
+  return referenceResize(r.in(0), r.outShape().h, r.outShape().w, r.attrs<ResizeAttrs>().mode);
 }
 
 }  // namespace cogstereo::ops

@@ -3,6 +3,7 @@
 #include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
+#include "ops/op_table.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -10,7 +11,6 @@ namespace cogstereo::ops {
 namespace {
 constexpr uint32_t kLocalSize = 128;
 constexpr uint32_t kPerInvocation = 8;
-}  // namespace
 
 NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const Shape in = graph.tensors()[node.inputs[0]].shape;
@@ -40,5 +40,36 @@ NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOp
   k.dispatches.push_back(std::move(d));  // a copy: no FLOPs
   return k;
 }
+}  // namespace
+
+NodeKernels planPrependToken(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  return planTokens(graph, node, options);
+}
+
+NodeKernels planTokensToImage(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
+  return planTokens(graph, node, options);
+}
 
 }  // namespace cogstereo::ops
+
+namespace cogstereo {
+
+TensorRef Graph::prependToken(TensorRef image, TensorRef token, const std::string& name) {
+  const std::string n = nodeName(name, "prepend_token");
+  const Shape xs = checked(image, n).shape;
+  const TensorInfo& ti = checked(token, n);
+  if (!(ti.shape == Shape{1, xs.c, 1, 1}))
+    throw Error(ErrorKind::InvalidArgument, n + ": token " + ti.shape.str() + ", expected 1x" + std::to_string(xs.c) + "x1x1");
+  return addNode(n, {image.id, token.id}, PrependTokenAttrs{}, Shape{xs.n, xs.c, 1, 1 + xs.h * xs.w});
+}
+
+TensorRef Graph::tokensToImage(TensorRef tokens, int skip, int64_t h, int64_t w, const std::string& name) {
+  const std::string n = nodeName(name, "tokens_to_image");
+  const Shape ts = checked(tokens, n).shape;
+  if (ts.h != 1 || skip < 0 || h < 1 || w < 1 || ts.w != skip + h * w)
+    throw Error(ErrorKind::InvalidArgument, n + ": tokens " + ts.str() + " do not hold " + std::to_string(skip) + " + " +
+                                                std::to_string(h) + "x" + std::to_string(w) + " tokens");
+  return addNode(n, {tokens.id}, TokensToImageAttrs{skip}, Shape{ts.n, ts.c, h, w});
+}
+
+}  // namespace cogstereo

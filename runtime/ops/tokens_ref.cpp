@@ -1,5 +1,6 @@
 // Plain C++ references of the token moves: image pixel (y, x) is token 1 + y * w + x after
 // prependToken, and token skip + y * w + x becomes pixel (y, x) in tokensToImage.
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -24,6 +25,14 @@ HostTensor referenceTokensToImage(const HostTensor& tokens, int skip, int64_t h,
       for (int64_t y = 0; y < h; ++y)
         for (int64_t x = 0; x < w; ++x) image.at(n, c, y, x) = tokens.at(n, c, 0, skip + y * w + x);
   return image;
+}
+
+HostTensor referencePrependTokenNode(const ReferenceNode& r) {
+  return referencePrependToken(r.in(0), r.in(1));
+}
+
+HostTensor referenceTokensToImageNode(const ReferenceNode& r) {
+  return referenceTokensToImage(r.in(0), r.attrs<TokensToImageAttrs>().skip, r.outShape().h, r.outShape().w);
 }
 
 }  // namespace cogstereo::ops

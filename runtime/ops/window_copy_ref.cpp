@@ -1,6 +1,7 @@
 // Plain C++ references of replicate padding and cropping.
 #include <algorithm>
 
+#include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
 namespace cogstereo::ops {
@@ -24,6 +25,16 @@ HostTensor referenceCrop(const HostTensor& x, int top, int left, int64_t h, int6
       for (int64_t py = 0; py < h; ++py)
         for (int64_t px = 0; px < w; ++px) y.at(n, c, py, px) = x.at(n, c, top + py, left + px);
   return y;
+}
+
+HostTensor referencePadNode(const ReferenceNode& r) {
+  const auto& a = r.attrs<PadAttrs>();
+  return referencePad(r.in(0), a.top, a.bottom, a.left, a.right);
+}
+
+HostTensor referenceCropNode(const ReferenceNode& r) {
+  const auto& a = r.attrs<CropAttrs>();
+  return referenceCrop(r.in(0), a.top, a.left, r.outShape().h, r.outShape().w);
 }
 
 }  // namespace cogstereo::ops
