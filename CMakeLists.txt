@@ -32,6 +32,8 @@ add_library(cogstereo
   runtime/vk/pipeline.cpp
   runtime/vk/pipeline_cache.cpp
   runtime/vk/recorder.cpp
+  runtime/vk/shader_interface.cpp
+  runtime/vk/shader_registry.cpp
   runtime/graph/tensor.cpp
   runtime/graph/graph.cpp
   runtime/graph/memory_plan.cpp
@@ -89,7 +91,7 @@ target_compile_definitions(cogstereo_cli PRIVATE
   COGSTEREO_SAMPLE_DIR="${CMAKE_BINARY_DIR}/samples/motorcycle"
   COGSTEREO_BUNDLED_WEIGHTS="${CMAKE_SOURCE_DIR}/weights/bundled/cogstereo-demo.safetensors")
 target_link_libraries(cogstereo_cli PRIVATE cogstereo)
-target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
+target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime ${CMAKE_BINARY_DIR}/shaders)
 target_compile_options(cogstereo_cli PRIVATE ${COGSTEREO_WARNINGS})
 
 if(COGSTEREO_BUILD_BENCH)

@@ -16,6 +16,7 @@
 #include "vk/context_impl.hpp"
 #include "vk/pipeline.hpp"
 #include "vk/recorder.hpp"
+#include "vk/shader_registry.hpp"
 
 namespace cogstereo {
 
@@ -515,7 +516,7 @@ size_t Executor::pipelineCount() const { return impl_->pipelines.size(); }
 std::vector<std::string> Executor::shadersOf(const std::string& node) const {
   std::vector<std::string> names;
   for (const Step& s : impl_->steps)
-    if (impl_->nodes[s.node].name == node) names.push_back(s.copy ? "copy" : s.pipeline->desc.shader);
+    if (impl_->nodes[s.node].name == node) names.push_back(s.copy ? "copy" : std::string(vk::shaderName(s.pipeline->desc.shader)));
   return names;
 }
 

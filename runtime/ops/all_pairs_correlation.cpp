@@ -1,6 +1,7 @@
 // All-pairs 1-D correlation as a batched GEMM (shaders/all_pairs_correlation.comp): per image
 // row, (W x C) @ (C x W), register-blocked like the convolution GEMM.
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
@@ -24,21 +25,23 @@ NodeKernels planAllPairsCorrelation(const Graph& graph, const Graph::Node& node,
   const int64_t mTiles = ceilDiv(in.w, kTileM), nTiles = ceilDiv(w4, kTileN4);
   const int64_t invocations = in.n * in.h * nTiles * mTiles;
 
-  KernelDispatch d;
-  d.pipeline.shader = "all_pairs_correlation";
-  d.pipeline.spec = {kLocalSize, static_cast<uint32_t>(kTileM), static_cast<uint32_t>(kTileN4)};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
-                {KernelBinding::Source::Tensor, node.inputs[1], false},
-                {KernelBinding::Source::Tensor, node.output, true}};
-  foldGroups(ceilDiv(invocations, kLocalSize), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(invocations), static_cast<uint32_t>(in.w),      static_cast<uint32_t>(in.h),
-            static_cast<uint32_t>(channels4(in)), static_cast<uint32_t>(w4),      static_cast<uint32_t>(mTiles),
-            static_cast<uint32_t>(nTiles),      d.groups[0]};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-
   NodeKernels k;
-  k.dispatches.push_back(std::move(d));
+  k.dispatches.push_back(DispatchBuilder(vk::Shader::all_pairs_correlation, node.name)
+                             .spec("local_size_x", kLocalSize)
+                             .spec("TM", kTileM)
+                             .spec("TN4", kTileN4)
+                             .push("total", invocations)
+                             .push("W", in.w)
+                             .push("H", in.h)
+                             .push("c4s", channels4(in))
+                             .push("w4s", w4)
+                             .push("mTiles", mTiles)
+                             .push("nTiles", nTiles)
+                             .read(tensor(node.inputs[0]))
+                             .read(tensor(node.inputs[1]))
+                             .write(tensor(node.output))
+                             .foldedGroups(ceilDiv(invocations, kLocalSize), *options.device)
+                             .build());
   k.flops = 2.0 * static_cast<double>(in.c) * static_cast<double>(in.w * in.w * in.h * in.n);
   return k;
 }

@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
 #include "ops/ops.hpp"
@@ -71,34 +72,36 @@ NodeKernels planAttention(const Graph& graph, const Graph::Node& node, const Pla
   const QueryBlock block = queryBlock(dev, headDim);
   const float scale = p.scale != 0.0f ? p.scale : 1.0f / std::sqrt(static_cast<float>(headDim));
 
-  KernelDispatch d;
-  d.pipeline.shader = "attention";
-  d.pipeline.spec = {block.lanes, block.queries, kKeysPerBlock, static_cast<uint32_t>(headDim / 4)};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
-                         vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
-                {KernelBinding::Source::Tensor, node.inputs[1], false},
-                {KernelBinding::Source::Tensor, node.inputs[2], false},
-                {KernelBinding::Source::Tensor, node.output, true}};
+  NodeKernels kernels;
   const int64_t queryBlocks = ceilDiv(q.w, block.lanes * block.queries);
-  foldGroups(static_cast<uint64_t>(queryBlocks), dev, d.groups, node.name);
   const int64_t batchHeads = q.n * p.heads;
   if (batchHeads > dev.maxComputeWorkGroupCount[2])
     throw Error(ErrorKind::Unsupported, node.name + ": batch x heads = " + std::to_string(batchHeads) +
                                             " exceeds the device's z workgroup limit " +
                                             std::to_string(dev.maxComputeWorkGroupCount[2]));
-  d.groups[2] = static_cast<uint32_t>(batchHeads);
-  d.push = {static_cast<uint32_t>(q.w),          static_cast<uint32_t>(k.w),
-            static_cast<uint32_t>(p.heads),      static_cast<uint32_t>(channels4(q)),
-            static_cast<uint32_t>(channels4(k)), static_cast<uint32_t>(channels4(v)),
-            static_cast<uint32_t>(p.qOffset / 4), static_cast<uint32_t>(p.kOffset / 4),
-            static_cast<uint32_t>(p.vOffset / 4), static_cast<uint32_t>(p.dim / 4),
-            bitsOf(scale),                       static_cast<uint32_t>(queryBlocks),
-            d.groups[0]};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-
-  NodeKernels kernels;
-  kernels.dispatches.push_back(std::move(d));
+  kernels.dispatches.push_back(DispatchBuilder(vk::Shader::attention, node.name)
+                                   .spec("local_size_x", block.lanes)
+                                   .spec("TQ", block.queries)
+                                   .spec("KB", kKeysPerBlock)
+                                   .spec("DH4", headDim / 4)
+                                   .push("nq", q.w)
+                                   .push("nk", k.w)
+                                   .push("heads", p.heads)
+                                   .push("qC4", channels4(q))
+                                   .push("kC4", channels4(k))
+                                   .push("vC4", channels4(v))
+                                   .push("q4", p.qOffset / 4)
+                                   .push("k4", p.kOffset / 4)
+                                   .push("v4", p.vOffset / 4)
+                                   .push("outC4", p.dim / 4)
+                                   .push("scale", scale)
+                                   .push("queryBlocks", queryBlocks)
+                                   .read(tensor(node.inputs[0]))
+                                   .read(tensor(node.inputs[1]))
+                                   .read(tensor(node.inputs[2]))
+                                   .write(tensor(node.output))
+                                   .foldedGroups(static_cast<uint64_t>(queryBlocks), dev, static_cast<uint32_t>(batchHeads))
+                                   .build());
   // q k^T and the weighted sum of v: 2 multiply-adds per (query, key, channel).
   kernels.flops = 4.0 * static_cast<double>(q.n) * static_cast<double>(q.w) * static_cast<double>(k.w) * p.dim;
   return kernels;

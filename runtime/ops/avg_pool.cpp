@@ -1,6 +1,7 @@
 // avg_pool2d (shaders/avg_pool.comp): one invocation per output texel, the window's taps
 // summed in PyTorch's order. Kernel, stride and pad are specialization constants.
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
@@ -19,21 +20,23 @@ NodeKernels planAvgPool2d(const Graph& graph, const Graph::Node& node, const Pla
   const Shape y = graph.tensors()[node.output].shape;
   checkIndexRange(node.name, "input", packedTexels(x));
   checkIndexRange(node.name, "output", packedTexels(y));
-
-  KernelDispatch d;
-  d.pipeline.shader = "avg_pool";
-  d.pipeline.spec = {kLocalSize, kPerInvocation, static_cast<uint32_t>(a.kernel), static_cast<uint32_t>(a.stride),
-                     static_cast<uint32_t>(a.pad)};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false}, {KernelBinding::Source::Tensor, node.output, true}};
-  const int64_t total = packedTexels(y);
-  foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(x.h), static_cast<uint32_t>(x.w),
-            static_cast<uint32_t>(y.h), static_cast<uint32_t>(y.w), d.groups[0]};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-
   NodeKernels k;
-  k.dispatches.push_back(std::move(d));
+  const int64_t total = packedTexels(y);
+  k.dispatches.push_back(DispatchBuilder(vk::Shader::avg_pool, node.name)
+                             .spec("local_size_x", kLocalSize)
+                             .spec("PER_INVOCATION", kPerInvocation)
+                             .spec("KERNEL", a.kernel)
+                             .spec("STRIDE", a.stride)
+                             .spec("PAD", a.pad)
+                             .push("total", total)
+                             .push("inH", x.h)
+                             .push("inW", x.w)
+                             .push("outH", y.h)
+                             .push("outW", y.w)
+                             .read(tensor(node.inputs[0]))
+                             .write(tensor(node.output))
+                             .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device)
+                             .build());
   k.flops = static_cast<double>(y.numel()) * (a.kernel * a.kernel);  // adds, then one divide
   return k;
 }

@@ -4,8 +4,10 @@
 // faster than a kernel on lavapipe. Only planes that mix inputs (channel counts not multiples
 // of 4) go through the gather kernel (shaders/concat.comp), so each texel has one writer.
 #include <algorithm>
+#include <array>
 
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
@@ -22,31 +24,28 @@ KernelDispatch gatherDispatch(const Graph& graph, const Graph::Node& node, const
                               int64_t count) {
   const Shape out = graph.tensors()[node.output].shape;
   const size_t inputs = node.inputs.size();
-  KernelDispatch d;
-  d.pipeline.shader = "concat";
-  d.pipeline.spec = {kLocalSize, kPerInvocation};
+  DispatchBuilder d(vk::Shader::concat, node.name);
+  d.spec("local_size_x", kLocalSize).spec("PER_INVOCATION", kPerInvocation);
   // Unused input slots are bound to input 0 so the layout stays fixed; no channel maps to them.
-  uint32_t ends[Graph::kConcatMaxInputs], inC4[Graph::kConcatMaxInputs];
-  uint32_t end = 0;
+  std::array<int32_t, Graph::kConcatMaxInputs> ends{}, inC4{};
+  int32_t end = 0;
   for (size_t k = 0; k < Graph::kConcatMaxInputs; ++k) {
     const int id = node.inputs[k < inputs ? k : 0];
     const Shape s = graph.tensors()[id].shape;
-    if (k < inputs) end += static_cast<uint32_t>(s.c);
-    ends[k] = end;
-    inC4[k] = static_cast<uint32_t>(channels4(s));
-    d.pipeline.bindings.push_back(vk::BindingType::TexelBuffer);
-    d.bindings.push_back({KernelBinding::Source::Tensor, id, false});
+    if (k < inputs) end += static_cast<int32_t>(s.c);
+    ends[k] = end;  // input k starts at end k-1
+    inC4[k] = static_cast<int32_t>(channels4(s));
+    d.read(tensor(id));
   }
-  d.pipeline.bindings.push_back(vk::BindingType::StorageBuffer);
-  d.bindings.push_back({KernelBinding::Source::Tensor, node.output, true});
-  foldGroups(ceilDiv(count, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(count), static_cast<uint32_t>(out.d * out.h * out.w),
-            static_cast<uint32_t>(channels4(out)), static_cast<uint32_t>(first)};
-  d.push.insert(d.push.end(), ends, ends + Graph::kConcatMaxInputs);  // input k starts at end k-1
-  d.push.insert(d.push.end(), inC4, inC4 + Graph::kConcatMaxInputs);
-  d.push.push_back(d.groups[0]);
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-  return d;
+  return d.write(tensor(node.output))
+      .push("total", count)
+      .push("plane", out.d * out.h * out.w)
+      .push("c4", channels4(out))
+      .push("first", first)
+      .push("end", ends)
+      .push("inC4", inC4)
+      .foldedGroups(ceilDiv(count, kLocalSize * kPerInvocation), *options.device)
+      .build();
 }
 }  // namespace
 

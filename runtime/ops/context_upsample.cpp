@@ -1,6 +1,7 @@
 // IGEV's final upsampling (shaders/context_upsample.comp): softmax over the 9 logits of each
 // full-resolution pixel and the weighted sum of the 3x3 window of scale * disp, in one pass.
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
@@ -18,22 +19,21 @@ NodeKernels planContextUpsample(const Graph& graph, const Graph::Node& node, con
   const Shape disp = graph.tensors()[node.inputs[0]].shape;
   const Shape y = graph.tensors()[node.output].shape;
   checkIndexRange(node.name, "logits", packedTexels(graph.tensors()[node.inputs[1]].shape));
-
-  KernelDispatch d;
-  d.pipeline.shader = "context_upsample";
-  d.pipeline.spec = {kLocalSize, kPerInvocation, static_cast<uint32_t>(y.h / disp.h)};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
-                {KernelBinding::Source::Tensor, node.inputs[1], false},
-                {KernelBinding::Source::Tensor, node.output, true}};
-  const int64_t total = y.n * y.h * disp.w;  // cells: the f pixels of an output row under one disparity pixel
-  foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(disp.h), static_cast<uint32_t>(disp.w), bitsOf(scale),
-            d.groups[0]};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-
   NodeKernels k;
-  k.dispatches.push_back(std::move(d));
+  const int64_t total = y.n * y.h * disp.w;  // cells: the f pixels of an output row under one disparity pixel
+  k.dispatches.push_back(DispatchBuilder(vk::Shader::context_upsample, node.name)
+                             .spec("local_size_x", kLocalSize)
+                             .spec("PER_INVOCATION", kPerInvocation)
+                             .spec("F", y.h / disp.h)
+                             .push("total", total)
+                             .push("h", disp.h)
+                             .push("w", disp.w)
+                             .push("scale", scale)
+                             .read(tensor(node.inputs[0]))
+                             .read(tensor(node.inputs[1]))
+                             .write(tensor(node.output))
+                             .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device)
+                             .build());
   // Per pixel: softmax (9 subtracts, exps, adds and divides) and 9 scales, multiplies and adds.
   k.flops = static_cast<double>(y.numel()) * 63.0;
   return k;

@@ -8,6 +8,7 @@
 #include "ops/conv2d_winograd.hpp"
 #include "ops/gemm_weights.hpp"
 #include "ops/conv_gemm_launch.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/gemm_tiles.hpp"
 #include "ops/layout.hpp"
@@ -47,15 +48,14 @@ std::vector<float> biasOf(const Graph& graph, const Graph::Node& node) {
 // Both conv kernels read the input, the prepared weights (0) and bias (1) through texel
 // buffers, write the output, and read the residual (conv2dAdd). Without one the input takes
 // the residual's binding, so that one pipeline layout serves both.
-void bindInputWeightsBiasOutput(const Graph::Node& node, KernelDispatch& d) {
+KernelDispatch bindInputWeightsBiasOutput(const Graph::Node& node, DispatchBuilder& d) {
   const bool residual = std::get<Conv2dAttrs>(node.attrs).hasResidual;
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
-                         vk::BindingType::StorageBuffer, vk::BindingType::TexelBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
-                {KernelBinding::Source::Prepared, 0, false},
-                {KernelBinding::Source::Prepared, 1, false},
-                {KernelBinding::Source::Tensor, node.output, true},
-                {KernelBinding::Source::Tensor, residual ? node.inputs.back() : node.inputs[0], false}};
+  return d.read(tensor(node.inputs[0]))
+      .read(prepared(0))
+      .read(prepared(1))
+      .write(tensor(node.output))
+      .read(tensor(residual ? node.inputs.back() : node.inputs[0]))
+      .build();
 }
 
 // The residual's vec4 channel count and the first vec4 channel added ({0, 0} without one).
@@ -91,9 +91,8 @@ NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeom
   NodeKernels k;
   k.prepared.push_back(packGemmWeights(graph.constants().at(node.inputs[1]), false, cin4, cout4));
   k.prepared.push_back(biasOf(graph, node));
-  KernelDispatch d = convGemmDispatch(gemmShape(graph, node, g), opt, node.name);
-  bindInputWeightsBiasOutput(node, d);
-  k.dispatches.push_back(std::move(d));
+  DispatchBuilder d = convGemmDispatch(gemmShape(graph, node, g), opt, node.name);
+  k.dispatches.push_back(bindInputWeightsBiasOutput(node, d));
   return k;
 }
 
@@ -119,26 +118,35 @@ NodeKernels planDirect(const Graph& graph, const Graph::Node& node, const ConvGe
   k.prepared.push_back(biasOf(graph, node));
 
   const int64_t total = packedTexels(g.y);
-  KernelDispatch d;
-  d.pipeline.shader = "conv_direct";
-  d.pipeline.spec = {kLocal,
-                     static_cast<uint32_t>(g.w.h), static_cast<uint32_t>(g.w.w),
-                     static_cast<uint32_t>(p.strideH), static_cast<uint32_t>(p.strideW),
-                     static_cast<uint32_t>(p.padH), static_cast<uint32_t>(p.padW),
-                     static_cast<uint32_t>(p.dilationH), static_cast<uint32_t>(p.dilationW),
-                     static_cast<uint32_t>(attrs.act.kind), depthwise, attrs.hasResidual};
-  bindInputWeightsBiasOutput(node, d);
-  foldGroups(ceilDiv(total, kLocal), *opt.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(g.x.h), static_cast<uint32_t>(g.x.w), static_cast<uint32_t>(channels4(g.x)),
-            static_cast<uint32_t>(g.y.h), static_cast<uint32_t>(g.y.w), static_cast<uint32_t>(g.y.c),
-            static_cast<uint32_t>(cout4), static_cast<uint32_t>(g.cinPerGroup),
-            static_cast<uint32_t>(g.coutPerGroup), static_cast<uint32_t>(total), d.groups[0],
-            bitsOf(attrs.act.alpha)};
   const auto [resC4, resOff4] = residualTexels(graph, node);
-  d.push.push_back(static_cast<uint32_t>(resC4));
-  d.push.push_back(static_cast<uint32_t>(resOff4));
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-  k.dispatches.push_back(std::move(d));
+  DispatchBuilder d(vk::Shader::conv_direct, node.name);
+  d.spec("local_size_x", kLocal)
+      .spec("KH", g.w.h)
+      .spec("KW", g.w.w)
+      .spec("SH", p.strideH)
+      .spec("SW", p.strideW)
+      .spec("PH", p.padH)
+      .spec("PW", p.padW)
+      .spec("DH", p.dilationH)
+      .spec("DW", p.dilationW)
+      .spec("ACT", static_cast<int>(attrs.act.kind))
+      .spec("DEPTHWISE", depthwise)
+      .spec("RESIDUAL", attrs.hasResidual)
+      .push("inH", g.x.h)
+      .push("inW", g.x.w)
+      .push("cin4", channels4(g.x))
+      .push("outH", g.y.h)
+      .push("outW", g.y.w)
+      .push("cout", g.y.c)
+      .push("cout4", cout4)
+      .push("cinPerGroup", g.cinPerGroup)
+      .push("coutPerGroup", g.coutPerGroup)
+      .push("total", total)
+      .push("alpha", attrs.act.alpha)
+      .push("resC4", resC4)
+      .push("resOff4", resOff4)
+      .foldedGroups(ceilDiv(total, kLocal), *opt.device);
+  k.dispatches.push_back(bindInputWeightsBiasOutput(node, d));
   return k;
 }
 
@@ -151,19 +159,19 @@ bool useSubgroupGemm(const ConvGemmShape& s, int64_t cout4, const PlanOptions& o
   const DeviceInfo& dev = *opt.device;
   const bool batchedWeights = s.weightSetTexels > 0;  // one weight set per batch entry: Winograd's GEMM
   return opt.subgroupGemm && pointwise && batchedWeights && cout4 >= kSubgroupGemmMinCout4 && !opt.useSharedMemory && dev.isCpu() && dev.subgroupSize == 8 &&
-         dev.subgroupBallot && vk::embeddedShaders().count("gemm_subgroup");
+         dev.subgroupBallot && vk::shaderBuilt(vk::Shader::gemm_subgroup);
 }
 
 }  // namespace
 
-KernelDispatch convGemmDispatch(const ConvGemmShape& s, const PlanOptions& opt, const std::string& node) {
+DispatchBuilder convGemmDispatch(const ConvGemmShape& s, const PlanOptions& opt, const std::string& node) {
   const int64_t cout4 = ceilDiv(s.cout, 4), M = s.outH * s.outW;
-  KernelDispatch d;
+  const bool subgroup = useSubgroupGemm(s, cout4, opt);
+  DispatchBuilder d(subgroup ? vk::Shader::gemm_subgroup : vk::Shader::conv_gemm, node);
   int64_t rowsPerGroup = 0, columnsPerGroup = 0;  // pixels and vec4 channels of one workgroup
-  if (useSubgroupGemm(s, cout4, opt)) {
+  if (subgroup) {
     const SubgroupGemmTiles t = subgroupGemmTiles();
-    d.pipeline.shader = "gemm_subgroup";
-    d.pipeline.spec = {t.SG, t.TMS, t.TN4, static_cast<uint32_t>(s.act.kind), s.residual};
+    d.spec("SG", t.SG).spec("TMS", t.TMS).spec("TN4", t.TN4);
     rowsPerGroup = t.SG * t.TMS;
     columnsPerGroup = t.SG * t.TN4;
   } else {
@@ -177,32 +185,27 @@ KernelDispatch convGemmDispatch(const ConvGemmShape& s, const PlanOptions& opt, 
       while (LM > 8 && (uint64_t(LM) * TM * BK4 + uint64_t(BK4) * 4 * LN * TN4) * 16 > opt.device->maxComputeSharedMemorySize)
         LM /= 2;
     const Conv2dParams& p = s.params;
-    d.pipeline.shader = "conv_gemm";
-    d.pipeline.spec = {LM, LN, TM, TN4,
-                       static_cast<uint32_t>(s.kh), static_cast<uint32_t>(s.kw),
-                       static_cast<uint32_t>(p.strideH), static_cast<uint32_t>(p.strideW),
-                       static_cast<uint32_t>(p.padH), static_cast<uint32_t>(p.padW),
-                       static_cast<uint32_t>(p.dilationH), static_cast<uint32_t>(p.dilationW),
-                       static_cast<uint32_t>(s.act.kind), shared, BK4, s.residual};
+    d.spec("local_size_x", LM).spec("local_size_y", LN).spec("TM", TM).spec("TN4", TN4);
+    d.spec("KH", s.kh).spec("KW", s.kw).spec("SH", p.strideH).spec("SW", p.strideW).spec("PH", p.padH).spec("PW", p.padW);
+    d.spec("DH", p.dilationH).spec("DW", p.dilationW).spec("USE_SHARED", shared).spec("BK4", BK4);
     rowsPerGroup = LM * TM;
     columnsPerGroup = LN * TN4;
   }
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
-                         vk::BindingType::StorageBuffer, vk::BindingType::TexelBuffer};
+  d.spec("ACT", static_cast<int>(s.act.kind)).spec("RESIDUAL", s.residual);
   // Pixel tiles beyond the device's x limit (65535 on many devices: 4 M pixels) fold into z.
-  const int64_t mTiles = ceilDiv(M, rowsPerGroup);
-  const int64_t maxX = opt.device->maxComputeWorkGroupCount[0];
-  const int64_t zFold = ceilDiv(mTiles, maxX);
-  d.groups[0] = static_cast<uint32_t>(ceilDiv(mTiles, zFold));
-  d.groups[1] = static_cast<uint32_t>(ceilDiv(cout4, columnsPerGroup));
-  d.groups[2] = static_cast<uint32_t>(s.batch * zFold);
-  checkGroups(node, d.groups, *opt.device);
-  d.push = {static_cast<uint32_t>(s.inH), static_cast<uint32_t>(s.inW), static_cast<uint32_t>(s.cin4),
-            static_cast<uint32_t>(s.outH), static_cast<uint32_t>(s.outW), static_cast<uint32_t>(s.cout),
-            static_cast<uint32_t>(cout4), static_cast<uint32_t>(M), bitsOf(s.act.alpha),
-            static_cast<uint32_t>(zFold), static_cast<uint32_t>(s.resC4), static_cast<uint32_t>(s.resOff4),
-            static_cast<uint32_t>(s.weightSetTexels)};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
+  d.tiledGroups(ceilDiv(M, rowsPerGroup), ceilDiv(cout4, columnsPerGroup), s.batch, *opt.device)
+      .push("inH", s.inH)
+      .push("inW", s.inW)
+      .push("cin4", s.cin4)
+      .push("outH", s.outH)
+      .push("outW", s.outW)
+      .push("cout", s.cout)
+      .push("cout4", cout4)
+      .push("M", M)
+      .push("alpha", s.act.alpha)
+      .push("resC4", s.resC4)
+      .push("resOff4", s.resOff4)
+      .push("weightSet", s.weightSetTexels);
   return d;
 }
 

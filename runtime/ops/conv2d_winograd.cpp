@@ -9,6 +9,7 @@
 #include <algorithm>
 
 #include "ops/conv_gemm_launch.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/layout.hpp"
 
 namespace cogstereo::ops {
@@ -87,22 +88,21 @@ NodeKernels planWinograd(const Graph& graph, const Graph::Node& node, std::vecto
   k.prepared.push_back(std::vector<float>(static_cast<size_t>(cout4 * 4), 0.0f));  // the GEMM adds no bias
   k.scratchBytes = {static_cast<uint64_t>(kPositions * cin4 * chunk * 16),
                     static_cast<uint64_t>(kPositions * cout4 * chunk * 16)};
-  using S = KernelBinding::Source;
-  using vk::BindingType;
   for (int64_t base = 0; base < tiles; base += chunk) {
     const int64_t count = std::min(chunk, tiles - base);
-
-    KernelDispatch in;
-    in.pipeline.shader = "winograd_input";
-    in.pipeline.spec = {kLocal};
-    in.pipeline.bindings = {BindingType::TexelBuffer, BindingType::StorageBuffer};
-    in.bindings = {{S::Tensor, node.inputs[0], false}, {S::Scratch, 0, true}};
-    foldGroups(ceilDiv(count * cin4, kLocal), dev, in.groups, node.name);
-    in.push = {static_cast<uint32_t>(x.h), static_cast<uint32_t>(x.w), static_cast<uint32_t>(cin4),
-               static_cast<uint32_t>(tilesW), static_cast<uint32_t>(tilesPerImage), static_cast<uint32_t>(base),
-               static_cast<uint32_t>(count), in.groups[0]};
-    in.pipeline.pushBytes = static_cast<uint32_t>(in.push.size() * 4);
-    k.dispatches.push_back(std::move(in));
+    k.dispatches.push_back(DispatchBuilder(vk::Shader::winograd_input, node.name)
+                               .spec("local_size_x", kLocal)
+                               .push("inH", x.h)
+                               .push("inW", x.w)
+                               .push("cin4", cin4)
+                               .push("tilesW", tilesW)
+                               .push("tilesPerImage", tilesPerImage)
+                               .push("tileBase", base)
+                               .push("chunk", count)
+                               .read(tensor(node.inputs[0]))
+                               .write(scratch(0))
+                               .foldedGroups(ceilDiv(count * cin4, kLocal), dev)
+                               .build());
 
     ConvGemmShape gs;
     gs.batch = kPositions;
@@ -111,28 +111,35 @@ NodeKernels planWinograd(const Graph& graph, const Graph::Node& node, std::vecto
     gs.cin4 = cin4;
     gs.cout = y.c;
     gs.weightSetTexels = cin4 * 4 * cout4;
-    KernelDispatch gemm = convGemmDispatch(gs, opt, node.name);
-    gemm.bindings = {{S::Scratch, 0, false}, {S::Prepared, 0, false}, {S::Prepared, 2, false},
-                     {S::Scratch, 1, true}, {S::Scratch, 0, false}};
-    k.dispatches.push_back(std::move(gemm));
+    k.dispatches.push_back(convGemmDispatch(gs, opt, node.name)
+                               .read(scratch(0))
+                               .read(prepared(0))
+                               .read(prepared(2))
+                               .write(scratch(1))
+                               .read(scratch(0))
+                               .build());
 
-    KernelDispatch out;
-    out.pipeline.shader = "winograd_output";
-    out.pipeline.spec = {kLocal, static_cast<uint32_t>(attrs.act.kind), attrs.hasResidual};
-    out.pipeline.bindings = {BindingType::TexelBuffer, BindingType::TexelBuffer, BindingType::StorageBuffer,
-                             BindingType::TexelBuffer};
-    out.bindings = {{S::Scratch, 1, false},
-                    {S::Prepared, 1, false},
-                    {S::Tensor, node.output, true},
-                    attrs.hasResidual ? KernelBinding{S::Tensor, node.inputs[residualInput], false}
-                                      : KernelBinding{S::Scratch, 1, false}};
-    foldGroups(ceilDiv(count * cout4, kLocal), dev, out.groups, node.name);
-    out.push = {static_cast<uint32_t>(y.h), static_cast<uint32_t>(y.w), static_cast<uint32_t>(y.c),
-                static_cast<uint32_t>(cout4), static_cast<uint32_t>(tilesW), static_cast<uint32_t>(tilesPerImage),
-                static_cast<uint32_t>(base), static_cast<uint32_t>(count), out.groups[0], bitsOf(attrs.act.alpha),
-                static_cast<uint32_t>(resC4), static_cast<uint32_t>(attrs.residualOffset / 4)};
-    out.pipeline.pushBytes = static_cast<uint32_t>(out.push.size() * 4);
-    k.dispatches.push_back(std::move(out));
+    k.dispatches.push_back(DispatchBuilder(vk::Shader::winograd_output, node.name)
+                               .spec("local_size_x", kLocal)
+                               .spec("ACT", static_cast<int>(attrs.act.kind))
+                               .spec("RESIDUAL", attrs.hasResidual)
+                               .push("outH", y.h)
+                               .push("outW", y.w)
+                               .push("cout", y.c)
+                               .push("cout4", cout4)
+                               .push("tilesW", tilesW)
+                               .push("tilesPerImage", tilesPerImage)
+                               .push("tileBase", base)
+                               .push("chunk", count)
+                               .push("alpha", attrs.act.alpha)
+                               .push("resC4", resC4)
+                               .push("resOff4", attrs.residualOffset / 4)
+                               .read(scratch(1))
+                               .read(prepared(1))
+                               .write(tensor(node.output))
+                               .read(attrs.hasResidual ? tensor(node.inputs[residualInput]) : scratch(1))
+                               .foldedGroups(ceilDiv(count * cout4, kLocal), dev)
+                               .build());
   }
   return k;
 }

@@ -4,6 +4,7 @@
 #include <iterator>
 
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/gemm_tiles.hpp"
 #include "ops/gemm_weights.hpp"
@@ -55,44 +56,41 @@ NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOp
 
   const GemmTiles tiles = gemmTiles(cout4, *opt.device);
   const bool rows = cin4 <= kRowsMaxCin4 && w.w > 1;
-  const uint32_t spec[] = {tiles.LM, tiles.LN, tiles.TM, tiles.TN4,
-                           static_cast<uint32_t>(w.d), static_cast<uint32_t>(w.h), static_cast<uint32_t>(w.w),
-                           static_cast<uint32_t>(attrs.params.stride), static_cast<uint32_t>(attrs.params.pad),
-                           static_cast<uint32_t>(attrs.act.kind)};
-  KernelDispatch d;
-  d.pipeline.spec.assign(std::begin(spec), std::end(spec));
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
-                         vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
-                {KernelBinding::Source::Prepared, 0, false},
-                {KernelBinding::Source::Prepared, 1, false},
-                {KernelBinding::Source::Tensor, node.output, true}};
+  DispatchBuilder d(rows ? vk::Shader::conv3d_rows : vk::Shader::conv3d_gemm, node.name);
+  d.spec("local_size_x", tiles.LM)
+      .spec("local_size_y", tiles.LN)
+      .spec("TM", tiles.TM)
+      .spec("TN4", tiles.TN4)
+      .spec("KD", w.d)
+      .spec("KH", w.h)
+      .spec("KW", w.w)
+      .spec("S", attrs.params.stride)
+      .spec("P", attrs.params.pad)
+      .spec("ACT", static_cast<int>(attrs.act.kind))
+      .read(tensor(node.inputs[0]))
+      .read(prepared(0))
+      .read(prepared(1))
+      .write(tensor(node.output));
   // rows: one invocation per TM voxels of an output row; gemm: per TM consecutive voxels.
   const int64_t tilesPerRow = ceilDiv(y.w, tiles.TM);
   const int64_t rowTiles = y.d * y.h * tilesPerRow;
   const int64_t mTiles = rows ? ceilDiv(rowTiles, tiles.LM) : ceilDiv(M, int64_t{tiles.LM} * tiles.TM);
   // Tiles beyond the device's x limit fold into z.
-  const int64_t zFold = ceilDiv(mTiles, opt.device->maxComputeWorkGroupCount[0]);
-  d.groups[0] = static_cast<uint32_t>(ceilDiv(mTiles, zFold));
-  d.groups[1] = static_cast<uint32_t>(ceilDiv(cout4, int64_t{tiles.LN} * tiles.TN4));
-  d.groups[2] = static_cast<uint32_t>(y.n * zFold);
-  checkGroups(node.name, d.groups, *opt.device);
-  if (rows) {
-    d.pipeline.shader = "conv3d_rows";
-    d.pipeline.spec.push_back(static_cast<uint32_t>(cin4));
-    d.push = {static_cast<uint32_t>(x.d), static_cast<uint32_t>(x.h), static_cast<uint32_t>(x.w),
-              static_cast<uint32_t>(y.d), static_cast<uint32_t>(y.h), static_cast<uint32_t>(y.w),
-              static_cast<uint32_t>(y.c), static_cast<uint32_t>(cout4), static_cast<uint32_t>(tilesPerRow),
-              static_cast<uint32_t>(rowTiles), bitsOf(attrs.act.alpha), static_cast<uint32_t>(zFold)};
-  } else {
-    d.pipeline.shader = "conv3d_gemm";
-    d.push = {static_cast<uint32_t>(x.d), static_cast<uint32_t>(x.h), static_cast<uint32_t>(x.w),
-              static_cast<uint32_t>(cin4), static_cast<uint32_t>(y.d), static_cast<uint32_t>(y.h),
-              static_cast<uint32_t>(y.w), static_cast<uint32_t>(y.c), static_cast<uint32_t>(cout4),
-              static_cast<uint32_t>(M), bitsOf(attrs.act.alpha), static_cast<uint32_t>(zFold)};
-  }
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-  k.dispatches.push_back(std::move(d));
+  d.tiledGroups(mTiles, ceilDiv(cout4, int64_t{tiles.LN} * tiles.TN4), y.n, *opt.device)
+      .push("inD", x.d)
+      .push("inH", x.h)
+      .push("inW", x.w)
+      .push("outD", y.d)
+      .push("outH", y.h)
+      .push("outW", y.w)
+      .push("cout", y.c)
+      .push("cout4", cout4)
+      .push("alpha", attrs.act.alpha);
+  if (rows)
+    d.spec("CIN4", cin4).push("tilesPerRow", tilesPerRow).push("tiles", rowTiles);
+  else
+    d.push("cin4", cin4).push("M", M);
+  k.dispatches.push_back(d.build());
   // 2 x MAC over every tap, padding included (PyTorch's convention, as conv2d counts).
   k.flops = 2.0 * static_cast<double>(y.numel()) * static_cast<double>(x.c * taps);
   return k;

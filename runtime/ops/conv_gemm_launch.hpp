@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <string>
 
+#include "ops/dispatch_builder.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::ops {
@@ -18,9 +19,9 @@ struct ConvGemmShape {
   int64_t weightSetTexels = 0;     // weight texels per batch entry; 0: the batch shares one set
 };
 
-// Pipeline, push constants and workgroup counts. The caller binds, in order: the input and
-// the weights, bias (texel buffers), the output (storage), the residual (texel buffer; any
-// texel buffer when there is none).
-KernelDispatch convGemmDispatch(const ConvGemmShape& shape, const PlanOptions& options, const std::string& node);
+// Shader, specialization and push constants and workgroup counts. The caller binds, in order:
+// the input and the weights, bias (texel buffers), the output (storage), the residual (texel
+// buffer; any texel buffer when there is none), then builds.
+DispatchBuilder convGemmDispatch(const ConvGemmShape& shape, const PlanOptions& options, const std::string& node);
 
 }  // namespace cogstereo::ops

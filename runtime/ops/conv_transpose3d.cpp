@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/gemm_tiles.hpp"
 #include "ops/gemm_weights.hpp"
@@ -60,34 +61,39 @@ NodeKernels planConvTranspose3d(const Graph& graph, const Graph::Node& node, con
   k.prepared.push_back(packBias(attrs.hasBias ? &graph.constants().at(node.inputs[2]) : nullptr, y.c));
 
   const GemmTiles tiles = gemmTiles(cout4, *opt.device);
-  KernelDispatch d;
-  d.pipeline.shader = "conv_transpose3d_gemm";
-  d.pipeline.spec = {tiles.LM, tiles.LN, tiles.TM, tiles.TN4,
-                     static_cast<uint32_t>(w.d), static_cast<uint32_t>(w.h), static_cast<uint32_t>(w.w),
-                     static_cast<uint32_t>(p.stride), static_cast<uint32_t>(p.pad), static_cast<uint32_t>(attrs.act.kind)};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
-                         vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
-                {KernelBinding::Source::Prepared, 0, false},
-                {KernelBinding::Source::Prepared, 1, false},
-                {KernelBinding::Source::Tensor, node.output, true}};
   // Voxel tiles cover the largest phase (phases differ by at most one index per axis); tiles
   // beyond the device's x limit fold into z.
   const int64_t s = p.stride;
   const int64_t phases = s * s * s;
   const int64_t maxPhaseVoxels = ceilDiv(y.d, s) * ceilDiv(y.h, s) * ceilDiv(y.w, s);
   const int64_t mTiles = ceilDiv(maxPhaseVoxels, int64_t{tiles.LM} * tiles.TM);
-  const int64_t zFold = ceilDiv(mTiles, opt.device->maxComputeWorkGroupCount[0]);
-  d.groups[0] = static_cast<uint32_t>(ceilDiv(mTiles, zFold));
-  d.groups[1] = static_cast<uint32_t>(ceilDiv(cout4, int64_t{tiles.LN} * tiles.TN4));
-  d.groups[2] = static_cast<uint32_t>(y.n * phases * zFold);
-  checkGroups(node.name, d.groups, *opt.device);
-  d.push = {static_cast<uint32_t>(x.d), static_cast<uint32_t>(x.h), static_cast<uint32_t>(x.w),
-            static_cast<uint32_t>(cin4), static_cast<uint32_t>(y.d), static_cast<uint32_t>(y.h),
-            static_cast<uint32_t>(y.w), static_cast<uint32_t>(y.c), static_cast<uint32_t>(cout4),
-            bitsOf(attrs.act.alpha), static_cast<uint32_t>(zFold)};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-  k.dispatches.push_back(std::move(d));
+  k.dispatches.push_back(DispatchBuilder(vk::Shader::conv_transpose3d_gemm, node.name)
+                             .spec("local_size_x", tiles.LM)
+                             .spec("local_size_y", tiles.LN)
+                             .spec("TM", tiles.TM)
+                             .spec("TN4", tiles.TN4)
+                             .spec("KD", w.d)
+                             .spec("KH", w.h)
+                             .spec("KW", w.w)
+                             .spec("S", p.stride)
+                             .spec("P", p.pad)
+                             .spec("ACT", static_cast<int>(attrs.act.kind))
+                             .push("inD", x.d)
+                             .push("inH", x.h)
+                             .push("inW", x.w)
+                             .push("cin4", cin4)
+                             .push("outD", y.d)
+                             .push("outH", y.h)
+                             .push("outW", y.w)
+                             .push("cout", y.c)
+                             .push("cout4", cout4)
+                             .push("alpha", attrs.act.alpha)
+                             .read(tensor(node.inputs[0]))
+                             .read(prepared(0))
+                             .read(prepared(1))
+                             .write(tensor(node.output))
+                             .tiledGroups(mTiles, ceilDiv(cout4, int64_t{tiles.LN} * tiles.TN4), y.n * phases, *opt.device)
+                             .build());
 
   // 2 x MAC over the taps that land inside the output.
   k.flops = 2.0 * static_cast<double>(y.n * w.n * w.c) * static_cast<double>(tapsUsed(x.d, y.d, w.d, s, p.pad)) *

@@ -1,6 +1,7 @@
 // IGEV's initial disparity: softmax over the depth and the expected bin
 // (shaders/disparity_regression.comp), one invocation per pixel.
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
@@ -17,18 +18,16 @@ NodeKernels planDisparityRegression(const Graph& graph, const Graph::Node& node,
   checkIndexRange(node.name, "logits volume", packedTexels(in));
   const int64_t pixels = in.n * in.h * in.w;
 
-  KernelDispatch d;
-  d.pipeline.shader = "disparity_regression";
-  d.pipeline.spec = {kLocalSize};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
-                {KernelBinding::Source::Tensor, node.output, true}};
-  foldGroups(ceilDiv(pixels, kLocalSize), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(pixels), static_cast<uint32_t>(in.h * in.w), static_cast<uint32_t>(in.d), d.groups[0]};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-
   NodeKernels k;
-  k.dispatches.push_back(std::move(d));
+  k.dispatches.push_back(DispatchBuilder(vk::Shader::disparity_regression, node.name)
+                             .spec("local_size_x", kLocalSize)
+                             .push("total", pixels)
+                             .push("plane", in.h * in.w)
+                             .push("D", in.d)
+                             .read(tensor(node.inputs[0]))
+                             .write(tensor(node.output))
+                             .foldedGroups(ceilDiv(pixels, kLocalSize), *options.device)
+                             .build());
   // Per logit: the max, two subtractions and exponentials, the sum, a divide, a multiply, an add.
   k.flops = 8.0 * static_cast<double>(in.numel());
   return k;

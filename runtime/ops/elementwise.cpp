@@ -1,5 +1,6 @@
 // Activations and broadcasting binary ops: one shader, the op a specialization constant.
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
 #include "ops/ops.hpp"
@@ -53,23 +54,31 @@ NodeKernels planElementwise(const Graph& graph, const Graph::Node& node, const P
     splat = b.c == 1 && out.c > 1;
   }
 
-  KernelDispatch d;
-  d.pipeline.shader = "elementwise";
-  d.pipeline.spec = {kLocalSize, static_cast<uint32_t>(op), static_cast<uint32_t>(act), broadcast, kPerInvocation};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, aId, false},
-                {KernelBinding::Source::Tensor, bId, false},
-                {KernelBinding::Source::Tensor, node.output, true}};
-  foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(channels4(out)), static_cast<uint32_t>(out.d),
-            static_cast<uint32_t>(out.h), static_cast<uint32_t>(out.w), static_cast<uint32_t>(out.c), bitsOf(alpha)};
-  for (int32_t stride : bStride) d.push.push_back(static_cast<uint32_t>(stride));
-  d.push.push_back(static_cast<uint32_t>(splat));
-  d.push.push_back(d.groups[0]);
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-
   NodeKernels k;
-  k.dispatches.push_back(std::move(d));
+  k.dispatches.push_back(DispatchBuilder(vk::Shader::elementwise, node.name)
+                             .spec("local_size_x", kLocalSize)
+                             .spec("OP", op)
+                             .spec("ACT", act)
+                             .spec("BROADCAST", broadcast)
+                             .spec("PER_INVOCATION", kPerInvocation)
+                             .push("total", total)
+                             .push("c4", channels4(out))
+                             .push("d", out.d)
+                             .push("h", out.h)
+                             .push("w", out.w)
+                             .push("channels", out.c)
+                             .push("alpha", alpha)
+                             .push("bStrideN", bStride[0])
+                             .push("bStrideC4", bStride[1])
+                             .push("bStrideD", bStride[2])
+                             .push("bStrideH", bStride[3])
+                             .push("bStrideW", bStride[4])
+                             .push("bSplatChannel", splat)
+                             .read(tensor(aId))
+                             .read(tensor(bId))
+                             .write(tensor(node.output))
+                             .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device)
+                             .build());
   k.flops = static_cast<double>(out.numel());
   return k;
 }

@@ -2,6 +2,7 @@
 // both pyramids pooled on the fly from the level-0 volume and correlation, so there is no
 // pyramid to build or store and each of the 32 lookups per frame reads only the taps it needs.
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
@@ -23,23 +24,23 @@ NodeKernels planGeometryLookup(const Graph& graph, const Graph::Node& node, cons
   checkIndexRange(node.name, "output", packedTexels(out));
   const int64_t pixels = out.n * out.h * out.w;
 
-  KernelDispatch d;
-  d.pipeline.shader = "geometry_lookup";
-  d.pipeline.spec = {kLocalSize, static_cast<uint32_t>(geo.c), static_cast<uint32_t>(attrs.radius),
-                     static_cast<uint32_t>(attrs.levels)};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
-                         vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
-                {KernelBinding::Source::Tensor, node.inputs[1], false},
-                {KernelBinding::Source::Tensor, node.inputs[2], false},
-                {KernelBinding::Source::Tensor, node.output, true}};
-  foldGroups(ceilDiv(pixels, kLocalSize), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(pixels), static_cast<uint32_t>(geo.w), static_cast<uint32_t>(geo.h),
-            static_cast<uint32_t>(geo.d),  static_cast<uint32_t>(channels4(corr)), d.groups[0]};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-
   NodeKernels k;
-  k.dispatches.push_back(std::move(d));
+  k.dispatches.push_back(DispatchBuilder(vk::Shader::geometry_lookup, node.name)
+                             .spec("local_size_x", kLocalSize)
+                             .spec("G", geo.c)
+                             .spec("R", attrs.radius)
+                             .spec("LEVELS", attrs.levels)
+                             .push("total", pixels)
+                             .push("W", geo.w)
+                             .push("H", geo.h)
+                             .push("D", geo.d)
+                             .push("w4s", channels4(corr))
+                             .read(tensor(node.inputs[0]))
+                             .read(tensor(node.inputs[1]))
+                             .read(tensor(node.inputs[2]))
+                             .write(tensor(node.output))
+                             .foldedGroups(ceilDiv(pixels, kLocalSize), *options.device)
+                             .build());
   // Per output value: 2^level - 1 pooling adds and multiplies per tap read (two reads), the
   // position (2 or 4) and the blend (4).
   double perPixel = 0.0;

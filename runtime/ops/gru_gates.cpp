@@ -2,6 +2,7 @@
 // the update ((1 - z) * h) + (z * q) after it. One pass over h; z and r are read from the one
 // tensor the fused z/r convolution writes.
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
@@ -20,24 +21,23 @@ NodeKernels planGruGate(const Graph& graph, const Graph::Node& node, const PlanO
   const int qId = update ? node.inputs[2] : hId;  // the reset gate binds h in q's slot: a fixed layout
   const Shape h = graph.tensors()[hId].shape;
   checkIndexRange(node.name, "zr", packedTexels(graph.tensors()[zrId].shape));
-
-  KernelDispatch d;
-  d.pipeline.shader = "gru_gates";
-  d.pipeline.spec = {kLocalSize, kPerInvocation, update, h.c % 4 == 0};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
-                         vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, zrId, false},
-                {KernelBinding::Source::Tensor, hId, false},
-                {KernelBinding::Source::Tensor, qId, false},
-                {KernelBinding::Source::Tensor, node.output, true}};
-  const int64_t total = packedTexels(h);
-  foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(h.h * h.w), static_cast<uint32_t>(channels4(h)),
-            static_cast<uint32_t>(h.c), d.groups[0]};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-
   NodeKernels k;
-  k.dispatches.push_back(std::move(d));
+  const int64_t total = packedTexels(h);
+  k.dispatches.push_back(DispatchBuilder(vk::Shader::gru_gates, node.name)
+                             .spec("local_size_x", kLocalSize)
+                             .spec("PER_INVOCATION", kPerInvocation)
+                             .spec("UPDATE", update)
+                             .spec("ALIGNED", h.c % 4 == 0)
+                             .push("total", total)
+                             .push("plane", h.h * h.w)
+                             .push("c4", channels4(h))
+                             .push("channels", h.c)
+                             .read(tensor(zrId))
+                             .read(tensor(hId))
+                             .read(tensor(qId))
+                             .write(tensor(node.output))
+                             .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device)
+                             .build());
   k.flops = static_cast<double>(h.numel()) * (update ? 4.0 : 1.0);
   return k;
 }

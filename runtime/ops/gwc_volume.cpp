@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
@@ -33,22 +34,25 @@ NodeKernels planGwcVolume(const Graph& graph, const Graph::Node& node, const Pla
   const int64_t invocations = out.n * channels4(out) * chunks * out.h * xBlocks;
   checkIndexRange(node.name, "invocation grid", invocations);
 
-  KernelDispatch d;
-  d.pipeline.shader = "gwc_volume";
-  d.pipeline.spec = {kLocalSize, static_cast<uint32_t>(perGroup), static_cast<uint32_t>(kDisparitiesPerInvocation),
-                     static_cast<uint32_t>(kXPerInvocation)};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
-                {KernelBinding::Source::Tensor, node.inputs[1], false},
-                {KernelBinding::Source::Tensor, node.output, true}};
-  foldGroups(ceilDiv(invocations, kLocalSize), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(invocations), static_cast<uint32_t>(in.w),           static_cast<uint32_t>(in.h),
-            static_cast<uint32_t>(attrs.disparities), static_cast<uint32_t>(chunks),   static_cast<uint32_t>(channels4(out)),
-            static_cast<uint32_t>(channels4(in)),     d.groups[0],                     static_cast<uint32_t>(xBlocks)};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-
   NodeKernels k;
-  k.dispatches.push_back(std::move(d));
+  k.dispatches.push_back(DispatchBuilder(vk::Shader::gwc_volume, node.name)
+                             .spec("local_size_x", kLocalSize)
+                             .spec("CPG", perGroup)
+                             .spec("DPI", kDisparitiesPerInvocation)
+                             .spec("XPI", kXPerInvocation)
+                             .push("total", invocations)
+                             .push("W", in.w)
+                             .push("H", in.h)
+                             .push("D", attrs.disparities)
+                             .push("chunks", chunks)
+                             .push("g4s", channels4(out))
+                             .push("c4s", channels4(in))
+                             .push("xBlocks", xBlocks)
+                             .read(tensor(node.inputs[0]))
+                             .read(tensor(node.inputs[1]))
+                             .write(tensor(node.output))
+                             .foldedGroups(ceilDiv(invocations, kLocalSize), *options.device)
+                             .build());
   // A multiply and an add per channel and output element, then the divide.
   k.flops = static_cast<double>(out.numel()) * (2.0 * static_cast<double>(perGroup) + 1.0);
   return k;

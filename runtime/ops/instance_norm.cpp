@@ -2,6 +2,7 @@
 // shared memory (shaders/instance_norm.comp). One dispatch: the statistics never leave the
 // workgroup, so no scratch buffer and no second pass over memory from another dispatch.
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
@@ -20,20 +21,20 @@ NodeKernels planInstanceNorm(const Graph& graph, const Graph::Node& node, const 
   checkIndexRange(node.name, "input", packedTexels(s));
   const auto& attrs = std::get<InstanceNormAttrs>(node.attrs);
 
-  KernelDispatch d;
-  d.pipeline.shader = "instance_norm";
-  d.pipeline.spec = {kLocalSize, static_cast<uint32_t>(attrs.act.kind)};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
-                {KernelBinding::Source::Tensor, node.output, true}};
-  foldGroups(static_cast<uint64_t>(s.n * channels4(s)), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(s.n * channels4(s)), static_cast<uint32_t>(s.h * s.w),
-            static_cast<uint32_t>(channels4(s)), static_cast<uint32_t>(s.c), bitsOf(attrs.eps), bitsOf(attrs.act.alpha),
-            d.groups[0]};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-
   NodeKernels k;
-  k.dispatches.push_back(std::move(d));
+  k.dispatches.push_back(DispatchBuilder(vk::Shader::instance_norm, node.name)
+                             .spec("local_size_x", kLocalSize)
+                             .spec("ACT", static_cast<int>(attrs.act.kind))
+                             .push("planes", s.n * channels4(s))
+                             .push("plane", s.h * s.w)
+                             .push("c4", channels4(s))
+                             .push("channels", s.c)
+                             .push("eps", attrs.eps)
+                             .push("alpha", attrs.act.alpha)
+                             .read(tensor(node.inputs[0]))
+                             .write(tensor(node.output))
+                             .foldedGroups(static_cast<uint64_t>(s.n * channels4(s)), *options.device)
+                             .build());
   // Per element: 2 for the mean, 5 for the variance sums, 3 to normalise, 1 for the activation.
   k.flops = 11.0 * static_cast<double>(s.numel());
   return k;

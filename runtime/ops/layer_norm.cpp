@@ -1,6 +1,7 @@
 // LayerNorm over channels: one invocation per (n, y, x) position (shaders/layer_norm.comp).
 // gamma and beta are bound as the graph's constants, packed NC4HW4 like any tensor.
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
@@ -17,22 +18,20 @@ NodeKernels planLayerNorm(const Graph& graph, const Graph::Node& node, const Pla
   checkIndexRange(node.name, "input", packedTexels(s));
   const int64_t positions = s.n * s.h * s.w;
 
-  KernelDispatch d;
-  d.pipeline.shader = "layer_norm";
-  d.pipeline.spec = {kLocalSize};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer,
-                         vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
-                {KernelBinding::Source::Tensor, node.inputs[1], false},
-                {KernelBinding::Source::Tensor, node.inputs[2], false},
-                {KernelBinding::Source::Tensor, node.output, true}};
-  foldGroups(ceilDiv(positions, kLocalSize), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(positions), static_cast<uint32_t>(s.h * s.w), static_cast<uint32_t>(s.c),
-            static_cast<uint32_t>(channels4(s)), bitsOf(std::get<LayerNormAttrs>(node.attrs).eps), d.groups[0]};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-
   NodeKernels k;
-  k.dispatches.push_back(std::move(d));
+  k.dispatches.push_back(DispatchBuilder(vk::Shader::layer_norm, node.name)
+                             .spec("local_size_x", kLocalSize)
+                             .push("positions", positions)
+                             .push("plane", s.h * s.w)
+                             .push("channels", s.c)
+                             .push("c4", channels4(s))
+                             .push("eps", std::get<LayerNormAttrs>(node.attrs).eps)
+                             .read(tensor(node.inputs[0]))
+                             .read(tensor(node.inputs[1]))
+                             .read(tensor(node.inputs[2]))
+                             .write(tensor(node.output))
+                             .foldedGroups(ceilDiv(positions, kLocalSize), *options.device)
+                             .build());
   // Per element: 2 for the mean, 5 for the variance sums, 5 to normalise and scale.
   k.flops = 12.0 * static_cast<double>(s.numel());
   return k;

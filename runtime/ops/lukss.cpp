@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
@@ -39,35 +40,10 @@ LukssRounding lukssQuantileRounding(int64_t pixels, double theta) {
   return r;
 }
 
-using S = KernelBinding::Source;
-using vk::BindingType;
-
-uint32_t u32(int64_t v) { return static_cast<uint32_t>(v); }
-
-KernelDispatch perPixel(const char* shader, std::vector<uint32_t> spec, std::vector<BindingType> types,
-                        std::vector<KernelBinding> bindings, int64_t pixels, const PlanOptions& options,
-                        const std::string& node) {
-  KernelDispatch d;
-  d.pipeline.shader = shader;
-  d.pipeline.spec = std::move(spec);
-  d.pipeline.bindings = std::move(types);
-  d.bindings = std::move(bindings);
-  foldGroups(ceilDiv(pixels, kLocalSize), *options.device, d.groups, node);
-  d.push = {u32(pixels), d.groups[0]};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-  return d;
-}
-
-KernelDispatch single(const char* shader, std::vector<uint32_t> spec, std::vector<BindingType> types,
-                      std::vector<KernelBinding> bindings, std::vector<uint32_t> push, uint32_t groups = 1) {
-  KernelDispatch d;
-  d.pipeline.shader = shader;
-  d.pipeline.spec = std::move(spec);
-  d.pipeline.bindings = std::move(types);
-  d.bindings = std::move(bindings);
-  d.push = std::move(push);
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-  d.groups[0] = groups;
+// The per-pixel kernels: one invocation per pixel, folded, with the pixel count pushed.
+DispatchBuilder perPixel(vk::Shader shader, int64_t pixels, const PlanOptions& options, const std::string& node) {
+  DispatchBuilder d(shader, node);
+  d.spec("local_size_x", kLocalSize).foldedGroups(ceilDiv(pixels, kLocalSize), *options.device);
   return d;
 }
 }  // namespace
@@ -78,42 +54,64 @@ NodeKernels planLukssAnchors(const Graph& graph, const Graph::Node& node, const 
   const int64_t pixels = u.h * u.w;
   checkIndexRange(node.name, "anchor graph", packedTexels(graph.tensors()[node.output].shape));
   const int64_t chunks = ceilDiv(pixels, kSelectChunk);
+  const int64_t rank = lukssQuantileRank(pixels, lp.theta);
 
   NodeKernels k;
   k.scratchBytes = {static_cast<uint64_t>(16 * chunks * 4), 16};  // histogram, select state
   for (int pass = 0; pass < kRadixPasses; ++pass) {
-    const uint32_t shift = u32(28 - 4 * pass);
-    KernelDispatch hist;
-    hist.pipeline.shader = "lukss_histogram";
-    hist.pipeline.spec = {kLocalSize, kSelectChunk};
-    hist.pipeline.bindings = {BindingType::TexelBuffer, BindingType::StorageBuffer, BindingType::StorageBuffer};
-    hist.bindings = {{S::Tensor, node.inputs[0], false}, {S::Scratch, 1, false}, {S::Scratch, 0, true}};
-    foldGroups(ceilDiv(chunks, kLocalSize), *options.device, hist.groups, node.name);
-    hist.push = {u32(pixels), u32(chunks), u32(pass), shift, hist.groups[0]};
-    hist.pipeline.pushBytes = static_cast<uint32_t>(hist.push.size() * 4);
-    k.dispatches.push_back(std::move(hist));
-    k.dispatches.push_back(single("lukss_select", {}, {BindingType::StorageBuffer, BindingType::StorageBuffer},
-                                  {{S::Scratch, 0, false}, {S::Scratch, 1, true}},
-                                  {u32(chunks), u32(pass), shift, u32(lukssQuantileRank(pixels, lp.theta))}));
+    const int shift = 28 - 4 * pass;
+    k.dispatches.push_back(DispatchBuilder(vk::Shader::lukss_histogram, node.name)
+                               .spec("local_size_x", kLocalSize)
+                               .spec("CHUNK", kSelectChunk)
+                               .push("pixels", pixels)
+                               .push("chunks", chunks)
+                               .push("pass", pass)
+                               .push("shift", shift)
+                               .read(tensor(node.inputs[0]))
+                               .read(scratch(1))
+                               .write(scratch(0))
+                               .foldedGroups(ceilDiv(chunks, kLocalSize), *options.device)
+                               .build());
+    k.dispatches.push_back(DispatchBuilder(vk::Shader::lukss_select, node.name)
+                               .push("chunks", chunks)
+                               .push("pass", pass)
+                               .push("shift", shift)
+                               .push("rank", rank)
+                               .read(scratch(0))
+                               .write(scratch(1))
+                               .build());
   }
   const LukssRounding round = lukssQuantileRounding(pixels, lp.theta);
   if (round.possible) {
-    k.dispatches.push_back(single("lukss_next_partial", {kLocalSize, kSelectChunk},
-                                  {BindingType::TexelBuffer, BindingType::StorageBuffer, BindingType::StorageBuffer},
-                                  {{S::Tensor, node.inputs[0], false}, {S::Scratch, 1, false}, {S::Scratch, 0, true}},
-                                  {u32(pixels), u32(chunks)}, u32(ceilDiv(chunks, kLocalSize))));
-    k.dispatches.push_back(single("lukss_threshold", {}, {BindingType::StorageBuffer, BindingType::StorageBuffer},
-                                  {{S::Scratch, 0, false}, {S::Scratch, 1, true}},
-                                  {u32(chunks), u32(lukssQuantileRank(pixels, lp.theta)), bitsOf(round.kHi),
-                                   bitsOf(round.kLo)}));
+    k.dispatches.push_back(DispatchBuilder(vk::Shader::lukss_next_partial, node.name)
+                               .spec("local_size_x", kLocalSize)
+                               .spec("CHUNK", kSelectChunk)
+                               .push("pixels", pixels)
+                               .push("chunks", chunks)
+                               .read(tensor(node.inputs[0]))
+                               .read(scratch(1))
+                               .write(scratch(0))
+                               .groups(static_cast<uint32_t>(ceilDiv(chunks, kLocalSize)))
+                               .build());
+    k.dispatches.push_back(DispatchBuilder(vk::Shader::lukss_threshold, node.name)
+                               .push("chunks", chunks)
+                               .push("rank", rank)
+                               .push("kHi", round.kHi)
+                               .push("kLo", round.kLo)
+                               .read(scratch(0))
+                               .write(scratch(1))
+                               .build());
   }
-  KernelDispatch knn = perPixel("lukss_knn", {kLocalSize, u32(lp.knn), lp.knnNonAnchor, bitsOf(lp.knnEps)},
-                                {BindingType::TexelBuffer, BindingType::StorageBuffer, BindingType::StorageBuffer},
-                                {{S::Tensor, node.inputs[0], false}, {S::Scratch, 1, false}, {S::Tensor, node.output, true}},
-                                pixels, options, node.name);
-  knn.push = {u32(u.h), u32(u.w), knn.groups[0]};
-  knn.pipeline.pushBytes = static_cast<uint32_t>(knn.push.size() * 4);
-  k.dispatches.push_back(std::move(knn));
+  k.dispatches.push_back(perPixel(vk::Shader::lukss_knn, pixels, options, node.name)
+                             .spec("K", lp.knn)
+                             .spec("NON_ANCHOR_KNN", lp.knnNonAnchor)
+                             .spec("EPS", lp.knnEps)
+                             .push("H", u.h)
+                             .push("W", u.w)
+                             .read(tensor(node.inputs[0]))
+                             .read(scratch(1))
+                             .write(tensor(node.output))
+                             .build());
   // Per pixel, roughly: the ring search's distance tests plus the weights.
   k.flops = static_cast<double>(pixels) * (16.0 * kRadixPasses + 12.0 * lp.knn);
   return k;
@@ -125,30 +123,43 @@ NodeKernels planLukssFit(const Graph& graph, const Graph::Node& node, const Plan
   const int64_t pixels = x.h * x.w;
   checkIndexRange(node.name, "anchor graph", packedTexels(graph.tensors()[node.inputs[2]].shape));
   const int64_t chunks = ceilDiv(pixels, kLukssMeanChunk);
-  const uint32_t knn = u32(lp.knn);
 
   NodeKernels k;
   k.scratchBytes = {static_cast<uint64_t>(pixels * 16), static_cast<uint64_t>(chunks * 16), 16};
-  k.dispatches.push_back(perPixel(
-      "lukss_fit_anchor", {kLocalSize, knn, bitsOf(lp.ridge)},
-      {BindingType::TexelBuffer, BindingType::TexelBuffer, BindingType::TexelBuffer, BindingType::StorageBuffer},
-      {{S::Tensor, node.inputs[0], false}, {S::Tensor, node.inputs[1], false}, {S::Tensor, node.inputs[2], false},
-       {S::Scratch, 0, true}},
-      pixels, options, node.name));
+  k.dispatches.push_back(perPixel(vk::Shader::lukss_fit_anchor, pixels, options, node.name)
+                             .spec("K", lp.knn)
+                             .spec("RIDGE", lp.ridge)
+                             .push("pixels", pixels)
+                             .read(tensor(node.inputs[0]))
+                             .read(tensor(node.inputs[1]))
+                             .read(tensor(node.inputs[2]))
+                             .write(scratch(0))
+                             .build());
   if (!lp.knnNonAnchor) {
-    k.dispatches.push_back(single("lukss_mean_partial", {kLocalSize, u32(kLukssMeanChunk)},
-                                  {BindingType::TexelBuffer, BindingType::StorageBuffer},
-                                  {{S::Scratch, 0, false}, {S::Scratch, 1, true}}, {u32(pixels), u32(chunks)},
-                                  u32(ceilDiv(chunks, kLocalSize))));
-    k.dispatches.push_back(single("lukss_mean_total", {}, {BindingType::TexelBuffer, BindingType::StorageBuffer},
-                                  {{S::Scratch, 1, false}, {S::Scratch, 2, true}}, {u32(chunks)}));
+    k.dispatches.push_back(DispatchBuilder(vk::Shader::lukss_mean_partial, node.name)
+                               .spec("local_size_x", kLocalSize)
+                               .spec("CHUNK", kLukssMeanChunk)
+                               .push("pixels", pixels)
+                               .push("chunks", chunks)
+                               .read(scratch(0))
+                               .write(scratch(1))
+                               .groups(static_cast<uint32_t>(ceilDiv(chunks, kLocalSize)))
+                               .build());
+    k.dispatches.push_back(DispatchBuilder(vk::Shader::lukss_mean_total, node.name)
+                               .push("chunks", chunks)
+                               .read(scratch(1))
+                               .write(scratch(2))
+                               .build());
   }
-  k.dispatches.push_back(perPixel(
-      "lukss_fit_finish", {kLocalSize, knn, lp.knnNonAnchor},
-      {BindingType::TexelBuffer, BindingType::TexelBuffer, BindingType::TexelBuffer, BindingType::StorageBuffer},
-      {{S::Scratch, 0, false}, {S::Scratch, lp.knnNonAnchor ? 0 : 2, false}, {S::Tensor, node.inputs[2], false},
-       {S::Tensor, node.output, true}},
-      pixels, options, node.name));
+  k.dispatches.push_back(perPixel(vk::Shader::lukss_fit_finish, pixels, options, node.name)
+                             .spec("K", lp.knn)
+                             .spec("NON_ANCHOR_KNN", lp.knnNonAnchor)
+                             .push("pixels", pixels)
+                             .read(scratch(0))
+                             .read(scratch(lp.knnNonAnchor ? 0 : 2))
+                             .read(tensor(node.inputs[2]))
+                             .write(tensor(node.output))
+                             .build());
   // Per anchor: 3 sums, 2 divides, 2 centred products and sums per neighbour; then the mean.
   k.flops = static_cast<double>(pixels) * (11.0 * lp.knn + 6.0);
   return k;
@@ -157,11 +168,12 @@ NodeKernels planLukssFit(const Graph& graph, const Graph::Node& node, const Plan
 NodeKernels planLukssApply(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const int64_t pixels = graph.tensors()[node.output].shape.h * graph.tensors()[node.output].shape.w;
   NodeKernels k;
-  k.dispatches.push_back(perPixel("lukss_apply", {kLocalSize},
-                                  {BindingType::TexelBuffer, BindingType::TexelBuffer, BindingType::StorageBuffer},
-                                  {{S::Tensor, node.inputs[0], false}, {S::Tensor, node.inputs[1], false},
-                                   {S::Tensor, node.output, true}},
-                                  pixels, options, node.name));
+  k.dispatches.push_back(perPixel(vk::Shader::lukss_apply, pixels, options, node.name)
+                             .push("pixels", pixels)
+                             .read(tensor(node.inputs[0]))
+                             .read(tensor(node.inputs[1]))
+                             .write(tensor(node.output))
+                             .build());
   k.flops = 2.0 * static_cast<double>(pixels);
   return k;
 }

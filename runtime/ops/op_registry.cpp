@@ -7,18 +7,6 @@
 
 namespace cogstereo::ops {
 
-void foldGroups(uint64_t groups, const DeviceInfo& device, uint32_t out[3], const std::string& node) {
-  const uint64_t maxX = device.maxComputeWorkGroupCount[0];
-  const uint64_t x = groups < maxX ? groups : maxX;
-  const uint64_t y = (groups + x - 1) / x;
-  if (y > device.maxComputeWorkGroupCount[1])
-    throw Error(ErrorKind::Unsupported, node + ": " + std::to_string(groups) +
-                                            " workgroups exceed the device's dispatch limits");
-  out[0] = static_cast<uint32_t>(x ? x : 1);
-  out[1] = static_cast<uint32_t>(y ? y : 1);
-  out[2] = 1;
-}
-
 namespace {
 using PlanFn = NodeKernels (*)(const Graph&, const Graph::Node&, const PlanOptions&);
 using ReferenceFn = HostTensor (*)(const ReferenceNode&);

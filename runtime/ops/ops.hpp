@@ -2,7 +2,6 @@
 // What planning a node produces: the kernels it dispatches (run by the Executor), the constants
 // it prepares, its scratch memory and FLOP count. Each op's planner is in ops/<op>.cpp
 // (declared by op_table.hpp); planNode picks it by the node's op.
-#include <bit>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -53,10 +52,5 @@ struct PlanOptions {
 };
 
 NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options);
-
-// Splits a 1-D workgroup count into x * y within the device's x limit (the kernel recombines).
-void foldGroups(uint64_t groups, const DeviceInfo& device, uint32_t out[3], const std::string& node);
-
-inline uint32_t bitsOf(float f) { return std::bit_cast<uint32_t>(f); }
 
 }  // namespace cogstereo::ops

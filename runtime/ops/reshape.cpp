@@ -2,6 +2,7 @@
 // depthToChannels (shaders/depth_to_channels.comp: a one-channel volume's depth slices become
 // the lanes of channel texels).
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
@@ -28,18 +29,18 @@ NodeKernels planDepthToChannels(const Graph& graph, const Graph::Node& node, con
   const Shape y = graph.tensors()[node.output].shape;
   checkIndexRange(node.name, "input", packedTexels(x));
   checkIndexRange(node.name, "output", packedTexels(y));
-  KernelDispatch d;
-  d.pipeline.shader = "depth_to_channels";
-  d.pipeline.spec = {kLocalSize};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false}, {KernelBinding::Source::Tensor, node.output, true}};
-  const int64_t total = packedTexels(y);
-  foldGroups(ceilDiv(total, kLocalSize), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(y.c), static_cast<uint32_t>(channels4(y)),
-            static_cast<uint32_t>(y.h * y.w), d.groups[0]};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
   NodeKernels k;
-  k.dispatches.push_back(std::move(d));
+  const int64_t total = packedTexels(y);
+  k.dispatches.push_back(DispatchBuilder(vk::Shader::depth_to_channels, node.name)
+                             .spec("local_size_x", kLocalSize)
+                             .push("total", total)
+                             .push("depth", y.c)
+                             .push("channels4", channels4(y))
+                             .push("plane", y.h * y.w)
+                             .read(tensor(node.inputs[0]))
+                             .write(tensor(node.output))
+                             .foldedGroups(ceilDiv(total, kLocalSize), *options.device)
+                             .build());
   return k;
 }
 

@@ -5,6 +5,7 @@
 
 #include "cogstereo/error.hpp"
 #include "ops/dispatch_limits.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
 #include "ops/ops.hpp"
@@ -56,21 +57,26 @@ NodeKernels planResize(const Graph& graph, const Graph::Node& node, const PlanOp
   for (int64_t first = 0; first < planes; first += perSlice) {
     const int64_t count = std::min(perSlice, planes - first);
     const int64_t total = count * y.h * y.w;
-    KernelDispatch d;
-    d.pipeline.shader = "resize";
-    d.pipeline.spec = {kLocalSize, mode == ResizeMode::Nearest, kPerInvocation};
-    d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
-    KernelBinding out{KernelBinding::Source::Tensor, node.output, true};
+    KernelBinding out = tensor(node.output);
     if (count != planes) {
       out.byteOffset = static_cast<uint64_t>(first) * planeBytes;
       out.byteSize = static_cast<uint64_t>(count) * planeBytes;
     }
-    d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false}, {KernelBinding::Source::Prepared, 0, false}, out};
-    foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
-    d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(x.h), static_cast<uint32_t>(x.w),
-              static_cast<uint32_t>(y.h), static_cast<uint32_t>(y.w), d.groups[0], static_cast<uint32_t>(first)};
-    d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-    k.dispatches.push_back(std::move(d));
+    k.dispatches.push_back(DispatchBuilder(vk::Shader::resize, node.name)
+                               .spec("local_size_x", kLocalSize)
+                               .spec("NEAREST", mode == ResizeMode::Nearest)
+                               .spec("PER_INVOCATION", kPerInvocation)
+                               .push("total", total)
+                               .push("inH", x.h)
+                               .push("inW", x.w)
+                               .push("outH", y.h)
+                               .push("outW", y.w)
+                               .push("firstPlane", first)
+                               .read(tensor(node.inputs[0]))
+                               .read(prepared(0))
+                               .write(out)
+                               .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device)
+                               .build());
   }
   // Bilinear: 6 multiplies and 3 adds per output element; nearest is a copy.
   k.flops = mode == ResizeMode::Nearest ? 0.0 : 9.0 * static_cast<double>(y.numel());

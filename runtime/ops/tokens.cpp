@@ -1,6 +1,7 @@
 // Token moves: prependToken (image -> tokens, a constant token first) and tokensToImage
 // (tokens -> image, leading tokens dropped); one copy kernel (shaders/token_copy.comp).
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
@@ -24,20 +25,22 @@ NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOp
   const int tokenId = prepend ? node.inputs[1] : node.inputs[0];
 
   const int64_t total = packedTexels(out);
-  KernelDispatch d;
-  d.pipeline.shader = "token_copy";
-  d.pipeline.spec = {kLocalSize, kPerInvocation};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
-                {KernelBinding::Source::Tensor, tokenId, false},
-                {KernelBinding::Source::Tensor, node.output, true}};
-  foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(total), static_cast<uint32_t>(channels4(out)), static_cast<uint32_t>(in.h * in.w),
-            static_cast<uint32_t>(out.h * out.w), static_cast<uint32_t>(prefix), static_cast<uint32_t>(skip), d.groups[0]};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
 
   NodeKernels k;
-  k.dispatches.push_back(std::move(d));  // a copy: no FLOPs
+  k.dispatches.push_back(DispatchBuilder(vk::Shader::token_copy, node.name)
+                             .spec("local_size_x", kLocalSize)
+                             .spec("PER_INVOCATION", kPerInvocation)
+                             .push("total", total)
+                             .push("c4", channels4(out))
+                             .push("inPlane", in.h * in.w)
+                             .push("outPlane", out.h * out.w)
+                             .push("prefix", prefix)
+                             .push("skip", skip)
+                             .read(tensor(node.inputs[0]))
+                             .read(tensor(tokenId))
+                             .write(tensor(node.output))
+                             .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device)
+                             .build());  // a copy: no FLOPs
   return k;
 }
 }  // namespace

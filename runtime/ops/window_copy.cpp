@@ -1,6 +1,7 @@
 // Replicate padding and cropping of images (shaders/window_copy.comp): both copy a window of
 // the input, clamping to its edges, so they share one kernel.
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_builder.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 #include "ops/op_table.hpp"
@@ -27,21 +28,22 @@ NodeKernels planWindowCopy(const Graph& graph, const Graph::Node& node, const Pl
   const Shape y = graph.tensors()[node.output].shape;
   checkIndexRange(node.name, "input", packedTexels(x));
   checkIndexRange(node.name, "output", packedTexels(y));
-
-  KernelDispatch d;
-  d.pipeline.shader = "window_copy";
-  d.pipeline.spec = {kLocalSize, kPerInvocation};
-  d.pipeline.bindings = {vk::BindingType::TexelBuffer, vk::BindingType::StorageBuffer};
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false}, {KernelBinding::Source::Tensor, node.output, true}};
-  const int64_t total = packedTexels(y);
-  foldGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device, d.groups, node.name);
-  d.push = {static_cast<uint32_t>(total),   static_cast<uint32_t>(x.h),     static_cast<uint32_t>(x.w),
-            static_cast<uint32_t>(y.h),     static_cast<uint32_t>(y.w),     static_cast<uint32_t>(offsetY),
-            static_cast<uint32_t>(offsetX), d.groups[0]};
-  d.pipeline.pushBytes = static_cast<uint32_t>(d.push.size() * 4);
-
   NodeKernels k;
-  k.dispatches.push_back(std::move(d));  // a copy: no FLOPs
+  const int64_t total = packedTexels(y);
+  k.dispatches.push_back(DispatchBuilder(vk::Shader::window_copy, node.name)
+                             .spec("local_size_x", kLocalSize)
+                             .spec("PER_INVOCATION", kPerInvocation)
+                             .push("total", total)
+                             .push("inH", x.h)
+                             .push("inW", x.w)
+                             .push("outH", y.h)
+                             .push("outW", y.w)
+                             .push("offsetY", offsetY)
+                             .push("offsetX", offsetX)
+                             .read(tensor(node.inputs[0]))
+                             .write(tensor(node.output))
+                             .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device)
+                             .build());  // a copy: no FLOPs
   return k;
 }
 }  // namespace

@@ -6,7 +6,7 @@
 namespace cogstereo::vk {
 
 std::string PipelineDesc::key() const {
-  std::string k = shader + "|";
+  std::string k = std::string(shaderName(shader)) + "|";
   for (uint32_t v : spec) k += std::to_string(v) + ",";
   k += "|";
   for (BindingType b : bindings) k += b == BindingType::TexelBuffer ? 't' : 's';
@@ -45,13 +45,10 @@ std::unique_ptr<Pipeline> PipelineRegistry::create(const PipelineDesc& desc) {
   if (auto m = modules_.find(desc.shader); m != modules_.end()) {
     module = m->second;
   } else {
-    const auto& shaders = embeddedShaders();
-    auto s = shaders.find(desc.shader);
-    if (s == shaders.end())
-      throw Error(ErrorKind::Unsupported, "shader '" + desc.shader + "' is not in this build (its compiler feature was rejected?)");
+    const std::span<const uint32_t> words = shaderWords(desc.shader);
     VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-    smci.codeSize = s->second.size() * sizeof(uint32_t);
-    smci.pCode = s->second.data();
+    smci.codeSize = words.size() * sizeof(uint32_t);
+    smci.pCode = words.data();
     VK_CHECK(vkCreateShaderModule(device_, &smci, nullptr, &module));
     modules_[desc.shader] = module;
   }

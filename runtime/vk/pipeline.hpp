@@ -10,14 +10,16 @@
 #include <string>
 #include <vector>
 
+#include "shader_ids.hpp"
+
 namespace cogstereo::vk {
 
 enum class BindingType { TexelBuffer, StorageBuffer };
 
 struct PipelineDesc {
-  std::string shader;          // file name in shaders/ without .comp
+  Shader shader{};
   std::vector<uint32_t> spec;  // specialization constants 0..n-1, 32 bits each (bools as 0/1)
-  std::vector<BindingType> bindings;
+  std::vector<BindingType> bindings;  // the shader's own, reflected (ops/dispatch_builder.hpp)
   uint32_t pushBytes = 0;
 
   std::string key() const;
@@ -45,7 +47,7 @@ class PipelineRegistry {
 
   VkDevice device_;
   VkPipelineCache cache_;
-  std::map<std::string, VkShaderModule> modules_;
+  std::map<Shader, VkShaderModule> modules_;
   std::map<std::string, std::unique_ptr<Pipeline>> pipelines_;
   mutable std::mutex mutex_;
 };
