@@ -147,6 +147,7 @@ struct LukssFitAttrs {
   LukssParams params;
 };
 struct LukssApplyAttrs {};
+struct BlendAttrs {};
 enum class OpKind {
 #define COGSTEREO_OP_KIND(Kind, name, volumes) Kind,
   COGSTEREO_OPS(COGSTEREO_OP_KIND)
@@ -266,6 +267,10 @@ class Graph {
   TensorRef gruReset(TensorRef zr, TensorRef h, const std::string& name = "");
   // gruUpdate: (1 - z) * h + z * q, computed as PyTorch does: ((1 - z) * h) + (z * q).
   TensorRef gruUpdate(TensorRef h, TensorRef zr, TensorRef q, const std::string& name = "");
+  // Selective-IGEV's gate between two hidden states: a * weight + b * (1 - weight), computed as
+  // PyTorch does: (a * w) + (b * (1 - w)). b has a's shape; weight a's shape or {N, 1, H, W},
+  // one map for every channel.
+  TensorRef blend(TensorRef a, TensorRef b, TensorRef weight, const std::string& name = "");
 
   // IGEV's final upsampling: disp {N, 1, h, w}, logits {N, 9, f*h, f*w} (f integer, same on both
   // axes) -> {N, 1, f*h, f*w}: w = softmax over the 9 channels (max-subtracted), out[Y, X] =

@@ -35,4 +35,5 @@
   X(DepthToChannels, "depth_to_channels", true)             \
   X(LukssAnchors, "lukss_anchors", false)                   \
   X(LukssFit, "lukss_fit", false)                           \
-  X(LukssApply, "lukss_apply", false)
+  X(LukssApply, "lukss_apply", false)                       \
+  X(Blend, "blend", false)

@@ -1,0 +1,59 @@
+// blend against its C++ reference (referenceRun): the same two products, difference and sum in
+// the same order, so bit for bit; w per channel or one map shared by every channel.
+#include <doctest/doctest.h>
+
+#include "ops/reference.hpp"
+#include "test_util.hpp"
+
+using namespace testutil;
+
+namespace {
+
+void checkBlend(Shape a, int64_t weightChannels) {
+  CAPTURE(a.str());
+  CAPTURE(weightChannels);
+  const Shape ws{a.n, weightChannels, a.h, a.w};
+  const std::map<std::string, HostTensor> inputs = {
+      {"a", randomTensor(a, 1)}, {"b", randomTensor(a, 2)}, {"w", randomTensor(ws, 3, 0.0f, 1.0f)}};
+  Graph g;
+  auto y = g.blend(g.input("a", a), g.input("b", a), g.input("w", ws));
+  g.output("y", y);
+  g.output("probe", paddingProbe(g, y, "probe"));
+  Executor exec(context(), g, poisoned());
+  const auto out = exec.run(inputs);
+  CHECK(sameBits(out.at("y"), cogstereo::ops::referenceRun(g, inputs).at("y")));
+  CHECK(allFinite(out.at("probe")));
+}
+
+}  // namespace
+
+TEST_CASE("blend matches the reference bit for bit, with w per channel or shared") {
+  checkBlend({1, 128, 15, 20}, 1);    // Selective-IGEV's hidden state at 1/16 of 240x320, its 1-channel attention
+  checkBlend({1, 128, 15, 20}, 128);  // a weight per channel
+  checkBlend({2, 5, 3, 7}, 1);        // batch 2, C % 4 == 1: padding lanes in the last texel
+  checkBlend({2, 6, 4, 3}, 6);        // C % 4 == 2
+  checkBlend({1, 1, 9, 11}, 1);       // one channel: both weight forms are the same
+}
+
+TEST_CASE("blend is (a * w) + (b * (1 - w)), not a rearrangement") {
+  // a = 0.3, b = 3, w = 0.1: 0.03 + (3 * 0.9) and b + w * (a - b) differ in fp32.
+  const Shape s{1, 4, 1, 1};
+  Graph g;
+  g.output("y", g.blend(g.input("a", s), g.input("b", s), g.input("w", {1, 1, 1, 1})));
+  Executor exec(context(), g, poisoned());
+  const float expected = 0.3f * 0.1f + 3.0f * (1.0f - 0.1f);
+  CHECK(expected != 3.0f + 0.1f * (0.3f - 3.0f));
+  const auto out = exec.run({{"a", HostTensor(s, 0.3f)}, {"b", HostTensor(s, 3.0f)}, {"w", HostTensor({1, 1, 1, 1}, 0.1f)}});
+  CHECK(sameBits(out.at("y"), HostTensor(s, expected)));
+}
+
+TEST_CASE("blend rejects a b or a weight that does not fit a") {
+  Graph g;
+  auto a = g.input("a", {1, 8, 4, 5});
+  auto bWrong = g.input("b_wrong", {1, 8, 4, 6});
+  auto wWrong = g.input("w_wrong", {1, 2, 4, 5});
+  CHECK_THROWS_WITH(g.blend(a, bWrong, a, "blend_a"), "blend_a: b 1x8x4x6 must have a's shape 1x8x4x5");
+  CHECK_THROWS_WITH(g.blend(a, a, wWrong, "blend_b"),
+                    "blend_b: weight 1x2x4x5 fits neither a 1x8x4x5 nor one channel of it, 1x1x4x5");
+  CHECK(g.shape(g.blend(a, a, g.input("w", {1, 1, 4, 5}))) == Shape{1, 8, 4, 5});
+}
