@@ -33,6 +33,7 @@ function(cogstereo_embed_shaders target shader_dir)
   file(GLOB shader_sources CONFIGURE_DEPENDS "${shader_dir}/*.comp")
   file(GLOB shader_includes CONFIGURE_DEPENDS "${shader_dir}/include/*.glsl")
   set(out_dir "${CMAKE_BINARY_DIR}/shaders")
+  file(MAKE_DIRECTORY "${out_dir}/variants")
   set(headers "")
   set(includes_code "")
   set(table_code "")
@@ -57,7 +58,17 @@ function(cogstereo_embed_shaders target shader_dir)
       DEPENDS "${src}" ${shader_includes}
       COMMENT "GLSL -> SPIR-V ${name}"
       VERBATIM)
-    list(APPEND headers "${header}")
+    # The storage-buffer read variant (shaders/include/tensor_io.glsl) is compiled too, so every
+    # kernel source stays valid for it; the runtime embeds only the texel-buffer one for now.
+    set(storage_variant "${out_dir}/variants/${name}.storage.spv")
+    add_custom_command(
+      OUTPUT "${storage_variant}"
+      COMMAND ${GLSLANG_VALIDATOR} --target-env ${COGSTEREO_SPIRV_ENV} -I${shader_dir}/include
+              -DTENSOR_READS_STORAGE -o "${storage_variant}" "${src}"
+      DEPENDS "${src}" ${shader_includes}
+      COMMENT "GLSL -> SPIR-V ${name} (storage-buffer reads)"
+      VERBATIM)
+    list(APPEND headers "${header}" "${storage_variant}")
     string(APPEND includes_code "#include \"${name}.spv.h\"\n")
     string(APPEND table_code "    {\"${name}\", {spv_${name}, sizeof(spv_${name}) / sizeof(uint32_t)}},\n")
   endforeach()

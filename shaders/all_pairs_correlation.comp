@@ -10,14 +10,17 @@
 // invocation, which a plain C++ loop reproduces bit for bit on lavapipe (no FMA).
 // Columns past W read as zero, so the output's padding lanes are 0.
 #extension GL_EXT_control_flow_attributes : require
+#extension GL_GOOGLE_include_directive : require
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int TM = 8;
 layout(constant_id = 2) const int TN4 = 4;
 
-layout(binding = 0) uniform samplerBuffer L;
-layout(binding = 1) uniform samplerBuffer R;
-layout(binding = 2) writeonly buffer Y { vec4 y[]; };
+TENSOR_IN(0, L);
+TENSOR_IN(1, R);
+TENSOR_OUT(2, y);
 
 layout(push_constant) uniform Push {
   int total;  // invocations
@@ -27,8 +30,7 @@ layout(push_constant) uniform Push {
 } p;
 
 void main() {
-  const int i = (int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x)) * int(gl_WorkGroupSize.x) +
-                int(gl_LocalInvocationID.x);
+  const int i = FOLDED_INVOCATION;
   if (i >= p.total) return;
   // x1 tiles fastest: neighbouring invocations write neighbouring texels and share R.
   const int mTile = i % p.mTiles;
@@ -58,10 +60,10 @@ void main() {
   for (int c4 = 0; c4 < p.c4s; ++c4) {
     const int off = c4 * plane;
     vec4 a[TM];
-    [[unroll]] for (int m = 0; m < TM; ++m) a[m] = texelFetch(L, aCol[m] + off);
+    [[unroll]] for (int m = 0; m < TM; ++m) a[m] = LOAD4(L, aCol[m] + off);
     [[unroll]] for (int j = 0; j < TN4; ++j) {
       vec4 b[4];
-      [[unroll]] for (int q = 0; q < 4; ++q) b[q] = bIn[j][q] ? texelFetch(R, bCol[j][q] + off) : vec4(0.0);
+      [[unroll]] for (int q = 0; q < 4; ++q) b[q] = bIn[j][q] ? LOAD4(R, bCol[j][q] + off) : vec4(0.0);
       [[unroll]] for (int lane = 0; lane < 4; ++lane) {
         const vec4 bt = vec4(b[0][lane], b[1][lane], b[2][lane], b[3][lane]);
         [[unroll]] for (int m = 0; m < TM; ++m) acc[m][j] += a[m][lane] * bt;
@@ -74,6 +76,6 @@ void main() {
     if (n4 >= p.w4s) break;
     const int outRow = ((n * p.w4s + n4) * p.H + yy) * p.W;
     [[unroll]] for (int m = 0; m < TM; ++m)
-      if (x1Base + m < p.W) y[outRow + x1Base + m] = acc[m][j];
+      if (x1Base + m < p.W) STORE4(y, outRow + x1Base + m, acc[m][j]);
   }
 }

@@ -16,16 +16,19 @@
 // loop indexes them dynamically, which lavapipe makes 5-7x slower).
 // Each output is summed in key order inside one invocation: reproducible, no atomics.
 #extension GL_EXT_control_flow_attributes : require
+#extension GL_GOOGLE_include_directive : require
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int TQ = 16;  // queries per invocation
 layout(constant_id = 2) const int KB = 4;   // keys per block
 layout(constant_id = 3) const int DH4 = 16;  // head dim / 4
 
-layout(binding = 0) uniform samplerBuffer Q;
-layout(binding = 1) uniform samplerBuffer K;
-layout(binding = 2) uniform samplerBuffer V;
-layout(binding = 3) writeonly buffer Out { vec4 outData[]; };
+TENSOR_IN(0, Q);
+TENSOR_IN(1, K);
+TENSOR_IN(2, V);
+TENSOR_OUT(3, outData);
 
 layout(push_constant) uniform Push {
   int nq, nk;
@@ -43,7 +46,7 @@ const int LX = int(gl_WorkGroupSize.x);
 const float kLowest = -3.0e38;
 
 void main() {
-  const int block = int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x);
+  const int block = FOLDED_GROUP;
   if (block >= p.queryBlocks) return;
   const int b = int(gl_WorkGroupID.z) / p.heads;
   const int h = int(gl_WorkGroupID.z) - b * p.heads;
@@ -55,7 +58,7 @@ void main() {
   const int qBase = (b * p.qC4 + p.q4 + h * DH4) * p.nq;
   vec4 q[TQ][DH4];
   [[unroll]] for (int i = 0; i < DH4; ++i)
-    [[unroll]] for (int t = 0; t < TQ; ++t) q[t][i] = texelFetch(Q, qBase + i * p.nq + query[t]);
+    [[unroll]] for (int t = 0; t < TQ; ++t) q[t][i] = LOAD4(Q, qBase + i * p.nq + query[t]);
 
   vec4 acc[TQ][DH4];
   float runMax[TQ], runSum[TQ];
@@ -76,7 +79,7 @@ void main() {
       [[unroll]] for (int j = 0; j < KB; ++j) s[t][j] = 0.0;
     [[unroll]] for (int i = 0; i < DH4; ++i) {
       vec4 kv[KB];
-      [[unroll]] for (int j = 0; j < KB; ++j) kv[j] = texelFetch(K, kBase + i * p.nk + key[j]);
+      [[unroll]] for (int j = 0; j < KB; ++j) kv[j] = LOAD4(K, kBase + i * p.nk + key[j]);
       [[unroll]] for (int t = 0; t < TQ; ++t)
         [[unroll]] for (int j = 0; j < KB; ++j) s[t][j] += dot(q[t][i], kv[j]);
     }
@@ -102,7 +105,7 @@ void main() {
 
     [[unroll]] for (int i = 0; i < DH4; ++i) {
       vec4 vv[KB];
-      [[unroll]] for (int j = 0; j < KB; ++j) vv[j] = texelFetch(V, vBase + i * p.nk + key[j]);
+      [[unroll]] for (int j = 0; j < KB; ++j) vv[j] = LOAD4(V, vBase + i * p.nk + key[j]);
       [[unroll]] for (int t = 0; t < TQ; ++t) {
         vec4 a = acc[t][i] * rescale[t];
         [[unroll]] for (int j = 0; j < KB; ++j) a += s[t][j] * vv[j];
@@ -115,6 +118,6 @@ void main() {
   [[unroll]] for (int t = 0; t < TQ; ++t) {
     const int n = first + t * LX;
     if (n >= p.nq) continue;
-    [[unroll]] for (int i = 0; i < DH4; ++i) outData[outBase + i * p.nq + n] = acc[t][i] / runSum[t];
+    [[unroll]] for (int i = 0; i < DH4; ++i) STORE4(outData, outBase + i * p.nq + n, acc[t][i] / runSum[t]);
   }
 }

@@ -2,14 +2,17 @@
 // avg_pool2d over NC4HW4 with count_include_pad=True: the sum of the window's taps inside the
 // image (rows, then columns, as PyTorch's CPU kernel adds them), divided by KERNEL * KERNEL.
 // Padding lanes of the input are zero, so those of the output are too.
+#extension GL_GOOGLE_include_directive : require
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int PER_INVOCATION = 8;  // output texels per invocation
 layout(constant_id = 2) const int KERNEL = 3;
 layout(constant_id = 3) const int STRIDE = 2;
 layout(constant_id = 4) const int PAD = 1;
 
-layout(binding = 0) uniform samplerBuffer X;
-layout(binding = 1) writeonly buffer Y { vec4 y[]; };
+TENSOR_IN(0, X);
+TENSOR_OUT(1, y);
 
 layout(push_constant) uniform Push {
   int total;  // output texels
@@ -19,7 +22,7 @@ layout(push_constant) uniform Push {
 
 void main() {
   const int groupSize = int(gl_WorkGroupSize.x);
-  const int group = int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x);
+  const int group = FOLDED_GROUP;
   const int first = group * groupSize * PER_INVOCATION + int(gl_LocalInvocationID.x);
   for (int k = 0; k < PER_INVOCATION; ++k) {
     const int i = first + k * groupSize;
@@ -35,9 +38,9 @@ void main() {
       for (int kx = 0; kx < KERNEL; ++kx) {
         const int ix = x0 + kx;
         if (ix < 0 || ix >= p.inW) continue;
-        sum += texelFetch(X, (plane * p.inH + iy) * p.inW + ix);
+        sum += LOAD4(X, (plane * p.inH + iy) * p.inW + ix);
       }
     }
-    y[i] = sum / float(KERNEL * KERNEL);
+    STORE4(y, i, sum / float(KERNEL * KERNEL));
   }
 }

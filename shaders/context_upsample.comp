@@ -4,13 +4,16 @@
 // SCALE * disp around (X / F, Y / F), k = 3 * (dy + 1) + (dx + 1). Sums run k = 0..8 from 0,
 // PyTorch's order for a plane whose size is a multiple of 32 (every IGEV input). An
 // invocation takes cells: the F pixels of an output row that share one window.
+#extension GL_GOOGLE_include_directive : require
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int PER_INVOCATION = 8;  // cells (F output pixels of one row) per invocation
 layout(constant_id = 2) const int F = 4;               // upsampling factor
 
-layout(binding = 0) uniform samplerBuffer DISP;    // {N, 1, h, w}
-layout(binding = 1) uniform samplerBuffer LOGITS;  // {N, 9, F*h, F*w}: three texels per pixel
-layout(binding = 2) writeonly buffer Out { vec4 outData[]; };
+TENSOR_IN(0, DISP);    // {N, 1, h, w}
+TENSOR_IN(1, LOGITS);  // {N, 9, F*h, F*w}: three texels per pixel
+TENSOR_OUT(2, outData);
 
 layout(push_constant) uniform Push {
   int total;  // cells: N * F*h * w; a cell is the F pixels of one output row under one disparity pixel
@@ -21,7 +24,7 @@ layout(push_constant) uniform Push {
 
 void main() {
   const int groupSize = int(gl_WorkGroupSize.x);
-  const int group = int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x);
+  const int group = FOLDED_GROUP;
   const int first = group * groupSize * PER_INVOCATION + int(gl_LocalInvocationID.x);
   const int outW = F * p.w, plane = F * p.h * outW;
   for (int k = 0; k < PER_INVOCATION; ++k) {
@@ -34,13 +37,13 @@ void main() {
     for (int t = 0; t < 9; ++t) {
       const int sy = y + t / 3 - 1, sx = x + t % 3 - 1;
       v[t] = 0.0;
-      if (sy >= 0 && sy < p.h && sx >= 0 && sx < p.w) v[t] = p.scale * texelFetch(DISP, (n * p.h + sy) * p.w + sx).x;
+      if (sy >= 0 && sy < p.h && sx >= 0 && sx < p.w) v[t] = p.scale * LOAD4(DISP, (n * p.h + sy) * p.w + sx).x;
     }
     for (int j = 0; j < F; ++j) {
       const int pixel = Y * outW + x * F + j;
       const int base = 3 * n * plane + pixel;
-      const vec4 l0 = texelFetch(LOGITS, base), l1 = texelFetch(LOGITS, base + plane);
-      const float l8 = texelFetch(LOGITS, base + 2 * plane).x;
+      const vec4 l0 = LOAD4(LOGITS, base), l1 = LOAD4(LOGITS, base + plane);
+      const float l8 = LOAD4(LOGITS, base + 2 * plane).x;
       const vec4 m4 = max(l0, l1);
       const float m = max(max(max(m4.x, m4.y), max(m4.z, m4.w)), l8);
       const vec4 e0 = exp(l0 - m), e1 = exp(l1 - m);
@@ -49,7 +52,7 @@ void main() {
       const float acc = 0.0 + v[0] * (e0.x / sum) + v[1] * (e0.y / sum) + v[2] * (e0.z / sum) + v[3] * (e0.w / sum) +
                         v[4] * (e1.x / sum) + v[5] * (e1.y / sum) + v[6] * (e1.z / sum) + v[7] * (e1.w / sum) +
                         v[8] * (e8 / sum);
-      outData[n * plane + pixel] = vec4(acc, 0.0, 0.0, 0.0);
+      STORE4(outData, n * plane + pixel, vec4(acc, 0.0, 0.0, 0.0));
     }
   }
 }

@@ -5,6 +5,8 @@
 // Sum order per output: (ky, kx, input channel of the group), as in the C++ reference.
 #extension GL_GOOGLE_include_directive : require
 #include "activation.glsl"
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int KH = 3;
@@ -19,11 +21,11 @@ layout(constant_id = 9) const int ACT = 0;
 layout(constant_id = 10) const bool DEPTHWISE = false;  // one input channel per output, same index
 layout(constant_id = 11) const bool RESIDUAL = false;
 
-layout(binding = 0) uniform samplerBuffer X;
-layout(binding = 1) uniform samplerBuffer Wt;  // texel (oc4 * cinPerGroup + icg) * KH * KW + tap: 4 output lanes
-layout(binding = 2) uniform samplerBuffer Bias;
-layout(binding = 3) writeonly buffer Y { vec4 y[]; };
-layout(binding = 4) uniform samplerBuffer R;  // residual, NC4HW4 (the input again when unused)
+TENSOR_IN(0, X);
+TENSOR_IN(1, Wt);  // texel (oc4 * cinPerGroup + icg) * KH * KW + tap: 4 output lanes
+TENSOR_IN(2, Bias);
+TENSOR_OUT(3, y);
+TENSOR_IN(4, R);  // residual, NC4HW4 (the input again when unused)
 
 layout(push_constant) uniform Push {
   int inH, inW, cin4;
@@ -36,7 +38,7 @@ layout(push_constant) uniform Push {
 } p;
 
 void main() {
-  const int group = int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x);
+  const int group = FOLDED_GROUP;
   const int idx = group * int(gl_WorkGroupSize.x) + int(gl_LocalInvocationID.x);
   if (idx >= p.total) return;
   const int outPlane = p.outH * p.outW;
@@ -59,23 +61,23 @@ void main() {
       const int pix = ok ? iy * p.inW + ix : 0;
       const int tap = ky * KW + kx;
       if (DEPTHWISE) {
-        const vec4 v = texelFetch(X, xOff + oc4 * inPlane + pix);
-        acc += (ok ? v : vec4(0.0)) * texelFetch(Wt, oc4 * KH * KW + tap);
+        const vec4 v = LOAD4(X, xOff + oc4 * inPlane + pix);
+        acc += (ok ? v : vec4(0.0)) * LOAD4(Wt, oc4 * KH * KW + tap);
       } else {
         for (int icg = 0; icg < p.cinPerGroup; ++icg) {
-          const vec4 w = texelFetch(Wt, (oc4 * p.cinPerGroup + icg) * KH * KW + tap);
+          const vec4 w = LOAD4(Wt, (oc4 * p.cinPerGroup + icg) * KH * KW + tap);
           vec4 v;
           for (int j = 0; j < 4; ++j) {
             const int c = firstIn[j] + icg;
-            v[j] = texelFetch(X, xOff + (c >> 2) * inPlane + pix)[c & 3];
+            v[j] = LOAD4(X, xOff + (c >> 2) * inPlane + pix)[c & 3];
           }
           acc += (ok ? v : vec4(0.0)) * w;
         }
       }
     }
   }
-  vec4 sum = acc + texelFetch(Bias, oc4);
-  if (RESIDUAL) sum += texelFetch(R, (n * p.resC4 + p.resOff4 + oc4) * outPlane + oy * p.outW + ox);
+  vec4 sum = acc + LOAD4(Bias, oc4);
+  if (RESIDUAL) sum += LOAD4(R, (n * p.resC4 + p.resOff4 + oc4) * outPlane + oy * p.outW + ox);
   const vec4 r = activate(sum, ACT, p.alpha);
-  y[idx] = mix(vec4(0.0), r, lessThan(ivec4(oc4 * 4) + ivec4(0, 1, 2, 3), ivec4(p.cout)));
+  STORE4(y, idx, mix(vec4(0.0), r, lessThan(ivec4(oc4 * 4) + ivec4(0, 1, 2, 3), ivec4(p.cout))));
 }

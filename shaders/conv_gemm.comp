@@ -15,6 +15,7 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "activation.glsl"
+#include "tensor_io.glsl"
 
 layout(local_size_x_id = 0, local_size_y_id = 1) in;
 layout(constant_id = 2) const int TM = 8;
@@ -32,13 +33,13 @@ layout(constant_id = 13) const bool USE_SHARED = false;
 layout(constant_id = 14) const int BK4 = 4;
 layout(constant_id = 15) const bool RESIDUAL = false;
 
-layout(binding = 0) uniform samplerBuffer X;     // input, NC4HW4
+TENSOR_IN(0, X);     // input, NC4HW4
 // Texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4, plus batch * weightSet: Winograd's 36
 // GEMMs (one per transformed tile position) run as one batch, each with its own weights.
-layout(binding = 1) uniform samplerBuffer Wt;
-layout(binding = 2) uniform samplerBuffer Bias;  // cout4 texels
-layout(binding = 3) writeonly buffer Y { vec4 y[]; };
-layout(binding = 4) uniform samplerBuffer R;     // residual, NC4HW4 (the input again when unused)
+TENSOR_IN(1, Wt);
+TENSOR_IN(2, Bias);  // cout4 texels
+TENSOR_OUT(3, y);
+TENSOR_IN(4, R);     // residual, NC4HW4 (the input again when unused)
 
 layout(push_constant) uniform Push {
   int inH, inW, cin4;
@@ -100,13 +101,13 @@ void main() {
         for (int c4 = 0; c4 < p.cin4; ++c4) {
           vec4 a[TM];
           [[unroll]] for (int i = 0; i < TM; ++i) {
-            const vec4 v = texelFetch(X, base[i] + c4 * inPlane);
+            const vec4 v = LOAD4(X, base[i] + c4 * inPlane);
             a[i] = POINTWISE || ok[i] ? v : vec4(0.0);
           }
           const int wRow = (tap * p.cin4 + c4) * 4;
           [[unroll]] for (int lane = 0; lane < 4; ++lane) {
             [[unroll]] for (int j = 0; j < TN4; ++j) {
-              const vec4 b = texelFetch(Wt, (wRow + lane) * p.cout4 + nCol[j]);
+              const vec4 b = LOAD4(Wt, (wRow + lane) * p.cout4 + nCol[j]);
               [[unroll]] for (int i = 0; i < TM; ++i) acc[i][j] += a[i][lane] * b;
             }
           }
@@ -124,7 +125,7 @@ void main() {
             const int iy = oy * SH - PH + ky * DH;
             const int ix = (mm - oy * p.outW) * SW - PW + kx * DW;
             const bool ok = m < p.M && c4 < p.cin4 && iy >= 0 && iy < p.inH && ix >= 0 && ix < p.inW;
-            const vec4 v = texelFetch(X, ok ? xOff + c4 * inPlane + iy * p.inW + ix : 0);
+            const vec4 v = LOAD4(X, ok ? xOff + c4 * inPlane + iy * p.inW + ix : 0);
             sA[e] = ok ? v : vec4(0.0);
           }
           for (int e = li; e < BK4 * 4 * LN * TN4; e += threads) {
@@ -132,7 +133,7 @@ void main() {
             const int c4 = c0 + row / 4;
             const int n4 = tileN4 + (e - row * LN * TN4);
             const bool ok = c4 < p.cin4 && n4 < p.cout4;
-            const vec4 v = texelFetch(Wt, ok ? wOff + ((tap * p.cin4 + c4) * 4 + (row & 3)) * p.cout4 + n4 : 0);
+            const vec4 v = LOAD4(Wt, ok ? wOff + ((tap * p.cin4 + c4) * 4 + (row & 3)) * p.cout4 + n4 : 0);
             sB[e] = ok ? v : vec4(0.0);
           }
           barrier();
@@ -157,15 +158,15 @@ void main() {
   [[unroll]] for (int j = 0; j < TN4; ++j) {
     const int n4 = n4Base + j;
     if (n4 >= p.cout4) continue;
-    const vec4 bias = texelFetch(Bias, n4);
+    const vec4 bias = LOAD4(Bias, n4);
     const bvec4 real = lessThan(ivec4(n4 * 4) + ivec4(0, 1, 2, 3), ivec4(p.cout));
     [[unroll]] for (int i = 0; i < TM; ++i) {
       const int m = mBase + i;
       if (m >= p.M) continue;
       vec4 sum = acc[i][j] + bias;
-      if (RESIDUAL) sum += texelFetch(R, rOff + n4 * p.M + m);
+      if (RESIDUAL) sum += LOAD4(R, rOff + n4 * p.M + m);
       const vec4 v = activate(sum, ACT, p.alpha);
-      y[yOff + n4 * p.M + m] = mix(vec4(0.0), v, real);
+      STORE4(y, yOff + n4 * p.M + m, mix(vec4(0.0), v, real));
     }
   }
 }

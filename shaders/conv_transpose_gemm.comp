@@ -16,6 +16,7 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "activation.glsl"
+#include "tensor_io.glsl"
 
 layout(local_size_x_id = 0, local_size_y_id = 1) in;
 layout(constant_id = 2) const int TM = 8;
@@ -28,10 +29,10 @@ layout(constant_id = 8) const int PH = 0;
 layout(constant_id = 9) const int PW = 0;
 layout(constant_id = 10) const int ACT = 0;
 
-layout(binding = 0) uniform samplerBuffer X;     // input, NC4HW4
-layout(binding = 1) uniform samplerBuffer Wt;    // texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4, tap = ky * KW + kx
-layout(binding = 2) uniform samplerBuffer Bias;  // cout4 texels
-layout(binding = 3) writeonly buffer Y { vec4 y[]; };
+TENSOR_IN(0, X);     // input, NC4HW4
+TENSOR_IN(1, Wt);    // texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4, tap = ky * KW + kx
+TENSOR_IN(2, Bias);  // cout4 texels
+TENSOR_OUT(3, y);
 
 layout(push_constant) uniform Push {
   int inH, inW, cin4;
@@ -101,13 +102,13 @@ void main() {
       for (int c4 = 0; c4 < p.cin4; ++c4) {
         vec4 a[TM];
         [[unroll]] for (int i = 0; i < TM; ++i) {
-          const vec4 v = texelFetch(X, base[i] + c4 * inPlane);
+          const vec4 v = LOAD4(X, base[i] + c4 * inPlane);
           a[i] = ok[i] ? v : vec4(0.0);
         }
         const int wRow = (tap * p.cin4 + c4) * 4;
         [[unroll]] for (int lane = 0; lane < 4; ++lane) {
           [[unroll]] for (int j = 0; j < TN4; ++j) {
-            const vec4 b = texelFetch(Wt, (wRow + lane) * p.cout4 + nCol[j]);
+            const vec4 b = LOAD4(Wt, (wRow + lane) * p.cout4 + nCol[j]);
             [[unroll]] for (int i = 0; i < TM; ++i) acc[i][j] += a[i][lane] * b;
           }
         }
@@ -120,14 +121,14 @@ void main() {
   [[unroll]] for (int j = 0; j < TN4; ++j) {
     const int n4 = n4Base + j;
     if (n4 >= p.cout4) continue;
-    const vec4 bias = texelFetch(Bias, n4);
+    const vec4 bias = LOAD4(Bias, n4);
     const bvec4 real = lessThan(ivec4(n4 * 4) + ivec4(0, 1, 2, 3), ivec4(p.cout));
     [[unroll]] for (int i = 0; i < TM; ++i) {
       if (mBase + i >= M) continue;
       const int oy = ry - PH + SH * qyS[i];
       const int ox = rx - PW + SW * qxS[i];
       const vec4 v = activate(acc[i][j] + bias, ACT, p.alpha);
-      y[yOff + n4 * outPlane + oy * p.outW + ox] = mix(vec4(0.0), v, real);
+      STORE4(y, yOff + n4 * outPlane + oy * p.outW + ox, mix(vec4(0.0), v, real));
     }
   }
 }

@@ -16,6 +16,7 @@
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_KHR_shader_subgroup_ballot : require
 #include "activation.glsl"
+#include "tensor_io.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 0) const int SG = 8;  // the workgroup: one subgroup of exactly 8 lanes
@@ -24,11 +25,11 @@ layout(constant_id = 2) const int TN4 = 1;
 layout(constant_id = 3) const int ACT = 0;
 layout(constant_id = 4) const bool RESIDUAL = false;
 
-layout(binding = 0) uniform samplerBuffer X;     // input, NC4HW4 (H x W = M pixels)
-layout(binding = 1) uniform samplerBuffer Wt;    // as conv_gemm's, one tap
-layout(binding = 2) uniform samplerBuffer Bias;  // cout4 texels
-layout(binding = 3) writeonly buffer Y { vec4 y[]; };
-layout(binding = 4) uniform samplerBuffer R;     // residual, NC4HW4 (the input again when unused)
+TENSOR_IN(0, X);     // input, NC4HW4 (H x W = M pixels)
+TENSOR_IN(1, Wt);    // as conv_gemm's, one tap
+TENSOR_IN(2, Bias);  // cout4 texels
+TENSOR_OUT(3, y);
+TENSOR_IN(4, R);     // residual, NC4HW4 (the input again when unused)
 
 // conv_gemm's push constants; the spatial ones are unused here.
 layout(push_constant) uniform Push {
@@ -74,10 +75,10 @@ void main() {
 
   for (int c4 = 0; c4 < p.cin4; ++c4) {
     vec4 a[TMS];
-    [[unroll]] for (int s = 0; s < TMS; ++s) a[s] = texelFetch(X, row[s] + c4 * p.M);
+    [[unroll]] for (int s = 0; s < TMS; ++s) a[s] = LOAD4(X, row[s] + c4 * p.M);
     vec4 b[4][TN4];
     [[unroll]] for (int k = 0; k < 4; ++k)
-      [[unroll]] for (int j = 0; j < TN4; ++j) b[k][j] = texelFetch(Wt, (c4 * 4 + k) * p.cout4 + col[j]);
+      [[unroll]] for (int j = 0; j < TN4; ++j) b[k][j] = LOAD4(Wt, (c4 * 4 + k) * p.cout4 + col[j]);
     [[unroll]] for (int s = 0; s < TMS; ++s) {
       ACCUMULATE_FROM(0)
       ACCUMULATE_FROM(1)
@@ -95,14 +96,14 @@ void main() {
   [[unroll]] for (int j = 0; j < TN4; ++j) {
     const int n4 = n4Base + j * SG + lane;
     if (n4 >= p.cout4) continue;
-    const vec4 bias = texelFetch(Bias, n4);
+    const vec4 bias = LOAD4(Bias, n4);
     const bvec4 real = lessThan(ivec4(n4 * 4) + ivec4(0, 1, 2, 3), ivec4(p.cout));
     [[unroll]] for (int i = 0; i < SG * TMS; ++i) {
       const int m = mBase + i;
       if (m >= p.M) continue;
       vec4 sum = acc[i][j] + bias;
-      if (RESIDUAL) sum += texelFetch(R, rOff + n4 * p.M + m);
-      y[yOff + n4 * p.M + m] = mix(vec4(0.0), activate(sum, ACT, p.alpha), real);
+      if (RESIDUAL) sum += LOAD4(R, rOff + n4 * p.M + m);
+      STORE4(y, yOff + n4 * p.M + m, mix(vec4(0.0), activate(sum, ACT, p.alpha), real));
     }
   }
 }

@@ -14,6 +14,9 @@
 // Multiplying by 2^-i is exact, hence equal to PyTorch's division by 2^i. The arithmetic is
 // `precise`, so the compiler may not reassociate (x - d) + j into x + (j - d) and the like.
 #extension GL_EXT_control_flow_attributes : require
+#extension GL_GOOGLE_include_directive : require
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int G = 8;       // groups of the geometry volume
@@ -23,10 +26,10 @@ layout(constant_id = 3) const int LEVELS = 2;  // at most Graph::kGeometryMaxLev
 const int TAPS = 2 * R + 1;
 const int G4 = (G + 3) / 4;
 
-layout(binding = 0) uniform samplerBuffer Geo;
-layout(binding = 1) uniform samplerBuffer Corr;
-layout(binding = 2) uniform samplerBuffer Disp;
-layout(binding = 3) writeonly buffer Y { vec4 y[]; };
+TENSOR_IN(0, Geo);
+TENSOR_IN(1, Corr);
+TENSOR_IN(2, Disp);
+TENSOR_OUT(3, y);
 
 layout(push_constant) uniform Push {
   int total;  // pixels, n * h * w
@@ -49,13 +52,13 @@ vec4 pair(vec4 a, vec4 b) {
 // the pairwise tree written out per level, so that every value lives in a register.
 vec4 pooledGeo(int base, int stride, int k, int level) {
   const int z = base + (k << level) * stride;
-  if (level == 0) return texelFetch(Geo, z);
-  const vec4 a = pair(texelFetch(Geo, z), texelFetch(Geo, z + stride));
+  if (level == 0) return LOAD4(Geo, z);
+  const vec4 a = pair(LOAD4(Geo, z), LOAD4(Geo, z + stride));
   if (level == 1) return a;
-  const vec4 b = pair(texelFetch(Geo, z + 2 * stride), texelFetch(Geo, z + 3 * stride));
+  const vec4 b = pair(LOAD4(Geo, z + 2 * stride), LOAD4(Geo, z + 3 * stride));
   if (level == 2) return pair(a, b);
-  const vec4 c = pair(texelFetch(Geo, z + 4 * stride), texelFetch(Geo, z + 5 * stride));
-  const vec4 e = pair(texelFetch(Geo, z + 6 * stride), texelFetch(Geo, z + 7 * stride));
+  const vec4 c = pair(LOAD4(Geo, z + 4 * stride), LOAD4(Geo, z + 5 * stride));
+  const vec4 e = pair(LOAD4(Geo, z + 6 * stride), LOAD4(Geo, z + 7 * stride));
   return pair(pair(a, b), pair(c, e));
 }
 
@@ -78,13 +81,12 @@ const int OUT_VALUES = LEVELS * TAPS * (G + 1);
 const int OUT4 = (OUT_VALUES + 3) / 4;
 
 void main() {
-  const int i = (int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x)) * int(gl_WorkGroupSize.x) +
-                int(gl_LocalInvocationID.x);
+  const int i = FOLDED_INVOCATION;
   if (i >= p.total) return;
   const int plane = p.H * p.W;
   const int n = i / plane, pixel = i - n * plane;
   const int x = pixel % p.W;
-  const float d = texelFetch(Disp, i).x;
+  const float d = LOAD4(Disp, i).x;
   const int corrBase = n * p.w4s * plane + pixel;
 
   // Every array index below is a compile-time constant once the loops unroll (loop bounds never
@@ -137,7 +139,7 @@ void main() {
     float lanes[MAX_TEXELS * 4];
     [[unroll]] for (int t = 0; t < MAX_TEXELS; ++t) {
       if (t < texels) {
-        const vec4 v = texelFetch(Corr, corrBase + clamp(firstTexel + t, 0, p.w4s - 1) * plane);
+        const vec4 v = LOAD4(Corr, corrBase + clamp(firstTexel + t, 0, p.w4s - 1) * plane);
         [[unroll]] for (int lane = 0; lane < 4; ++lane) lanes[4 * t + lane] = v[lane];
       }
     }
@@ -179,5 +181,5 @@ void main() {
 
   const int outBase = n * OUT4 * plane + pixel;
   [[unroll]] for (int t = 0; t < OUT4; ++t)
-    y[outBase + t * plane] = vec4(values[4 * t], values[4 * t + 1], values[4 * t + 2], values[4 * t + 3]);
+    STORE4(y, outBase + t * plane, vec4(values[4 * t], values[4 * t + 1], values[4 * t + 2], values[4 * t + 3]));
 }

@@ -9,6 +9,9 @@
 // Texels past the input's channels read as zero, and so do its padding lanes, which makes the
 // output's padding lanes (groups past the last) 0 / CPG = 0 with no masking.
 #extension GL_EXT_control_flow_attributes : require
+#extension GL_GOOGLE_include_directive : require
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 //
 // Each invocation computes a block of XPI consecutive x by DPI consecutive disparities, which
 // needs the right features at only XPI + DPI - 1 positions: each right texel is read once for
@@ -21,9 +24,9 @@ layout(constant_id = 3) const int XPI = 4;   // consecutive x per invocation
 
 const int SPAN = XPI + DPI - 1;  // right positions x - z that a block reads
 
-layout(binding = 0) uniform samplerBuffer L;
-layout(binding = 1) uniform samplerBuffer R;
-layout(binding = 2) writeonly buffer V { vec4 v[]; };
+TENSOR_IN(0, L);
+TENSOR_IN(1, R);
+TENSOR_OUT(2, v);
 
 layout(push_constant) uniform Push {
   int total;  // invocations
@@ -35,8 +38,7 @@ layout(push_constant) uniform Push {
 } p;
 
 void main() {
-  const int i = (int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x)) * int(gl_WorkGroupSize.x) +
-                int(gl_LocalInvocationID.x);
+  const int i = FOLDED_INVOCATION;
   if (i >= p.total) return;
   // x blocks fastest, so neighbouring invocations write neighbouring texels.
   const int x0 = (i % p.xBlocks) * XPI;
@@ -62,12 +64,12 @@ void main() {
     const int texel = row + min(c4, p.c4s - 1) * plane;
     vec4 l[XPI];
     [[unroll]] for (int a = 0; a < XPI; ++a) {
-      const vec4 read = texelFetch(L, texel + min(x0 + a, p.W - 1));
+      const vec4 read = LOAD4(L, texel + min(x0 + a, p.W - 1));
       l[a] = present ? read : vec4(0.0);
     }
     vec4 r[SPAN];
     [[unroll]] for (int m = 0; m < SPAN; ++m) {
-      const vec4 read = texelFetch(R, texel + clamp(first + m, 0, p.W - 1));
+      const vec4 read = LOAD4(R, texel + clamp(first + m, 0, p.W - 1));
       r[m] = present ? read : vec4(0.0);
     }
     // Local channel j = 4k + lane belongs to lane j / CPG of the output texel.
@@ -85,6 +87,6 @@ void main() {
   [[unroll]] for (int a = 0; a < XPI; ++a)
     [[unroll]] for (int b = 0; b < DPI; ++b) {
       const int x = x0 + a, z = z0 + b;
-      if (x < p.W && z < p.D) v[outBase + z * plane + x] = x >= z ? sum[a * DPI + b] / float(CPG) : vec4(0.0);
+      if (x < p.W && z < p.D) STORE4(v, outBase + z * plane + x, x >= z ? sum[a * DPI + b] / float(CPG) : vec4(0.0));
     }
 }

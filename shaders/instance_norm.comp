@@ -10,12 +10,14 @@
 // (sum d^2 - (sum d)^2 / N) / N with d = x - shift - mean.
 #extension GL_GOOGLE_include_directive : require
 #include "activation.glsl"
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int ACT = 0;
 
-layout(binding = 0) uniform samplerBuffer X;
-layout(binding = 1) writeonly buffer Y { vec4 y[]; };
+TENSOR_IN(0, X);
+TENSOR_OUT(1, y);
 
 layout(push_constant) uniform Push {
   int planes;  // n * c4
@@ -41,15 +43,15 @@ void reduceTree() {
 }
 
 void main() {
-  const int planeIndex = int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x);
+  const int planeIndex = FOLDED_GROUP;
   if (planeIndex >= p.planes) return;  // uniform across the workgroup, so barriers stay legal
   const int base = planeIndex * p.plane;
   const int lid = int(gl_LocalInvocationID.x), step = int(gl_WorkGroupSize.x);
-  const vec4 shift = texelFetch(X, base);
+  const vec4 shift = LOAD4(X, base);
   const float invN = 1.0 / float(p.plane);
 
   vec4 s = vec4(0.0);
-  for (int i = lid; i < p.plane; i += step) s += texelFetch(X, base + i) - shift;
+  for (int i = lid; i < p.plane; i += step) s += LOAD4(X, base + i) - shift;
   partA[lid] = s;
   partB[lid] = vec4(0.0);
   reduceTree();
@@ -58,7 +60,7 @@ void main() {
 
   vec4 sd = vec4(0.0), sq = vec4(0.0);
   for (int i = lid; i < p.plane; i += step) {
-    const vec4 d = (texelFetch(X, base + i) - shift) - mean;
+    const vec4 d = (LOAD4(X, base + i) - shift) - mean;
     sd += d;
     sq += d * d;
   }
@@ -72,7 +74,7 @@ void main() {
   const int c4 = planeIndex % p.c4;
   const bvec4 real = lessThan(ivec4(4 * c4) + ivec4(0, 1, 2, 3), ivec4(p.channels));
   for (int i = lid; i < p.plane; i += step) {
-    const vec4 r = activate(((texelFetch(X, base + i) - shift) - mean) * rstd, ACT, p.alpha);
-    y[base + i] = mix(vec4(0.0), r, real);
+    const vec4 r = activate(((LOAD4(X, base + i) - shift) - mean) * rstd, ACT, p.alpha);
+    STORE4(y, base + i, mix(vec4(0.0), r, real));
   }
 }

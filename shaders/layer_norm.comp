@@ -9,12 +9,15 @@
 // variance is the corrected two-pass form, (sum d^2 - (sum d)^2 / C) / C with d = x - shift -
 // mean, whose second term removes the mean's rounding error to first order. Sums are kept per
 // lane and added (x + y) + (z + w).
+#extension GL_GOOGLE_include_directive : require
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 layout(local_size_x_id = 0) in;
 
-layout(binding = 0) uniform samplerBuffer X;
-layout(binding = 1) uniform samplerBuffer Gamma;  // c4 texels
-layout(binding = 2) uniform samplerBuffer Beta;
-layout(binding = 3) writeonly buffer Y { vec4 y[]; };
+TENSOR_IN(0, X);
+TENSOR_IN(1, Gamma);  // c4 texels
+TENSOR_IN(2, Beta);
+TENSOR_OUT(3, y);
 
 layout(push_constant) uniform Push {
   int positions;  // n * h * w
@@ -27,7 +30,7 @@ layout(push_constant) uniform Push {
 float laneSum(vec4 v) { return (v.x + v.y) + (v.z + v.w); }
 
 void main() {
-  const int group = int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x);
+  const int group = FOLDED_GROUP;
   const int idx = group * int(gl_WorkGroupSize.x) + int(gl_LocalInvocationID.x);
   if (idx >= p.positions) return;
   const int n = idx / p.plane;
@@ -35,20 +38,20 @@ void main() {
   // Lanes of the last texel past the channel count are padding: left out of the sums.
   const bvec4 real = lessThan(ivec4(0, 1, 2, 3), ivec4(p.channels - 4 * (p.c4 - 1)));
   const vec4 tail = vec4(real);
-  const float shift = texelFetch(X, base).x;
+  const float shift = LOAD4(X, base).x;
   const float invC = 1.0 / float(p.channels);
 
   vec4 s = vec4(0.0);
   for (int c4 = 0; c4 < p.c4; ++c4) {
     const vec4 mask = c4 == p.c4 - 1 ? tail : vec4(1.0);
-    s += (texelFetch(X, base + c4 * p.plane) - shift) * mask;
+    s += (LOAD4(X, base + c4 * p.plane) - shift) * mask;
   }
   const float mean = laneSum(s) * invC;  // of x - shift
 
   vec4 sd = vec4(0.0), sq = vec4(0.0);
   for (int c4 = 0; c4 < p.c4; ++c4) {
     const vec4 mask = c4 == p.c4 - 1 ? tail : vec4(1.0);
-    const vec4 d = ((texelFetch(X, base + c4 * p.plane) - shift) - mean) * mask;
+    const vec4 d = ((LOAD4(X, base + c4 * p.plane) - shift) - mean) * mask;
     sd += d;
     sq += d * d;
   }
@@ -57,8 +60,8 @@ void main() {
   const float rstd = 1.0 / sqrt(variance + p.eps);
 
   for (int c4 = 0; c4 < p.c4; ++c4) {
-    const vec4 d = (texelFetch(X, base + c4 * p.plane) - shift) - mean;
-    const vec4 r = d * rstd * texelFetch(Gamma, c4) + texelFetch(Beta, c4);
-    y[base + c4 * p.plane] = c4 == p.c4 - 1 ? mix(vec4(0.0), r, real) : r;
+    const vec4 d = (LOAD4(X, base + c4 * p.plane) - shift) - mean;
+    const vec4 r = d * rstd * LOAD4(Gamma, c4) + LOAD4(Beta, c4);
+    STORE4(y, base + c4 * p.plane, c4 == p.c4 - 1 ? mix(vec4(0.0), r, real) : r);
   }
 }

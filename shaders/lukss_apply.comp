@@ -1,10 +1,13 @@
 #version 450
 // LU-KSS's aligned disparity s * d_new + t per pixel, (s, t) from lukss_fit {1, 2, H, W}.
+#extension GL_GOOGLE_include_directive : require
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 layout(local_size_x_id = 0) in;
 
-layout(binding = 0) uniform samplerBuffer DNew;
-layout(binding = 1) uniform samplerBuffer Fit;
-layout(binding = 2) writeonly buffer Y { vec4 y[]; };
+TENSOR_IN(0, DNew);
+TENSOR_IN(1, Fit);
+TENSOR_OUT(2, y);
 
 layout(push_constant) uniform Push {
   int pixels;
@@ -12,10 +15,9 @@ layout(push_constant) uniform Push {
 } p;
 
 void main() {
-  const int i = (int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x)) * int(gl_WorkGroupSize.x) +
-                int(gl_LocalInvocationID.x);
+  const int i = FOLDED_INVOCATION;
   if (i >= p.pixels) return;
-  const vec4 f = texelFetch(Fit, i);
-  precise const float v = f.x * texelFetch(DNew, i).x + f.y;
-  y[i] = vec4(v, 0.0, 0.0, 0.0);
+  const vec4 f = LOAD4(Fit, i);
+  precise const float v = f.x * LOAD4(DNew, i).x + f.y;
+  STORE4(y, i, vec4(v, 0.0, 0.0, 0.0));
 }

@@ -5,15 +5,17 @@
 // non-anchors get (1, 0, 0, 0) here and their values in lukss_fit_finish.
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_GOOGLE_include_directive : require
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int K = 8;
 layout(constant_id = 2) const float RIDGE = 1e-4;
 
-layout(binding = 0) uniform samplerBuffer DNew;
-layout(binding = 1) uniform samplerBuffer DPrev;
-layout(binding = 2) uniform samplerBuffer Graph;
-layout(binding = 3) writeonly buffer Fit { vec4 fit[]; };
+TENSOR_IN(0, DNew);
+TENSOR_IN(1, DPrev);
+TENSOR_IN(2, Graph);
+TENSOR_OUT(3, fit);
 
 #include "lukss_graph.glsl"
 
@@ -23,20 +25,19 @@ layout(push_constant) uniform Push {
 } p;
 
 void main() {
-  const int i = (int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x)) * int(gl_WorkGroupSize.x) +
-                int(gl_LocalInvocationID.x);
+  const int i = FOLDED_INVOCATION;
   if (i >= p.pixels) return;
   vec4 g[GRAPH_C4];
   readGraph(i, p.pixels, g);
   if (graphChannel(g, 0) == 0.0 || graphChannel(g, 1) < 0.0) {
-    fit[i] = vec4(1.0, 0.0, graphChannel(g, 0), 0.0);
+    STORE4(fit, i, vec4(1.0, 0.0, graphChannel(g, 0), 0.0));
     return;
   }
   float x[K], y[K], w[K];
   [[unroll]] for (int j = 0; j < K; ++j) {
     const int q = int(graphChannel(g, 1 + j));
-    x[j] = q >= 0 ? texelFetch(DNew, q).x : 0.0;
-    y[j] = q >= 0 ? texelFetch(DPrev, q).x : 0.0;
+    x[j] = q >= 0 ? LOAD4(DNew, q).x : 0.0;
+    y[j] = q >= 0 ? LOAD4(DPrev, q).x : 0.0;
     w[j] = graphChannel(g, 1 + K + j);  // 0 for unused slots, which then add exact zeros
   }
   precise float s0 = 0.0, sx = 0.0, sy = 0.0;
@@ -54,5 +55,5 @@ void main() {
   }
   precise const float s = sxy / (sxx + RIDGE);
   precise const float t = ym - s * xm;
-  fit[i] = vec4(s, t, 1.0, 0.0);
+  STORE4(fit, i, vec4(s, t, 1.0, 0.0));
 }

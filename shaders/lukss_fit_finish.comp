@@ -4,15 +4,17 @@
 // NON_ANCHOR_KNN the mean of its listed anchors' (s, t) in slot order ((1, 0) if none).
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_GOOGLE_include_directive : require
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int K = 8;
 layout(constant_id = 2) const bool NON_ANCHOR_KNN = false;
 
-layout(binding = 0) uniform samplerBuffer AnchorFit;
-layout(binding = 1) uniform samplerBuffer Mean;  // unused with NON_ANCHOR_KNN
-layout(binding = 2) uniform samplerBuffer Graph;
-layout(binding = 3) writeonly buffer Y { vec4 y[]; };
+TENSOR_IN(0, AnchorFit);
+TENSOR_IN(1, Mean);  // unused with NON_ANCHOR_KNN
+TENSOR_IN(2, Graph);
+TENSOR_OUT(3, y);
 
 #include "lukss_graph.glsl"
 
@@ -22,16 +24,15 @@ layout(push_constant) uniform Push {
 } p;
 
 void main() {
-  const int i = (int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x)) * int(gl_WorkGroupSize.x) +
-                int(gl_LocalInvocationID.x);
+  const int i = FOLDED_INVOCATION;
   if (i >= p.pixels) return;
-  const vec4 own = texelFetch(AnchorFit, i);
+  const vec4 own = LOAD4(AnchorFit, i);
   if (own.z != 0.0) {
-    y[i] = vec4(own.xy, 0.0, 0.0);
+    STORE4(y, i, vec4(own.xy, 0.0, 0.0));
     return;
   }
   if (!NON_ANCHOR_KNN) {
-    y[i] = vec4(texelFetch(Mean, 0).xy, 0.0, 0.0);
+    STORE4(y, i, vec4(LOAD4(Mean, 0).xy, 0.0, 0.0));
     return;
   }
   vec4 g[GRAPH_C4];
@@ -41,11 +42,11 @@ void main() {
   [[unroll]] for (int j = 0; j < K; ++j) {
     const int q = int(graphChannel(g, 1 + j));
     if (q >= 0) {
-      const vec4 f = texelFetch(AnchorFit, q);
+      const vec4 f = LOAD4(AnchorFit, q);
       s += f.x;
       t += f.y;
       count += 1.0;
     }
   }
-  y[i] = count > 0.0 ? vec4(s / count, t / count, 0.0, 0.0) : vec4(1.0, 0.0, 0.0, 0.0);
+  STORE4(y, i, count > 0.0 ? vec4(s / count, t / count, 0.0, 0.0) : vec4(1.0, 0.0, 0.0, 0.0));
 }

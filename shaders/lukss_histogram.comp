@@ -7,11 +7,13 @@
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_GOOGLE_include_directive : require
 #include "lukss_key.glsl"
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int CHUNK = 256;
 
-layout(binding = 0) uniform samplerBuffer U;
+TENSOR_IN(0, U);
 layout(binding = 1) readonly buffer State { uint state[]; };  // [0] prefix, [1] rank left (lukss_select)
 layout(binding = 2) writeonly buffer Hist { uint hist[]; };
 
@@ -24,8 +26,7 @@ layout(push_constant) uniform Push {
 } p;
 
 void main() {
-  const int i = (int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x)) * int(gl_WorkGroupSize.x) +
-                int(gl_LocalInvocationID.x);
+  const int i = FOLDED_INVOCATION;
   const int chunk = i;
   if (chunk >= p.chunks) return;
   const uint mask = p.pass == 0 ? 0u : (0xFFFFFFFFu << uint(p.shift + 4));
@@ -34,7 +35,7 @@ void main() {
   uint count[16];
   [[unroll]] for (int b = 0; b < 16; ++b) count[b] = 0u;
   for (int q = chunk * CHUNK; q < end; ++q) {
-    const uint key = lukssKey(texelFetch(U, q).x);
+    const uint key = lukssKey(LOAD4(U, q).x);
     // 16 means "not counted": the key does not match the prefix.
     const uint digit = (key & mask) == prefix ? (key >> uint(p.shift)) & 15u : 16u;
     [[unroll]] for (int b = 0; b < 16; ++b) count[b] += digit == uint(b) ? 1u : 0u;

@@ -11,6 +11,8 @@
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_GOOGLE_include_directive : require
 #include "lukss_key.glsl"
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int K = 8;  // at most Graph::kLukssMaxKnn
@@ -19,9 +21,9 @@ layout(constant_id = 3) const float EPS = 1.0;
 
 const int C4 = (1 + 2 * K + 3) / 4;
 
-layout(binding = 0) uniform samplerBuffer U;
+TENSOR_IN(0, U);
 layout(binding = 1) readonly buffer State { uint state[]; };
-layout(binding = 2) writeonly buffer Y { vec4 y[]; };
+TENSOR_OUT(2, y);
 
 layout(push_constant) uniform Push {
   int H;
@@ -36,7 +38,7 @@ uint threshold;
 // Offers pixel (y, x), known to be in the image, to the sorted list.
 void offer(int y0, int x0, int y, int x) {
   const int q = y * p.W + x;
-  if (!lukssIsAnchor(lukssKey(texelFetch(U, q).x), threshold)) return;
+  if (!lukssIsAnchor(lukssKey(LOAD4(U, q).x), threshold)) return;
   const uint dy = uint(abs(y - y0)), dx = uint(abs(x - x0));
   const uint d = dy * dy + dx * dx;
   if (d > bestD[K - 1] || (d == bestD[K - 1] && q >= bestI[K - 1])) return;
@@ -62,13 +64,12 @@ float channel(int c, bool anchor, float w[K]) {
 }
 
 void main() {
-  const int i = (int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x)) * int(gl_WorkGroupSize.x) +
-                int(gl_LocalInvocationID.x);
+  const int i = FOLDED_INVOCATION;
   const int pixels = p.H * p.W;
   if (i >= pixels) return;
   threshold = state[0];
   const int y0 = i / p.W, x0 = i - y0 * p.W;
-  const bool anchor = lukssIsAnchor(lukssKey(texelFetch(U, i).x), threshold);
+  const bool anchor = lukssIsAnchor(lukssKey(LOAD4(U, i).x), threshold);
   [[unroll]] for (int j = 0; j < K; ++j) {
     bestD[j] = 0xFFFFFFFFu;
     bestI[j] = -1;
@@ -97,6 +98,6 @@ void main() {
   }
   [[unroll]] for (int j = 0; j < K; ++j) w[j] = bestI[j] >= 0 ? w[j] / total : 0.0;
   [[unroll]] for (int c4 = 0; c4 < C4; ++c4)
-    y[c4 * pixels + i] = vec4(channel(4 * c4, anchor, w), channel(4 * c4 + 1, anchor, w),
-                              channel(4 * c4 + 2, anchor, w), channel(4 * c4 + 3, anchor, w));
+    STORE4(y, c4 * pixels + i, vec4(channel(4 * c4, anchor, w), channel(4 * c4 + 1, anchor, w),
+                              channel(4 * c4 + 2, anchor, w), channel(4 * c4 + 3, anchor, w)));
 }

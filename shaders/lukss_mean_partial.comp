@@ -2,11 +2,13 @@
 // LU-KSS's global non-anchor fit, first level: per chunk of CHUNK pixels, the sums of s and t
 // over its anchors in pixel order and their count -> (sum s, sum t, count, 0). One invocation
 // per chunk; lukss_mean_total adds the chunks in order, so the mean has one fixed order.
+#extension GL_GOOGLE_include_directive : require
+#include "tensor_io.glsl"
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int CHUNK = 256;
 
-layout(binding = 0) uniform samplerBuffer Fit;  // lukss_fit_anchor's (s, t, anchor, 0)
-layout(binding = 1) writeonly buffer Partial { vec4 partial[]; };
+TENSOR_IN(0, Fit);  // lukss_fit_anchor's (s, t, anchor, 0)
+TENSOR_OUT(1, partial);
 
 layout(push_constant) uniform Push {
   int pixels;
@@ -20,12 +22,12 @@ void main() {
   float count = 0.0;
   const int end = min(p.pixels, (chunk + 1) * CHUNK);
   for (int q = chunk * CHUNK; q < end; ++q) {
-    const vec4 f = texelFetch(Fit, q);
+    const vec4 f = LOAD4(Fit, q);
     if (f.z != 0.0) {
       s += f.x;
       t += f.y;
       count += 1.0;
     }
   }
-  partial[chunk] = vec4(s, t, count, 0.0);
+  STORE4(partial, chunk, vec4(s, t, count, 0.0));
 }

@@ -1,10 +1,12 @@
 #version 450
 // LU-KSS's global non-anchor fit, second level, one invocation: the chunks' sums added in
 // chunk order, then (sum s / count, sum t / count), or (1, 0) when there is no anchor at all.
+#extension GL_GOOGLE_include_directive : require
+#include "tensor_io.glsl"
 layout(local_size_x = 1) in;
 
-layout(binding = 0) uniform samplerBuffer Partial;
-layout(binding = 1) writeonly buffer Mean { vec4 mean[]; };
+TENSOR_IN(0, Partial);
+TENSOR_OUT(1, mean);
 
 layout(push_constant) uniform Push {
   int chunks;
@@ -14,10 +16,10 @@ void main() {
   precise float s = 0.0, t = 0.0;
   float count = 0.0;
   for (int c = 0; c < p.chunks; ++c) {
-    const vec4 v = texelFetch(Partial, c);
+    const vec4 v = LOAD4(Partial, c);
     s += v.x;
     t += v.y;
     count += v.z;
   }
-  mean[0] = count > 0.0 ? vec4(s / count, t / count, count, 0.0) : vec4(1.0, 0.0, 0.0, 0.0);
+  STORE4(mean, 0, count > 0.0 ? vec4(s / count, t / count, count, 0.0) : vec4(1.0, 0.0, 0.0, 0.0));
 }

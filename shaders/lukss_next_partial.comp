@@ -4,11 +4,12 @@
 // hist[3 chunk] = count, hist[3 chunk + 1] = smallest key above, hist[3 chunk + 2] = 1 if any.
 #extension GL_GOOGLE_include_directive : require
 #include "lukss_key.glsl"
+#include "tensor_io.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int CHUNK = 64;
 
-layout(binding = 0) uniform samplerBuffer U;
+TENSOR_IN(0, U);
 layout(binding = 1) readonly buffer State { uint state[]; };
 layout(binding = 2) writeonly buffer Hist { uint hist[]; };
 
@@ -24,7 +25,7 @@ void main() {
   uint count = 0u, above = 0xFFFFFFFFu, any = 0u;
   const int end = min(p.pixels, (chunk + 1) * CHUNK);
   for (int q = chunk * CHUNK; q < end; ++q) {
-    const uint key = lukssKey(texelFetch(U, q).x);
+    const uint key = lukssKey(LOAD4(U, q).x);
     if (key <= selected) {
       ++count;
     } else {

@@ -6,12 +6,15 @@
 //   prependToken:  prefix 1, skip 0    (image plane index y * w + x -> token 1 + y * w + x)
 //   tokensToImage: prefix 0, skip = the dropped leading tokens
 // Copies keep the zero padding lanes of their sources.
+#extension GL_GOOGLE_include_directive : require
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int PER_INVOCATION = 8;  // output texels per invocation
 
-layout(binding = 0) uniform samplerBuffer Src;
-layout(binding = 1) uniform samplerBuffer Token;  // c4 texels (prependToken), else unused
-layout(binding = 2) writeonly buffer Out { vec4 outData[]; };
+TENSOR_IN(0, Src);
+TENSOR_IN(1, Token);  // c4 texels (prependToken), else unused
+TENSOR_OUT(2, outData);
 
 layout(push_constant) uniform Push {
   int total;  // output texels
@@ -22,14 +25,14 @@ layout(push_constant) uniform Push {
 
 void main() {
   const int groupSize = int(gl_WorkGroupSize.x);
-  const int group = int(gl_WorkGroupID.y) * p.groupsX + int(gl_WorkGroupID.x);
+  const int group = FOLDED_GROUP;
   const int first = group * groupSize * PER_INVOCATION + int(gl_LocalInvocationID.x);
   for (int k = 0; k < PER_INVOCATION; ++k) {
     const int i = first + k * groupSize;
     if (i >= p.total) return;
     const int plane = i / p.outPlane;  // b * c4 + channel texel
     const int j = i - plane * p.outPlane;
-    outData[i] = j < p.prefix ? texelFetch(Token, plane % p.c4)
-                              : texelFetch(Src, plane * p.inPlane + p.skip + j - p.prefix);
+    STORE4(outData, i, j < p.prefix ? LOAD4(Token, plane % p.c4)
+                              : LOAD4(Src, plane * p.inPlane + p.skip + j - p.prefix));
   }
 }

@@ -6,11 +6,13 @@
 // A node covers its tiles in chunks so that the scratch stays within one storage binding.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 
 layout(local_size_x_id = 0) in;
 
-layout(binding = 0) uniform samplerBuffer X;  // input, NC4HW4
-layout(binding = 1) writeonly buffer V { vec4 v[]; };
+TENSOR_IN(0, X);  // input, NC4HW4
+TENSOR_OUT(1, v);
 
 layout(push_constant) uniform Push {
   int inH, inW, cin4;
@@ -31,8 +33,7 @@ void bt(inout vec4 d[6]) {
 }
 
 void main() {
-  const int idx = int(gl_WorkGroupID.y * p.groupsX + gl_WorkGroupID.x) * int(gl_WorkGroupSize.x) +
-                  int(gl_LocalInvocationID.x);
+  const int idx = FOLDED_INVOCATION;
   if (idx >= p.chunk * p.cin4) return;
   const int c4 = idx / p.chunk;
   const int t = idx - c4 * p.chunk;
@@ -52,7 +53,7 @@ void main() {
     [[unroll]] for (int c = 0; c < 6; ++c) {
       const int ix = x0 + c;
       const bool ok = rowOk && ix >= 0 && ix < p.inW;
-      const vec4 val = texelFetch(X, ok ? base + iy * p.inW + ix : 0);
+      const vec4 val = LOAD4(X, ok ? base + iy * p.inW + ix : 0);
       row[c] = ok ? val : vec4(0.0);
     }
     bt(row);  // along x: row[c] is now (d B)[r][c]
@@ -61,6 +62,6 @@ void main() {
   const int stride = p.cin4 * p.chunk;
   [[unroll]] for (int c = 0; c < 6; ++c) {
     bt(d[c]);  // along y: d[c][r] is now (B^T d B)[r][c]
-    [[unroll]] for (int r = 0; r < 6; ++r) v[(r * 6 + c) * stride + c4 * p.chunk + t] = d[c][r];
+    [[unroll]] for (int r = 0; r < 6; ++r) STORE4(v, (r * 6 + c) * stride + c4 * p.chunk + t, d[c][r]);
   }
 }

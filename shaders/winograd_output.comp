@@ -5,15 +5,17 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "activation.glsl"
+#include "tensor_io.glsl"
+#include "dispatch_index.glsl"
 
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int ACT = 0;
 layout(constant_id = 2) const bool RESIDUAL = false;
 
-layout(binding = 0) uniform samplerBuffer Mt;    // GEMM results of this chunk
-layout(binding = 1) uniform samplerBuffer Bias;  // cout4 texels
-layout(binding = 2) writeonly buffer Y { vec4 y[]; };
-layout(binding = 3) uniform samplerBuffer R;     // residual, NC4HW4 (Mt again when unused)
+TENSOR_IN(0, Mt);    // GEMM results of this chunk
+TENSOR_IN(1, Bias);  // cout4 texels
+TENSOR_OUT(2, y);
+TENSOR_IN(3, R);     // residual, NC4HW4 (Mt again when unused)
 
 layout(push_constant) uniform Push {
   int outH, outW, cout, cout4;
@@ -33,8 +35,7 @@ void at(const vec4 m[6], out vec4 o[4]) {
 }
 
 void main() {
-  const int idx = int(gl_WorkGroupID.y * p.groupsX + gl_WorkGroupID.x) * int(gl_WorkGroupSize.x) +
-                  int(gl_LocalInvocationID.x);
+  const int idx = FOLDED_INVOCATION;
   if (idx >= p.chunk * p.cout4) return;
   const int n4 = idx / p.chunk;
   const int t = idx - n4 * p.chunk;
@@ -47,12 +48,12 @@ void main() {
   vec4 rows[6][4];  // rows[r][j] = (m A)[r][j]
   [[unroll]] for (int r = 0; r < 6; ++r) {
     vec4 m[6];
-    [[unroll]] for (int c = 0; c < 6; ++c) m[c] = texelFetch(Mt, (r * 6 + c) * stride + n4 * p.chunk + t);
+    [[unroll]] for (int c = 0; c < 6; ++c) m[c] = LOAD4(Mt, (r * 6 + c) * stride + n4 * p.chunk + t);
     vec4 o[4];
     at(m, o);
     [[unroll]] for (int j = 0; j < 4; ++j) rows[r][j] = o[j];
   }
-  const vec4 bias = texelFetch(Bias, n4);
+  const vec4 bias = LOAD4(Bias, n4);
   const bvec4 real = lessThan(ivec4(n4 * 4) + ivec4(0, 1, 2, 3), ivec4(p.cout));
   const int plane = p.outH * p.outW;
   const int yBase = (n * p.cout4 + n4) * plane;
@@ -68,8 +69,8 @@ void main() {
       if (oy >= p.outH || ox >= p.outW) continue;
       const int pix = oy * p.outW + ox;
       vec4 sum = o[i] + bias;
-      if (RESIDUAL) sum += texelFetch(R, rBase + pix);
-      y[yBase + pix] = mix(vec4(0.0), activate(sum, ACT, p.alpha), real);
+      if (RESIDUAL) sum += LOAD4(R, rBase + pix);
+      STORE4(y, yBase + pix, mix(vec4(0.0), activate(sum, ACT, p.alpha), real));
     }
   }
 }

@@ -36,4 +36,5 @@
   X(LukssAnchors, "lukss_anchors", false)                   \
   X(LukssFit, "lukss_fit", false)                           \
   X(LukssApply, "lukss_apply", false)                       \
-  X(Blend, "blend", false)
+  X(Blend, "blend", false)                                  \
+  /* a new op's line goes above this one */
