@@ -122,7 +122,7 @@ TEST_CASE("conv_transpose2d shape inference rejects inconsistent layers with a c
   CHECK_THROWS_WITH(g.convTranspose2d(x1, w, std::nullopt, {.padH = 2, .padW = 2}, {}, "up_f"),
                     "up_f: the output would be 0x0");
   auto wInput = g.input("w_in", {8, 6, 4, 4});
-  CHECK_THROWS_WITH(g.convTranspose2d(x, wInput, std::nullopt, {}, {}, "up_g"), "up_g: the weight must be a constant");
+  CHECK_THROWS_WITH(g.convTranspose2d(x, wInput, std::nullopt, {}, {}, "up_g"), "up_g: the weight must be a constant (it is laid out for the kernel at compile)");
   auto bInput = g.input("b_in", {1, 6, 1, 1});
   CHECK_THROWS_WITH(g.convTranspose2d(x, w, bInput, {}, {}, "up_h"), "up_h: the bias must be a constant");
 }

@@ -54,12 +54,8 @@ TEST_CASE("every shader of the build reflects, and its push constants fit the 12
 TEST_CASE("the dispatch builder places values where the shader declares them") {
   const DeviceInfo& dev = context().device();
   const auto d = DispatchBuilder(vk::Shader::avg_pool, "pool")
-                     .spec("KERNEL", 5)
-                     .push("outW", 7)
-                     .push("total", 100)
-                     .push("inH", 1)
-                     .push("inW", 2)
-                     .push("outH", 3)
+                     .spec({{"KERNEL", 5}})
+                     .push({{"outW", 7}, {"total", 100}, {"inH", 1}, {"inW", 2}, {"outH", 3}})
                      .read(tensor(4))
                      .write(tensor(9))
                      .foldedGroups(3, dev)
@@ -82,26 +78,26 @@ TEST_CASE("the dispatch builder places values where the shader declares them") {
 
 TEST_CASE("the dispatch builder refuses names, types, values and bindings the shader does not declare") {
   auto pool = [] { return DispatchBuilder(vk::Shader::avg_pool, "pool"); };
-  CHECK_THROWS_WITH(pool().push("inh", 1),
+  CHECK_THROWS_WITH((pool().push({{"inh", 1}})),
                     "pool: shader 'avg_pool' has no push constant 'inh' (it has: total, inH, inW, outH, outW, groupsX)");
-  CHECK_THROWS_WITH(pool().spec("STRIDES", 1),
+  CHECK_THROWS_WITH((pool().spec({{"STRIDES", 1}})),
                     "pool: shader 'avg_pool' has no specialization constant 'STRIDES' (it has: local_size_x, "
                     "PER_INVOCATION, KERNEL, STRIDE, PAD)");
-  CHECK_THROWS_WITH(pool().push("inH", 1.5f), "pool: shader 'avg_pool' push constant 'inH' is an int, not what was given");
-  CHECK_THROWS_WITH(pool().push("inH", int64_t{1} << 31),
+  CHECK_THROWS_WITH((pool().push({{"inH", 1.5f}})), "pool: shader 'avg_pool' push constant 'inH' is an int, not what was given");
+  CHECK_THROWS_WITH((pool().push({{"inH", int64_t{1} << 31}})),
                     "pool: shader 'avg_pool' push constant 'inH' is an int; 2147483648 does not fit it");
-  CHECK_THROWS_WITH(pool().push("inH", 1).push("inH", 2), "pool: shader 'avg_pool' push constant 'inH' is set twice");
+  CHECK_THROWS_WITH((pool().push({{"inH", 1}}).push({{"inH", 2}})), "pool: shader 'avg_pool' push constant 'inH' is set twice");
   CHECK_THROWS_WITH(pool().read(tensor(0)).write(tensor(1)).build(),
                     "pool: shader 'avg_pool' push constant 'total' was not set");
   CHECK_THROWS_WITH(pool().write(tensor(0)),
                     "pool: shader 'avg_pool' binding 0 is a texel buffer, which kernels only read");
   CHECK_THROWS_WITH(pool().read(tensor(0)).read(tensor(1)).read(tensor(2)),
                     "pool: shader 'avg_pool' has 2 bindings; a binding 2 was given");
-  CHECK_THROWS_WITH(DispatchBuilder(vk::Shader::lukss_apply, "apply").push("pixels", 1).push("groupsX", 1).build(),
+  CHECK_THROWS_WITH((DispatchBuilder(vk::Shader::lukss_apply, "apply").push({{"pixels", 1}}).push({{"groupsX", 1}}).build()),
                     "apply: shader 'lukss_apply' has 3 bindings; 0 were given");
-  CHECK_THROWS_WITH(DispatchBuilder(vk::Shader::gru_gates, "gate").spec("UPDATE", 2),
+  CHECK_THROWS_WITH((DispatchBuilder(vk::Shader::gru_gates, "gate").spec({{"UPDATE", 2}})),
                     "gate: shader 'gru_gates' specialization constant 'UPDATE' is a bool; 2 does not fit it");
-  CHECK_THROWS_WITH(DispatchBuilder(vk::Shader::lukss_knn, "knn").spec("EPS", 1),
+  CHECK_THROWS_WITH((DispatchBuilder(vk::Shader::lukss_knn, "knn").spec({{"EPS", 1}})),
                     "knn: shader 'lukss_knn' specialization constant 'EPS' is a float, not what was given");
 }
 

@@ -373,6 +373,14 @@ class Graph {
   std::string nodeName(const std::string& given, const char* op) const;
   TensorRef addConv2d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, std::optional<TensorRef> residual,
                       int residualOffset, Conv2dParams params, ActivationSpec act, const std::string& name);
+  // A convolution's inputs {x, weight[, bias]} and their shapes, checked: kernels lay the
+  // weight and bias out at compile, so both must be constants.
+  struct ConvInputs {
+    std::vector<int> ids;
+    Shape x, weight;
+    std::optional<Shape> bias;
+  };
+  ConvInputs convInputs(const std::string& node, TensorRef x, TensorRef weight, std::optional<TensorRef> bias) const;
   // The node's op is the one its attrs belong to (NodeAttrs' alternative index).
   TensorRef addNode(std::string name, std::vector<int> inputs, NodeAttrs attrs, Shape outShape);
 

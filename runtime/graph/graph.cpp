@@ -101,6 +101,24 @@ TensorRef Graph::addNode(std::string name, std::vector<int> inputs, NodeAttrs at
   return {out};
 }
 
+Graph::ConvInputs Graph::convInputs(const std::string& node, TensorRef x, TensorRef weight,
+                                    std::optional<TensorRef> bias) const {
+  ConvInputs in;
+  in.x = checked(x, node).shape;
+  const TensorInfo& wi = checked(weight, node);
+  if (wi.kind != TensorKind::Constant)
+    throw Error(ErrorKind::InvalidArgument, node + ": the weight must be a constant (it is laid out for the kernel at compile)");
+  in.weight = wi.shape;
+  in.ids = {x.id, weight.id};
+  if (bias) {
+    const TensorInfo& bi = checked(*bias, node);
+    if (bi.kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, node + ": the bias must be a constant");
+    in.bias = bi.shape;
+    in.ids.push_back(bias->id);
+  }
+  return in;
+}
+
 void Graph::mark(const std::string& label) {
   if (!marks_.empty() && marks_.back().nodeCount == nodes_.size())
     throw Error(ErrorKind::InvalidArgument, "mark '" + label + "': no node since mark '" + marks_.back().label + "'");

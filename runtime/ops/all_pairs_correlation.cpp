@@ -27,20 +27,12 @@ NodeKernels planAllPairsCorrelation(const Graph& graph, const Graph::Node& node,
 
   NodeKernels k;
   k.dispatches.push_back(DispatchBuilder(vk::Shader::all_pairs_correlation, node.name)
-                             .spec("local_size_x", kLocalSize)
-                             .spec("TM", kTileM)
-                             .spec("TN4", kTileN4)
-                             .push("total", invocations)
-                             .push("W", in.w)
-                             .push("H", in.h)
-                             .push("c4s", channels4(in))
-                             .push("w4s", w4)
-                             .push("mTiles", mTiles)
-                             .push("nTiles", nTiles)
+                             .spec({{"TM", kTileM}, {"TN4", kTileN4}})
+                             .push({{"total", invocations}, {"W", in.w}, {"H", in.h}, {"c4s", channels4(in)}, {"w4s", w4}, {"mTiles", mTiles}, {"nTiles", nTiles}})
                              .read(tensor(node.inputs[0]))
                              .read(tensor(node.inputs[1]))
                              .write(tensor(node.output))
-                             .foldedGroups(ceilDiv(invocations, kLocalSize), *options.device)
+                             .invocations(invocations, kLocalSize, *options.device)
                              .build());
   k.flops = 2.0 * static_cast<double>(in.c) * static_cast<double>(in.w * in.w * in.h * in.n);
   return k;

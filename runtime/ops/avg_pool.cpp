@@ -9,11 +9,6 @@
 
 namespace cogstereo::ops {
 
-namespace {
-constexpr uint32_t kLocalSize = 128;
-constexpr uint32_t kPerInvocation = 8;
-}  // namespace
-
 NodeKernels planAvgPool2d(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const auto& a = std::get<AvgPool2dAttrs>(node.attrs);
   const Shape x = graph.tensors()[node.inputs[0]].shape;
@@ -23,19 +18,11 @@ NodeKernels planAvgPool2d(const Graph& graph, const Graph::Node& node, const Pla
   NodeKernels k;
   const int64_t total = packedTexels(y);
   k.dispatches.push_back(DispatchBuilder(vk::Shader::avg_pool, node.name)
-                             .spec("local_size_x", kLocalSize)
-                             .spec("PER_INVOCATION", kPerInvocation)
-                             .spec("KERNEL", a.kernel)
-                             .spec("STRIDE", a.stride)
-                             .spec("PAD", a.pad)
-                             .push("total", total)
-                             .push("inH", x.h)
-                             .push("inW", x.w)
-                             .push("outH", y.h)
-                             .push("outW", y.w)
+                             .spec({{"KERNEL", a.kernel}, {"STRIDE", a.stride}, {"PAD", a.pad}})
+                             .push({{"inH", x.h}, {"inW", x.w}, {"outH", y.h}, {"outW", y.w}})
                              .read(tensor(node.inputs[0]))
                              .write(tensor(node.output))
-                             .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device)
+                             .texelBlocks(total, *options.device)
                              .build());
   k.flops = static_cast<double>(y.numel()) * (a.kernel * a.kernel);  // adds, then one divide
   return k;

@@ -9,11 +9,6 @@
 
 namespace cogstereo::ops {
 
-namespace {
-constexpr uint32_t kLocalSize = 128;
-constexpr uint32_t kPerInvocation = 8;
-}  // namespace
-
 NodeKernels planBlend(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const Shape y = graph.tensors()[node.output].shape;
   const Shape w = graph.tensors()[node.inputs[2]].shape;
@@ -22,18 +17,13 @@ NodeKernels planBlend(const Graph& graph, const Graph::Node& node, const PlanOpt
 
   NodeKernels k;
   k.dispatches.push_back(DispatchBuilder(vk::Shader::blend, node.name)
-                             .spec("local_size_x", kLocalSize)
-                             .spec("PER_INVOCATION", kPerInvocation)
-                             .spec("SHARED_WEIGHT", w.c == 1 && y.c > 1)
-                             .push("total", total)
-                             .push("plane", y.h * y.w)
-                             .push("c4", channels4(y))
-                             .push("channels", y.c)
+                             .spec({{"SHARED_WEIGHT", w.c == 1 && y.c > 1}})
+                             .push({{"plane", y.h * y.w}, {"c4", channels4(y)}, {"channels", y.c}})
                              .read(tensor(node.inputs[0]))
                              .read(tensor(node.inputs[1]))
                              .read(tensor(node.inputs[2]))
                              .write(tensor(node.output))
-                             .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device)
+                             .texelBlocks(total, *options.device)
                              .build());
   k.flops = static_cast<double>(y.numel()) * 4.0;  // two multiplies, a subtraction and an add
   return k;

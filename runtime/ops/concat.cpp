@@ -16,16 +16,12 @@
 namespace cogstereo::ops {
 
 namespace {
-constexpr uint32_t kLocalSize = 128;
-constexpr uint32_t kPerInvocation = 8;
-
 // The gather kernel over output texels [first, first + count).
 KernelDispatch gatherDispatch(const Graph& graph, const Graph::Node& node, const PlanOptions& options, int64_t first,
                               int64_t count) {
   const Shape out = graph.tensors()[node.output].shape;
   const size_t inputs = node.inputs.size();
   DispatchBuilder d(vk::Shader::concat, node.name);
-  d.spec("local_size_x", kLocalSize).spec("PER_INVOCATION", kPerInvocation);
   // Unused input slots are bound to input 0 so the layout stays fixed; no channel maps to them.
   std::array<int32_t, Graph::kConcatMaxInputs> ends{}, inC4{};
   int32_t end = 0;
@@ -38,13 +34,10 @@ KernelDispatch gatherDispatch(const Graph& graph, const Graph::Node& node, const
     d.read(tensor(id));
   }
   return d.write(tensor(node.output))
-      .push("total", count)
-      .push("plane", out.d * out.h * out.w)
-      .push("c4", channels4(out))
-      .push("first", first)
+      .push({{"plane", out.d * out.h * out.w}, {"c4", channels4(out)}, {"first", first}})
       .push("end", ends)
       .push("inC4", inC4)
-      .foldedGroups(ceilDiv(count, kLocalSize * kPerInvocation), *options.device)
+      .texelBlocks(count, *options.device)
       .build();
 }
 }  // namespace

@@ -9,11 +9,6 @@
 
 namespace cogstereo::ops {
 
-namespace {
-constexpr uint32_t kLocalSize = 128;
-constexpr uint32_t kPerInvocation = 8;
-}  // namespace
-
 NodeKernels planContextUpsample(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const float scale = std::get<ContextUpsampleAttrs>(node.attrs).scale;
   const Shape disp = graph.tensors()[node.inputs[0]].shape;
@@ -22,17 +17,12 @@ NodeKernels planContextUpsample(const Graph& graph, const Graph::Node& node, con
   NodeKernels k;
   const int64_t total = y.n * y.h * disp.w;  // cells: the f pixels of an output row under one disparity pixel
   k.dispatches.push_back(DispatchBuilder(vk::Shader::context_upsample, node.name)
-                             .spec("local_size_x", kLocalSize)
-                             .spec("PER_INVOCATION", kPerInvocation)
-                             .spec("F", y.h / disp.h)
-                             .push("total", total)
-                             .push("h", disp.h)
-                             .push("w", disp.w)
-                             .push("scale", scale)
+                             .spec({{"F", y.h / disp.h}})
+                             .push({{"h", disp.h}, {"w", disp.w}, {"scale", scale}})
                              .read(tensor(node.inputs[0]))
                              .read(tensor(node.inputs[1]))
                              .write(tensor(node.output))
-                             .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device)
+                             .texelBlocks(total, *options.device)
                              .build());
   // Per pixel: softmax (9 subtracts, exps, adds and divides) and 9 scales, multiplies and adds.
   k.flops = static_cast<double>(y.numel()) * 63.0;

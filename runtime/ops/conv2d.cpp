@@ -120,32 +120,9 @@ NodeKernels planDirect(const Graph& graph, const Graph::Node& node, const ConvGe
   const int64_t total = packedTexels(g.y);
   const auto [resC4, resOff4] = residualTexels(graph, node);
   DispatchBuilder d(vk::Shader::conv_direct, node.name);
-  d.spec("local_size_x", kLocal)
-      .spec("KH", g.w.h)
-      .spec("KW", g.w.w)
-      .spec("SH", p.strideH)
-      .spec("SW", p.strideW)
-      .spec("PH", p.padH)
-      .spec("PW", p.padW)
-      .spec("DH", p.dilationH)
-      .spec("DW", p.dilationW)
-      .spec("ACT", static_cast<int>(attrs.act.kind))
-      .spec("DEPTHWISE", depthwise)
-      .spec("RESIDUAL", attrs.hasResidual)
-      .push("inH", g.x.h)
-      .push("inW", g.x.w)
-      .push("cin4", channels4(g.x))
-      .push("outH", g.y.h)
-      .push("outW", g.y.w)
-      .push("cout", g.y.c)
-      .push("cout4", cout4)
-      .push("cinPerGroup", g.cinPerGroup)
-      .push("coutPerGroup", g.coutPerGroup)
-      .push("total", total)
-      .push("alpha", attrs.act.alpha)
-      .push("resC4", resC4)
-      .push("resOff4", resOff4)
-      .foldedGroups(ceilDiv(total, kLocal), *opt.device);
+  d.spec({{"KH", g.w.h}, {"KW", g.w.w}, {"SH", p.strideH}, {"SW", p.strideW}, {"PH", p.padH}, {"PW", p.padW}, {"DH", p.dilationH}, {"DW", p.dilationW}, {"ACT", static_cast<int>(attrs.act.kind)}, {"DEPTHWISE", depthwise}, {"RESIDUAL", attrs.hasResidual}})
+      .push({{"inH", g.x.h}, {"inW", g.x.w}, {"cin4", channels4(g.x)}, {"outH", g.y.h}, {"outW", g.y.w}, {"cout", g.y.c}, {"cout4", cout4}, {"cinPerGroup", g.cinPerGroup}, {"coutPerGroup", g.coutPerGroup}, {"total", total}, {"alpha", attrs.act.alpha}, {"resC4", resC4}, {"resOff4", resOff4}})
+      .invocations(total, kLocal, *opt.device);
   k.dispatches.push_back(bindInputWeightsBiasOutput(node, d));
   return k;
 }
@@ -171,7 +148,7 @@ DispatchBuilder convGemmDispatch(const ConvGemmShape& s, const PlanOptions& opt,
   int64_t rowsPerGroup = 0, columnsPerGroup = 0;  // pixels and vec4 channels of one workgroup
   if (subgroup) {
     const SubgroupGemmTiles t = subgroupGemmTiles();
-    d.spec("SG", t.SG).spec("TMS", t.TMS).spec("TN4", t.TN4);
+    d.spec({{"SG", t.SG}, {"TMS", t.TMS}, {"TN4", t.TN4}});
     rowsPerGroup = t.SG * t.TMS;
     columnsPerGroup = t.SG * t.TN4;
   } else {
@@ -185,27 +162,16 @@ DispatchBuilder convGemmDispatch(const ConvGemmShape& s, const PlanOptions& opt,
       while (LM > 8 && (uint64_t(LM) * TM * BK4 + uint64_t(BK4) * 4 * LN * TN4) * 16 > opt.device->maxComputeSharedMemorySize)
         LM /= 2;
     const Conv2dParams& p = s.params;
-    d.spec("local_size_x", LM).spec("local_size_y", LN).spec("TM", TM).spec("TN4", TN4);
-    d.spec("KH", s.kh).spec("KW", s.kw).spec("SH", p.strideH).spec("SW", p.strideW).spec("PH", p.padH).spec("PW", p.padW);
-    d.spec("DH", p.dilationH).spec("DW", p.dilationW).spec("USE_SHARED", shared).spec("BK4", BK4);
+    specifyTiles(d, {LM, LN, TM, TN4});
+    d.spec({{"KH", s.kh}, {"KW", s.kw}, {"SH", p.strideH}, {"SW", p.strideW}, {"PH", p.padH}, {"PW", p.padW},
+            {"DH", p.dilationH}, {"DW", p.dilationW}, {"USE_SHARED", shared}, {"BK4", BK4}});
     rowsPerGroup = LM * TM;
     columnsPerGroup = LN * TN4;
   }
-  d.spec("ACT", static_cast<int>(s.act.kind)).spec("RESIDUAL", s.residual);
+  d.spec({{"ACT", static_cast<int>(s.act.kind)}, {"RESIDUAL", s.residual}});
   // Pixel tiles beyond the device's x limit (65535 on many devices: 4 M pixels) fold into z.
   d.tiledGroups(ceilDiv(M, rowsPerGroup), ceilDiv(cout4, columnsPerGroup), s.batch, *opt.device)
-      .push("inH", s.inH)
-      .push("inW", s.inW)
-      .push("cin4", s.cin4)
-      .push("outH", s.outH)
-      .push("outW", s.outW)
-      .push("cout", s.cout)
-      .push("cout4", cout4)
-      .push("M", M)
-      .push("alpha", s.act.alpha)
-      .push("resC4", s.resC4)
-      .push("resOff4", s.resOff4)
-      .push("weightSet", s.weightSetTexels);
+      .push({{"inH", s.inH}, {"inW", s.inW}, {"cin4", s.cin4}, {"outH", s.outH}, {"outW", s.outW}, {"cout", s.cout}, {"cout4", cout4}, {"M", M}, {"alpha", s.act.alpha}, {"resC4", s.resC4}, {"resOff4", s.resOff4}, {"weightSet", s.weightSetTexels}});
   return d;
 }
 
@@ -267,17 +233,11 @@ TensorRef Graph::addConv2d(TensorRef x, TensorRef weight, std::optional<TensorRe
                            std::optional<TensorRef> residual, int residualOffset, Conv2dParams params,
                            ActivationSpec act, const std::string& name) {
   const std::string n = nodeName(name, "conv2d");
-  const TensorInfo& xi = checked(x, n);
-  const TensorInfo& wi = checked(weight, n);
-  if (wi.kind != TensorKind::Constant)
-    throw Error(ErrorKind::InvalidArgument, n + ": the weight must be a constant (it is laid out for the kernel at compile)");
-  if (wi.shape.isVolume())
-    throw Error(ErrorKind::InvalidArgument, n + ": weight " + wi.shape.str() + " has a kernel depth; conv2d takes {Cout, Cin/groups, KH, KW}");
-  const TensorInfo* bi = bias ? &checked(*bias, n) : nullptr;
-  if (bi && bi->kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the bias must be a constant");
-  const Shape s = ops::inferConv2dShape(n, xi.shape, wi.shape, bi ? &bi->shape : nullptr, params);
-  std::vector<int> inputs = {x.id, weight.id};
-  if (bias) inputs.push_back(bias->id);
+  ConvInputs in = convInputs(n, x, weight, bias);
+  if (in.weight.isVolume())
+    throw Error(ErrorKind::InvalidArgument, n + ": weight " + in.weight.str() + " has a kernel depth; conv2d takes {Cout, Cin/groups, KH, KW}");
+  const Shape s = ops::inferConv2dShape(n, in.x, in.weight, in.bias ? &*in.bias : nullptr, params);
+  std::vector<int>& inputs = in.ids;
   Conv2dAttrs attrs{params, act, bias.has_value()};
   if (residual) {
     const Shape rs = checked(*residual, n).shape;

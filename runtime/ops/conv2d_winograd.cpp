@@ -91,17 +91,10 @@ NodeKernels planWinograd(const Graph& graph, const Graph::Node& node, std::vecto
   for (int64_t base = 0; base < tiles; base += chunk) {
     const int64_t count = std::min(chunk, tiles - base);
     k.dispatches.push_back(DispatchBuilder(vk::Shader::winograd_input, node.name)
-                               .spec("local_size_x", kLocal)
-                               .push("inH", x.h)
-                               .push("inW", x.w)
-                               .push("cin4", cin4)
-                               .push("tilesW", tilesW)
-                               .push("tilesPerImage", tilesPerImage)
-                               .push("tileBase", base)
-                               .push("chunk", count)
+                               .push({{"inH", x.h}, {"inW", x.w}, {"cin4", cin4}, {"tilesW", tilesW}, {"tilesPerImage", tilesPerImage}, {"tileBase", base}, {"chunk", count}})
                                .read(tensor(node.inputs[0]))
                                .write(scratch(0))
-                               .foldedGroups(ceilDiv(count * cin4, kLocal), dev)
+                               .invocations(count * cin4, kLocal, dev)
                                .build());
 
     ConvGemmShape gs;
@@ -120,25 +113,13 @@ NodeKernels planWinograd(const Graph& graph, const Graph::Node& node, std::vecto
                                .build());
 
     k.dispatches.push_back(DispatchBuilder(vk::Shader::winograd_output, node.name)
-                               .spec("local_size_x", kLocal)
-                               .spec("ACT", static_cast<int>(attrs.act.kind))
-                               .spec("RESIDUAL", attrs.hasResidual)
-                               .push("outH", y.h)
-                               .push("outW", y.w)
-                               .push("cout", y.c)
-                               .push("cout4", cout4)
-                               .push("tilesW", tilesW)
-                               .push("tilesPerImage", tilesPerImage)
-                               .push("tileBase", base)
-                               .push("chunk", count)
-                               .push("alpha", attrs.act.alpha)
-                               .push("resC4", resC4)
-                               .push("resOff4", attrs.residualOffset / 4)
+                               .spec({{"ACT", static_cast<int>(attrs.act.kind)}, {"RESIDUAL", attrs.hasResidual}})
+                               .push({{"outH", y.h}, {"outW", y.w}, {"cout", y.c}, {"cout4", cout4}, {"tilesW", tilesW}, {"tilesPerImage", tilesPerImage}, {"tileBase", base}, {"chunk", count}, {"alpha", attrs.act.alpha}, {"resC4", resC4}, {"resOff4", attrs.residualOffset / 4}})
                                .read(scratch(1))
                                .read(prepared(1))
                                .write(tensor(node.output))
                                .read(attrs.hasResidual ? tensor(node.inputs[residualInput]) : scratch(1))
-                               .foldedGroups(ceilDiv(count * cout4, kLocal), dev)
+                               .invocations(count * cout4, kLocal, dev)
                                .build());
   }
   return k;

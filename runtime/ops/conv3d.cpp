@@ -57,16 +57,8 @@ NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOp
   const GemmTiles tiles = gemmTiles(cout4, *opt.device);
   const bool rows = cin4 <= kRowsMaxCin4 && w.w > 1;
   DispatchBuilder d(rows ? vk::Shader::conv3d_rows : vk::Shader::conv3d_gemm, node.name);
-  d.spec("local_size_x", tiles.LM)
-      .spec("local_size_y", tiles.LN)
-      .spec("TM", tiles.TM)
-      .spec("TN4", tiles.TN4)
-      .spec("KD", w.d)
-      .spec("KH", w.h)
-      .spec("KW", w.w)
-      .spec("S", attrs.params.stride)
-      .spec("P", attrs.params.pad)
-      .spec("ACT", static_cast<int>(attrs.act.kind))
+  specifyTiles(d, tiles)
+      .spec({{"KD", w.d}, {"KH", w.h}, {"KW", w.w}, {"S", attrs.params.stride}, {"P", attrs.params.pad}, {"ACT", static_cast<int>(attrs.act.kind)}})
       .read(tensor(node.inputs[0]))
       .read(prepared(0))
       .read(prepared(1))
@@ -77,19 +69,11 @@ NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOp
   const int64_t mTiles = rows ? ceilDiv(rowTiles, tiles.LM) : ceilDiv(M, int64_t{tiles.LM} * tiles.TM);
   // Tiles beyond the device's x limit fold into z.
   d.tiledGroups(mTiles, ceilDiv(cout4, int64_t{tiles.LN} * tiles.TN4), y.n, *opt.device)
-      .push("inD", x.d)
-      .push("inH", x.h)
-      .push("inW", x.w)
-      .push("outD", y.d)
-      .push("outH", y.h)
-      .push("outW", y.w)
-      .push("cout", y.c)
-      .push("cout4", cout4)
-      .push("alpha", attrs.act.alpha);
+      .push({{"inD", x.d}, {"inH", x.h}, {"inW", x.w}, {"outD", y.d}, {"outH", y.h}, {"outW", y.w}, {"cout", y.c}, {"cout4", cout4}, {"alpha", attrs.act.alpha}});
   if (rows)
-    d.spec("CIN4", cin4).push("tilesPerRow", tilesPerRow).push("tiles", rowTiles);
+    d.spec({{"CIN4", cin4}}).push({{"tilesPerRow", tilesPerRow}, {"tiles", rowTiles}});
   else
-    d.push("cin4", cin4).push("M", M);
+    d.push({{"cin4", cin4}, {"M", M}});
   k.dispatches.push_back(d.build());
   // 2 x MAC over every tap, padding included (PyTorch's convention, as conv2d counts).
   k.flops = 2.0 * static_cast<double>(y.numel()) * static_cast<double>(x.c * taps);
@@ -103,15 +87,9 @@ namespace cogstereo {
 TensorRef Graph::conv3d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, Conv3dParams params,
                         ActivationSpec act, const std::string& name) {
   const std::string n = nodeName(name, "conv3d");
-  const TensorInfo& wi = checked(weight, n);
-  if (wi.kind != TensorKind::Constant)
-    throw Error(ErrorKind::InvalidArgument, n + ": the weight must be a constant (it is laid out for the kernel at compile)");
-  const TensorInfo* bi = bias ? &checked(*bias, n) : nullptr;
-  if (bi && bi->kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the bias must be a constant");
-  const Shape s = ops::inferConv3dShape(n, checked(x, n).shape, wi.shape, bi ? &bi->shape : nullptr, params);
-  std::vector<int> inputs = {x.id, weight.id};
-  if (bias) inputs.push_back(bias->id);
-  return addNode(n, std::move(inputs), Conv3dAttrs{params, act, bias.has_value()}, s);
+  const ConvInputs in = convInputs(n, x, weight, bias);
+  const Shape s = ops::inferConv3dShape(n, in.x, in.weight, in.bias ? &*in.bias : nullptr, params);
+  return addNode(n, in.ids, Conv3dAttrs{params, act, bias.has_value()}, s);
 }
 
 }  // namespace cogstereo

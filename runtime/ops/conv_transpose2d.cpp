@@ -65,26 +65,10 @@ NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, con
   const int64_t phases = int64_t{p.strideH} * p.strideW;
   const int64_t maxPhasePixels = ceilDiv(y.h, p.strideH) * ceilDiv(y.w, p.strideW);
   const int64_t mTiles = ceilDiv(maxPhasePixels, int64_t{tiles.LM} * tiles.TM);
-  k.dispatches.push_back(DispatchBuilder(vk::Shader::conv_transpose_gemm, node.name)
-                             .spec("local_size_x", tiles.LM)
-                             .spec("local_size_y", tiles.LN)
-                             .spec("TM", tiles.TM)
-                             .spec("TN4", tiles.TN4)
-                             .spec("KH", w.h)
-                             .spec("KW", w.w)
-                             .spec("SH", p.strideH)
-                             .spec("SW", p.strideW)
-                             .spec("PH", p.padH)
-                             .spec("PW", p.padW)
-                             .spec("ACT", static_cast<int>(attrs.act.kind))
-                             .push("inH", x.h)
-                             .push("inW", x.w)
-                             .push("cin4", cin4)
-                             .push("outH", y.h)
-                             .push("outW", y.w)
-                             .push("cout", y.c)
-                             .push("cout4", cout4)
-                             .push("alpha", attrs.act.alpha)
+  DispatchBuilder d(vk::Shader::conv_transpose_gemm, node.name);
+  k.dispatches.push_back(specifyTiles(d, tiles)
+                             .spec({{"KH", w.h}, {"KW", w.w}, {"SH", p.strideH}, {"SW", p.strideW}, {"PH", p.padH}, {"PW", p.padW}, {"ACT", static_cast<int>(attrs.act.kind)}})
+                             .push({{"inH", x.h}, {"inW", x.w}, {"cin4", cin4}, {"outH", y.h}, {"outW", y.w}, {"cout", y.c}, {"cout4", cout4}, {"alpha", attrs.act.alpha}})
                              .read(tensor(node.inputs[0]))
                              .read(prepared(0))
                              .read(prepared(1))
@@ -105,14 +89,9 @@ namespace cogstereo {
 TensorRef Graph::convTranspose2d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias,
                                  ConvTranspose2dParams params, ActivationSpec act, const std::string& name) {
   const std::string n = nodeName(name, "conv_transpose2d");
-  const TensorInfo& wi = checked(weight, n);
-  if (wi.kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the weight must be a constant");
-  const TensorInfo* bi = bias ? &checked(*bias, n) : nullptr;
-  if (bi && bi->kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the bias must be a constant");
-  const Shape s = ops::inferConvTranspose2dShape(n, checked(x, n).shape, wi.shape, bi ? &bi->shape : nullptr, params);
-  std::vector<int> inputs = {x.id, weight.id};
-  if (bias) inputs.push_back(bias->id);
-  return addNode(n, std::move(inputs), ConvTranspose2dAttrs{params, act, bias.has_value()}, s);
+  const ConvInputs in = convInputs(n, x, weight, bias);
+  const Shape s = ops::inferConvTranspose2dShape(n, in.x, in.weight, in.bias ? &*in.bias : nullptr, params);
+  return addNode(n, in.ids, ConvTranspose2dAttrs{params, act, bias.has_value()}, s);
 }
 
 }  // namespace cogstereo

@@ -67,27 +67,10 @@ NodeKernels planConvTranspose3d(const Graph& graph, const Graph::Node& node, con
   const int64_t phases = s * s * s;
   const int64_t maxPhaseVoxels = ceilDiv(y.d, s) * ceilDiv(y.h, s) * ceilDiv(y.w, s);
   const int64_t mTiles = ceilDiv(maxPhaseVoxels, int64_t{tiles.LM} * tiles.TM);
-  k.dispatches.push_back(DispatchBuilder(vk::Shader::conv_transpose3d_gemm, node.name)
-                             .spec("local_size_x", tiles.LM)
-                             .spec("local_size_y", tiles.LN)
-                             .spec("TM", tiles.TM)
-                             .spec("TN4", tiles.TN4)
-                             .spec("KD", w.d)
-                             .spec("KH", w.h)
-                             .spec("KW", w.w)
-                             .spec("S", p.stride)
-                             .spec("P", p.pad)
-                             .spec("ACT", static_cast<int>(attrs.act.kind))
-                             .push("inD", x.d)
-                             .push("inH", x.h)
-                             .push("inW", x.w)
-                             .push("cin4", cin4)
-                             .push("outD", y.d)
-                             .push("outH", y.h)
-                             .push("outW", y.w)
-                             .push("cout", y.c)
-                             .push("cout4", cout4)
-                             .push("alpha", attrs.act.alpha)
+  DispatchBuilder d(vk::Shader::conv_transpose3d_gemm, node.name);
+  k.dispatches.push_back(specifyTiles(d, tiles)
+                             .spec({{"KD", w.d}, {"KH", w.h}, {"KW", w.w}, {"S", p.stride}, {"P", p.pad}, {"ACT", static_cast<int>(attrs.act.kind)}})
+                             .push({{"inD", x.d}, {"inH", x.h}, {"inW", x.w}, {"cin4", cin4}, {"outD", y.d}, {"outH", y.h}, {"outW", y.w}, {"cout", y.c}, {"cout4", cout4}, {"alpha", attrs.act.alpha}})
                              .read(tensor(node.inputs[0]))
                              .read(prepared(0))
                              .read(prepared(1))
@@ -108,15 +91,9 @@ namespace cogstereo {
 TensorRef Graph::convTranspose3d(TensorRef x, TensorRef weight, std::optional<TensorRef> bias, Conv3dParams params,
                                  ActivationSpec act, const std::string& name) {
   const std::string n = nodeName(name, "conv_transpose3d");
-  const TensorInfo& wi = checked(weight, n);
-  if (wi.kind != TensorKind::Constant)
-    throw Error(ErrorKind::InvalidArgument, n + ": the weight must be a constant (it is laid out for the kernel at compile)");
-  const TensorInfo* bi = bias ? &checked(*bias, n) : nullptr;
-  if (bi && bi->kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, n + ": the bias must be a constant");
-  const Shape s = ops::inferConvTranspose3dShape(n, checked(x, n).shape, wi.shape, bi ? &bi->shape : nullptr, params);
-  std::vector<int> inputs = {x.id, weight.id};
-  if (bias) inputs.push_back(bias->id);
-  return addNode(n, std::move(inputs), ConvTranspose3dAttrs{params, act, bias.has_value()}, s);
+  const ConvInputs in = convInputs(n, x, weight, bias);
+  const Shape s = ops::inferConvTranspose3dShape(n, in.x, in.weight, in.bias ? &*in.bias : nullptr, params);
+  return addNode(n, in.ids, ConvTranspose3dAttrs{params, act, bias.has_value()}, s);
 }
 
 }  // namespace cogstereo

@@ -20,13 +20,10 @@ NodeKernels planDisparityRegression(const Graph& graph, const Graph::Node& node,
 
   NodeKernels k;
   k.dispatches.push_back(DispatchBuilder(vk::Shader::disparity_regression, node.name)
-                             .spec("local_size_x", kLocalSize)
-                             .push("total", pixels)
-                             .push("plane", in.h * in.w)
-                             .push("D", in.d)
+                             .push({{"total", pixels}, {"plane", in.h * in.w}, {"D", in.d}})
                              .read(tensor(node.inputs[0]))
                              .write(tensor(node.output))
-                             .foldedGroups(ceilDiv(pixels, kLocalSize), *options.device)
+                             .invocations(pixels, kLocalSize, *options.device)
                              .build());
   // Per logit: the max, two subtractions and exponentials, the sum, a divide, a multiply, an add.
   k.flops = 8.0 * static_cast<double>(in.numel());

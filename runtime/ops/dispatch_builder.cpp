@@ -64,17 +64,6 @@ const vk::ShaderInterface::SpecConstant& DispatchBuilder::specConstant(std::stri
   return *s;
 }
 
-DispatchBuilder& DispatchBuilder::setSpec(std::string_view name, int64_t value) {
-  const auto& s = specConstant(name, false);
-  d_.pipeline.spec[s.id] = checkedBits("specialization constant '" + s.name + "'", s.type, value);
-  return *this;
-}
-
-DispatchBuilder& DispatchBuilder::spec(std::string_view name, float value) {
-  d_.pipeline.spec[specConstant(name, true).id] = std::bit_cast<uint32_t>(value);
-  return *this;
-}
-
 const vk::ShaderInterface::PushMember& DispatchBuilder::member(std::string_view name, bool floating, uint32_t components) {
   const auto* m = shader_.findPush(name);
   if (!m) fail("has no push constant '" + std::string(name) + "' (it has: " + shader_.pushNames() + ")");
@@ -87,14 +76,27 @@ const vk::ShaderInterface::PushMember& DispatchBuilder::member(std::string_view 
   return *m;
 }
 
-DispatchBuilder& DispatchBuilder::setPush(std::string_view name, int64_t value) {
-  const auto& m = member(name, false, 1);
-  d_.push[m.offset / 4] = checkedBits("push constant '" + m.name + "'", m.type, value);
+void DispatchBuilder::setSpec(const Named& v) {
+  const bool floating = std::holds_alternative<float>(v.value);
+  const auto& s = specConstant(v.name, floating);
+  d_.pipeline.spec[s.id] = floating ? std::bit_cast<uint32_t>(std::get<float>(v.value))
+                                    : checkedBits("specialization constant '" + s.name + "'", s.type, std::get<int64_t>(v.value));
+}
+
+void DispatchBuilder::setPush(const Named& v) {
+  const bool floating = std::holds_alternative<float>(v.value);
+  const auto& m = member(v.name, floating, 1);
+  d_.push[m.offset / 4] = floating ? std::bit_cast<uint32_t>(std::get<float>(v.value))
+                                   : checkedBits("push constant '" + m.name + "'", m.type, std::get<int64_t>(v.value));
+}
+
+DispatchBuilder& DispatchBuilder::spec(std::initializer_list<Named> values) {
+  for (const Named& v : values) setSpec(v);
   return *this;
 }
 
-DispatchBuilder& DispatchBuilder::push(std::string_view name, float value) {
-  d_.push[member(name, true, 1).offset / 4] = std::bit_cast<uint32_t>(value);
+DispatchBuilder& DispatchBuilder::push(std::initializer_list<Named> values) {
+  for (const Named& v : values) setPush(v);
   return *this;
 }
 
@@ -129,7 +131,18 @@ DispatchBuilder& DispatchBuilder::groups(uint32_t x, uint32_t y, uint32_t z) {
 DispatchBuilder& DispatchBuilder::foldedGroups(uint64_t groups, const DeviceInfo& device, uint32_t z) {
   foldGroups(groups, device, d_.groups, node_);
   d_.groups[2] = z;
-  return push("groupsX", d_.groups[0]);
+  return push({{"groupsX", d_.groups[0]}});
+}
+
+DispatchBuilder& DispatchBuilder::invocations(int64_t items, uint32_t localSize, const DeviceInfo& device) {
+  return spec({{"local_size_x", localSize}}).foldedGroups(ceilDiv(items, localSize), device);
+}
+
+DispatchBuilder& DispatchBuilder::texelBlocks(int64_t total, const DeviceInfo& device) {
+  constexpr uint32_t kLocalSize = 128, kPerInvocation = 8;
+  return spec({{"local_size_x", kLocalSize}, {"PER_INVOCATION", kPerInvocation}})
+      .push({{"total", total}})
+      .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), device);
 }
 
 DispatchBuilder& DispatchBuilder::tiledGroups(int64_t mTiles, int64_t yGroups, int64_t batches,
@@ -138,7 +151,7 @@ DispatchBuilder& DispatchBuilder::tiledGroups(int64_t mTiles, int64_t yGroups, i
   groups(static_cast<uint32_t>(ceilDiv(mTiles, zFold)), static_cast<uint32_t>(yGroups),
          static_cast<uint32_t>(batches * zFold));
   checkGroups(node_, d_.groups, device);
-  return push("zFold", zFold);
+  return push({{"zFold", zFold}});
 }
 
 KernelDispatch DispatchBuilder::build() const {

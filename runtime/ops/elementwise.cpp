@@ -8,9 +8,6 @@
 namespace cogstereo::ops {
 
 namespace {
-constexpr uint32_t kLocalSize = 128;
-constexpr uint32_t kPerInvocation = 8;
-
 std::string dimError(const std::string& node, const Shape& a, const Shape& b) {
   return node + ": shapes " + a.str() + " and " + b.str() +
          " do not broadcast; each extent of the second must equal the first's or be 1";
@@ -56,28 +53,12 @@ NodeKernels planElementwise(const Graph& graph, const Graph::Node& node, const P
 
   NodeKernels k;
   k.dispatches.push_back(DispatchBuilder(vk::Shader::elementwise, node.name)
-                             .spec("local_size_x", kLocalSize)
-                             .spec("OP", op)
-                             .spec("ACT", act)
-                             .spec("BROADCAST", broadcast)
-                             .spec("PER_INVOCATION", kPerInvocation)
-                             .push("total", total)
-                             .push("c4", channels4(out))
-                             .push("d", out.d)
-                             .push("h", out.h)
-                             .push("w", out.w)
-                             .push("channels", out.c)
-                             .push("alpha", alpha)
-                             .push("bStrideN", bStride[0])
-                             .push("bStrideC4", bStride[1])
-                             .push("bStrideD", bStride[2])
-                             .push("bStrideH", bStride[3])
-                             .push("bStrideW", bStride[4])
-                             .push("bSplatChannel", splat)
+                             .spec({{"OP", op}, {"ACT", act}, {"BROADCAST", broadcast}})
+                             .push({{"c4", channels4(out)}, {"d", out.d}, {"h", out.h}, {"w", out.w}, {"channels", out.c}, {"alpha", alpha}, {"bStrideN", bStride[0]}, {"bStrideC4", bStride[1]}, {"bStrideD", bStride[2]}, {"bStrideH", bStride[3]}, {"bStrideW", bStride[4]}, {"bSplatChannel", splat}})
                              .read(tensor(aId))
                              .read(tensor(bId))
                              .write(tensor(node.output))
-                             .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device)
+                             .texelBlocks(total, *options.device)
                              .build());
   k.flops = static_cast<double>(out.numel());
   return k;

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "cogstereo/context.hpp"
+#include "ops/dispatch_builder.hpp"
 
 namespace cogstereo::ops {
 
@@ -12,6 +13,11 @@ struct GemmTiles {
   uint32_t LM, LN;   // workgroup: LM pixel blocks along x, LN channel blocks along y
   uint32_t TM, TN4;  // per invocation: TM pixels x TN4 vec4 of output channels
 };
+
+// The tiles as the GEMM shaders name them: local_size_x = LM, local_size_y = LN, TM, TN4.
+inline DispatchBuilder& specifyTiles(DispatchBuilder& d, const GemmTiles& t) {
+  return d.spec({{"local_size_x", t.LM}, {"local_size_y", t.LN}, {"TM", t.TM}, {"TN4", t.TN4}});
+}
 
 inline GemmTiles gemmTiles(int64_t cout4, const DeviceInfo& device) {
   GemmTiles t{1, 1, 8, 4};

@@ -26,20 +26,13 @@ NodeKernels planGeometryLookup(const Graph& graph, const Graph::Node& node, cons
 
   NodeKernels k;
   k.dispatches.push_back(DispatchBuilder(vk::Shader::geometry_lookup, node.name)
-                             .spec("local_size_x", kLocalSize)
-                             .spec("G", geo.c)
-                             .spec("R", attrs.radius)
-                             .spec("LEVELS", attrs.levels)
-                             .push("total", pixels)
-                             .push("W", geo.w)
-                             .push("H", geo.h)
-                             .push("D", geo.d)
-                             .push("w4s", channels4(corr))
+                             .spec({{"G", geo.c}, {"R", attrs.radius}, {"LEVELS", attrs.levels}})
+                             .push({{"total", pixels}, {"W", geo.w}, {"H", geo.h}, {"D", geo.d}, {"w4s", channels4(corr)}})
                              .read(tensor(node.inputs[0]))
                              .read(tensor(node.inputs[1]))
                              .read(tensor(node.inputs[2]))
                              .write(tensor(node.output))
-                             .foldedGroups(ceilDiv(pixels, kLocalSize), *options.device)
+                             .invocations(pixels, kLocalSize, *options.device)
                              .build());
   // Per output value: 2^level - 1 pooling adds and multiplies per tap read (two reads), the
   // position (2 or 4) and the blend (4).

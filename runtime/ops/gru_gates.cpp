@@ -11,9 +11,6 @@
 namespace cogstereo::ops {
 
 namespace {
-constexpr uint32_t kLocalSize = 128;
-constexpr uint32_t kPerInvocation = 8;
-
 NodeKernels planGruGate(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const bool update = node.op == OpKind::GruUpdate;
   const int zrId = node.inputs[update ? 1 : 0];
@@ -24,19 +21,13 @@ NodeKernels planGruGate(const Graph& graph, const Graph::Node& node, const PlanO
   NodeKernels k;
   const int64_t total = packedTexels(h);
   k.dispatches.push_back(DispatchBuilder(vk::Shader::gru_gates, node.name)
-                             .spec("local_size_x", kLocalSize)
-                             .spec("PER_INVOCATION", kPerInvocation)
-                             .spec("UPDATE", update)
-                             .spec("ALIGNED", h.c % 4 == 0)
-                             .push("total", total)
-                             .push("plane", h.h * h.w)
-                             .push("c4", channels4(h))
-                             .push("channels", h.c)
+                             .spec({{"UPDATE", update}, {"ALIGNED", h.c % 4 == 0}})
+                             .push({{"plane", h.h * h.w}, {"c4", channels4(h)}, {"channels", h.c}})
                              .read(tensor(zrId))
                              .read(tensor(hId))
                              .read(tensor(qId))
                              .write(tensor(node.output))
-                             .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device)
+                             .texelBlocks(total, *options.device)
                              .build());
   k.flops = static_cast<double>(h.numel()) * (update ? 4.0 : 1.0);
   return k;

@@ -36,22 +36,12 @@ NodeKernels planGwcVolume(const Graph& graph, const Graph::Node& node, const Pla
 
   NodeKernels k;
   k.dispatches.push_back(DispatchBuilder(vk::Shader::gwc_volume, node.name)
-                             .spec("local_size_x", kLocalSize)
-                             .spec("CPG", perGroup)
-                             .spec("DPI", kDisparitiesPerInvocation)
-                             .spec("XPI", kXPerInvocation)
-                             .push("total", invocations)
-                             .push("W", in.w)
-                             .push("H", in.h)
-                             .push("D", attrs.disparities)
-                             .push("chunks", chunks)
-                             .push("g4s", channels4(out))
-                             .push("c4s", channels4(in))
-                             .push("xBlocks", xBlocks)
+                             .spec({{"CPG", perGroup}, {"DPI", kDisparitiesPerInvocation}, {"XPI", kXPerInvocation}})
+                             .push({{"total", invocations}, {"W", in.w}, {"H", in.h}, {"D", attrs.disparities}, {"chunks", chunks}, {"g4s", channels4(out)}, {"c4s", channels4(in)}, {"xBlocks", xBlocks}})
                              .read(tensor(node.inputs[0]))
                              .read(tensor(node.inputs[1]))
                              .write(tensor(node.output))
-                             .foldedGroups(ceilDiv(invocations, kLocalSize), *options.device)
+                             .invocations(invocations, kLocalSize, *options.device)
                              .build());
   // A multiply and an add per channel and output element, then the divide.
   k.flops = static_cast<double>(out.numel()) * (2.0 * static_cast<double>(perGroup) + 1.0);

@@ -20,17 +20,12 @@ NodeKernels planLayerNorm(const Graph& graph, const Graph::Node& node, const Pla
 
   NodeKernels k;
   k.dispatches.push_back(DispatchBuilder(vk::Shader::layer_norm, node.name)
-                             .spec("local_size_x", kLocalSize)
-                             .push("positions", positions)
-                             .push("plane", s.h * s.w)
-                             .push("channels", s.c)
-                             .push("c4", channels4(s))
-                             .push("eps", std::get<LayerNormAttrs>(node.attrs).eps)
+                             .push({{"positions", positions}, {"plane", s.h * s.w}, {"channels", s.c}, {"c4", channels4(s)}, {"eps", std::get<LayerNormAttrs>(node.attrs).eps}})
                              .read(tensor(node.inputs[0]))
                              .read(tensor(node.inputs[1]))
                              .read(tensor(node.inputs[2]))
                              .write(tensor(node.output))
-                             .foldedGroups(ceilDiv(positions, kLocalSize), *options.device)
+                             .invocations(positions, kLocalSize, *options.device)
                              .build());
   // Per element: 2 for the mean, 5 for the variance sums, 5 to normalise and scale.
   k.flops = 12.0 * static_cast<double>(s.numel());

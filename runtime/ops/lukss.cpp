@@ -43,7 +43,7 @@ LukssRounding lukssQuantileRounding(int64_t pixels, double theta) {
 // The per-pixel kernels: one invocation per pixel, folded, with the pixel count pushed.
 DispatchBuilder perPixel(vk::Shader shader, int64_t pixels, const PlanOptions& options, const std::string& node) {
   DispatchBuilder d(shader, node);
-  d.spec("local_size_x", kLocalSize).foldedGroups(ceilDiv(pixels, kLocalSize), *options.device);
+  d.invocations(pixels, kLocalSize, *options.device);
   return d;
 }
 }  // namespace
@@ -61,22 +61,15 @@ NodeKernels planLukssAnchors(const Graph& graph, const Graph::Node& node, const 
   for (int pass = 0; pass < kRadixPasses; ++pass) {
     const int shift = 28 - 4 * pass;
     k.dispatches.push_back(DispatchBuilder(vk::Shader::lukss_histogram, node.name)
-                               .spec("local_size_x", kLocalSize)
-                               .spec("CHUNK", kSelectChunk)
-                               .push("pixels", pixels)
-                               .push("chunks", chunks)
-                               .push("pass", pass)
-                               .push("shift", shift)
+                               .spec({{"CHUNK", kSelectChunk}})
+                               .push({{"pixels", pixels}, {"chunks", chunks}, {"pass", pass}, {"shift", shift}})
                                .read(tensor(node.inputs[0]))
                                .read(scratch(1))
                                .write(scratch(0))
-                               .foldedGroups(ceilDiv(chunks, kLocalSize), *options.device)
+                               .invocations(chunks, kLocalSize, *options.device)
                                .build());
     k.dispatches.push_back(DispatchBuilder(vk::Shader::lukss_select, node.name)
-                               .push("chunks", chunks)
-                               .push("pass", pass)
-                               .push("shift", shift)
-                               .push("rank", rank)
+                               .push({{"chunks", chunks}, {"pass", pass}, {"shift", shift}, {"rank", rank}})
                                .read(scratch(0))
                                .write(scratch(1))
                                .build());
@@ -84,30 +77,22 @@ NodeKernels planLukssAnchors(const Graph& graph, const Graph::Node& node, const 
   const LukssRounding round = lukssQuantileRounding(pixels, lp.theta);
   if (round.possible) {
     k.dispatches.push_back(DispatchBuilder(vk::Shader::lukss_next_partial, node.name)
-                               .spec("local_size_x", kLocalSize)
-                               .spec("CHUNK", kSelectChunk)
-                               .push("pixels", pixels)
-                               .push("chunks", chunks)
+                               .spec({{"local_size_x", kLocalSize}, {"CHUNK", kSelectChunk}})
+                               .push({{"pixels", pixels}, {"chunks", chunks}})
                                .read(tensor(node.inputs[0]))
                                .read(scratch(1))
                                .write(scratch(0))
                                .groups(static_cast<uint32_t>(ceilDiv(chunks, kLocalSize)))
                                .build());
     k.dispatches.push_back(DispatchBuilder(vk::Shader::lukss_threshold, node.name)
-                               .push("chunks", chunks)
-                               .push("rank", rank)
-                               .push("kHi", round.kHi)
-                               .push("kLo", round.kLo)
+                               .push({{"chunks", chunks}, {"rank", rank}, {"kHi", round.kHi}, {"kLo", round.kLo}})
                                .read(scratch(0))
                                .write(scratch(1))
                                .build());
   }
   k.dispatches.push_back(perPixel(vk::Shader::lukss_knn, pixels, options, node.name)
-                             .spec("K", lp.knn)
-                             .spec("NON_ANCHOR_KNN", lp.knnNonAnchor)
-                             .spec("EPS", lp.knnEps)
-                             .push("H", u.h)
-                             .push("W", u.w)
+                             .spec({{"K", lp.knn}, {"NON_ANCHOR_KNN", lp.knnNonAnchor}, {"EPS", lp.knnEps}})
+                             .push({{"H", u.h}, {"W", u.w}})
                              .read(tensor(node.inputs[0]))
                              .read(scratch(1))
                              .write(tensor(node.output))
@@ -127,9 +112,8 @@ NodeKernels planLukssFit(const Graph& graph, const Graph::Node& node, const Plan
   NodeKernels k;
   k.scratchBytes = {static_cast<uint64_t>(pixels * 16), static_cast<uint64_t>(chunks * 16), 16};
   k.dispatches.push_back(perPixel(vk::Shader::lukss_fit_anchor, pixels, options, node.name)
-                             .spec("K", lp.knn)
-                             .spec("RIDGE", lp.ridge)
-                             .push("pixels", pixels)
+                             .spec({{"K", lp.knn}, {"RIDGE", lp.ridge}})
+                             .push({{"pixels", pixels}})
                              .read(tensor(node.inputs[0]))
                              .read(tensor(node.inputs[1]))
                              .read(tensor(node.inputs[2]))
@@ -137,24 +121,21 @@ NodeKernels planLukssFit(const Graph& graph, const Graph::Node& node, const Plan
                              .build());
   if (!lp.knnNonAnchor) {
     k.dispatches.push_back(DispatchBuilder(vk::Shader::lukss_mean_partial, node.name)
-                               .spec("local_size_x", kLocalSize)
-                               .spec("CHUNK", kLukssMeanChunk)
-                               .push("pixels", pixels)
-                               .push("chunks", chunks)
+                               .spec({{"local_size_x", kLocalSize}, {"CHUNK", kLukssMeanChunk}})
+                               .push({{"pixels", pixels}, {"chunks", chunks}})
                                .read(scratch(0))
                                .write(scratch(1))
                                .groups(static_cast<uint32_t>(ceilDiv(chunks, kLocalSize)))
                                .build());
     k.dispatches.push_back(DispatchBuilder(vk::Shader::lukss_mean_total, node.name)
-                               .push("chunks", chunks)
+                               .push({{"chunks", chunks}})
                                .read(scratch(1))
                                .write(scratch(2))
                                .build());
   }
   k.dispatches.push_back(perPixel(vk::Shader::lukss_fit_finish, pixels, options, node.name)
-                             .spec("K", lp.knn)
-                             .spec("NON_ANCHOR_KNN", lp.knnNonAnchor)
-                             .push("pixels", pixels)
+                             .spec({{"K", lp.knn}, {"NON_ANCHOR_KNN", lp.knnNonAnchor}})
+                             .push({{"pixels", pixels}})
                              .read(scratch(0))
                              .read(scratch(lp.knnNonAnchor ? 0 : 2))
                              .read(tensor(node.inputs[2]))
@@ -169,7 +150,7 @@ NodeKernels planLukssApply(const Graph& graph, const Graph::Node& node, const Pl
   const int64_t pixels = graph.tensors()[node.output].shape.h * graph.tensors()[node.output].shape.w;
   NodeKernels k;
   k.dispatches.push_back(perPixel(vk::Shader::lukss_apply, pixels, options, node.name)
-                             .push("pixels", pixels)
+                             .push({{"pixels", pixels}})
                              .read(tensor(node.inputs[0]))
                              .read(tensor(node.inputs[1]))
                              .write(tensor(node.output))

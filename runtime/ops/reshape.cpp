@@ -32,14 +32,10 @@ NodeKernels planDepthToChannels(const Graph& graph, const Graph::Node& node, con
   NodeKernels k;
   const int64_t total = packedTexels(y);
   k.dispatches.push_back(DispatchBuilder(vk::Shader::depth_to_channels, node.name)
-                             .spec("local_size_x", kLocalSize)
-                             .push("total", total)
-                             .push("depth", y.c)
-                             .push("channels4", channels4(y))
-                             .push("plane", y.h * y.w)
+                             .push({{"total", total}, {"depth", y.c}, {"channels4", channels4(y)}, {"plane", y.h * y.w}})
                              .read(tensor(node.inputs[0]))
                              .write(tensor(node.output))
-                             .foldedGroups(ceilDiv(total, kLocalSize), *options.device)
+                             .invocations(total, kLocalSize, *options.device)
                              .build());
   return k;
 }

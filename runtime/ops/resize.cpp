@@ -14,9 +14,6 @@
 namespace cogstereo::ops {
 
 namespace {
-constexpr uint32_t kLocalSize = 128;
-constexpr uint32_t kPerInvocation = 8;
-
 // Texel (i0, i1, w0, w1) per output row, then per output column. Indices are exact in fp32
 // (checkIndexRange keeps every extent below 2^24).
 void appendTaps(std::vector<float>& table, int64_t in, int64_t out, ResizeMode mode) {
@@ -63,19 +60,12 @@ NodeKernels planResize(const Graph& graph, const Graph::Node& node, const PlanOp
       out.byteSize = static_cast<uint64_t>(count) * planeBytes;
     }
     k.dispatches.push_back(DispatchBuilder(vk::Shader::resize, node.name)
-                               .spec("local_size_x", kLocalSize)
-                               .spec("NEAREST", mode == ResizeMode::Nearest)
-                               .spec("PER_INVOCATION", kPerInvocation)
-                               .push("total", total)
-                               .push("inH", x.h)
-                               .push("inW", x.w)
-                               .push("outH", y.h)
-                               .push("outW", y.w)
-                               .push("firstPlane", first)
+                               .spec({{"NEAREST", mode == ResizeMode::Nearest}})
+                               .push({{"inH", x.h}, {"inW", x.w}, {"outH", y.h}, {"outW", y.w}, {"firstPlane", first}})
                                .read(tensor(node.inputs[0]))
                                .read(prepared(0))
                                .write(out)
-                               .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device)
+                               .texelBlocks(total, *options.device)
                                .build());
   }
   // Bilinear: 6 multiplies and 3 adds per output element; nearest is a copy.

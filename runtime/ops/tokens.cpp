@@ -10,9 +10,6 @@
 namespace cogstereo::ops {
 
 namespace {
-constexpr uint32_t kLocalSize = 128;
-constexpr uint32_t kPerInvocation = 8;
-
 NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const Shape in = graph.tensors()[node.inputs[0]].shape;
   const Shape out = graph.tensors()[node.output].shape;
@@ -28,18 +25,11 @@ NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOp
 
   NodeKernels k;
   k.dispatches.push_back(DispatchBuilder(vk::Shader::token_copy, node.name)
-                             .spec("local_size_x", kLocalSize)
-                             .spec("PER_INVOCATION", kPerInvocation)
-                             .push("total", total)
-                             .push("c4", channels4(out))
-                             .push("inPlane", in.h * in.w)
-                             .push("outPlane", out.h * out.w)
-                             .push("prefix", prefix)
-                             .push("skip", skip)
+                             .push({{"c4", channels4(out)}, {"inPlane", in.h * in.w}, {"outPlane", out.h * out.w}, {"prefix", prefix}, {"skip", skip}})
                              .read(tensor(node.inputs[0]))
                              .read(tensor(tokenId))
                              .write(tensor(node.output))
-                             .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device)
+                             .texelBlocks(total, *options.device)
                              .build());  // a copy: no FLOPs
   return k;
 }

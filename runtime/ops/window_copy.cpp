@@ -10,9 +10,6 @@
 namespace cogstereo::ops {
 
 namespace {
-constexpr uint32_t kLocalSize = 128;
-constexpr uint32_t kPerInvocation = 8;
-
 NodeKernels planWindowCopy(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   int32_t offsetY = 0, offsetX = 0;
   if (node.op == OpKind::Pad) {
@@ -31,18 +28,10 @@ NodeKernels planWindowCopy(const Graph& graph, const Graph::Node& node, const Pl
   NodeKernels k;
   const int64_t total = packedTexels(y);
   k.dispatches.push_back(DispatchBuilder(vk::Shader::window_copy, node.name)
-                             .spec("local_size_x", kLocalSize)
-                             .spec("PER_INVOCATION", kPerInvocation)
-                             .push("total", total)
-                             .push("inH", x.h)
-                             .push("inW", x.w)
-                             .push("outH", y.h)
-                             .push("outW", y.w)
-                             .push("offsetY", offsetY)
-                             .push("offsetX", offsetX)
+                             .push({{"inH", x.h}, {"inW", x.w}, {"outH", y.h}, {"outW", y.w}, {"offsetY", offsetY}, {"offsetX", offsetX}})
                              .read(tensor(node.inputs[0]))
                              .write(tensor(node.output))
-                             .foldedGroups(ceilDiv(total, kLocalSize * kPerInvocation), *options.device)
+                             .texelBlocks(total, *options.device)
                              .build());  // a copy: no FLOPs
   return k;
 }
