@@ -230,7 +230,7 @@ TEST_CASE("conv3d rejects volumes beyond 32-bit texel indices when planned") {
   auto x = g.input("x", volume(1, 8, 1024, 2048, 2048));
   g.conv3d(x, g.constant("w", HostTensor(volume(8, 8, 1, 1, 1))), std::nullopt, {}, {}, "big");
   CHECK_THROWS_WITH(cogstereo::ops::planNode(g, 0, {&dev, false}),
-                    "big: the input has 8589934592 texels; kernels index with 32 bits (at most 2^31 - 1)");
+                    "big: the input 'x' has 8589934592 texels; kernels index with 32 bits (at most 2^31 - 1)");
   Graph gt;
   auto xt = gt.input("x", volume(1, 8, 512, 1024, 1024));
   gt.convTranspose3d(xt, gt.constant("w", HostTensor(volume(8, 8, 2, 2, 2))), std::nullopt, {2, 0}, {}, "big_t");

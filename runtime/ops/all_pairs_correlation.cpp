@@ -19,8 +19,6 @@ constexpr int64_t kTileN4 = 4;
 NodeKernels planAllPairsCorrelation(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const Shape in = graph.tensors()[node.inputs[0]].shape;
   const Shape out = graph.tensors()[node.output].shape;
-  checkIndexRange(node.name, "input", packedTexels(in));
-  checkIndexRange(node.name, "output", packedTexels(out));
   const int64_t w4 = channels4(out);
   const int64_t mTiles = ceilDiv(in.w, kTileM), nTiles = ceilDiv(w4, kTileN4);
   const int64_t invocations = in.n * in.h * nTiles * mTiles;

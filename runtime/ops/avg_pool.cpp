@@ -13,8 +13,6 @@ NodeKernels planAvgPool2d(const Graph& graph, const Graph::Node& node, const Pla
   const auto& a = std::get<AvgPool2dAttrs>(node.attrs);
   const Shape x = graph.tensors()[node.inputs[0]].shape;
   const Shape y = graph.tensors()[node.output].shape;
-  checkIndexRange(node.name, "input", packedTexels(x));
-  checkIndexRange(node.name, "output", packedTexels(y));
   NodeKernels k;
   const int64_t total = packedTexels(y);
   k.dispatches.push_back(DispatchBuilder(vk::Shader::avg_pool, node.name)

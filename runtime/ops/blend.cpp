@@ -13,7 +13,6 @@ NodeKernels planBlend(const Graph& graph, const Graph::Node& node, const PlanOpt
   const Shape y = graph.tensors()[node.output].shape;
   const Shape w = graph.tensors()[node.inputs[2]].shape;
   const int64_t total = packedTexels(y);
-  checkIndexRange(node.name, "output", total);
 
   NodeKernels k;
   k.dispatches.push_back(DispatchBuilder(vk::Shader::blend, node.name)

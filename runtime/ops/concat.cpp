@@ -44,7 +44,6 @@ KernelDispatch gatherDispatch(const Graph& graph, const Graph::Node& node, const
 
 NodeKernels planConcat(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const Shape out = graph.tensors()[node.output].shape;
-  checkIndexRange(node.name, "output", packedTexels(out));
   const size_t count = node.inputs.size();
   if (count > Graph::kConcatMaxInputs)
     throw Error(ErrorKind::Unsupported, node.name + ": " + std::to_string(count) + " inputs; the kernel takes at most " +

@@ -13,7 +13,6 @@ NodeKernels planContextUpsample(const Graph& graph, const Graph::Node& node, con
   const float scale = std::get<ContextUpsampleAttrs>(node.attrs).scale;
   const Shape disp = graph.tensors()[node.inputs[0]].shape;
   const Shape y = graph.tensors()[node.output].shape;
-  checkIndexRange(node.name, "logits", packedTexels(graph.tensors()[node.inputs[1]].shape));
   NodeKernels k;
   const int64_t total = y.n * y.h * disp.w;  // cells: the f pixels of an output row under one disparity pixel
   k.dispatches.push_back(DispatchBuilder(vk::Shader::context_upsample, node.name)

@@ -202,10 +202,6 @@ Shape inferConv2dShape(const std::string& node, const Shape& x, const Shape& w, 
 
 NodeKernels planConv2d(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const ConvGeometry g = geometry(graph, node);
-  checkIndexRange(node.name, "input", packedTexels(g.x));
-  checkIndexRange(node.name, "output", packedTexels(g.y));
-  if (std::get<Conv2dAttrs>(node.attrs).hasResidual)
-    checkIndexRange(node.name, "residual", packedTexels(graph.tensors()[node.inputs.back()].shape));
   checkIndexRange(node.name, "weight", g.taps * channels4(g.x) * 4 * channels4(g.y));
   const auto& p = std::get<Conv2dAttrs>(node.attrs).params;
   NodeKernels k = useWinograd(graph, node, options) ? planWinograd(graph, node, biasOf(graph, node), options)

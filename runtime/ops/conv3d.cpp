@@ -46,8 +46,6 @@ NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOp
   const Shape w = graph.tensors()[node.inputs[1]].shape;  // {Cout, Cin, KH, KW}, d = KD
   const Shape y = graph.tensors()[node.output].shape;
   const int64_t cin4 = channels4(x), cout4 = channels4(y), taps = w.d * w.h * w.w, M = y.d * y.h * y.w;
-  checkIndexRange(node.name, "input", packedTexels(x));
-  checkIndexRange(node.name, "output", packedTexels(y));
   checkIndexRange(node.name, "weight", taps * cin4 * 4 * cout4);
 
   NodeKernels k;

@@ -52,8 +52,6 @@ NodeKernels planConvTranspose3d(const Graph& graph, const Graph::Node& node, con
   const Shape w = graph.tensors()[node.inputs[1]].shape;  // {Cin, Cout, KH, KW}, d = KD
   const Shape y = graph.tensors()[node.output].shape;
   const int64_t cin4 = channels4(x), cout4 = channels4(y), taps = w.d * w.h * w.w;
-  checkIndexRange(node.name, "input", packedTexels(x));
-  checkIndexRange(node.name, "output", packedTexels(y));
   checkIndexRange(node.name, "weight", taps * cin4 * 4 * cout4);
 
   NodeKernels k;

@@ -15,7 +15,6 @@ constexpr uint32_t kLocalSize = 64;
 
 NodeKernels planDisparityRegression(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const Shape in = graph.tensors()[node.inputs[0]].shape;
-  checkIndexRange(node.name, "logits volume", packedTexels(in));
   const int64_t pixels = in.n * in.h * in.w;
 
   NodeKernels k;

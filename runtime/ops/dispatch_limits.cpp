@@ -4,7 +4,7 @@
 
 namespace cogstereo::ops {
 
-void checkIndexRange(const std::string& node, const char* what, int64_t texels) {
+void checkIndexRange(const std::string& node, const std::string& what, int64_t texels) {
   if (texels > INT32_MAX)
     throw Error(ErrorKind::Unsupported, node + ": the " + what + " has " + std::to_string(texels) +
                                             " texels; kernels index with 32 bits (at most 2^31 - 1)");

@@ -8,7 +8,7 @@
 
 namespace cogstereo::ops {
 
-void checkIndexRange(const std::string& node, const char* what, int64_t texels);
+void checkIndexRange(const std::string& node, const std::string& what, int64_t texels);
 void checkGroups(const std::string& node, const uint32_t groups[3], const DeviceInfo& device);
 
 }  // namespace cogstereo::ops

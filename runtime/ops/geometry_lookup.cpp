@@ -19,9 +19,6 @@ NodeKernels planGeometryLookup(const Graph& graph, const Graph::Node& node, cons
   const Shape geo = graph.tensors()[node.inputs[0]].shape;
   const Shape corr = graph.tensors()[node.inputs[1]].shape;
   const Shape out = graph.tensors()[node.output].shape;
-  checkIndexRange(node.name, "geometry volume", packedTexels(geo));
-  checkIndexRange(node.name, "correlation", packedTexels(corr));
-  checkIndexRange(node.name, "output", packedTexels(out));
   const int64_t pixels = out.n * out.h * out.w;
 
   NodeKernels k;

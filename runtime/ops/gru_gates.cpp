@@ -17,7 +17,6 @@ NodeKernels planGruGate(const Graph& graph, const Graph::Node& node, const PlanO
   const int hId = node.inputs[update ? 0 : 1];
   const int qId = update ? node.inputs[2] : hId;  // the reset gate binds h in q's slot: a fixed layout
   const Shape h = graph.tensors()[hId].shape;
-  checkIndexRange(node.name, "zr", packedTexels(graph.tensors()[zrId].shape));
   NodeKernels k;
   const int64_t total = packedTexels(h);
   k.dispatches.push_back(DispatchBuilder(vk::Shader::gru_gates, node.name)

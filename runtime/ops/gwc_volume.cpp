@@ -26,8 +26,6 @@ NodeKernels planGwcVolume(const Graph& graph, const Graph::Node& node, const Pla
   const auto& attrs = std::get<GwcVolumeAttrs>(node.attrs);
   const Shape in = graph.tensors()[node.inputs[0]].shape;
   const Shape out = graph.tensors()[node.output].shape;
-  checkIndexRange(node.name, "input", packedTexels(in));
-  checkIndexRange(node.name, "output volume", packedTexels(out));
   const int64_t perGroup = in.c / attrs.groups;
   const int64_t chunks = ceilDiv(attrs.disparities, kDisparitiesPerInvocation);
   const int64_t xBlocks = ceilDiv(out.w, kXPerInvocation);

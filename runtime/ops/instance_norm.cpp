@@ -18,7 +18,6 @@ constexpr uint32_t kLocalSize = 64;
 
 NodeKernels planInstanceNorm(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const Shape s = graph.tensors()[node.output].shape;
-  checkIndexRange(node.name, "input", packedTexels(s));
   const auto& attrs = std::get<InstanceNormAttrs>(node.attrs);
 
   NodeKernels k;

@@ -15,7 +15,6 @@ constexpr uint32_t kLocalSize = 64;
 
 NodeKernels planLayerNorm(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const Shape s = graph.tensors()[node.output].shape;
-  checkIndexRange(node.name, "input", packedTexels(s));
   const int64_t positions = s.n * s.h * s.w;
 
   NodeKernels k;

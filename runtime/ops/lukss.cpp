@@ -52,7 +52,6 @@ NodeKernels planLukssAnchors(const Graph& graph, const Graph::Node& node, const 
   const LukssParams& lp = std::get<LukssAnchorsAttrs>(node.attrs).params;
   const Shape u = graph.tensors()[node.inputs[0]].shape;
   const int64_t pixels = u.h * u.w;
-  checkIndexRange(node.name, "anchor graph", packedTexels(graph.tensors()[node.output].shape));
   const int64_t chunks = ceilDiv(pixels, kSelectChunk);
   const int64_t rank = lukssQuantileRank(pixels, lp.theta);
 
@@ -106,7 +105,6 @@ NodeKernels planLukssFit(const Graph& graph, const Graph::Node& node, const Plan
   const LukssParams& lp = std::get<LukssFitAttrs>(node.attrs).params;
   const Shape x = graph.tensors()[node.inputs[0]].shape;
   const int64_t pixels = x.h * x.w;
-  checkIndexRange(node.name, "anchor graph", packedTexels(graph.tensors()[node.inputs[2]].shape));
   const int64_t chunks = ceilDiv(pixels, kLukssMeanChunk);
 
   NodeKernels k;

@@ -2,6 +2,8 @@
 #include <iterator>
 
 #include "cogstereo/error.hpp"
+#include "ops/dispatch_limits.hpp"
+#include "ops/layout.hpp"
 #include "ops/op_table.hpp"
 #include "ops/reference.hpp"
 
@@ -21,6 +23,12 @@ static_assert(std::size(kPlanners) == kOpCount && std::size(kReferences) == kOpC
 
 NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
   const Graph::Node& n = graph.nodes()[node];
+  // Shaders index texels with 32-bit ints, so every tensor a kernel reads or writes must fit.
+  for (int id : n.inputs) {
+    const auto& t = graph.tensors()[id];
+    if (t.kind != TensorKind::Constant) checkIndexRange(n.name, "input '" + t.name + "'", packedTexels(t.shape));
+  }
+  checkIndexRange(n.name, "output", packedTexels(graph.tensors()[n.output].shape));
   return kPlanners[static_cast<size_t>(n.op)](graph, n, options);
 }
 

@@ -25,10 +25,7 @@ NodeKernels planReshape(const Graph&, const Graph::Node& node, const PlanOptions
 }
 
 NodeKernels planDepthToChannels(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
-  const Shape x = graph.tensors()[node.inputs[0]].shape;
   const Shape y = graph.tensors()[node.output].shape;
-  checkIndexRange(node.name, "input", packedTexels(x));
-  checkIndexRange(node.name, "output", packedTexels(y));
   NodeKernels k;
   const int64_t total = packedTexels(y);
   k.dispatches.push_back(DispatchBuilder(vk::Shader::depth_to_channels, node.name)

@@ -15,7 +15,7 @@ namespace cogstereo::ops {
 
 namespace {
 // Texel (i0, i1, w0, w1) per output row, then per output column. Indices are exact in fp32
-// (checkIndexRange keeps every extent below 2^24).
+// (planResize keeps every extent below 2^24).
 void appendTaps(std::vector<float>& table, int64_t in, int64_t out, ResizeMode mode) {
   for (const ResizeTap& t : resizeTaps(in, out, mode))
     table.insert(table.end(), {static_cast<float>(t.i0), static_cast<float>(t.i1), t.w0, t.w1});
@@ -26,8 +26,6 @@ NodeKernels planResize(const Graph& graph, const Graph::Node& node, const PlanOp
   const ResizeMode mode = std::get<ResizeAttrs>(node.attrs).mode;
   const Shape x = graph.tensors()[node.inputs[0]].shape;
   const Shape y = graph.tensors()[node.output].shape;
-  checkIndexRange(node.name, "input", packedTexels(x));
-  checkIndexRange(node.name, "output", packedTexels(y));
   for (int64_t extent : {x.h, x.w, y.h, y.w})
     if (extent >= (int64_t{1} << 24))
       throw Error(ErrorKind::Unsupported, node.name + ": extent " + std::to_string(extent) +

@@ -13,8 +13,6 @@ namespace {
 NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
   const Shape in = graph.tensors()[node.inputs[0]].shape;
   const Shape out = graph.tensors()[node.output].shape;
-  checkIndexRange(node.name, "input", packedTexels(in));
-  checkIndexRange(node.name, "output", packedTexels(out));
   const bool prepend = node.op == OpKind::PrependToken;
   const int prefix = prepend ? 1 : 0;
   const int skip = prepend ? 0 : std::get<TokensToImageAttrs>(node.attrs).skip;

@@ -23,8 +23,6 @@ NodeKernels planWindowCopy(const Graph& graph, const Graph::Node& node, const Pl
   }
   const Shape x = graph.tensors()[node.inputs[0]].shape;
   const Shape y = graph.tensors()[node.output].shape;
-  checkIndexRange(node.name, "input", packedTexels(x));
-  checkIndexRange(node.name, "output", packedTexels(y));
   NodeKernels k;
   const int64_t total = packedTexels(y);
   k.dispatches.push_back(DispatchBuilder(vk::Shader::window_copy, node.name)
