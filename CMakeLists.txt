@@ -52,6 +52,7 @@ add_library(cogstereo
   runtime/eval/ground_truth.cpp
   runtime/eval/report.cpp
   runtime/eval/sgbm.cpp
+  runtime/models/cubic_resize.cpp
   runtime/models/dav2_host.cpp
   runtime/models/dav2.cpp
   runtime/models/config_fields.cpp

@@ -1,10 +1,10 @@
 #include "models/dav2_host.hpp"
 
-#include <opencv2/imgproc.hpp>
-
+#include <algorithm>
 #include <cmath>
 
 #include "cogstereo/error.hpp"
+#include "models/cubic_resize.hpp"
 
 namespace cogstereo::models {
 
@@ -42,18 +42,16 @@ HostTensor dav2Preprocess(const Image8& image, int64_t inputSize) {
     throw Error(ErrorKind::InvalidArgument,
                 "input size " + std::to_string(inputSize) + " must be a positive multiple of 14 (the patch size)");
   const auto [nh, nw] = dav2NetworkSize(image.height, image.width, inputSize);
-  cv::Mat rgb(image.height, image.width, CV_64FC3);
-  for (int y = 0; y < image.height; ++y)
-    for (int x = 0; x < image.width; ++x)
-      for (int c = 0; c < 3; ++c)  // BGR -> RGB, then / 255 (a division, as NumPy does it)
-        rgb.ptr<double>(y)[x * 3 + c] = image.bgr[(static_cast<size_t>(y) * image.width + x) * 3 + (2 - c)] / 255.0;
-  cv::Mat resized;
-  cv::resize(rgb, resized, cv::Size(static_cast<int>(nw), static_cast<int>(nh)), 0, 0, cv::INTER_CUBIC);
+  ImageF64 rgb{image.height, image.width, 3, std::vector<double>(image.bgr.size())};
+  for (size_t i = 0; i < image.bgr.size(); i += 3)
+    for (size_t c = 0; c < 3; ++c)  // BGR -> RGB, then / 255 (a division, as NumPy does it)
+      rgb.values[i + c] = image.bgr[i + 2 - c] / 255.0;
+  const ImageF64 resized = resizeCubic(rgb, static_cast<int>(nh), static_cast<int>(nw));
   HostTensor out(Shape{1, 3, nh, nw});
   for (int64_t y = 0; y < nh; ++y)
     for (int64_t x = 0; x < nw; ++x)
       for (int c = 0; c < 3; ++c)
-        out.at(0, c, y, x) = static_cast<float>((resized.ptr<double>(static_cast<int>(y))[x * 3 + c] - kMean[c]) / kStd[c]);
+        out.at(0, c, y, x) = static_cast<float>((resized.values[static_cast<size_t>((y * nw + x) * 3 + c)] - kMean[c]) / kStd[c]);
   return out;
 }
 

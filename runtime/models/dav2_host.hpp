@@ -13,8 +13,9 @@ namespace cogstereo::models {
 // Upstream's keep-aspect "lower_bound" resize: both sides >= inputSize, multiples of 14.
 std::pair<int64_t, int64_t> dav2NetworkSize(int64_t h, int64_t w, int64_t inputSize);
 
-// BGR 8-bit image -> {1, 3, H', W'} float32 exactly as upstream: RGB / 255 in float64, OpenCV
-// cubic resize on the float64 image (no clamp), ImageNet normalisation in float64.
+// BGR 8-bit image -> {1, 3, H', W'} float32 exactly as upstream: RGB / 255 in float64, OpenCV's
+// cubic resize on the float64 image (no clamp; ours, models/cubic_resize.hpp), ImageNet
+// normalisation in float64.
 HostTensor dav2Preprocess(const Image8& image, int64_t inputSize);
 
 // DINOv2's table for a gridH x gridW patch grid from the pretrained G x G table
