@@ -44,14 +44,8 @@ add_library(cogstereo
   runtime/weights/seeded_weights.cpp
   runtime/io/image_io.cpp
   runtime/io/pfm.cpp
-  runtime/io/kitti_png.cpp
   runtime/io/calib.cpp
   runtime/io/point_cloud.cpp
-  runtime/eval/metrics.cpp
-  runtime/eval/datasets.cpp
-  runtime/eval/ground_truth.cpp
-  runtime/eval/report.cpp
-  runtime/eval/sgbm.cpp
   runtime/models/cubic_resize.cpp
   runtime/models/dav2_host.cpp
   runtime/models/dav2.cpp
@@ -72,6 +66,22 @@ target_link_libraries(cogstereo PUBLIC Vulkan::Vulkan PRIVATE cogstereo_shaders 
 target_compile_options(cogstereo PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
 target_compile_definitions(cogstereo PRIVATE COGSTEREO_VERSION="${PROJECT_VERSION}")
 
+# cogstereo_tools: what the command line, tests and benchmark scripts add on top, with OpenCV.
+# Evaluation (metrics, benchmark layouts, ground truth, reports), OpenCV's StereoSGBM baseline,
+# and the PNG outputs (KITTI 16-bit disparity, colour-mapped maps) written by OpenCV's encoder.
+add_library(cogstereo_tools
+  runtime/eval/metrics.cpp
+  runtime/eval/datasets.cpp
+  runtime/eval/ground_truth.cpp
+  runtime/eval/report.cpp
+  runtime/eval/sgbm.cpp
+  runtime/disparity_png/kitti_png.cpp
+  runtime/disparity_png/color_png.cpp
+)
+target_link_libraries(cogstereo_tools PUBLIC cogstereo PRIVATE ${OpenCV_LIBS})
+target_compile_options(cogstereo_tools PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
+
+# The cogstereo command: the core library and the tools.
 add_executable(cogstereo_cli
   runtime/cli/main.cpp
   runtime/cli/args.cpp
@@ -89,7 +99,7 @@ set_target_properties(cogstereo_cli PROPERTIES OUTPUT_NAME cogstereo)
 target_compile_definitions(cogstereo_cli PRIVATE
   COGSTEREO_SAMPLE_DIR="${CMAKE_BINARY_DIR}/samples/motorcycle"
   COGSTEREO_BUNDLED_WEIGHTS="${CMAKE_SOURCE_DIR}/weights/bundled/cogstereo-demo.safetensors")
-target_link_libraries(cogstereo_cli PRIVATE cogstereo)
+target_link_libraries(cogstereo_cli PRIVATE cogstereo cogstereo_tools)
 target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
 target_compile_options(cogstereo_cli PRIVATE ${COGSTEREO_WARNINGS})
 

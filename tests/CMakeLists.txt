@@ -10,7 +10,7 @@ add_executable(cogstereo_tests
   ${CMAKE_SOURCE_DIR}/runtime/cli/progress_bar.cpp
 )
 # OpenCV writes the test images (PNG at 8 and 16 bit, JPEG, masks) that the readers take.
-target_link_libraries(cogstereo_tests PRIVATE cogstereo doctest::doctest ${OpenCV_LIBS})
+target_link_libraries(cogstereo_tests PRIVATE cogstereo cogstereo_tools doctest::doctest ${OpenCV_LIBS})
 target_include_directories(cogstereo_tests PRIVATE ${CMAKE_SOURCE_DIR}/runtime)
 # The references in the tests must round like lavapipe: no fused multiply-add.
 target_compile_options(cogstereo_tests PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})

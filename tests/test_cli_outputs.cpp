@@ -10,6 +10,7 @@
 
 #include "cli_util.hpp"
 #include "cogstereo/cogstereo_net.hpp"
+#include "cogstereo/disparity_png.hpp"
 #include "cogstereo/eval.hpp"
 #include "cogstereo/igev.hpp"
 #include "cogstereo/io.hpp"

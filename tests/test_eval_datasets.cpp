@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "cogstereo/disparity_png.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/eval.hpp"
 #include "cogstereo/io.hpp"

@@ -12,6 +12,7 @@
 #include <functional>
 #include <limits>
 
+#include "cogstereo/disparity_png.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/io.hpp"
 #include "test_util.hpp"

@@ -1,6 +1,7 @@
 #pragma once
 // Stereo evaluation: the usual disparity error metrics, and readers for the ground truth and
-// directory layouts of Middlebury (MiddEval3), KITTI 2012 / 2015 and ETH3D two-view.
+// directory layouts of Middlebury (MiddEval3), KITTI 2012 / 2015 and ETH3D two-view. Part of
+// cogstereo_tools (with OpenCV's StereoSGBM baseline), not of the core library.
 #include <cstdint>
 #include <optional>
 #include <string>

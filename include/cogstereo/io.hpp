@@ -1,5 +1,6 @@
 #pragma once
-// Image, disparity, calibration and point-cloud files: what the command line reads and writes.
+// Image, disparity, calibration and point-cloud files, in the core library. PNG outputs (KITTI
+// disparity, colour-mapped maps) are in cogstereo_tools (disparity_png.hpp).
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -24,16 +25,6 @@ Image8 readImage8(const std::string& path);
 // map: {1, 1, H, W}. readPfm rejects colour ("PF") files: a disparity map has one channel.
 void writePfm(const std::string& path, const HostTensor& map);
 HostTensor readPfm(const std::string& path);
-
-// A colour-mapped PNG of a map, scaled from its minimum (dark) to its maximum (bright); NaN
-// and infinite values do not stretch the range.
-void writeColorPng(const std::string& path, const HostTensor& map);
-
-// KITTI's disparity PNG: 16-bit grey, round(disparity * 256) clamped to 65535, and 0 for an
-// invalid pixel (non-finite, or a disparity that rounds to 0 or below). The reader returns
-// {1, 1, H, W} disparities with +inf where the file holds 0 (Middlebury's "no ground truth").
-void writeKittiPng(const std::string& path, const HostTensor& disparity);
-HostTensor readKittiPng(const std::string& path);
 
 // A rectified stereo camera: focal length and principal point in pixels, baseline in any unit
 // (the point cloud's unit: Middlebury mm, KITTI m), and the x difference of the two principal

@@ -9,6 +9,7 @@
 #include "cli/commands.hpp"
 #include "cli/progress_bar.hpp"
 #include "cogstereo/cogstereo_net.hpp"
+#include "cogstereo/disparity_png.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/eval.hpp"
 #include "cogstereo/io.hpp"

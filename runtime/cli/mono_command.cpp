@@ -4,6 +4,7 @@
 
 #include "cli/commands.hpp"
 #include "cogstereo/dav2.hpp"
+#include "cogstereo/disparity_png.hpp"
 #include "cogstereo/io.hpp"
 
 namespace cogstereo::cli {

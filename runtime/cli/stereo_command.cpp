@@ -8,6 +8,7 @@
 #include "cli/progress_bar.hpp"
 #include "cli/run_timings.hpp"
 #include "cli/stereo_model.hpp"
+#include "cogstereo/disparity_png.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/igev.hpp"
 #include "cogstereo/io.hpp"

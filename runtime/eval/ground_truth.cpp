@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "cogstereo/disparity_png.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/eval.hpp"
 #include "cogstereo/io.hpp"

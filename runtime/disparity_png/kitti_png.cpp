@@ -1,11 +1,12 @@
-// KITTI's 16-bit disparity PNGs: disparity * 256, 0 = no value.
+// KITTI's 16-bit disparity PNGs: disparity * 256, 0 = no value. Through OpenCV
+// (cogstereo_tools), whose PNG encoder keeps the CLI's --kitti files as they were.
 #include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <limits>
 
+#include "cogstereo/disparity_png.hpp"
 #include "cogstereo/error.hpp"
-#include "cogstereo/io.hpp"
 
 namespace cogstereo {
 
