@@ -11,10 +11,12 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(COGSTEREO_BUILD_TESTS "Build the doctest suite" ON)
 option(COGSTEREO_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(COGSTEREO_BUILD_TOOLS "Build cogstereo_tools (needs OpenCV) and the cogstereo command" ON)
 
 find_package(Vulkan REQUIRED)
 find_package(Threads REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+# stb_image (header only; Debian's libstb-dev puts it in /usr/include/stb).
+find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 
 include(cmake/Shaders.cmake)
 cogstereo_probe_shader_features()
@@ -25,6 +27,11 @@ include(cmake/CompilerFlags.cmake)
 # Each op's files (runtime/ops/<op>.cpp, <op>_ref.cpp): adding an op edits no build file.
 file(GLOB op_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/ops/*.cpp)
 
+# cogstereo, the core library: what an application links to run a network. Vulkan context,
+# graph, ops, weights, models, and image files (PNG, JPEG, BMP through stb_image; PGM/PPM, PFM,
+# calibration and PLY through our own code). It needs no OpenCV: its targets get no OpenCV
+# include path or library, so an OpenCV include or call here fails to build, and graph_digest
+# (tests/) links this library alone.
 add_library(cogstereo
   runtime/vk/context.cpp
   runtime/vk/device_info.cpp
@@ -43,6 +50,10 @@ add_library(cogstereo
   runtime/weights/safetensors_writer.cpp
   runtime/weights/seeded_weights.cpp
   runtime/io/image_io.cpp
+  runtime/io/bgr8_samples.cpp
+  runtime/io/stb_decode.cpp
+  runtime/io/stb_image_impl.cpp
+  runtime/io/pnm.cpp
   runtime/io/pfm.cpp
   runtime/io/calib.cpp
   runtime/io/point_cloud.cpp
@@ -62,51 +73,59 @@ add_library(cogstereo
 target_include_directories(cogstereo
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
-target_link_libraries(cogstereo PUBLIC Vulkan::Vulkan PRIVATE cogstereo_shaders Threads::Threads ${OpenCV_LIBS})
+target_include_directories(cogstereo PRIVATE ${STB_INCLUDE_DIR})
+target_link_libraries(cogstereo PUBLIC Vulkan::Vulkan PRIVATE cogstereo_shaders Threads::Threads)
 target_compile_options(cogstereo PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
 target_compile_definitions(cogstereo PRIVATE COGSTEREO_VERSION="${PROJECT_VERSION}")
 
-# cogstereo_tools: what the command line, tests and benchmark scripts add on top, with OpenCV.
-# Evaluation (metrics, benchmark layouts, ground truth, reports), OpenCV's StereoSGBM baseline,
-# and the PNG outputs (KITTI 16-bit disparity, colour-mapped maps) written by OpenCV's encoder.
-add_library(cogstereo_tools
-  runtime/eval/metrics.cpp
-  runtime/eval/datasets.cpp
-  runtime/eval/ground_truth.cpp
-  runtime/eval/report.cpp
-  runtime/eval/sgbm.cpp
-  runtime/disparity_png/kitti_png.cpp
-  runtime/disparity_png/color_png.cpp
-)
-target_link_libraries(cogstereo_tools PUBLIC cogstereo PRIVATE ${OpenCV_LIBS})
-target_compile_options(cogstereo_tools PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
+if(COGSTEREO_BUILD_TOOLS)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 
-# The cogstereo command: the core library and the tools.
-add_executable(cogstereo_cli
-  runtime/cli/main.cpp
-  runtime/cli/args.cpp
-  runtime/cli/devices_command.cpp
-  runtime/cli/graph_demo_command.cpp
-  runtime/cli/mono_command.cpp
-  runtime/cli/stereo_command.cpp
-  runtime/cli/stereo_model.cpp
-  runtime/cli/progress_bar.cpp
-  runtime/cli/run_timings.cpp
-  runtime/cli/eval_command.cpp
-  runtime/cli/demo_command.cpp)
-set_target_properties(cogstereo_cli PROPERTIES OUTPUT_NAME cogstereo)
-# The demo's defaults: the sample pair scripts/demo.sh lays out, and the bundled weights.
-target_compile_definitions(cogstereo_cli PRIVATE
-  COGSTEREO_SAMPLE_DIR="${CMAKE_BINARY_DIR}/samples/motorcycle"
-  COGSTEREO_BUNDLED_WEIGHTS="${CMAKE_SOURCE_DIR}/weights/bundled/cogstereo-demo.safetensors")
-target_link_libraries(cogstereo_cli PRIVATE cogstereo cogstereo_tools)
-target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
-target_compile_options(cogstereo_cli PRIVATE ${COGSTEREO_WARNINGS})
+  # cogstereo_tools: what the command line, tests and benchmark scripts add on top, with OpenCV.
+  # Evaluation (metrics, benchmark layouts, ground truth, reports), OpenCV's StereoSGBM baseline,
+  # and the PNG outputs (KITTI 16-bit disparity, colour-mapped maps) written by OpenCV's encoder.
+  add_library(cogstereo_tools
+    runtime/eval/metrics.cpp
+    runtime/eval/datasets.cpp
+    runtime/eval/ground_truth.cpp
+    runtime/eval/report.cpp
+    runtime/eval/sgbm.cpp
+    runtime/disparity_png/kitti_png.cpp
+    runtime/disparity_png/color_png.cpp
+  )
+  target_link_libraries(cogstereo_tools PUBLIC cogstereo PRIVATE ${OpenCV_LIBS})
+  target_compile_options(cogstereo_tools PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
+
+  # The cogstereo command: the core library and the tools.
+  add_executable(cogstereo_cli
+    runtime/cli/main.cpp
+    runtime/cli/args.cpp
+    runtime/cli/devices_command.cpp
+    runtime/cli/graph_demo_command.cpp
+    runtime/cli/mono_command.cpp
+    runtime/cli/stereo_command.cpp
+    runtime/cli/stereo_model.cpp
+    runtime/cli/progress_bar.cpp
+    runtime/cli/run_timings.cpp
+    runtime/cli/eval_command.cpp
+    runtime/cli/demo_command.cpp)
+  set_target_properties(cogstereo_cli PROPERTIES OUTPUT_NAME cogstereo)
+  # The demo's defaults: the sample pair scripts/demo.sh lays out, and the bundled weights.
+  target_compile_definitions(cogstereo_cli PRIVATE
+    COGSTEREO_SAMPLE_DIR="${CMAKE_BINARY_DIR}/samples/motorcycle"
+    COGSTEREO_BUNDLED_WEIGHTS="${CMAKE_SOURCE_DIR}/weights/bundled/cogstereo-demo.safetensors")
+  target_link_libraries(cogstereo_cli PRIVATE cogstereo cogstereo_tools)
+  target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
+  target_compile_options(cogstereo_cli PRIVATE ${COGSTEREO_WARNINGS})
+endif()
 
 if(COGSTEREO_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 if(COGSTEREO_BUILD_TESTS)
+  if(NOT COGSTEREO_BUILD_TOOLS)
+    message(FATAL_ERROR "the tests need cogstereo_tools and OpenCV: COGSTEREO_BUILD_TESTS=ON needs COGSTEREO_BUILD_TOOLS=ON")
+  endif()
   enable_testing()
   add_subdirectory(tests)
 endif()

@@ -9,13 +9,15 @@ add_executable(cogstereo_tests
   # The command's progress bar is not in the library; its test compiles it in.
   ${CMAKE_SOURCE_DIR}/runtime/cli/progress_bar.cpp
 )
-# OpenCV writes the test images (PNG at 8 and 16 bit, JPEG, masks) that the readers take.
+# OpenCV writes the test images (PNG at 8 and 16 bit, JPEG, masks) that the readers take, and is
+# what the core library's own image readers and cubic resize are compared with.
 target_link_libraries(cogstereo_tests PRIVATE cogstereo cogstereo_tools doctest::doctest ${OpenCV_LIBS})
 target_include_directories(cogstereo_tests PRIVATE ${CMAKE_SOURCE_DIR}/runtime)
 # The references in the tests must round like lavapipe: no fused multiply-add.
 target_compile_options(cogstereo_tests PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
 
-# Runs a fixed graph and writes its output bits, for the LP_NUM_THREADS comparison.
+# Runs a fixed graph and writes its output bits, for the LP_NUM_THREADS comparison. It links the
+# core library alone, so it also shows that the core needs no OpenCV.
 add_executable(graph_digest tools/graph_digest.cpp)
 target_link_libraries(graph_digest PRIVATE cogstereo)
 target_compile_definitions(cogstereo_tests PRIVATE GRAPH_DIGEST_PATH="$<TARGET_FILE:graph_digest>"

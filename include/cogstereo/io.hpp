@@ -1,6 +1,6 @@
 #pragma once
-// Image, disparity, calibration and point-cloud files, in the core library. PNG outputs (KITTI
-// disparity, colour-mapped maps) are in cogstereo_tools (disparity_png.hpp).
+// Image, disparity, calibration and point-cloud files, in the core library: no OpenCV. PNG
+// outputs (KITTI disparity, colour-mapped maps) are in cogstereo_tools (disparity_png.hpp).
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -13,8 +13,11 @@ namespace cogstereo {
 // An 8-bit image as H x W x 3 bytes, BGR order (OpenCV's), whatever the file held, because the
 // networks expect 8-bit ranges: 16-bit images are scaled to 0..255, grey and alpha images become
 // 3 channels, a PFM image (Pf grey or PF colour) is read as float, clamped to 0..255 and rounded.
-// PNG, JPEG, PPM/PGM, PFM, BMP, TIFF. Throws Error(Io) naming the file when it is missing,
-// empty, a directory or not an image, Error(Unsupported) for other pixel depths.
+// PNG, JPEG, BMP (uncompressed, not 16-bit) through stb_image, binary PGM/PPM and PFM through
+// our own readers; lossless files give exactly the pixels OpenCV's imread gave, JPEG may differ
+// by a few levels (README, Images). Throws Error(Io) naming the file when it is missing, empty, a
+// directory, not an image or damaged, Error(Unsupported) naming the format for TIFF, plain-text
+// PGM/PPM, PBM, PAM, RLE-compressed and 16-bit BMP.
 struct Image8 {
   int height = 0, width = 0;
   std::vector<unsigned char> bgr;

@@ -11,7 +11,7 @@ namespace cogstereo::cli {
 
 int monoCommand(int argc, char** argv) {
   Args args("mono", "Relative inverse depth (larger = nearer) from one image with Depth-Anything-V2 ViT-S/B/L.");
-  args.option("image", "IMG", "the input image (PNG, JPEG, PPM/PGM, PFM; 8 or 16 bit, grey or colour)", true)
+  args.option("image", "IMG", "the input image (PNG, JPEG, BMP, PGM/PPM, PFM; 8 or 16 bit, grey or colour)", true)
       .option("weights", "W.safetensors", "a converted dav2-vits/vitb/vitl file (weights/convert.py)", true)
       .option("out", "depth.pfm", "write the depth map as PFM", true)
       .option("png", "depth.png", "also write a colour-mapped PNG")

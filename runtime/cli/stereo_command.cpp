@@ -37,7 +37,7 @@ StereoCamera cameraFromArgs(const Args& args) {
 
 int stereoCommand(int argc, char** argv) {
   Args args("stereo", "Disparity (full-resolution pixels) of the left image of a rectified stereo pair.");
-  args.option("left", "L", "the left image (PNG, JPEG, PPM/PGM, PFM; 8 or 16 bit, grey or colour)", true)
+  args.option("left", "L", "the left image (PNG, JPEG, BMP, PGM/PPM, PFM; 8 or 16 bit, grey or colour)", true)
       .option("right", "R", "the right image, the same size as the left", true)
       .option("out", "disp.pfm", "write the disparity as PFM (Middlebury)")
       .option("png", "disp.png", "also write a colour-mapped PNG (of the uncertainty too, beside its PFM)")
