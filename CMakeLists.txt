@@ -32,6 +32,7 @@ add_library(cogstereo
   runtime/vk/pipeline.cpp
   runtime/vk/pipeline_cache.cpp
   runtime/vk/recorder.cpp
+  runtime/vk/handles.cpp
   runtime/graph/tensor.cpp
   runtime/graph/graph.cpp
   runtime/graph/memory_plan.cpp

@@ -14,6 +14,7 @@
 #include "vk/allocator.hpp"
 #include "vk/check.hpp"
 #include "vk/context_impl.hpp"
+#include "vk/handles.hpp"
 #include "vk/pipeline.hpp"
 #include "vk/recorder.hpp"
 
@@ -52,6 +53,8 @@ struct Step {
 };
 }  // namespace
 
+// Members that own Vulkan objects are declared in dependency order (vk/handles.hpp), so they
+// are destroyed in the reverse: command buffers, pools, views, then memory.
 struct Executor::Impl {
   Context::Impl& ctx;
   std::vector<Graph::TensorInfo> tensors;
@@ -61,49 +64,35 @@ struct Executor::Impl {
   bool poison = false;
 
   MemoryPlan plan;
-  std::vector<vk::Allocation> arenas;
-  vk::Allocation weights, staging;
+  std::vector<vk::OwnedAllocation> arenas;
+  vk::OwnedAllocation weights, staging;
   uint64_t weightBytes = 0;
   std::vector<vk::BufferRange> tensorRange;  // per graph tensor; empty size when unused
   std::vector<std::vector<vk::BufferRange>> scratchRange;  // per node, per scratch index
   std::vector<IoSlot> inputs, outputs;
 
-  std::vector<VkBufferView> views;
-  VkDescriptorPool pool = VK_NULL_HANDLE;
-  VkCommandPool commandPool = VK_NULL_HANDLE;  // per executor: executors may record on different threads
+  std::vector<vk::BufferView> views;
+  vk::DescriptorPool pool;  // declared after the views: its sets name them
   std::vector<Step> steps;
   std::set<const vk::Pipeline*> pipelines;
+  vk::QueryPool queries;
+  vk::CommandPool commandPool;  // per executor: executors may record on different threads
   // One command buffer per segment between the graph's marks (one when it has none).
-  std::vector<VkCommandBuffer> cmds;
+  vk::CommandBuffers cmds;
   std::vector<size_t> segmentEnd;  // node count at the end of each segment
   std::vector<std::string> segmentLabel;
-  VkQueryPool queries = VK_NULL_HANDLE;
   std::vector<NodeTiming> timings;
 
   explicit Impl(Context::Impl& c) : ctx(c) {}
-  ~Impl();
 
   void compile(const Graph& graph, const CompileOptions& options);
   void checkBinding(const Step& step, const std::string& what, uint64_t bytes, vk::BindingType type) const;
   void planActivations(const CompileOptions& options, const std::vector<ops::NodeKernels>& kernels);
   void uploadWeights(const std::vector<std::vector<float>>& blobs, const std::vector<VkDeviceSize>& offsets);
-  VkBufferView texelView(const vk::BufferRange& r);
   void warmUp();
   void record();
   std::map<std::string, HostTensor> run(const std::map<std::string, HostTensor>& given, const ProgressFn& progress);
 };
-
-Executor::Impl::~Impl() {
-  VkDevice dev = ctx.device;
-  if (!cmds.empty()) vkFreeCommandBuffers(dev, commandPool, static_cast<uint32_t>(cmds.size()), cmds.data());
-  if (commandPool) vkDestroyCommandPool(dev, commandPool, nullptr);
-  if (queries) vkDestroyQueryPool(dev, queries, nullptr);
-  if (pool) vkDestroyDescriptorPool(dev, pool, nullptr);
-  for (VkBufferView v : views) vkDestroyBufferView(dev, v, nullptr);
-  for (auto& a : arenas) ctx.allocator->free(a);
-  ctx.allocator->free(weights);
-  ctx.allocator->free(staging);
-}
 
 void Executor::Impl::checkBinding(const Step& step, const std::string& what, uint64_t bytes, vk::BindingType type) const {
   const DeviceInfo& dev = ctx.info;
@@ -145,78 +134,51 @@ void Executor::Impl::planActivations(const CompileOptions& options, const std::v
   if (!maxArena) maxArena = 1ull << 30;
   plan = graph::planMemory(requests, ctx.allocator->alignment(), maxArena);
   for (size_t a = 0; a < plan.arenaBytes.size(); ++a)
-    arenas.push_back(ctx.allocator->allocate(plan.arenaBytes[a], vk::MemoryUsage::Device,
-                                             "activation arena " + std::to_string(a) + " (" + mib(plan.arenaBytes[a]) + ")"));
+    arenas.emplace_back(*ctx.allocator, plan.arenaBytes[a], vk::MemoryUsage::Device,
+                        "activation arena " + std::to_string(a) + " (" + mib(plan.arenaBytes[a]) + ")");
   scratchRange.assign(nodes.size(), {});
   for (const auto& s : plan.slots) {  // in request order: a node's scratch comes in index order
-    const VkDeviceSize offset = arenas[s.arena].offset + s.offset;
+    const vk::Allocation& arena = *arenas[s.arena];
+    const VkDeviceSize offset = arena.offset + s.offset;
     if (s.tensor >= 0) {
-      tensorRange[s.tensor] = {arenas[s.arena].buffer, offset, static_cast<VkDeviceSize>(ops::packedBytes(tensors[s.tensor].shape))};
+      tensorRange[s.tensor] = {arena.buffer, offset, static_cast<VkDeviceSize>(ops::packedBytes(tensors[s.tensor].shape))};
     } else {
       std::vector<vk::BufferRange>& node = scratchRange[s.scratchNode];
-      node.push_back({arenas[s.arena].buffer, offset, kernels[s.scratchNode].scratchBytes[node.size()]});
+      node.push_back({arena.buffer, offset, kernels[s.scratchNode].scratchBytes[node.size()]});
     }
   }
 }
 
 void Executor::Impl::uploadWeights(const std::vector<std::vector<float>>& blobs, const std::vector<VkDeviceSize>& offsets) {
   if (blobs.empty()) return;
-  if (weights.mapped) {  // host-visible device memory (lavapipe, UMA, resizable BAR): write in place
+  if (weights->mapped) {  // host-visible device memory (lavapipe, UMA, resizable BAR): write in place
     for (size_t i = 0; i < blobs.size(); ++i)
-      std::memcpy(static_cast<char*>(weights.mapped) + offsets[i], blobs[i].data(), blobs[i].size() * sizeof(float));
+      std::memcpy(static_cast<char*>(weights->mapped) + offsets[i], blobs[i].data(), blobs[i].size() * sizeof(float));
     return;
   }
   // Discrete GPUs: through a bounded staging block, so large models do not double host-visible memory.
   constexpr VkDeviceSize kChunk = 64ull << 20;
-  vk::Allocation chunk = ctx.allocator->allocate(kChunk, vk::MemoryUsage::Staging, "weight upload staging");
-  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = commandPool;
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  VkCommandBuffer upload = VK_NULL_HANDLE;
-  VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &upload));
-  try {
-    for (size_t i = 0; i < blobs.size(); ++i) {
-      const char* src = reinterpret_cast<const char*>(blobs[i].data());
-      const VkDeviceSize total = blobs[i].size() * sizeof(float);
-      for (VkDeviceSize done = 0; done < total; done += kChunk) {
-        const VkDeviceSize n = std::min(kChunk, total - done);
-        std::memcpy(chunk.mapped, src + done, n);
-        vk::Recorder rec(upload);
-        rec.begin();
-        rec.copy({chunk.buffer, chunk.offset, n}, {weights.buffer, weights.offset + offsets[i] + done, n});
-        rec.end();
-        ctx.submitAndWait(upload);
-      }
+  const vk::OwnedAllocation chunk(*ctx.allocator, kChunk, vk::MemoryUsage::Staging, "weight upload staging");
+  const vk::CommandBuffers upload(ctx.device, commandPool.get(), 1);
+  for (size_t i = 0; i < blobs.size(); ++i) {
+    const char* src = reinterpret_cast<const char*>(blobs[i].data());
+    const VkDeviceSize total = blobs[i].size() * sizeof(float);
+    for (VkDeviceSize done = 0; done < total; done += kChunk) {
+      const VkDeviceSize n = std::min(kChunk, total - done);
+      std::memcpy(chunk->mapped, src + done, n);
+      vk::Recorder rec(upload[0]);
+      rec.begin();
+      rec.copy({chunk->buffer, chunk->offset, n}, {weights->buffer, weights->offset + offsets[i] + done, n});
+      rec.end();
+      ctx.submitAndWait(upload[0]);
     }
-  } catch (...) {
-    vkFreeCommandBuffers(ctx.device, commandPool, 1, &upload);
-    ctx.allocator->free(chunk);
-    throw;
   }
-  vkFreeCommandBuffers(ctx.device, commandPool, 1, &upload);
-  ctx.allocator->free(chunk);
-}
-
-VkBufferView Executor::Impl::texelView(const vk::BufferRange& r) {
-  VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
-  ci.buffer = r.buffer;
-  ci.format = VK_FORMAT_R32G32B32A32_SFLOAT;
-  ci.offset = r.offset;
-  ci.range = r.size;
-  VkBufferView v = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateBufferView(ctx.device, &ci, nullptr, &v));
-  views.push_back(v);
-  return v;
 }
 
 void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) {
   tensors = graph.tensors();
   nodes = graph.nodes();
-  VkCommandPoolCreateInfo cpci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-  cpci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-  cpci.queueFamilyIndex = ctx.queueFamily;
-  VK_CHECK(vkCreateCommandPool(ctx.device, &cpci, nullptr, &commandPool));
+  commandPool = vk::createCommandPool(ctx.device, ctx.queueFamily);
   profile = options.profile && ctx.info.timestamps;
   poison = options.poisonMemory;
   tensorRange.assign(tensors.size(), {});
@@ -272,9 +234,9 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
     blobOffset.push_back(weightBytes);
     weightBytes = alignUp(weightBytes + b.size() * sizeof(float), ctx.allocator->alignment());
   }
-  if (weightBytes) weights = ctx.allocator->allocate(weightBytes, vk::MemoryUsage::Device, "weights (" + mib(weightBytes) + ")");
+  if (weightBytes) weights = vk::OwnedAllocation(*ctx.allocator, weightBytes, vk::MemoryUsage::Device, "weights (" + mib(weightBytes) + ")");
   auto blobRange = [&](size_t blob) {
-    return vk::BufferRange{weights.buffer, weights.offset + blobOffset[blob], blobs[blob].size() * sizeof(float)};
+    return vk::BufferRange{weights->buffer, weights->offset + blobOffset[blob], blobs[blob].size() * sizeof(float)};
   };
   for (const auto& [tensor, blob] : constantBlob) tensorRange[tensor] = blobRange(blob);
 
@@ -310,20 +272,15 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
       io.stagingOffset = stagingBytes;
       stagingBytes = alignUp(stagingBytes + io.bytes, ctx.allocator->alignment());
     }
-  staging = ctx.allocator->allocate(stagingBytes, vk::MemoryUsage::Staging, "input/output staging (" + mib(stagingBytes) + ")");
+  staging = vk::OwnedAllocation(*ctx.allocator, stagingBytes, vk::MemoryUsage::Staging,
+                                "input/output staging (" + mib(stagingBytes) + ")");
   uploadWeights(blobs, blobOffset);
 
   // 5. Pipelines and descriptor sets.
   std::vector<VkDescriptorPoolSize> sizes;
   if (texelDescriptors) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, static_cast<uint32_t>(texelDescriptors)});
   if (storageDescriptors) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, static_cast<uint32_t>(storageDescriptors)});
-  if (!steps.empty()) {
-    VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pci.maxSets = static_cast<uint32_t>(steps.size());
-    pci.poolSizeCount = static_cast<uint32_t>(sizes.size());
-    pci.pPoolSizes = sizes.data();
-    VK_CHECK(vkCreateDescriptorPool(ctx.device, &pci, nullptr, &pool));
-  }
+  if (!steps.empty()) pool = vk::createDescriptorPool(ctx.device, static_cast<uint32_t>(steps.size()), sizes);
   size_t stepIndex = 0;
   for (size_t i = 0; i < nodes.size(); ++i)
     for (auto& d : kernels[i].dispatches) {
@@ -349,7 +306,7 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
       s.push = d.push;
       std::copy(d.groups, d.groups + 3, s.groups);
       VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-      ai.descriptorPool = pool;
+      ai.descriptorPool = pool.get();
       ai.descriptorSetCount = 1;
       ai.pSetLayouts = &s.pipeline->setLayout;
       VK_CHECK(vkAllocateDescriptorSets(ctx.device, &ai, &s.set));
@@ -365,7 +322,8 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
         writes[b].dstBinding = static_cast<uint32_t>(b);
         writes[b].descriptorCount = 1;
         if (d.pipeline.bindings[b] == vk::BindingType::TexelBuffer) {
-          viewInfo[b] = texelView(r);
+          views.push_back(vk::createTexelView(ctx.device, r));
+          viewInfo[b] = views.back().get();
           writes[b].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
           writes[b].pTexelBufferView = &viewInfo[b];
         } else {
@@ -377,9 +335,6 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
       vkUpdateDescriptorSets(ctx.device, static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
     }
 
-  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = commandPool;
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
   for (const Graph::Mark& m : graph.marks()) {
     segmentEnd.push_back(m.nodeCount);
     segmentLabel.push_back(m.label);
@@ -388,15 +343,8 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
     segmentEnd.push_back(nodes.size());
     segmentLabel.push_back("");
   }
-  cmds.resize(segmentEnd.size());
-  ai.commandBufferCount = static_cast<uint32_t>(cmds.size());
-  VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, cmds.data()));
-  if (profile) {
-    VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-    qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
-    qci.queryCount = static_cast<uint32_t>(nodes.size() + 1);
-    VK_CHECK(vkCreateQueryPool(ctx.device, &qci, nullptr, &queries));
-  }
+  cmds = vk::CommandBuffers(ctx.device, commandPool.get(), static_cast<uint32_t>(segmentEnd.size()));
+  if (profile) queries = vk::createTimestampQueries(ctx.device, static_cast<uint32_t>(nodes.size() + 1));
   if (options.warmup) warmUp();
   record();
 }
@@ -424,14 +372,14 @@ void Executor::Impl::record() {
     vk::Recorder rec(cmds[seg]);
     rec.begin();
     if (seg == 0) {
-      if (queries) rec.resetQueries(queries, static_cast<uint32_t>(nodes.size() + 1));
+      if (queries.get()) rec.resetQueries(queries.get(), static_cast<uint32_t>(nodes.size() + 1));
       constexpr uint32_t kQuietNaN = 0x7fc00000u;
       if (poison)
-        for (const auto& a : arenas) rec.fill({a.buffer, a.offset, a.size}, kQuietNaN);
+        for (const auto& a : arenas) rec.fill(a.range(), kQuietNaN);
       for (const IoSlot& in : inputs)
         if (tensorRange[in.tensor].size)
-          rec.copy({staging.buffer, staging.offset + in.stagingOffset, in.bytes}, tensorRange[in.tensor]);
-      if (queries) rec.timestamp(queries, 0);
+          rec.copy({staging->buffer, staging->offset + in.stagingOffset, in.bytes}, tensorRange[in.tensor]);
+      if (queries.get()) rec.timestamp(queries.get(), 0);
     }
     for (; step < steps.size() && static_cast<size_t>(steps[step].node) < segmentEnd[seg]; ++step) {
       const Step& s = steps[step];
@@ -440,11 +388,11 @@ void Executor::Impl::record() {
       else
         rec.dispatch(*s.pipeline, s.set, s.push.data(), s.groups, s.reads, s.writes);
       const bool lastOfNode = step + 1 == steps.size() || steps[step + 1].node != s.node;
-      if (queries && lastOfNode) rec.timestamp(queries, static_cast<uint32_t>(s.node + 1));
+      if (queries.get() && lastOfNode) rec.timestamp(queries.get(), static_cast<uint32_t>(s.node + 1));
     }
     if (seg + 1 == cmds.size())
       for (const IoSlot& out : outputs)
-        rec.copy(tensorRange[out.tensor], {staging.buffer, staging.offset + out.stagingOffset, out.bytes});
+        rec.copy(tensorRange[out.tensor], {staging->buffer, staging->offset + out.stagingOffset, out.bytes});
     rec.end();
   }
 }
@@ -462,7 +410,7 @@ std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string
     if (std::none_of(inputs.begin(), inputs.end(), [&](const IoSlot& in) { return in.name == name; }))
       throw Error(ErrorKind::InvalidArgument, "unknown input '" + name + "'; the graph's inputs are: " + inputNames());
   }
-  char* base = static_cast<char*>(staging.mapped);
+  char* base = static_cast<char*>(staging->mapped);
   for (const IoSlot& in : inputs) {
     auto it = given.find(in.name);
     if (it == given.end()) throw Error(ErrorKind::InvalidArgument, "input '" + in.name + "' was not given");
@@ -484,9 +432,9 @@ std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string
     result[out.name] = ops::unpackNC4HW4(reinterpret_cast<const float*>(base + out.stagingOffset), out.shape);
 
   timings.clear();
-  if (queries) {
+  if (queries.get()) {
     std::vector<uint64_t> ts(nodes.size() + 1);
-    VK_CHECK(vkGetQueryPoolResults(ctx.device, queries, 0, static_cast<uint32_t>(ts.size()), ts.size() * 8, ts.data(), 8,
+    VK_CHECK(vkGetQueryPoolResults(ctx.device, queries.get(), 0, static_cast<uint32_t>(ts.size()), ts.size() * 8, ts.data(), 8,
                                    VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
     for (size_t i = 0; i < nodes.size(); ++i) {
       const double ms = static_cast<double>(ts[i + 1] - ts[i]) * ctx.info.timestampPeriodNs * 1e-6;

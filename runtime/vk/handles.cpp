@@ -1,0 +1,70 @@
+#include "vk/handles.hpp"
+
+#include "vk/check.hpp"
+
+namespace cogstereo::vk {
+
+CommandPool createCommandPool(VkDevice device, uint32_t queueFamily) {
+  VkCommandPoolCreateInfo ci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  ci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  ci.queueFamilyIndex = queueFamily;
+  VkCommandPool pool = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateCommandPool(device, &ci, nullptr, &pool));
+  return {device, pool};
+}
+
+QueryPool createTimestampQueries(VkDevice device, uint32_t count) {
+  VkQueryPoolCreateInfo ci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+  ci.queryType = VK_QUERY_TYPE_TIMESTAMP;
+  ci.queryCount = count;
+  VkQueryPool pool = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateQueryPool(device, &ci, nullptr, &pool));
+  return {device, pool};
+}
+
+DescriptorPool createDescriptorPool(VkDevice device, uint32_t maxSets, std::span<const VkDescriptorPoolSize> sizes) {
+  VkDescriptorPoolCreateInfo ci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  ci.maxSets = maxSets;
+  ci.poolSizeCount = static_cast<uint32_t>(sizes.size());
+  ci.pPoolSizes = sizes.data();
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateDescriptorPool(device, &ci, nullptr, &pool));
+  return {device, pool};
+}
+
+BufferView createTexelView(VkDevice device, const BufferRange& range) {
+  VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+  ci.buffer = range.buffer;
+  ci.format = VK_FORMAT_R32G32B32A32_SFLOAT;
+  ci.offset = range.offset;
+  ci.range = range.size;
+  VkBufferView view = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateBufferView(device, &ci, nullptr, &view));
+  return {device, view};
+}
+
+CommandBuffers::CommandBuffers(VkDevice device, VkCommandPool pool, uint32_t count)
+    : device_(device), pool_(pool), buffers_(count) {
+  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  ai.commandPool = pool;
+  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  ai.commandBufferCount = count;
+  VK_CHECK(vkAllocateCommandBuffers(device, &ai, buffers_.data()));
+}
+
+CommandBuffers& CommandBuffers::operator=(CommandBuffers&& other) noexcept {
+  if (this != &other) {
+    release();
+    device_ = other.device_;
+    pool_ = other.pool_;
+    buffers_ = std::exchange(other.buffers_, {});
+  }
+  return *this;
+}
+
+void CommandBuffers::release() {
+  if (!buffers_.empty()) vkFreeCommandBuffers(device_, pool_, static_cast<uint32_t>(buffers_.size()), buffers_.data());
+  buffers_.clear();
+}
+
+}  // namespace cogstereo::vk
