@@ -36,6 +36,7 @@ add_library(cogstereo
   runtime/graph/tensor.cpp
   runtime/graph/graph.cpp
   runtime/graph/memory_plan.cpp
+  runtime/graph/constant_pool.cpp
   runtime/graph/executor.cpp
   ${op_sources}
   runtime/weights/json.cpp

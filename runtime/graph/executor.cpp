@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cstring>
 #include <set>
-#include <unordered_map>
 
 #include "cogstereo/error.hpp"
+#include "graph/constant_pool.hpp"
 #include "graph/memory_plan.hpp"
 #include "ops/layout.hpp"
 #include "ops/ops.hpp"
@@ -22,17 +22,6 @@ namespace cogstereo {
 
 namespace {
 uint64_t alignUp(uint64_t v, uint64_t a) { return (v + a - 1) / a * a; }
-
-// FNV-1a over the words of a blob: a cheap key for finding identical prepared constants.
-uint64_t hashWords(const std::vector<float>& data) {
-  uint64_t h = 1469598103934665603ull;
-  for (float f : data) {
-    uint32_t w;
-    std::memcpy(&w, &f, sizeof(w));
-    h = (h ^ w) * 1099511628211ull;
-  }
-  return h;
-}
 std::string mib(uint64_t b) { return std::to_string(b >> 20) + " MiB"; }
 
 struct IoSlot {
@@ -63,10 +52,10 @@ struct Executor::Impl {
   bool profile = false;
   bool poison = false;
 
+  graph::ConstantPool constants;
   MemoryPlan plan;
   std::vector<vk::OwnedAllocation> arenas;
-  vk::OwnedAllocation weights, staging;
-  uint64_t weightBytes = 0;
+  vk::OwnedAllocation staging;
   std::vector<vk::BufferRange> tensorRange;  // per graph tensor; empty size when unused
   std::vector<std::vector<vk::BufferRange>> scratchRange;  // per node, per scratch index
   std::vector<IoSlot> inputs, outputs;
@@ -88,7 +77,6 @@ struct Executor::Impl {
   void compile(const Graph& graph, const CompileOptions& options);
   void checkBinding(const Step& step, const std::string& what, uint64_t bytes, vk::BindingType type) const;
   void planActivations(const CompileOptions& options, const std::vector<ops::NodeKernels>& kernels);
-  void uploadWeights(const std::vector<std::vector<float>>& blobs, const std::vector<VkDeviceSize>& offsets);
   void warmUp();
   void record();
   std::map<std::string, HostTensor> run(const std::map<std::string, HostTensor>& given, const ProgressFn& progress);
@@ -149,32 +137,6 @@ void Executor::Impl::planActivations(const CompileOptions& options, const std::v
   }
 }
 
-void Executor::Impl::uploadWeights(const std::vector<std::vector<float>>& blobs, const std::vector<VkDeviceSize>& offsets) {
-  if (blobs.empty()) return;
-  if (weights->mapped) {  // host-visible device memory (lavapipe, UMA, resizable BAR): write in place
-    for (size_t i = 0; i < blobs.size(); ++i)
-      std::memcpy(static_cast<char*>(weights->mapped) + offsets[i], blobs[i].data(), blobs[i].size() * sizeof(float));
-    return;
-  }
-  // Discrete GPUs: through a bounded staging block, so large models do not double host-visible memory.
-  constexpr VkDeviceSize kChunk = 64ull << 20;
-  const vk::OwnedAllocation chunk(*ctx.allocator, kChunk, vk::MemoryUsage::Staging, "weight upload staging");
-  const vk::CommandBuffers upload(ctx.device, commandPool.get(), 1);
-  for (size_t i = 0; i < blobs.size(); ++i) {
-    const char* src = reinterpret_cast<const char*>(blobs[i].data());
-    const VkDeviceSize total = blobs[i].size() * sizeof(float);
-    for (VkDeviceSize done = 0; done < total; done += kChunk) {
-      const VkDeviceSize n = std::min(kChunk, total - done);
-      std::memcpy(chunk->mapped, src + done, n);
-      vk::Recorder rec(upload[0]);
-      rec.begin();
-      rec.copy({chunk->buffer, chunk->offset, n}, {weights->buffer, weights->offset + offsets[i] + done, n});
-      rec.end();
-      ctx.submitAndWait(upload[0]);
-    }
-  }
-}
-
 void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) {
   tensors = graph.tensors();
   nodes = graph.nodes();
@@ -195,50 +157,14 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   popt.subgroupGemm = options.subgroupGemm;
   popt.winograd = options.winograd;
   popt.maxScratchBytes = options.maxArenaBytes;
-  // 2. Constants: graph constants that kernels bind directly (NC4HW4) and prepared blobs, in one
-  // range. Prepared blobs are kept once per content: a loop such as IGEV's 32 GRU iterations has
-  // a node per iteration, each preparing the same weights.
   std::vector<ops::NodeKernels> kernels;
-  std::vector<std::vector<float>> blobs;
-  std::unordered_multimap<uint64_t, size_t> blobByHash;
-  auto addPrepared = [&](std::vector<float>&& data) {
-    const uint64_t hash = hashWords(data);
-    const auto [first, last] = blobByHash.equal_range(hash);
-    for (auto it = first; it != last; ++it)
-      if (blobs[it->second].size() == data.size() &&
-          std::memcmp(blobs[it->second].data(), data.data(), data.size() * sizeof(float)) == 0)
-        return it->second;
-    blobByHash.emplace(hash, blobs.size());
-    blobs.push_back(std::move(data));
-    return blobs.size() - 1;
-  };
-  std::map<int, size_t> constantBlob;                // graph tensor -> blob
-  std::vector<std::vector<size_t>> preparedBlob(nodes.size());  // node, prepared index -> blob
   for (size_t i = 0; i < nodes.size(); ++i) {
     kernels.push_back(ops::planNode(graph, static_cast<int>(i), popt));
     nodeFlops.push_back(kernels.back().flops);
-    for (auto& p : kernels[i].prepared) preparedBlob[i].push_back(addPrepared(std::move(p)));
-    kernels[i].prepared.clear();
-    for (const auto& d : kernels[i].dispatches)
-      for (const auto& b : d.bindings)
-        if (b.source == ops::KernelBinding::Source::Tensor && tensors[b.index].kind == TensorKind::Constant &&
-            !constantBlob.count(b.index)) {
-          std::vector<float> packed(static_cast<size_t>(ops::packedTexels(tensors[b.index].shape) * 4));
-          ops::packNC4HW4(graph.constants().at(b.index), packed.data());
-          constantBlob[b.index] = blobs.size();
-          blobs.push_back(std::move(packed));
-        }
+    constants.add(graph, static_cast<int>(i), kernels.back());
   }
-  std::vector<VkDeviceSize> blobOffset;
-  for (const auto& b : blobs) {
-    blobOffset.push_back(weightBytes);
-    weightBytes = alignUp(weightBytes + b.size() * sizeof(float), ctx.allocator->alignment());
-  }
-  if (weightBytes) weights = vk::OwnedAllocation(*ctx.allocator, weightBytes, vk::MemoryUsage::Device, "weights (" + mib(weightBytes) + ")");
-  auto blobRange = [&](size_t blob) {
-    return vk::BufferRange{weights->buffer, weights->offset + blobOffset[blob], blobs[blob].size() * sizeof(float)};
-  };
-  for (const auto& [tensor, blob] : constantBlob) tensorRange[tensor] = blobRange(blob);
+  // 2. Constants, in one range.
+  constants.allocate(*ctx.allocator);
 
   // 3. Steps, with binding limits checked before anything large is allocated.
   size_t texelDescriptors = 0, storageDescriptors = 0;
@@ -253,7 +179,7 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
         const uint64_t bytes = kb.byteSize                    ? kb.byteSize
                                : kb.source == Source::Tensor  ? static_cast<uint64_t>(ops::packedBytes(tensors[kb.index].shape))
                                : kb.source == Source::Scratch ? kernels[i].scratchBytes[kb.index]
-                                                              : blobs[preparedBlob[i][kb.index]].size() * sizeof(float);
+                                                              : constants.preparedBytes(static_cast<int>(i), kb.index);
         const std::string what = kb.source == Source::Tensor    ? "tensor '" + tensors[kb.index].name + "' (" + tensors[kb.index].shape.str() + ")"
                                  : kb.source == Source::Scratch ? "its scratch memory"
                                                                 : "its prepared weights";
@@ -274,7 +200,7 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
     }
   staging = vk::OwnedAllocation(*ctx.allocator, stagingBytes, vk::MemoryUsage::Staging,
                                 "input/output staging (" + mib(stagingBytes) + ")");
-  uploadWeights(blobs, blobOffset);
+  constants.upload(ctx, commandPool.get());
 
   // 5. Pipelines and descriptor sets.
   std::vector<VkDescriptorPoolSize> sizes;
@@ -287,9 +213,10 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
       Step& s = steps[stepIndex++];
       auto rangeOf = [&](const ops::KernelBinding& kb) {
         using Source = ops::KernelBinding::Source;
-        vk::BufferRange r = kb.source == Source::Tensor    ? tensorRange[kb.index]
+        vk::BufferRange r = kb.source == Source::Prepared  ? constants.preparedRange(static_cast<int>(i), kb.index)
                             : kb.source == Source::Scratch ? scratchRange[i][kb.index]
-                                                           : blobRange(preparedBlob[i][kb.index]);
+                            : tensors[kb.index].kind == TensorKind::Constant ? constants.constantRange(kb.index)
+                                                                             : tensorRange[kb.index];
         if (kb.byteSize) {
           r.offset += kb.byteOffset;
           r.size = kb.byteSize;
@@ -457,7 +384,7 @@ std::map<std::string, HostTensor> Executor::run(const std::map<std::string, Host
 }
 const MemoryPlan& Executor::memoryPlan() const { return impl_->plan; }
 const std::vector<NodeTiming>& Executor::lastTimings() const { return impl_->timings; }
-uint64_t Executor::weightBytes() const { return impl_->weightBytes; }
+uint64_t Executor::weightBytes() const { return impl_->constants.bytes(); }
 size_t Executor::pipelineCount() const { return impl_->pipelines.size(); }
 
 std::vector<std::string> Executor::shadersOf(const std::string& node) const {

@@ -1,0 +1,96 @@
+#include "graph/constant_pool.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+#include "graph/byte_sizes.hpp"
+#include "ops/layout.hpp"
+
+namespace cogstereo::graph {
+
+namespace {
+// FNV-1a over the words of a blob: a cheap key for finding identical prepared constants.
+uint64_t hashWords(const std::vector<float>& data) {
+  uint64_t h = 1469598103934665603ull;
+  for (float f : data) {
+    uint32_t w;
+    std::memcpy(&w, &f, sizeof(w));
+    h = (h ^ w) * 1099511628211ull;
+  }
+  return h;
+}
+}  // namespace
+
+void ConstantPool::add(const Graph& graph, int node, ops::NodeKernels& kernels) {
+  preparedBlob_.resize(node + 1);
+  for (auto& p : kernels.prepared) preparedBlob_[node].push_back(addPrepared(std::move(p)));
+  kernels.prepared.clear();
+  for (const auto& d : kernels.dispatches)
+    for (const auto& b : d.bindings) {
+      const Graph::TensorInfo* info = b.source == ops::KernelBinding::Source::Tensor ? &graph.tensors()[b.index] : nullptr;
+      if (!info || info->kind != TensorKind::Constant || constantBlob_.count(b.index)) continue;
+      std::vector<float> packed(static_cast<size_t>(ops::packedTexels(info->shape) * 4));
+      ops::packNC4HW4(graph.constants().at(b.index), packed.data());
+      constantBlob_[b.index] = addBlob(std::move(packed));
+    }
+}
+
+size_t ConstantPool::addPrepared(std::vector<float>&& data) {
+  const uint64_t hash = hashWords(data);
+  const auto [first, last] = preparedByHash_.equal_range(hash);
+  for (auto it = first; it != last; ++it) {
+    const std::vector<float>& kept = blobs_[it->second].data;
+    if (kept.size() == data.size() && std::memcmp(kept.data(), data.data(), data.size() * sizeof(float)) == 0)
+      return it->second;
+  }
+  preparedByHash_.emplace(hash, blobs_.size());
+  return addBlob(std::move(data));
+}
+
+size_t ConstantPool::addBlob(std::vector<float>&& data) {
+  Blob blob;
+  blob.bytes = data.size() * sizeof(float);
+  blob.data = std::move(data);
+  blobs_.push_back(std::move(blob));
+  return blobs_.size() - 1;
+}
+
+void ConstantPool::allocate(vk::Allocator& allocator) {
+  for (Blob& b : blobs_) {
+    b.offset = bytes_;
+    bytes_ = alignUp(bytes_ + b.bytes, allocator.alignment());
+  }
+  if (bytes_) memory_ = vk::OwnedAllocation(allocator, bytes_, vk::MemoryUsage::Device, "weights (" + mib(bytes_) + ")");
+}
+
+void ConstantPool::upload(Context::Impl& ctx, VkCommandPool commandPool) {
+  if (memory_->mapped) {  // host-visible device memory (lavapipe, UMA, resizable BAR): write in place
+    for (const Blob& b : blobs_) std::memcpy(static_cast<char*>(memory_->mapped) + b.offset, b.data.data(), b.bytes);
+  } else if (!blobs_.empty()) {
+    // Discrete GPUs: through a bounded staging chunk, so large models do not double host-visible memory.
+    constexpr VkDeviceSize kChunk = 64ull << 20;
+    const vk::OwnedAllocation chunk(*ctx.allocator, kChunk, vk::MemoryUsage::Staging, "weight upload staging");
+    const vk::CommandBuffers upload(ctx.device, commandPool, 1);
+    for (const Blob& b : blobs_) {
+      const char* src = reinterpret_cast<const char*>(b.data.data());
+      for (VkDeviceSize done = 0; done < b.bytes; done += kChunk) {
+        const VkDeviceSize n = std::min(kChunk, b.bytes - done);
+        std::memcpy(chunk->mapped, src + done, n);
+        vk::Recorder rec(upload[0]);
+        rec.begin();
+        rec.copy({chunk->buffer, chunk->offset, n}, {memory_->buffer, memory_->offset + b.offset + done, n});
+        rec.end();
+        ctx.submitAndWait(upload[0]);
+      }
+    }
+  }
+  // The device copy is all the kernels read; only sizes and offsets are needed from here on.
+  for (Blob& b : blobs_) b.data = {};
+  preparedByHash_.clear();
+}
+
+vk::BufferRange ConstantPool::rangeOf(size_t blob) const {
+  return {memory_->buffer, memory_->offset + blobs_[blob].offset, blobs_[blob].bytes};
+}
+
+}  // namespace cogstereo::graph

@@ -1,0 +1,52 @@
+#pragma once
+// The constant pool: every constant the kernels of a graph read, in one device range. Graph
+// constants that a kernel binds directly are packed NC4HW4, once per tensor. Blobs that ops
+// prepare (weights in the layout a kernel reads) are kept once per content: a loop such as
+// IGEV's 32 GRU iterations has a node per iteration, each preparing the same weights.
+// Use: add() every node, allocate(), upload(); ranges are valid from allocate() on.
+#include <cstdint>
+#include <map>
+#include <unordered_map>
+#include <vector>
+
+#include "cogstereo/graph.hpp"
+#include "ops/ops.hpp"
+#include "vk/context_impl.hpp"
+#include "vk/handles.hpp"
+
+namespace cogstereo::graph {
+
+class ConstantPool {
+ public:
+  // Takes the node's prepared blobs (kernels.prepared is left empty) and packs each graph
+  // constant that its dispatches bind and no earlier node bound.
+  void add(const Graph& graph, int node, ops::NodeKernels& kernels);
+  uint64_t preparedBytes(int node, int index) const { return blobs_[preparedBlob_[node][index]].bytes; }
+
+  // Lays the blobs out at the allocator's alignment and allocates their device memory.
+  void allocate(vk::Allocator& allocator);
+  // Writes the blobs to the device and drops their host copies.
+  void upload(Context::Impl& ctx, VkCommandPool commandPool);
+
+  uint64_t bytes() const { return bytes_; }
+  vk::BufferRange preparedRange(int node, int index) const { return rangeOf(preparedBlob_[node][index]); }
+  vk::BufferRange constantRange(int tensor) const { return rangeOf(constantBlob_.at(tensor)); }
+
+ private:
+  struct Blob {
+    std::vector<float> data;
+    uint64_t bytes = 0, offset = 0;
+  };
+  size_t addPrepared(std::vector<float>&& data);
+  size_t addBlob(std::vector<float>&& data);
+  vk::BufferRange rangeOf(size_t blob) const;
+
+  std::vector<Blob> blobs_;
+  std::unordered_multimap<uint64_t, size_t> preparedByHash_;  // content hash -> prepared blob
+  std::map<int, size_t> constantBlob_;                        // graph tensor -> blob
+  std::vector<std::vector<size_t>> preparedBlob_;             // node, prepared index -> blob
+  uint64_t bytes_ = 0;
+  vk::OwnedAllocation memory_;
+};
+
+}  // namespace cogstereo::graph
