@@ -37,6 +37,7 @@ add_library(cogstereo
   runtime/graph/graph.cpp
   runtime/graph/memory_plan.cpp
   runtime/graph/constant_pool.cpp
+  runtime/graph/device_memory.cpp
   runtime/graph/executor.cpp
   ${op_sources}
   runtime/weights/json.cpp

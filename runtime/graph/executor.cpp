@@ -8,7 +8,7 @@
 
 #include "cogstereo/error.hpp"
 #include "graph/constant_pool.hpp"
-#include "graph/memory_plan.hpp"
+#include "graph/device_memory.hpp"
 #include "ops/layout.hpp"
 #include "ops/ops.hpp"
 #include "vk/allocator.hpp"
@@ -20,17 +20,9 @@
 
 namespace cogstereo {
 
+using graph::IoSlot;
+
 namespace {
-uint64_t alignUp(uint64_t v, uint64_t a) { return (v + a - 1) / a * a; }
-std::string mib(uint64_t b) { return std::to_string(b >> 20) + " MiB"; }
-
-struct IoSlot {
-  std::string name;
-  int tensor = -1;
-  Shape shape;
-  VkDeviceSize stagingOffset = 0, bytes = 0;
-};
-
 struct Step {
   int node = -1;
   bool copy = false;  // a buffer copy from reads[0] to writes[0], no pipeline
@@ -53,12 +45,7 @@ struct Executor::Impl {
   bool poison = false;
 
   graph::ConstantPool constants;
-  MemoryPlan plan;
-  std::vector<vk::OwnedAllocation> arenas;
-  vk::OwnedAllocation staging;
-  std::vector<vk::BufferRange> tensorRange;  // per graph tensor; empty size when unused
-  std::vector<std::vector<vk::BufferRange>> scratchRange;  // per node, per scratch index
-  std::vector<IoSlot> inputs, outputs;
+  graph::DeviceMemory memory;
 
   std::vector<vk::BufferView> views;
   vk::DescriptorPool pool;  // declared after the views: its sets name them
@@ -76,7 +63,6 @@ struct Executor::Impl {
 
   void compile(const Graph& graph, const CompileOptions& options);
   void checkBinding(const Step& step, const std::string& what, uint64_t bytes, vk::BindingType type) const;
-  void planActivations(const CompileOptions& options, const std::vector<ops::NodeKernels>& kernels);
   void warmUp();
   void record();
   std::map<std::string, HostTensor> run(const std::map<std::string, HostTensor>& given, const ProgressFn& progress);
@@ -97,58 +83,13 @@ void Executor::Impl::checkBinding(const Step& step, const std::string& what, uin
                                             " (maxTexelBufferElements); use a smaller input or split the tensor");
 }
 
-void Executor::Impl::planActivations(const CompileOptions& options, const std::vector<ops::NodeKernels>& kernels) {
-  const int end = static_cast<int>(nodes.size());
-  std::vector<int> first(tensors.size(), INT32_MAX), last(tensors.size(), -1);
-  // Inputs are live from the upload (before node 0); an input nobody reads still gets a slot.
-  for (size_t t = 0; t < tensors.size(); ++t)
-    if (tensors[t].kind == TensorKind::Input) first[t] = last[t] = -1;
-  for (int i = 0; i < end; ++i) {
-    for (int in : nodes[i].inputs) last[in] = std::max(last[in], i);
-    first[nodes[i].output] = std::min(first[nodes[i].output], i);
-    last[nodes[i].output] = std::max(last[nodes[i].output], i);
-  }
-  for (const IoSlot& o : outputs) last[o.tensor] = end;
-
-  std::vector<graph::PlanRequest> requests;
-  for (size_t t = 0; t < tensors.size(); ++t) {
-    if (tensors[t].kind == TensorKind::Constant) continue;
-    requests.push_back({static_cast<int>(t), static_cast<uint64_t>(ops::packedBytes(tensors[t].shape)), first[t], last[t]});
-  }
-  for (int i = 0; i < end; ++i)
-    for (uint64_t bytes : kernels[i].scratchBytes) requests.push_back({-1, bytes, i, i, i});
-  const DeviceInfo& dev = ctx.info;
-  uint64_t maxArena = options.maxArenaBytes ? options.maxArenaBytes : dev.maxMemoryAllocationSize;
-  if (!maxArena) maxArena = 1ull << 30;
-  plan = graph::planMemory(requests, ctx.allocator->alignment(), maxArena);
-  for (size_t a = 0; a < plan.arenaBytes.size(); ++a)
-    arenas.emplace_back(*ctx.allocator, plan.arenaBytes[a], vk::MemoryUsage::Device,
-                        "activation arena " + std::to_string(a) + " (" + mib(plan.arenaBytes[a]) + ")");
-  scratchRange.assign(nodes.size(), {});
-  for (const auto& s : plan.slots) {  // in request order: a node's scratch comes in index order
-    const vk::Allocation& arena = *arenas[s.arena];
-    const VkDeviceSize offset = arena.offset + s.offset;
-    if (s.tensor >= 0) {
-      tensorRange[s.tensor] = {arena.buffer, offset, static_cast<VkDeviceSize>(ops::packedBytes(tensors[s.tensor].shape))};
-    } else {
-      std::vector<vk::BufferRange>& node = scratchRange[s.scratchNode];
-      node.push_back({arena.buffer, offset, kernels[s.scratchNode].scratchBytes[node.size()]});
-    }
-  }
-}
-
 void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) {
   tensors = graph.tensors();
   nodes = graph.nodes();
   commandPool = vk::createCommandPool(ctx.device, ctx.queueFamily);
   profile = options.profile && ctx.info.timestamps;
   poison = options.poisonMemory;
-  tensorRange.assign(tensors.size(), {});
-
-  for (size_t t = 0; t < tensors.size(); ++t)
-    if (tensors[t].kind == TensorKind::Input) inputs.push_back({tensors[t].name, static_cast<int>(t), tensors[t].shape});
-  for (const auto& [name, id] : graph.outputs()) outputs.push_back({name, id, tensors[id].shape});
-  if (outputs.empty()) throw Error(ErrorKind::InvalidArgument, "the graph declares no outputs; call Graph::output()");
+  graph::IoSlots io = graph::findIoSlots(graph);
 
   // 1. Kernels for every node, with their prepared constants.
   ops::PlanOptions popt;
@@ -190,16 +131,7 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
     }
 
   // 4. Memory: activations by lifetime, then staging for inputs and outputs.
-  planActivations(options, kernels);
-  VkDeviceSize stagingBytes = 0;
-  for (auto* list : {&inputs, &outputs})
-    for (IoSlot& io : *list) {
-      io.bytes = static_cast<VkDeviceSize>(ops::packedBytes(io.shape));
-      io.stagingOffset = stagingBytes;
-      stagingBytes = alignUp(stagingBytes + io.bytes, ctx.allocator->alignment());
-    }
-  staging = vk::OwnedAllocation(*ctx.allocator, stagingBytes, vk::MemoryUsage::Staging,
-                                "input/output staging (" + mib(stagingBytes) + ")");
+  memory = graph::allocateDeviceMemory(ctx, graph, kernels, std::move(io), options.maxArenaBytes);
   constants.upload(ctx, commandPool.get());
 
   // 5. Pipelines and descriptor sets.
@@ -214,9 +146,9 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
       auto rangeOf = [&](const ops::KernelBinding& kb) {
         using Source = ops::KernelBinding::Source;
         vk::BufferRange r = kb.source == Source::Prepared  ? constants.preparedRange(static_cast<int>(i), kb.index)
-                            : kb.source == Source::Scratch ? scratchRange[i][kb.index]
+                            : kb.source == Source::Scratch ? memory.scratchRange[i][kb.index]
                             : tensors[kb.index].kind == TensorKind::Constant ? constants.constantRange(kb.index)
-                                                                             : tensorRange[kb.index];
+                                                                             : memory.tensorRange[kb.index];
         if (kb.byteSize) {
           r.offset += kb.byteOffset;
           r.size = kb.byteSize;
@@ -302,10 +234,8 @@ void Executor::Impl::record() {
       if (queries.get()) rec.resetQueries(queries.get(), static_cast<uint32_t>(nodes.size() + 1));
       constexpr uint32_t kQuietNaN = 0x7fc00000u;
       if (poison)
-        for (const auto& a : arenas) rec.fill(a.range(), kQuietNaN);
-      for (const IoSlot& in : inputs)
-        if (tensorRange[in.tensor].size)
-          rec.copy({staging->buffer, staging->offset + in.stagingOffset, in.bytes}, tensorRange[in.tensor]);
+        for (const auto& a : memory.arenas) rec.fill(a.range(), kQuietNaN);
+      for (const IoSlot& in : memory.io.inputs) rec.copy(memory.stagingRange(in), memory.tensorRange[in.tensor]);
       if (queries.get()) rec.timestamp(queries.get(), 0);
     }
     for (; step < steps.size() && static_cast<size_t>(steps[step].node) < segmentEnd[seg]; ++step) {
@@ -318,14 +248,14 @@ void Executor::Impl::record() {
       if (queries.get() && lastOfNode) rec.timestamp(queries.get(), static_cast<uint32_t>(s.node + 1));
     }
     if (seg + 1 == cmds.size())
-      for (const IoSlot& out : outputs)
-        rec.copy(tensorRange[out.tensor], {staging->buffer, staging->offset + out.stagingOffset, out.bytes});
+      for (const IoSlot& out : memory.io.outputs) rec.copy(memory.tensorRange[out.tensor], memory.stagingRange(out));
     rec.end();
   }
 }
 
 std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string, HostTensor>& given,
                                                       const ProgressFn& progress) {
+  const std::vector<IoSlot>& inputs = memory.io.inputs;
   auto inputNames = [&] {
     std::string s;
     for (const IoSlot& in : inputs) s += (s.empty() ? "" : ", ") + in.name;
@@ -337,7 +267,6 @@ std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string
     if (std::none_of(inputs.begin(), inputs.end(), [&](const IoSlot& in) { return in.name == name; }))
       throw Error(ErrorKind::InvalidArgument, "unknown input '" + name + "'; the graph's inputs are: " + inputNames());
   }
-  char* base = static_cast<char*>(staging->mapped);
   for (const IoSlot& in : inputs) {
     auto it = given.find(in.name);
     if (it == given.end()) throw Error(ErrorKind::InvalidArgument, "input '" + in.name + "' was not given");
@@ -348,15 +277,14 @@ std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string
     if (static_cast<int64_t>(t.data.size()) != t.shape.numel())
       throw Error(ErrorKind::InvalidArgument, "input '" + in.name + "' holds " + std::to_string(t.data.size()) +
                                                   " values for shape " + t.shape.str());
-    ops::packNC4HW4(t, reinterpret_cast<float*>(base + in.stagingOffset));
+    ops::packNC4HW4(t, memory.stagingHost(in));
   }
   for (size_t seg = 0; seg < cmds.size(); ++seg) {
     ctx.submitAndWait(cmds[seg]);
     if (progress && !segmentLabel[seg].empty()) progress(segmentLabel[seg], seg + 1, cmds.size());
   }
   std::map<std::string, HostTensor> result;
-  for (const IoSlot& out : outputs)
-    result[out.name] = ops::unpackNC4HW4(reinterpret_cast<const float*>(base + out.stagingOffset), out.shape);
+  for (const IoSlot& out : memory.io.outputs) result[out.name] = ops::unpackNC4HW4(memory.stagingHost(out), out.shape);
 
   timings.clear();
   if (queries.get()) {
@@ -382,7 +310,7 @@ std::map<std::string, HostTensor> Executor::run(const std::map<std::string, Host
                                                  const ProgressFn& progress) {
   return impl_->run(inputs, progress);
 }
-const MemoryPlan& Executor::memoryPlan() const { return impl_->plan; }
+const MemoryPlan& Executor::memoryPlan() const { return impl_->memory.plan; }
 const std::vector<NodeTiming>& Executor::lastTimings() const { return impl_->timings; }
 uint64_t Executor::weightBytes() const { return impl_->constants.bytes(); }
 size_t Executor::pipelineCount() const { return impl_->pipelines.size(); }
