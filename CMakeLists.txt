@@ -38,6 +38,8 @@ add_library(cogstereo
   runtime/graph/memory_plan.cpp
   runtime/graph/constant_pool.cpp
   runtime/graph/device_memory.cpp
+  runtime/graph/binding_limits.cpp
+  runtime/graph/step_builder.cpp
   runtime/graph/executor.cpp
   ${op_sources}
   runtime/weights/json.cpp

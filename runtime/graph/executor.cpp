@@ -3,12 +3,13 @@
 #include "cogstereo/executor.hpp"
 
 #include <algorithm>
-#include <cstring>
 #include <set>
 
 #include "cogstereo/error.hpp"
+#include "graph/binding_limits.hpp"
 #include "graph/constant_pool.hpp"
 #include "graph/device_memory.hpp"
+#include "graph/step_builder.hpp"
 #include "ops/layout.hpp"
 #include "ops/ops.hpp"
 #include "vk/allocator.hpp"
@@ -21,24 +22,12 @@
 namespace cogstereo {
 
 using graph::IoSlot;
-
-namespace {
-struct Step {
-  int node = -1;
-  bool copy = false;  // a buffer copy from reads[0] to writes[0], no pipeline
-  const vk::Pipeline* pipeline = nullptr;
-  VkDescriptorSet set = VK_NULL_HANDLE;
-  std::vector<uint32_t> push;
-  uint32_t groups[3] = {1, 1, 1};
-  std::vector<vk::BufferRange> reads, writes;
-};
-}  // namespace
+using graph::Step;
 
 // Members that own Vulkan objects are declared in dependency order (vk/handles.hpp), so they
 // are destroyed in the reverse: command buffers, pools, views, then memory.
 struct Executor::Impl {
   Context::Impl& ctx;
-  std::vector<Graph::TensorInfo> tensors;
   std::vector<Graph::Node> nodes;
   std::vector<double> nodeFlops;
   bool profile = false;
@@ -47,10 +36,7 @@ struct Executor::Impl {
   graph::ConstantPool constants;
   graph::DeviceMemory memory;
 
-  std::vector<vk::BufferView> views;
-  vk::DescriptorPool pool;  // declared after the views: its sets name them
-  std::vector<Step> steps;
-  std::set<const vk::Pipeline*> pipelines;
+  graph::StepList steps;
   vk::QueryPool queries;
   vk::CommandPool commandPool;  // per executor: executors may record on different threads
   // One command buffer per segment between the graph's marks (one when it has none).
@@ -62,29 +48,12 @@ struct Executor::Impl {
   explicit Impl(Context::Impl& c) : ctx(c) {}
 
   void compile(const Graph& graph, const CompileOptions& options);
-  void checkBinding(const Step& step, const std::string& what, uint64_t bytes, vk::BindingType type) const;
   void warmUp();
   void record();
   std::map<std::string, HostTensor> run(const std::map<std::string, HostTensor>& given, const ProgressFn& progress);
 };
 
-void Executor::Impl::checkBinding(const Step& step, const std::string& what, uint64_t bytes, vk::BindingType type) const {
-  const DeviceInfo& dev = ctx.info;
-  const std::string& node = nodes[step.node].name;
-  if (type == vk::BindingType::StorageBuffer && bytes > dev.maxStorageBufferRange)
-    throw Error(ErrorKind::Unsupported, "node '" + node + "' writes " + what + " of " + std::to_string(bytes) +
-                                            " bytes through one storage binding, but the device allows " +
-                                            std::to_string(dev.maxStorageBufferRange) +
-                                            " (maxStorageBufferRange); use a smaller input or split the tensor");
-  if (type == vk::BindingType::TexelBuffer && bytes / 16 > dev.maxTexelBufferElements)
-    throw Error(ErrorKind::Unsupported, "node '" + node + "' reads " + what + " of " + std::to_string(bytes / 16) +
-                                            " texels through one texel buffer, but the device allows " +
-                                            std::to_string(dev.maxTexelBufferElements) +
-                                            " (maxTexelBufferElements); use a smaller input or split the tensor");
-}
-
 void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) {
-  tensors = graph.tensors();
   nodes = graph.nodes();
   commandPool = vk::createCommandPool(ctx.device, ctx.queueFamily);
   profile = options.profile && ctx.info.timestamps;
@@ -104,95 +73,17 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
     nodeFlops.push_back(kernels.back().flops);
     constants.add(graph, static_cast<int>(i), kernels.back());
   }
-  // 2. Constants, in one range.
+  // 2. Binding limits, checked before anything large is allocated.
+  graph::checkBindingLimits(graph, kernels, constants, ctx.info);
+  // 3. Constants, in one range.
   constants.allocate(*ctx.allocator);
-
-  // 3. Steps, with binding limits checked before anything large is allocated.
-  size_t texelDescriptors = 0, storageDescriptors = 0;
-  for (size_t i = 0; i < nodes.size(); ++i)
-    for (const auto& d : kernels[i].dispatches) {
-      Step s;
-      s.node = static_cast<int>(i);
-      s.copy = d.copy;
-      for (size_t b = 0; b < d.bindings.size() && !d.copy; ++b) {
-        const auto& kb = d.bindings[b];
-        using Source = ops::KernelBinding::Source;
-        const uint64_t bytes = kb.byteSize                    ? kb.byteSize
-                               : kb.source == Source::Tensor  ? static_cast<uint64_t>(ops::packedBytes(tensors[kb.index].shape))
-                               : kb.source == Source::Scratch ? kernels[i].scratchBytes[kb.index]
-                                                              : constants.preparedBytes(static_cast<int>(i), kb.index);
-        const std::string what = kb.source == Source::Tensor    ? "tensor '" + tensors[kb.index].name + "' (" + tensors[kb.index].shape.str() + ")"
-                                 : kb.source == Source::Scratch ? "its scratch memory"
-                                                                : "its prepared weights";
-        checkBinding(s, what, bytes, d.pipeline.bindings[b]);
-        (d.pipeline.bindings[b] == vk::BindingType::TexelBuffer ? texelDescriptors : storageDescriptors)++;
-      }
-      steps.push_back(std::move(s));
-    }
 
   // 4. Memory: activations by lifetime, then staging for inputs and outputs.
   memory = graph::allocateDeviceMemory(ctx, graph, kernels, std::move(io), options.maxArenaBytes);
   constants.upload(ctx, commandPool.get());
 
-  // 5. Pipelines and descriptor sets.
-  std::vector<VkDescriptorPoolSize> sizes;
-  if (texelDescriptors) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, static_cast<uint32_t>(texelDescriptors)});
-  if (storageDescriptors) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, static_cast<uint32_t>(storageDescriptors)});
-  if (!steps.empty()) pool = vk::createDescriptorPool(ctx.device, static_cast<uint32_t>(steps.size()), sizes);
-  size_t stepIndex = 0;
-  for (size_t i = 0; i < nodes.size(); ++i)
-    for (auto& d : kernels[i].dispatches) {
-      Step& s = steps[stepIndex++];
-      auto rangeOf = [&](const ops::KernelBinding& kb) {
-        using Source = ops::KernelBinding::Source;
-        vk::BufferRange r = kb.source == Source::Prepared  ? constants.preparedRange(static_cast<int>(i), kb.index)
-                            : kb.source == Source::Scratch ? memory.scratchRange[i][kb.index]
-                            : tensors[kb.index].kind == TensorKind::Constant ? constants.constantRange(kb.index)
-                                                                             : memory.tensorRange[kb.index];
-        if (kb.byteSize) {
-          r.offset += kb.byteOffset;
-          r.size = kb.byteSize;
-        }
-        return r;
-      };
-      if (d.copy) {
-        s.reads = {rangeOf(d.bindings.at(0))};
-        s.writes = {rangeOf(d.bindings.at(1))};
-        continue;
-      }
-      s.pipeline = &ctx.pipelines->get(d.pipeline);
-      pipelines.insert(s.pipeline);
-      s.push = d.push;
-      std::copy(d.groups, d.groups + 3, s.groups);
-      VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-      ai.descriptorPool = pool.get();
-      ai.descriptorSetCount = 1;
-      ai.pSetLayouts = &s.pipeline->setLayout;
-      VK_CHECK(vkAllocateDescriptorSets(ctx.device, &ai, &s.set));
-      std::vector<VkWriteDescriptorSet> writes(d.bindings.size());
-      std::vector<VkDescriptorBufferInfo> bufferInfo(d.bindings.size());
-      std::vector<VkBufferView> viewInfo(d.bindings.size());
-      for (size_t b = 0; b < d.bindings.size(); ++b) {
-        const auto& kb = d.bindings[b];
-        const vk::BufferRange r = rangeOf(kb);
-        (kb.write ? s.writes : s.reads).push_back(r);
-        writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-        writes[b].dstSet = s.set;
-        writes[b].dstBinding = static_cast<uint32_t>(b);
-        writes[b].descriptorCount = 1;
-        if (d.pipeline.bindings[b] == vk::BindingType::TexelBuffer) {
-          views.push_back(vk::createTexelView(ctx.device, r));
-          viewInfo[b] = views.back().get();
-          writes[b].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-          writes[b].pTexelBufferView = &viewInfo[b];
-        } else {
-          bufferInfo[b] = {r.buffer, r.offset, r.size};
-          writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-          writes[b].pBufferInfo = &bufferInfo[b];
-        }
-      }
-      vkUpdateDescriptorSets(ctx.device, static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
-    }
+  // 5. Steps: pipelines and descriptor sets.
+  steps = graph::buildSteps(ctx, graph, kernels, constants, memory);
 
   for (const Graph::Mark& m : graph.marks()) {
     segmentEnd.push_back(m.nodeCount);
@@ -213,7 +104,7 @@ void Executor::Impl::warmUp() {
   std::set<const vk::Pipeline*> seen;
   vk::Recorder rec(cmds[0]);
   rec.begin();
-  for (const Step& s : steps) {
+  for (const Step& s : steps.steps) {
     if (s.copy || !seen.insert(s.pipeline).second) continue;
     const uint32_t one[3] = {1, 1, 1};
     rec.dispatch(*s.pipeline, s.set, s.push.data(), one, s.reads, s.writes);
@@ -238,13 +129,13 @@ void Executor::Impl::record() {
       for (const IoSlot& in : memory.io.inputs) rec.copy(memory.stagingRange(in), memory.tensorRange[in.tensor]);
       if (queries.get()) rec.timestamp(queries.get(), 0);
     }
-    for (; step < steps.size() && static_cast<size_t>(steps[step].node) < segmentEnd[seg]; ++step) {
-      const Step& s = steps[step];
+    for (; step < steps.steps.size() && static_cast<size_t>(steps.steps[step].node) < segmentEnd[seg]; ++step) {
+      const Step& s = steps.steps[step];
       if (s.copy)
         rec.copy(s.reads[0], s.writes[0]);
       else
         rec.dispatch(*s.pipeline, s.set, s.push.data(), s.groups, s.reads, s.writes);
-      const bool lastOfNode = step + 1 == steps.size() || steps[step + 1].node != s.node;
+      const bool lastOfNode = step + 1 == steps.steps.size() || steps.steps[step + 1].node != s.node;
       if (queries.get() && lastOfNode) rec.timestamp(queries.get(), static_cast<uint32_t>(s.node + 1));
     }
     if (seg + 1 == cmds.size())
@@ -313,11 +204,11 @@ std::map<std::string, HostTensor> Executor::run(const std::map<std::string, Host
 const MemoryPlan& Executor::memoryPlan() const { return impl_->memory.plan; }
 const std::vector<NodeTiming>& Executor::lastTimings() const { return impl_->timings; }
 uint64_t Executor::weightBytes() const { return impl_->constants.bytes(); }
-size_t Executor::pipelineCount() const { return impl_->pipelines.size(); }
+size_t Executor::pipelineCount() const { return impl_->steps.pipelines.size(); }
 
 std::vector<std::string> Executor::shadersOf(const std::string& node) const {
   std::vector<std::string> names;
-  for (const Step& s : impl_->steps)
+  for (const Step& s : impl_->steps.steps)
     if (impl_->nodes[s.node].name == node) names.push_back(s.copy ? "copy" : s.pipeline->desc.shader);
   return names;
 }
