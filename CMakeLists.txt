@@ -40,6 +40,7 @@ add_library(cogstereo
   runtime/graph/device_memory.cpp
   runtime/graph/binding_limits.cpp
   runtime/graph/step_builder.cpp
+  runtime/graph/recording.cpp
   runtime/graph/executor.cpp
   ${op_sources}
   runtime/weights/json.cpp
