@@ -41,9 +41,15 @@ add_library(cogstereo
   runtime/vk/recorder.cpp
   runtime/vk/shader_interface.cpp
   runtime/vk/shader_registry.cpp
+  runtime/vk/handles.cpp
   runtime/graph/tensor.cpp
   runtime/graph/graph.cpp
   runtime/graph/memory_plan.cpp
+  runtime/graph/constant_pool.cpp
+  runtime/graph/device_memory.cpp
+  runtime/graph/binding_limits.cpp
+  runtime/graph/step_builder.cpp
+  runtime/graph/recording.cpp
   runtime/graph/executor.cpp
   ${op_sources}
   runtime/weights/json.cpp

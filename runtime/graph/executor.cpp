@@ -1,457 +1,82 @@
-// compile(): plan kernels and memory, upload constants, build pipelines and descriptor sets,
-// warm up, record one command buffer. run(): copy in, submit once, copy out.
+// compile() runs the stages in order: kernels for every node, the constant pool, the binding
+// limit check, device memory, constant upload, steps with their descriptor sets, warm-up and
+// recording. run(): copy in, submit once per segment, copy out.
 #include "cogstereo/executor.hpp"
 
 #include <algorithm>
-#include <cstring>
-#include <set>
-#include <unordered_map>
 
 #include "cogstereo/error.hpp"
-#include "graph/memory_plan.hpp"
+#include "graph/binding_limits.hpp"
+#include "graph/constant_pool.hpp"
+#include "graph/device_memory.hpp"
+#include "graph/recording.hpp"
+#include "graph/step_builder.hpp"
 #include "ops/layout.hpp"
 #include "ops/ops.hpp"
-#include "vk/allocator.hpp"
-#include "vk/check.hpp"
 #include "vk/context_impl.hpp"
-#include "vk/pipeline.hpp"
-#include "vk/recorder.hpp"
+#include "vk/handles.hpp"
 #include "vk/shader_registry.hpp"
 
 namespace cogstereo {
 
-namespace {
-uint64_t alignUp(uint64_t v, uint64_t a) { return (v + a - 1) / a * a; }
+using graph::IoSlot;
 
-// FNV-1a over the words of a blob: a cheap key for finding identical prepared constants.
-uint64_t hashWords(const std::vector<float>& data) {
-  uint64_t h = 1469598103934665603ull;
-  for (float f : data) {
-    uint32_t w;
-    std::memcpy(&w, &f, sizeof(w));
-    h = (h ^ w) * 1099511628211ull;
-  }
-  return h;
-}
-std::string mib(uint64_t b) { return std::to_string(b >> 20) + " MiB"; }
-
-struct IoSlot {
-  std::string name;
-  int tensor = -1;
-  Shape shape;
-  VkDeviceSize stagingOffset = 0, bytes = 0;
-};
-
-struct Step {
-  int node = -1;
-  bool copy = false;  // a buffer copy from reads[0] to writes[0], no pipeline
-  const vk::Pipeline* pipeline = nullptr;
-  VkDescriptorSet set = VK_NULL_HANDLE;
-  std::vector<uint32_t> push;
-  uint32_t groups[3] = {1, 1, 1};
-  std::vector<vk::BufferRange> reads, writes;
-};
-}  // namespace
-
+// Members that own Vulkan objects are declared in dependency order (vk/handles.hpp), so they
+// are destroyed in the reverse: command buffers, pools, views, then memory.
 struct Executor::Impl {
   Context::Impl& ctx;
-  std::vector<Graph::TensorInfo> tensors;
   std::vector<Graph::Node> nodes;
   std::vector<double> nodeFlops;
-  bool profile = false;
-  bool poison = false;
-
-  MemoryPlan plan;
-  std::vector<vk::Allocation> arenas;
-  vk::Allocation weights, staging;
-  uint64_t weightBytes = 0;
-  std::vector<vk::BufferRange> tensorRange;  // per graph tensor; empty size when unused
-  std::vector<std::vector<vk::BufferRange>> scratchRange;  // per node, per scratch index
-  std::vector<IoSlot> inputs, outputs;
-
-  std::vector<VkBufferView> views;
-  VkDescriptorPool pool = VK_NULL_HANDLE;
-  VkCommandPool commandPool = VK_NULL_HANDLE;  // per executor: executors may record on different threads
-  std::vector<Step> steps;
-  std::set<const vk::Pipeline*> pipelines;
-  // One command buffer per segment between the graph's marks (one when it has none).
-  std::vector<VkCommandBuffer> cmds;
-  std::vector<size_t> segmentEnd;  // node count at the end of each segment
-  std::vector<std::string> segmentLabel;
-  VkQueryPool queries = VK_NULL_HANDLE;
   std::vector<NodeTiming> timings;
 
+  graph::ConstantPool constants;
+  graph::DeviceMemory memory;
+  graph::StepList steps;
+  vk::CommandPool commandPool;  // per executor: executors may record on different threads
+  graph::Recording recording;
+
   explicit Impl(Context::Impl& c) : ctx(c) {}
-  ~Impl();
 
   void compile(const Graph& graph, const CompileOptions& options);
-  void checkBinding(const Step& step, const std::string& what, uint64_t bytes, vk::BindingType type) const;
-  void planActivations(const CompileOptions& options, const std::vector<ops::NodeKernels>& kernels);
-  void uploadWeights(const std::vector<std::vector<float>>& blobs, const std::vector<VkDeviceSize>& offsets);
-  VkBufferView texelView(const vk::BufferRange& r);
-  void warmUp();
-  void record();
+  std::vector<ops::NodeKernels> planKernels(const Graph& graph, const CompileOptions& options);
+  void packInputs(const std::map<std::string, HostTensor>& given) const;
   std::map<std::string, HostTensor> run(const std::map<std::string, HostTensor>& given, const ProgressFn& progress);
 };
 
-Executor::Impl::~Impl() {
-  VkDevice dev = ctx.device;
-  if (!cmds.empty()) vkFreeCommandBuffers(dev, commandPool, static_cast<uint32_t>(cmds.size()), cmds.data());
-  if (commandPool) vkDestroyCommandPool(dev, commandPool, nullptr);
-  if (queries) vkDestroyQueryPool(dev, queries, nullptr);
-  if (pool) vkDestroyDescriptorPool(dev, pool, nullptr);
-  for (VkBufferView v : views) vkDestroyBufferView(dev, v, nullptr);
-  for (auto& a : arenas) ctx.allocator->free(a);
-  ctx.allocator->free(weights);
-  ctx.allocator->free(staging);
-}
-
-void Executor::Impl::checkBinding(const Step& step, const std::string& what, uint64_t bytes, vk::BindingType type) const {
-  const DeviceInfo& dev = ctx.info;
-  const std::string& node = nodes[step.node].name;
-  if (type == vk::BindingType::StorageBuffer && bytes > dev.maxStorageBufferRange)
-    throw Error(ErrorKind::Unsupported, "node '" + node + "' writes " + what + " of " + std::to_string(bytes) +
-                                            " bytes through one storage binding, but the device allows " +
-                                            std::to_string(dev.maxStorageBufferRange) +
-                                            " (maxStorageBufferRange); use a smaller input or split the tensor");
-  if (type == vk::BindingType::TexelBuffer && bytes / 16 > dev.maxTexelBufferElements)
-    throw Error(ErrorKind::Unsupported, "node '" + node + "' reads " + what + " of " + std::to_string(bytes / 16) +
-                                            " texels through one texel buffer, but the device allows " +
-                                            std::to_string(dev.maxTexelBufferElements) +
-                                            " (maxTexelBufferElements); use a smaller input or split the tensor");
-}
-
-void Executor::Impl::planActivations(const CompileOptions& options, const std::vector<ops::NodeKernels>& kernels) {
-  const int end = static_cast<int>(nodes.size());
-  std::vector<int> first(tensors.size(), INT32_MAX), last(tensors.size(), -1);
-  // Inputs are live from the upload (before node 0); an input nobody reads still gets a slot.
-  for (size_t t = 0; t < tensors.size(); ++t)
-    if (tensors[t].kind == TensorKind::Input) first[t] = last[t] = -1;
-  for (int i = 0; i < end; ++i) {
-    for (int in : nodes[i].inputs) last[in] = std::max(last[in], i);
-    first[nodes[i].output] = std::min(first[nodes[i].output], i);
-    last[nodes[i].output] = std::max(last[nodes[i].output], i);
-  }
-  for (const IoSlot& o : outputs) last[o.tensor] = end;
-
-  std::vector<graph::PlanRequest> requests;
-  for (size_t t = 0; t < tensors.size(); ++t) {
-    if (tensors[t].kind == TensorKind::Constant) continue;
-    requests.push_back({static_cast<int>(t), static_cast<uint64_t>(ops::packedBytes(tensors[t].shape)), first[t], last[t]});
-  }
-  for (int i = 0; i < end; ++i)
-    for (uint64_t bytes : kernels[i].scratchBytes) requests.push_back({-1, bytes, i, i, i});
-  const DeviceInfo& dev = ctx.info;
-  uint64_t maxArena = options.maxArenaBytes ? options.maxArenaBytes : dev.maxMemoryAllocationSize;
-  if (!maxArena) maxArena = 1ull << 30;
-  plan = graph::planMemory(requests, ctx.allocator->alignment(), maxArena);
-  for (size_t a = 0; a < plan.arenaBytes.size(); ++a)
-    arenas.push_back(ctx.allocator->allocate(plan.arenaBytes[a], vk::MemoryUsage::Device,
-                                             "activation arena " + std::to_string(a) + " (" + mib(plan.arenaBytes[a]) + ")"));
-  scratchRange.assign(nodes.size(), {});
-  for (const auto& s : plan.slots) {  // in request order: a node's scratch comes in index order
-    const VkDeviceSize offset = arenas[s.arena].offset + s.offset;
-    if (s.tensor >= 0) {
-      tensorRange[s.tensor] = {arenas[s.arena].buffer, offset, static_cast<VkDeviceSize>(ops::packedBytes(tensors[s.tensor].shape))};
-    } else {
-      std::vector<vk::BufferRange>& node = scratchRange[s.scratchNode];
-      node.push_back({arenas[s.arena].buffer, offset, kernels[s.scratchNode].scratchBytes[node.size()]});
-    }
-  }
-}
-
-void Executor::Impl::uploadWeights(const std::vector<std::vector<float>>& blobs, const std::vector<VkDeviceSize>& offsets) {
-  if (blobs.empty()) return;
-  if (weights.mapped) {  // host-visible device memory (lavapipe, UMA, resizable BAR): write in place
-    for (size_t i = 0; i < blobs.size(); ++i)
-      std::memcpy(static_cast<char*>(weights.mapped) + offsets[i], blobs[i].data(), blobs[i].size() * sizeof(float));
-    return;
-  }
-  // Discrete GPUs: through a bounded staging block, so large models do not double host-visible memory.
-  constexpr VkDeviceSize kChunk = 64ull << 20;
-  vk::Allocation chunk = ctx.allocator->allocate(kChunk, vk::MemoryUsage::Staging, "weight upload staging");
-  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = commandPool;
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  ai.commandBufferCount = 1;
-  VkCommandBuffer upload = VK_NULL_HANDLE;
-  VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &upload));
-  try {
-    for (size_t i = 0; i < blobs.size(); ++i) {
-      const char* src = reinterpret_cast<const char*>(blobs[i].data());
-      const VkDeviceSize total = blobs[i].size() * sizeof(float);
-      for (VkDeviceSize done = 0; done < total; done += kChunk) {
-        const VkDeviceSize n = std::min(kChunk, total - done);
-        std::memcpy(chunk.mapped, src + done, n);
-        vk::Recorder rec(upload);
-        rec.begin();
-        rec.copy({chunk.buffer, chunk.offset, n}, {weights.buffer, weights.offset + offsets[i] + done, n});
-        rec.end();
-        ctx.submitAndWait(upload);
-      }
-    }
-  } catch (...) {
-    vkFreeCommandBuffers(ctx.device, commandPool, 1, &upload);
-    ctx.allocator->free(chunk);
-    throw;
-  }
-  vkFreeCommandBuffers(ctx.device, commandPool, 1, &upload);
-  ctx.allocator->free(chunk);
-}
-
-VkBufferView Executor::Impl::texelView(const vk::BufferRange& r) {
-  VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
-  ci.buffer = r.buffer;
-  ci.format = VK_FORMAT_R32G32B32A32_SFLOAT;
-  ci.offset = r.offset;
-  ci.range = r.size;
-  VkBufferView v = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateBufferView(ctx.device, &ci, nullptr, &v));
-  views.push_back(v);
-  return v;
-}
-
 void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) {
-  tensors = graph.tensors();
   nodes = graph.nodes();
-  VkCommandPoolCreateInfo cpci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
-  cpci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-  cpci.queueFamilyIndex = ctx.queueFamily;
-  VK_CHECK(vkCreateCommandPool(ctx.device, &cpci, nullptr, &commandPool));
-  profile = options.profile && ctx.info.timestamps;
-  poison = options.poisonMemory;
-  tensorRange.assign(tensors.size(), {});
+  commandPool = vk::createCommandPool(ctx.device, ctx.queueFamily);
+  graph::IoSlots io = graph::findIoSlots(graph);
+  std::vector<ops::NodeKernels> kernels = planKernels(graph, options);
+  graph::checkBindingLimits(graph, kernels, constants, ctx.info);
+  constants.allocate(*ctx.allocator);
+  memory = graph::allocateDeviceMemory(ctx, graph, kernels, std::move(io), options.maxArenaBytes);
+  constants.upload(ctx, commandPool.get());
+  steps = graph::buildSteps(ctx, graph, kernels, constants, memory);
+  recording = graph::Recording(ctx.device, commandPool.get(), graph, options.profile && ctx.info.timestamps);
+  if (options.warmup) recording.warmUp(ctx, steps.steps);
+  recording.record(steps.steps, memory, options.poisonMemory);
+}
 
-  for (size_t t = 0; t < tensors.size(); ++t)
-    if (tensors[t].kind == TensorKind::Input) inputs.push_back({tensors[t].name, static_cast<int>(t), tensors[t].shape});
-  for (const auto& [name, id] : graph.outputs()) outputs.push_back({name, id, tensors[id].shape});
-  if (outputs.empty()) throw Error(ErrorKind::InvalidArgument, "the graph declares no outputs; call Graph::output()");
-
-  // 1. Kernels for every node, with their prepared constants.
+// Every node's kernels; their prepared constants go to the constant pool.
+std::vector<ops::NodeKernels> Executor::Impl::planKernels(const Graph& graph, const CompileOptions& options) {
   ops::PlanOptions popt;
   popt.device = &ctx.info;
   popt.useSharedMemory = options.useSharedMemory.value_or(ctx.info.preferSharedMemory());
   popt.subgroupGemm = options.subgroupGemm;
   popt.winograd = options.winograd;
   popt.maxScratchBytes = options.maxArenaBytes;
-  // 2. Constants: graph constants that kernels bind directly (NC4HW4) and prepared blobs, in one
-  // range. Prepared blobs are kept once per content: a loop such as IGEV's 32 GRU iterations has
-  // a node per iteration, each preparing the same weights.
   std::vector<ops::NodeKernels> kernels;
-  std::vector<std::vector<float>> blobs;
-  std::unordered_multimap<uint64_t, size_t> blobByHash;
-  auto addPrepared = [&](std::vector<float>&& data) {
-    const uint64_t hash = hashWords(data);
-    const auto [first, last] = blobByHash.equal_range(hash);
-    for (auto it = first; it != last; ++it)
-      if (blobs[it->second].size() == data.size() &&
-          std::memcmp(blobs[it->second].data(), data.data(), data.size() * sizeof(float)) == 0)
-        return it->second;
-    blobByHash.emplace(hash, blobs.size());
-    blobs.push_back(std::move(data));
-    return blobs.size() - 1;
-  };
-  std::map<int, size_t> constantBlob;                // graph tensor -> blob
-  std::vector<std::vector<size_t>> preparedBlob(nodes.size());  // node, prepared index -> blob
   for (size_t i = 0; i < nodes.size(); ++i) {
     kernels.push_back(ops::planNode(graph, static_cast<int>(i), popt));
     nodeFlops.push_back(kernels.back().flops);
-    for (auto& p : kernels[i].prepared) preparedBlob[i].push_back(addPrepared(std::move(p)));
-    kernels[i].prepared.clear();
-    for (const auto& d : kernels[i].dispatches)
-      for (const auto& b : d.bindings)
-        if (b.source == ops::KernelBinding::Source::Tensor && tensors[b.index].kind == TensorKind::Constant &&
-            !constantBlob.count(b.index)) {
-          std::vector<float> packed(static_cast<size_t>(ops::packedTexels(tensors[b.index].shape) * 4));
-          ops::packNC4HW4(graph.constants().at(b.index), packed.data());
-          constantBlob[b.index] = blobs.size();
-          blobs.push_back(std::move(packed));
-        }
+    constants.add(graph, static_cast<int>(i), kernels.back());
   }
-  std::vector<VkDeviceSize> blobOffset;
-  for (const auto& b : blobs) {
-    blobOffset.push_back(weightBytes);
-    weightBytes = alignUp(weightBytes + b.size() * sizeof(float), ctx.allocator->alignment());
-  }
-  if (weightBytes) weights = ctx.allocator->allocate(weightBytes, vk::MemoryUsage::Device, "weights (" + mib(weightBytes) + ")");
-  auto blobRange = [&](size_t blob) {
-    return vk::BufferRange{weights.buffer, weights.offset + blobOffset[blob], blobs[blob].size() * sizeof(float)};
-  };
-  for (const auto& [tensor, blob] : constantBlob) tensorRange[tensor] = blobRange(blob);
-
-  // 3. Steps, with binding limits checked before anything large is allocated.
-  size_t texelDescriptors = 0, storageDescriptors = 0;
-  for (size_t i = 0; i < nodes.size(); ++i)
-    for (const auto& d : kernels[i].dispatches) {
-      Step s;
-      s.node = static_cast<int>(i);
-      s.copy = d.copy;
-      for (size_t b = 0; b < d.bindings.size() && !d.copy; ++b) {
-        const auto& kb = d.bindings[b];
-        using Source = ops::KernelBinding::Source;
-        const uint64_t bytes = kb.byteSize                    ? kb.byteSize
-                               : kb.source == Source::Tensor  ? static_cast<uint64_t>(ops::packedBytes(tensors[kb.index].shape))
-                               : kb.source == Source::Scratch ? kernels[i].scratchBytes[kb.index]
-                                                              : blobs[preparedBlob[i][kb.index]].size() * sizeof(float);
-        const std::string what = kb.source == Source::Tensor    ? "tensor '" + tensors[kb.index].name + "' (" + tensors[kb.index].shape.str() + ")"
-                                 : kb.source == Source::Scratch ? "its scratch memory"
-                                                                : "its prepared weights";
-        checkBinding(s, what, bytes, d.pipeline.bindings[b]);
-        (d.pipeline.bindings[b] == vk::BindingType::TexelBuffer ? texelDescriptors : storageDescriptors)++;
-      }
-      steps.push_back(std::move(s));
-    }
-
-  // 4. Memory: activations by lifetime, then staging for inputs and outputs.
-  planActivations(options, kernels);
-  VkDeviceSize stagingBytes = 0;
-  for (auto* list : {&inputs, &outputs})
-    for (IoSlot& io : *list) {
-      io.bytes = static_cast<VkDeviceSize>(ops::packedBytes(io.shape));
-      io.stagingOffset = stagingBytes;
-      stagingBytes = alignUp(stagingBytes + io.bytes, ctx.allocator->alignment());
-    }
-  staging = ctx.allocator->allocate(stagingBytes, vk::MemoryUsage::Staging, "input/output staging (" + mib(stagingBytes) + ")");
-  uploadWeights(blobs, blobOffset);
-
-  // 5. Pipelines and descriptor sets.
-  std::vector<VkDescriptorPoolSize> sizes;
-  if (texelDescriptors) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, static_cast<uint32_t>(texelDescriptors)});
-  if (storageDescriptors) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, static_cast<uint32_t>(storageDescriptors)});
-  if (!steps.empty()) {
-    VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pci.maxSets = static_cast<uint32_t>(steps.size());
-    pci.poolSizeCount = static_cast<uint32_t>(sizes.size());
-    pci.pPoolSizes = sizes.data();
-    VK_CHECK(vkCreateDescriptorPool(ctx.device, &pci, nullptr, &pool));
-  }
-  size_t stepIndex = 0;
-  for (size_t i = 0; i < nodes.size(); ++i)
-    for (auto& d : kernels[i].dispatches) {
-      Step& s = steps[stepIndex++];
-      auto rangeOf = [&](const ops::KernelBinding& kb) {
-        using Source = ops::KernelBinding::Source;
-        vk::BufferRange r = kb.source == Source::Tensor    ? tensorRange[kb.index]
-                            : kb.source == Source::Scratch ? scratchRange[i][kb.index]
-                                                           : blobRange(preparedBlob[i][kb.index]);
-        if (kb.byteSize) {
-          r.offset += kb.byteOffset;
-          r.size = kb.byteSize;
-        }
-        return r;
-      };
-      if (d.copy) {
-        s.reads = {rangeOf(d.bindings.at(0))};
-        s.writes = {rangeOf(d.bindings.at(1))};
-        continue;
-      }
-      s.pipeline = &ctx.pipelines->get(d.pipeline);
-      pipelines.insert(s.pipeline);
-      s.push = d.push;
-      std::copy(d.groups, d.groups + 3, s.groups);
-      VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-      ai.descriptorPool = pool;
-      ai.descriptorSetCount = 1;
-      ai.pSetLayouts = &s.pipeline->setLayout;
-      VK_CHECK(vkAllocateDescriptorSets(ctx.device, &ai, &s.set));
-      std::vector<VkWriteDescriptorSet> writes(d.bindings.size());
-      std::vector<VkDescriptorBufferInfo> bufferInfo(d.bindings.size());
-      std::vector<VkBufferView> viewInfo(d.bindings.size());
-      for (size_t b = 0; b < d.bindings.size(); ++b) {
-        const auto& kb = d.bindings[b];
-        const vk::BufferRange r = rangeOf(kb);
-        (kb.write ? s.writes : s.reads).push_back(r);
-        writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-        writes[b].dstSet = s.set;
-        writes[b].dstBinding = static_cast<uint32_t>(b);
-        writes[b].descriptorCount = 1;
-        if (d.pipeline.bindings[b] == vk::BindingType::TexelBuffer) {
-          viewInfo[b] = texelView(r);
-          writes[b].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-          writes[b].pTexelBufferView = &viewInfo[b];
-        } else {
-          bufferInfo[b] = {r.buffer, r.offset, r.size};
-          writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-          writes[b].pBufferInfo = &bufferInfo[b];
-        }
-      }
-      vkUpdateDescriptorSets(ctx.device, static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
-    }
-
-  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-  ai.commandPool = commandPool;
-  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  for (const Graph::Mark& m : graph.marks()) {
-    segmentEnd.push_back(m.nodeCount);
-    segmentLabel.push_back(m.label);
-  }
-  if (segmentEnd.empty() || segmentEnd.back() != nodes.size()) {
-    segmentEnd.push_back(nodes.size());
-    segmentLabel.push_back("");
-  }
-  cmds.resize(segmentEnd.size());
-  ai.commandBufferCount = static_cast<uint32_t>(cmds.size());
-  VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, cmds.data()));
-  if (profile) {
-    VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
-    qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
-    qci.queryCount = static_cast<uint32_t>(nodes.size() + 1);
-    VK_CHECK(vkCreateQueryPool(ctx.device, &qci, nullptr, &queries));
-  }
-  if (options.warmup) warmUp();
-  record();
+  return kernels;
 }
 
-// lavapipe compiles a pipeline at its first dispatch (30-150 ms): pay it here, not in run().
-void Executor::Impl::warmUp() {
-  std::set<const vk::Pipeline*> seen;
-  vk::Recorder rec(cmds[0]);
-  rec.begin();
-  for (const Step& s : steps) {
-    if (s.copy || !seen.insert(s.pipeline).second) continue;
-    const uint32_t one[3] = {1, 1, 1};
-    rec.dispatch(*s.pipeline, s.set, s.push.data(), one, s.reads, s.writes);
-  }
-  rec.end();
-  ctx.submitAndWait(cmds[0]);
-  VK_CHECK(vkResetCommandBuffer(cmds[0], 0));
-}
-
-// Segments run in submission order on one queue; each one's end() barrier makes its writes
-// visible to the next, so tensors may cross segments like any other dependency.
-void Executor::Impl::record() {
-  size_t step = 0;
-  for (size_t seg = 0; seg < cmds.size(); ++seg) {
-    vk::Recorder rec(cmds[seg]);
-    rec.begin();
-    if (seg == 0) {
-      if (queries) rec.resetQueries(queries, static_cast<uint32_t>(nodes.size() + 1));
-      constexpr uint32_t kQuietNaN = 0x7fc00000u;
-      if (poison)
-        for (const auto& a : arenas) rec.fill({a.buffer, a.offset, a.size}, kQuietNaN);
-      for (const IoSlot& in : inputs)
-        if (tensorRange[in.tensor].size)
-          rec.copy({staging.buffer, staging.offset + in.stagingOffset, in.bytes}, tensorRange[in.tensor]);
-      if (queries) rec.timestamp(queries, 0);
-    }
-    for (; step < steps.size() && static_cast<size_t>(steps[step].node) < segmentEnd[seg]; ++step) {
-      const Step& s = steps[step];
-      if (s.copy)
-        rec.copy(s.reads[0], s.writes[0]);
-      else
-        rec.dispatch(*s.pipeline, s.set, s.push.data(), s.groups, s.reads, s.writes);
-      const bool lastOfNode = step + 1 == steps.size() || steps[step + 1].node != s.node;
-      if (queries && lastOfNode) rec.timestamp(queries, static_cast<uint32_t>(s.node + 1));
-    }
-    if (seg + 1 == cmds.size())
-      for (const IoSlot& out : outputs)
-        rec.copy(tensorRange[out.tensor], {staging.buffer, staging.offset + out.stagingOffset, out.bytes});
-    rec.end();
-  }
-}
-
-std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string, HostTensor>& given,
-                                                      const ProgressFn& progress) {
+void Executor::Impl::packInputs(const std::map<std::string, HostTensor>& given) const {
+  const std::vector<IoSlot>& inputs = memory.io.inputs;
   auto inputNames = [&] {
     std::string s;
     for (const IoSlot& in : inputs) s += (s.empty() ? "" : ", ") + in.name;
@@ -463,7 +88,6 @@ std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string
     if (std::none_of(inputs.begin(), inputs.end(), [&](const IoSlot& in) { return in.name == name; }))
       throw Error(ErrorKind::InvalidArgument, "unknown input '" + name + "'; the graph's inputs are: " + inputNames());
   }
-  char* base = static_cast<char*>(staging.mapped);
   for (const IoSlot& in : inputs) {
     auto it = given.find(in.name);
     if (it == given.end()) throw Error(ErrorKind::InvalidArgument, "input '" + in.name + "' was not given");
@@ -474,26 +98,20 @@ std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string
     if (static_cast<int64_t>(t.data.size()) != t.shape.numel())
       throw Error(ErrorKind::InvalidArgument, "input '" + in.name + "' holds " + std::to_string(t.data.size()) +
                                                   " values for shape " + t.shape.str());
-    ops::packNC4HW4(t, reinterpret_cast<float*>(base + in.stagingOffset));
+    ops::packNC4HW4(t, memory.stagingHost(in));
   }
-  for (size_t seg = 0; seg < cmds.size(); ++seg) {
-    ctx.submitAndWait(cmds[seg]);
-    if (progress && !segmentLabel[seg].empty()) progress(segmentLabel[seg], seg + 1, cmds.size());
-  }
+}
+
+std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string, HostTensor>& given,
+                                                      const ProgressFn& progress) {
+  packInputs(given);
+  recording.submit(ctx, progress);
   std::map<std::string, HostTensor> result;
-  for (const IoSlot& out : outputs)
-    result[out.name] = ops::unpackNC4HW4(reinterpret_cast<const float*>(base + out.stagingOffset), out.shape);
+  for (const IoSlot& out : memory.io.outputs) result[out.name] = ops::unpackNC4HW4(memory.stagingHost(out), out.shape);
 
   timings.clear();
-  if (queries) {
-    std::vector<uint64_t> ts(nodes.size() + 1);
-    VK_CHECK(vkGetQueryPoolResults(ctx.device, queries, 0, static_cast<uint32_t>(ts.size()), ts.size() * 8, ts.data(), 8,
-                                   VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-    for (size_t i = 0; i < nodes.size(); ++i) {
-      const double ms = static_cast<double>(ts[i + 1] - ts[i]) * ctx.info.timestampPeriodNs * 1e-6;
-      timings.push_back({nodes[i].name, opKindName(nodes[i].op), ms, nodeFlops[i] * 1e-9});
-    }
-  }
+  const std::vector<double> ms = recording.nodeMilliseconds(ctx);
+  for (size_t i = 0; i < ms.size(); ++i) timings.push_back({nodes[i].name, opKindName(nodes[i].op), ms[i], nodeFlops[i] * 1e-9});
   return result;
 }
 
@@ -508,14 +126,14 @@ std::map<std::string, HostTensor> Executor::run(const std::map<std::string, Host
                                                  const ProgressFn& progress) {
   return impl_->run(inputs, progress);
 }
-const MemoryPlan& Executor::memoryPlan() const { return impl_->plan; }
+const MemoryPlan& Executor::memoryPlan() const { return impl_->memory.plan; }
 const std::vector<NodeTiming>& Executor::lastTimings() const { return impl_->timings; }
-uint64_t Executor::weightBytes() const { return impl_->weightBytes; }
-size_t Executor::pipelineCount() const { return impl_->pipelines.size(); }
+uint64_t Executor::weightBytes() const { return impl_->constants.bytes(); }
+size_t Executor::pipelineCount() const { return impl_->steps.pipelines.size(); }
 
 std::vector<std::string> Executor::shadersOf(const std::string& node) const {
   std::vector<std::string> names;
-  for (const Step& s : impl_->steps)
+  for (const graph::Step& s : impl_->steps.steps)
     if (impl_->nodes[s.node].name == node) names.push_back(s.copy ? "copy" : std::string(vk::shaderName(s.pipeline->desc.shader)));
   return names;
 }
