@@ -20,12 +20,18 @@ int main(int argc, char** argv) {
   ContextOptions ctxOptions;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--model") model = v;
-    else if (a == "--height") height = std::stoi(v);
-    else if (a == "--width") width = std::stoi(v);
-    else if (a == "--input-size") inputSize = std::stoi(v);
-    else if (a == "--reps") reps = std::max(1, std::stoi(v));
-    else if (a == "--device") ctxOptions.device = v;
+    if (a == "--model")
+      model = v;
+    else if (a == "--height")
+      height = std::stoi(v);
+    else if (a == "--width")
+      width = std::stoi(v);
+    else if (a == "--input-size")
+      inputSize = std::stoi(v);
+    else if (a == "--reps")
+      reps = std::max(1, std::stoi(v));
+    else if (a == "--device")
+      ctxOptions.device = v;
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
@@ -33,8 +39,10 @@ int main(int argc, char** argv) {
   }
   try {
     const Dav2Config cfg = Dav2Config::builtin(model);
-    const std::string weights = (std::filesystem::temp_directory_path() / ("cogstereo_bench_" + model + ".safetensors")).string();
-    writeSeededWeights(weights, 1, cfg.expectedWeights(), {{"family", "dav2"}, {"model", model}, {"config", cfg.toJson()}});
+    const std::string weights =
+        (std::filesystem::temp_directory_path() / ("cogstereo_bench_" + model + ".safetensors")).string();
+    writeSeededWeights(weights, 1, cfg.expectedWeights(),
+                       {{"family", "dav2"}, {"model", model}, {"config", cfg.toJson()}});
     Context ctx(ctxOptions);
     CompileOptions options;
     options.profile = true;
@@ -58,15 +66,17 @@ int main(int argc, char** argv) {
       }
     }
     std::sort(wall.begin(), wall.end());
-    std::printf("%s %dx%d (input size %d) on %s: median %.3f s over %d runs (%.1f GFLOP), compile %.0f ms\n", model.c_str(),
-                width, height, inputSize, ctx.device().name.c_str(), wall[wall.size() / 2], reps, gflop, compileMs);
+    std::printf("%s %dx%d (input size %d) on %s: median %.3f s over %d runs (%.1f GFLOP), compile %.0f ms\n",
+                model.c_str(), width, height, inputSize, ctx.device().name.c_str(), wall[wall.size() / 2], reps, gflop,
+                compileMs);
     std::vector<std::pair<double, std::string>> top;
     for (const auto& [name, ms] : nodeMs) top.emplace_back(ms, name);
     std::sort(top.rbegin(), top.rend());
     std::map<std::string, double> byOp;
     for (const auto& [ms, name] : top) byOp[name.substr(name.rfind('(') + 1, name.size() - name.rfind('(') - 2)] += ms;
     std::printf("five slowest nodes:\n");
-    for (size_t i = 0; i < std::min<size_t>(5, top.size()); ++i) std::printf("  %8.1f ms  %s\n", top[i].first, top[i].second.c_str());
+    for (size_t i = 0; i < std::min<size_t>(5, top.size()); ++i)
+      std::printf("  %8.1f ms  %s\n", top[i].first, top[i].second.c_str());
     std::printf("by op:\n");
     for (const auto& [op, ms] : byOp) std::printf("  %8.1f ms  %s\n", ms, op.c_str());
     std::filesystem::remove(weights);

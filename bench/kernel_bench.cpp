@@ -100,13 +100,20 @@ int main(int argc, char** argv) {
   std::string only;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--device" && i + 1 < argc) ctxOptions.device = argv[++i];
-    else if (a == "--reps" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--only" && i + 1 < argc) only = argv[++i];
-    else if (a == "--shared" && i + 1 < argc) options.useSharedMemory = std::string(argv[++i]) == "on";
-    else if (a == "--subgroup" && i + 1 < argc) options.subgroupGemm = std::string(argv[++i]) == "on";
+    if (a == "--device" && i + 1 < argc)
+      ctxOptions.device = argv[++i];
+    else if (a == "--reps" && i + 1 < argc)
+      reps = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--only" && i + 1 < argc)
+      only = argv[++i];
+    else if (a == "--shared" && i + 1 < argc)
+      options.useSharedMemory = std::string(argv[++i]) == "on";
+    else if (a == "--subgroup" && i + 1 < argc)
+      options.subgroupGemm = std::string(argv[++i]) == "on";
     else {
-      std::fprintf(stderr, "usage: %s [--device N|NAME] [--reps N] [--shared on|off] [--subgroup on|off] [--only TEXT]\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--device N|NAME] [--reps N] [--shared on|off] [--subgroup on|off] [--only TEXT]\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -126,7 +133,8 @@ int main(int argc, char** argv) {
       Graph g;
       g.output("y", g.activation(g.input("x", {1, 4, 1, 1}), {Activation::ReLU}));
       Executor exec(ctx, g, options);
-      std::printf("%-44s %10.3f ms\n", "empty dispatch (1 texel)", medianNodeMs(exec, {{"x", random({1, 4, 1, 1}, rng)}}, reps));
+      std::printf("%-44s %10.3f ms\n", "empty dispatch (1 texel)",
+                  medianNodeMs(exec, {{"x", random({1, 4, 1, 1}, rng)}}, reps));
     }
 
     const Case cases[] = {
@@ -173,9 +181,13 @@ int main(int argc, char** argv) {
         {"convT k4s4 256->256 @37x49 (DAv2-L)", {1, 256, 37, 49}, {256, 256, 4, 4}, {.strideH = 4, .strideW = 4}},
         {"convT k2s2 512->512 @37x49 (DAv2-L)", {1, 512, 37, 49}, {512, 512, 2, 2}, {.strideH = 2, .strideW = 2}},
         {"convT k4s4 48->48 @37x49 (DAv2-S)", {1, 48, 37, 49}, {48, 48, 4, 4}, {.strideH = 4, .strideW = 4}},
-        {"convT k4s2p1 160->96 @15x20 (IGEV)", {1, 160, 15, 20}, {160, 96, 4, 4},
+        {"convT k4s2p1 160->96 @15x20 (IGEV)",
+         {1, 160, 15, 20},
+         {160, 96, 4, 4},
          {.strideH = 2, .strideW = 2, .padH = 1, .padW = 1}},
-        {"convT k4s2p1 64->9 @240x320 (IGEV)", {1, 64, 240, 320}, {64, 9, 4, 4},
+        {"convT k4s2p1 64->9 @240x320 (IGEV)",
+         {1, 64, 240, 320},
+         {64, 9, 4, 4},
          {.strideH = 2, .strideW = 2, .padH = 1, .padW = 1}},
     };
     for (const TransposedCase& c : transposed) {
@@ -190,7 +202,11 @@ int main(int argc, char** argv) {
 
     const VolumeCase volumes[] = {
         {"conv3d k3 8->8 @48x120x160 (corr_stem)", volume(1, 8, 48, 120, 160), volume(8, 8, 3, 3, 3), {1, 1}, false},
-        {"conv3d k3s2 8->16 from 48x120x160 (conv1.0)", volume(1, 8, 48, 120, 160), volume(16, 8, 3, 3, 3), {2, 1}, false},
+        {"conv3d k3s2 8->16 from 48x120x160 (conv1.0)",
+         volume(1, 8, 48, 120, 160),
+         volume(16, 8, 3, 3, 3),
+         {2, 1},
+         false},
         {"conv3d k3 16->16 @24x60x80 (conv1.1)", volume(1, 16, 24, 60, 80), volume(16, 16, 3, 3, 3), {1, 1}, false},
         {"conv3d k3 32->32 @12x30x40 (agg_0.1)", volume(1, 32, 12, 30, 40), volume(32, 32, 3, 3, 3), {1, 1}, false},
         {"convT3d k4s2p1 48->32 @6x15x20 (conv3_up)", volume(1, 48, 6, 15, 20), volume(48, 32, 4, 4, 4), {2, 1}, true},
@@ -226,10 +242,12 @@ int main(int argc, char** argv) {
     const double texel = 16.0, quarter = 120.0 * 160.0, full = 480.0 * 640.0;
     if (selected("gruUpdate 128 @120x160")) {
       Graph g;
-      auto h = g.input("h", {1, 128, 120, 160}), zr = g.input("zr", {1, 256, 120, 160}), q = g.input("q", {1, 128, 120, 160});
+      auto h = g.input("h", {1, 128, 120, 160}), zr = g.input("zr", {1, 256, 120, 160}),
+           q = g.input("q", {1, 128, 120, 160});
       g.output("y", g.gruUpdate(h, zr, q));
       reportBandwidth(ctx, g, options, "gruUpdate 128 @120x160",
-                      {{"h", random({1, 128, 120, 160}, rng)}, {"zr", random({1, 256, 120, 160}, rng)},
+                      {{"h", random({1, 128, 120, 160}, rng)},
+                       {"zr", random({1, 256, 120, 160}, rng)},
                        {"q", random({1, 128, 120, 160}, rng)}},
                       4 * 32 * quarter * texel, reps);
     }
@@ -255,7 +273,8 @@ int main(int argc, char** argv) {
     if (selected("all-pairs corr 96 ch @120x160")) {
       Graph g;
       g.output("c", g.allPairsCorrelation(g.input("l", features), g.input("r", features)));
-      report(ctx, g, options, "all-pairs corr 96 ch @120x160", {{"l", random(features, rng)}, {"r", random(features, rng)}}, reps);
+      report(ctx, g, options, "all-pairs corr 96 ch @120x160",
+             {{"l", random(features, rng)}, {"r", random(features, rng)}}, reps);
     }
     if (selected("geometry lookup 8x48, L2 r4 @120x160")) {
       Graph g;

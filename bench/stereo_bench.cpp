@@ -53,7 +53,8 @@ class Network {
     weights_ = (std::filesystem::temp_directory_path() / ("cogstereo_bench_" + model + ".safetensors")).string();
     if (model == "igev") {
       const IgevConfig cfg = IgevConfig::builtin("igev");
-      writeSeededWeights(weights_, 1, cfg.expectedWeights(), {{"family", "igev"}, {"model", "igev"}, {"config", cfg.toJson()}});
+      writeSeededWeights(weights_, 1, cfg.expectedWeights(),
+                         {{"family", "igev"}, {"model", "igev"}, {"config", cfg.toJson()}});
       igev_ = std::make_unique<IgevStereo>(ctx, weights_, height, width, iters, options);
     } else {
       const CogStereoConfig cfg = CogStereoConfig::builtin(model);
@@ -64,8 +65,10 @@ class Network {
   }
   ~Network() { std::filesystem::remove(weights_); }
   void run(const Image8& left, const Image8& right) {
-    if (igev_) igev_->run(left, right);
-    else cog_->run(left, right);
+    if (igev_)
+      igev_->run(left, right);
+    else
+      cog_->run(left, right);
   }
   Executor& executor() { return igev_ ? igev_->executor() : cog_->executor(); }
 
@@ -83,13 +86,20 @@ int main(int argc, char** argv) {
   ContextOptions ctxOptions;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--model") model = v;
-    else if (a == "--height") height = std::stoi(v);
-    else if (a == "--width") width = std::stoi(v);
-    else if (a == "--iters") iters = std::stoi(v);
-    else if (a == "--reps") reps = std::max(1, std::stoi(v));
-    else if (a == "--top") topNodes = std::max(0, std::stoi(v));
-    else if (a == "--device") ctxOptions.device = v;
+    if (a == "--model")
+      model = v;
+    else if (a == "--height")
+      height = std::stoi(v);
+    else if (a == "--width")
+      width = std::stoi(v);
+    else if (a == "--iters")
+      iters = std::stoi(v);
+    else if (a == "--reps")
+      reps = std::max(1, std::stoi(v));
+    else if (a == "--top")
+      topNodes = std::max(0, std::stoi(v));
+    else if (a == "--device")
+      ctxOptions.device = v;
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
@@ -126,7 +136,8 @@ int main(int argc, char** argv) {
     std::sort(wall.begin(), wall.end());
     const MemoryPlan& plan = net.executor().memoryPlan();
     std::printf("%s %dx%d, %d iterations, on %s: median %.3f s over %d runs (%.1f GFLOP), compile %.0f ms\n",
-                model.c_str(), width, height, iters, ctx.device().name.c_str(), wall[wall.size() / 2], reps, gflop, compileMs);
+                model.c_str(), width, height, iters, ctx.device().name.c_str(), wall[wall.size() / 2], reps, gflop,
+                compileMs);
     std::printf("device memory: activations %.1f MiB (%.1f MiB unaliased) + weights %.1f MiB\n",
                 plan.totalBytes() / 1048576.0, plan.unaliasedBytes() / 1048576.0,
                 net.executor().weightBytes() / 1048576.0);
@@ -136,7 +147,8 @@ int main(int argc, char** argv) {
     for (const auto& [name, ms] : nodeMs) top.emplace_back(ms, name);
     std::sort(top.rbegin(), top.rend());
     std::printf("%d slowest nodes:\n", topNodes);
-    for (size_t i = 0; i < std::min<size_t>(topNodes, top.size()); ++i) std::printf("  %9.1f ms  %s\n", top[i].first, top[i].second.c_str());
+    for (size_t i = 0; i < std::min<size_t>(topNodes, top.size()); ++i)
+      std::printf("  %9.1f ms  %s\n", top[i].first, top[i].second.c_str());
   } catch (const Error& e) {
     std::fprintf(stderr, "cogstereo-bench-stereo: %s\n", e.what());
     return 1;

@@ -30,7 +30,8 @@ int main(int argc, char** argv) {
   if (sharedContext) {
     const auto messages = sharedContext->validationMessages();
     if (!messages.empty()) {
-      std::fprintf(stderr, "FAILED: %zu Vulkan validation messages (first: %s)\n", messages.size(), messages[0].c_str());
+      std::fprintf(stderr, "FAILED: %zu Vulkan validation messages (first: %s)\n", messages.size(),
+                   messages[0].c_str());
       failed = failed ? failed : 1;
     }
     sharedContext.reset();

@@ -43,7 +43,8 @@ TEST_CASE("blend is (a * w) + (b * (1 - w)), not a rearrangement") {
   Executor exec(context(), g, poisoned());
   const float expected = 0.3f * 0.1f + 3.0f * (1.0f - 0.1f);
   CHECK(expected != 3.0f + 0.1f * (0.3f - 3.0f));
-  const auto out = exec.run({{"a", HostTensor(s, 0.3f)}, {"b", HostTensor(s, 3.0f)}, {"w", HostTensor({1, 1, 1, 1}, 0.1f)}});
+  const auto out =
+      exec.run({{"a", HostTensor(s, 0.3f)}, {"b", HostTensor(s, 3.0f)}, {"w", HostTensor({1, 1, 1, 1}, 0.1f)}});
   CHECK(sameBits(out.at("y"), HostTensor(s, expected)));
 }
 

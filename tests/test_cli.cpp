@@ -79,7 +79,8 @@ TEST_CASE("cogstereo stereo errors name the problem") {
   };
   Run r = run(left, right, weights);
   CHECK(r.code == 1);
-  CHECK(r.err.find("left image is 64x48 but right image is 60x48; a stereo pair must have one size") != std::string::npos);
+  CHECK(r.err.find("left image is 64x48 but right image is 60x48; a stereo pair must have one size") !=
+        std::string::npos);
   r = run(left, "/no/such.png", weights);
   CHECK(r.code == 1);
   CHECK(r.err.find("cannot read image '/no/such.png'") != std::string::npos);

@@ -70,8 +70,8 @@ std::string fixed4(double v) {
 
 // The CSV cells a metrics row must hold.
 std::vector<std::string> csvRow(const std::string& scene, const std::string& region, const DisparityMetrics& m) {
-  return {scene, region, std::to_string(m.pixels), fixed4(m.epe), fixed4(m.bad05), fixed4(m.bad1),
-          fixed4(m.bad2), fixed4(m.bad3), fixed4(m.d1)};
+  return {scene,          region,         std::to_string(m.pixels), fixed4(m.epe), fixed4(m.bad05),
+          fixed4(m.bad1), fixed4(m.bad2), fixed4(m.bad3),           fixed4(m.d1)};
 }
 
 constexpr int kW = 96, kH = 64;  // the tiny IGEV's golden size
@@ -79,7 +79,8 @@ constexpr int kW = 96, kH = 64;  // the tiny IGEV's golden size
 // Ground truth 3 px everywhere but the first row; mask: the first 4 columns occluded.
 void writeScene(const fs::path& dir, int shift) {
   fs::create_directories(dir);
-  fs::copy_file(writePpm(kW, kH, "l.ppm", shift), dir / "im0.png", fs::copy_options::overwrite_existing);  // read by content
+  fs::copy_file(writePpm(kW, kH, "l.ppm", shift), dir / "im0.png",
+                fs::copy_options::overwrite_existing);  // read by content
   fs::copy_file(writePpm(kW, kH, "r.ppm", shift + 3), dir / "im1.png", fs::copy_options::overwrite_existing);
   HostTensor gt(Shape{1, 1, kH, kW}, 3.0f);
   for (int x = 0; x < kW; ++x) gt.at(0, 0, 0, x) = std::numeric_limits<float>::infinity();
@@ -94,8 +95,9 @@ void writeScene(const fs::path& dir, int shift) {
 TEST_CASE("cogstereo stereo writes KITTI PNG, point cloud and timings that read back") {
   const std::string left = writePpm(kW, kH, "left.ppm"), right = writePpm(kW, kH, "right.ppm", 2);
   const std::string weights = tinyWeights("igev-tiny_64x96", "igev");
-  const std::string pfm = tmp("disp.pfm").string(), kitti = tmp("disp_kitti.png").string(), ply = tmp("cloud.ply").string(),
-                    json = tmp("timings.json").string(), calib = tmp("calib.txt").string();
+  const std::string pfm = tmp("disp.pfm").string(), kitti = tmp("disp_kitti.png").string(),
+                    ply = tmp("cloud.ply").string(), json = tmp("timings.json").string(),
+                    calib = tmp("calib.txt").string();
   std::ofstream(calib) << "cam0=[100 0 40; 0 100 30; 0 0 1]\ndoffs=2\nbaseline=200\n";
   const Run r = cli("stereo --left '" + left + "' --right '" + right + "' --weights '" + weights + "' --out '" + pfm +
                     "' --kitti '" + kitti + "' --ply '" + ply + "' --calib '" + calib + "' --cx 41 --json '" + json +
@@ -109,8 +111,10 @@ TEST_CASE("cogstereo stereo writes KITTI PNG, point cloud and timings that read 
   REQUIRE(k.shape == disp.shape);
   for (size_t i = 0; i < disp.data.size(); ++i) {
     const double expected = std::round(disp.data[i] * 256.0);
-    if (expected <= 0) CHECK(std::isinf(k.data[i]));
-    else CHECK(k.data[i] == static_cast<float>(std::fmin(expected, 65535.0) / 256.0));
+    if (expected <= 0)
+      CHECK(std::isinf(k.data[i]));
+    else
+      CHECK(k.data[i] == static_cast<float>(std::fmin(expected, 65535.0) / 256.0));
   }
 
   // PLY: one point per positive disparity, by the camera of calib.txt with --cx on top.
@@ -204,17 +208,19 @@ TEST_CASE("cogstereo eval on a Middlebury tree gives the metrics of the model ru
   writeScene(root / "trainingQ" / "Motorcycle", 5);
   const std::string weights = tinyWeights("igev-tiny_64x96", "igev");
   const std::string csv = tmp("eval.csv").string(), json = tmp("eval.json").string();
-  const Run r = cli("eval --dataset middlebury --root '" + root.string() + "' --weights '" + weights + "' --iters 2 --csv '" +
-                    csv + "' --json '" + json + "'");
+  const Run r = cli("eval --dataset middlebury --root '" + root.string() + "' --weights '" + weights +
+                    "' --iters 2 --csv '" + csv + "' --json '" + json + "'");
   REQUIRE_MESSAGE(r.code == 0, r.err);
 
   IgevStereo model(context(), weights, kH, kW, 2);
-  std::vector<std::vector<std::string>> expected = {{"scene", "region", "pixels", "epe", "bp0.5", "bp1", "bp2", "bp3", "d1"}};
+  std::vector<std::vector<std::string>> expected = {
+      {"scene", "region", "pixels", "epe", "bp0.5", "bp1", "bp2", "bp3", "d1"}};
   std::vector<DisparityMetrics> all, noc, occ;
   for (const char* scene : {"Bicycle", "Motorcycle"}) {
     const fs::path dir = root / "trainingQ" / scene;
     const HostTensor disp = model.run(readImage8((dir / "im0.png").string()), readImage8((dir / "im1.png").string()));
-    const SceneMetrics m = evaluateScene(disp, readGroundTruth((dir / "disp0GT.pfm").string()), readMask((dir / "mask0nocc.png").string()));
+    const SceneMetrics m = evaluateScene(disp, readGroundTruth((dir / "disp0GT.pfm").string()),
+                                         readMask((dir / "mask0nocc.png").string()));
     CHECK(m.all.pixels == (kH - 1) * kW);
     CHECK(m.occluded->pixels == (kH - 1) * 4);
     expected.push_back(csvRow(scene, "all", m.all));
@@ -272,17 +278,18 @@ TEST_CASE("cogstereo eval on one pair with KITTI PNG ground truth gives the metr
   const std::string weights = tinyWeights("igev-tiny_64x96", "igev"), csv = tmp("pair.csv").string();
   const std::string gt = (dir / "gt.png").string();
   writeKittiPng(gt, readGroundTruth((dir / "disp0GT.pfm").string()));
-  const Run r = cli("eval --left '" + (dir / "im0.png").string() + "' --right '" + (dir / "im1.png").string() + "' --gt '" +
-                    gt + "' --weights '" + weights + "' --iters 2 --csv '" + csv + "'");
+  const Run r = cli("eval --left '" + (dir / "im0.png").string() + "' --right '" + (dir / "im1.png").string() +
+                    "' --gt '" + gt + "' --weights '" + weights + "' --iters 2 --csv '" + csv + "'");
   REQUIRE_MESSAGE(r.code == 0, r.err);
   IgevStereo model(context(), weights, kH, kW, 2);
   const HostTensor disp = model.run(readImage8((dir / "im0.png").string()), readImage8((dir / "im1.png").string()));
   const DisparityMetrics m = evaluateScene(disp, readKittiPng(gt), std::nullopt).all;
   CHECK(m.pixels == (kH - 1) * kW);
   // Without a mask there is only the all-pixels row, and the mean of one scene is that scene.
-  CHECK(readCsv(csv) == std::vector<std::vector<std::string>>{{"scene", "region", "pixels", "epe", "bp0.5", "bp1", "bp2", "bp3", "d1"},
-                                                              csvRow("im0.png", "all", m),
-                                                              csvRow("mean", "all", m)});
+  CHECK(readCsv(csv) ==
+        std::vector<std::vector<std::string>>{{"scene", "region", "pixels", "epe", "bp0.5", "bp1", "bp2", "bp3", "d1"},
+                                              csvRow("im0.png", "all", m),
+                                              csvRow("mean", "all", m)});
   CHECK(has(r.out, "im0.png"));
   fs::remove_all(dir);
   for (const auto& p : {weights, csv}) fs::remove(p);
@@ -305,30 +312,41 @@ TEST_CASE("cogstereo eval errors name the problem") {
   for (const Case& c : std::vector<Case>{
            {w, 2, "give --dataset and --root, or --left, --right and --gt"},
            {"--dataset middlebury" + w, 2, "--dataset and --root go together"},
-           {"--dataset sintel --root x" + w, 2, "--dataset: unknown dataset 'sintel' (middlebury, kitti2012, kitti2015, eth3d)"},
+           {"--dataset sintel --root x" + w, 2,
+            "--dataset: unknown dataset 'sintel' (middlebury, kitti2012, kitti2015, eth3d)"},
            {"--dataset middlebury --root /no/such" + w, 1, "dataset root '/no/such' is not a directory"},
-           {"--dataset kitti2015 --root '" + root.string() + "'" + w, 1, "missing directory '" + (root / "image_2").string() + "'"},
-           {"--dataset middlebury --root x --left a" + w, 2, "give either --dataset and --root, or --left, --right and --gt, not both"},
-           {"--dataset middlebury --root '" + root.string() + "' --max-scenes 0" + w, 2, "--max-scenes must be between 1 and"},
+           {"--dataset kitti2015 --root '" + root.string() + "'" + w, 1,
+            "missing directory '" + (root / "image_2").string() + "'"},
+           {"--dataset middlebury --root x --left a" + w, 2,
+            "give either --dataset and --root, or --left, --right and --gt, not both"},
+           {"--dataset middlebury --root '" + root.string() + "' --max-scenes 0" + w, 2,
+            "--max-scenes must be between 1 and"},
            {"--left a --right b" + w, 2, "give --dataset and --root, or --left, --right and --gt"},
-           {"--left '" + im0 + "' --right '" + im1 + "' --gt x.pfm --max-scenes 2" + w, 2, "--max-scenes applies to --dataset only"},
-           {"--left /no/l.png --right '" + im1 + "' --gt '" + smallGt + "'" + w, 1, "cannot read image '/no/l.png': no such file"},
+           {"--left '" + im0 + "' --right '" + im1 + "' --gt x.pfm --max-scenes 2" + w, 2,
+            "--max-scenes applies to --dataset only"},
+           {"--left /no/l.png --right '" + im1 + "' --gt '" + smallGt + "'" + w, 1,
+            "cannot read image '/no/l.png': no such file"},
            {"--left '" + im0 + "' --right '" + smallImage + "' --gt '" + smallGt + "'" + w, 1,
             "left image is 96x64 but right image is 40x64; a stereo pair must have one size"},
            {"--left '" + im0 + "' --right '" + im1 + "' --gt '" + smallGt + "'" + w, 1,
             "ground truth '" + smallGt + "' is 10x10 but the image '" + im0 + "' is 96x64"},
            {"--left '" + im0 + "' --right '" + im1 + "' --gt /no/gt.pfm" + w, 1, "cannot read '/no/gt.pfm'"},
            {"--left '" + im0 + "' --right '" + im1 + "' --gt '" + im0 + "'" + w, 1, "is not a KITTI disparity PNG"},
-           {"--left '" + im0 + "' --right '" + im1 + "' --gt '" + smallGt + "' --mask /no/m.png" + w, 1, "cannot read mask '/no/m.png'"},
+           {"--left '" + im0 + "' --right '" + im1 + "' --gt '" + smallGt + "' --mask /no/m.png" + w, 1,
+            "cannot read mask '/no/m.png'"},
            {"--dataset middlebury --root '" + root.string() + "' --weights '" + dav2 + "'", 1,
             "hold a dav2 model, not a stereo network (cogstereo or igev)"},
            {"--dataset middlebury --root '" + root.string() + "' --model igev --weights '" + dav2 + "'", 1,
             "expected an IGEV-Stereo model"},
-           {"--dataset middlebury --root '" + root.string() + "' --device no-such-gpu" + w, 1, "no device matches 'no-such-gpu'"},
-           {"--dataset middlebury --root '" + root.string() + "' --model psmnet" + w, 2, "--model must be cogstereo, igev or sgbm, got 'psmnet'"},
-           {"--dataset middlebury --root '" + root.string() + "' --iters -1" + w, 2, "--iters must be between 1 and 1000, got -1"},
+           {"--dataset middlebury --root '" + root.string() + "' --device no-such-gpu" + w, 1,
+            "no device matches 'no-such-gpu'"},
+           {"--dataset middlebury --root '" + root.string() + "' --model psmnet" + w, 2,
+            "--model must be cogstereo, igev or sgbm, got 'psmnet'"},
+           {"--dataset middlebury --root '" + root.string() + "' --iters -1" + w, 2,
+            "--iters must be between 1 and 1000, got -1"},
            {"--dataset middlebury --root '" + root.string() + "' --csv", 2, "--csv needs a value"},
-           {"--dataset middlebury --root '" + root.string() + "' --frobnicate 1" + w, 2, "unknown option '--frobnicate' for 'eval'"},
+           {"--dataset middlebury --root '" + root.string() + "' --frobnicate 1" + w, 2,
+            "unknown option '--frobnicate' for 'eval'"},
        }) {
     CAPTURE(c.args);
     const Run r = cli("eval " + c.args);

@@ -56,7 +56,8 @@ TEST_CASE("the CogStereo key list is exactly the reference's state_dict") {
   CHECK(back.modules == builtin.modules);
   CHECK(back.igev.toJson() == builtin.igev.toJson());
   CHECK(back.dav2.toJson() == builtin.dav2.toJson());
-  CHECK_THROWS_WITH(CogStereoConfig::builtin("cogstereo-vitg"), doctest::Contains("unknown CogStereo model 'cogstereo-vitg'"));
+  CHECK_THROWS_WITH(CogStereoConfig::builtin("cogstereo-vitg"),
+                    doctest::Contains("unknown CogStereo model 'cogstereo-vitg'"));
 }
 
 namespace {
@@ -122,9 +123,7 @@ void checkStages(const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("CogStereo tiny matches the reference stage by stage") {
-  checkStages("cogstereo-tiny_64x96");
-}
+TEST_CASE("CogStereo tiny matches the reference stage by stage") { checkStages("cogstereo-tiny_64x96"); }
 
 // The other side of every open choice: the DPT map at 1/4 as keys, two heads, the uncertainty
 // gate on the injection and knn means for the other pixels in LU-KSS; also IGEV's context
@@ -145,8 +144,8 @@ TEST_CASE("the bundled demo weights give the reference's disparity and uncertain
     const Shape flat{1, 1, 1, info->numel()};
     REQUIRE_MESSAGE(sameBits(weights.hostTensor(key, info->shape, flat), stage(ref, std::string("check.") + key, flat)),
                     "the golden was made from other weights than " << COGSTEREO_TEST_BUNDLED_WEIGHTS
-                                                                    << ": rerun weights/make_goldens.py --only "
-                                                                       "cogstereo-demo-bundled_96x128");
+                                                                   << ": rerun weights/make_goldens.py --only "
+                                                                      "cogstereo-demo-bundled_96x128");
   }
   const int iters = std::stoi(ref.metadataValue("iters"));
   const HostTensor left = goldenImage(ref, "input.left"), right = goldenImage(ref, "input.right");

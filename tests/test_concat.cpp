@@ -41,14 +41,14 @@ TEST_CASE("concat copies every input to its channel offset, bit for bit") {
     int64_t n, h, w;
   };
   const Case cases[] = {
-      {{96, 96}, 1, 12, 16},          // IGEV neck: texel-aligned
-      {{127, 1}, 2, 5, 7},            // motion encoder: cat[conv 127, disp]
-      {{1, 1}, 1, 3, 3},              // two lanes of one texel from two inputs
-      {{3, 5, 2}, 2, 4, 6},           // every boundary unaligned
-      {{128, 128, 128}, 1, 3, 4},     // GRU inputs
-      {{2, 4, 1, 7}, 1, 1, 9},        // four inputs, 1-pixel high
+      {{96, 96}, 1, 12, 16},             // IGEV neck: texel-aligned
+      {{127, 1}, 2, 5, 7},               // motion encoder: cat[conv 127, disp]
+      {{1, 1}, 1, 3, 3},                 // two lanes of one texel from two inputs
+      {{3, 5, 2}, 2, 4, 6},              // every boundary unaligned
+      {{128, 128, 128}, 1, 3, 4},        // GRU inputs
+      {{2, 4, 1, 7}, 1, 1, 9},           // four inputs, 1-pixel high
       {{1, 2, 3, 4, 5, 6, 7}, 2, 2, 3},  // more inputs than the kernel binds: a chain
-      {{6}, 1, 2, 2},                 // a single input is a copy
+      {{6}, 1, 2, 2},                    // a single input is a copy
   };
   for (const Case& c : cases) {
     std::string name;

@@ -31,8 +31,8 @@ void checkUpsample(int64_t n, int64_t h, int64_t w, int64_t f, float scale) {
   CAPTURE(f);
   const HostTensor disp = randomTensor({n, 1, h, w}, 11);
   const HostTensor logits = randomTensor({n, 9, f * h, f * w}, 12, -6.0f, 6.0f);
-  const Comparison c = compare(runUpsample(disp, logits, scale), cogstereo::ops::referenceContextUpsample(disp, logits, scale),
-                               kTolerance);
+  const Comparison c = compare(runUpsample(disp, logits, scale),
+                               cogstereo::ops::referenceContextUpsample(disp, logits, scale), kTolerance);
   CHECK_MESSAGE(c.violations == 0, c.str());
 }
 
@@ -57,13 +57,15 @@ TEST_CASE("contextUpsample picks each window tap exactly: one-hot and flat logit
       for (int64_t x = 0; x < f * w; ++x) oneHot.at(b, (y * 7 + x * 3 + b) % 9, y, x) = 0.0f;
   const HostTensor flat({n, 9, f * h, f * w}, 0.5f);
   for (const HostTensor* logits : std::initializer_list<const HostTensor*>{&oneHot, &flat})
-    CHECK(mismatches(runUpsample(disp, *logits, 4.0f), cogstereo::ops::referenceContextUpsample(disp, *logits, 4.0f)) == 0);
+    CHECK(mismatches(runUpsample(disp, *logits, 4.0f), cogstereo::ops::referenceContextUpsample(disp, *logits, 4.0f)) ==
+          0);
 }
 
 TEST_CASE("contextUpsample matches PyTorch's IGEVStereo.upsample on a small case") {
   // Inputs as in tests/tools/make_op_goldens.py: x[i] = ((i * 37) % 101 - 50) / 7.
   std::vector<float> pattern(6 + 9 * 8 * 12);
-  for (size_t i = 0; i < pattern.size(); ++i) pattern[i] = static_cast<float>(static_cast<int>(i * 37 % 101) - 50) / 7.0f;
+  for (size_t i = 0; i < pattern.size(); ++i)
+    pattern[i] = static_cast<float>(static_cast<int>(i * 37 % 101) - 50) / 7.0f;
   const HostTensor disp({1, 1, 2, 3}, std::vector<float>(pattern.begin(), pattern.begin() + 6));
   const HostTensor logits({1, 9, 8, 12}, std::vector<float>(pattern.begin() + 6, pattern.end()));
   const HostTensor expected({1, 1, 8, 12}, std::vector<float>{
@@ -91,6 +93,7 @@ TEST_CASE("contextUpsample rejects logits that are not 9 channels at an integer,
                     "up_c: logits 1x9x10x20 must be an integer multiple f of disp 1x1x4x5, the same f on both axes");
   CHECK_THROWS_WITH(g.contextUpsample(disp, unequal, 4.0f, "up_d"),
                     "up_d: logits 1x9x8x20 must be an integer multiple f of disp 1x1x4x5, the same f on both axes");
-  CHECK_THROWS_WITH(g.contextUpsample(disp, batch, 4.0f, "up_e"), "up_e: logits 2x9x16x20 and disp 1x1x4x5 differ in batch");
+  CHECK_THROWS_WITH(g.contextUpsample(disp, batch, 4.0f, "up_e"),
+                    "up_e: logits 2x9x16x20 and disp 1x1x4x5 differ in batch");
   CHECK(g.shape(g.contextUpsample(disp, g.input("ok", {1, 9, 16, 20}), 4.0f)) == Shape{1, 1, 16, 20});
 }

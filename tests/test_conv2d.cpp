@@ -25,18 +25,36 @@ const ConvCase kCases[] = {
     {"1x1 128 channels, 35 pixels", {1, 20, 5, 7}, 128, 1, 1, {}, {Activation::ReLU}, true},
     {"1x1 130 channels, batch 2", {2, 12, 3, 11}, 130, 1, 1, {}, {}, true},
     {"3x3 pad 1", {1, 8, 9, 11}, 16, 3, 3, {.padH = 1, .padW = 1}, {Activation::ReLU}, true},
-    {"3x3 stride 2", {1, 3, 15, 17}, 32, 3, 3, {.strideH = 2, .strideW = 2, .padH = 1, .padW = 1},
-     {Activation::ReLU6}, false},
-    {"3x3 dilation 2", {1, 12, 10, 10}, 12, 3, 3, {.padH = 2, .padW = 2, .dilationH = 2, .dilationW = 2},
-     {Activation::LeakyReLU, 0.01f}, true},
+    {"3x3 stride 2",
+     {1, 3, 15, 17},
+     32,
+     3,
+     3,
+     {.strideH = 2, .strideW = 2, .padH = 1, .padW = 1},
+     {Activation::ReLU6},
+     false},
+    {"3x3 dilation 2",
+     {1, 12, 10, 10},
+     12,
+     3,
+     3,
+     {.padH = 2, .padW = 2, .dilationH = 2, .dilationW = 2},
+     {Activation::LeakyReLU, 0.01f},
+     true},
     {"7x7 stride 1 pad 3", {1, 3, 12, 14}, 20, 7, 7, {.padH = 3, .padW = 3}, {}, true},
     {"5x3 asymmetric", {2, 6, 9, 8}, 10, 5, 3, {.strideH = 1, .strideW = 2, .padH = 2, .padW = 0}, {}, true},
     {"4x4 stride 4 (patch)", {1, 3, 16, 20}, 36, 4, 4, {.strideH = 4, .strideW = 4}, {}, true},
     {"wide output 130 channels", {1, 8, 5, 6}, 130, 3, 3, {.padH = 1, .padW = 1}, {}, true},
     {"no padding, shrinks", {1, 4, 6, 6}, 8, 3, 3, {}, {Activation::ReLU}, true},
     {"depthwise 3x3", {1, 32, 9, 13}, 32, 3, 3, {.padH = 1, .padW = 1, .groups = 32}, {Activation::ReLU6}, false},
-    {"depthwise 3x3 stride 2, 6 channels", {2, 6, 11, 9}, 6, 3, 3,
-     {.strideH = 2, .strideW = 2, .padH = 1, .padW = 1, .groups = 6}, {}, true},
+    {"depthwise 3x3 stride 2, 6 channels",
+     {2, 6, 11, 9},
+     6,
+     3,
+     3,
+     {.strideH = 2, .strideW = 2, .padH = 1, .padW = 1, .groups = 6},
+     {},
+     true},
     {"grouped 2", {1, 8, 7, 7}, 12, 3, 3, {.padH = 1, .padW = 1, .groups = 2}, {}, true},
     {"grouped 4, 3 in per group", {1, 12, 6, 5}, 8, 3, 3, {.padH = 1, .padW = 1, .groups = 4}, {}, true},
 };
@@ -68,7 +86,8 @@ TEST_CASE("conv2d on exact-arithmetic inputs equals the reference bit for bit") 
     for (bool shared : {false, true}) {
       CAPTURE(c.name);
       CAPTURE(shared);
-      const HostTensor x = exactTensor(c.x, 1), w = exactTensor(weightShape(c), 2), b = exactTensor({1, c.cout, 1, 1}, 3);
+      const HostTensor x = exactTensor(c.x, 1), w = exactTensor(weightShape(c), 2),
+                       b = exactTensor({1, c.cout, 1, 1}, 3);
       CHECK(mismatches(runConv(c, x, w, b, shared), reference(c, x, w, b)) == 0);
     }
 }
@@ -121,12 +140,16 @@ struct ResidualCase {
 
 const ResidualCase kResidualCases[] = {
     {"gemm 3x3, offset 0", {"", {1, 8, 7, 9}, 10, 3, 3, {.padH = 1, .padW = 1}, {Activation::ReLU}, true}, 10, 0},
-    {"gemm 3x3, offset 256 of 384", {"", {2, 6, 5, 6}, 126, 3, 3, {.padH = 1, .padW = 1}, {Activation::LeakyReLU, 0.125f}, true},
-     384, 256},
+    {"gemm 3x3, offset 256 of 384",
+     {"", {2, 6, 5, 6}, 126, 3, 3, {.padH = 1, .padW = 1}, {Activation::LeakyReLU, 0.125f}, true},
+     384,
+     256},
     {"gemm 1x1 stride 2, offset 4", {"", {1, 5, 8, 8}, 7, 1, 1, {.strideH = 2, .strideW = 2}, {}, false}, 13, 4},
     {"gemm 1x1, 130 channels at offset 4 of 136", {"", {2, 9, 4, 5}, 130, 1, 1, {}, {Activation::ReLU}, true}, 136, 4},
-    {"depthwise, offset 0", {"", {1, 12, 6, 7}, 12, 3, 3, {.padH = 1, .padW = 1, .groups = 12}, {Activation::ReLU}, true},
-     12, 0},
+    {"depthwise, offset 0",
+     {"", {1, 12, 6, 7}, 12, 3, 3, {.padH = 1, .padW = 1, .groups = 12}, {Activation::ReLU}, true},
+     12,
+     0},
     {"grouped 2, offset 256", {"", {2, 6, 5, 5}, 10, 3, 3, {.padH = 1, .padW = 1, .groups = 2}, {}, true}, 270, 256},
 };
 
@@ -157,8 +180,8 @@ TEST_CASE("conv2dAdd adds the residual's channel slice before the activation, bi
       const HostTensor x = exactTensor(c.conv.x, 1), w = exactTensor(ws, 2), b = exactTensor({1, c.conv.cout, 1, 1}, 3);
       const Shape ys = reference(c.conv, x, w, b).shape;
       const HostTensor r = exactTensor({ys.n, c.residualChannels, ys.h, ys.w}, 7);
-      const HostTensor ref = cogstereo::ops::referenceConv2d(x, w, c.conv.bias ? &b : nullptr, c.conv.p, c.conv.act,
-                                                             &r, c.offset);
+      const HostTensor ref =
+          cogstereo::ops::referenceConv2d(x, w, c.conv.bias ? &b : nullptr, c.conv.p, c.conv.act, &r, c.offset);
       CHECK(mismatches(runConvAdd(c, x, w, b, r, shared), ref) == 0);
       // The residual must matter: the plain conv differs.
       CHECK(mismatches(ref, reference(c.conv, x, w, b)) > 0);
@@ -171,8 +194,9 @@ TEST_CASE("conv2dAdd rejects a residual of the wrong shape or offset with a clea
   auto w = g.constant("w", HostTensor({6, 8, 3, 3}));
   const Conv2dParams same{.padH = 1, .padW = 1};
   auto narrow = g.input("narrow", {1, 260, 4, 4});
-  CHECK_THROWS_WITH(g.conv2dAdd(x, w, std::nullopt, narrow, 256, same, {}, "gru_z"),
-                    doctest::Contains("gru_z: residual 1x260x4x4, expected 1x(>= 262)x4x4 (output 1x6x4x4 at channel offset 256)"));
+  CHECK_THROWS_WITH(
+      g.conv2dAdd(x, w, std::nullopt, narrow, 256, same, {}, "gru_z"),
+      doctest::Contains("gru_z: residual 1x260x4x4, expected 1x(>= 262)x4x4 (output 1x6x4x4 at channel offset 256)"));
   auto small = g.input("small", {1, 6, 2, 4});
   CHECK_THROWS_WITH(g.conv2dAdd(x, w, std::nullopt, small, 0, same, {}, "gru_r"),
                     doctest::Contains("gru_r: residual 1x6x2x4, expected 1x(>= 6)x4x4"));
@@ -193,7 +217,7 @@ TEST_CASE("on lavapipe Winograd's wide GEMMs run on the subgroup GEMM, linear la
   };
   const std::vector<std::string> winograd{"winograd_input", "gemm_subgroup", "winograd_output"};
   CHECK(kernels(128, 3, {}) == winograd);
-  CHECK(kernels(124, 3, {})[1] == "conv_gemm");  // too narrow for 8 lanes x 16 channels
+  CHECK(kernels(124, 3, {})[1] == "conv_gemm");                         // too narrow for 8 lanes x 16 channels
   CHECK(kernels(128, 1, {}) == std::vector<std::string>{"conv_gemm"});  // a linear layer
   CompileOptions shared, off;
   shared.useSharedMemory = true;

@@ -38,8 +38,10 @@ struct Data {
 };
 
 Data makeData(const WinogradCase& c, uint32_t seed) {
-  Data d{randomTensor(c.x, seed), randomTensor({c.cout, c.x.c, 3, 3}, seed + 1, -0.5f, 0.5f),
-         randomTensor({1, c.cout, 1, 1}, seed + 2), {}};
+  Data d{randomTensor(c.x, seed),
+         randomTensor({c.cout, c.x.c, 3, 3}, seed + 1, -0.5f, 0.5f),
+         randomTensor({1, c.cout, 1, 1}, seed + 2),
+         {}};
   if (c.residualChannels) d.r = randomTensor({c.x.n, c.residualChannels, c.x.h, c.x.w}, seed + 3);
   return d;
 }

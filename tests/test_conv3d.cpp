@@ -62,7 +62,8 @@ Shape transposedWeight(const Case& c) { return volume(c.x.c, c.cout, c.k, c.k, c
 
 // A 1x1x1 conv summing the channels of t: NaN left in its padding lanes makes the sum NaN.
 TensorRef volumeProbe(Graph& g, TensorRef t) {
-  return g.conv3d(t, g.constant("probe.ones", HostTensor({1, g.shape(t).c, 1, 1}, 1.0f)), std::nullopt, {}, {}, "probe");
+  return g.conv3d(t, g.constant("probe.ones", HostTensor({1, g.shape(t).c, 1, 1}, 1.0f)), std::nullopt, {}, {},
+                  "probe");
 }
 
 struct Run {
@@ -140,7 +141,8 @@ TEST_CASE("conv3d reference follows PyTorch's definition on a hand-computed case
   const HostTensor y = cogstereo::ops::referenceConv3d(HostTensor(volume(1, 1, 3, 3, 3), 1.0f), w, nullptr, {1, 0}, {});
   CHECK(y.shape == volume(1, 1, 2, 2, 2));
   for (float v : y.data) CHECK(v == 36.0f);
-  const HostTensor t = cogstereo::ops::referenceConvTranspose3d(HostTensor(volume(1, 1, 1, 1, 1), 2.0f), w, nullptr, {1, 0}, {});
+  const HostTensor t =
+      cogstereo::ops::referenceConvTranspose3d(HostTensor(volume(1, 1, 1, 1, 1), 2.0f), w, nullptr, {1, 0}, {});
   CHECK(t.shape == volume(1, 1, 2, 2, 2));
   CHECK(t.at(0, 0, 1, 0, 1) == 2.0f * w.at(0, 0, 1, 0, 1));
   CHECK(t.at(0, 0, 0, 1, 0) == 2.0f * w.at(0, 0, 0, 1, 0));
@@ -168,7 +170,8 @@ TEST_CASE("conv3d takes a depth-1 input as a volume of depth 1: k3 p1 uses the m
   CHECK(mismatches(out.at("y3"), out.at("y2")) == 0);
   // The transposed k4 s2 p1 doubles a depth of 1 into 2.
   Graph gt;
-  auto yt = gt.convTranspose3d(gt.input("x", xs), gt.constant("w", HostTensor(volume(8, 4, 4, 4, 4))), std::nullopt, {2, 1});
+  auto yt =
+      gt.convTranspose3d(gt.input("x", xs), gt.constant("w", HostTensor(volume(8, 4, 4, 4, 4))), std::nullopt, {2, 1});
   CHECK(gt.shape(yt) == volume(1, 4, 2, 10, 12));
 }
 
@@ -208,8 +211,9 @@ TEST_CASE("conv3d shape inference rejects inconsistent layers with a clear messa
 TEST_CASE("conv_transpose3d shape inference rejects inconsistent layers with a clear message") {
   Graph g;
   auto x = g.input("x", volume(1, 8, 2, 3, 4));
-  CHECK_THROWS_WITH(g.convTranspose3d(x, g.constant("w_a", HostTensor(volume(4, 8, 4, 4, 4))), std::nullopt, {2, 1}, {}, "t_a"),
-                    "t_a: weight 4x8x4x4x4 expects 4 input channels, input 1x8x2x3x4 has 8");
+  CHECK_THROWS_WITH(
+      g.convTranspose3d(x, g.constant("w_a", HostTensor(volume(4, 8, 4, 4, 4))), std::nullopt, {2, 1}, {}, "t_a"),
+      "t_a: weight 4x8x4x4x4 expects 4 input channels, input 1x8x2x3x4 has 8");
   auto w = g.constant("w", HostTensor(volume(8, 4, 4, 4, 4)));
   CHECK_THROWS_WITH(g.convTranspose3d(x, w, g.constant("b_b", HostTensor({1, 8, 1, 1})), {2, 1}, {}, "t_b"),
                     "t_b: bias 1x8x1x1, expected 1x4x1x1");

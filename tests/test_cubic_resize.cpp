@@ -24,9 +24,12 @@ ImageF64 randomImage(std::mt19937& rng, int h, int w, int channels, Values kind)
   std::uniform_int_distribution<int> byte(0, 255);
   std::uniform_real_distribution<double> wide(-2.0, 3.0);
   for (double& v : img.values) {
-    if (kind == Values::UnitRange) v = byte(rng) / 255.0;  // what DAv2 resizes: 8-bit RGB / 255
-    else if (kind == Values::Overshooting) v = wide(rng);
-    else v = byte(rng) < 128 ? 0.0 : -0.0;
+    if (kind == Values::UnitRange)
+      v = byte(rng) / 255.0;  // what DAv2 resizes: 8-bit RGB / 255
+    else if (kind == Values::Overshooting)
+      v = wide(rng);
+    else
+      v = byte(rng) < 128 ? 0.0 : -0.0;
   }
   return img;
 }
@@ -58,9 +61,9 @@ TEST_CASE("cubic resize equals cv::resize INTER_CUBIC bit for bit on random size
 TEST_CASE("cubic resize equals cv::resize at the edges: 1-pixel images and sides, one side kept, large factors") {
   std::mt19937 rng(7);
   const std::vector<std::pair<std::pair<int, int>, std::pair<int, int>>> cases = {
-      {{1, 1}, {1, 2}},     {{1, 1}, {5, 3}},   {{1, 9}, {1, 4}},    {{9, 1}, {20, 1}},  {{1, 30}, {7, 61}},
-      {{2, 2}, {1, 1}},     {{3, 2}, {2, 3}},   {{40, 30}, {40, 31}}, {{40, 30}, {39, 30}}, {{8, 8}, {16, 16}},
-      {{16, 16}, {8, 8}},   {{10, 10}, {30, 30}}, {{300, 7}, {3, 2}}, {{5, 4}, {400, 3}}, {{37, 37}, {518, 518}},
+      {{1, 1}, {1, 2}},     {{1, 1}, {5, 3}},     {{1, 9}, {1, 4}},     {{9, 1}, {20, 1}},    {{1, 30}, {7, 61}},
+      {{2, 2}, {1, 1}},     {{3, 2}, {2, 3}},     {{40, 30}, {40, 31}}, {{40, 30}, {39, 30}}, {{8, 8}, {16, 16}},
+      {{16, 16}, {8, 8}},   {{10, 10}, {30, 30}}, {{300, 7}, {3, 2}},   {{5, 4}, {400, 3}},   {{37, 37}, {518, 518}},
       {{600, 600}, {2, 2}}, {{64, 48}, {48, 64}}};
   for (const auto& [in, out] : cases)
     for (Values kind : {Values::UnitRange, Values::Overshooting, Values::SignedZeros})
@@ -70,9 +73,16 @@ TEST_CASE("cubic resize equals cv::resize at the edges: 1-pixel images and sides
 TEST_CASE("cubic resize equals cv::resize at the sizes DAv2 resizes to: short side 518, multiples of 14") {
   std::mt19937 rng(3);
   // VGA, KITTI, Middlebury Q/H/F-ish, HD, a square already 518 (copied), portrait, a thin strip
-  for (const auto& [h, w] : std::vector<std::pair<int, int>>{{480, 640}, {375, 1242}, {500, 741}, {994, 1482},
-                                                              {1988, 2964}, {720, 1280}, {518, 518}, {640, 480},
-                                                              {100, 3000}, {23, 37}}) {
+  for (const auto& [h, w] : std::vector<std::pair<int, int>>{{480, 640},
+                                                             {375, 1242},
+                                                             {500, 741},
+                                                             {994, 1482},
+                                                             {1988, 2964},
+                                                             {720, 1280},
+                                                             {518, 518},
+                                                             {640, 480},
+                                                             {100, 3000},
+                                                             {23, 37}}) {
     const auto [nh, nw] = dav2NetworkSize(h, w, 518);
     checkSameBits(randomImage(rng, h, w, 3, Values::UnitRange), static_cast<int>(nh), static_cast<int>(nw));
   }

@@ -33,7 +33,8 @@ void runGolden(const std::string& name) {
     const std::string p = "dpt_path_" + std::to_string(n);
     checkStage(p, out.at(p), stage(golden.store, "stage." + p, out.at(p).shape), 1e-5);
   }
-  checkStage("depth_network", out.at("depth_network"), stage(golden.store, "stage.depth", out.at("depth_network").shape), 1e-4);
+  checkStage("depth_network", out.at("depth_network"),
+             stage(golden.store, "stage.depth", out.at("depth_network").shape), 1e-4);
   checkStage("depth", out.at("depth"), stage(golden.store, "stage.depth_resized", out.at("depth").shape), 1e-4);
 }
 
@@ -47,7 +48,7 @@ TEST_CASE("the expected DAv2 weights are exactly the reference's state_dict") {
     const auto expected = Dav2Config::fromWeights(weights).expectedWeights();
     CHECK(expected.size() == weights.tensors().size());
     CHECK(weights.validate(expected).empty());
-    }
+  }
 }
 
 TEST_CASE("DAv2 tiny matches the reference stage by stage") { runGolden("dav2-tiny_56x84"); }

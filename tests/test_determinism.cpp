@@ -19,8 +19,10 @@ std::string readAll(const std::string& path) {
 
 std::string digestWithThreads(int threads, const std::string& extra = "") {
   const auto dir = std::filesystem::temp_directory_path();
-  const std::string out = (dir / ("cogstereo_digest_" + std::to_string(threads) + "_" + std::to_string(::getpid()))).string();
-  const std::string cmd = "LP_NUM_THREADS=" + std::to_string(threads) + " '" GRAPH_DIGEST_PATH "' '" + out + "' " + extra;
+  const std::string out =
+      (dir / ("cogstereo_digest_" + std::to_string(threads) + "_" + std::to_string(::getpid()))).string();
+  const std::string cmd =
+      "LP_NUM_THREADS=" + std::to_string(threads) + " '" GRAPH_DIGEST_PATH "' '" + out + "' " + extra;
   REQUIRE(std::system(cmd.c_str()) == 0);
   std::string bits = readAll(out);
   std::filesystem::remove(out);
@@ -66,7 +68,8 @@ std::string seededFromGolden(const std::string& golden, const std::string& famil
   }
   const std::string path =
       (std::filesystem::temp_directory_path() / ("cogstereo_det_" + family + std::to_string(::getpid()))).string();
-  writeSeededWeights(path, 13, keys, {{"family", family}, {"model", g.metadataValue("model")}, {"config", g.metadataValue("config")}});
+  writeSeededWeights(path, 13, keys,
+                     {{"family", family}, {"model", g.metadataValue("model")}, {"config", g.metadataValue("config")}});
   return path;
 }
 }  // namespace

@@ -78,23 +78,27 @@ TEST_CASE("the dispatch builder places values where the shader declares them") {
 
 TEST_CASE("the dispatch builder refuses names, types, values and bindings the shader does not declare") {
   auto pool = [] { return DispatchBuilder(vk::Shader::avg_pool, "pool"); };
-  CHECK_THROWS_WITH((pool().push({{"inh", 1}})),
-                    "pool: shader 'avg_pool' has no push constant 'inh' (it has: total, inH, inW, outH, outW, groupsX)");
+  CHECK_THROWS_WITH(
+      (pool().push({{"inh", 1}})),
+      "pool: shader 'avg_pool' has no push constant 'inh' (it has: total, inH, inW, outH, outW, groupsX)");
   CHECK_THROWS_WITH((pool().spec({{"STRIDES", 1}})),
                     "pool: shader 'avg_pool' has no specialization constant 'STRIDES' (it has: local_size_x, "
                     "PER_INVOCATION, KERNEL, STRIDE, PAD)");
-  CHECK_THROWS_WITH((pool().push({{"inH", 1.5f}})), "pool: shader 'avg_pool' push constant 'inH' is an int, not what was given");
+  CHECK_THROWS_WITH((pool().push({{"inH", 1.5f}})),
+                    "pool: shader 'avg_pool' push constant 'inH' is an int, not what was given");
   CHECK_THROWS_WITH((pool().push({{"inH", int64_t{1} << 31}})),
                     "pool: shader 'avg_pool' push constant 'inH' is an int; 2147483648 does not fit it");
-  CHECK_THROWS_WITH((pool().push({{"inH", 1}}).push({{"inH", 2}})), "pool: shader 'avg_pool' push constant 'inH' is set twice");
+  CHECK_THROWS_WITH((pool().push({{"inH", 1}}).push({{"inH", 2}})),
+                    "pool: shader 'avg_pool' push constant 'inH' is set twice");
   CHECK_THROWS_WITH(pool().read(tensor(0)).write(tensor(1)).build(),
                     "pool: shader 'avg_pool' push constant 'total' was not set");
   CHECK_THROWS_WITH(pool().write(tensor(0)),
                     "pool: shader 'avg_pool' binding 0 is a texel buffer, which kernels only read");
   CHECK_THROWS_WITH(pool().read(tensor(0)).read(tensor(1)).read(tensor(2)),
                     "pool: shader 'avg_pool' has 2 bindings; a binding 2 was given");
-  CHECK_THROWS_WITH((DispatchBuilder(vk::Shader::lukss_apply, "apply").push({{"pixels", 1}}).push({{"groupsX", 1}}).build()),
-                    "apply: shader 'lukss_apply' has 3 bindings; 0 were given");
+  CHECK_THROWS_WITH(
+      (DispatchBuilder(vk::Shader::lukss_apply, "apply").push({{"pixels", 1}}).push({{"groupsX", 1}}).build()),
+      "apply: shader 'lukss_apply' has 3 bindings; 0 were given");
   CHECK_THROWS_WITH((DispatchBuilder(vk::Shader::gru_gates, "gate").spec({{"UPDATE", 2}})),
                     "gate: shader 'gru_gates' specialization constant 'UPDATE' is a bool; 2 does not fit it");
   CHECK_THROWS_WITH((DispatchBuilder(vk::Shader::lukss_knn, "knn").spec({{"EPS", 1}})),

@@ -38,7 +38,8 @@ void image(const fs::path& p) {
 HostTensor groundTruthMap() {
   HostTensor d(Shape{1, 1, kH, kW});
   for (int y = 0; y < kH; ++y)
-    for (int x = 0; x < kW; ++x) d.at(0, 0, y, x) = y == 0 ? std::numeric_limits<float>::infinity() : static_cast<float>(x + 1);
+    for (int x = 0; x < kW; ++x)
+      d.at(0, 0, y, x) = y == 0 ? std::numeric_limits<float>::infinity() : static_cast<float>(x + 1);
   return d;
 }
 
@@ -72,7 +73,8 @@ void middleburyScene(const fs::path& dir) {
   std::ofstream(dir / "calib.txt") << "cam0=[100 0 4; 0 100 3; 0 0 1]\ndoffs=0\nbaseline=10\nndisp=16\n";
 }
 
-void kittiFrame(const fs::path& root, const std::string& frame, const char* l, const char* r, const char* all, const char* noc) {
+void kittiFrame(const fs::path& root, const std::string& frame, const char* l, const char* r, const char* all,
+                const char* noc) {
   image(root / l / (frame + "_10.png"));
   image(root / l / (frame + "_11.png"));  // the next frame of the sequence: not a scene
   image(root / r / (frame + "_10.png"));
@@ -123,12 +125,15 @@ TEST_CASE("middlebury: scenes of a training split, given as the split or as Midd
   CHECK(m.all.epe == 0.0);
 
   fs::create_directories(t.path / "trainingH");
-  CHECK(errorOf([&] { findScenes(Benchmark::Middlebury, t.path.string()); })
-            .find("holds several splits (trainingH, trainingQ, ...); give one of them as --root") != std::string::npos);
-  CHECK(errorOf([&] { findScenes(Benchmark::Middlebury, (t.path / "trainingQ" / "Motorcycle").string()); })
-            .find("is one scene; --root takes the directory that holds the scenes") != std::string::npos);
-  CHECK(errorOf([&] { findScenes(Benchmark::Middlebury, (t.path / "trainingH").string()); })
-            .find("no middlebury scenes under") != std::string::npos);
+  CHECK(errorOf([&] {
+          findScenes(Benchmark::Middlebury, t.path.string());
+        }).find("holds several splits (trainingH, trainingQ, ...); give one of them as --root") != std::string::npos);
+  CHECK(errorOf([&] {
+          findScenes(Benchmark::Middlebury, (t.path / "trainingQ" / "Motorcycle").string());
+        }).find("is one scene; --root takes the directory that holds the scenes") != std::string::npos);
+  CHECK(errorOf([&] {
+          findScenes(Benchmark::Middlebury, (t.path / "trainingH").string());
+        }).find("no middlebury scenes under") != std::string::npos);
   fs::remove(t.path / "trainingQ" / "Motorcycle" / "disp0GT.pfm");
   CHECK(errorOf([&] { findScenes(Benchmark::Middlebury, (t.path / "trainingQ").string()); }) ==
         "missing ground truth '" + (t.path / "trainingQ" / "Motorcycle" / "disp0GT.pfm").string() + "'");
@@ -195,13 +200,16 @@ TEST_CASE("kitti2012 and kitti2015: frames _10 with all and non-occluded ground 
 
 TEST_CASE("dataset names, roots and ground-truth files are checked with clear errors") {
   CHECK(parseBenchmark("kitti2015") == Benchmark::Kitti2015);
-  CHECK(errorOf([] { parseBenchmark("sintel"); }) == "unknown dataset 'sintel' (middlebury, kitti2012, kitti2015, eth3d)");
-  CHECK(errorOf([] { findScenes(Benchmark::Middlebury, "/no/such/dir"); }) == "dataset root '/no/such/dir' is not a directory");
+  CHECK(errorOf([] { parseBenchmark("sintel"); }) ==
+        "unknown dataset 'sintel' (middlebury, kitti2012, kitti2015, eth3d)");
+  CHECK(errorOf([] { findScenes(Benchmark::Middlebury, "/no/such/dir"); }) ==
+        "dataset root '/no/such/dir' is not a directory");
   CHECK(errorOf([] { readGroundTruth("gt.npy"); }) == "ground truth 'gt.npy': expected a .pfm or a KITTI 16-bit .png");
   TempDir t("gt");
   const fs::path badMask = t.path / "mask.png";
   REQUIRE(cv::imwrite(badMask.string(), cv::Mat(2, 2, CV_8UC1, cv::Scalar(7))));
-  CHECK(errorOf([&] { readMask(badMask.string()); }) == "mask '" + badMask.string() + "' holds 7 at (0, 0); expected 0, 128 or 255");
+  CHECK(errorOf([&] { readMask(badMask.string()); }) ==
+        "mask '" + badMask.string() + "' holds 7 at (0, 0); expected 0, 128 or 255");
   EvalScene s{"s", "", "", (t.path / "gt.pfm").string(), badMask.string(), ""};
   pfm(t.path / "gt.pfm");
   REQUIRE(cv::imwrite(badMask.string(), cv::Mat(2, 2, CV_8UC1, cv::Scalar(255))));

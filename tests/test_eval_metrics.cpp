@@ -22,7 +22,8 @@ const HostTensor kGt(Shape{1, 1, 3, 3}, {10, 20, kInf, 40, 50, 60, 100, 200, 8})
 const HostTensor kPred(Shape{1, 1, 3, 3}, {10.4f, 21.5f, 7, 43.5f, 52.5f, kNan, 104, 211, 8.5f});
 const HostTensor kMask(Shape{1, 1, 3, 3}, {255, 255, 255, 128, 128, 0, 255, 128, 255});
 
-void checkMetrics(const DisparityMetrics& m, int64_t pixels, double epe, double b05, double b1, double b2, double b3, double d1) {
+void checkMetrics(const DisparityMetrics& m, int64_t pixels, double epe, double b05, double b1, double b2, double b3,
+                  double d1) {
   CHECK(m.pixels == pixels);
   CHECK(m.epe == doctest::Approx(epe).epsilon(1e-6));
   CHECK(m.bad05 == doctest::Approx(b05));
@@ -45,7 +46,8 @@ TEST_CASE("disparity metrics by region of a Middlebury-style mask") {
   // noc (255): errors 0.4 1.5 4 0.5; the inf ground truth under 255 is not counted.
   checkMetrics(evaluateDisparity(kPred, kGt, &kMask, EvalRegion::NonOccluded), 4, 1.6, 50.0, 50.0, 25.0, 25.0, 0.0);
   // occ (not 255, the 0 with ground truth too): errors 3.5 (gt 40) 2.5 (gt 50) 60 (gt 60) 11 (gt 200).
-  checkMetrics(evaluateDisparity(kPred, kGt, &kMask, EvalRegion::Occluded), 4, 77.0 / 4, 100.0, 100.0, 100.0, 75.0, 75.0);
+  checkMetrics(evaluateDisparity(kPred, kGt, &kMask, EvalRegion::Occluded), 4, 77.0 / 4, 100.0, 100.0, 100.0, 75.0,
+               75.0);
   const SceneMetrics s = evaluateScene(kPred, kGt, kMask);
   REQUIRE(s.nonOccluded);
   REQUIRE(s.occluded);
@@ -85,9 +87,11 @@ TEST_CASE("an empty region gives NaN metrics, and the mean leaves it out") {
 
 TEST_CASE("disparity metrics reject maps of different sizes and a region without a mask") {
   const HostTensor small(Shape{1, 1, 2, 3}, 1.0f);
-  CHECK_THROWS_WITH(evaluateDisparity(kPred, small, nullptr, EvalRegion::All), "the ground truth is 3x2 but the prediction 3x3");
+  CHECK_THROWS_WITH(evaluateDisparity(kPred, small, nullptr, EvalRegion::All),
+                    "the ground truth is 3x2 but the prediction 3x3");
   CHECK_THROWS_WITH(evaluateDisparity(kPred, kGt, &small, EvalRegion::All), "the mask is 3x2 but the prediction 3x3");
-  CHECK_THROWS_WITH(evaluateDisparity(kPred, kGt, nullptr, EvalRegion::Occluded), "the non-occluded and occluded regions need a mask");
+  CHECK_THROWS_WITH(evaluateDisparity(kPred, kGt, nullptr, EvalRegion::Occluded),
+                    "the non-occluded and occluded regions need a mask");
   CHECK_THROWS_WITH(evaluateDisparity(HostTensor(Shape{1, 2, 3, 3}), kGt, nullptr, EvalRegion::All),
                     "the prediction must be a 1x1xHxW map, got 1x2x3x3");
 }

@@ -15,7 +15,8 @@ struct Inputs {
   HostTensor geo, corr, disp;
 };
 
-Inputs makeInputs(int64_t n, int64_t groups, int64_t depth, int64_t h, int64_t w, float dispLo, float dispHi, uint32_t seed) {
+Inputs makeInputs(int64_t n, int64_t groups, int64_t depth, int64_t h, int64_t w, float dispLo, float dispHi,
+                  uint32_t seed) {
   Shape geo{n, groups, h, w};
   geo.d = depth;
   return {randomTensor(geo, seed), randomTensor({n, w, h, w}, seed + 1, -8.0f, 8.0f),
@@ -28,8 +29,8 @@ struct Run {
 
 Run runLookup(const Inputs& in, int levels, int radius) {
   Graph g;
-  auto f = g.geometryLookup(g.input("geo", in.geo.shape), g.input("corr", in.corr.shape), g.input("disp", in.disp.shape),
-                            levels, radius);
+  auto f = g.geometryLookup(g.input("geo", in.geo.shape), g.input("corr", in.corr.shape),
+                            g.input("disp", in.disp.shape), levels, radius);
   g.output("f", f);
   g.output("probe", paddingProbe(g, f, "probe"));
   Executor exec(context(), g, poisoned());
@@ -71,8 +72,8 @@ TEST_CASE("geometry lookup matches the explicit-pyramid reference") {
 
 TEST_CASE("geometry lookup at integer disparities and just below them, where d/2^i + j rounds across an integer") {
   Inputs in = makeInputs(1, 8, 24, 2, 12, 0.0f, 1.0f, 11);
-  const float values[] = {0.0f, 1.0f, 3.0f, 0.99999994f, 2.9999998f, 5.9999995f, 23.0f, 22.999998f, -0.99999994f,
-                          11.999999f, 7.5f, -4.0f};
+  const float values[] = {0.0f,  1.0f,       3.0f,         0.99999994f, 2.9999998f, 5.9999995f,
+                          23.0f, 22.999998f, -0.99999994f, 11.999999f,  7.5f,       -4.0f};
   for (size_t k = 0; k < in.disp.data.size(); ++k) in.disp.data[k] = values[k % std::size(values)];
   checkAgainstReference(in, 2, 4);
 }

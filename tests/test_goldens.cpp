@@ -66,7 +66,8 @@ TEST_CASE("every golden file loads, and its seeded weights regenerate bit for bi
     CHECK(checked == 3);
 
     // The full weight set, written by C++, passes the loader's model validation.
-    const std::string weights = (fs::temp_directory_path() / ("cogstereo_seeded_" + std::to_string(::getpid()))).string();
+    const std::string weights =
+        (fs::temp_directory_path() / ("cogstereo_seeded_" + std::to_string(::getpid()))).string();
     cogstereo::writeSeededWeights(weights, seed, keys, {{"model", golden.metadataValue("model")}});
     WeightStore store(weights);
     CHECK(store.validate(keys).empty());
@@ -76,13 +77,15 @@ TEST_CASE("every golden file loads, and its seeded weights regenerate bit for bi
 
 TEST_CASE("goldens carry the stages the model tests compare") {
   const std::map<std::string, std::vector<std::string>> required = {
-      {"igev", {"input.left", "input.right", "stage.features_left.0", "stage.match_left", "stage.gwc_volume",
-                "stage.geo_volume", "stage.cost_logits", "stage.init_disp", "stage.disp_iter_0", "stage.disp_iter_1",
-                "stage.disp_iter_2", "stage.disp_up"}},
-      {"dav2", {"input.image_bgr", "input.dav2", "stage.pos_embed", "stage.dpt_path_1", "stage.depth",
-                "stage.depth_resized"}},
-      {"cogstereo", {"input.left", "input.dav2", "stage.uncertainty", "stage.f_sc", "stage.anchors",
-                     "stage.disp_iter_2", "stage.disp_up"}},
+      {"igev",
+       {"input.left", "input.right", "stage.features_left.0", "stage.match_left", "stage.gwc_volume",
+        "stage.geo_volume", "stage.cost_logits", "stage.init_disp", "stage.disp_iter_0", "stage.disp_iter_1",
+        "stage.disp_iter_2", "stage.disp_up"}},
+      {"dav2",
+       {"input.image_bgr", "input.dav2", "stage.pos_embed", "stage.dpt_path_1", "stage.depth", "stage.depth_resized"}},
+      {"cogstereo",
+       {"input.left", "input.dav2", "stage.uncertainty", "stage.f_sc", "stage.anchors", "stage.disp_iter_2",
+        "stage.disp_up"}},
       {"bundled", {"input.left", "input.right", "input.dav2", "stage.init_disp", "stage.uncertainty", "stage.disp_up"}},
   };
   for (const fs::path& file : goldenFiles()) {

@@ -54,8 +54,8 @@ TEST_CASE("the executor's memory plan aliases dead tensors and never overlaps li
   CHECK(plan.slots.size() == 13);
   CHECK(plan.totalBytes() <= plan.unaliasedBytes() * 3 / 13);
   const HostTensor in = randomTensor({1, 16, 20, 20}, 3);
-  const Comparison cmp = compare(exec.run({{"x", in}}).at("y"), cogstereo::ops::referenceRun(g, {{"x", in}}).at("y"),
-                                 {1e-5, 1e-5});
+  const Comparison cmp =
+      compare(exec.run({{"x", in}}).at("y"), cogstereo::ops::referenceRun(g, {{"x", in}}).at("y"), {1e-5, 1e-5});
   CHECK_MESSAGE(cmp.violations == 0, cmp.str());
 }
 
@@ -155,7 +155,7 @@ TEST_CASE("nodes that prepare the same weights share one copy on the device") {
   CHECK(six.weightBytes() == one.weightBytes());
   const HostTensor in = randomTensor({1, 32, 12, 12}, 8);
   const Graph g = chain(6);
-  const Comparison cmp = compare(six.run({{"x", in}}).at("y"), cogstereo::ops::referenceRun(g, {{"x", in}}).at("y"),
-                                 {1e-4, 1e-4});
+  const Comparison cmp =
+      compare(six.run({{"x", in}}).at("y"), cogstereo::ops::referenceRun(g, {{"x", in}}).at("y"), {1e-4, 1e-4});
   CHECK_MESSAGE(cmp.violations == 0, cmp.str());
 }

@@ -67,9 +67,12 @@ TEST_CASE("gwc volume rejects unequal features, groups that do not divide C and 
   Graph g;
   auto a = g.input("a", {1, 12, 4, 8});
   auto b = g.input("b", {1, 12, 4, 9});
-  CHECK_THROWS_WITH(g.gwcVolume(a, b, 4, 8, "gwc_a"), "gwc_a: left 1x12x4x8 and right 1x12x4x9 must have the same shape");
-  CHECK_THROWS_WITH(g.gwcVolume(a, a, 5, 8, "gwc_b"), "gwc_b: 12 channels do not split into 5 groups (C % groups must be 0)");
-  CHECK_THROWS_WITH(g.gwcVolume(a, a, 0, 8, "gwc_c"), "gwc_c: 12 channels do not split into 0 groups (C % groups must be 0)");
+  CHECK_THROWS_WITH(g.gwcVolume(a, b, 4, 8, "gwc_a"),
+                    "gwc_a: left 1x12x4x8 and right 1x12x4x9 must have the same shape");
+  CHECK_THROWS_WITH(g.gwcVolume(a, a, 5, 8, "gwc_b"),
+                    "gwc_b: 12 channels do not split into 5 groups (C % groups must be 0)");
+  CHECK_THROWS_WITH(g.gwcVolume(a, a, 0, 8, "gwc_c"),
+                    "gwc_c: 12 channels do not split into 0 groups (C % groups must be 0)");
   CHECK_THROWS_WITH(g.gwcVolume(a, a, 4, 0, "gwc_d"), "gwc_d: disparities must be at least 1, got 0");
   const TensorRef v = g.gwcVolume(a, a, 4, 8, "gwc_e");
   CHECK(g.shape(v).str() == "1x4x8x4x8");

@@ -18,8 +18,10 @@ HostTensor stage(const std::string& name) {
   REQUIRE_MESSAGE(info != nullptr, name);
   const std::vector<int64_t>& d = info->shape;
   Shape s;
-  if (d.size() == 5) s = {d[0], d[1], d[3], d[4], d[2]};
-  else s = {d[0], d[1], d[2], d[3]};
+  if (d.size() == 5)
+    s = {d[0], d[1], d[3], d[4], d[2]};
+  else
+    s = {d[0], d[1], d[2], d[3]};
   return golden().hostTensor("stage." + name, d, s);
 }
 
@@ -78,5 +80,6 @@ TEST_CASE("geometry lookup of the reference's geo volume, correlation and init_d
   Graph g;
   g.output("f", g.geometryLookup(g.input("geo", geo.shape), g.input("corr", s), g.input("disp", disp.shape), 2, 2));
   Executor exec(context(), g, poisoned());
-  checkAgainst("geo_feat_0", exec.run({{"geo", geo}, {"corr", corr}, {"disp", disp}}).at("f"), stage("geo_feat_0"), 1e-6);
+  checkAgainst("geo_feat_0", exec.run({{"geo", geo}, {"corr", corr}, {"disp", disp}}).at("f"), stage("geo_feat_0"),
+               1e-6);
 }

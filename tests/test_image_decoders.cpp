@@ -24,7 +24,9 @@ namespace {
 
 const fs::path kFixtures = fs::path(COGSTEREO_TEST_DATA) / "images";  // weights/tools/make_image_fixtures.py
 
-fs::path tmp(const std::string& name) { return fs::temp_directory_path() / ("cogstereo_dec_" + std::to_string(::getpid()) + "_" + name); }
+fs::path tmp(const std::string& name) {
+  return fs::temp_directory_path() / ("cogstereo_dec_" + std::to_string(::getpid()) + "_" + name);
+}
 
 // What readImage8 returned while it read through OpenCV.
 Image8 opencvImage8(const std::string& path) {
@@ -32,8 +34,10 @@ Image8 opencvImage8(const std::string& path) {
   REQUIRE(!m.empty());
   if (m.depth() == CV_16U) m.convertTo(m, CV_8U, 1.0 / 257.0);
   REQUIRE(m.depth() == CV_8U);
-  if (m.channels() == 1) cv::cvtColor(m, m, cv::COLOR_GRAY2BGR);
-  else if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2BGR);
+  if (m.channels() == 1)
+    cv::cvtColor(m, m, cv::COLOR_GRAY2BGR);
+  else if (m.channels() == 4)
+    cv::cvtColor(m, m, cv::COLOR_BGRA2BGR);
   REQUIRE(m.channels() == 3);
   Image8 img{m.rows, m.cols, {}};
   for (int y = 0; y < m.rows; ++y) img.bgr.insert(img.bgr.end(), m.ptr(y), m.ptr(y) + m.cols * 3);
@@ -99,7 +103,8 @@ TEST_CASE("every 16-bit value becomes the 8-bit value OpenCV's convertTo gave") 
   }
 }
 
-TEST_CASE("palette, low bit-depth, transparent, grey+alpha, interlaced PNG and 1-32 bit BMP read as OpenCV reads them") {
+TEST_CASE(
+    "palette, low bit-depth, transparent, grey+alpha, interlaced PNG and 1-32 bit BMP read as OpenCV reads them") {
   int files = 0;
   for (const auto& entry : fs::directory_iterator(kFixtures)) {
     if (entry.path().filename().string().starts_with("refused_")) continue;
@@ -124,7 +129,8 @@ TEST_CASE("formats OpenCV read and no decoder here reads are refused by name") {
   CHECK(errorOf([&] { readImage8(plain.string()); }) == refusal(plain, "plain-text or 1-bit PBM/PGM/PPM (P1 to P4)"));
   const fs::path plainPgm = kFixtures / "refused_plain.pgm", rle = kFixtures / "refused_rle8.bmp",
                  bmp16 = kFixtures / "refused_bits16.bmp";
-  CHECK(errorOf([&] { readImage8(plainPgm.string()); }) == refusal(plainPgm, "plain-text or 1-bit PBM/PGM/PPM (P1 to P4)"));
+  CHECK(errorOf([&] { readImage8(plainPgm.string()); }) ==
+        refusal(plainPgm, "plain-text or 1-bit PBM/PGM/PPM (P1 to P4)"));
   CHECK(errorOf([&] { readImage8(rle.string()); }) == refusal(rle, "RLE-compressed BMP"));
   CHECK(errorOf([&] { readImage8(bmp16.string()); }) == refusal(bmp16, "16-bit BMP"));
   bool unsupported = false;
@@ -147,7 +153,8 @@ TEST_CASE("damaged PGM/PPM files and images name the problem") {
   CHECK(errorOf([&] { readImage8(p.string()); }) ==
         prefix + "the 4x2 PGM/PPM is truncated: expected 48 bytes of pixels, found 47");
   writeBytes(p, "P5\n4 2\n70000\n");
-  CHECK(errorOf([&] { readImage8(p.string()); }) == prefix + "bad PGM/PPM header: maxval is 70000, expected 1 to 65535");
+  CHECK(errorOf([&] { readImage8(p.string()); }) ==
+        prefix + "bad PGM/PPM header: maxval is 70000, expected 1 to 65535");
   writeBytes(p, "P5\n4 x\n");
   CHECK(errorOf([&] { readImage8(p.string()); }) == prefix + "bad PGM/PPM header: expected the height, found 'x'");
   writeBytes(p, "P5\n4 ");

@@ -59,7 +59,8 @@ TEST_CASE("instance norm of a constant plane is zero, and eps is honoured") {
   CHECK(mismatches(runInstanceNorm(HostTensor(s, 7.25f)).y, HostTensor(s, 0.0f)) == 0);
   // A variance comparable to eps: the result depends on eps through the reference's formula.
   const HostTensor small = randomTensor(s, 2, -3e-3f, 3e-3f);
-  const Comparison cmp = compare(runInstanceNorm(small).y, cogstereo::ops::referenceInstanceNorm(small, 1e-5f, {}), {1e-5, 1e-5});
+  const Comparison cmp =
+      compare(runInstanceNorm(small).y, cogstereo::ops::referenceInstanceNorm(small, 1e-5f, {}), {1e-5, 1e-5});
   CHECK_MESSAGE(cmp.violations == 0, cmp.str());
 }
 

@@ -22,7 +22,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path tmp(const std::string& name) { return fs::temp_directory_path() / ("cogstereo_io_" + std::to_string(::getpid()) + "_" + name); }
+fs::path tmp(const std::string& name) {
+  return fs::temp_directory_path() / ("cogstereo_io_" + std::to_string(::getpid()) + "_" + name);
+}
 
 // A 5x4 colour test pattern, BGR.
 cv::Mat pattern8() {
@@ -38,10 +40,12 @@ std::vector<unsigned char> bytes(const cv::Mat& bgr8) {
   return v;
 }
 
-void writeFloatPfm(const fs::path& p, const char* magic, int w, int h, int channels, const std::vector<float>& topFirst) {
+void writeFloatPfm(const fs::path& p, const char* magic, int w, int h, int channels,
+                   const std::vector<float>& topFirst) {
   std::ofstream f(p, std::ios::binary);
   f << magic << "\n" << w << " " << h << "\n-1.0\n";
-  for (int y = h - 1; y >= 0; --y) f.write(reinterpret_cast<const char*>(&topFirst[static_cast<size_t>(y * w * channels)]), w * channels * 4);
+  for (int y = h - 1; y >= 0; --y)
+    f.write(reinterpret_cast<const char*>(&topFirst[static_cast<size_t>(y * w * channels)]), w * channels * 4);
 }
 
 std::string errorOf(const std::function<void()>& f) {
@@ -68,9 +72,10 @@ TEST_CASE("readImage8 takes PNG, PPM and PGM at 8 and 16 bit, grey or colour, as
     std::string name;
     cv::Mat written, expected;
   };
-  for (const Case& c : {Case{"c8.png", colour, colour}, Case{"c16.png", colour16, colour}, Case{"g8.png", grey, greyAsBgr},
-                        Case{"g16.png", grey16, greyAsBgr}, Case{"c8.ppm", colour, colour}, Case{"c16.ppm", colour16, colour},
-                        Case{"g8.pgm", grey, greyAsBgr}, Case{"g16.pgm", grey16, greyAsBgr}}) {
+  for (const Case& c :
+       {Case{"c8.png", colour, colour}, Case{"c16.png", colour16, colour}, Case{"g8.png", grey, greyAsBgr},
+        Case{"g16.png", grey16, greyAsBgr}, Case{"c8.ppm", colour, colour}, Case{"c16.ppm", colour16, colour},
+        Case{"g8.pgm", grey, greyAsBgr}, Case{"g16.pgm", grey16, greyAsBgr}}) {
     CAPTURE(c.name);
     const fs::path p = tmp(c.name);
     REQUIRE(cv::imwrite(p.string(), c.written));
@@ -119,9 +124,12 @@ TEST_CASE("readImage8 errors name the file and the problem") {
   std::ofstream(text) << "not an image at all";
   fs::create_directory(dir);
   CHECK(errorOf([] { readImage8("/no/such.png"); }) == "cannot read image '/no/such.png': no such file");
-  CHECK(errorOf([&] { readImage8(empty.string()); }) == "cannot read image '" + empty.string() + "': the file is empty");
+  CHECK(errorOf([&] { readImage8(empty.string()); }) ==
+        "cannot read image '" + empty.string() + "': the file is empty");
   CHECK(errorOf([&] { readImage8(dir.string()); }) == "cannot read image '" + dir.string() + "': it is a directory");
-  CHECK(errorOf([&] { readImage8(text.string()); }).find("cannot read image '" + text.string() + "': not an image in a supported format") == 0);
+  CHECK(errorOf([&] {
+          readImage8(text.string());
+        }).find("cannot read image '" + text.string() + "': not an image in a supported format") == 0);
   fs::remove(empty);
   fs::remove(text);
   fs::remove(dir);
@@ -139,21 +147,25 @@ TEST_CASE("KITTI disparity PNG: d * 256 rounded, 0 for invalid, clamped, and rea
   const HostTensor back = readKittiPng(p.string());
   CHECK(back.shape == Shape{1, 1, 2, 4});
   for (int i = 0; i < 8; ++i) {
-    if (expected[static_cast<size_t>(i)] == 0) CHECK(std::isinf(back.data[static_cast<size_t>(i)]));
-    else CHECK(back.data[static_cast<size_t>(i)] == expected[static_cast<size_t>(i)] / 256.0f);
+    if (expected[static_cast<size_t>(i)] == 0)
+      CHECK(std::isinf(back.data[static_cast<size_t>(i)]));
+    else
+      CHECK(back.data[static_cast<size_t>(i)] == expected[static_cast<size_t>(i)] / 256.0f);
   }
   const fs::path eight = tmp("k8.png");
   cv::imwrite(eight.string(), cv::Mat(2, 2, CV_8UC1, cv::Scalar(3)));
   CHECK(errorOf([&] { readKittiPng(eight.string()); }) ==
         "'" + eight.string() + "' is not a KITTI disparity PNG (expected 16-bit grey, got 1 channel(s) of 8 bit)");
-  CHECK(errorOf([&] { writeKittiPng(p.string(), HostTensor(Shape{1, 2, 2, 2})); }).find("expected a 1x1xHxW disparity, got 1x2x2x2") !=
-        std::string::npos);
+  CHECK(errorOf([&] {
+          writeKittiPng(p.string(), HostTensor(Shape{1, 2, 2, 2}));
+        }).find("expected a 1x1xHxW disparity, got 1x2x2x2") != std::string::npos);
   fs::remove(p);
   fs::remove(eight);
 }
 
 TEST_CASE("Middlebury and KITTI calibration files give focal, principal point, baseline, doffs") {
-  const fs::path midd = tmp("calib.txt"), kitti = tmp("calib_cam_to_cam.txt"), frame = tmp("000000.txt"), bad = tmp("bad.txt");
+  const fs::path midd = tmp("calib.txt"), kitti = tmp("calib_cam_to_cam.txt"), frame = tmp("000000.txt"),
+                 bad = tmp("bad.txt");
   std::ofstream(midd) << "cam0=[3979.911 0 1244.772; 0 3979.911 1019.507; 0 0 1]\n"
                          "cam1=[3979.911 0 1369.115; 0 3979.911 1019.507; 0 0 1]\ndoffs=124.343\nbaseline=193.001\n"
                          "width=2964\nheight=1988\nndisp=270\n";
@@ -174,8 +186,9 @@ TEST_CASE("Middlebury and KITTI calibration files give focal, principal point, b
   CHECK(*c.cy == doctest::Approx(172.854));
   CHECK(c.baseline == doctest::Approx((44.85728 + 339.5242) / 721.5377));
   CHECK(c.doffs == 0.0);
-  std::ofstream(frame) << "P0: 1 0 2 0 0 1 3 0 0 0 1 0\nP1: 1 0 2 -1 0 1 3 0 0 0 1 0\nP2: 700 0 600 70 0 700 180 0 0 0 1 0\n"
-                          "P3: 700 0 600 -280 0 700 180 0 0 0 1 0\n";
+  std::ofstream(frame)
+      << "P0: 1 0 2 0 0 1 3 0 0 0 1 0\nP1: 1 0 2 -1 0 1 3 0 0 0 1 0\nP2: 700 0 600 70 0 700 180 0 0 0 1 0\n"
+         "P3: 700 0 600 -280 0 700 180 0 0 0 1 0\n";
   c = readStereoCalib(frame.string());
   CHECK(c.focal == 700.0);
   CHECK(c.baseline == doctest::Approx(0.5));
@@ -184,8 +197,10 @@ TEST_CASE("Middlebury and KITTI calibration files give focal, principal point, b
   std::ofstream(bad) << "hello=1\n";
   CHECK(errorOf([&] { readStereoCalib(bad.string()); }).find("is neither Middlebury's calib.txt") != std::string::npos);
   std::ofstream(bad) << "cam0=[0 0 1; 0 0 1; 0 0 1]\nbaseline=1\n";
-  CHECK(errorOf([&] { readStereoCalib(bad.string()); }).find("the focal length must be a positive number") != std::string::npos);
-  CHECK(errorOf([] { readStereoCalib("/no/calib.txt"); }).find("cannot read calibration '/no/calib.txt'") != std::string::npos);
+  CHECK(errorOf([&] { readStereoCalib(bad.string()); }).find("the focal length must be a positive number") !=
+        std::string::npos);
+  CHECK(errorOf([] { readStereoCalib("/no/calib.txt"); }).find("cannot read calibration '/no/calib.txt'") !=
+        std::string::npos);
   for (const auto& p : {midd, kitti, frame, bad}) fs::remove(p);
 }
 
@@ -231,9 +246,11 @@ TEST_CASE("writePly writes binary little-endian points by the pinhole model, ski
   }
   CHECK(f.peek() == EOF);
   cam.baseline = 0.0;
-  CHECK(errorOf([&] { writePly(p.string(), d, left, cam); }).find("the baseline must be positive, got 0") != std::string::npos);
+  CHECK(errorOf([&] { writePly(p.string(), d, left, cam); }).find("the baseline must be positive, got 0") !=
+        std::string::npos);
   cam.baseline = 1.0;
-  CHECK(errorOf([&] { writePly(p.string(), d, Image8{3, 3, std::vector<unsigned char>(27)}, cam); })
-            .find("the image is 3x3 but the disparity 3x2") != std::string::npos);
+  CHECK(errorOf([&] {
+          writePly(p.string(), d, Image8{3, 3, std::vector<unsigned char>(27)}, cam);
+        }).find("the image is 3x3 but the disparity 3x2") != std::string::npos);
   fs::remove(p);
 }

@@ -62,12 +62,12 @@ TEST_CASE("layer norm of a constant row gives beta, and eps is honoured") {
   const Shape s{1, 8, 1, 3};
   HostTensor x(s, 7.25f);
   const HostTensor gamma = randomTensor({1, 8, 1, 1}, 4), beta = randomTensor({1, 8, 1, 1}, 5);
-  CHECK(mismatches(runLayerNorm(x, gamma, beta, 1e-6f).y, cogstereo::ops::referenceLayerNorm(x, gamma, beta, 1e-6f)) == 0);
+  CHECK(mismatches(runLayerNorm(x, gamma, beta, 1e-6f).y, cogstereo::ops::referenceLayerNorm(x, gamma, beta, 1e-6f)) ==
+        0);
   // A variance comparable to eps: the result depends on eps through the reference's formula.
   const HostTensor small = randomTensor(s, 6, -1e-3f, 1e-3f);
-  const Comparison cmp =
-      compare(runLayerNorm(small, gamma, beta, 1e-6f).y, cogstereo::ops::referenceLayerNorm(small, gamma, beta, 1e-6f),
-              {1e-5, 1e-5});
+  const Comparison cmp = compare(runLayerNorm(small, gamma, beta, 1e-6f).y,
+                                 cogstereo::ops::referenceLayerNorm(small, gamma, beta, 1e-6f), {1e-5, 1e-5});
   CHECK_MESSAGE(cmp.violations == 0, cmp.str());
 }
 
@@ -85,6 +85,7 @@ TEST_CASE("layer norm rejects wrong gamma, beta and eps with a clear message") {
   auto notConstant = g.input("beta_in", {1, 16, 1, 1});
   CHECK_THROWS_WITH(g.layerNorm(x, wrong, good, 1e-6f, "ln_a"), "ln_a: gamma 1x15x1x1, expected 1x16x1x1");
   CHECK_THROWS_WITH(g.layerNorm(x, good, wrong, 1e-6f, "ln_b"), "ln_b: beta 1x15x1x1, expected 1x16x1x1");
-  CHECK_THROWS_WITH(g.layerNorm(x, good, notConstant, 1e-6f, "ln_c"), "ln_c: beta must be a constant; 'beta_in' is not");
+  CHECK_THROWS_WITH(g.layerNorm(x, good, notConstant, 1e-6f, "ln_c"),
+                    "ln_c: beta must be a constant; 'beta_in' is not");
   CHECK_THROWS_WITH(g.layerNorm(x, good, good, 0.0f, "ln_d"), "ln_d: eps must be positive");
 }

@@ -62,7 +62,8 @@ void checkGraph(const HostTensor& got, const HostTensor& want, int knn) {
     return part;
   };
   CHECK(mismatches(channels(got, 0, 1 + knn), channels(want, 0, 1 + knn)) == 0);
-  const Comparison c = compare(channels(got, 1 + knn, 1 + 2 * knn), channels(want, 1 + knn, 1 + 2 * knn), {0.0, 2.4e-7});
+  const Comparison c =
+      compare(channels(got, 1 + knn, 1 + 2 * knn), channels(want, 1 + knn, 1 + 2 * knn), {0.0, 2.4e-7});
   CHECK_MESSAGE(c.violations == 0, c.str());
 }
 
@@ -163,8 +164,8 @@ TEST_CASE("the C++ and GPU LU-KSS match the NumPy reference (lukss_reference.py 
     // Flags and indices exactly, weights (float here, double there) within 1e-6 relative.
     const Comparison g = compare(graph, wantGraph, {0.0, 1e-6});
     CHECK_MESSAGE(g.violations == 0, g.str());
-    const Comparison a = compare(referenceLukssApply(dNew, referenceLukssFit(dNew, dPrev, graph, p)), wantAligned,
-                                 {1e-4, 1e-5});
+    const Comparison a =
+        compare(referenceLukssApply(dNew, referenceLukssFit(dNew, dPrev, graph, p)), wantAligned, {1e-4, 1e-5});
     CHECK_MESSAGE(a.violations == 0, a.str());
     checkAgainstReference(u, dNew, dPrev, p);
   }
@@ -182,14 +183,16 @@ TEST_CASE("LU-KSS recovers a known scale and shift: dPrev = s0 dNew + t0 everywh
     const Run r = checkAgainstReference(randomTensor(s, 8), dNew, dPrev, p);
     // The ridge shrinks s by sxx / (sxx + ridge); with neighbours spread over ~30 px of disparity
     // that is far below 1e-4.
-    const Comparison cs = compare(r.fit, [&] {
-      HostTensor want(r.fit.shape);
-      for (int64_t q = 0; q < s.h * s.w; ++q) {
-        want.at(0, 0, q / s.w, q % s.w) = 1.25f;
-        want.at(0, 1, q / s.w, q % s.w) = -3.0f;
-      }
-      return want;
-    }(), {1e-3, 1e-4});
+    const Comparison cs = compare(r.fit,
+                                  [&] {
+                                    HostTensor want(r.fit.shape);
+                                    for (int64_t q = 0; q < s.h * s.w; ++q) {
+                                      want.at(0, 0, q / s.w, q % s.w) = 1.25f;
+                                      want.at(0, 1, q / s.w, q % s.w) = -3.0f;
+                                    }
+                                    return want;
+                                  }(),
+                                  {1e-3, 1e-4});
     CHECK_MESSAGE(cs.violations == 0, cs.str());
     const Comparison ca = compare(r.aligned, dPrev, {1e-3, 1e-4});
     CHECK_MESSAGE(ca.violations == 0, ca.str());
@@ -200,7 +203,8 @@ TEST_CASE("LU-KSS ties: a uniform U makes every pixel an anchor, equal distances
   const int64_t h = 5, w = 5;
   LukssParams p;
   p.knn = 8;
-  const Run r = checkAgainstReference(map(h, w, 0.5f), randomTensor({1, 1, h, w}, 9), randomTensor({1, 1, h, w}, 10), p);
+  const Run r =
+      checkAgainstReference(map(h, w, 0.5f), randomTensor({1, 1, h, w}, 9), randomTensor({1, 1, h, w}, 10), p);
   for (float flag : std::vector<float>(r.graph.data.begin(), r.graph.data.begin() + h * w)) CHECK(flag == 1.0f);
   // The centre (2, 2): the 4 at distance 1 in row-major order, then the 4 diagonals.
   CHECK(neighbours(r.graph, 8, 2, 2) == std::vector<float>{7, 11, 13, 17, 6, 8, 16, 18});
@@ -299,7 +303,8 @@ TEST_CASE("LU-KSS anchors follow torch.quantile where its double lerp rounds tau
 TEST_CASE("LU-KSS gives the same bits on a rerun") {
   const Shape s{1, 1, 48, 64};
   LukssParams p;
-  const HostTensor u = randomTensor(s, 16), dNew = randomTensor(s, 17, 0.0f, 9.0f), dPrev = randomTensor(s, 18, 0.0f, 9.0f);
+  const HostTensor u = randomTensor(s, 16), dNew = randomTensor(s, 17, 0.0f, 9.0f),
+                   dPrev = randomTensor(s, 18, 0.0f, 9.0f);
   const Run a = runLukss(u, dNew, dPrev, p), b = runLukss(u, dNew, dPrev, p);
   CHECK(sameBits(a.graph, b.graph));
   CHECK(sameBits(a.fit, b.fit));

@@ -6,9 +6,9 @@
 #include "cogstereo/error.hpp"
 #include "graph/memory_plan.hpp"
 
-using cogstereo::graph::PlanRequest;
 using cogstereo::graph::planIsSound;
 using cogstereo::graph::planMemory;
+using cogstereo::graph::PlanRequest;
 
 TEST_CASE("random lifetimes never share live bytes, and offsets keep the alignment") {
   std::mt19937 rng(5);
@@ -72,5 +72,6 @@ TEST_CASE("a node's scratch lives only at that node and reuses the bytes of dead
   CHECK(plan.slots[3].scratchNode == 3);
   CHECK(plan.slots[3].offset == plan.slots[1].offset);
   CHECK(plan.slots[3].offset != plan.slots[2].offset);
-  CHECK_THROWS_WITH(planMemory({{-1, 2000, 4, 4, 4}}, 16, 1000), doctest::Contains("scratch of node #4 needs 2000 bytes"));
+  CHECK_THROWS_WITH(planMemory({{-1, 2000, 4, 4, 4}}, 16, 1000),
+                    doctest::Contains("scratch of node #4 needs 2000 bytes"));
 }

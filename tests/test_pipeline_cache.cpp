@@ -64,7 +64,8 @@ TEST_CASE("a damaged or foreign pipeline cache file is ignored, not trusted") {
   }
   REQUIRE(bytes.size() > 12);
   bytes[10] ^= 0x5a;  // inside the vendor/device id: the header no longer matches
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   {
     Context ctx(o);
     CHECK(!ctx.impl().pipelineCache->loadedFromDisk());

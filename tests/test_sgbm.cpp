@@ -92,8 +92,8 @@ TEST_CASE("cogstereo eval --model sgbm scores the baseline with the same metrics
   CHECK(r.err.find("eval: sgbm on") != std::string::npos);
   const std::string table = slurp(csv);
   CHECK(table.find("sgbm") != std::string::npos);
-  const DisparityMetrics m = evaluateDisparity(sgbmDisparity(readImage8(left), readImage8(right)), readPfm(gt),
-                                               nullptr, EvalRegion::All);
+  const DisparityMetrics m =
+      evaluateDisparity(sgbmDisparity(readImage8(left), readImage8(right)), readPfm(gt), nullptr, EvalRegion::All);
   CHECK(m.epe < 1.0);  // left of x = 8 nothing matches; the rest is found
   r = cli("eval --model sgbm --left '" + left + "' --right '" + right + "' --gt '" + left + "'");
   CHECK(r.code == 1);  // a PPM is no ground truth

@@ -38,7 +38,7 @@ struct DeviceInfo {
   // features
   uint32_t subgroupSize = 0;
   bool subgroupBasic = false, subgroupBallot = false, subgroupShuffle = false, subgroupArithmetic = false;
-  bool shaderFloat16 = false;          // fp16 arithmetic
+  bool shaderFloat16 = false;  // fp16 arithmetic
   bool storageBuffer16BitAccess = false;
   bool rgba32fUniformTexelBuffer = false;
   bool timestamps = false;  // compute queue has timestampValidBits > 0

@@ -17,12 +17,12 @@
 namespace cogstereo {
 
 struct IgevConfig {
-  std::string name;          // "igev", "igev-tiny"
-  int64_t hiddenDim = 128;   // ConvGRU width, the same at all three levels
-  int64_t gruLevels = 3;     // 1/4, 1/8, 1/16 (upstream's and the only one its checkpoint layout fits)
-  int64_t corrLevels = 2;    // geometry / correlation pyramid levels
-  int64_t corrRadius = 4;    // lookup taps: 2 * radius + 1 per level
-  int64_t maxDisp = 192;     // full-resolution pixels; the cost volume holds maxDisp / 4 bins
+  std::string name;         // "igev", "igev-tiny"
+  int64_t hiddenDim = 128;  // ConvGRU width, the same at all three levels
+  int64_t gruLevels = 3;    // 1/4, 1/8, 1/16 (upstream's and the only one its checkpoint layout fits)
+  int64_t corrLevels = 2;   // geometry / correlation pyramid levels
+  int64_t corrRadius = 4;   // lookup taps: 2 * radius + 1 per level
+  int64_t maxDisp = 192;    // full-resolution pixels; the cost volume holds maxDisp / 4 bins
   // Context encoder widths at full resolution, 1/2 and 1/4 (and below); upstream's are 64, 96, 128.
   std::array<int64_t, 3> contextDims{64, 96, 128};
 

@@ -67,10 +67,10 @@ long long Args::integer(const std::string& name, long long fallback, long long l
   } catch (...) {
     used = 0;
   }
-  if (used != v->size() || v->empty())
-    throw UsageError{"--" + name + " must be an integer, got '" + *v + "'"};
+  if (used != v->size() || v->empty()) throw UsageError{"--" + name + " must be an integer, got '" + *v + "'"};
   if (n < lo || n > hi)
-    throw UsageError{"--" + name + " must be between " + std::to_string(lo) + " and " + std::to_string(hi) + ", got " + *v};
+    throw UsageError{"--" + name + " must be between " + std::to_string(lo) + " and " + std::to_string(hi) + ", got " +
+                     *v};
   return n;
 }
 

@@ -17,8 +17,9 @@
 namespace cogstereo::cli {
 
 int demoCommand(int argc, char** argv) {
-  Args args("demo", "CogStereo on the bundled Middlebury Motorcycle pair: the disparity PNG and its errors,\n"
-                    "beside those of OpenCV's StereoSGBM.");
+  Args args("demo",
+            "CogStereo on the bundled Middlebury Motorcycle pair: the disparity PNG and its errors,\n"
+            "beside those of OpenCV's StereoSGBM.");
   args.option("sample", "DIR", "a Middlebury scene: im0.png, im1.png, disp0GT.pfm (default: the one the set-up made)")
       .option("weights", "W.safetensors", "a converted cogstereo file (default: the bundled weights)")
       .option("out", "disp.png", "where the colour-mapped disparity goes (default demo_disparity.png)")
@@ -34,8 +35,9 @@ int demoCommand(int argc, char** argv) {
 
   const std::string weights = args.get("weights").value_or(COGSTEREO_BUNDLED_WEIGHTS);
   if (!args.has("weights") && !std::filesystem::exists(weights))
-    throw Error(ErrorKind::Io, "no bundled weights '" + weights + "': bash weights/train/demo_recipe.sh trains them "
-                               "(weights/bundled/README.md), or give --weights");
+    throw Error(ErrorKind::Io, "no bundled weights '" + weights +
+                                   "': bash weights/train/demo_recipe.sh trains them "
+                                   "(weights/bundled/README.md), or give --weights");
 
   const Image8 left = readImage8((sample / "im0.png").string()), right = readImage8((sample / "im1.png").string());
   checkStereoPair(left, right);

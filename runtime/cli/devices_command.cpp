@@ -9,8 +9,10 @@ namespace cogstereo::cli {
 namespace {
 std::string bytes(uint64_t b) {
   char s[64];
-  if (b >= (1ull << 30)) std::snprintf(s, sizeof s, "%.1f GiB", b / double(1ull << 30));
-  else std::snprintf(s, sizeof s, "%.1f MiB", b / double(1ull << 20));
+  if (b >= (1ull << 30))
+    std::snprintf(s, sizeof s, "%.1f GiB", b / double(1ull << 30));
+  else
+    std::snprintf(s, sizeof s, "%.1f MiB", b / double(1ull << 20));
   return s;
 }
 
@@ -27,7 +29,8 @@ void printDevice(const DeviceInfo& d) {
   std::printf("   fp16 arithmetic %s, 16-bit storage %s, timestamps %s (%.2f ns), device-local %s\n",
               d.shaderFloat16 ? "yes" : "no", d.storageBuffer16BitAccess ? "yes" : "no", d.timestamps ? "yes" : "no",
               d.timestampPeriodNs, bytes(d.deviceLocalBytes).c_str());
-  std::printf("   kernels: %s\n", d.preferSharedMemory() ? "shared-memory tiling" : "texel-buffer register blocking (CPU device)");
+  std::printf("   kernels: %s\n",
+              d.preferSharedMemory() ? "shared-memory tiling" : "texel-buffer register blocking (CPU device)");
 }
 }  // namespace
 

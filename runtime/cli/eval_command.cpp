@@ -29,7 +29,8 @@ std::vector<EvalScene> scenesFromArgs(const Args& args) {
       throw UsageError{std::string("--dataset: ") + e.what()};
     }
     std::vector<EvalScene> scenes = findScenes(b, args.value("root"));
-    const auto most = static_cast<size_t>(args.integer("max-scenes", static_cast<long long>(scenes.size()), 1, 1 << 30));
+    const auto most =
+        static_cast<size_t>(args.integer("max-scenes", static_cast<long long>(scenes.size()), 1, 1 << 30));
     if (scenes.size() > most) scenes.resize(most);
     return scenes;
   }
@@ -44,11 +45,12 @@ std::vector<EvalScene> scenesFromArgs(const Args& args) {
 }  // namespace
 
 int evalCommand(int argc, char** argv) {
-  Args args("eval", "Disparity errors (EPE, BP-0.5/1/2/3, D1) of a stereo network against ground truth, per scene and\n"
-                    "their mean, on all valid pixels and, where the benchmark has masks, non-occluded (noc) and\n"
-                    "occluded (occ) ones. Datasets: middlebury (MiddEval3 trainingF/H/Q, or MiddEval3 holding one of\n"
-                    "them), kitti2012, kitti2015, eth3d (two_view_training; ground truth beside the images or in\n"
-                    "two_view_training_gt).");
+  Args args("eval",
+            "Disparity errors (EPE, BP-0.5/1/2/3, D1) of a stereo network against ground truth, per scene and\n"
+            "their mean, on all valid pixels and, where the benchmark has masks, non-occluded (noc) and\n"
+            "occluded (occ) ones. Datasets: middlebury (MiddEval3 trainingF/H/Q, or MiddEval3 holding one of\n"
+            "them), kitti2012, kitti2015, eth3d (two_view_training; ground truth beside the images or in\n"
+            "two_view_training_gt).");
   args.option("dataset", "NAME", "middlebury, kitti2012, kitti2015 or eth3d")
       .option("root", "DIR", "the dataset's directory in its own layout")
       .option("max-scenes", "N", "only the first N scenes (by name)")
@@ -76,10 +78,10 @@ int evalCommand(int argc, char** argv) {
     checkStereoPair(left, right);
     const GroundTruth gt = loadGroundTruth(s);
     if (gt.disparity.shape.h != left.height || gt.disparity.shape.w != left.width)
-      throw Error(ErrorKind::InvalidArgument, "ground truth '" + s.groundTruth + "' is " +
-                                                  std::to_string(gt.disparity.shape.w) + "x" +
-                                                  std::to_string(gt.disparity.shape.h) + " but the image '" + s.left +
-                                                  "' is " + std::to_string(left.width) + "x" + std::to_string(left.height));
+      throw Error(ErrorKind::InvalidArgument,
+                  "ground truth '" + s.groundTruth + "' is " + std::to_string(gt.disparity.shape.w) + "x" +
+                      std::to_string(gt.disparity.shape.h) + " but the image '" + s.left + "' is " +
+                      std::to_string(left.width) + "x" + std::to_string(left.height));
     if (!net || netHeight != left.height || netWidth != left.width) {
       net.reset();  // free the previous size's device memory first
       net = makeStereoModel(choice, ctx, left.height, left.width);

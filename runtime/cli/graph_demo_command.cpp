@@ -20,7 +20,8 @@ HostTensor randomTensor(Shape s, std::mt19937& rng, float scale) {
 }  // namespace
 
 int graphDemoCommand(int argc, char** argv) {
-  Args args("graph-demo", "Runs a small conv/depthwise/linear graph on the device and compares it with the CPU reference.");
+  Args args("graph-demo",
+            "Runs a small conv/depthwise/linear graph on the device and compares it with the CPU reference.");
   addDeviceOptions(args);
   if (!args.parse(argc, argv, 2)) return 0;
   Context ctx(contextOptions(args));

@@ -24,12 +24,10 @@ struct Command {
   const char* name;
   int (*run)(int, char**);
 };
-constexpr Command kCommands[] = {{"devices", cogstereo::cli::devicesCommand},
-                                 {"mono", cogstereo::cli::monoCommand},
-                                 {"stereo", cogstereo::cli::stereoCommand},
-                                 {"eval", cogstereo::cli::evalCommand},
-                                 {"demo", cogstereo::cli::demoCommand},
-                                 {"graph-demo", cogstereo::cli::graphDemoCommand}};
+constexpr Command kCommands[] = {
+    {"devices", cogstereo::cli::devicesCommand}, {"mono", cogstereo::cli::monoCommand},
+    {"stereo", cogstereo::cli::stereoCommand},   {"eval", cogstereo::cli::evalCommand},
+    {"demo", cogstereo::cli::demoCommand},       {"graph-demo", cogstereo::cli::graphDemoCommand}};
 
 }  // namespace
 

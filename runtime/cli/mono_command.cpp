@@ -19,7 +19,8 @@ int monoCommand(int argc, char** argv) {
   addDeviceOptions(args);
   if (!args.parse(argc, argv, 2)) return 0;
   const long long inputSize = args.integer("input-size", 518, 14, 8190);
-  if (inputSize % 14) throw UsageError{"--input-size must be a multiple of 14 (the patch size), got " + std::to_string(inputSize)};
+  if (inputSize % 14)
+    throw UsageError{"--input-size must be a multiple of 14 (the patch size), got " + std::to_string(inputSize)};
 
   const Image8 image = readImage8(args.value("image"));
   Context ctx(contextOptions(args));

@@ -51,7 +51,8 @@ void writeTimingsJson(const std::string& path, const RunTimings& t) {
     << ",\n  \"load_compile_ms\": " << fixed(t.loadCompileMs) << ",\n  \"inference_ms\": " << fixed(t.inferenceMs)
     << ",\n  \"stages\": [";
   for (size_t i = 0; i < t.stages.size(); ++i)
-    f << (i ? "," : "") << "\n    {\"name\": " << quoted(t.stages[i].first) << ", \"ms\": " << fixed(t.stages[i].second) << "}";
+    f << (i ? "," : "") << "\n    {\"name\": " << quoted(t.stages[i].first) << ", \"ms\": " << fixed(t.stages[i].second)
+      << "}";
   f << "\n  ]\n}\n";
   if (!f) throw Error(ErrorKind::Io, "writing '" + path + "' failed");
 }

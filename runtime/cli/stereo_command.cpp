@@ -26,8 +26,10 @@ StereoCamera cameraFromArgs(const Args& args) {
   if (auto v = args.number("cx")) cam.cx = *v;
   if (auto v = args.number("cy")) cam.cy = *v;
   if (auto v = args.number("doffs")) cam.doffs = *v;
-  if (cam.focal == 0.0 && !args.has("focal")) throw UsageError{"--ply needs the camera: --focal F --baseline B, or --calib FILE"};
-  if (cam.baseline == 0.0 && !args.has("baseline")) throw UsageError{"--ply needs the baseline: --baseline B, or --calib FILE"};
+  if (cam.focal == 0.0 && !args.has("focal"))
+    throw UsageError{"--ply needs the camera: --focal F --baseline B, or --calib FILE"};
+  if (cam.baseline == 0.0 && !args.has("baseline"))
+    throw UsageError{"--ply needs the baseline: --baseline B, or --calib FILE"};
   if (!(cam.focal > 0.0)) throw UsageError{"--focal must be positive (pixels), got " + std::to_string(cam.focal)};
   if (!(cam.baseline > 0.0)) throw UsageError{"--baseline must be positive, got " + std::to_string(cam.baseline)};
   return cam;

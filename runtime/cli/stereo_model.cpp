@@ -65,8 +65,8 @@ StereoModelKind stereoModelKind(const std::optional<std::string>& name, const st
   } else {  // the network the file holds
     model = WeightStore(weights).metadataValue("family");
     if (model != "cogstereo" && model != "igev")
-      throw Error(ErrorKind::InvalidArgument, "weights '" + weights + "' hold a " + model +
-                                                  " model, not a stereo network (cogstereo or igev)");
+      throw Error(ErrorKind::InvalidArgument,
+                  "weights '" + weights + "' hold a " + model + " model, not a stereo network (cogstereo or igev)");
   }
   if (model == "cogstereo") return {"cogstereo", true};
   if (model == "igev") return {"igev", false};
@@ -76,8 +76,9 @@ StereoModelKind stereoModelKind(const std::optional<std::string>& name, const st
 
 void addStereoModelOptions(Args& args) {
   args.option("weights", "W.safetensors", "a converted cogstereo or igev file (weights/convert.py)")
-      .option("model", "NAME", "cogstereo or igev (default: the one the weights hold), or sgbm: OpenCV's\n"
-                               "StereoSGBM, the classical baseline, on the CPU and without weights")
+      .option("model", "NAME",
+              "cogstereo or igev (default: the one the weights hold), or sgbm: OpenCV's\n"
+              "StereoSGBM, the classical baseline, on the CPU and without weights")
       .option("iters", "N", "GRU iterations (default 32)")
       .option("sgbm-disparities", "N", "--model sgbm: disparities searched, a multiple of 16 (default 64)");
 }

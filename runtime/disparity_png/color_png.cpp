@@ -13,10 +13,12 @@ namespace cogstereo {
 void writeColorPng(const std::string& path, const HostTensor& map) {
   if (map.shape.n != 1 || map.shape.c != 1 || map.shape.isVolume() ||
       static_cast<int64_t>(map.data.size()) != map.shape.numel())
-    throw Error(ErrorKind::InvalidArgument, "cannot write '" + path + "': expected a 1x1xHxW map, got " + map.shape.str());
+    throw Error(ErrorKind::InvalidArgument,
+                "cannot write '" + path + "': expected a 1x1xHxW map, got " + map.shape.str());
   cv::Mat m(static_cast<int>(map.shape.h), static_cast<int>(map.shape.w), CV_32F, const_cast<float*>(map.data.data()));
   cv::Mat finite(m.size(), CV_8U);
-  for (int64_t i = 0; i < map.shape.numel(); ++i) finite.data[i] = std::isfinite(map.data[static_cast<size_t>(i)]) ? 255 : 0;
+  for (int64_t i = 0; i < map.shape.numel(); ++i)
+    finite.data[i] = std::isfinite(map.data[static_cast<size_t>(i)]) ? 255 : 0;
   double lo = 0, hi = 0;
   cv::minMaxLoc(m, &lo, &hi, nullptr, nullptr, finite);
   cv::Mat gray;

@@ -33,13 +33,15 @@ std::vector<fs::path> sortedDirs(const fs::path& root) {
 // MiddEval3 as downloaded holds trainingF/H/Q beside test*: accept one of them as the root.
 fs::path middleburySplit(const fs::path& root) {
   if (fs::is_regular_file(root / "im0.png"))
-    throw Error(ErrorKind::InvalidArgument, "'" + root.string() + "' is one scene; --root takes the directory that holds the scenes");
+    throw Error(ErrorKind::InvalidArgument,
+                "'" + root.string() + "' is one scene; --root takes the directory that holds the scenes");
   std::vector<fs::path> splits;
   for (const char* s : {"trainingF", "trainingH", "trainingQ"})
     if (fs::is_directory(root / s)) splits.push_back(root / s);
   if (splits.size() > 1)
-    throw Error(ErrorKind::InvalidArgument, "'" + root.string() + "' holds several splits (" + splits[0].filename().string() +
-                                                ", " + splits[1].filename().string() + ", ...); give one of them as --root");
+    throw Error(ErrorKind::InvalidArgument, "'" + root.string() + "' holds several splits (" +
+                                                splits[0].filename().string() + ", " + splits[1].filename().string() +
+                                                ", ...); give one of them as --root");
   return splits.empty() ? root : splits[0];
 }
 
@@ -50,7 +52,8 @@ std::vector<EvalScene> perSceneDirs(const fs::path& root, const fs::path& gtRoot
     if (!fs::is_regular_file(dir / "im0.png")) continue;  // not a scene (e.g. a README folder)
     const std::string name = dir.filename().string();
     fs::path gtDir = dir;
-    if (!fs::is_regular_file(dir / "disp0GT.pfm") && fs::is_regular_file(gtRoot / name / "disp0GT.pfm")) gtDir = gtRoot / name;
+    if (!fs::is_regular_file(dir / "disp0GT.pfm") && fs::is_regular_file(gtRoot / name / "disp0GT.pfm"))
+      gtDir = gtRoot / name;
     scenes.push_back({name, required(dir / "im0.png", "left image"), required(dir / "im1.png", "right image"),
                       required(gtDir / "disp0GT.pfm", "ground truth"), optionalFile(gtDir / "mask0nocc.png"), ""});
   }
@@ -69,8 +72,9 @@ std::vector<EvalScene> kittiFrames(const fs::path& root, const char* leftDir, co
   std::sort(frames.begin(), frames.end());
   std::vector<EvalScene> scenes;
   for (const std::string& f : frames)
-    scenes.push_back({f.substr(0, f.size() - 7), (root / leftDir / f).string(), required(root / rightDir / f, "right image"),
-                      required(root / allDir / f, "ground truth"), "", optionalFile(root / nocDir / f)});
+    scenes.push_back({f.substr(0, f.size() - 7), (root / leftDir / f).string(),
+                      required(root / rightDir / f, "right image"), required(root / allDir / f, "ground truth"), "",
+                      optionalFile(root / nocDir / f)});
   return scenes;
 }
 
@@ -84,10 +88,14 @@ Benchmark parseBenchmark(const std::string& name) {
 
 std::string benchmarkName(Benchmark benchmark) {
   switch (benchmark) {
-    case Benchmark::Middlebury: return "middlebury";
-    case Benchmark::Kitti2012: return "kitti2012";
-    case Benchmark::Kitti2015: return "kitti2015";
-    case Benchmark::Eth3d: return "eth3d";
+    case Benchmark::Middlebury:
+      return "middlebury";
+    case Benchmark::Kitti2012:
+      return "kitti2012";
+    case Benchmark::Kitti2015:
+      return "kitti2015";
+    case Benchmark::Eth3d:
+      return "eth3d";
   }
   return "?";
 }
@@ -98,14 +106,22 @@ std::vector<EvalScene> findScenes(Benchmark benchmark, const std::string& rootPa
   if (!fs::is_directory(root)) throw Error(ErrorKind::Io, "dataset root '" + rootPath + "' is not a directory");
   std::vector<EvalScene> scenes;
   switch (benchmark) {
-    case Benchmark::Middlebury: scenes = perSceneDirs(middleburySplit(root), root); break;
-    case Benchmark::Eth3d: scenes = perSceneDirs(root, root.string() + "_gt"); break;
-    case Benchmark::Kitti2012: scenes = kittiFrames(root, "colored_0", "colored_1", "disp_occ", "disp_noc"); break;
-    case Benchmark::Kitti2015: scenes = kittiFrames(root, "image_2", "image_3", "disp_occ_0", "disp_noc_0"); break;
+    case Benchmark::Middlebury:
+      scenes = perSceneDirs(middleburySplit(root), root);
+      break;
+    case Benchmark::Eth3d:
+      scenes = perSceneDirs(root, root.string() + "_gt");
+      break;
+    case Benchmark::Kitti2012:
+      scenes = kittiFrames(root, "colored_0", "colored_1", "disp_occ", "disp_noc");
+      break;
+    case Benchmark::Kitti2015:
+      scenes = kittiFrames(root, "image_2", "image_3", "disp_occ_0", "disp_noc_0");
+      break;
   }
   if (scenes.empty())
     throw Error(ErrorKind::InvalidArgument, "no " + benchmarkName(benchmark) + " scenes under '" + rootPath + "' (" +
-                                                (benchmark == Benchmark::Kitti2012   ? "expected colored_0/NNNNNN_10.png"
+                                                (benchmark == Benchmark::Kitti2012 ? "expected colored_0/NNNNNN_10.png"
                                                  : benchmark == Benchmark::Kitti2015 ? "expected image_2/NNNNNN_10.png"
                                                                                      : "expected <scene>/im0.png") +
                                                 ")");

@@ -36,14 +36,16 @@ HostTensor readMask(const std::string& path) {
   const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (m.empty()) throw Error(ErrorKind::Io, "cannot read mask '" + path + "': missing, unreadable or not an image");
   if (m.depth() != CV_8U || m.channels() != 1)
-    throw Error(ErrorKind::InvalidArgument, "mask '" + path + "' must be 8-bit grey (0 invalid, 128 occluded, 255 non-occluded)");
+    throw Error(ErrorKind::InvalidArgument,
+                "mask '" + path + "' must be 8-bit grey (0 invalid, 128 occluded, 255 non-occluded)");
   HostTensor mask(Shape{1, 1, m.rows, m.cols});
   for (int y = 0; y < m.rows; ++y)
     for (int x = 0; x < m.cols; ++x) {
       const unsigned char v = m.at<unsigned char>(y, x);
       if (v != 0 && v != 128 && v != 255)
-        throw Error(ErrorKind::InvalidArgument, "mask '" + path + "' holds " + std::to_string(v) + " at (" + std::to_string(x) +
-                                                    ", " + std::to_string(y) + "); expected 0, 128 or 255");
+        throw Error(ErrorKind::InvalidArgument, "mask '" + path + "' holds " + std::to_string(v) + " at (" +
+                                                    std::to_string(x) + ", " + std::to_string(y) +
+                                                    "); expected 0, 128 or 255");
       mask.at(0, 0, y, x) = v;
     }
   return mask;
@@ -53,9 +55,10 @@ GroundTruth loadGroundTruth(const EvalScene& scene) {
   GroundTruth gt{readGroundTruth(scene.groundTruth), std::nullopt};
   auto checkSize = [&](const HostTensor& t, const std::string& path) {
     if (t.shape.h != gt.disparity.shape.h || t.shape.w != gt.disparity.shape.w)
-      throw Error(ErrorKind::InvalidArgument, "'" + path + "' is " + std::to_string(t.shape.w) + "x" + std::to_string(t.shape.h) +
-                                                  " but the ground truth '" + scene.groundTruth + "' is " +
-                                                  std::to_string(gt.disparity.shape.w) + "x" + std::to_string(gt.disparity.shape.h));
+      throw Error(ErrorKind::InvalidArgument, "'" + path + "' is " + std::to_string(t.shape.w) + "x" +
+                                                  std::to_string(t.shape.h) + " but the ground truth '" +
+                                                  scene.groundTruth + "' is " + std::to_string(gt.disparity.shape.w) +
+                                                  "x" + std::to_string(gt.disparity.shape.h));
   };
   if (!scene.mask.empty()) {
     gt.mask = readMask(scene.mask);
@@ -65,7 +68,7 @@ GroundTruth loadGroundTruth(const EvalScene& scene) {
     checkSize(noc, scene.nonOccludedGt);
     HostTensor mask(gt.disparity.shape);
     for (size_t i = 0; i < mask.data.size(); ++i)
-      mask.data[i] = std::isfinite(noc.data[i])               ? kMaskNonOccluded
+      mask.data[i] = std::isfinite(noc.data[i])            ? kMaskNonOccluded
                      : std::isfinite(gt.disparity.data[i]) ? kMaskOccluded
                                                            : kMaskInvalid;
     gt.mask = std::move(mask);

@@ -14,9 +14,9 @@ void checkMap(const HostTensor& t, const HostTensor& prediction, const char* wha
   if (s.n != 1 || s.c != 1 || s.isVolume() || static_cast<int64_t>(t.data.size()) != s.numel())
     throw Error(ErrorKind::InvalidArgument, std::string(what) + " must be a 1x1xHxW map, got " + s.str());
   if (s.h != prediction.shape.h || s.w != prediction.shape.w)
-    throw Error(ErrorKind::InvalidArgument, std::string(what) + " is " + std::to_string(s.w) + "x" + std::to_string(s.h) +
-                                                " but the prediction " + std::to_string(prediction.shape.w) + "x" +
-                                                std::to_string(prediction.shape.h));
+    throw Error(ErrorKind::InvalidArgument,
+                std::string(what) + " is " + std::to_string(s.w) + "x" + std::to_string(s.h) + " but the prediction " +
+                    std::to_string(prediction.shape.w) + "x" + std::to_string(prediction.shape.h));
 }
 
 // The mask only splits the pixels that have ground truth, as ETH3D's evaluation reads it (its
@@ -24,9 +24,12 @@ void checkMap(const HostTensor& t, const HostTensor& prediction, const char* wha
 // an infinite ground truth, so it is not counted either way.
 bool inRegion(float code, EvalRegion region) {
   switch (region) {
-    case EvalRegion::All: return true;
-    case EvalRegion::NonOccluded: return code == kMaskNonOccluded;
-    case EvalRegion::Occluded: return code != kMaskNonOccluded;
+    case EvalRegion::All:
+      return true;
+    case EvalRegion::NonOccluded:
+      return code == kMaskNonOccluded;
+    case EvalRegion::Occluded:
+      return code != kMaskNonOccluded;
   }
   return false;
 }

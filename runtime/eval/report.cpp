@@ -82,13 +82,14 @@ std::string formatEvalTable(const EvalRun& run) {
   for (const Line& l : ls) sceneWidth = std::max(sceneWidth, l.scene.size());
   std::string out;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%-*s %-6s %10s %8s %8s %8s %8s %8s %8s\n", static_cast<int>(sceneWidth), "scene", "region",
-                "pixels", "EPE", "BP-0.5", "BP-1", "BP-2", "BP-3", "D1");
+  std::snprintf(buf, sizeof buf, "%-*s %-6s %10s %8s %8s %8s %8s %8s %8s\n", static_cast<int>(sceneWidth), "scene",
+                "region", "pixels", "EPE", "BP-0.5", "BP-1", "BP-2", "BP-3", "D1");
   out += buf;
   for (const Line& l : ls) {
-    if (l.scene == "mean" && (&l == &ls.front() || (&l)[-1].scene != "mean")) out += std::string(sceneWidth + 72, '-') + "\n";
-    std::snprintf(buf, sizeof buf, "%-*s %-6s %10lld %8s %8s %8s %8s %8s %8s\n", static_cast<int>(sceneWidth), l.scene.c_str(),
-                  l.region.c_str(), static_cast<long long>(l.m->pixels), number(l.m->epe, "-").c_str(),
+    if (l.scene == "mean" && (&l == &ls.front() || (&l)[-1].scene != "mean"))
+      out += std::string(sceneWidth + 72, '-') + "\n";
+    std::snprintf(buf, sizeof buf, "%-*s %-6s %10lld %8s %8s %8s %8s %8s %8s\n", static_cast<int>(sceneWidth),
+                  l.scene.c_str(), l.region.c_str(), static_cast<long long>(l.m->pixels), number(l.m->epe, "-").c_str(),
                   number(l.m->bad05, "-").c_str(), number(l.m->bad1, "-").c_str(), number(l.m->bad2, "-").c_str(),
                   number(l.m->bad3, "-").c_str(), number(l.m->d1, "-").c_str());
     out += buf;
@@ -101,9 +102,9 @@ void writeEvalCsv(const std::string& path, const EvalRun& run) {
   std::ofstream f = openForWrite(path);
   f << "scene,region,pixels,epe,bp0.5,bp1,bp2,bp3,d1\n";
   for (const Line& l : lines(run, means))
-    f << l.scene << ',' << l.region << ',' << l.m->pixels << ',' << number(l.m->epe, "") << ',' << number(l.m->bad05, "")
-      << ',' << number(l.m->bad1, "") << ',' << number(l.m->bad2, "") << ',' << number(l.m->bad3, "") << ','
-      << number(l.m->d1, "") << '\n';
+    f << l.scene << ',' << l.region << ',' << l.m->pixels << ',' << number(l.m->epe, "") << ','
+      << number(l.m->bad05, "") << ',' << number(l.m->bad1, "") << ',' << number(l.m->bad2, "") << ','
+      << number(l.m->bad3, "") << ',' << number(l.m->d1, "") << '\n';
   if (!f) throw Error(ErrorKind::Io, "writing '" + path + "' failed");
 }
 
@@ -112,7 +113,8 @@ void writeEvalJson(const std::string& path, const EvalRun& run) {
   const std::vector<Line> ls = lines(run, means);
   std::ofstream f = openForWrite(path);
   f << "{\n  \"dataset\": " << jsonString(run.benchmark) << ",\n  \"model\": " << jsonString(run.model)
-    << ",\n  \"device\": " << jsonString(run.device) << ",\n  \"iterations\": " << run.iterations << ",\n  \"scenes\": [";
+    << ",\n  \"device\": " << jsonString(run.device) << ",\n  \"iterations\": " << run.iterations
+    << ",\n  \"scenes\": [";
   for (size_t i = 0; i < run.rows.size(); ++i) {
     const EvalRow& r = run.rows[i];
     f << (i ? "," : "") << "\n    {\"scene\": " << jsonString(r.scene) << ", \"width\": " << r.width

@@ -43,8 +43,8 @@ HostTensor sgbmDisparity(const Image8& left, const Image8& right, const SgbmOpti
                                                 ", expected a positive multiple of 16");
   const int area = options.blockSize * options.blockSize * 3;
   cv::Ptr<cv::StereoSGBM> sgbm =
-      cv::StereoSGBM::create(0, options.numDisparities, options.blockSize, 8 * area, 32 * area, 1,
-                             0, options.uniquenessRatio, 0, 0, cv::StereoSGBM::MODE_SGBM_3WAY);
+      cv::StereoSGBM::create(0, options.numDisparities, options.blockSize, 8 * area, 32 * area, 1, 0,
+                             options.uniquenessRatio, 0, 0, cv::StereoSGBM::MODE_SGBM_3WAY);
   const cv::Mat l(left.height, left.width, CV_8UC3, const_cast<unsigned char*>(left.bgr.data()));
   const cv::Mat r(right.height, right.width, CV_8UC3, const_cast<unsigned char*>(right.bgr.data()));
   cv::Mat fixedPoint;  // 16 x disparity, CV_16S; below 0 where there is no match

@@ -33,11 +33,13 @@ void checkBindingLimits(const Graph& graph, const std::vector<ops::NodeKernels>&
       for (size_t b = 0; b < d.bindings.size(); ++b) {
         const ops::KernelBinding& kb = d.bindings[b];
         const int node = static_cast<int>(i);
-        const uint64_t bytes = kb.byteSize                    ? kb.byteSize
-                               : kb.source == Source::Tensor  ? static_cast<uint64_t>(ops::packedBytes(tensors[kb.index].shape))
+        const uint64_t bytes = kb.byteSize ? kb.byteSize
+                               : kb.source == Source::Tensor
+                                   ? static_cast<uint64_t>(ops::packedBytes(tensors[kb.index].shape))
                                : kb.source == Source::Scratch ? kernels[i].scratchBytes[kb.index]
                                                               : constants.preparedBytes(node, kb.index);
-        const std::string what = kb.source == Source::Tensor    ? "tensor '" + tensors[kb.index].name + "' (" + tensors[kb.index].shape.str() + ")"
+        const std::string what = kb.source == Source::Tensor
+                                     ? "tensor '" + tensors[kb.index].name + "' (" + tensors[kb.index].shape.str() + ")"
                                  : kb.source == Source::Scratch ? "its scratch memory"
                                                                 : "its prepared weights";
         checkBinding(graph.nodes()[i].name, what, bytes, d.pipeline.bindings[b], device);

@@ -27,7 +27,8 @@ void ConstantPool::add(const Graph& graph, int node, ops::NodeKernels& kernels) 
   kernels.prepared.clear();
   for (const auto& d : kernels.dispatches)
     for (const auto& b : d.bindings) {
-      const Graph::TensorInfo* info = b.source == ops::KernelBinding::Source::Tensor ? &graph.tensors()[b.index] : nullptr;
+      const Graph::TensorInfo* info =
+          b.source == ops::KernelBinding::Source::Tensor ? &graph.tensors()[b.index] : nullptr;
       if (!info || info->kind != TensorKind::Constant || constantBlob_.count(b.index)) continue;
       std::vector<float> packed(static_cast<size_t>(ops::packedTexels(info->shape) * 4));
       ops::packNC4HW4(graph.constants().at(b.index), packed.data());
@@ -60,7 +61,8 @@ void ConstantPool::allocate(vk::Allocator& allocator) {
     b.offset = bytes_;
     bytes_ = alignUp(bytes_ + b.bytes, allocator.alignment());
   }
-  if (bytes_) memory_ = vk::OwnedAllocation(allocator, bytes_, vk::MemoryUsage::Device, "weights (" + mib(bytes_) + ")");
+  if (bytes_)
+    memory_ = vk::OwnedAllocation(allocator, bytes_, vk::MemoryUsage::Device, "weights (" + mib(bytes_) + ")");
 }
 
 void ConstantPool::upload(Context::Impl& ctx, VkCommandPool commandPool) {

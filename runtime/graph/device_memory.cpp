@@ -14,9 +14,11 @@ IoSlots findIoSlots(const Graph& graph) {
   IoSlots io;
   const auto& tensors = graph.tensors();
   for (size_t t = 0; t < tensors.size(); ++t)
-    if (tensors[t].kind == TensorKind::Input) io.inputs.push_back({tensors[t].name, static_cast<int>(t), tensors[t].shape});
+    if (tensors[t].kind == TensorKind::Input)
+      io.inputs.push_back({tensors[t].name, static_cast<int>(t), tensors[t].shape});
   for (const auto& [name, id] : graph.outputs()) io.outputs.push_back({name, id, tensors[id].shape});
-  if (io.outputs.empty()) throw Error(ErrorKind::InvalidArgument, "the graph declares no outputs; call Graph::output()");
+  if (io.outputs.empty())
+    throw Error(ErrorKind::InvalidArgument, "the graph declares no outputs; call Graph::output()");
   return io;
 }
 
@@ -42,7 +44,8 @@ std::vector<PlanRequest> lifetimeRequests(const Graph& graph, const std::vector<
   std::vector<PlanRequest> requests;
   for (size_t t = 0; t < tensors.size(); ++t) {
     if (tensors[t].kind == TensorKind::Constant) continue;
-    requests.push_back({static_cast<int>(t), static_cast<uint64_t>(ops::packedBytes(tensors[t].shape)), first[t], last[t]});
+    requests.push_back(
+        {static_cast<int>(t), static_cast<uint64_t>(ops::packedBytes(tensors[t].shape)), first[t], last[t]});
   }
   for (int i = 0; i < end; ++i)
     for (uint64_t bytes : kernels[i].scratchBytes) requests.push_back({-1, bytes, i, i, i});
@@ -67,7 +70,8 @@ DeviceMemory allocateDeviceMemory(Context::Impl& ctx, const Graph& graph, const 
     const vk::Allocation& arena = *m.arenas[s.arena];
     const VkDeviceSize offset = arena.offset + s.offset;
     if (s.tensor >= 0) {
-      m.tensorRange[s.tensor] = {arena.buffer, offset, static_cast<VkDeviceSize>(ops::packedBytes(graph.tensors()[s.tensor].shape))};
+      m.tensorRange[s.tensor] = {arena.buffer, offset,
+                                 static_cast<VkDeviceSize>(ops::packedBytes(graph.tensors()[s.tensor].shape))};
     } else {
       std::vector<vk::BufferRange>& node = m.scratchRange[s.scratchNode];
       node.push_back({arena.buffer, offset, kernels[s.scratchNode].scratchBytes[node.size()]});

@@ -111,7 +111,8 @@ std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string
 
   timings.clear();
   const std::vector<double> ms = recording.nodeMilliseconds(ctx);
-  for (size_t i = 0; i < ms.size(); ++i) timings.push_back({nodes[i].name, opKindName(nodes[i].op), ms[i], nodeFlops[i] * 1e-9});
+  for (size_t i = 0; i < ms.size(); ++i)
+    timings.push_back({nodes[i].name, opKindName(nodes[i].op), ms[i], nodeFlops[i] * 1e-9});
   return result;
 }
 
@@ -123,7 +124,7 @@ Executor::Executor(Context& context, const Graph& graph, const CompileOptions& o
 Executor::~Executor() = default;
 
 std::map<std::string, HostTensor> Executor::run(const std::map<std::string, HostTensor>& inputs,
-                                                 const ProgressFn& progress) {
+                                                const ProgressFn& progress) {
   return impl_->run(inputs, progress);
 }
 const MemoryPlan& Executor::memoryPlan() const { return impl_->memory.plan; }
@@ -134,7 +135,8 @@ size_t Executor::pipelineCount() const { return impl_->steps.pipelines.size(); }
 std::vector<std::string> Executor::shadersOf(const std::string& node) const {
   std::vector<std::string> names;
   for (const graph::Step& s : impl_->steps.steps)
-    if (impl_->nodes[s.node].name == node) names.push_back(s.copy ? "copy" : std::string(vk::shaderName(s.pipeline->desc.shader)));
+    if (impl_->nodes[s.node].name == node)
+      names.push_back(s.copy ? "copy" : std::string(vk::shaderName(s.pipeline->desc.shader)));
   return names;
 }
 

@@ -53,7 +53,8 @@ bool acceptsVolumes(OpKind op) {
 }  // namespace
 
 int Graph::addTensor(TensorInfo info) {
-  if (names_.count(info.name)) throw Error(ErrorKind::InvalidArgument, "name '" + info.name + "' is used twice in the graph");
+  if (names_.count(info.name))
+    throw Error(ErrorKind::InvalidArgument, "name '" + info.name + "' is used twice in the graph");
   names_[info.name] = static_cast<int>(tensors_.size());
   tensors_.push_back(std::move(info));
   return static_cast<int>(tensors_.size() - 1);
@@ -107,12 +108,14 @@ Graph::ConvInputs Graph::convInputs(const std::string& node, TensorRef x, Tensor
   in.x = checked(x, node).shape;
   const TensorInfo& wi = checked(weight, node);
   if (wi.kind != TensorKind::Constant)
-    throw Error(ErrorKind::InvalidArgument, node + ": the weight must be a constant (it is laid out for the kernel at compile)");
+    throw Error(ErrorKind::InvalidArgument,
+                node + ": the weight must be a constant (it is laid out for the kernel at compile)");
   in.weight = wi.shape;
   in.ids = {x.id, weight.id};
   if (bias) {
     const TensorInfo& bi = checked(*bias, node);
-    if (bi.kind != TensorKind::Constant) throw Error(ErrorKind::InvalidArgument, node + ": the bias must be a constant");
+    if (bi.kind != TensorKind::Constant)
+      throw Error(ErrorKind::InvalidArgument, node + ": the bias must be a constant");
     in.bias = bi.shape;
     in.ids.push_back(bias->id);
   }

@@ -25,7 +25,8 @@ uint64_t alignUp(uint64_t v, uint64_t a) { return (v + a - 1) / a * a; }
 MemoryPlan planMemory(const std::vector<PlanRequest>& requests, uint64_t alignment, uint64_t maxArenaBytes) {
   std::vector<size_t> order(requests.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return requests[a].bytes > requests[b].bytes; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return requests[a].bytes > requests[b].bytes; });
 
   MemoryPlan plan;
   std::vector<std::vector<size_t>> placed;  // per arena: indices into plan.slots
@@ -83,7 +84,8 @@ bool planIsSound(const MemoryPlan& plan) {
       if (a.offset < b.offset + b.bytes && b.offset < a.offset + a.bytes) return false;
     }
   for (const auto& s : plan.slots)
-    if (s.arena < 0 || static_cast<size_t>(s.arena) >= plan.arenaBytes.size() || s.offset + s.bytes > plan.arenaBytes[s.arena])
+    if (s.arena < 0 || static_cast<size_t>(s.arena) >= plan.arenaBytes.size() ||
+        s.offset + s.bytes > plan.arenaBytes[s.arena])
       return false;
   return true;
 }

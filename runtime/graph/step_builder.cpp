@@ -82,8 +82,8 @@ class StepBuilder {
   // memory; a binding with a byte size is that sub-range of its tensor.
   vk::BufferRange rangeOf(int node, const ops::KernelBinding& kb) const {
     using Source = ops::KernelBinding::Source;
-    vk::BufferRange r = kb.source == Source::Prepared  ? constants_.preparedRange(node, kb.index)
-                        : kb.source == Source::Scratch ? memory_.scratchRange[node][kb.index]
+    vk::BufferRange r = kb.source == Source::Prepared                     ? constants_.preparedRange(node, kb.index)
+                        : kb.source == Source::Scratch                    ? memory_.scratchRange[node][kb.index]
                         : tensors_[kb.index].kind == TensorKind::Constant ? constants_.constantRange(kb.index)
                                                                           : memory_.tensorRange[kb.index];
     if (kb.byteSize) {

@@ -37,8 +37,8 @@ std::vector<double> numbers(const std::string& path, const std::string& key, std
   std::vector<double> v;
   for (double x; in >> x;) v.push_back(x);
   if (v.size() != expected || !in.eof())
-    throw Error(ErrorKind::InvalidArgument, "calibration '" + path + "': " + key + " must hold " + std::to_string(expected) +
-                                                " numbers, got '" + text + "'");
+    throw Error(ErrorKind::InvalidArgument, "calibration '" + path + "': " + key + " must hold " +
+                                                std::to_string(expected) + " numbers, got '" + text + "'");
   return v;
 }
 
@@ -52,7 +52,8 @@ StereoCamera readStereoCalib(const std::string& path) {
     cam.focal = k[0];
     cam.cx = k[2];
     cam.cy = k[5];
-    if (!kv.count("baseline")) throw Error(ErrorKind::InvalidArgument, "calibration '" + path + "' has cam0 but no baseline=");
+    if (!kv.count("baseline"))
+      throw Error(ErrorKind::InvalidArgument, "calibration '" + path + "' has cam0 but no baseline=");
     cam.baseline = numbers(path, "baseline", kv.at("baseline"), 1)[0];
     if (kv.count("doffs")) cam.doffs = numbers(path, "doffs", kv.at("doffs"), 1)[0];
   } else {  // KITTI: 3x4 projections of the rectified left and right colour cameras
@@ -79,7 +80,8 @@ StereoCamera readStereoCalib(const std::string& path) {
 
 void checkStereoCamera(const StereoCamera& camera) {
   if (!(camera.focal > 0.0) || !std::isfinite(camera.focal))
-    throw Error(ErrorKind::InvalidArgument, "the focal length must be a positive number of pixels, got " + std::to_string(camera.focal));
+    throw Error(ErrorKind::InvalidArgument,
+                "the focal length must be a positive number of pixels, got " + std::to_string(camera.focal));
   if (!(camera.baseline > 0.0) || !std::isfinite(camera.baseline))
     throw Error(ErrorKind::InvalidArgument, "the baseline must be positive, got " + std::to_string(camera.baseline));
 }

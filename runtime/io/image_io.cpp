@@ -40,7 +40,8 @@ std::string refusedFormat(const Bytes& file) {
   if (isNetpbm(file, "7")) return "PAM (P7)";
   if (startsWith(file, "BM") && file.size() >= 34) {
     const bool os2 = littleEndian(file, 14, 4) == 12;  // BITMAPCOREHEADER: 16-bit fields, no compression
-    const uint32_t bitsPerPixel = littleEndian(file, os2 ? 24 : 28, 2), compression = os2 ? 0 : littleEndian(file, 30, 4);
+    const uint32_t bitsPerPixel = littleEndian(file, os2 ? 24 : 28, 2),
+                   compression = os2 ? 0 : littleEndian(file, 30, 4);
     if (compression == 1 || compression == 2) return "RLE-compressed BMP";
     // stb_image widens 5- and 6-bit channels by repeating their bits, OpenCV by a shift alone:
     // the pixels would differ by up to 7 levels.
@@ -53,7 +54,8 @@ Bytes readFile(const std::string& path, uintmax_t size) {
   Bytes file(static_cast<size_t>(size));
   std::ifstream f(path, std::ios::binary);
   if (!f.read(reinterpret_cast<char*>(file.data()), static_cast<std::streamsize>(size)))
-    throw Error(ErrorKind::Io, "cannot read image '" + path + "': reading its " + std::to_string(size) + " bytes failed");
+    throw Error(ErrorKind::Io,
+                "cannot read image '" + path + "': reading its " + std::to_string(size) + " bytes failed");
   return file;
 }
 
@@ -84,8 +86,9 @@ Image8 readImage8(const std::string& path) {
   if (isNetpbm(file, "fF")) return pfmAs8Bit(path);
   if (isNetpbm(file, "56")) return decodePnm(file, path);
   if (const std::string format = refusedFormat(file); !format.empty())
-    throw Error(ErrorKind::Unsupported, "cannot read image '" + path + "': " + format +
-                                            " is not supported; convert it to PNG (read: PNG, JPEG, BMP, PGM/PPM, PFM)");
+    throw Error(ErrorKind::Unsupported,
+                "cannot read image '" + path + "': " + format +
+                    " is not supported; convert it to PNG (read: PNG, JPEG, BMP, PGM/PPM, PFM)");
   return decodeWithStb(file, path);
 }
 

@@ -12,7 +12,8 @@ namespace cogstereo {
 void writePfm(const std::string& path, const HostTensor& map) {
   if (map.shape.n != 1 || map.shape.c != 1 || map.shape.isVolume() ||
       static_cast<int64_t>(map.data.size()) != map.shape.numel())
-    throw Error(ErrorKind::InvalidArgument, "cannot write '" + path + "': expected a 1x1xHxW map, got " + map.shape.str());
+    throw Error(ErrorKind::InvalidArgument,
+                "cannot write '" + path + "': expected a 1x1xHxW map, got " + map.shape.str());
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
   if (!f) throw Error(ErrorKind::Io, "cannot write '" + path + "'");
   const int64_t h = map.shape.h, w = map.shape.w;
@@ -54,7 +55,8 @@ PfmImage readPfmImage(const std::string& path) {
 HostTensor readPfm(const std::string& path) {
   PfmImage img = readPfmImage(path);
   if (img.channels != 1)
-    throw Error(ErrorKind::InvalidArgument, "'" + path + "' is a colour PFM (\"PF\"); a disparity map has one channel (\"Pf\")");
+    throw Error(ErrorKind::InvalidArgument,
+                "'" + path + "' is a colour PFM (\"PF\"); a disparity map has one channel (\"Pf\")");
   return HostTensor(Shape{1, 1, img.height, img.width}, std::move(img.values));
 }
 

@@ -35,7 +35,8 @@ class HeaderReader {
       value = value * 10 + (file_[pos_] - '0');
     }
     if (pos_ < file_.size() && !std::isspace(file_[pos_]))
-      fail(std::string("the ") + what + " is followed by '" + static_cast<char>(file_[pos_]) + "', expected whitespace");
+      fail(std::string("the ") + what + " is followed by '" + static_cast<char>(file_[pos_]) +
+           "', expected whitespace");
     ++pos_;  // the byte that ends the number
     return value;
   }

@@ -13,11 +13,12 @@ int64_t writePly(const std::string& path, const HostTensor& disparity, const Ima
   checkStereoCamera(camera);
   const int64_t h = disparity.shape.h, w = disparity.shape.w;
   if (disparity.shape.n != 1 || disparity.shape.c != 1 || disparity.shape.isVolume())
-    throw Error(ErrorKind::InvalidArgument, "cannot write '" + path + "': expected a 1x1xHxW disparity, got " + disparity.shape.str());
+    throw Error(ErrorKind::InvalidArgument,
+                "cannot write '" + path + "': expected a 1x1xHxW disparity, got " + disparity.shape.str());
   if (left.height != h || left.width != w)
-    throw Error(ErrorKind::InvalidArgument, "cannot write '" + path + "': the image is " + std::to_string(left.width) + "x" +
-                                                std::to_string(left.height) + " but the disparity " + std::to_string(w) +
-                                                "x" + std::to_string(h));
+    throw Error(ErrorKind::InvalidArgument, "cannot write '" + path + "': the image is " + std::to_string(left.width) +
+                                                "x" + std::to_string(left.height) + " but the disparity " +
+                                                std::to_string(w) + "x" + std::to_string(h));
   const double cx = camera.cx.value_or((w - 1) / 2.0), cy = camera.cy.value_or((h - 1) / 2.0);
   static_assert(sizeof(float) == 4);
   constexpr size_t kPointBytes = 3 * 4 + 3;
@@ -29,8 +30,8 @@ int64_t writePly(const std::string& path, const HostTensor& disparity, const Ima
       const double d = disparity.at(0, 0, y, x);
       if (!std::isfinite(d) || d <= 0.0 || d + camera.doffs <= 0.0) continue;
       const double z = camera.focal * camera.baseline / (d + camera.doffs);
-      const float xyz[3] = {static_cast<float>((x - cx) * z / camera.focal), static_cast<float>((y - cy) * z / camera.focal),
-                            static_cast<float>(z)};
+      const float xyz[3] = {static_cast<float>((x - cx) * z / camera.focal),
+                            static_cast<float>((y - cy) * z / camera.focal), static_cast<float>(z)};
       const unsigned char* bgr = &left.bgr[static_cast<size_t>((y * w + x) * 3)];
       const char rgb[3] = {static_cast<char>(bgr[2]), static_cast<char>(bgr[1]), static_cast<char>(bgr[0])};
       const size_t at = body.size();

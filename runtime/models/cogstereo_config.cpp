@@ -19,8 +19,8 @@ CogModulesConfig modulesFromJson(const json::Value& c, const std::string& path) 
   m.attentionHeads = intField(c, "attention_heads", path);
   const std::string& feature = stringField(c, "feature", path);
   if (feature != "tokens" && feature != "dpt")
-    throw Error(ErrorKind::InvalidArgument, "weights '" + path + "': modules.feature is '" + feature +
-                                                "', expected 'tokens' or 'dpt'");
+    throw Error(ErrorKind::InvalidArgument,
+                "weights '" + path + "': modules.feature is '" + feature + "', expected 'tokens' or 'dpt'");
   m.feature = feature == "tokens" ? CogModulesConfig::Feature::Tokens : CogModulesConfig::Feature::Dpt;
   m.gateByUncertainty = boolField(c, "gate_by_uncertainty", path);
   m.theta = numberField(c, "theta", path);
@@ -29,14 +29,16 @@ CogModulesConfig modulesFromJson(const json::Value& c, const std::string& path) 
   m.ridge = numberField(c, "ridge", path);
   const std::string& nonAnchor = stringField(c, "non_anchor", path);
   if (nonAnchor != "global" && nonAnchor != "knn")
-    throw Error(ErrorKind::InvalidArgument, "weights '" + path + "': modules.non_anchor is '" + nonAnchor +
-                                                "', expected 'global' or 'knn'");
+    throw Error(ErrorKind::InvalidArgument,
+                "weights '" + path + "': modules.non_anchor is '" + nonAnchor + "', expected 'global' or 'knn'");
   m.knnNonAnchor = nonAnchor == "knn";
   if (m.adapterChannels < 1 || m.attentionDim < 4 || m.attentionHeads < 1 || m.attentionDim % (4 * m.attentionHeads) ||
-      !(m.theta >= 0.0 && m.theta <= 1.0) || m.knn < 1 || m.knn > Graph::kLukssMaxKnn || !(m.knnEps > 0.0) || !(m.ridge >= 0.0))
+      !(m.theta >= 0.0 && m.theta <= 1.0) || m.knn < 1 || m.knn > Graph::kLukssMaxKnn || !(m.knnEps > 0.0) ||
+      !(m.ridge >= 0.0))
     throw Error(ErrorKind::InvalidArgument,
-                "weights '" + path + "': CogStereo modules config is outside what the runtime supports "
-                "(attention_dim a multiple of 4 x attention_heads; theta in [0, 1]; knn in 1.." +
+                "weights '" + path +
+                    "': CogStereo modules config is outside what the runtime supports "
+                    "(attention_dim a multiple of 4 x attention_heads; theta in [0, 1]; knn in 1.." +
                     std::to_string(Graph::kLukssMaxKnn) + "; knn_eps > 0; ridge >= 0)");
   return m;
 }
@@ -53,10 +55,10 @@ CogStereoConfig CogStereoConfig::fromWeights(const WeightStore& weights) {
   const json::Value c = json::parse(weights.metadataValue("config"));
   CogStereoConfig cfg;
   cfg.name = model;
-  cfg.igev = models::igevConfigFromJson(models::objectField(c, "igev_config", path), models::stringField(c, "igev", path),
-                                        path);
-  cfg.dav2 = models::dav2ConfigFromJson(models::objectField(c, "dav2_config", path), models::stringField(c, "dav2", path),
-                                        path);
+  cfg.igev = models::igevConfigFromJson(models::objectField(c, "igev_config", path),
+                                        models::stringField(c, "igev", path), path);
+  cfg.dav2 = models::dav2ConfigFromJson(models::objectField(c, "dav2_config", path),
+                                        models::stringField(c, "dav2", path), path);
   cfg.modules = modulesFromJson(models::objectField(c, "modules", path), path);
   return cfg;
 }
@@ -77,8 +79,9 @@ CogStereoConfig CogStereoConfig::builtin(const std::string& name) {
       cfg.dav2 = Dav2Config::builtin(std::string("dav2-") + size);
       return cfg;
     }
-  throw Error(ErrorKind::InvalidArgument,
-              "unknown CogStereo model '" + name + "'; known: cogstereo-vits, cogstereo-vitb, cogstereo-vitl, cogstereo-tiny");
+  throw Error(
+      ErrorKind::InvalidArgument,
+      "unknown CogStereo model '" + name + "'; known: cogstereo-vits, cogstereo-vitb, cogstereo-vitl, cogstereo-tiny");
 }
 
 std::string CogStereoConfig::toJson() const {
@@ -88,13 +91,14 @@ std::string CogStereoConfig::toJson() const {
     std::snprintf(buf, sizeof buf, "%.17g", v);
     return std::string(buf);
   };
-  const std::string mod =
-      "{\"adapter_channels\": " + std::to_string(m.adapterChannels) + ", \"attention_dim\": " + std::to_string(m.attentionDim) +
-      ", \"attention_heads\": " + std::to_string(m.attentionHeads) + ", \"feature\": \"" +
-      (m.feature == CogModulesConfig::Feature::Tokens ? "tokens" : "dpt") + "\", \"gate_by_uncertainty\": " +
-      (m.gateByUncertainty ? "true" : "false") + ", \"knn\": " + std::to_string(m.knn) + ", \"knn_eps\": " +
-      number(m.knnEps) + ", \"non_anchor\": \"" + (m.knnNonAnchor ? "knn" : "global") + "\", \"ridge\": " +
-      number(m.ridge) + ", \"theta\": " + number(m.theta) + "}";
+  const std::string mod = "{\"adapter_channels\": " + std::to_string(m.adapterChannels) +
+                          ", \"attention_dim\": " + std::to_string(m.attentionDim) +
+                          ", \"attention_heads\": " + std::to_string(m.attentionHeads) + ", \"feature\": \"" +
+                          (m.feature == CogModulesConfig::Feature::Tokens ? "tokens" : "dpt") +
+                          "\", \"gate_by_uncertainty\": " + (m.gateByUncertainty ? "true" : "false") +
+                          ", \"knn\": " + std::to_string(m.knn) + ", \"knn_eps\": " + number(m.knnEps) +
+                          ", \"non_anchor\": \"" + (m.knnNonAnchor ? "knn" : "global") +
+                          "\", \"ridge\": " + number(m.ridge) + ", \"theta\": " + number(m.theta) + "}";
   return "{\"dav2\": \"" + dav2.name + "\", \"dav2_config\": " + dav2.toJson() + ", \"igev\": \"" + igev.name +
          "\", \"igev_config\": " + igev.toJson() + ", \"modules\": " + mod + "}";
 }

@@ -57,8 +57,8 @@ class CogStereoHooks : public models::IgevHooks {
 
     const int64_t h3 = 3 * cfg_.igev.hiddenDim;
     if (!m.gateByUncertainty) {
-      return g_.conv2dAdd(fsc, b_.weight("ugsca.inject.weight", {h3, d, 3, 3}), b_.vec("ugsca.inject.bias", h3), context,
-                          0, kSame3, {}, "ugsca.inject");
+      return g_.conv2dAdd(fsc, b_.weight("ugsca.inject.weight", {h3, d, 3, 3}), b_.vec("ugsca.inject.bias", h3),
+                          context, 0, kSame3, {}, "ugsca.inject");
     }
     auto delta = b_.conv(fsc, "ugsca.inject", "ugsca.inject", h3, d, 3, kSame3);
     auto gate = g_.activation(uncertainty_, {Activation::Sigmoid}, "ugsca.gate");
@@ -131,12 +131,12 @@ Graph buildCogStereoGraph(const WeightStore& weights, const CogStereoConfig& cfg
   models::StoreReader store(weights);
   models::PrefixReader igevWeights(store, "igev.");
   CogStereoHooks hooks(g, store, cfg, tokens ? dav2.tokens.back() : dav2.paths.back(), options.stages);
-  const models::IgevFrame frame =
-      models::buildIgev(g, igevWeights, cfg.igev, height, width, {.iterations = options.iterations, .stages = options.stages},
-                        &hooks);
+  const models::IgevFrame frame = models::buildIgev(
+      g, igevWeights, cfg.igev, height, width, {.iterations = options.iterations, .stages = options.stages}, &hooks);
   // The uncertainty at full resolution through the disparity's own upsampling weights, unscaled.
   auto u = g.contextUpsample(hooks.uncertainty(), frame.spxLogits, 1.0f, "uncertainty_up");
-  if (g.shape(u).h != height || g.shape(u).w != width) u = g.crop(u, frame.top, frame.left, height, width, "uncertainty_crop");
+  if (g.shape(u).h != height || g.shape(u).w != width)
+    u = g.crop(u, frame.top, frame.left, height, width, "uncertainty_crop");
   g.output("uncertainty", u);
   return g;
 }

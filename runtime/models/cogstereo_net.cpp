@@ -22,9 +22,9 @@ CogStereo::CogStereo(Context& context, const std::string& weightsPath, int64_t h
 CogStereo::Result CogStereo::run(const Image8& left, const Image8& right, const Progress& progress) {
   checkStereoPair(left, right);
   if (left.height != height_ || left.width != width_)
-    throw Error(ErrorKind::InvalidArgument, "images are " + std::to_string(left.width) + "x" + std::to_string(left.height) +
-                                                " but the model was built for " + std::to_string(width_) + "x" +
-                                                std::to_string(height_));
+    throw Error(ErrorKind::InvalidArgument, "images are " + std::to_string(left.width) + "x" +
+                                                std::to_string(left.height) + " but the model was built for " +
+                                                std::to_string(width_) + "x" + std::to_string(height_));
   Executor::ProgressFn report;
   if (progress)
     report = [&](const std::string& label, size_t, size_t) {

@@ -79,7 +79,9 @@ void resampleRow(const double* row, int width, int channels, const std::vector<T
 }  // namespace
 
 ImageF64 resizeCubic(const ImageF64& image, int outHeight, int outWidth) {
-  const auto size = [](int h, int w, int c) { return std::to_string(w) + "x" + std::to_string(h) + "x" + std::to_string(c); };
+  const auto size = [](int h, int w, int c) {
+    return std::to_string(w) + "x" + std::to_string(h) + "x" + std::to_string(c);
+  };
   if (image.height < 1 || image.width < 1 || image.channels < 1 || outHeight < 1 || outWidth < 1)
     throw Error(ErrorKind::InvalidArgument, "cubic resize from " + size(image.height, image.width, image.channels) +
                                                 " to " + std::to_string(outWidth) + "x" + std::to_string(outHeight) +
@@ -107,7 +109,8 @@ ImageF64 resizeCubic(const ImageF64& image, int outHeight, int outWidth) {
       w[k] = t.weight[k];
     }
     double* dst = &out.values[outRowValues * y];
-    for (size_t i = 0; i < outRowValues; ++i) dst[i] = r[0][i] * w[0] + r[1][i] * w[1] + r[2][i] * w[2] + r[3][i] * w[3];
+    for (size_t i = 0; i < outRowValues; ++i)
+      dst[i] = r[0][i] * w[0] + r[1][i] * w[1] + r[2][i] * w[2] + r[3][i] * w[3];
   }
   return out;
 }

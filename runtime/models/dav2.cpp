@@ -73,8 +73,9 @@ Dav2Config Dav2Config::fromWeights(const WeightStore& weights) {
   const std::string& family = weights.metadataValue("family");
   const std::string& model = weights.metadataValue("model");
   if (family != "dav2")
-    throw Error(ErrorKind::InvalidArgument, "weights '" + weights.path() + "' hold model '" + model +
-                                                "', expected a Depth-Anything-V2 model (dav2-vits, dav2-vitb, dav2-vitl)");
+    throw Error(ErrorKind::InvalidArgument,
+                "weights '" + weights.path() + "' hold model '" + model +
+                    "', expected a Depth-Anything-V2 model (dav2-vits, dav2-vitb, dav2-vitl)");
   return models::dav2ConfigFromJson(json::parse(weights.metadataValue("config")), model, weights.path());
 }
 
@@ -100,15 +101,21 @@ Dav2Config models::dav2ConfigFromJson(const json::Value& c, const std::string& n
 Dav2Config Dav2Config::builtin(const std::string& name) {
   Dav2Config c;
   c.name = name;
-  if (name == "dav2-vits") c.embedDim = 384, c.depth = 12, c.heads = 6, c.tappedBlocks = {2, 5, 8, 11}, c.features = 64,
-                           c.outChannels = {48, 96, 192, 384};
-  else if (name == "dav2-vitb") c.embedDim = 768, c.depth = 12, c.heads = 12, c.tappedBlocks = {2, 5, 8, 11},
-                                c.features = 128, c.outChannels = {96, 192, 384, 768};
-  else if (name == "dav2-vitl") c.embedDim = 1024, c.depth = 24, c.heads = 16, c.tappedBlocks = {4, 11, 17, 23},
-                                c.features = 256, c.outChannels = {256, 512, 1024, 1024};
-  else if (name == "dav2-tiny") c.embedDim = 32, c.depth = 4, c.heads = 2, c.tappedBlocks = {0, 1, 2, 3}, c.features = 16,
-                                c.outChannels = {8, 16, 32, 32}, c.pretrainedGrid = 4;
-  else throw Error(ErrorKind::InvalidArgument, "unknown Depth-Anything-V2 model '" + name + "'; known: dav2-vits, dav2-vitb, dav2-vitl, dav2-tiny");
+  if (name == "dav2-vits")
+    c.embedDim = 384, c.depth = 12, c.heads = 6, c.tappedBlocks = {2, 5, 8, 11}, c.features = 64,
+    c.outChannels = {48, 96, 192, 384};
+  else if (name == "dav2-vitb")
+    c.embedDim = 768, c.depth = 12, c.heads = 12, c.tappedBlocks = {2, 5, 8, 11}, c.features = 128,
+    c.outChannels = {96, 192, 384, 768};
+  else if (name == "dav2-vitl")
+    c.embedDim = 1024, c.depth = 24, c.heads = 16, c.tappedBlocks = {4, 11, 17, 23}, c.features = 256,
+    c.outChannels = {256, 512, 1024, 1024};
+  else if (name == "dav2-tiny")
+    c.embedDim = 32, c.depth = 4, c.heads = 2, c.tappedBlocks = {0, 1, 2, 3}, c.features = 16,
+    c.outChannels = {8, 16, 32, 32}, c.pretrainedGrid = 4;
+  else
+    throw Error(ErrorKind::InvalidArgument,
+                "unknown Depth-Anything-V2 model '" + name + "'; known: dav2-vits, dav2-vitb, dav2-vitl, dav2-tiny");
   return c;
 }
 
@@ -158,7 +165,8 @@ std::vector<ExpectedWeight> Dav2Config::expectedWeights() const {
   }
   const int64_t kernel[4] = {4, 2, 0, 3};
   for (int i : {0, 1, 3}) {
-    e.push_back({h + "resize_layers." + std::to_string(i) + ".weight", {outChannels[i], outChannels[i], kernel[i], kernel[i]}});
+    e.push_back(
+        {h + "resize_layers." + std::to_string(i) + ".weight", {outChannels[i], outChannels[i], kernel[i], kernel[i]}});
     e.push_back({h + "resize_layers." + std::to_string(i) + ".bias", {outChannels[i]}});
   }
   for (int i = 0; i < 4; ++i)
@@ -190,7 +198,8 @@ Dav2Parts buildDav2(Graph& g, const WeightStore& w, const std::string& prefix, c
   const int64_t netH = in.h, netW = in.w;
   if (netH % cfg.patchSize || netW % cfg.patchSize || netH < cfg.patchSize || netW < cfg.patchSize)
     throw Error(ErrorKind::InvalidArgument, "network input " + std::to_string(netW) + "x" + std::to_string(netH) +
-                                                " must be a multiple of the patch size " + std::to_string(cfg.patchSize));
+                                                " must be a multiple of the patch size " +
+                                                std::to_string(cfg.patchSize));
   const int64_t C = cfg.embedDim, gh = netH / cfg.patchSize, gw = netW / cfg.patchSize, N = 1 + gh * gw;
   Builder b(g, w, prefix);
   Dav2Parts parts;
@@ -200,8 +209,9 @@ Dav2Parts buildDav2(Graph& g, const WeightStore& w, const std::string& prefix, c
                         {.strideH = static_cast<int>(cfg.patchSize), .strideW = static_cast<int>(cfg.patchSize)});
   auto cls = b.constant("pretrained.cls_token", {1, 1, C}, Shape{1, C, 1, 1});
   auto tokens = g.prependToken(patches, cls, b.node("tokens"));
-  const std::vector<float> table = models::dav2PositionTable(
-      b.floats("pretrained.pos_embed", {1, 1 + cfg.pretrainedGrid * cfg.pretrainedGrid, C}), cfg.pretrainedGrid, C, gh, gw);
+  const std::vector<float> table =
+      models::dav2PositionTable(b.floats("pretrained.pos_embed", {1, 1 + cfg.pretrainedGrid * cfg.pretrainedGrid, C}),
+                                cfg.pretrainedGrid, C, gh, gw);
   HostTensor pos(Shape{1, C, 1, N});  // rows are tokens in the table, channels in the graph
   for (int64_t t = 0; t < N; ++t)
     for (int64_t c = 0; c < C; ++c) pos.at(0, c, 0, t) = table[static_cast<size_t>(t * C + c)];
@@ -227,9 +237,11 @@ Dav2Parts buildDav2(Graph& g, const WeightStore& w, const std::string& prefix, c
       if (tap == blk) {
         // Every tap goes through the same final LayerNorm; the class token is dropped.
         const std::string n = std::to_string(blk);
-        auto normed = g.layerNorm(tokens, g.constant(b.node("norm.w." + n), w.hostTensor(prefix + "pretrained.norm.weight", {C}, Shape{1, C, 1, 1})),
-                                  g.constant(b.node("norm.b." + n), w.hostTensor(prefix + "pretrained.norm.bias", {C}, Shape{1, C, 1, 1})),
-                                  kLayerNormEps, b.node("pretrained.norm." + n));
+        auto normed = g.layerNorm(
+            tokens,
+            g.constant(b.node("norm.w." + n), w.hostTensor(prefix + "pretrained.norm.weight", {C}, Shape{1, C, 1, 1})),
+            g.constant(b.node("norm.b." + n), w.hostTensor(prefix + "pretrained.norm.bias", {C}, Shape{1, C, 1, 1})),
+            kLayerNormEps, b.node("pretrained.norm." + n));
         parts.tokens.push_back(g.tokensToImage(normed, 1, gh, gw, b.node("tokens_" + n)));
       }
   }
@@ -250,8 +262,8 @@ Dav2Parts buildDav2(Graph& g, const WeightStore& w, const std::string& prefix, c
     } else if (i == 3) {
       p = b.conv(p, rk, o, o, 3, {.strideH = 2, .strideW = 2, .padH = 1, .padW = 1});
     }
-    rn.push_back(b.conv(p, hd + "scratch.layer" + std::to_string(i + 1) + "_rn", F, o, 3, {.padH = 1, .padW = 1}, {},
-                        false));
+    rn.push_back(
+        b.conv(p, hd + "scratch.layer" + std::to_string(i + 1) + "_rn", F, o, 3, {.padH = 1, .padW = 1}, {}, false));
   }
   const std::string sc = hd + "scratch.";
   auto sizeOf = [&](TensorRef t) { return g.shape(t); };
@@ -305,9 +317,9 @@ DepthAnythingV2::DepthAnythingV2(Context& context, const std::string& weightsPat
 
 HostTensor DepthAnythingV2::run(const Image8& image) {
   if (image.height != imageH_ || image.width != imageW_)
-    throw Error(ErrorKind::InvalidArgument, "image is " + std::to_string(image.width) + "x" + std::to_string(image.height) +
-                                                " but the model was built for " + std::to_string(imageW_) + "x" +
-                                                std::to_string(imageH_));
+    throw Error(ErrorKind::InvalidArgument, "image is " + std::to_string(image.width) + "x" +
+                                                std::to_string(image.height) + " but the model was built for " +
+                                                std::to_string(imageW_) + "x" + std::to_string(imageH_));
   return exec_->run({{"image", models::dav2Preprocess(image, inputSize_)}}).at("depth");
 }
 

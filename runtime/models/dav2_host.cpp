@@ -21,8 +21,8 @@ int64_t multipleOf14(double x, int64_t minimum) {
 // Keys' cubic convolution kernel with A = -0.75, as PyTorch's bicubic.
 void cubicWeights(double t, double w[4]) {
   constexpr double A = -0.75;
-  auto near = [](double x) { return ((A + 2) * x - (A + 3)) * x * x + 1; };           // |x| <= 1
-  auto far = [](double x) { return ((A * x - 5 * A) * x + 8 * A) * x - 4 * A; };       // 1 < |x| < 2
+  auto near = [](double x) { return ((A + 2) * x - (A + 3)) * x * x + 1; };       // |x| <= 1
+  auto far = [](double x) { return ((A * x - 5 * A) * x + 8 * A) * x - 4 * A; };  // 1 < |x| < 2
   w[0] = far(t + 1);
   w[1] = near(t);
   w[2] = near(1 - t);
@@ -32,7 +32,8 @@ void cubicWeights(double t, double w[4]) {
 }  // namespace
 
 std::pair<int64_t, int64_t> dav2NetworkSize(int64_t h, int64_t w, int64_t inputSize) {
-  if (h < 1 || w < 1) throw Error(ErrorKind::InvalidArgument, "image size " + std::to_string(w) + "x" + std::to_string(h));
+  if (h < 1 || w < 1)
+    throw Error(ErrorKind::InvalidArgument, "image size " + std::to_string(w) + "x" + std::to_string(h));
   const double scale = std::max(static_cast<double>(inputSize) / h, static_cast<double>(inputSize) / w);
   return {multipleOf14(scale * h, inputSize), multipleOf14(scale * w, inputSize)};
 }
@@ -51,15 +52,16 @@ HostTensor dav2Preprocess(const Image8& image, int64_t inputSize) {
   for (int64_t y = 0; y < nh; ++y)
     for (int64_t x = 0; x < nw; ++x)
       for (int c = 0; c < 3; ++c)
-        out.at(0, c, y, x) = static_cast<float>((resized.values[static_cast<size_t>((y * nw + x) * 3 + c)] - kMean[c]) / kStd[c]);
+        out.at(0, c, y, x) =
+            static_cast<float>((resized.values[static_cast<size_t>((y * nw + x) * 3 + c)] - kMean[c]) / kStd[c]);
   return out;
 }
 
 std::vector<float> dav2PositionTable(const std::vector<float>& pretrained, int64_t G, int64_t C, int64_t gridH,
                                      int64_t gridW) {
   if (static_cast<int64_t>(pretrained.size()) != (1 + G * G) * C)
-    throw Error(ErrorKind::InvalidArgument, "pos_embed holds " + std::to_string(pretrained.size()) + " values, expected " +
-                                                std::to_string((1 + G * G) * C));
+    throw Error(ErrorKind::InvalidArgument, "pos_embed holds " + std::to_string(pretrained.size()) +
+                                                " values, expected " + std::to_string((1 + G * G) * C));
   if (gridH == G && gridW == G) return pretrained;  // upstream uses the stored table as is
   std::vector<float> out(static_cast<size_t>((1 + gridH * gridW) * C));
   std::copy(pretrained.begin(), pretrained.begin() + C, out.begin());  // the class position is never resized

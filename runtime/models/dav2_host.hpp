@@ -22,7 +22,7 @@ HostTensor dav2Preprocess(const Image8& image, int64_t inputSize);
 // ({1 + G*G, C} rows, class position first): bicubic (A = -0.75, align_corners=False) with
 // scale-factor semantics, scale = (grid + 0.1) / G and src = (dst + 0.5) / scale - 0.5
 // (models.md §3.9), in float64. A square grid of G x G returns the table as it is.
-std::vector<float> dav2PositionTable(const std::vector<float>& pretrained, int64_t G, int64_t channels,
-                                     int64_t gridH, int64_t gridW);
+std::vector<float> dav2PositionTable(const std::vector<float>& pretrained, int64_t G, int64_t channels, int64_t gridH,
+                                     int64_t gridW);
 
 }  // namespace cogstereo::models

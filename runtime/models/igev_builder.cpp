@@ -74,8 +74,7 @@ TensorRef IgevBuilder::upConcat(TensorRef x, TensorRef skip, const std::string& 
     }
     y = g_.convTranspose2d(x, constants_.at(fk + ".weight"), constants_.at(fk + ".bias"), up, kLeaky, node + ".conv1");
   } else {
-    y = g_.convTranspose2d(x, weight(c1 + ".conv.weight", {cin, cout, 4, 4}), std::nullopt, up, {},
-                           node + ".conv1");
+    y = g_.convTranspose2d(x, weight(c1 + ".conv.weight", {cin, cout, 4, 4}), std::nullopt, up, {}, node + ".conv1");
     y = g_.instanceNorm(y, kInstanceNormEps, kLeaky, node + ".conv1.IN");
   }
   const Shape s = g_.shape(skip);

@@ -37,13 +37,13 @@ IgevConfig igevConfigFromJson(const json::Value& c, const std::string& name, con
       c.find("context_dims") ? models::intList(c, "context_dims", p) : std::vector<int64_t>{64, 96, 128};
   // The limits of weights/reference/igev.py's IGEVConfig, which wrote the file.
   if (hidden.size() != 3 || hidden[0] != hidden[1] || hidden[1] != hidden[2] || hidden[0] % 4 || hidden[0] < 4 ||
-      downsample != 2 || cfg.gruLevels != 3 || cfg.corrLevels < 1 || cfg.corrRadius < 0 ||
-      cfg.maxDisp < 32 || cfg.maxDisp % 32 || context.size() != 3 ||
-      *std::min_element(context.begin(), context.end()) < 1)
-    throw Error(ErrorKind::InvalidArgument, "weights '" + p + "': the IGEV config of '" + name + "'" +
-                                                " is outside what the runtime supports (3 equal hidden dims, a multiple "
-                                                "of 4; n_downsample 2; 3 GRU levels; max_disp a multiple of 32; 3 "
-                                                "positive context_dims)");
+      downsample != 2 || cfg.gruLevels != 3 || cfg.corrLevels < 1 || cfg.corrRadius < 0 || cfg.maxDisp < 32 ||
+      cfg.maxDisp % 32 || context.size() != 3 || *std::min_element(context.begin(), context.end()) < 1)
+    throw Error(ErrorKind::InvalidArgument,
+                "weights '" + p + "': the IGEV config of '" + name + "'" +
+                    " is outside what the runtime supports (3 equal hidden dims, a multiple "
+                    "of 4; n_downsample 2; 3 GRU levels; max_disp a multiple of 32; 3 "
+                    "positive context_dims)");
   cfg.hiddenDim = hidden[0];
   std::copy(context.begin(), context.end(), cfg.contextDims.begin());
   return cfg;
@@ -68,7 +68,8 @@ std::string IgevConfig::toJson() const {
   const std::string h = std::to_string(hiddenDim);
   return "{\"context_dims\": [" + std::to_string(contextDims[0]) + ", " + std::to_string(contextDims[1]) + ", " +
          std::to_string(contextDims[2]) + "], \"corr_levels\": " + std::to_string(corrLevels) +
-         ", \"corr_radius\": " + std::to_string(corrRadius) + ", \"hidden_dims\": [" + h + ", " + h + ", " + h + "], \"max_disp\": " + std::to_string(maxDisp) +
+         ", \"corr_radius\": " + std::to_string(corrRadius) + ", \"hidden_dims\": [" + h + ", " + h + ", " + h +
+         "], \"max_disp\": " + std::to_string(maxDisp) +
          ", \"n_downsample\": 2, \"n_gru_layers\": " + std::to_string(gruLevels) + "}";
 }
 

@@ -42,8 +42,11 @@ Features features(IgevBuilder& b, TensorRef image, const std::string& side) {
     int64_t cin, cout;
     int stride, repeats;
   };
-  const Stage stages[] = {{"block1.0.", 16, 24, 2, 2}, {"block2.0.", 24, 32, 2, 3}, {"block3.0.", 32, 64, 2, 4},
-                          {"block3.1.", 64, 96, 1, 3}, {"block4.0.", 96, 160, 2, 3}};
+  const Stage stages[] = {{"block1.0.", 16, 24, 2, 2},
+                          {"block2.0.", 24, 32, 2, 3},
+                          {"block3.0.", 32, 64, 2, 4},
+                          {"block3.1.", 64, 96, 1, 3},
+                          {"block4.0.", 96, 160, 2, 3}};
   std::vector<TensorRef> taps;  // after block1, block2, block3, block4
   for (const Stage& s : stages) {
     for (int r = 0; r < s.repeats; ++r) {
@@ -157,8 +160,7 @@ IgevFrame buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int6
                                                 " is too small for IGEV: both sides must be at least " +
                                                 std::to_string(kIgevMinSide) + " pixels");
   if (options.iterations < 1)
-    throw Error(ErrorKind::InvalidArgument,
-                "iterations must be at least 1, got " + std::to_string(options.iterations));
+    throw Error(ErrorKind::InvalidArgument, "iterations must be at least 1, got " + std::to_string(options.iterations));
   IgevBuilder b(g, weights);
   auto stage = [&](const std::string& name, TensorRef t) {
     if (options.stages) g.output(name, t);

@@ -6,12 +6,13 @@
 
 namespace cogstereo::models {
 
-void requireModelWeights(const WeightStore& store, const std::vector<ExpectedWeight>& expected, const std::string& model) {
+void requireModelWeights(const WeightStore& store, const std::vector<ExpectedWeight>& expected,
+                         const std::string& model) {
   const std::vector<std::string> unexpected = store.validate(expected);
   if (!unexpected.empty())
     throw Error(ErrorKind::InvalidArgument, "weights '" + store.path() + "' hold " + std::to_string(unexpected.size()) +
-                                                " tensors the " + model + " model does not have, e.g. '" + unexpected[0] +
-                                                "'");
+                                                " tensors the " + model + " model does not have, e.g. '" +
+                                                unexpected[0] + "'");
 }
 
 std::vector<float> KeyRecorder::floats(const std::string& name, const std::vector<int64_t>& shape) {

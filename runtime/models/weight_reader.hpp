@@ -11,7 +11,8 @@
 namespace cogstereo::models {
 
 // An Error unless the file holds exactly the tensors `model` reads (WeightStore::validate).
-void requireModelWeights(const WeightStore& store, const std::vector<ExpectedWeight>& expected, const std::string& model);
+void requireModelWeights(const WeightStore& store, const std::vector<ExpectedWeight>& expected,
+                         const std::string& model);
 
 class WeightReader {
  public:

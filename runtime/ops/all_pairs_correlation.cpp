@@ -26,7 +26,13 @@ NodeKernels planAllPairsCorrelation(const Graph& graph, const Graph::Node& node,
   NodeKernels k;
   k.dispatches.push_back(DispatchBuilder(vk::Shader::all_pairs_correlation, node.name)
                              .spec({{"TM", kTileM}, {"TN4", kTileN4}})
-                             .push({{"total", invocations}, {"W", in.w}, {"H", in.h}, {"c4s", channels4(in)}, {"w4s", w4}, {"mTiles", mTiles}, {"nTiles", nTiles}})
+                             .push({{"total", invocations},
+                                    {"W", in.w},
+                                    {"H", in.h},
+                                    {"c4s", channels4(in)},
+                                    {"w4s", w4},
+                                    {"mTiles", mTiles},
+                                    {"nTiles", nTiles}})
                              .read(tensor(node.inputs[0]))
                              .read(tensor(node.inputs[1]))
                              .write(tensor(node.output))
@@ -44,7 +50,8 @@ TensorRef Graph::allPairsCorrelation(TensorRef left, TensorRef right, const std:
   const std::string n = nodeName(name, "all_pairs_correlation");
   const Shape l = checked(left, n).shape, r = checked(right, n).shape;
   if (!(l == r))
-    throw Error(ErrorKind::InvalidArgument, n + ": left " + l.str() + " and right " + r.str() + " must have the same shape");
+    throw Error(ErrorKind::InvalidArgument,
+                n + ": left " + l.str() + " and right " + r.str() + " must have the same shape");
   return addNode(n, {left.id, right.id}, AllPairsCorrelationAttrs{}, Shape{l.n, l.w, l.h, l.w});
 }
 

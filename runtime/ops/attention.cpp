@@ -13,14 +13,16 @@ namespace {
 Shape inferAttentionShape(const std::string& node, const Shape& q, const Shape& k, const Shape& v,
                           const AttentionParams& p) {
   auto fail = [&](const std::string& why) { throw Error(ErrorKind::InvalidArgument, node + ": " + why); };
-  if (p.heads < 1 || p.dim < 1 || p.dim % p.heads) fail("dim " + std::to_string(p.dim) + " must be a positive multiple of heads " + std::to_string(p.heads));
+  if (p.heads < 1 || p.dim < 1 || p.dim % p.heads)
+    fail("dim " + std::to_string(p.dim) + " must be a positive multiple of heads " + std::to_string(p.heads));
   if (p.dim % 4 || p.qOffset % 4 || p.kOffset % 4 || p.vOffset % 4 || p.qOffset < 0 || p.kOffset < 0 || p.vOffset < 0)
     fail("dim and channel offsets must be non-negative multiples of 4");
   if (q.h != 1 || k.h != 1 || v.h != 1) fail("q, k, v must be token matrices {B, C, 1, N}");
   if (q.n != k.n || q.n != v.n) fail("q, k, v batch sizes differ: " + q.str() + ", " + k.str() + ", " + v.str());
   if (k.w != v.w) fail("k has " + std::to_string(k.w) + " tokens but v has " + std::to_string(v.w));
   if (p.qOffset + p.dim > q.c || p.kOffset + p.dim > k.c || p.vOffset + p.dim > v.c)
-    fail("channels [offset, offset + " + std::to_string(p.dim) + ") exceed q " + q.str() + ", k " + k.str() + " or v " + v.str());
+    fail("channels [offset, offset + " + std::to_string(p.dim) + ") exceed q " + q.str() + ", k " + k.str() + " or v " +
+         v.str());
   return {q.n, p.dim, 1, q.w};
 }
 
@@ -65,8 +67,8 @@ NodeKernels planAttention(const Graph& graph, const Graph::Node& node, const Pla
   const int headDim = p.dim / p.heads;
   // The head dim sizes the register arrays, so it is a compile-time constant of the shader.
   if (headDim % 4 || headDim > 128)
-    throw Error(ErrorKind::Unsupported, node.name + ": head dim " + std::to_string(headDim) +
-                                            " (dim " + std::to_string(p.dim) + " / " + std::to_string(p.heads) +
+    throw Error(ErrorKind::Unsupported, node.name + ": head dim " + std::to_string(headDim) + " (dim " +
+                                            std::to_string(p.dim) + " / " + std::to_string(p.heads) +
                                             " heads); the kernel supports multiples of 4 up to 128");
   const DeviceInfo& dev = *options.device;
   const QueryBlock block = queryBlock(dev, headDim);
@@ -79,15 +81,27 @@ NodeKernels planAttention(const Graph& graph, const Graph::Node& node, const Pla
     throw Error(ErrorKind::Unsupported, node.name + ": batch x heads = " + std::to_string(batchHeads) +
                                             " exceeds the device's z workgroup limit " +
                                             std::to_string(dev.maxComputeWorkGroupCount[2]));
-  kernels.dispatches.push_back(DispatchBuilder(vk::Shader::attention, node.name)
-                                   .spec({{"local_size_x", block.lanes}, {"TQ", block.queries}, {"KB", kKeysPerBlock}, {"DH4", headDim / 4}})
-                                   .push({{"nq", q.w}, {"nk", k.w}, {"heads", p.heads}, {"qC4", channels4(q)}, {"kC4", channels4(k)}, {"vC4", channels4(v)}, {"q4", p.qOffset / 4}, {"k4", p.kOffset / 4}, {"v4", p.vOffset / 4}, {"outC4", p.dim / 4}, {"scale", scale}, {"queryBlocks", queryBlocks}})
-                                   .read(tensor(node.inputs[0]))
-                                   .read(tensor(node.inputs[1]))
-                                   .read(tensor(node.inputs[2]))
-                                   .write(tensor(node.output))
-                                   .foldedGroups(static_cast<uint64_t>(queryBlocks), dev, static_cast<uint32_t>(batchHeads))
-                                   .build());
+  kernels.dispatches.push_back(
+      DispatchBuilder(vk::Shader::attention, node.name)
+          .spec({{"local_size_x", block.lanes}, {"TQ", block.queries}, {"KB", kKeysPerBlock}, {"DH4", headDim / 4}})
+          .push({{"nq", q.w},
+                 {"nk", k.w},
+                 {"heads", p.heads},
+                 {"qC4", channels4(q)},
+                 {"kC4", channels4(k)},
+                 {"vC4", channels4(v)},
+                 {"q4", p.qOffset / 4},
+                 {"k4", p.kOffset / 4},
+                 {"v4", p.vOffset / 4},
+                 {"outC4", p.dim / 4},
+                 {"scale", scale},
+                 {"queryBlocks", queryBlocks}})
+          .read(tensor(node.inputs[0]))
+          .read(tensor(node.inputs[1]))
+          .read(tensor(node.inputs[2]))
+          .write(tensor(node.output))
+          .foldedGroups(static_cast<uint64_t>(queryBlocks), dev, static_cast<uint32_t>(batchHeads))
+          .build());
   // q k^T and the weighted sum of v: 2 multiply-adds per (query, key, channel).
   kernels.flops = 4.0 * static_cast<double>(q.n) * static_cast<double>(q.w) * static_cast<double>(k.w) * p.dim;
   return kernels;

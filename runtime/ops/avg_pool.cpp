@@ -35,8 +35,8 @@ TensorRef Graph::avgPool2d(TensorRef x, int kernel, int stride, int pad, const s
   const Shape xs = checked(x, n).shape;
   // PyTorch's own limits: a positive kernel and stride, padding at most half the kernel.
   if (kernel < 1 || stride < 1 || pad < 0 || 2 * pad > kernel)
-    throw Error(ErrorKind::InvalidArgument, n + ": kernel " + std::to_string(kernel) + ", stride " + std::to_string(stride) +
-                                                ", pad " + std::to_string(pad) +
+    throw Error(ErrorKind::InvalidArgument, n + ": kernel " + std::to_string(kernel) + ", stride " +
+                                                std::to_string(stride) + ", pad " + std::to_string(pad) +
                                                 "; expected kernel >= 1, stride >= 1 and 0 <= pad <= kernel / 2");
   const int64_t outH = (xs.h + 2 * pad - kernel) / stride + 1, outW = (xs.w + 2 * pad - kernel) / stride + 1;
   if (xs.h + 2 * pad < kernel || xs.w + 2 * pad < kernel)

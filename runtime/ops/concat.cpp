@@ -46,7 +46,8 @@ NodeKernels planConcat(const Graph& graph, const Graph::Node& node, const PlanOp
   const Shape out = graph.tensors()[node.output].shape;
   const size_t count = node.inputs.size();
   if (count > Graph::kConcatMaxInputs)
-    throw Error(ErrorKind::Unsupported, node.name + ": " + std::to_string(count) + " inputs; the kernel takes at most " +
+    throw Error(ErrorKind::Unsupported, node.name + ": " + std::to_string(count) +
+                                            " inputs; the kernel takes at most " +
                                             std::to_string(Graph::kConcatMaxInputs));
 
   std::vector<int64_t> start(count + 1, 0);  // first output channel of each input
@@ -74,11 +75,13 @@ NodeKernels planConcat(const Graph& graph, const Graph::Node& node, const PlanOp
         d.copy = true;
         d.bindings = {
             {KernelBinding::Source::Tensor, id, false, static_cast<uint64_t>(n * inC4 + local4) * planeBytes, bytes},
-            {KernelBinding::Source::Tensor, node.output, true, static_cast<uint64_t>(n * outC4 + c4) * planeBytes, bytes}};
+            {KernelBinding::Source::Tensor, node.output, true, static_cast<uint64_t>(n * outC4 + c4) * planeBytes,
+             bytes}};
         k.dispatches.push_back(std::move(d));
       } else {
         while (end < outC4 && sourceOf(end) < 0) ++end;
-        k.dispatches.push_back(gatherDispatch(graph, node, options, (n * outC4 + c4) * planeTexels, (end - c4) * planeTexels));
+        k.dispatches.push_back(
+            gatherDispatch(graph, node, options, (n * outC4 + c4) * planeTexels, (end - c4) * planeTexels));
       }
       c4 = end;
     }
@@ -99,7 +102,8 @@ TensorRef Graph::concat(const std::vector<TensorRef>& inputs, const std::string&
     const Shape s = checked(inputs[i], n).shape;
     if (s.n != first.n || s.h != first.h || s.w != first.w || s.d != first.d)
       throw Error(ErrorKind::InvalidArgument, n + ": input " + std::to_string(i) + " is " + s.str() +
-                                                  "; every input must have input 0's N, H, W and depth (" + first.str() + ")");
+                                                  "; every input must have input 0's N, H, W and depth (" +
+                                                  first.str() + ")");
     out.c += s.c;
   }
   if (inputs.size() > kConcatMaxInputs) {

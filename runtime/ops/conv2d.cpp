@@ -120,8 +120,30 @@ NodeKernels planDirect(const Graph& graph, const Graph::Node& node, const ConvGe
   const int64_t total = packedTexels(g.y);
   const auto [resC4, resOff4] = residualTexels(graph, node);
   DispatchBuilder d(vk::Shader::conv_direct, node.name);
-  d.spec({{"KH", g.w.h}, {"KW", g.w.w}, {"SH", p.strideH}, {"SW", p.strideW}, {"PH", p.padH}, {"PW", p.padW}, {"DH", p.dilationH}, {"DW", p.dilationW}, {"ACT", static_cast<int>(attrs.act.kind)}, {"DEPTHWISE", depthwise}, {"RESIDUAL", attrs.hasResidual}})
-      .push({{"inH", g.x.h}, {"inW", g.x.w}, {"cin4", channels4(g.x)}, {"outH", g.y.h}, {"outW", g.y.w}, {"cout", g.y.c}, {"cout4", cout4}, {"cinPerGroup", g.cinPerGroup}, {"coutPerGroup", g.coutPerGroup}, {"total", total}, {"alpha", attrs.act.alpha}, {"resC4", resC4}, {"resOff4", resOff4}})
+  d.spec({{"KH", g.w.h},
+          {"KW", g.w.w},
+          {"SH", p.strideH},
+          {"SW", p.strideW},
+          {"PH", p.padH},
+          {"PW", p.padW},
+          {"DH", p.dilationH},
+          {"DW", p.dilationW},
+          {"ACT", static_cast<int>(attrs.act.kind)},
+          {"DEPTHWISE", depthwise},
+          {"RESIDUAL", attrs.hasResidual}})
+      .push({{"inH", g.x.h},
+             {"inW", g.x.w},
+             {"cin4", channels4(g.x)},
+             {"outH", g.y.h},
+             {"outW", g.y.w},
+             {"cout", g.y.c},
+             {"cout4", cout4},
+             {"cinPerGroup", g.cinPerGroup},
+             {"coutPerGroup", g.coutPerGroup},
+             {"total", total},
+             {"alpha", attrs.act.alpha},
+             {"resC4", resC4},
+             {"resOff4", resOff4}})
       .invocations(total, kLocal, *opt.device);
   k.dispatches.push_back(bindInputWeightsBiasOutput(node, d));
   return k;
@@ -135,8 +157,8 @@ bool useSubgroupGemm(const ConvGemmShape& s, int64_t cout4, const PlanOptions& o
   const bool pointwise = s.kh == 1 && s.kw == 1 && p.strideH == 1 && p.strideW == 1 && p.padH == 0 && p.padW == 0;
   const DeviceInfo& dev = *opt.device;
   const bool batchedWeights = s.weightSetTexels > 0;  // one weight set per batch entry: Winograd's GEMM
-  return opt.subgroupGemm && pointwise && batchedWeights && cout4 >= kSubgroupGemmMinCout4 && !opt.useSharedMemory && dev.isCpu() && dev.subgroupSize == 8 &&
-         dev.subgroupBallot && vk::shaderBuilt(vk::Shader::gemm_subgroup);
+  return opt.subgroupGemm && pointwise && batchedWeights && cout4 >= kSubgroupGemmMinCout4 && !opt.useSharedMemory &&
+         dev.isCpu() && dev.subgroupSize == 8 && dev.subgroupBallot && vk::shaderBuilt(vk::Shader::gemm_subgroup);
 }
 
 }  // namespace
@@ -159,19 +181,39 @@ DispatchBuilder convGemmDispatch(const ConvGemmShape& s, const PlanOptions& opt,
     const bool shared = opt.useSharedMemory;
     // Shared tiles stay within the device limit by shrinking the pixel block count (LM).
     if (shared)
-      while (LM > 8 && (uint64_t(LM) * TM * BK4 + uint64_t(BK4) * 4 * LN * TN4) * 16 > opt.device->maxComputeSharedMemorySize)
+      while (LM > 8 &&
+             (uint64_t(LM) * TM * BK4 + uint64_t(BK4) * 4 * LN * TN4) * 16 > opt.device->maxComputeSharedMemorySize)
         LM /= 2;
     const Conv2dParams& p = s.params;
     specifyTiles(d, {LM, LN, TM, TN4});
-    d.spec({{"KH", s.kh}, {"KW", s.kw}, {"SH", p.strideH}, {"SW", p.strideW}, {"PH", p.padH}, {"PW", p.padW},
-            {"DH", p.dilationH}, {"DW", p.dilationW}, {"USE_SHARED", shared}, {"BK4", BK4}});
+    d.spec({{"KH", s.kh},
+            {"KW", s.kw},
+            {"SH", p.strideH},
+            {"SW", p.strideW},
+            {"PH", p.padH},
+            {"PW", p.padW},
+            {"DH", p.dilationH},
+            {"DW", p.dilationW},
+            {"USE_SHARED", shared},
+            {"BK4", BK4}});
     rowsPerGroup = LM * TM;
     columnsPerGroup = LN * TN4;
   }
   d.spec({{"ACT", static_cast<int>(s.act.kind)}, {"RESIDUAL", s.residual}});
   // Pixel tiles beyond the device's x limit (65535 on many devices: 4 M pixels) fold into z.
   d.tiledGroups(ceilDiv(M, rowsPerGroup), ceilDiv(cout4, columnsPerGroup), s.batch, *opt.device)
-      .push({{"inH", s.inH}, {"inW", s.inW}, {"cin4", s.cin4}, {"outH", s.outH}, {"outW", s.outW}, {"cout", s.cout}, {"cout4", cout4}, {"M", M}, {"alpha", s.act.alpha}, {"resC4", s.resC4}, {"resOff4", s.resOff4}, {"weightSet", s.weightSetTexels}});
+      .push({{"inH", s.inH},
+             {"inW", s.inW},
+             {"cin4", s.cin4},
+             {"outH", s.outH},
+             {"outW", s.outW},
+             {"cout", s.cout},
+             {"cout4", cout4},
+             {"M", M},
+             {"alpha", s.act.alpha},
+             {"resC4", s.resC4},
+             {"resOff4", s.resOff4},
+             {"weightSet", s.weightSetTexels}});
   return d;
 }
 
@@ -189,8 +231,7 @@ Shape inferConv2dShape(const std::string& node, const Shape& x, const Shape& w, 
   if (w.c != x.c / p.groups)
     fail("weight " + w.str() + " expects " + str(w.c * p.groups) + " input channels, input " + x.str() + " has " +
          str(x.c));
-  if (bias && !(*bias == Shape{1, w.n, 1, 1}))
-    fail("bias " + bias->str() + ", expected 1x" + str(w.n) + "x1x1");
+  if (bias && !(*bias == Shape{1, w.n, 1, 1})) fail("bias " + bias->str() + ", expected 1x" + str(w.n) + "x1x1");
   const int64_t oh = (x.h + 2 * p.padH - p.dilationH * (w.h - 1) - 1) / p.strideH + 1;
   const int64_t ow = (x.w + 2 * p.padW - p.dilationW * (w.w - 1) - 1) / p.strideW + 1;
   if (x.h + 2 * p.padH < p.dilationH * (w.h - 1) + 1 || x.w + 2 * p.padW < p.dilationW * (w.w - 1) + 1)
@@ -205,8 +246,8 @@ NodeKernels planConv2d(const Graph& graph, const Graph::Node& node, const PlanOp
   checkIndexRange(node.name, "weight", g.taps * channels4(g.x) * 4 * channels4(g.y));
   const auto& p = std::get<Conv2dAttrs>(node.attrs).params;
   NodeKernels k = useWinograd(graph, node, options) ? planWinograd(graph, node, biasOf(graph, node), options)
-                  : p.groups == 1                  ? planGemm(graph, node, g, options)
-                                                   : planDirect(graph, node, g, options);
+                  : p.groups == 1                   ? planGemm(graph, node, g, options)
+                                                    : planDirect(graph, node, g, options);
   k.flops = 2.0 * static_cast<double>(g.y.numel()) * static_cast<double>(g.cinPerGroup * g.taps);
   return k;
 }
@@ -231,7 +272,8 @@ TensorRef Graph::addConv2d(TensorRef x, TensorRef weight, std::optional<TensorRe
   const std::string n = nodeName(name, "conv2d");
   ConvInputs in = convInputs(n, x, weight, bias);
   if (in.weight.isVolume())
-    throw Error(ErrorKind::InvalidArgument, n + ": weight " + in.weight.str() + " has a kernel depth; conv2d takes {Cout, Cin/groups, KH, KW}");
+    throw Error(ErrorKind::InvalidArgument,
+                n + ": weight " + in.weight.str() + " has a kernel depth; conv2d takes {Cout, Cin/groups, KH, KW}");
   const Shape s = ops::inferConv2dShape(n, in.x, in.weight, in.bias ? &*in.bias : nullptr, params);
   std::vector<int>& inputs = in.ids;
   Conv2dAttrs attrs{params, act, bias.has_value()};

@@ -28,7 +28,8 @@ HostTensor conv2d(const HostTensor& x, const HostTensor& weight, const HostTenso
             for (int64_t kx = 0; kx < ws.w; ++kx) {
               const int64_t ix = ox * p.strideW - p.padW + kx * p.dilationW;
               if (ix < 0 || ix >= xs.w) continue;
-              for (int64_t ci = 0; ci < cinG; ++ci) acc = acc + Acc(x.at(n, c0 + ci, iy, ix)) * Acc(weight.at(co, ci, ky, kx));
+              for (int64_t ci = 0; ci < cinG; ++ci)
+                acc = acc + Acc(x.at(n, c0 + ci, iy, ix)) * Acc(weight.at(co, ci, ky, kx));
             }
           }
           if (bias) acc = acc + bias->data[static_cast<size_t>(co)];
@@ -41,9 +42,8 @@ HostTensor conv2d(const HostTensor& x, const HostTensor& weight, const HostTenso
 
 }  // namespace
 
-HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
-                           const Conv2dParams& p, const ActivationSpec& act, const HostTensor* residual,
-                           int residualOffset) {
+HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias, const Conv2dParams& p,
+                           const ActivationSpec& act, const HostTensor* residual, int residualOffset) {
   return conv2d<float>(x, weight, bias, p, act, residual, residualOffset);
 }
 

@@ -75,7 +75,8 @@ NodeKernels planWinograd(const Graph& graph, const Graph::Node& node, std::vecto
   const int64_t tilesH = ceilDiv(y.h, 4), tilesW = ceilDiv(y.w, 4), tilesPerImage = tilesH * tilesW;
   const int64_t tiles = y.n * tilesPerImage;
   const DeviceInfo& dev = *opt.device;
-  uint64_t limit = std::min<uint64_t>({kChunkBytes, dev.maxStorageBufferRange, uint64_t(dev.maxTexelBufferElements) * 16});
+  uint64_t limit =
+      std::min<uint64_t>({kChunkBytes, dev.maxStorageBufferRange, uint64_t(dev.maxTexelBufferElements) * 16});
   if (opt.maxScratchBytes) limit = std::min(limit, opt.maxScratchBytes);
   const uint64_t tileBytes = uint64_t(kPositions) * std::max(cin4, cout4) * 16;
   const int64_t chunk = std::max<int64_t>(1, std::min<int64_t>(tiles, static_cast<int64_t>(limit / tileBytes)));
@@ -91,7 +92,13 @@ NodeKernels planWinograd(const Graph& graph, const Graph::Node& node, std::vecto
   for (int64_t base = 0; base < tiles; base += chunk) {
     const int64_t count = std::min(chunk, tiles - base);
     k.dispatches.push_back(DispatchBuilder(vk::Shader::winograd_input, node.name)
-                               .push({{"inH", x.h}, {"inW", x.w}, {"cin4", cin4}, {"tilesW", tilesW}, {"tilesPerImage", tilesPerImage}, {"tileBase", base}, {"chunk", count}})
+                               .push({{"inH", x.h},
+                                      {"inW", x.w},
+                                      {"cin4", cin4},
+                                      {"tilesW", tilesW},
+                                      {"tilesPerImage", tilesPerImage},
+                                      {"tileBase", base},
+                                      {"chunk", count}})
                                .read(tensor(node.inputs[0]))
                                .write(scratch(0))
                                .invocations(count * cin4, kLocal, dev)
@@ -114,7 +121,17 @@ NodeKernels planWinograd(const Graph& graph, const Graph::Node& node, std::vecto
 
     k.dispatches.push_back(DispatchBuilder(vk::Shader::winograd_output, node.name)
                                .spec({{"ACT", static_cast<int>(attrs.act.kind)}, {"RESIDUAL", attrs.hasResidual}})
-                               .push({{"outH", y.h}, {"outW", y.w}, {"cout", y.c}, {"cout4", cout4}, {"tilesW", tilesW}, {"tilesPerImage", tilesPerImage}, {"tileBase", base}, {"chunk", count}, {"alpha", attrs.act.alpha}, {"resC4", resC4}, {"resOff4", attrs.residualOffset / 4}})
+                               .push({{"outH", y.h},
+                                      {"outW", y.w},
+                                      {"cout", y.c},
+                                      {"cout4", cout4},
+                                      {"tilesW", tilesW},
+                                      {"tilesPerImage", tilesPerImage},
+                                      {"tileBase", base},
+                                      {"chunk", count},
+                                      {"alpha", attrs.act.alpha},
+                                      {"resC4", resC4},
+                                      {"resOff4", attrs.residualOffset / 4}})
                                .read(scratch(1))
                                .read(prepared(1))
                                .write(tensor(node.output))

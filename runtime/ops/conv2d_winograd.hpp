@@ -10,6 +10,7 @@ namespace cogstereo::ops {
 // unset, the width rule sends to Winograd.
 bool useWinograd(const Graph& graph, const Graph::Node& node, const PlanOptions& options);
 // bias: cout4 texels, as the direct kernels take it.
-NodeKernels planWinograd(const Graph& graph, const Graph::Node& node, std::vector<float> bias, const PlanOptions& options);
+NodeKernels planWinograd(const Graph& graph, const Graph::Node& node, std::vector<float> bias,
+                         const PlanOptions& options);
 
 }  // namespace cogstereo::ops

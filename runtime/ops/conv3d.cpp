@@ -56,7 +56,12 @@ NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOp
   const bool rows = cin4 <= kRowsMaxCin4 && w.w > 1;
   DispatchBuilder d(rows ? vk::Shader::conv3d_rows : vk::Shader::conv3d_gemm, node.name);
   specifyTiles(d, tiles)
-      .spec({{"KD", w.d}, {"KH", w.h}, {"KW", w.w}, {"S", attrs.params.stride}, {"P", attrs.params.pad}, {"ACT", static_cast<int>(attrs.act.kind)}})
+      .spec({{"KD", w.d},
+             {"KH", w.h},
+             {"KW", w.w},
+             {"S", attrs.params.stride},
+             {"P", attrs.params.pad},
+             {"ACT", static_cast<int>(attrs.act.kind)}})
       .read(tensor(node.inputs[0]))
       .read(prepared(0))
       .read(prepared(1))
@@ -67,7 +72,15 @@ NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOp
   const int64_t mTiles = rows ? ceilDiv(rowTiles, tiles.LM) : ceilDiv(M, int64_t{tiles.LM} * tiles.TM);
   // Tiles beyond the device's x limit fold into z.
   d.tiledGroups(mTiles, ceilDiv(cout4, int64_t{tiles.LN} * tiles.TN4), y.n, *opt.device)
-      .push({{"inD", x.d}, {"inH", x.h}, {"inW", x.w}, {"outD", y.d}, {"outH", y.h}, {"outW", y.w}, {"cout", y.c}, {"cout4", cout4}, {"alpha", attrs.act.alpha}});
+      .push({{"inD", x.d},
+             {"inH", x.h},
+             {"inW", x.w},
+             {"outD", y.d},
+             {"outH", y.h},
+             {"outW", y.w},
+             {"cout", y.c},
+             {"cout4", cout4},
+             {"alpha", attrs.act.alpha}});
   if (rows)
     d.spec({{"CIN4", cin4}}).push({{"tilesPerRow", tilesPerRow}, {"tiles", rowTiles}});
   else

@@ -4,8 +4,8 @@
 
 namespace cogstereo::ops {
 
-HostTensor referenceConv3d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
-                           const Conv3dParams& p, const ActivationSpec& act) {
+HostTensor referenceConv3d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias, const Conv3dParams& p,
+                           const ActivationSpec& act) {
   const Shape& xs = x.shape;
   const Shape& ws = weight.shape;  // {Cout, Cin, KH, KW}, d = KD
   auto outSize = [&](int64_t in, int64_t k) { return (in + 2 * p.pad - k) / p.stride + 1; };

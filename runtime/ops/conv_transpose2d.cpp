@@ -36,7 +36,8 @@ Shape inferConvTranspose2dShape(const std::string& node, const Shape& x, const S
   if (w.n != x.c)
     fail("weight " + w.str() + " expects " + std::to_string(w.n) + " input channels, input " + x.str() + " has " +
          std::to_string(x.c));
-  if (bias && !(*bias == Shape{1, w.c, 1, 1})) fail("bias " + bias->str() + ", expected 1x" + std::to_string(w.c) + "x1x1");
+  if (bias && !(*bias == Shape{1, w.c, 1, 1}))
+    fail("bias " + bias->str() + ", expected 1x" + std::to_string(w.c) + "x1x1");
   const int64_t oh = (x.h - 1) * p.strideH - 2 * p.padH + w.h + p.outputPadH;
   const int64_t ow = (x.w - 1) * p.strideW - 2 * p.padW + w.w + p.outputPadW;
   if (oh < 1 || ow < 1) fail("the output would be " + std::to_string(oh) + "x" + std::to_string(ow));
@@ -64,18 +65,33 @@ NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, con
   const int64_t maxPhasePixels = ceilDiv(y.h, p.strideH) * ceilDiv(y.w, p.strideW);
   const int64_t mTiles = ceilDiv(maxPhasePixels, int64_t{tiles.LM} * tiles.TM);
   DispatchBuilder d(vk::Shader::conv_transpose_gemm, node.name);
-  k.dispatches.push_back(specifyTiles(d, tiles)
-                             .spec({{"KH", w.h}, {"KW", w.w}, {"SH", p.strideH}, {"SW", p.strideW}, {"PH", p.padH}, {"PW", p.padW}, {"ACT", static_cast<int>(attrs.act.kind)}})
-                             .push({{"inH", x.h}, {"inW", x.w}, {"cin4", cin4}, {"outH", y.h}, {"outW", y.w}, {"cout", y.c}, {"cout4", cout4}, {"alpha", attrs.act.alpha}})
-                             .read(tensor(node.inputs[0]))
-                             .read(prepared(0))
-                             .read(prepared(1))
-                             .write(tensor(node.output))
-                             .tiledGroups(mTiles, ceilDiv(cout4, int64_t{tiles.LN} * tiles.TN4), y.n * phases, *opt.device)
-                             .build());
+  k.dispatches.push_back(
+      specifyTiles(d, tiles)
+          .spec({{"KH", w.h},
+                 {"KW", w.w},
+                 {"SH", p.strideH},
+                 {"SW", p.strideW},
+                 {"PH", p.padH},
+                 {"PW", p.padW},
+                 {"ACT", static_cast<int>(attrs.act.kind)}})
+          .push({{"inH", x.h},
+                 {"inW", x.w},
+                 {"cin4", cin4},
+                 {"outH", y.h},
+                 {"outW", y.w},
+                 {"cout", y.c},
+                 {"cout4", cout4},
+                 {"alpha", attrs.act.alpha}})
+          .read(tensor(node.inputs[0]))
+          .read(prepared(0))
+          .read(prepared(1))
+          .write(tensor(node.output))
+          .tiledGroups(mTiles, ceilDiv(cout4, int64_t{tiles.LN} * tiles.TN4), y.n * phases, *opt.device)
+          .build());
 
   // 2 x MAC over the taps that land inside the output.
-  k.flops = 2.0 * static_cast<double>(y.n * w.n * w.c) * static_cast<double>(tapsUsed(x.h, y.h, w.h, p.strideH, p.padH)) *
+  k.flops = 2.0 * static_cast<double>(y.n * w.n * w.c) *
+            static_cast<double>(tapsUsed(x.h, y.h, w.h, p.strideH, p.padH)) *
             static_cast<double>(tapsUsed(x.w, y.w, w.w, p.strideW, p.padW));
   return k;
 }

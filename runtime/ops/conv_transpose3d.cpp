@@ -66,19 +66,35 @@ NodeKernels planConvTranspose3d(const Graph& graph, const Graph::Node& node, con
   const int64_t maxPhaseVoxels = ceilDiv(y.d, s) * ceilDiv(y.h, s) * ceilDiv(y.w, s);
   const int64_t mTiles = ceilDiv(maxPhaseVoxels, int64_t{tiles.LM} * tiles.TM);
   DispatchBuilder d(vk::Shader::conv_transpose3d_gemm, node.name);
-  k.dispatches.push_back(specifyTiles(d, tiles)
-                             .spec({{"KD", w.d}, {"KH", w.h}, {"KW", w.w}, {"S", p.stride}, {"P", p.pad}, {"ACT", static_cast<int>(attrs.act.kind)}})
-                             .push({{"inD", x.d}, {"inH", x.h}, {"inW", x.w}, {"cin4", cin4}, {"outD", y.d}, {"outH", y.h}, {"outW", y.w}, {"cout", y.c}, {"cout4", cout4}, {"alpha", attrs.act.alpha}})
-                             .read(tensor(node.inputs[0]))
-                             .read(prepared(0))
-                             .read(prepared(1))
-                             .write(tensor(node.output))
-                             .tiledGroups(mTiles, ceilDiv(cout4, int64_t{tiles.LN} * tiles.TN4), y.n * phases, *opt.device)
-                             .build());
+  k.dispatches.push_back(
+      specifyTiles(d, tiles)
+          .spec({{"KD", w.d},
+                 {"KH", w.h},
+                 {"KW", w.w},
+                 {"S", p.stride},
+                 {"P", p.pad},
+                 {"ACT", static_cast<int>(attrs.act.kind)}})
+          .push({{"inD", x.d},
+                 {"inH", x.h},
+                 {"inW", x.w},
+                 {"cin4", cin4},
+                 {"outD", y.d},
+                 {"outH", y.h},
+                 {"outW", y.w},
+                 {"cout", y.c},
+                 {"cout4", cout4},
+                 {"alpha", attrs.act.alpha}})
+          .read(tensor(node.inputs[0]))
+          .read(prepared(0))
+          .read(prepared(1))
+          .write(tensor(node.output))
+          .tiledGroups(mTiles, ceilDiv(cout4, int64_t{tiles.LN} * tiles.TN4), y.n * phases, *opt.device)
+          .build());
 
   // 2 x MAC over the taps that land inside the output.
   k.flops = 2.0 * static_cast<double>(y.n * w.n * w.c) * static_cast<double>(tapsUsed(x.d, y.d, w.d, s, p.pad)) *
-            static_cast<double>(tapsUsed(x.h, y.h, w.h, s, p.pad)) * static_cast<double>(tapsUsed(x.w, y.w, w.w, s, p.pad));
+            static_cast<double>(tapsUsed(x.h, y.h, w.h, s, p.pad)) *
+            static_cast<double>(tapsUsed(x.w, y.w, w.w, s, p.pad));
   return k;
 }
 

@@ -27,8 +27,6 @@ HostTensor referenceDisparityRegression(const HostTensor& logits) {
   return out;
 }
 
-HostTensor referenceDisparityRegressionNode(const ReferenceNode& r) {
-  return referenceDisparityRegression(r.in(0));
-}
+HostTensor referenceDisparityRegressionNode(const ReferenceNode& r) { return referenceDisparityRegression(r.in(0)); }
 
 }  // namespace cogstereo::ops

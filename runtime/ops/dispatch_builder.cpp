@@ -9,7 +9,9 @@
 namespace cogstereo::ops {
 
 namespace {
-std::string aType(vk::ScalarType t) { return (t == vk::ScalarType::Int ? "an " : "a ") + std::string(vk::scalarTypeName(t)); }
+std::string aType(vk::ScalarType t) {
+  return (t == vk::ScalarType::Int ? "an " : "a ") + std::string(vk::scalarTypeName(t));
+}
 
 // Splits a 1-D workgroup count into x * y within the device's x limit (the kernel recombines).
 void foldGroups(uint64_t groups, const DeviceInfo& device, uint32_t out[3], const std::string& node) {
@@ -17,8 +19,8 @@ void foldGroups(uint64_t groups, const DeviceInfo& device, uint32_t out[3], cons
   const uint64_t x = groups < maxX ? groups : maxX;
   const uint64_t y = (groups + x - 1) / x;
   if (y > device.maxComputeWorkGroupCount[1])
-    throw Error(ErrorKind::Unsupported, node + ": " + std::to_string(groups) +
-                                            " workgroups exceed the device's dispatch limits");
+    throw Error(ErrorKind::Unsupported,
+                node + ": " + std::to_string(groups) + " workgroups exceed the device's dispatch limits");
   out[0] = static_cast<uint32_t>(x ? x : 1);
   out[1] = static_cast<uint32_t>(y ? y : 1);
   out[2] = 1;
@@ -51,8 +53,7 @@ uint32_t DispatchBuilder::checkedBits(const std::string& what, vk::ScalarType ty
                     : type == vk::ScalarType::Uint ? value >= 0 && value <= UINT32_MAX
                     : type == vk::ScalarType::Bool ? value == 0 || value == 1
                                                    : false;
-  if (!fits)
-    fail(what + " is " + aType(type) + "; " + std::to_string(value) + " does not fit it");
+  if (!fits) fail(what + " is " + aType(type) + "; " + std::to_string(value) + " does not fit it");
   return static_cast<uint32_t>(value);
 }
 
@@ -64,7 +65,8 @@ const vk::ShaderInterface::SpecConstant& DispatchBuilder::specConstant(std::stri
   return *s;
 }
 
-const vk::ShaderInterface::PushMember& DispatchBuilder::member(std::string_view name, bool floating, uint32_t components) {
+const vk::ShaderInterface::PushMember& DispatchBuilder::member(std::string_view name, bool floating,
+                                                               uint32_t components) {
   const auto* m = shader_.findPush(name);
   if (!m) fail("has no push constant '" + std::string(name) + "' (it has: " + shader_.pushNames() + ")");
   const size_t index = static_cast<size_t>(m - shader_.push.data());
@@ -79,8 +81,9 @@ const vk::ShaderInterface::PushMember& DispatchBuilder::member(std::string_view 
 void DispatchBuilder::setSpec(const Named& v) {
   const bool floating = std::holds_alternative<float>(v.value);
   const auto& s = specConstant(v.name, floating);
-  d_.pipeline.spec[s.id] = floating ? std::bit_cast<uint32_t>(std::get<float>(v.value))
-                                    : checkedBits("specialization constant '" + s.name + "'", s.type, std::get<int64_t>(v.value));
+  d_.pipeline.spec[s.id] =
+      floating ? std::bit_cast<uint32_t>(std::get<float>(v.value))
+               : checkedBits("specialization constant '" + s.name + "'", s.type, std::get<int64_t>(v.value));
 }
 
 void DispatchBuilder::setPush(const Named& v) {
@@ -110,7 +113,8 @@ DispatchBuilder& DispatchBuilder::push(std::string_view name, std::span<const in
 DispatchBuilder& DispatchBuilder::bind(KernelBinding b, bool write) {
   const size_t at = d_.bindings.size();
   if (at >= shader_.bindings.size())
-    fail("has " + std::to_string(shader_.bindings.size()) + " bindings; a binding " + std::to_string(at) + " was given");
+    fail("has " + std::to_string(shader_.bindings.size()) + " bindings; a binding " + std::to_string(at) +
+         " was given");
   if (write && shader_.bindings[at] != vk::BindingType::StorageBuffer)
     fail("binding " + std::to_string(at) + " is a texel buffer, which kernels only read");
   b.write = write;

@@ -54,7 +54,18 @@ NodeKernels planElementwise(const Graph& graph, const Graph::Node& node, const P
   NodeKernels k;
   k.dispatches.push_back(DispatchBuilder(vk::Shader::elementwise, node.name)
                              .spec({{"OP", op}, {"ACT", act}, {"BROADCAST", broadcast}})
-                             .push({{"c4", channels4(out)}, {"d", out.d}, {"h", out.h}, {"w", out.w}, {"channels", out.c}, {"alpha", alpha}, {"bStrideN", bStride[0]}, {"bStrideC4", bStride[1]}, {"bStrideD", bStride[2]}, {"bStrideH", bStride[3]}, {"bStrideW", bStride[4]}, {"bSplatChannel", splat}})
+                             .push({{"c4", channels4(out)},
+                                    {"d", out.d},
+                                    {"h", out.h},
+                                    {"w", out.w},
+                                    {"channels", out.c},
+                                    {"alpha", alpha},
+                                    {"bStrideN", bStride[0]},
+                                    {"bStrideC4", bStride[1]},
+                                    {"bStrideD", bStride[2]},
+                                    {"bStrideH", bStride[3]},
+                                    {"bStrideW", bStride[4]},
+                                    {"bSplatChannel", splat}})
                              .read(tensor(aId))
                              .read(tensor(bId))
                              .write(tensor(node.output))

@@ -22,15 +22,16 @@ NodeKernels planGeometryLookup(const Graph& graph, const Graph::Node& node, cons
   const int64_t pixels = out.n * out.h * out.w;
 
   NodeKernels k;
-  k.dispatches.push_back(DispatchBuilder(vk::Shader::geometry_lookup, node.name)
-                             .spec({{"G", geo.c}, {"R", attrs.radius}, {"LEVELS", attrs.levels}})
-                             .push({{"total", pixels}, {"W", geo.w}, {"H", geo.h}, {"D", geo.d}, {"w4s", channels4(corr)}})
-                             .read(tensor(node.inputs[0]))
-                             .read(tensor(node.inputs[1]))
-                             .read(tensor(node.inputs[2]))
-                             .write(tensor(node.output))
-                             .invocations(pixels, kLocalSize, *options.device)
-                             .build());
+  k.dispatches.push_back(
+      DispatchBuilder(vk::Shader::geometry_lookup, node.name)
+          .spec({{"G", geo.c}, {"R", attrs.radius}, {"LEVELS", attrs.levels}})
+          .push({{"total", pixels}, {"W", geo.w}, {"H", geo.h}, {"D", geo.d}, {"w4s", channels4(corr)}})
+          .read(tensor(node.inputs[0]))
+          .read(tensor(node.inputs[1]))
+          .read(tensor(node.inputs[2]))
+          .write(tensor(node.output))
+          .invocations(pixels, kLocalSize, *options.device)
+          .build());
   // Per output value: 2^level - 1 pooling adds and multiplies per tap read (two reads), the
   // position (2 or 4) and the blend (4).
   double perPixel = 0.0;
@@ -59,13 +60,14 @@ TensorRef Graph::geometryLookup(TensorRef geo, TensorRef corr, TensorRef disp, i
     throw Error(ErrorKind::InvalidArgument, n + ": disp " + d.str() + " does not fit geo " + g.str() +
                                                 "; expected {N, 1, H, W} = " + wantDisp.str());
   if (levels < 1 || levels > kGeometryMaxLevels)
-    throw Error(ErrorKind::InvalidArgument, n + ": levels must be 1 to " + std::to_string(kGeometryMaxLevels) +
-                                                ", got " + std::to_string(levels));
+    throw Error(ErrorKind::InvalidArgument,
+                n + ": levels must be 1 to " + std::to_string(kGeometryMaxLevels) + ", got " + std::to_string(levels));
   if ((g.d >> (levels - 1)) < 1 || (g.w >> (levels - 1)) < 1)
     throw Error(ErrorKind::InvalidArgument, n + ": " + std::to_string(levels) + " levels pool depth " +
                                                 std::to_string(g.d) + " or width " + std::to_string(g.w) +
                                                 " to nothing (each level halves them, rounding down)");
-  if (radius < 0) throw Error(ErrorKind::InvalidArgument, n + ": radius must be at least 0, got " + std::to_string(radius));
+  if (radius < 0)
+    throw Error(ErrorKind::InvalidArgument, n + ": radius must be at least 0, got " + std::to_string(radius));
   const Shape out{g.n, int64_t{levels} * (2 * radius + 1) * (g.c + 1), g.h, g.w};
   return addNode(n, {geo.id, corr.id, disp.id}, GeometryLookupAttrs{levels, radius}, out);
 }

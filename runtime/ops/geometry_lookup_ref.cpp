@@ -60,11 +60,12 @@ HostTensor referenceGeometryLookup(const HostTensor& geo, const HostTensor& corr
           const float scale = static_cast<float>(1 << i);
           for (int64_t c = 0; c < s.c; ++c)
             for (int64_t t = 0; t < taps; ++t)
-              out.at(n, channel++, y, x) =
-                  lerpZeroPad(geoPyramids[static_cast<size_t>(c)][static_cast<size_t>(i)], d / scale + static_cast<float>(t - radius));
+              out.at(n, channel++, y, x) = lerpZeroPad(geoPyramids[static_cast<size_t>(c)][static_cast<size_t>(i)],
+                                                       d / scale + static_cast<float>(t - radius));
           for (int64_t t = 0; t < taps; ++t)
-            out.at(n, channel++, y, x) = lerpZeroPad(corrPyramid[static_cast<size_t>(i)],
-                                                     (static_cast<float>(x) / scale - d / scale) + static_cast<float>(t - radius));
+            out.at(n, channel++, y, x) =
+                lerpZeroPad(corrPyramid[static_cast<size_t>(i)],
+                            (static_cast<float>(x) / scale - d / scale) + static_cast<float>(t - radius));
         }
       }
   return out;

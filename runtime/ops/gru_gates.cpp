@@ -50,8 +50,8 @@ namespace {
 void checkGruGates(const std::string& node, const Shape& zr, const Shape& h) {
   const Shape expected{h.n, 2 * h.c, h.h, h.w};
   if (!(zr == expected))
-    throw Error(ErrorKind::InvalidArgument, node + ": zr " + zr.str() + " must be cat[z, r] of h " + h.str() +
-                                                ": expected " + expected.str());
+    throw Error(ErrorKind::InvalidArgument,
+                node + ": zr " + zr.str() + " must be cat[z, r] of h " + h.str() + ": expected " + expected.str());
 }
 }  // namespace
 

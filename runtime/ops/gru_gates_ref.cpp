@@ -27,12 +27,8 @@ HostTensor referenceGruUpdate(const HostTensor& h, const HostTensor& zr, const H
   return y;
 }
 
-HostTensor referenceGruResetNode(const ReferenceNode& r) {
-  return referenceGruReset(r.in(0), r.in(1));
-}
+HostTensor referenceGruResetNode(const ReferenceNode& r) { return referenceGruReset(r.in(0), r.in(1)); }
 
-HostTensor referenceGruUpdateNode(const ReferenceNode& r) {
-  return referenceGruUpdate(r.in(0), r.in(1), r.in(2));
-}
+HostTensor referenceGruUpdateNode(const ReferenceNode& r) { return referenceGruUpdate(r.in(0), r.in(1), r.in(2)); }
 
 }  // namespace cogstereo::ops

@@ -35,7 +35,14 @@ NodeKernels planGwcVolume(const Graph& graph, const Graph::Node& node, const Pla
   NodeKernels k;
   k.dispatches.push_back(DispatchBuilder(vk::Shader::gwc_volume, node.name)
                              .spec({{"CPG", perGroup}, {"DPI", kDisparitiesPerInvocation}, {"XPI", kXPerInvocation}})
-                             .push({{"total", invocations}, {"W", in.w}, {"H", in.h}, {"D", attrs.disparities}, {"chunks", chunks}, {"g4s", channels4(out)}, {"c4s", channels4(in)}, {"xBlocks", xBlocks}})
+                             .push({{"total", invocations},
+                                    {"W", in.w},
+                                    {"H", in.h},
+                                    {"D", attrs.disparities},
+                                    {"chunks", chunks},
+                                    {"g4s", channels4(out)},
+                                    {"c4s", channels4(in)},
+                                    {"xBlocks", xBlocks}})
                              .read(tensor(node.inputs[0]))
                              .read(tensor(node.inputs[1]))
                              .write(tensor(node.output))
@@ -54,7 +61,8 @@ TensorRef Graph::gwcVolume(TensorRef left, TensorRef right, int groups, int disp
   const std::string n = nodeName(name, "gwc_volume");
   const Shape l = checked(left, n).shape, r = checked(right, n).shape;
   if (!(l == r))
-    throw Error(ErrorKind::InvalidArgument, n + ": left " + l.str() + " and right " + r.str() + " must have the same shape");
+    throw Error(ErrorKind::InvalidArgument,
+                n + ": left " + l.str() + " and right " + r.str() + " must have the same shape");
   if (groups < 1 || l.c % groups != 0)
     throw Error(ErrorKind::InvalidArgument, n + ": " + std::to_string(l.c) + " channels do not split into " +
                                                 std::to_string(groups) + " groups (C % groups must be 0)");

@@ -16,7 +16,8 @@ HostTensor referenceGwcVolume(const HostTensor& left, const HostTensor& right, i
         for (int64_t y = 0; y < s.h; ++y)
           for (int64_t x = z; x < s.w; ++x) {
             const int64_t c0 = g * perGroup;
-            float sum = left.at(n, c0, y, x) * right.at(n, c0, y, x - z);  // the first product, not 0 + it (-0 stays -0)
+            float sum =
+                left.at(n, c0, y, x) * right.at(n, c0, y, x - z);  // the first product, not 0 + it (-0 stays -0)
             for (int64_t c = c0 + 1; c < c0 + perGroup; ++c) sum += left.at(n, c, y, x) * right.at(n, c, y, x - z);
             v.at(n, g, z, y, x) = sum / static_cast<float>(perGroup);
           }

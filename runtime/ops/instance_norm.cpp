@@ -23,7 +23,12 @@ NodeKernels planInstanceNorm(const Graph& graph, const Graph::Node& node, const 
   NodeKernels k;
   k.dispatches.push_back(DispatchBuilder(vk::Shader::instance_norm, node.name)
                              .spec({{"local_size_x", kLocalSize}, {"ACT", static_cast<int>(attrs.act.kind)}})
-                             .push({{"planes", s.n * channels4(s)}, {"plane", s.h * s.w}, {"c4", channels4(s)}, {"channels", s.c}, {"eps", attrs.eps}, {"alpha", attrs.act.alpha}})
+                             .push({{"planes", s.n * channels4(s)},
+                                    {"plane", s.h * s.w},
+                                    {"c4", channels4(s)},
+                                    {"channels", s.c},
+                                    {"eps", attrs.eps},
+                                    {"alpha", attrs.act.alpha}})
                              .read(tensor(node.inputs[0]))
                              .write(tensor(node.output))
                              .foldedGroups(static_cast<uint64_t>(s.n * channels4(s)), *options.device)

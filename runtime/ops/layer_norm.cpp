@@ -19,7 +19,11 @@ NodeKernels planLayerNorm(const Graph& graph, const Graph::Node& node, const Pla
 
   NodeKernels k;
   k.dispatches.push_back(DispatchBuilder(vk::Shader::layer_norm, node.name)
-                             .push({{"positions", positions}, {"plane", s.h * s.w}, {"channels", s.c}, {"c4", channels4(s)}, {"eps", std::get<LayerNormAttrs>(node.attrs).eps}})
+                             .push({{"positions", positions},
+                                    {"plane", s.h * s.w},
+                                    {"channels", s.c},
+                                    {"c4", channels4(s)},
+                                    {"eps", std::get<LayerNormAttrs>(node.attrs).eps}})
                              .read(tensor(node.inputs[0]))
                              .read(tensor(node.inputs[1]))
                              .read(tensor(node.inputs[2]))
@@ -43,8 +47,8 @@ TensorRef Graph::layerNorm(TensorRef x, TensorRef gamma, TensorRef beta, float e
     if (pi.kind != TensorKind::Constant)
       throw Error(ErrorKind::InvalidArgument, n + ": " + what + " must be a constant; '" + pi.name + "' is not");
     if (!(pi.shape == Shape{1, xs.c, 1, 1}))
-      throw Error(ErrorKind::InvalidArgument, n + ": " + what + " " + pi.shape.str() + ", expected 1x" +
-                                                  std::to_string(xs.c) + "x1x1");
+      throw Error(ErrorKind::InvalidArgument,
+                  n + ": " + what + " " + pi.shape.str() + ", expected 1x" + std::to_string(xs.c) + "x1x1");
   }
   if (!(eps > 0.0f)) throw Error(ErrorKind::InvalidArgument, n + ": eps must be positive");
   return addNode(n, {x.id, gamma.id, beta.id}, LayerNormAttrs{eps}, xs);

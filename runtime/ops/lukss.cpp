@@ -175,8 +175,8 @@ void checkLukssParams(const std::string& node, const LukssParams& p) {
   if (!(p.theta >= 0.0 && p.theta <= 1.0))
     throw Error(ErrorKind::InvalidArgument, node + ": theta must be in [0, 1], got " + std::to_string(p.theta));
   if (p.knn < 1 || p.knn > Graph::kLukssMaxKnn)
-    throw Error(ErrorKind::InvalidArgument, node + ": knn must be 1 to " + std::to_string(Graph::kLukssMaxKnn) +
-                                                ", got " + std::to_string(p.knn));
+    throw Error(ErrorKind::InvalidArgument,
+                node + ": knn must be 1 to " + std::to_string(Graph::kLukssMaxKnn) + ", got " + std::to_string(p.knn));
   if (!(p.knnEps > 0.0f))
     throw Error(ErrorKind::InvalidArgument, node + ": knnEps must be positive, got " + std::to_string(p.knnEps));
   if (!(p.ridge >= 0.0f))
@@ -190,8 +190,8 @@ TensorRef Graph::lukssAnchors(TensorRef uncertainty, const LukssParams& p, const
   checkLukssParams(n, p);
   checkLukssMap(n, "uncertainty", u);
   if ((u.h - 1) * (u.h - 1) + (u.w - 1) * (u.w - 1) > int64_t{0xFFFFFFFF})
-    throw Error(ErrorKind::InvalidArgument, n + ": uncertainty " + u.str() +
-                                                " is too long for 32-bit squared pixel distances");
+    throw Error(ErrorKind::InvalidArgument,
+                n + ": uncertainty " + u.str() + " is too long for 32-bit squared pixel distances");
   return addNode(n, {uncertainty.id}, LukssAnchorsAttrs{p}, Shape{1, 1 + 2 * int64_t{p.knn}, u.h, u.w});
 }
 
@@ -216,8 +216,8 @@ TensorRef Graph::lukssApply(TensorRef dNew, TensorRef fit, const std::string& na
   checkLukssMap(n, "dNew", x);
   const Shape want{1, 2, x.h, x.w};
   if (!(f == want))
-    throw Error(ErrorKind::InvalidArgument, n + ": fit " + f.str() + " does not fit dNew " + x.str() + "; expected " +
-                                                want.str());
+    throw Error(ErrorKind::InvalidArgument,
+                n + ": fit " + f.str() + " does not fit dNew " + x.str() + "; expected " + want.str());
   return addNode(n, {dNew.id, fit.id}, LukssApplyAttrs{}, x);
 }
 

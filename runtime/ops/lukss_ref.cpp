@@ -183,8 +183,6 @@ HostTensor referenceLukssFitNode(const ReferenceNode& r) {
   return referenceLukssFit(r.in(0), r.in(1), r.in(2), r.attrs<LukssFitAttrs>().params);
 }
 
-HostTensor referenceLukssApplyNode(const ReferenceNode& r) {
-  return referenceLukssApply(r.in(0), r.in(1));
-}
+HostTensor referenceLukssApplyNode(const ReferenceNode& r) { return referenceLukssApply(r.in(0), r.in(1)); }
 
 }  // namespace cogstereo::ops

@@ -44,7 +44,8 @@ std::map<std::string, HostTensor> referenceRun(const Graph& graph, const std::ma
       values[i] = graph.constants().at(static_cast<int>(i));
     }
   }
-  for (const Graph::Node& n : graph.nodes()) values[n.output] = kReferences[static_cast<size_t>(n.op)]({graph, n, values});
+  for (const Graph::Node& n : graph.nodes())
+    values[n.output] = kReferences[static_cast<size_t>(n.op)]({graph, n, values});
   std::map<std::string, HostTensor> out;
   for (const auto& [name, id] : graph.outputs()) out[name] = values[id];
   return out;

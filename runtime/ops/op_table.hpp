@@ -20,10 +20,12 @@ struct ReferenceNode {
   size_t inputCount() const { return node.inputs.size(); }
   const Shape& outShape() const { return graph.tensors()[node.output].shape; }
   template <class Attrs>
-  const Attrs& attrs() const { return std::get<Attrs>(node.attrs); }
+  const Attrs& attrs() const {
+    return std::get<Attrs>(node.attrs);
+  }
 };
 
-#define COGSTEREO_OP_FUNCTIONS(Kind, name, volumes)                                                 \
+#define COGSTEREO_OP_FUNCTIONS(Kind, name, volumes) \
   NodeKernels plan##Kind(const Graph& graph, const Graph::Node& node, const PlanOptions& options); \
   HostTensor reference##Kind##Node(const ReferenceNode& node);
 COGSTEREO_OPS(COGSTEREO_OP_FUNCTIONS)

@@ -46,7 +46,7 @@ struct NodeKernels {
 struct PlanOptions {
   const DeviceInfo* device = nullptr;
   bool useSharedMemory = false;
-  bool subgroupGemm = true;  // CompileOptions::subgroupGemm
+  bool subgroupGemm = true;      // CompileOptions::subgroupGemm
   std::optional<bool> winograd;  // CompileOptions::winograd
   uint64_t maxScratchBytes = 0;  // one scratch buffer at most (CompileOptions::maxArenaBytes); 0: no limit
 };

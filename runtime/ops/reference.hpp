@@ -17,8 +17,8 @@ HostTensor referenceBinary(BinaryOp op, const HostTensor& a, const HostTensor& b
 // Sum order per output: ky, kx, then the group's input channels; then + bias, then
 // + residual channel residualOffset + co (conv2dAdd; residual may be null), then activation.
 HostTensor referenceConv2d(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,
-                           const Conv2dParams& params, const ActivationSpec& act,
-                           const HostTensor* residual = nullptr, int residualOffset = 0);
+                           const Conv2dParams& params, const ActivationSpec& act, const HostTensor* residual = nullptr,
+                           int residualOffset = 0);
 // The same sum accumulated in double and rounded once before the activation: the ground truth
 // for kernels that sum differently (Winograd).
 HostTensor referenceConv2dInDouble(const HostTensor& x, const HostTensor& weight, const HostTensor* bias,

@@ -18,7 +18,8 @@ NodeKernels planReshape(const Graph&, const Graph::Node& node, const PlanOptions
   // N x C4 planes of D * H * W texels either way: the bytes are the same.
   KernelDispatch d;
   d.copy = true;
-  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false}, {KernelBinding::Source::Tensor, node.output, true}};
+  d.bindings = {{KernelBinding::Source::Tensor, node.inputs[0], false},
+                {KernelBinding::Source::Tensor, node.output, true}};
   NodeKernels k;
   k.dispatches.push_back(std::move(d));
   return k;
@@ -28,12 +29,13 @@ NodeKernels planDepthToChannels(const Graph& graph, const Graph::Node& node, con
   const Shape y = graph.tensors()[node.output].shape;
   NodeKernels k;
   const int64_t total = packedTexels(y);
-  k.dispatches.push_back(DispatchBuilder(vk::Shader::depth_to_channels, node.name)
-                             .push({{"total", total}, {"depth", y.c}, {"channels4", channels4(y)}, {"plane", y.h * y.w}})
-                             .read(tensor(node.inputs[0]))
-                             .write(tensor(node.output))
-                             .invocations(total, kLocalSize, *options.device)
-                             .build());
+  k.dispatches.push_back(
+      DispatchBuilder(vk::Shader::depth_to_channels, node.name)
+          .push({{"total", total}, {"depth", y.c}, {"channels4", channels4(y)}, {"plane", y.h * y.w}})
+          .read(tensor(node.inputs[0]))
+          .write(tensor(node.output))
+          .invocations(total, kLocalSize, *options.device)
+          .build());
   return k;
 }
 

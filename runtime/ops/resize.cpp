@@ -79,8 +79,8 @@ TensorRef Graph::resize(TensorRef x, int64_t outH, int64_t outW, ResizeMode mode
   const std::string n = nodeName(name, "resize");
   const Shape xs = checked(x, n).shape;
   if (outH < 1 || outW < 1)
-    throw Error(ErrorKind::InvalidArgument, n + ": output size " + std::to_string(outH) + "x" + std::to_string(outW) +
-                                                " must be at least 1x1");
+    throw Error(ErrorKind::InvalidArgument,
+                n + ": output size " + std::to_string(outH) + "x" + std::to_string(outW) + " must be at least 1x1");
   return addNode(n, {x.id}, ResizeAttrs{mode}, Shape{xs.n, xs.c, outH, outW});
 }
 

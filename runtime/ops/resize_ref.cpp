@@ -41,7 +41,8 @@ HostTensor referenceResize(const HostTensor& x, int64_t outH, int64_t outW, Resi
           }
           const float a = x.at(n, c, ty.i0, tx.i0), b = x.at(n, c, ty.i0, tx.i1);
           const float cc = x.at(n, c, ty.i1, tx.i0), d = x.at(n, c, ty.i1, tx.i1);
-          y.at(n, c, oy, ox) = s.c == 1 ? blendChannelsLast(a, b, cc, d, ty, tx) : blendChannelsFirst(a, b, cc, d, ty, tx);
+          y.at(n, c, oy, ox) =
+              s.c == 1 ? blendChannelsLast(a, b, cc, d, ty, tx) : blendChannelsFirst(a, b, cc, d, ty, tx);
         }
   return y;
 }

@@ -9,7 +9,7 @@
 namespace cogstereo::ops {
 
 struct ResizeTap {
-  int64_t i0 = 0, i1 = 0;  // source indices
+  int64_t i0 = 0, i1 = 0;      // source indices
   float w0 = 1.0f, w1 = 0.0f;  // their weights (nearest: i0 with weight 1)
 };
 

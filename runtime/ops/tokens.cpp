@@ -23,7 +23,11 @@ NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOp
 
   NodeKernels k;
   k.dispatches.push_back(DispatchBuilder(vk::Shader::token_copy, node.name)
-                             .push({{"c4", channels4(out)}, {"inPlane", in.h * in.w}, {"outPlane", out.h * out.w}, {"prefix", prefix}, {"skip", skip}})
+                             .push({{"c4", channels4(out)},
+                                    {"inPlane", in.h * in.w},
+                                    {"outPlane", out.h * out.w},
+                                    {"prefix", prefix},
+                                    {"skip", skip}})
                              .read(tensor(node.inputs[0]))
                              .read(tensor(tokenId))
                              .write(tensor(node.output))
@@ -50,7 +54,8 @@ TensorRef Graph::prependToken(TensorRef image, TensorRef token, const std::strin
   const Shape xs = checked(image, n).shape;
   const TensorInfo& ti = checked(token, n);
   if (!(ti.shape == Shape{1, xs.c, 1, 1}))
-    throw Error(ErrorKind::InvalidArgument, n + ": token " + ti.shape.str() + ", expected 1x" + std::to_string(xs.c) + "x1x1");
+    throw Error(ErrorKind::InvalidArgument,
+                n + ": token " + ti.shape.str() + ", expected 1x" + std::to_string(xs.c) + "x1x1");
   return addNode(n, {image.id, token.id}, PrependTokenAttrs{}, Shape{xs.n, xs.c, 1, 1 + xs.h * xs.w});
 }
 
@@ -58,8 +63,8 @@ TensorRef Graph::tokensToImage(TensorRef tokens, int skip, int64_t h, int64_t w,
   const std::string n = nodeName(name, "tokens_to_image");
   const Shape ts = checked(tokens, n).shape;
   if (ts.h != 1 || skip < 0 || h < 1 || w < 1 || ts.w != skip + h * w)
-    throw Error(ErrorKind::InvalidArgument, n + ": tokens " + ts.str() + " do not hold " + std::to_string(skip) + " + " +
-                                                std::to_string(h) + "x" + std::to_string(w) + " tokens");
+    throw Error(ErrorKind::InvalidArgument, n + ": tokens " + ts.str() + " do not hold " + std::to_string(skip) +
+                                                " + " + std::to_string(h) + "x" + std::to_string(w) + " tokens");
   return addNode(n, {tokens.id}, TokensToImageAttrs{skip}, Shape{ts.n, ts.c, h, w});
 }
 

@@ -27,9 +27,7 @@ HostTensor referenceTokensToImage(const HostTensor& tokens, int skip, int64_t h,
   return image;
 }
 
-HostTensor referencePrependTokenNode(const ReferenceNode& r) {
-  return referencePrependToken(r.in(0), r.in(1));
-}
+HostTensor referencePrependTokenNode(const ReferenceNode& r) { return referencePrependToken(r.in(0), r.in(1)); }
 
 HostTensor referenceTokensToImageNode(const ReferenceNode& r) {
   return referenceTokensToImage(r.in(0), r.attrs<TokensToImageAttrs>().skip, r.outShape().h, r.outShape().w);

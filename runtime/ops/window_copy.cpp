@@ -25,12 +25,13 @@ NodeKernels planWindowCopy(const Graph& graph, const Graph::Node& node, const Pl
   const Shape y = graph.tensors()[node.output].shape;
   NodeKernels k;
   const int64_t total = packedTexels(y);
-  k.dispatches.push_back(DispatchBuilder(vk::Shader::window_copy, node.name)
-                             .push({{"inH", x.h}, {"inW", x.w}, {"outH", y.h}, {"outW", y.w}, {"offsetY", offsetY}, {"offsetX", offsetX}})
-                             .read(tensor(node.inputs[0]))
-                             .write(tensor(node.output))
-                             .texelBlocks(total, *options.device)
-                             .build());  // a copy: no FLOPs
+  k.dispatches.push_back(
+      DispatchBuilder(vk::Shader::window_copy, node.name)
+          .push({{"inH", x.h}, {"inW", x.w}, {"outH", y.h}, {"outW", y.w}, {"offsetY", offsetY}, {"offsetX", offsetX}})
+          .read(tensor(node.inputs[0]))
+          .write(tensor(node.output))
+          .texelBlocks(total, *options.device)
+          .build());  // a copy: no FLOPs
   return k;
 }
 }  // namespace
@@ -51,9 +52,9 @@ TensorRef Graph::pad(TensorRef x, int top, int bottom, int left, int right, PadM
   const std::string n = nodeName(name, "pad");
   const Shape xs = checked(x, n).shape;
   if (top < 0 || bottom < 0 || left < 0 || right < 0)
-    throw Error(ErrorKind::InvalidArgument, n + ": pads (top " + std::to_string(top) + ", bottom " + std::to_string(bottom) +
-                                                ", left " + std::to_string(left) + ", right " + std::to_string(right) +
-                                                ") must not be negative");
+    throw Error(ErrorKind::InvalidArgument, n + ": pads (top " + std::to_string(top) + ", bottom " +
+                                                std::to_string(bottom) + ", left " + std::to_string(left) + ", right " +
+                                                std::to_string(right) + ") must not be negative");
   return addNode(n, {x.id}, PadAttrs{top, bottom, left, right, mode},
                  Shape{xs.n, xs.c, xs.h + top + bottom, xs.w + left + right});
 }
@@ -63,8 +64,8 @@ TensorRef Graph::crop(TensorRef x, int top, int left, int64_t h, int64_t w, cons
   const Shape xs = checked(x, n).shape;
   if (top < 0 || left < 0 || h < 1 || w < 1 || top + h > xs.h || left + w > xs.w)
     throw Error(ErrorKind::InvalidArgument, n + ": rows [" + std::to_string(top) + ", " + std::to_string(top + h) +
-                                                ") and columns [" + std::to_string(left) + ", " + std::to_string(left + w) +
-                                                ") are not inside " + xs.str());
+                                                ") and columns [" + std::to_string(left) + ", " +
+                                                std::to_string(left + w) + ") are not inside " + xs.str());
   return addNode(n, {x.id}, CropAttrs{top, left}, Shape{xs.n, xs.c, h, w});
 }
 

@@ -13,7 +13,8 @@ HostTensor referencePad(const HostTensor& x, int top, int bottom, int left, int 
     for (int64_t c = 0; c < s.c; ++c)
       for (int64_t py = 0; py < y.shape.h; ++py)
         for (int64_t px = 0; px < y.shape.w; ++px)
-          y.at(n, c, py, px) = x.at(n, c, std::clamp<int64_t>(py - top, 0, s.h - 1), std::clamp<int64_t>(px - left, 0, s.w - 1));
+          y.at(n, c, py, px) =
+              x.at(n, c, std::clamp<int64_t>(py - top, 0, s.h - 1), std::clamp<int64_t>(px - left, 0, s.w - 1));
   return y;
 }
 

@@ -25,9 +25,8 @@ Allocator::~Allocator() {
 }
 
 uint32_t Allocator::memoryType(uint32_t allowedTypes, MemoryUsage usage) const {
-  const VkMemoryPropertyFlags required = usage == MemoryUsage::Staging
-                                             ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
-                                             : 0;
+  const VkMemoryPropertyFlags required =
+      usage == MemoryUsage::Staging ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT : 0;
   const VkMemoryPropertyFlags preferred =
       usage == MemoryUsage::Staging ? VK_MEMORY_PROPERTY_HOST_CACHED_BIT : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
   int fallback = -1;
@@ -65,8 +64,8 @@ int Allocator::createBlock(VkDeviceSize size, MemoryUsage usage, const std::stri
   VkResult r = vkAllocateMemory(device_, &mai, nullptr, &block->memory);
   if (r != VK_SUCCESS) {
     vkDestroyBuffer(device_, block->buffer, nullptr);
-    throw Error(ErrorKind::OutOfMemory, "out of device memory: a block of " + mib(size) + " for " + what + " failed (" +
-                                            resultName(r) + ")");
+    throw Error(ErrorKind::OutOfMemory,
+                "out of device memory: a block of " + mib(size) + " for " + what + " failed (" + resultName(r) + ")");
   }
   VkResult bound = vkBindBufferMemory(device_, block->buffer, block->memory, 0);
   if (bound != VK_SUCCESS) {

@@ -170,7 +170,8 @@ int typeRank(DeviceType t) {
 
 // request: "" (best device), a decimal index, or a case-insensitive name substring.
 size_t chooseDevice(const std::vector<DeviceInfo>& devices, const std::string& request) {
-  if (devices.empty()) throw Error(ErrorKind::Unsupported, "no Vulkan device found (install mesa-vulkan-drivers for lavapipe)");
+  if (devices.empty())
+    throw Error(ErrorKind::Unsupported, "no Vulkan device found (install mesa-vulkan-drivers for lavapipe)");
   if (request.empty()) {
     size_t best = 0;
     for (size_t i = 1; i < devices.size(); ++i)
@@ -180,8 +181,8 @@ size_t chooseDevice(const std::vector<DeviceInfo>& devices, const std::string& r
   if (std::all_of(request.begin(), request.end(), [](unsigned char c) { return std::isdigit(c); })) {
     const unsigned long index = request.size() > 6 ? devices.size() : std::stoul(request);
     if (index >= devices.size())
-      throw Error(ErrorKind::InvalidArgument, "device index " + request + " is out of range; available devices: " +
-                                                  describeDevices(devices));
+      throw Error(ErrorKind::InvalidArgument,
+                  "device index " + request + " is out of range; available devices: " + describeDevices(devices));
     return index;
   }
   for (size_t i = 0; i < devices.size(); ++i)
@@ -261,8 +262,9 @@ Context::Context(const ContextOptions& options) : impl_(std::make_unique<Impl>()
                                             std::to_string(VK_API_VERSION_MINOR(s.info.apiVersion)) +
                                             ".x only; CogStereo-VK needs Vulkan 1.1");
   if (!s.info.rgba32fUniformTexelBuffer)
-    throw Error(ErrorKind::Unsupported,
-                "device '" + s.info.name + "' cannot read R32G32B32A32_SFLOAT uniform texel buffers, which every kernel uses");
+    throw Error(
+        ErrorKind::Unsupported,
+        "device '" + s.info.name + "' cannot read R32G32B32A32_SFLOAT uniform texel buffers, which every kernel uses");
   const int family = vk::computeQueueFamily(s.physical);
   if (family < 0) throw Error(ErrorKind::Unsupported, "device '" + s.info.name + "' has no compute queue");
   s.queueFamily = static_cast<uint32_t>(family);
@@ -282,7 +284,6 @@ Context::Context(const ContextOptions& options) : impl_(std::make_unique<Impl>()
   dci.ppEnabledExtensionNames = extensions.data();
   VK_CHECK(vkCreateDevice(s.physical, &dci, nullptr, &s.device));
   vkGetDeviceQueue(s.device, s.queueFamily, 0, &s.queue);
-
 
   s.allocator = std::make_unique<vk::Allocator>(s.physical, s.device, s.info);
   s.pipelineCache = std::make_unique<vk::PersistentPipelineCache>(s.device, s.info, options.pipelineCacheDir);

@@ -8,7 +8,7 @@ namespace cogstereo::vk {
 const char* resultName(VkResult r) {
   switch (r) {
 #define CASE(x) \
-  case x:       \
+  case x: \
     return #x;
     CASE(VK_SUCCESS)
     CASE(VK_NOT_READY)

@@ -18,7 +18,7 @@ enum class BindingType { TexelBuffer, StorageBuffer };
 
 struct PipelineDesc {
   Shader shader{};
-  std::vector<uint32_t> spec;  // specialization constants 0..n-1, 32 bits each (bools as 0/1)
+  std::vector<uint32_t> spec;         // specialization constants 0..n-1, 32 bits each (bools as 0/1)
   std::vector<BindingType> bindings;  // the shader's own, reflected (ops/dispatch_builder.hpp)
   uint32_t pushBytes = 0;
 

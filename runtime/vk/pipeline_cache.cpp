@@ -67,7 +67,8 @@ PersistentPipelineCache::PersistentPipelineCache(VkDevice device, const DeviceIn
       const size_t headerBytes = pipelineCacheHeader(info, 0, 0).size();
       if (file.size() >= headerBytes) {
         const std::string data = file.substr(headerBytes);
-        if (file.compare(0, headerBytes, pipelineCacheHeader(info, data.size(), fnv1a(data.data(), data.size()))) == 0) {
+        if (file.compare(0, headerBytes, pipelineCacheHeader(info, data.size(), fnv1a(data.data(), data.size()))) ==
+            0) {
           initial.assign(data.begin(), data.end());
           loaded_ = true;
         }
@@ -100,7 +101,8 @@ void PersistentPipelineCache::save() {
   // A cache that cannot be written only costs start-up time next run: warn, do not fail.
   std::error_code ec;
   std::filesystem::create_directories(std::filesystem::path(path_).parent_path(), ec);
-  const std::string tmp = path_ + ".tmp" + std::to_string(::getpid()) + "-" + std::to_string(reinterpret_cast<uintptr_t>(this));
+  const std::string tmp =
+      path_ + ".tmp" + std::to_string(::getpid()) + "-" + std::to_string(reinterpret_cast<uintptr_t>(this));
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) {

@@ -14,12 +14,34 @@ namespace cogstereo::vk {
 namespace {
 
 enum Op : uint32_t {
-  OpName = 5, OpMemberName = 6, OpTypeBool = 20, OpTypeInt = 21, OpTypeFloat = 22, OpTypeVector = 23,
-  OpTypeImage = 25, OpTypeSampledImage = 27, OpTypeRuntimeArray = 29, OpTypeStruct = 30, OpTypePointer = 32,
-  OpSpecConstantTrue = 48, OpSpecConstantFalse = 49, OpSpecConstant = 50, OpSpecConstantComposite = 51,
-  OpVariable = 59, OpDecorate = 71, OpMemberDecorate = 72,
+  OpName = 5,
+  OpMemberName = 6,
+  OpTypeBool = 20,
+  OpTypeInt = 21,
+  OpTypeFloat = 22,
+  OpTypeVector = 23,
+  OpTypeImage = 25,
+  OpTypeSampledImage = 27,
+  OpTypeRuntimeArray = 29,
+  OpTypeStruct = 30,
+  OpTypePointer = 32,
+  OpSpecConstantTrue = 48,
+  OpSpecConstantFalse = 49,
+  OpSpecConstant = 50,
+  OpSpecConstantComposite = 51,
+  OpVariable = 59,
+  OpDecorate = 71,
+  OpMemberDecorate = 72,
 };
-enum Decoration : uint32_t { Block = 2, BufferBlock = 3, SpecId = 1, BuiltIn = 11, Binding = 33, DescriptorSet = 34, Offset = 35 };
+enum Decoration : uint32_t {
+  Block = 2,
+  BufferBlock = 3,
+  SpecId = 1,
+  BuiltIn = 11,
+  Binding = 33,
+  DescriptorSet = 34,
+  Offset = 35
+};
 enum StorageClass : uint32_t { UniformConstant = 0, Uniform = 2, PushConstant = 9, StorageBuffer = 12 };
 constexpr uint32_t kBuiltInWorkgroupSize = 25, kDimBuffer = 5, kMagic = 0x07230203;
 
@@ -104,8 +126,15 @@ class Reader {
       case OpMemberDecorate:
         if (w[2] == Offset) memberOffsets_[{w[0], w[1]}] = w[3];
         break;
-      case OpTypeBool: case OpTypeInt: case OpTypeFloat: case OpTypeVector: case OpTypeImage:
-      case OpTypeSampledImage: case OpTypeRuntimeArray: case OpTypeStruct: case OpTypePointer:
+      case OpTypeBool:
+      case OpTypeInt:
+      case OpTypeFloat:
+      case OpTypeVector:
+      case OpTypeImage:
+      case OpTypeSampledImage:
+      case OpTypeRuntimeArray:
+      case OpTypeStruct:
+      case OpTypePointer:
         types_[w[0]] = {op, {w.begin() + 1, w.end()}};
         break;
       case OpSpecConstantTrue:
@@ -162,7 +191,8 @@ class Reader {
       ShaderInterface::PushMember member;
       auto name = memberNames_.find({structId, m});
       auto offset = memberOffsets_.find({structId, m});
-      if (name == memberNames_.end() || offset == memberOffsets_.end()) fail("has a push member without name or offset");
+      if (name == memberNames_.end() || offset == memberOffsets_.end())
+        fail("has a push member without name or offset");
       member.name = name->second;
       member.offset = offset->second;
       const Type& t = type(s.operands[m]);

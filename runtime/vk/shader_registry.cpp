@@ -15,8 +15,8 @@ bool shaderBuilt(Shader shader) { return !shaderTable()[static_cast<size_t>(shad
 
 std::span<const uint32_t> shaderWords(Shader shader) {
   if (!shaderBuilt(shader))
-    throw Error(ErrorKind::Unsupported,
-                "shader '" + std::string(shaderName(shader)) + "' is not in this build (its compiler feature was rejected)");
+    throw Error(ErrorKind::Unsupported, "shader '" + std::string(shaderName(shader)) +
+                                            "' is not in this build (its compiler feature was rejected)");
   return shaderTable()[static_cast<size_t>(shader)].words;
 }
 

@@ -25,14 +25,19 @@ void valueRule(const std::string& name, const std::vector<int64_t>& shape, doubl
   const std::string leaf = name.substr(name.rfind('.') + 1);
   int64_t fanIn = 1;
   for (size_t i = 1; i < shape.size(); ++i) fanIn *= shape[i];
-  if (leaf == "running_var") lo = 0.5, hi = 1.5;
-  else if (leaf == "running_mean" || leaf == "bias") lo = -0.1, hi = 0.1;
-  else if (leaf == "weight" && shape.size() == 1) lo = 0.8, hi = 1.2;
-  else if (leaf == "gamma") lo = 0.05, hi = 0.15;
+  if (leaf == "running_var")
+    lo = 0.5, hi = 1.5;
+  else if (leaf == "running_mean" || leaf == "bias")
+    lo = -0.1, hi = 0.1;
+  else if (leaf == "weight" && shape.size() == 1)
+    lo = 0.8, hi = 1.2;
+  else if (leaf == "gamma")
+    lo = 0.05, hi = 0.15;
   else if (leaf == "weight") {
     hi = std::sqrt(3.0 / static_cast<double>(shape.size() > 1 ? fanIn : 1));
     lo = -hi;
-  } else lo = -0.5, hi = 0.5;
+  } else
+    lo = -0.5, hi = 0.5;
 }
 
 }  // namespace

@@ -25,18 +25,22 @@ struct DTypeName {
   WeightDType type;
   int bytes;
 };
-constexpr DTypeName kDTypes[] = {{"F64", WeightDType::F64, 8}, {"F32", WeightDType::F32, 4}, {"F16", WeightDType::F16, 2},
-                                 {"BF16", WeightDType::BF16, 2}, {"I64", WeightDType::I64, 8}, {"I32", WeightDType::I32, 4},
-                                 {"I16", WeightDType::I16, 2}, {"I8", WeightDType::I8, 1}, {"U8", WeightDType::U8, 1},
-                                 {"BOOL", WeightDType::Bool, 1}};
+constexpr DTypeName kDTypes[] = {{"F64", WeightDType::F64, 8}, {"F32", WeightDType::F32, 4},
+                                 {"F16", WeightDType::F16, 2}, {"BF16", WeightDType::BF16, 2},
+                                 {"I64", WeightDType::I64, 8}, {"I32", WeightDType::I32, 4},
+                                 {"I16", WeightDType::I16, 2}, {"I8", WeightDType::I8, 1},
+                                 {"U8", WeightDType::U8, 1},   {"BOOL", WeightDType::Bool, 1}};
 
 float halfToFloat(uint16_t h) {
   const uint32_t sign = (h & 0x8000u) << 16;
   uint32_t exp = (h >> 10) & 0x1f, mant = h & 0x3ffu;
   uint32_t bits;
-  if (exp == 0x1f) bits = sign | 0x7f800000u | (mant << 13);  // inf / nan
-  else if (exp != 0) bits = sign | ((exp + 112) << 23) | (mant << 13);
-  else if (mant == 0) bits = sign;
+  if (exp == 0x1f)
+    bits = sign | 0x7f800000u | (mant << 13);  // inf / nan
+  else if (exp != 0)
+    bits = sign | ((exp + 112) << 23) | (mant << 13);
+  else if (mant == 0)
+    bits = sign;
   else {  // subnormal: normalise
     exp = 113;
     while (!(mant & 0x400u)) {
@@ -141,8 +145,8 @@ WeightInfo WeightStore::Impl::parseEntry(const std::string& name, const json::Va
   info.name = name;
   const json::Value* dtype = v.find("dtype");
   if (!dtype || dtype->type != json::Value::Type::String) bad("no \"dtype\" string");
-  const auto known = std::find_if(std::begin(kDTypes), std::end(kDTypes),
-                                  [&](const DTypeName& d) { return dtype->string == d.name; });
+  const auto known =
+      std::find_if(std::begin(kDTypes), std::end(kDTypes), [&](const DTypeName& d) { return dtype->string == d.name; });
   if (known == std::end(kDTypes)) bad("unknown dtype \"" + dtype->string + "\"");
   info.dtype = known->type;
   const json::Value* shape = v.find("shape");
@@ -152,7 +156,8 @@ WeightInfo WeightStore::Impl::parseEntry(const std::string& name, const json::Va
     if (d.type != json::Value::Type::Number || !d.isInteger || d.integer < 0)
       bad("shape entries must be non-negative integers");
     info.shape.push_back(d.integer);
-    if (d.integer && numel > (int64_t(1) << 56) / d.integer) bad("shape " + shapeString(info.shape) + "... is too large");
+    if (d.integer && numel > (int64_t(1) << 56) / d.integer)
+      bad("shape " + shapeString(info.shape) + "... is too large");
     numel *= d.integer;
   }
   const json::Value* offsets = v.find("data_offsets");
@@ -220,7 +225,8 @@ const std::vector<WeightInfo>& WeightStore::tensors() const { return impl_->tens
 
 const std::string& WeightStore::metadataValue(const std::string& key) const {
   auto it = impl_->metadata.find(key);
-  if (it == impl_->metadata.end()) impl_->fail("the metadata has no '" + key + "' entry (not converted by weights/convert.py?)");
+  if (it == impl_->metadata.end())
+    impl_->fail("the metadata has no '" + key + "' entry (not converted by weights/convert.py?)");
   return it->second;
 }
 
@@ -270,8 +276,10 @@ std::vector<std::string> WeightStore::validate(const std::vector<ExpectedWeight>
     wanted.push_back(e.name);
     const WeightInfo* w = find(e.name);
     std::string p;
-    if (!w) p = "missing '" + e.name + "' " + shapeString(e.shape);
-    else if (w->shape != e.shape) p = "'" + e.name + "' has shape " + shapeString(w->shape) + ", expected " + shapeString(e.shape);
+    if (!w)
+      p = "missing '" + e.name + "' " + shapeString(e.shape);
+    else if (w->shape != e.shape)
+      p = "'" + e.name + "' has shape " + shapeString(w->shape) + ", expected " + shapeString(e.shape);
     if (p.empty()) continue;
     if (++count <= 10) problems += "\n  " + p;
   }

@@ -22,8 +22,11 @@ void write(std::ofstream& f, const cogstereo::HostTensor& t) {
 
 int main(int argc, char** argv) {
   const std::string model = argc >= 3 ? argv[2] : "";
-  if (argc != 2 && !(argc == 4 && (model == "--dav2" || model == "--igev" || model == "--cogstereo")) && !(argc == 3 && (model == "--winograd" || model == "--lukss"))) {
-    std::fprintf(stderr, "usage: graph_digest OUT_FILE [--dav2 WEIGHTS | --igev WEIGHTS | --cogstereo WEIGHTS | --winograd | --lukss]\n");
+  if (argc != 2 && !(argc == 4 && (model == "--dav2" || model == "--igev" || model == "--cogstereo")) &&
+      !(argc == 3 && (model == "--winograd" || model == "--lukss"))) {
+    std::fprintf(stderr,
+                 "usage: graph_digest OUT_FILE [--dav2 WEIGHTS | --igev WEIGHTS | --cogstereo WEIGHTS | --winograd | "
+                 "--lukss]\n");
     return 2;
   }
   try {
@@ -83,7 +86,8 @@ int main(int argc, char** argv) {
     } else {
       const cogstereo::Graph g = testutil::buildSampleGraph();
       cogstereo::Executor exec(ctx, g);
-      for (const auto& [name, t] : exec.run({{"image", testutil::sampleTensor(testutil::sampleInputShape(), 99, 1.0f)}}))
+      for (const auto& [name, t] :
+           exec.run({{"image", testutil::sampleTensor(testutil::sampleInputShape(), 99, 1.0f)}}))
         write(f, t);
     }
     return f ? 0 : 1;

@@ -28,9 +28,9 @@ inline cogstereo::Graph buildSampleGraph() {
                      {.padH = 1, .padW = 1, .groups = 18}, {Activation::ReLU6}, "dw");
   auto pw = g.conv2d(dw, g.constant("pw.w", sampleTensor({18, 18, 1, 1}, 4, 0.3f)), std::nullopt, {}, {}, "pw");
   auto res = g.add(pw, stem, "residual");
-  auto gate = g.activation(g.conv2d(res, g.constant("gate.w", sampleTensor({1, 18, 1, 1}, 5, 0.3f)), std::nullopt, {},
-                                    {}, "gate_conv"),
-                           {Activation::Sigmoid}, "gate");
+  auto gate = g.activation(
+      g.conv2d(res, g.constant("gate.w", sampleTensor({1, 18, 1, 1}, 5, 0.3f)), std::nullopt, {}, {}, "gate_conv"),
+      {Activation::Sigmoid}, "gate");
   auto gated = g.mul(res, gate, "gated");  // one channel broadcast over 18
   auto scale = g.mul(gated, g.constant("layer_scale", sampleTensor({1, 18, 1, 1}, 6, 1.0f)), "layer_scale");
   // A ViT-style detour: the 15x21 grid as tokens behind a class token, normalised, and back.
@@ -43,8 +43,8 @@ inline cogstereo::Graph buildSampleGraph() {
   auto act = g.activation(mlp, {Activation::Tanh}, "tanh");
   // A DPT-style head: transposed-conv upsampling, then a bilinear resize to an odd size.
   auto up = g.convTranspose2d(act, g.constant("up.w", sampleTensor({40, 6, 2, 2}, 12, 0.3f)),
-                              g.constant("up.b", sampleTensor({1, 6, 1, 1}, 13, 0.1f)),
-                              {.strideH = 2, .strideW = 2}, {Activation::ReLU}, "up");
+                              g.constant("up.b", sampleTensor({1, 6, 1, 1}, 13, 0.1f)), {.strideH = 2, .strideW = 2},
+                              {Activation::ReLU}, "up");
   auto out = g.resize(up, 37, 47, ResizeMode::BilinearAlignCorners, "resize");
   g.output("features", out);
   g.output("gate", gate);
