@@ -6,8 +6,8 @@ set -euo pipefail
 packages=(
   # build
   cmake g++ make pkg-config
-  # the second compiler CI builds with (scripts/test.sh)
-  clang
+  # the second compiler CI builds with, and the formatter it checks with (scripts/test.sh)
+  clang clang-format
   # Vulkan: loader, lavapipe (software driver), validation layers, shader compiler
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools spirv-tools
   # libraries

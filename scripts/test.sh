@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# Every test on a fresh machine: install what is missing, build with GCC and run the whole ctest
-# suite, then build everything again with Clang and run its C++ tests (the Python tests do not
-# depend on the compiler). Both builds treat warnings as errors, so a construct one compiler
+# Every test on a fresh machine: install what is missing, check the C++ formatting, build with GCC
+# and run the whole ctest suite, then build everything again with Clang and run its C++ tests
+# (the Python tests do not depend on the compiler). Both builds treat warnings as errors, so a construct one compiler
 # rejects or warns about cannot land.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+bash scripts/check_format.sh
 CXX=g++ bash scripts/build.sh -DCOGSTEREO_WERROR=ON
 ctest --test-dir build --output-on-failure -j "$(nproc)"
 CXX=clang++ BUILD_DIR=build-clang bash scripts/build.sh -DCOGSTEREO_WERROR=ON
