@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Every test on a fresh machine: install what is missing, check the C++ formatting, build with GCC
 # and run the whole ctest suite, then build everything again with Clang and run its C++ tests
-# (the Python tests do not depend on the compiler). Both builds treat warnings as errors, so a construct one compiler
-# rejects or warns about cannot land.
+# (the Python tests do not depend on the compiler). Both builds treat warnings as errors, so a
+# construct one compiler rejects or warns about cannot land.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
