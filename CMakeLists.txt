@@ -24,7 +24,8 @@ cogstereo_embed_shaders(cogstereo_shaders ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
 
 include(cmake/CompilerFlags.cmake)
 
-# Each op's files (runtime/ops/<op>.cpp, <op>_ref.cpp): adding an op edits no build file.
+# Each op's files (runtime/ops/<op>.cpp, <op>_ref.cpp, <op>_cases.cpp): adding an op edits no
+# build file.
 file(GLOB op_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/ops/*.cpp)
 
 # cogstereo, the core library: what an application links to run a network. Vulkan context,
@@ -77,6 +78,9 @@ add_library(cogstereo
   runtime/models/cogstereo_config.cpp
   runtime/models/cogstereo_graph.cpp
   runtime/models/cogstereo_net.cpp
+  runtime/check/compare.cpp
+  runtime/check/kernel_check.cpp
+  runtime/check/kernel_cases.cpp
 )
 target_include_directories(cogstereo
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -1,8 +1,7 @@
-// Group-wise correlation volume against the C++ reference on NaN-poisoned memory: IGEV's 8
-// groups of 12, group sizes that straddle texels, disparities beyond the width, batch 2.
+// Group-wise correlation volume: its kernel cases (ops/gwc_volume_cases.cpp), zeros where the
+// right image has no pixel, and the builder's checks.
 #include <doctest/doctest.h>
 
-#include "ops/reference.hpp"
 #include "test_util.hpp"
 
 using namespace testutil;
@@ -16,39 +15,9 @@ HostTensor runGwc(const HostTensor& l, const HostTensor& r, int groups, int disp
   return exec.run({{"l", l}, {"r", r}}).at("v");
 }
 
-struct GwcCase {
-  const char* name;
-  Shape features;
-  int groups, disparities;
-};
-
-const GwcCase kCases[] = {
-    {"IGEV: 96 ch in 8 groups, 48 disparities", {1, 96, 6, 60}, 8, 48},
-    {"groups of 5 straddle texels, 2 groups (padding lanes)", {1, 10, 4, 9}, 2, 3},
-    {"groups of 1, 6 groups", {1, 6, 3, 11}, 6, 5},
-    {"batch 2, groups of 3, disparities > W", {2, 9, 3, 7}, 3, 10},
-    {"one group of 7 channels, 1 disparity", {1, 7, 2, 5}, 1, 1},
-    {"disparities not a multiple of the per-invocation run", {1, 16, 2, 13}, 4, 13},
-};
-
 }  // namespace
 
-TEST_CASE("gwc volume matches the reference: bit for bit on exact inputs, and on random ones on lavapipe") {
-  for (const GwcCase& c : kCases) {
-    const std::string name = c.name;
-    CAPTURE(name);
-    for (bool exact : {true, false}) {
-      CAPTURE(exact);
-      const HostTensor l = exact ? exactTensor(c.features, 1) : randomTensor(c.features, 1);
-      const HostTensor r = exact ? exactTensor(c.features, 2) : randomTensor(c.features, 2);
-      const HostTensor got = runGwc(l, r, c.groups, c.disparities);
-      const HostTensor want = cogstereo::ops::referenceGwcVolume(l, r, c.groups, c.disparities);
-      const Comparison cmp = compare(got, want, {1e-6, 1e-5});
-      CHECK_MESSAGE(cmp.violations == 0, cmp.str());
-      if (exact || isLavapipe()) CHECK(sameBits(got, want));
-    }
-  }
-}
+TEST_CASE("gwc volume matches the reference on its kernel cases") { checkKernelCases(OpKind::GwcVolume); }
 
 TEST_CASE("gwc volume is exactly zero where x < d, including disparities past the width") {
   const Shape s{1, 8, 2, 6};

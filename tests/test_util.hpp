@@ -1,12 +1,15 @@
 #pragma once
 // Shared test helpers: the process-wide Context (validation on), random and exact-arithmetic
-// tensors, and the one comparison rule every kernel test uses.
+// tensors, the comparison rules of check/compare.hpp, and the runner of an op's kernel cases.
+#include <doctest/doctest.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <random>
 #include <string>
 
+#include "check/kernel_cases.hpp"
 #include "cogstereo/cogstereo.hpp"
 
 namespace testutil {
@@ -34,56 +37,12 @@ inline HostTensor exactTensor(Shape s, uint32_t seed) {
   return t;
 }
 
-// |a - b| <= atol + rtol * |b|, with NaN and Inf in a always a violation.
-struct Tolerance {
-  double atol = 1e-5, rtol = 1e-5;
-};
-
-struct Comparison {
-  double maxAbs = 0.0, maxRel = 0.0;
-  int64_t violations = 0;
-  int64_t firstBad = -1;
-  std::string str() const {
-    return "max abs " + std::to_string(maxAbs) + ", max rel " + std::to_string(maxRel) + ", " +
-           std::to_string(violations) + " violations (first at " + std::to_string(firstBad) + ")";
-  }
-};
-
-inline Comparison compare(const HostTensor& a, const HostTensor& b, Tolerance tol) {
-  Comparison c;
-  if (!(a.shape == b.shape) || a.data.size() != b.data.size()) {
-    c.violations = -1;
-    return c;
-  }
-  for (size_t i = 0; i < a.data.size(); ++i) {
-    const double x = a.data[i], y = b.data[i];
-    const double d = std::fabs(x - y);
-    const bool bad = !std::isfinite(x) || d > tol.atol + tol.rtol * std::fabs(y);
-    if (std::isfinite(d)) {
-      c.maxAbs = std::max(c.maxAbs, d);
-      if (y != 0.0) c.maxRel = std::max(c.maxRel, d / std::fabs(y));
-    }
-    if (bad) {
-      if (c.firstBad < 0) c.firstBad = static_cast<int64_t>(i);
-      ++c.violations;
-    }
-  }
-  return c;
-}
-
-// Float equality element by element (-0 == +0), no NaN allowed.
-inline int64_t mismatches(const HostTensor& a, const HostTensor& b) {
-  if (a.data.size() != b.data.size()) return -1;
-  int64_t n = 0;
-  for (size_t i = 0; i < a.data.size(); ++i) n += !(a.data[i] == b.data[i]);
-  return n;
-}
-
-// Identical bits, element by element.
-inline bool sameBits(const HostTensor& a, const HostTensor& b) {
-  return a.shape == b.shape && a.data.size() == b.data.size() &&
-         std::memcmp(a.data.data(), b.data.data(), a.data.size() * sizeof(float)) == 0;
-}
+using check::allFinite;
+using check::compare;
+using check::Comparison;
+using check::mismatches;
+using check::sameBits;
+using check::Tolerance;
 
 // Compiles with NaN-poisoned memory, so unwritten outputs show up as violations.
 inline CompileOptions poisoned() {
@@ -100,10 +59,15 @@ inline TensorRef paddingProbe(Graph& g, TensorRef t, const std::string& name) {
   return g.conv2d(t, g.constant(name + ".ones", HostTensor({1, c, 1, 1}, 1.0f)), std::nullopt, {}, {}, name);
 }
 
-inline bool allFinite(const HostTensor& t) {
-  for (float v : t.data)
-    if (!std::isfinite(v)) return false;
-  return true;
+// Runs every kernel case of op (runtime/ops/<op>_cases.cpp), each fill and variant a check.
+inline void checkKernelCases(OpKind op) {
+  const auto cases = check::kernelCases(op);
+  REQUIRE(!cases.empty());
+  for (const check::KernelCase& kc : cases)
+    for (const check::CaseResult& r : check::runKernelCase(context(), kc)) {
+      CAPTURE(r.label);
+      CHECK_MESSAGE(r.passed, r.detail);
+    }
 }
 
 inline bool isLavapipe() { return context().device().driverId == 13 /* VK_DRIVER_ID_MESA_LLVMPIPE */; }

@@ -1,0 +1,118 @@
+#include "check/kernel_check.hpp"
+
+#include <random>
+
+#include "cogstereo/error.hpp"
+#include "ops/reference.hpp"
+
+namespace cogstereo::check {
+
+namespace {
+
+constexpr uint32_t kMesaLlvmpipe = 13;  // VK_DRIVER_ID_MESA_LLVMPIPE
+
+HostTensor exactData(Shape shape, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> halves(-4, 4);
+  HostTensor t(shape);
+  for (float& v : t.data) v = static_cast<float>(halves(rng)) * 0.5f;
+  return t;
+}
+
+HostTensor randomData(Shape shape, uint32_t seed, float lo, float hi) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(lo, hi);
+  HostTensor t(shape);
+  for (float& v : t.data) v = u(rng);
+  return t;
+}
+
+// The per-run checks of one case under one fill and variant; "" when all hold.
+std::string failures(const CaseGraph& cg, const Rule& rule, bool roundsLikeRef,
+                     const std::map<std::string, HostTensor>& want, const std::map<std::string, HostTensor>& got) {
+  std::string out;
+  const bool mustEqual = cg.fill() == Fill::Exact ? rule.exactEqual : rule.equalWithoutFma && roundsLikeRef;
+  for (const std::string& name : cg.compared()) {
+    const HostTensor &g = got.at(name), &w = want.at(name);
+    if (!(g.shape == w.shape)) {
+      out += name + ": shape " + g.shape.str() + ", the reference's " + w.shape.str() + "; ";
+      continue;
+    }
+    const Comparison cmp = compare(g, w, rule.tolerance);
+    if (cmp.violations != 0) out += name + " outside the tolerance: " + cmp.str() + "; ";
+    const int64_t unequal = mustEqual ? mismatches(g, w) : 0;
+    if (unequal != 0) out += name + ": " + std::to_string(unequal) + " elements differ from the reference; ";
+  }
+  for (const std::string& name : cg.probes())
+    if (!allFinite(got.at(name))) out += name + " is not finite: a padding lane was left unwritten; ";
+  return out;
+}
+
+}  // namespace
+
+HostTensor CaseGraph::data(Shape shape, float lo, float hi) {
+  const uint32_t seed = nextSeed_++;
+  return fill_ == Fill::Exact ? exactData(shape, seed) : randomData(shape, seed, lo, hi);
+}
+
+TensorRef CaseGraph::input(const std::string& name, Shape shape, float lo, float hi) {
+  return input(name, data(shape, lo, hi));
+}
+
+TensorRef CaseGraph::input(const std::string& name, HostTensor value) {
+  const TensorRef t = graph.input(name, value.shape);
+  inputs_[name] = std::move(value);
+  return t;
+}
+
+TensorRef CaseGraph::constant(const std::string& name, Shape shape, float lo, float hi) {
+  return graph.constant(name, data(shape, lo, hi));
+}
+
+void CaseGraph::output(const std::string& name, TensorRef t) {
+  graph.output(name, t);
+  compared_.push_back(name);
+  const Shape s = graph.shape(t);
+  if (s.c % 4 == 0) return;
+  const std::string probe = name + ".probe";
+  Shape ones{1, s.c, 1, 1};
+  const TensorRef weights = graph.constant(probe + ".ones", HostTensor(ones, 1.0f));
+  graph.output(probe, s.d > 1 ? graph.conv3d(t, weights, std::nullopt, {}, {}, probe)
+                              : graph.conv2d(t, weights, std::nullopt, {}, {}, probe));
+  probes_.push_back(probe);
+}
+
+std::vector<Variant> sharedMemoryVariants(CompileOptions base) {
+  CompileOptions direct = base, shared = base;
+  direct.useSharedMemory = false;
+  shared.useSharedMemory = true;
+  return {{"direct", direct}, {"shared", shared}};
+}
+
+bool roundsLikeReference(const DeviceInfo& device) { return device.driverId == kMesaLlvmpipe; }
+
+std::vector<CaseResult> runKernelCase(Context& context, const KernelCase& kc) {
+  std::vector<CaseResult> results;
+  for (Fill fill : kc.fills) {
+    CaseGraph cg(fill);
+    kc.build(cg);
+    const auto want = ops::referenceRun(cg.graph, cg.inputs());
+    for (const Variant& v : kc.variants) {
+      CaseResult r;
+      r.label = kc.name + " [" + (fill == Fill::Exact ? "exact" : "random") + ", " + v.name + "]";
+      CompileOptions options = v.options;
+      options.poisonMemory = true;
+      try {
+        Executor exec(context, cg.graph, options);
+        r.detail = failures(cg, kc.rule, roundsLikeReference(context.device()), want, exec.run(cg.inputs()));
+        r.passed = r.detail.empty();
+      } catch (const Error& e) {
+        r.detail = std::string("the run failed: ") + e.what();
+      }
+      results.push_back(std::move(r));
+    }
+  }
+  return results;
+}
+
+}  // namespace cogstereo::check

@@ -1,0 +1,8 @@
+// PENDING: this op's test file is not yet a case table.
+#include "check/kernel_cases.hpp"
+
+namespace cogstereo::check {
+
+std::vector<KernelCase> kernelCasesBlend() { return {}; }
+
+}  // namespace cogstereo::check

@@ -1,0 +1,9 @@
+// PENDING: this op's test file is not yet a case table.
+#include "check/kernel_cases.hpp"
+
+namespace cogstereo::check {
+
+std::vector<KernelCase> kernelCasesReshape() { return {}; }
+std::vector<KernelCase> kernelCasesDepthToChannels() { return {}; }
+
+}  // namespace cogstereo::check
