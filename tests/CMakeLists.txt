@@ -26,6 +26,10 @@ target_compile_definitions(cogstereo_tests PRIVATE GRAPH_DIGEST_PATH="$<TARGET_F
                                                   COGSTEREO_TEST_BUNDLED_WEIGHTS="${CMAKE_SOURCE_DIR}/weights/bundled/cogstereo-demo.safetensors")
 add_dependencies(cogstereo_tests graph_digest cogstereo_cli)
 
+# Seeded weights from a golden's key list, for scripts/output_digests.sh.
+add_executable(seeded_weights tools/seeded_weights.cpp)
+target_link_libraries(seeded_weights PRIVATE cogstereo)
+
 # Every test case is its own ctest test; all of them run with the validation layer on, and
 # a test fails on any validation message (see main.cpp).
 doctest_discover_tests(cogstereo_tests PROPERTIES ENVIRONMENT "COGSTEREO_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")

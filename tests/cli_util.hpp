@@ -8,7 +8,6 @@
 #include <string>
 
 #include "cogstereo/weights.hpp"
-#include "weights/json.hpp"
 
 namespace clitest {
 
@@ -57,15 +56,8 @@ inline std::string writePpm(int w, int h, const std::string& name = "image.ppm",
 // Seeded weights with a golden's key list: dav2-tiny by default, or igev-tiny.
 inline std::string tinyWeights(const std::string& golden = "dav2-tiny_56x84", const std::string& family = "dav2") {
   WeightStore g(std::string(COGSTEREO_TEST_DATA) + "/" + golden + ".safetensors");
-  std::vector<ExpectedWeight> keys;
-  for (const auto& e : cogstereo::json::parse(g.metadataValue("weight_keys")).array) {
-    ExpectedWeight k{e.array.at(0).string, {}};
-    for (const auto& d : e.array.at(1).array) k.shape.push_back(d.integer);
-    keys.push_back(k);
-  }
   const std::string path = tmp(golden + ".safetensors").string();
-  writeSeededWeights(path, 13, keys,
-                     {{"family", family}, {"model", g.metadataValue("model")}, {"config", g.metadataValue("config")}});
+  writeSeededWeightsOfGolden(path, 13, g, family);
   return path;
 }
 

@@ -11,7 +11,6 @@
 #include <string>
 
 #include "test_util.hpp"
-#include "weights/json.hpp"
 
 namespace testutil {
 
@@ -28,16 +27,9 @@ struct Golden {
 // family: the converter's metadata "family" ("dav2", "igev").
 inline Golden loadGolden(const std::string& name, const std::string& family) {
   WeightStore g(std::string(COGSTEREO_TEST_DATA) + "/" + name + ".safetensors");
-  std::vector<ExpectedWeight> keys;
-  for (const auto& e : cogstereo::json::parse(g.metadataValue("weight_keys")).array) {
-    ExpectedWeight k{e.array.at(0).string, {}};
-    for (const auto& d : e.array.at(1).array) k.shape.push_back(d.integer);
-    keys.push_back(k);
-  }
   const std::string path =
       (std::filesystem::temp_directory_path() / ("cogstereo_" + name + "_" + std::to_string(::getpid()))).string();
-  writeSeededWeights(path, std::stoull(g.metadataValue("seed")), keys,
-                     {{"family", family}, {"model", g.metadataValue("model")}, {"config", g.metadataValue("config")}});
+  writeSeededWeightsOfGolden(path, std::stoull(g.metadataValue("seed")), g, family);
   return Golden(std::move(g), path);
 }
 

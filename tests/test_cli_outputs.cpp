@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli_util.hpp"
+#include "weights/json.hpp"
 #include "cogstereo/cogstereo_net.hpp"
 #include "cogstereo/disparity_png.hpp"
 #include "cogstereo/eval.hpp"

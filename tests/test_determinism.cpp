@@ -9,7 +9,6 @@
 
 #include "cogstereo/dav2.hpp"
 #include "test_util.hpp"
-#include "weights/json.hpp"
 
 namespace {
 std::string readAll(const std::string& path) {
@@ -60,16 +59,9 @@ namespace {
 std::string seededFromGolden(const std::string& golden, const std::string& family) {
   using namespace cogstereo;
   WeightStore g(std::string(COGSTEREO_TEST_DATA) + "/" + golden + ".safetensors");
-  std::vector<ExpectedWeight> keys;
-  for (const auto& e : json::parse(g.metadataValue("weight_keys")).array) {
-    ExpectedWeight k{e.array.at(0).string, {}};
-    for (const auto& d : e.array.at(1).array) k.shape.push_back(d.integer);
-    keys.push_back(k);
-  }
   const std::string path =
       (std::filesystem::temp_directory_path() / ("cogstereo_det_" + family + std::to_string(::getpid()))).string();
-  writeSeededWeights(path, 13, keys,
-                     {{"family", family}, {"model", g.metadataValue("model")}, {"config", g.metadataValue("config")}});
+  writeSeededWeightsOfGolden(path, 13, g, family);
   return path;
 }
 }  // namespace

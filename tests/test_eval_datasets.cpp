@@ -11,8 +11,10 @@
 #include "cogstereo/error.hpp"
 #include "cogstereo/eval.hpp"
 #include "cogstereo/io.hpp"
+#include "test_util.hpp"
 
 using namespace cogstereo;
+using testutil::errorOf;
 namespace fs = std::filesystem;
 
 namespace {
@@ -80,15 +82,6 @@ void kittiFrame(const fs::path& root, const std::string& frame, const char* l, c
   image(root / r / (frame + "_10.png"));
   kittiGt(root / all / (frame + "_10.png"), false);
   kittiGt(root / noc / (frame + "_10.png"), true);
-}
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace

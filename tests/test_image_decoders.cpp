@@ -16,8 +16,10 @@
 
 #include "cogstereo/error.hpp"
 #include "cogstereo/io.hpp"
+#include "test_util.hpp"
 
 using namespace cogstereo;
+using testutil::errorOf;
 namespace fs = std::filesystem;
 
 namespace {
@@ -56,15 +58,6 @@ cv::Mat randomMat(int h, int w, int depth, int channels) {
   cv::Mat m(h, w, CV_MAKETYPE(depth, channels));
   cv::randu(m, 0, depth == CV_16U ? 65536 : 256);
   return m;
-}
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 void writeBytes(const fs::path& p, const std::string& bytes) { std::ofstream(p, std::ios::binary) << bytes; }

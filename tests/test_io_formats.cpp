@@ -18,6 +18,7 @@
 #include "test_util.hpp"
 
 using namespace cogstereo;
+using testutil::errorOf;
 namespace fs = std::filesystem;
 
 namespace {
@@ -46,15 +47,6 @@ void writeFloatPfm(const fs::path& p, const char* magic, int w, int h, int chann
   f << magic << "\n" << w << " " << h << "\n-1.0\n";
   for (int y = h - 1; y >= 0; --y)
     f.write(reinterpret_cast<const char*>(&topFirst[static_cast<size_t>(y * w * channels)]), w * channels * 4);
-}
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <random>
 #include <string>
 
@@ -68,6 +69,16 @@ inline void checkKernelCases(OpKind op) {
       CAPTURE(r.label);
       CHECK_MESSAGE(r.passed, r.detail);
     }
+}
+
+// The message of the cogstereo::Error that f throws; "" when it throws none.
+inline std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 inline bool isLavapipe() { return context().device().driverId == 13 /* VK_DRIVER_ID_MESA_LLVMPIPE */; }

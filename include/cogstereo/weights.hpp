@@ -99,5 +99,10 @@ void writeSafetensors(const std::string& path, const std::vector<NamedTensor>& t
 std::vector<float> seededTensor(uint64_t seed, const std::string& name, const std::vector<int64_t>& shape);
 void writeSeededWeights(const std::string& path, uint64_t seed, const std::vector<ExpectedWeight>& keys,
                         const std::map<std::string, std::string>& metadata);
+// Seeded weights for the model a golden file (weights/make_goldens.py) was made from: the keys
+// and shapes of its "weight_keys" metadata, its "model" and "config", and the given family
+// ("dav2", "igev", "cogstereo").
+void writeSeededWeightsOfGolden(const std::string& path, uint64_t seed, const WeightStore& golden,
+                                const std::string& family);
 
 }  // namespace cogstereo

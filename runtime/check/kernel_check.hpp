@@ -57,9 +57,9 @@ class CaseGraph {
 
 // What a case's outputs must satisfy.
 struct Rule {
-  Tolerance tolerance;            // random data, and exact data when exactEqual is false
-  bool exactEqual = true;         // exact data: equal to the reference element for element
-  bool equalWithoutFma = true;    // random data on a driver that never fuses: equal as well
+  Tolerance tolerance;          // random data, and exact data when exactEqual is false
+  bool exactEqual = true;       // exact data: equal to the reference element for element
+  bool equalWithoutFma = true;  // random data on a driver that never fuses: equal as well
 };
 
 // A CompileOptions variant a case runs under; poisonMemory is always set.

@@ -35,8 +35,9 @@ void buildConv(CaseGraph& cg, const Conv& c, Residual r) {
   const auto extent = [](int64_t in, int k, int stride, int pad, int dilation) {
     return (in + 2 * pad - dilation * (k - 1) - 1) / stride + 1;
   };
-  const TensorRef residual = cg.input("r", {c.x.n, r.channels, extent(c.x.h, c.kh, c.p.strideH, c.p.padH, c.p.dilationH),
-                                            extent(c.x.w, c.kw, c.p.strideW, c.p.padW, c.p.dilationW)});
+  const TensorRef residual =
+      cg.input("r", {c.x.n, r.channels, extent(c.x.h, c.kh, c.p.strideH, c.p.padH, c.p.dilationH),
+                     extent(c.x.w, c.kw, c.p.strideW, c.p.padW, c.p.dilationW)});
   cg.output("y", cg.graph.conv2dAdd(x, w, b, residual, r.offset, c.p, c.act));
 }
 
@@ -98,8 +99,8 @@ std::vector<KernelCase> kernelCasesConv2d() {
       exactCase("residual: gemm 3x3, offset 0", {{1, 8, 7, 9}, 10, 3, 3, kSame, kRelu}, {10, 0}),
       exactCase("residual: gemm 3x3, offset 256 of 384",
                 {{2, 6, 5, 6}, 126, 3, 3, kSame, {Activation::LeakyReLU, 0.125f}}, {384, 256}),
-      exactCase("residual: gemm 1x1 stride 2, offset 4", {{1, 5, 8, 8}, 7, 1, 1, {.strideH = 2, .strideW = 2}, {}, false},
-                {13, 4}),
+      exactCase("residual: gemm 1x1 stride 2, offset 4",
+                {{1, 5, 8, 8}, 7, 1, 1, {.strideH = 2, .strideW = 2}, {}, false}, {13, 4}),
       exactCase("residual: gemm 1x1, 130 channels at offset 4 of 136", {{2, 9, 4, 5}, 130, 1, 1, {}, kRelu}, {136, 4}),
       exactCase("residual: depthwise, offset 0", {{1, 12, 6, 7}, 12, 3, 3, {.padH = 1, .padW = 1, .groups = 12}, kRelu},
                 {12, 0}),

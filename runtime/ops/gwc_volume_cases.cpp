@@ -7,9 +7,12 @@ namespace cogstereo::check {
 namespace {
 
 KernelCase gwcCase(std::string name, Shape features, int groups, int disparities) {
-  return {.name = std::move(name), .build = [=](CaseGraph& cg) {
-            cg.output("v", cg.graph.gwcVolume(cg.input("l", features), cg.input("r", features), groups, disparities));
-          },
+  return {.name = std::move(name),
+          .build =
+              [=](CaseGraph& cg) {
+                cg.output("v",
+                          cg.graph.gwcVolume(cg.input("l", features), cg.input("r", features), groups, disparities));
+              },
           .rule = {.tolerance = {1e-6, 1e-5}}};
 }
 

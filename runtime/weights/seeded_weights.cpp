@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "cogstereo/weights.hpp"
+#include "weights/json.hpp"
 
 namespace cogstereo {
 
@@ -61,6 +62,19 @@ void writeSeededWeights(const std::string& path, uint64_t seed, const std::vecto
   std::vector<NamedTensor> tensors;
   for (const auto& k : keys) tensors.push_back({k.name, k.shape, seededTensor(seed, k.name, k.shape)});
   writeSafetensors(path, tensors, metadata);
+}
+
+void writeSeededWeightsOfGolden(const std::string& path, uint64_t seed, const WeightStore& golden,
+                                const std::string& family) {
+  std::vector<ExpectedWeight> keys;
+  for (const auto& e : json::parse(golden.metadataValue("weight_keys")).array) {
+    ExpectedWeight k{e.array.at(0).string, {}};
+    for (const auto& d : e.array.at(1).array) k.shape.push_back(d.integer);
+    keys.push_back(k);
+  }
+  writeSeededWeights(
+      path, seed, keys,
+      {{"family", family}, {"model", golden.metadataValue("model")}, {"config", golden.metadataValue("config")}});
 }
 
 }  // namespace cogstereo
