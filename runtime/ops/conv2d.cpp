@@ -45,17 +45,11 @@ std::vector<float> biasOf(const Graph& graph, const Graph::Node& node) {
   return packBias(std::get<Conv2dAttrs>(node.attrs).hasBias ? &graph.constants().at(node.inputs[2]) : nullptr, cout);
 }
 
-// Both conv kernels read the input, the prepared weights (0) and bias (1) through texel
-// buffers, write the output, and read the residual (conv2dAdd). Without one the input takes
-// the residual's binding, so that one pipeline layout serves both.
-KernelDispatch bindInputWeightsBiasOutput(const Graph::Node& node, DispatchBuilder& d) {
+// Both conv2d kernels bind the conv operands, then the residual (conv2dAdd). Without one the
+// input takes the residual's binding, so that one pipeline layout serves both.
+KernelDispatch bindOperandsAndResidual(const Graph::Node& node, DispatchBuilder& d) {
   const bool residual = std::get<Conv2dAttrs>(node.attrs).hasResidual;
-  return d.read(tensor(node.inputs[0]))
-      .read(prepared(0))
-      .read(prepared(1))
-      .write(tensor(node.output))
-      .read(tensor(residual ? node.inputs.back() : node.inputs[0]))
-      .build();
+  return bindConvOperands(node, d).read(tensor(residual ? node.inputs.back() : node.inputs[0])).build();
 }
 
 // The residual's vec4 channel count and the first vec4 channel added ({0, 0} without one).
@@ -87,12 +81,9 @@ ConvGemmShape gemmShape(const Graph& graph, const Graph::Node& node, const ConvG
 
 // groups = 1: implicit GEMM, TM pixels x TN4 vec4 channels per invocation (gemm_tiles.hpp).
 NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeometry& g, const PlanOptions& opt) {
-  const int64_t cin4 = channels4(g.x), cout4 = channels4(g.y);
-  NodeKernels k;
-  k.prepared.push_back(packGemmWeights(graph.constants().at(node.inputs[1]), false, cin4, cout4));
-  k.prepared.push_back(biasOf(graph, node));
+  NodeKernels k = gemmConvConstants(graph, node, false, std::get<Conv2dAttrs>(node.attrs).hasBias);
   DispatchBuilder d = convGemmDispatch(gemmShape(graph, node, g), opt, node.name);
-  k.dispatches.push_back(bindInputWeightsBiasOutput(node, d));
+  k.dispatches.push_back(bindOperandsAndResidual(node, d));
   return k;
 }
 
@@ -145,7 +136,7 @@ NodeKernels planDirect(const Graph& graph, const Graph::Node& node, const ConvGe
              {"resC4", resC4},
              {"resOff4", resOff4}})
       .invocations(total, kLocal, *opt.device);
-  k.dispatches.push_back(bindInputWeightsBiasOutput(node, d));
+  k.dispatches.push_back(bindOperandsAndResidual(node, d));
   return k;
 }
 

@@ -46,26 +46,18 @@ NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOp
   const Shape w = graph.tensors()[node.inputs[1]].shape;  // {Cout, Cin, KH, KW}, d = KD
   const Shape y = graph.tensors()[node.output].shape;
   const int64_t cin4 = channels4(x), cout4 = channels4(y), taps = w.d * w.h * w.w, M = y.d * y.h * y.w;
-  checkIndexRange(node.name, "weight", taps * cin4 * 4 * cout4);
-
-  NodeKernels k;
-  k.prepared.push_back(packGemmWeights(graph.constants().at(node.inputs[1]), false, cin4, cout4));
-  k.prepared.push_back(packBias(attrs.hasBias ? &graph.constants().at(node.inputs[2]) : nullptr, y.c));
+  NodeKernels k = gemmConvConstants(graph, node, false, attrs.hasBias);
 
   const GemmTiles tiles = gemmTiles(cout4, *opt.device);
   const bool rows = cin4 <= kRowsMaxCin4 && w.w > 1;
   DispatchBuilder d(rows ? vk::Shader::conv3d_rows : vk::Shader::conv3d_gemm, node.name);
-  specifyTiles(d, tiles)
+  specifyTiles(bindConvOperands(node, d), tiles)
       .spec({{"KD", w.d},
              {"KH", w.h},
              {"KW", w.w},
              {"S", attrs.params.stride},
              {"P", attrs.params.pad},
-             {"ACT", static_cast<int>(attrs.act.kind)}})
-      .read(tensor(node.inputs[0]))
-      .read(prepared(0))
-      .read(prepared(1))
-      .write(tensor(node.output));
+             {"ACT", static_cast<int>(attrs.act.kind)}});
   // rows: one invocation per TM voxels of an output row; gemm: per TM consecutive voxels.
   const int64_t tilesPerRow = ceilDiv(y.w, tiles.TM);
   const int64_t rowTiles = y.d * y.h * tilesPerRow;

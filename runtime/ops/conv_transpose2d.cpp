@@ -15,18 +15,6 @@ namespace cogstereo::ops {
 
 namespace {
 
-// Output indices of one axis that take tap k (o = i * stride - pad + k for some input i), for
-// the exact FLOP count: padding trims taps at the borders.
-int64_t tapsUsed(int64_t in, int64_t out, int64_t k, int64_t stride, int64_t pad) {
-  int64_t n = 0;
-  for (int64_t t = 0; t < k; ++t)
-    for (int64_t i = 0; i < in; ++i) {
-      const int64_t o = i * stride - pad + t;
-      n += o >= 0 && o < out;
-    }
-  return n;
-}
-
 Shape inferConvTranspose2dShape(const std::string& node, const Shape& x, const Shape& w, const Shape* bias,
                                 const ConvTranspose2dParams& p) {
   auto fail = [&](const std::string& why) { throw Error(ErrorKind::InvalidArgument, node + ": " + why); };
@@ -51,12 +39,8 @@ NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, con
   const Shape x = graph.tensors()[node.inputs[0]].shape;
   const Shape w = graph.tensors()[node.inputs[1]].shape;  // {Cin, Cout, KH, KW}
   const Shape y = graph.tensors()[node.output].shape;
-  const int64_t cin4 = channels4(x), cout4 = channels4(y), taps = w.h * w.w;
-  checkIndexRange(node.name, "weight", taps * cin4 * 4 * cout4);
-
-  NodeKernels k;
-  k.prepared.push_back(packGemmWeights(graph.constants().at(node.inputs[1]), true, cin4, cout4));
-  k.prepared.push_back(packBias(attrs.hasBias ? &graph.constants().at(node.inputs[2]) : nullptr, y.c));
+  const int64_t cin4 = channels4(x), cout4 = channels4(y);
+  NodeKernels k = gemmConvConstants(graph, node, true, attrs.hasBias);
 
   const GemmTiles tiles = gemmTiles(cout4, *opt.device);
   // Pixel tiles cover the largest phase (phases differ by at most one row and column); tiles
@@ -66,7 +50,7 @@ NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, con
   const int64_t mTiles = ceilDiv(maxPhasePixels, int64_t{tiles.LM} * tiles.TM);
   DispatchBuilder d(vk::Shader::conv_transpose_gemm, node.name);
   k.dispatches.push_back(
-      specifyTiles(d, tiles)
+      specifyTiles(bindConvOperands(node, d), tiles)
           .spec({{"KH", w.h},
                  {"KW", w.w},
                  {"SH", p.strideH},
@@ -82,17 +66,13 @@ NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, con
                  {"cout", y.c},
                  {"cout4", cout4},
                  {"alpha", attrs.act.alpha}})
-          .read(tensor(node.inputs[0]))
-          .read(prepared(0))
-          .read(prepared(1))
-          .write(tensor(node.output))
           .tiledGroups(mTiles, ceilDiv(cout4, int64_t{tiles.LN} * tiles.TN4), y.n * phases, *opt.device)
           .build());
 
   // 2 x MAC over the taps that land inside the output.
   k.flops = 2.0 * static_cast<double>(y.n * w.n * w.c) *
-            static_cast<double>(tapsUsed(x.h, y.h, w.h, p.strideH, p.padH)) *
-            static_cast<double>(tapsUsed(x.w, y.w, w.w, p.strideW, p.padW));
+            static_cast<double>(transposedTapsUsed(x.h, y.h, w.h, p.strideH, p.padH)) *
+            static_cast<double>(transposedTapsUsed(x.w, y.w, w.w, p.strideW, p.padW));
   return k;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "ops/dispatch_limits.hpp"
 #include "ops/layout.hpp"
 
 namespace cogstereo::ops {
@@ -23,6 +24,32 @@ std::vector<float> packBias(const HostTensor* bias, int64_t cout) {
   std::vector<float> out(static_cast<size_t>(ceilDiv(cout, 4) * 4), 0.0f);
   if (bias) std::copy(bias->data.begin(), bias->data.end(), out.begin());
   return out;
+}
+
+NodeKernels gemmConvConstants(const Graph& graph, const Graph::Node& node, bool transposed, bool hasBias) {
+  const HostTensor& w = graph.constants().at(node.inputs[1]);
+  const int64_t cin4 = channels4(graph.tensors()[node.inputs[0]].shape);
+  const Shape y = graph.tensors()[node.output].shape;
+  const int64_t cout4 = channels4(y), taps = w.shape.d * w.shape.h * w.shape.w;
+  checkIndexRange(node.name, "weight", taps * cin4 * 4 * cout4);
+  NodeKernels k;
+  k.prepared.push_back(packGemmWeights(w, transposed, cin4, cout4));
+  k.prepared.push_back(packBias(hasBias ? &graph.constants().at(node.inputs[2]) : nullptr, y.c));
+  return k;
+}
+
+DispatchBuilder& bindConvOperands(const Graph::Node& node, DispatchBuilder& d) {
+  return d.read(tensor(node.inputs[0])).read(prepared(0)).read(prepared(1)).write(tensor(node.output));
+}
+
+int64_t transposedTapsUsed(int64_t in, int64_t out, int64_t taps, int64_t stride, int64_t pad) {
+  int64_t n = 0;
+  for (int64_t t = 0; t < taps; ++t)
+    for (int64_t i = 0; i < in; ++i) {
+      const int64_t o = i * stride - pad + t;
+      n += o >= 0 && o < out;
+    }
+  return n;
 }
 
 }  // namespace cogstereo::ops
