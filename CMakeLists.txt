@@ -106,6 +106,7 @@ if(COGSTEREO_BUILD_TOOLS)
     runtime/disparity_png/color_png.cpp
   )
   target_link_libraries(cogstereo_tools PUBLIC cogstereo PRIVATE ${OpenCV_LIBS})
+  target_include_directories(cogstereo_tools PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
   target_compile_options(cogstereo_tools PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
 
   # The cogstereo command: the core library and the tools.

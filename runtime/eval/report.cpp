@@ -5,6 +5,7 @@
 
 #include "cogstereo/error.hpp"
 #include "cogstereo/eval.hpp"
+#include "weights/json.hpp"
 
 namespace cogstereo {
 
@@ -52,21 +53,6 @@ std::string number(double v, const char* empty) {
   return buf;
 }
 
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
 std::ofstream openForWrite(const std::string& path) {
   std::ofstream f(path, std::ios::trunc);
   if (!f) throw Error(ErrorKind::Io, "cannot write '" + path + "'");
@@ -112,18 +98,18 @@ void writeEvalJson(const std::string& path, const EvalRun& run) {
   std::vector<DisparityMetrics> means;
   const std::vector<Line> ls = lines(run, means);
   std::ofstream f = openForWrite(path);
-  f << "{\n  \"dataset\": " << jsonString(run.benchmark) << ",\n  \"model\": " << jsonString(run.model)
-    << ",\n  \"device\": " << jsonString(run.device) << ",\n  \"iterations\": " << run.iterations
+  f << "{\n  \"dataset\": " << json::quote(run.benchmark) << ",\n  \"model\": " << json::quote(run.model)
+    << ",\n  \"device\": " << json::quote(run.device) << ",\n  \"iterations\": " << run.iterations
     << ",\n  \"scenes\": [";
   for (size_t i = 0; i < run.rows.size(); ++i) {
     const EvalRow& r = run.rows[i];
-    f << (i ? "," : "") << "\n    {\"scene\": " << jsonString(r.scene) << ", \"width\": " << r.width
+    f << (i ? "," : "") << "\n    {\"scene\": " << json::quote(r.scene) << ", \"width\": " << r.width
       << ", \"height\": " << r.height << ", \"inference_ms\": " << number(r.inferenceMs, "null") << "}";
   }
   f << "\n  ],\n  \"rows\": [";
   for (size_t i = 0; i < ls.size(); ++i) {
     const Line& l = ls[i];
-    f << (i ? "," : "") << "\n    {\"scene\": " << jsonString(l.scene) << ", \"region\": " << jsonString(l.region)
+    f << (i ? "," : "") << "\n    {\"scene\": " << json::quote(l.scene) << ", \"region\": " << json::quote(l.region)
       << ", \"pixels\": " << l.m->pixels << ", \"epe\": " << number(l.m->epe, "null")
       << ", \"bp0.5\": " << number(l.m->bad05, "null") << ", \"bp1\": " << number(l.m->bad1, "null")
       << ", \"bp2\": " << number(l.m->bad2, "null") << ", \"bp3\": " << number(l.m->bad3, "null")

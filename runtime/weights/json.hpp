@@ -1,7 +1,7 @@
 #pragma once
 // A small strict JSON parser for safetensors headers: objects, arrays, strings, numbers,
 // true/false/null. Rejects trailing data, duplicate object keys and nesting past a limit,
-// and reports the byte offset of the first error.
+// and reports the byte offset of the first error. And the one string quoting the writers use.
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -36,5 +36,8 @@ struct Member {
 
 // Throws cogstereo::Error (InvalidArgument) with "offset N: what was wrong".
 Value parse(std::string_view text);
+
+// s as a JSON string literal: quoted, with '"' and '\' escaped and control characters as \u00XX.
+std::string quote(std::string_view s);
 
 }  // namespace cogstereo::json

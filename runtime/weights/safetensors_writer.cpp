@@ -3,25 +3,9 @@
 
 #include "cogstereo/error.hpp"
 #include "cogstereo/weights.hpp"
+#include "weights/json.hpp"
 
 namespace cogstereo {
-
-namespace {
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
-}  // namespace
 
 void writeSafetensors(const std::string& path, const std::vector<NamedTensor>& tensors,
                       const std::map<std::string, std::string>& metadata) {
@@ -30,7 +14,7 @@ void writeSafetensors(const std::string& path, const std::vector<NamedTensor>& t
     header += "\"__metadata__\":{";
     bool first = true;
     for (const auto& [k, v] : metadata) {
-      header += (first ? "" : ",") + jsonString(k) + ":" + jsonString(v);
+      header += (first ? "" : ",") + json::quote(k) + ":" + json::quote(v);
       first = false;
     }
     header += "}";
@@ -46,7 +30,7 @@ void writeSafetensors(const std::string& path, const std::vector<NamedTensor>& t
     std::string shape;
     for (size_t d = 0; d < t.shape.size(); ++d) shape += (d ? "," : "") + std::to_string(t.shape[d]);
     const uint64_t end = offset + t.data.size() * 4;
-    header += (header.size() > 1 ? "," : "") + jsonString(t.name) + ":{\"dtype\":\"F32\",\"shape\":[" + shape +
+    header += (header.size() > 1 ? "," : "") + json::quote(t.name) + ":{\"dtype\":\"F32\",\"shape\":[" + shape +
               "],\"data_offsets\":[" + std::to_string(offset) + "," + std::to_string(end) + "]}";
     offset = end;
   }
