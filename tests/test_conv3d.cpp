@@ -1,9 +1,6 @@
-// Conv3d and ConvTranspose3d (implicit GEMMs over NC4DHW4 volumes) against the C++ references:
-// IGEV's layers at small, odd sizes, channel counts that are not multiples of 4, batch 2.
-// Conv3d inputs of up to 16 channels run the row kernel, wider ones and 1x1x1 layers the GEMM.
-// Exact-arithmetic inputs bit for bit; random inputs within the tolerance rule and, on
-// lavapipe (same sum order, no fused multiply-add), bit for bit too. All on NaN-poisoned memory
-// with a probe that NaN in padding lanes would show.
+// Conv3d and ConvTranspose3d: their kernel cases (ops/conv3d_cases.cpp,
+// ops/conv_transpose3d_cases.cpp), the references on a hand-computed case, a depth-1 input as
+// a volume, the FLOPs they report, and the builders' and planner's checks.
 #include <doctest/doctest.h>
 
 #include "ops/ops.hpp"
@@ -20,117 +17,13 @@ Shape volume(int64_t n, int64_t c, int64_t d, int64_t h, int64_t w) {
   return s;
 }
 
-struct Case {
-  const char* name;
-  Shape x;
-  int cout, k;  // cube kernel k x k x k
-  Conv3dParams p;
-  ActivationSpec act;
-  bool bias;
-};
-
 const ActivationSpec kLeaky{Activation::LeakyReLU, 0.01f};
-
-const Case kConvCases[] = {
-    {"k3 s1 p1 8->8 (corr_stem)", volume(1, 8, 6, 7, 9), 8, 3, {1, 1}, kLeaky, true},
-    {"k3 s2 p1 8->16, odd extents (conv1.0)", volume(1, 8, 7, 9, 11), 16, 3, {2, 1}, kLeaky, true},
-    {"k3 s2 p1 16->32, batch 2, even and odd", volume(2, 16, 6, 5, 8), 32, 3, {2, 1}, kLeaky, true},
-    {"k3 s1 p1 48->48", volume(1, 48, 3, 4, 5), 48, 3, {1, 1}, kLeaky, true},
-    {"k3 s2 p1 21->6, batch 2, odd extents (gemm kernel)", volume(2, 21, 5, 7, 9), 6, 3, {2, 1}, {}, true},
-    {"k3 s1 p1 8->12, rows longer than one tile", volume(1, 8, 2, 3, 19), 12, 3, {1, 1}, kLeaky, true},
-    {"k1 s1 p0 64->32 (agg_0.0)", volume(1, 64, 3, 5, 6), 32, 1, {1, 0}, kLeaky, true},
-    {"k1 s1 p0 32->16, batch 2", volume(2, 32, 4, 3, 5), 16, 1, {1, 0}, kLeaky, true},
-    {"k3 p1 8->1, no bias or activation (classifier)", volume(1, 8, 5, 6, 7), 1, 3, {1, 1}, {}, false},
-    {"k3 p1 3->5, batch 2", volume(2, 3, 4, 5, 3), 5, 3, {1, 1}, {Activation::ReLU}, true},
-    {"k3 s2 p0 shrinks", volume(1, 5, 7, 5, 6), 6, 3, {2, 0}, {}, true},
-    {"k2 s3 p1 (strides skip voxels)", volume(1, 4, 8, 7, 6), 4, 2, {3, 1}, {}, true},
-};
-
-const Case kTransposedCases[] = {
-    {"k4 s2 p1 48->32 (conv3_up)", volume(1, 48, 3, 4, 5), 32, 4, {2, 1}, kLeaky, true},
-    {"k4 s2 p1 32->16, batch 2 (conv2_up)", volume(2, 32, 2, 3, 4), 16, 4, {2, 1}, kLeaky, true},
-    {"k4 s2 p1 16->8, no bias or activation (conv1_up)", volume(1, 16, 3, 5, 4), 8, 4, {2, 1}, {}, false},
-    {"k4 s2 p1 3->5, odd extents", volume(2, 3, 3, 5, 7), 5, 4, {2, 1}, {}, true},
-    {"k3 s2 p1 (phases with 2 and 1 taps)", volume(1, 6, 3, 4, 3), 7, 3, {2, 1}, {Activation::ReLU}, true},
-    {"k2 s2 p0 8->1, single voxel", volume(1, 8, 1, 1, 1), 1, 2, {2, 0}, {}, true},
-    {"k1 s2 p0 (phases without taps give the bias)", volume(1, 4, 3, 2, 3), 4, 1, {2, 0}, {}, true},
-    {"k3 s1 p1 (a flipped 3x3x3 conv)", volume(1, 4, 3, 4, 5), 6, 3, {1, 1}, {}, true},
-};
-
-Shape convWeight(const Case& c) { return volume(c.cout, c.x.c, c.k, c.k, c.k); }
-Shape transposedWeight(const Case& c) { return volume(c.x.c, c.cout, c.k, c.k, c.k); }
-
-// A 1x1x1 conv summing the channels of t: NaN left in its padding lanes makes the sum NaN.
-TensorRef volumeProbe(Graph& g, TensorRef t) {
-  return g.conv3d(t, g.constant("probe.ones", HostTensor({1, g.shape(t).c, 1, 1}, 1.0f)), std::nullopt, {}, {},
-                  "probe");
-}
-
-struct Run {
-  HostTensor y, probe;
-};
-
-Run run(const Case& c, bool transposed, const HostTensor& x, const HostTensor& w, const HostTensor& b) {
-  Graph g;
-  std::optional<TensorRef> tb;
-  if (c.bias) tb = g.constant("b", b);
-  auto tx = g.input("x", c.x);
-  auto tw = g.constant("w", w);
-  auto y = transposed ? g.convTranspose3d(tx, tw, tb, c.p, c.act) : g.conv3d(tx, tw, tb, c.p, c.act);
-  g.output("y", y);
-  g.output("probe", volumeProbe(g, y));
-  Executor exec(context(), g, poisoned());
-  auto out = exec.run({{"x", x}});
-  return {out.at("y"), out.at("probe")};
-}
-
-HostTensor reference(const Case& c, bool transposed, const HostTensor& x, const HostTensor& w, const HostTensor& b) {
-  const HostTensor* pb = c.bias ? &b : nullptr;
-  return transposed ? cogstereo::ops::referenceConvTranspose3d(x, w, pb, c.p, c.act)
-                    : cogstereo::ops::referenceConv3d(x, w, pb, c.p, c.act);
-}
-
-void checkExact(const Case& c, bool transposed) {
-  const std::string name = c.name;
-  CAPTURE(name);
-  const HostTensor x = exactTensor(c.x, 1), w = exactTensor(transposed ? transposedWeight(c) : convWeight(c), 2);
-  const HostTensor b = exactTensor({1, c.cout, 1, 1}, 3);
-  const Run r = run(c, transposed, x, w, b);
-  const HostTensor ref = reference(c, transposed, x, w, b);
-  REQUIRE(r.y.shape == ref.shape);
-  CHECK(mismatches(r.y, ref) == 0);
-  CHECK(allFinite(r.probe));
-}
-
-void checkRandom(const Case& c, bool transposed) {
-  const std::string name = c.name;
-  CAPTURE(name);
-  const HostTensor x = randomTensor(c.x, 4);
-  const HostTensor w = randomTensor(transposed ? transposedWeight(c) : convWeight(c), 5, -0.5f, 0.5f);
-  const HostTensor b = randomTensor({1, c.cout, 1, 1}, 6);
-  const HostTensor y = run(c, transposed, x, w, b).y, ref = reference(c, transposed, x, w, b);
-  const Comparison cmp = compare(y, ref, {1e-5, 1e-5});
-  CHECK_MESSAGE(cmp.violations == 0, cmp.str());
-  if (isLavapipe()) CHECK(mismatches(y, ref) == 0);
-}
 
 }  // namespace
 
-TEST_CASE("conv3d on exact-arithmetic inputs equals the reference bit for bit") {
-  for (const Case& c : kConvCases) checkExact(c, false);
-}
+TEST_CASE("conv3d matches the reference on its kernel cases") { checkKernelCases(OpKind::Conv3d); }
 
-TEST_CASE("conv3d on random inputs matches the reference") {
-  for (const Case& c : kConvCases) checkRandom(c, false);
-}
-
-TEST_CASE("conv_transpose3d on exact-arithmetic inputs equals the reference bit for bit") {
-  for (const Case& c : kTransposedCases) checkExact(c, true);
-}
-
-TEST_CASE("conv_transpose3d on random inputs matches the reference") {
-  for (const Case& c : kTransposedCases) checkRandom(c, true);
-}
+TEST_CASE("conv_transpose3d matches the reference on its kernel cases") { checkKernelCases(OpKind::ConvTranspose3d); }
 
 TEST_CASE("conv3d reference follows PyTorch's definition on a hand-computed case") {
   // 1 channel, 3x3x3 ones, k2 s1 p0 with weight (kz, ky, kx) = 1 + kz * 4 + ky * 2 + kx:
