@@ -1,43 +1,14 @@
-// reshape and depthToChannels against their references: copies, so bit for bit, with the
-// padding lanes of the last channel texel zero.
+// Reshape and DepthToChannels: their kernel cases (ops/reshape_cases.cpp) and the builders'
+// checks.
 #include <doctest/doctest.h>
 
-#include "ops/reference.hpp"
 #include "test_util.hpp"
 
 using namespace testutil;
 
-TEST_CASE("reshape turns an image into tokens and back, bit for bit") {
-  const Shape image{2, 6, 5, 7}, tokens{2, 6, 1, 35};
-  const HostTensor x = randomTensor(image, 3);
-  Graph g;
-  auto t = g.reshape(g.input("x", image), tokens, "to_tokens");
-  g.output("tokens", t);
-  g.output("back", g.reshape(t, image, "to_image"));
-  Executor exec(context(), g, poisoned());
-  const auto out = exec.run({{"x", x}});
-  CHECK(out.at("tokens").shape == tokens);
-  CHECK(sameBits(out.at("tokens"), HostTensor(tokens, x.data)));
-  CHECK(sameBits(out.at("back"), x));
-}
+TEST_CASE("reshape matches the reference on its kernel cases") { checkKernelCases(OpKind::Reshape); }
 
-TEST_CASE("depthToChannels reads a one-channel volume's depth as channels, bit for bit") {
-  for (const int64_t depth : {int64_t{5}, int64_t{48}}) {
-    CAPTURE(depth);
-    Shape vol{2, 1, 3, 4};
-    vol.d = depth;
-    const HostTensor x = randomTensor(vol, 7);
-    Graph g;
-    auto y = g.depthToChannels(g.input("x", vol), "logits");
-    g.output("y", y);
-    g.output("probe", paddingProbe(g, y, "probe"));
-    Executor exec(context(), g, poisoned());
-    const auto out = exec.run({{"x", x}});
-    CHECK(out.at("y").shape == Shape{2, depth, 3, 4});
-    CHECK(sameBits(out.at("y"), cogstereo::ops::referenceDepthToChannels(x)));
-    CHECK(allFinite(out.at("probe")));
-  }
-}
+TEST_CASE("depthToChannels matches the reference on its kernel cases") { checkKernelCases(OpKind::DepthToChannels); }
 
 TEST_CASE("reshape and depthToChannels reject shapes they cannot take") {
   Graph g;
