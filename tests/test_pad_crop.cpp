@@ -1,5 +1,5 @@
-// Replicate padding (IGEV's InputPadder) and cropping against the C++ reference: copies, so
-// bit for bit, and a pad followed by the matching crop gives the input back.
+// Pad and Crop: their kernel cases (ops/window_copy_cases.cpp), the references' pad followed
+// by the matching crop giving the input back, and the builders' checks.
 #include <doctest/doctest.h>
 
 #include "ops/reference.hpp"
@@ -7,36 +7,16 @@
 
 using namespace testutil;
 
-TEST_CASE("pad replicates the edges, bit for bit, and crop takes the window back") {
-  struct Case {
-    Shape shape;
-    int top, bottom, left, right;
-  };
-  const Case cases[] = {
-      {{1, 3, 500, 741}, 6, 6, 13, 14},  // Middlebury Motorcycle at quarter size to 512x768
-      {{2, 5, 7, 9}, 0, 3, 2, 0},        // batch 2, channels not a multiple of 4, asymmetric
-      {{1, 1, 1, 1}, 2, 1, 0, 3},        // one pixel replicated everywhere
-      {{1, 4, 6, 5}, 0, 0, 0, 0},        // no padding: a copy
-  };
-  for (const Case& c : cases) {
-    CAPTURE(c.shape.str());
-    const HostTensor x = randomTensor(c.shape, 5);
-    Graph g;
-    auto in = g.input("x", c.shape);
-    auto padded = g.pad(in, c.top, c.bottom, c.left, c.right, PadMode::Replicate);
-    g.output("padded", padded);
-    g.output("back", g.crop(padded, c.top, c.left, c.shape.h, c.shape.w));
-    g.output("inner", g.crop(in, c.shape.h / 3, c.shape.w / 4, c.shape.h - c.shape.h / 3, (c.shape.w + 1) / 2));
-    g.output("probe", paddingProbe(g, padded, "probe"));
-    Executor exec(context(), g, poisoned());
-    const auto out = exec.run({{"x", x}});
-    CHECK(sameBits(out.at("padded"), cogstereo::ops::referencePad(x, c.top, c.bottom, c.left, c.right)));
-    CHECK(sameBits(out.at("back"), x));
-    CHECK(sameBits(out.at("inner"),
-                   cogstereo::ops::referenceCrop(x, static_cast<int>(c.shape.h / 3), static_cast<int>(c.shape.w / 4),
-                                                 c.shape.h - c.shape.h / 3, (c.shape.w + 1) / 2)));
-    CHECK(allFinite(out.at("probe")));
-  }
+TEST_CASE("pad matches the reference on its kernel cases") { checkKernelCases(OpKind::Pad); }
+
+TEST_CASE("crop matches the reference on its kernel cases") { checkKernelCases(OpKind::Crop); }
+
+TEST_CASE("the references' crop takes a replicate pad's window back") {
+  // The crop cases compare the GPU's crop of its pad with these references; this makes that x.
+  const HostTensor x = randomTensor({2, 5, 7, 9}, 5);
+  const HostTensor padded = cogstereo::ops::referencePad(x, 1, 3, 2, 4);
+  CHECK(padded.shape == Shape{2, 5, 11, 15});
+  CHECK(sameBits(cogstereo::ops::referenceCrop(padded, 1, 2, 7, 9), x));
 }
 
 TEST_CASE("pad and crop reject negative amounts, windows outside the image and volumes") {
