@@ -1,7 +1,6 @@
-// Resize (bilinear align_corners=True, nearest): the C++ reference against digests of
-// PyTorch's own outputs, and the kernel against the reference on DAv2's sizes, arbitrary
-// ratios, downsampling and 1-pixel edges. Nearest is a copy: bit for bit. Bilinear agrees to
-// about an ulp: the kernel writes PyTorch's fma() blend, which lavapipe rounds twice.
+// Resize (bilinear align_corners=True, nearest): its kernel cases (ops/resize_cases.cpp), the
+// C++ reference against digests of PyTorch's own outputs, an output too large for one storage
+// binding, the FLOPs it reports, and the builder's checks.
 #include <doctest/doctest.h>
 
 #include "ops/ops.hpp"
@@ -11,24 +10,6 @@
 using namespace testutil;
 
 namespace {
-
-struct Run {
-  HostTensor y, probe;
-};
-
-Graph buildGraph(Shape x, int64_t outH, int64_t outW, ResizeMode mode) {
-  Graph g;
-  auto y = g.resize(g.input("x", x), outH, outW, mode);
-  g.output("y", y);
-  g.output("probe", paddingProbe(g, y, "probe"));
-  return g;
-}
-
-Run runResize(const HostTensor& x, int64_t outH, int64_t outW, ResizeMode mode) {
-  Executor exec(context(), buildGraph(x.shape, outH, outW, mode), poisoned());
-  auto out = exec.run({{"x", x}});
-  return {out.at("y"), out.at("probe")};
-}
 
 // The input weights/tools/resize_digests.py builds in NumPy, value for value.
 HostTensor digestInput(Shape s) {
@@ -66,26 +47,6 @@ const DigestCase kTorchDigests[] = {
     {{1, 2, 14, 9}, 46, 20, ResizeMode::Nearest, 0x2334bedb10d7bf09ull},
 };
 
-struct ResizeCase {
-  const char* name;
-  Shape x;
-  int64_t outH, outW;
-};
-
-const ResizeCase kCases[] = {
-    {"x2, DAv2 refinenet1", {1, 8, 37, 49}, 74, 98},
-    {"x4", {1, 5, 19, 25}, 76, 100},
-    {"19x25 -> 37x49, DAv2 refinenet4", {1, 6, 19, 25}, 37, 49},
-    {"296x392 -> 518x686, DAv2 head", {1, 4, 296, 392}, 518, 686},
-    {"one channel (PyTorch's channels-last kernel)", {1, 1, 74, 98}, 120, 160},
-    {"downsample 40x50 -> 21x25, batch 2", {2, 3, 40, 50}, 21, 25},
-    {"same size", {1, 4, 9, 9}, 9, 9},
-    {"1x1 -> 5x7", {1, 3, 1, 1}, 5, 7},
-    {"5x7 -> 1x1", {1, 3, 5, 7}, 1, 1},
-    {"1x9 -> 3x1", {1, 2, 1, 9}, 3, 1},
-    {"6x1 -> 1x4", {1, 2, 6, 1}, 1, 4},
-};
-
 }  // namespace
 
 TEST_CASE("the resize reference reproduces PyTorch's CPU outputs bit for bit") {
@@ -97,43 +58,17 @@ TEST_CASE("the resize reference reproduces PyTorch's CPU outputs bit for bit") {
   }
 }
 
-TEST_CASE("bilinear resize matches the reference to about an ulp") {
-  for (const ResizeCase& c : kCases) {
-    const std::string name = c.name;
-    CAPTURE(name);
-    const HostTensor x = randomTensor(c.x, 1);
-    const Run r = runResize(x, c.outH, c.outW, ResizeMode::BilinearAlignCorners);
-    const HostTensor ref = cogstereo::ops::referenceResize(x, c.outH, c.outW, ResizeMode::BilinearAlignCorners);
-    // Outputs lie within [-1, 1]; a few ulp of 1 bounds the rounding of three blends.
-    const Comparison cmp = compare(r.y, ref, {3e-7, 0.0});
-    CHECK_MESSAGE(cmp.violations == 0, cmp.str());
-    CHECK(allFinite(r.probe));
-  }
-}
-
-TEST_CASE("nearest resize equals the reference bit for bit") {
-  for (const ResizeCase& c : kCases) {
-    const std::string name = c.name;
-    CAPTURE(name);
-    const HostTensor x = randomTensor(c.x, 2);
-    const Run r = runResize(x, c.outH, c.outW, ResizeMode::Nearest);
-    CHECK(sameBits(r.y, cogstereo::ops::referenceResize(x, c.outH, c.outW, ResizeMode::Nearest)));
-    CHECK(allFinite(r.probe));
-  }
-  // x4 nearest (IGEV context_upsample) and 14 -> 46, where PyTorch's fp32 index differs from
-  // the exact floor(dst * in / out).
-  for (const auto& [in, out] : {std::pair<int64_t, int64_t>{12, 48}, {14, 46}}) {
-    const HostTensor x = randomTensor({1, 4, in, in}, 3);
-    CHECK(sameBits(runResize(x, out, out, ResizeMode::Nearest).y,
-                   cogstereo::ops::referenceResize(x, out, out, ResizeMode::Nearest)));
-  }
-}
+TEST_CASE("resize matches the reference on its kernel cases") { checkKernelCases(OpKind::Resize); }
 
 TEST_CASE("resize reports 9 FLOPs per bilinear output and none for nearest") {
   const DeviceInfo& dev = context().device();
-  CHECK(cogstereo::ops::planNode(buildGraph({1, 3, 4, 5}, 8, 10, ResizeMode::BilinearAlignCorners), 0, {&dev, false})
-            .flops == 9.0 * 3 * 8 * 10);
-  CHECK(cogstereo::ops::planNode(buildGraph({1, 3, 4, 5}, 8, 10, ResizeMode::Nearest), 0, {&dev, false}).flops == 0.0);
+  auto flops = [&](ResizeMode mode) {
+    Graph g;
+    g.resize(g.input("x", {1, 3, 4, 5}), 8, 10, mode);
+    return cogstereo::ops::planNode(g, 0, {&dev, false}).flops;
+  };
+  CHECK(flops(ResizeMode::BilinearAlignCorners) == 9.0 * 3 * 8 * 10);
+  CHECK(flops(ResizeMode::Nearest) == 0.0);
 }
 
 TEST_CASE("resize rejects an empty output size with a clear message") {
