@@ -17,21 +17,14 @@ CogModulesConfig modulesFromJson(const json::Value& c, const std::string& path) 
   m.adapterChannels = intField(c, "adapter_channels", path);
   m.attentionDim = intField(c, "attention_dim", path);
   m.attentionHeads = intField(c, "attention_heads", path);
-  const std::string& feature = stringField(c, "feature", path);
-  if (feature != "tokens" && feature != "dpt")
-    throw Error(ErrorKind::InvalidArgument,
-                "weights '" + path + "': modules.feature is '" + feature + "', expected 'tokens' or 'dpt'");
-  m.feature = feature == "tokens" ? CogModulesConfig::Feature::Tokens : CogModulesConfig::Feature::Dpt;
+  m.feature = eitherField(c, "feature", path, "tokens", "dpt", "modules.") ? CogModulesConfig::Feature::Dpt
+                                                                           : CogModulesConfig::Feature::Tokens;
   m.gateByUncertainty = boolField(c, "gate_by_uncertainty", path);
   m.theta = numberField(c, "theta", path);
   m.knn = intField(c, "knn", path);
   m.knnEps = numberField(c, "knn_eps", path);
   m.ridge = numberField(c, "ridge", path);
-  const std::string& nonAnchor = stringField(c, "non_anchor", path);
-  if (nonAnchor != "global" && nonAnchor != "knn")
-    throw Error(ErrorKind::InvalidArgument,
-                "weights '" + path + "': modules.non_anchor is '" + nonAnchor + "', expected 'global' or 'knn'");
-  m.knnNonAnchor = nonAnchor == "knn";
+  m.knnNonAnchor = eitherField(c, "non_anchor", path, "global", "knn", "modules.");
   if (m.adapterChannels < 1 || m.attentionDim < 4 || m.attentionHeads < 1 || m.attentionDim % (4 * m.attentionHeads) ||
       !(m.theta >= 0.0 && m.theta <= 1.0) || m.knn < 1 || m.knn > Graph::kLukssMaxKnn || !(m.knnEps > 0.0) ||
       !(m.ridge >= 0.0))

@@ -48,6 +48,15 @@ const std::string& stringField(const json::Value& config, const std::string& key
   return typedField(config, key, json::Value::Type::String, "string", path).string;
 }
 
+bool eitherField(const json::Value& config, const std::string& key, const std::string& path, const std::string& a,
+                 const std::string& b, const std::string& section) {
+  const std::string& v = stringField(config, key, path);
+  if (v != a && v != b)
+    throw Error(ErrorKind::InvalidArgument,
+                "weights '" + path + "': " + section + key + " is '" + v + "', expected '" + a + "' or '" + b + "'");
+  return v == b;
+}
+
 const json::Value& objectField(const json::Value& config, const std::string& key, const std::string& path) {
   return typedField(config, key, json::Value::Type::Object, "object", path);
 }

@@ -14,6 +14,10 @@ std::vector<int64_t> intList(const json::Value& config, const std::string& key, 
 double numberField(const json::Value& config, const std::string& key, const std::string& path);
 bool boolField(const json::Value& config, const std::string& key, const std::string& path);
 const std::string& stringField(const json::Value& config, const std::string& key, const std::string& path);
+// A string field that must be `a` or `b`: true when it is b. The message names the field as
+// `section` + key ("modules.feature").
+bool eitherField(const json::Value& config, const std::string& key, const std::string& path, const std::string& a,
+                 const std::string& b, const std::string& section);
 // The object under `key`.
 const json::Value& objectField(const json::Value& config, const std::string& key, const std::string& path);
 
