@@ -76,13 +76,8 @@ NodeKernels planElementwise(const Graph& graph, const Graph::Node& node, const P
 }
 }  // namespace
 
-NodeKernels planActivation(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
-  return planElementwise(graph, node, options);
-}
-
-NodeKernels planBinary(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
-  return planElementwise(graph, node, options);
-}
+COGSTEREO_PLAN_WITH(Activation, planElementwise)
+COGSTEREO_PLAN_WITH(Binary, planElementwise)
 
 }  // namespace cogstereo::ops
 

@@ -33,13 +33,8 @@ NodeKernels planGruGate(const Graph& graph, const Graph::Node& node, const PlanO
 }
 }  // namespace
 
-NodeKernels planGruReset(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
-  return planGruGate(graph, node, options);
-}
-
-NodeKernels planGruUpdate(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
-  return planGruGate(graph, node, options);
-}
+COGSTEREO_PLAN_WITH(GruReset, planGruGate)
+COGSTEREO_PLAN_WITH(GruUpdate, planGruGate)
 
 }  // namespace cogstereo::ops
 

@@ -25,6 +25,12 @@ struct ReferenceNode {
   }
 };
 
+// Ops that one planner serves (pad and crop: planWindowCopy) define plan<Kind> as that planner.
+#define COGSTEREO_PLAN_WITH(Kind, planner) \
+  NodeKernels plan##Kind(const Graph& graph, const Graph::Node& node, const PlanOptions& options) { \
+    return planner(graph, node, options); \
+  }
+
 #define COGSTEREO_OP_FUNCTIONS(Kind, name, volumes) \
   NodeKernels plan##Kind(const Graph& graph, const Graph::Node& node, const PlanOptions& options); \
   HostTensor reference##Kind##Node(const ReferenceNode& node);

@@ -37,13 +37,8 @@ NodeKernels planTokens(const Graph& graph, const Graph::Node& node, const PlanOp
 }
 }  // namespace
 
-NodeKernels planPrependToken(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
-  return planTokens(graph, node, options);
-}
-
-NodeKernels planTokensToImage(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
-  return planTokens(graph, node, options);
-}
+COGSTEREO_PLAN_WITH(PrependToken, planTokens)
+COGSTEREO_PLAN_WITH(TokensToImage, planTokens)
 
 }  // namespace cogstereo::ops
 

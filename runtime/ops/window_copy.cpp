@@ -36,13 +36,8 @@ NodeKernels planWindowCopy(const Graph& graph, const Graph::Node& node, const Pl
 }
 }  // namespace
 
-NodeKernels planPad(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
-  return planWindowCopy(graph, node, options);
-}
-
-NodeKernels planCrop(const Graph& graph, const Graph::Node& node, const PlanOptions& options) {
-  return planWindowCopy(graph, node, options);
-}
+COGSTEREO_PLAN_WITH(Pad, planWindowCopy)
+COGSTEREO_PLAN_WITH(Crop, planWindowCopy)
 
 }  // namespace cogstereo::ops
 
