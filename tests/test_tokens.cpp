@@ -1,42 +1,14 @@
-// Token moves (prependToken, tokensToImage) against the C++ references: pure copies, so bit
-// for bit, with channel counts that leave padding lanes.
+// Token moves: their kernel cases (ops/tokens_cases.cpp: prependToken and tokensToImage with
+// padding lanes), the round trip on DAv2's patch grid, and the builders' checks.
 #include <doctest/doctest.h>
 
-#include "ops/reference.hpp"
 #include "test_util.hpp"
 
 using namespace testutil;
 
-TEST_CASE("prependToken puts the token first and pixel (y, x) at token 1 + y * w + x") {
-  for (const Shape s : {Shape{1, 6, 3, 5}, Shape{2, 384, 4, 7}, Shape{1, 1, 1, 1}}) {
-    CAPTURE(s.str());
-    const HostTensor image = randomTensor(s, 1), token = randomTensor({1, s.c, 1, 1}, 2);
-    Graph g;
-    auto t = g.prependToken(g.input("image", s), g.constant("cls", token));
-    g.output("tokens", t);
-    g.output("probe", paddingProbe(g, t, "probe"));
-    Executor exec(context(), g, poisoned());
-    const auto out = exec.run({{"image", image}});
-    CHECK(sameBits(out.at("tokens"), cogstereo::ops::referencePrependToken(image, token)));
-    CHECK(allFinite(out.at("probe")));
-  }
-}
+TEST_CASE("prependToken matches the reference on its kernel cases") { checkKernelCases(OpKind::PrependToken); }
 
-TEST_CASE("tokensToImage drops the leading tokens and lays the rest out row-major") {
-  for (int skip : {0, 1, 5}) {
-    CAPTURE(skip);
-    const Shape s{2, 7, 1, skip + 4 * 6};
-    const HostTensor tokens = randomTensor(s, 3);
-    Graph g;
-    auto image = g.tokensToImage(g.input("tokens", s), skip, 4, 6);
-    g.output("image", image);
-    g.output("probe", paddingProbe(g, image, "probe"));
-    Executor exec(context(), g, poisoned());
-    const auto out = exec.run({{"tokens", tokens}});
-    CHECK(sameBits(out.at("image"), cogstereo::ops::referenceTokensToImage(tokens, skip, 4, 6)));
-    CHECK(allFinite(out.at("probe")));
-  }
-}
+TEST_CASE("tokensToImage matches the reference on its kernel cases") { checkKernelCases(OpKind::TokensToImage); }
 
 TEST_CASE("prependToken then tokensToImage gives the image back") {
   const Shape s{1, 10, 37, 49};  // DAv2's patch grid at 518x686
