@@ -1,39 +1,12 @@
-// blend against its C++ reference (referenceRun): the same two products, difference and sum in
-// the same order, so bit for bit; w per channel or one map shared by every channel.
+// Blend: its kernel cases (ops/blend_cases.cpp: w per channel or shared, padding lanes), its
+// order of operations on hand-picked values, and the builder's checks.
 #include <doctest/doctest.h>
 
-#include "ops/reference.hpp"
 #include "test_util.hpp"
 
 using namespace testutil;
 
-namespace {
-
-void checkBlend(Shape a, int64_t weightChannels) {
-  CAPTURE(a.str());
-  CAPTURE(weightChannels);
-  const Shape ws{a.n, weightChannels, a.h, a.w};
-  const std::map<std::string, HostTensor> inputs = {
-      {"a", randomTensor(a, 1)}, {"b", randomTensor(a, 2)}, {"w", randomTensor(ws, 3, 0.0f, 1.0f)}};
-  Graph g;
-  auto y = g.blend(g.input("a", a), g.input("b", a), g.input("w", ws));
-  g.output("y", y);
-  g.output("probe", paddingProbe(g, y, "probe"));
-  Executor exec(context(), g, poisoned());
-  const auto out = exec.run(inputs);
-  CHECK(sameBits(out.at("y"), cogstereo::ops::referenceRun(g, inputs).at("y")));
-  CHECK(allFinite(out.at("probe")));
-}
-
-}  // namespace
-
-TEST_CASE("blend matches the reference bit for bit, with w per channel or shared") {
-  checkBlend({1, 128, 15, 20}, 1);    // Selective-IGEV's hidden state at 1/16 of 240x320, its 1-channel attention
-  checkBlend({1, 128, 15, 20}, 128);  // a weight per channel
-  checkBlend({2, 5, 3, 7}, 1);        // batch 2, C % 4 == 1: padding lanes in the last texel
-  checkBlend({2, 6, 4, 3}, 6);        // C % 4 == 2
-  checkBlend({1, 1, 9, 11}, 1);       // one channel: both weight forms are the same
-}
+TEST_CASE("blend matches the reference on its kernel cases") { checkKernelCases(OpKind::Blend); }
 
 TEST_CASE("blend is (a * w) + (b * (1 - w)), not a rearrangement") {
   // a = 0.3, b = 3, w = 0.1: 0.03 + (3 * 0.9) and b + w * (a - b) differ in fp32.
