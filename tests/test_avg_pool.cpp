@@ -1,40 +1,12 @@
-// avg_pool2d against the C++ reference (same order of adds, so bit for bit) and against
-// PyTorch on one small case.
+// avg_pool2d: its kernel cases (ops/avg_pool_cases.cpp), PyTorch's values on one small case, and
+// the builder's checks.
 #include <doctest/doctest.h>
 
-#include "ops/reference.hpp"
 #include "test_util.hpp"
 
 using namespace testutil;
 
-namespace {
-
-void checkPool(Shape shape, int kernel, int stride, int pad) {
-  CAPTURE(shape.str());
-  CAPTURE(kernel);
-  CAPTURE(stride);
-  CAPTURE(pad);
-  Graph g;
-  const HostTensor x = randomTensor(shape, 7);
-  auto y = g.avgPool2d(g.input("x", shape), kernel, stride, pad);
-  g.output("y", y);
-  g.output("probe", paddingProbe(g, y, "probe"));
-  Executor exec(context(), g, poisoned());
-  const auto out = exec.run({{"x", x}});
-  CHECK(sameBits(out.at("y"), cogstereo::ops::referenceAvgPool2d(x, kernel, stride, pad)));
-  CHECK(allFinite(out.at("probe")));
-}
-
-}  // namespace
-
-TEST_CASE("avg_pool2d sums each window in PyTorch's order and divides by kernel^2, bit for bit") {
-  checkPool({1, 128, 30, 40}, 3, 2, 1);  // IGEV pool2x of net04 at 1/8 of 240x320
-  checkPool({2, 5, 13, 17}, 3, 2, 1);    // odd sizes, channels not a multiple of 4, batch 2
-  checkPool({1, 3, 2, 2}, 3, 2, 1);      // every window crosses the border
-  checkPool({2, 6, 9, 8}, 2, 2, 0);      // no padding
-  checkPool({1, 7, 11, 6}, 5, 3, 2);     // another kernel
-  checkPool({1, 1, 1, 1}, 1, 1, 0);      // a copy
-}
+TEST_CASE("avg_pool2d matches the reference on its kernel cases") { checkKernelCases(OpKind::AvgPool2d); }
 
 TEST_CASE("avg_pool2d matches PyTorch on a small case") {
   // x[i] = ((i * 37) % 101 - 50) / 7 over 1x2x5x7 (exact in both languages); the expected
