@@ -1,5 +1,7 @@
 #include "check/kernel_check.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "cogstereo/error.hpp"
@@ -38,7 +40,13 @@ std::string failures(const CaseGraph& cg, const Rule& rule, bool roundsLikeRef,
       out += name + ": shape " + g.shape.str() + ", the reference's " + w.shape.str() + "; ";
       continue;
     }
-    const Comparison cmp = compare(g, w, rule.tolerance);
+    Tolerance tol = rule.tolerance;
+    if (rule.atolOfRange) {
+      double range = 0.0;
+      for (float v : w.data) range = std::max(range, static_cast<double>(std::fabs(v)));
+      tol.atol *= range;
+    }
+    const Comparison cmp = compare(g, w, tol);
     if (cmp.violations != 0) out += name + " outside the tolerance: " + cmp.str() + "; ";
     const int64_t unequal = mustEqual ? mismatches(g, w) : 0;
     if (unequal != 0) out += name + ": " + std::to_string(unequal) + " elements differ from the reference; ";

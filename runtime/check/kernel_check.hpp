@@ -58,6 +58,7 @@ class CaseGraph {
 // What a case's outputs must satisfy.
 struct Rule {
   Tolerance tolerance;          // random data, and exact data when exactEqual is false
+  bool atolOfRange = false;     // the tolerance's atol is a fraction of the output's max |reference|
   bool exactEqual = true;       // exact data: equal to the reference element for element
   bool equalWithoutFma = true;  // random data on a driver that never fuses: equal as well
 };

@@ -14,24 +14,17 @@
 #include <string>
 
 #include "check/kernel_cases.hpp"
-#include "ops/reference.hpp"
 
 namespace cogstereo::check {
 
 namespace {
 
-// A Rule's tolerance is fixed, and this one is a fraction of max|ref|, a property of the case's
-// data: so the case is built once here to find it (every build of a CaseGraph draws the same
-// data). softmax's exp and division: random data only, never bit for bit.
+// Within a fraction of max|ref|; softmax's exp and division: random data only, never bit for
+// bit.
 KernelCase withinOfMaxRef(std::string name, std::function<void(CaseGraph&)> build, double fraction) {
-  CaseGraph cg(Fill::Random);
-  build(cg);
-  const HostTensor ref = ops::referenceRun(cg.graph, cg.inputs()).at("y");
-  double maxRef = 0.0;
-  for (float v : ref.data) maxRef = std::max(maxRef, static_cast<double>(std::fabs(v)));
   return {.name = std::move(name),
           .build = std::move(build),
-          .rule = {.tolerance = {fraction * maxRef, 0.0}, .exactEqual = false, .equalWithoutFma = false},
+          .rule = {.tolerance = {fraction, 0.0}, .atolOfRange = true, .exactEqual = false, .equalWithoutFma = false},
           .fills = {Fill::Random}};
 }
 
