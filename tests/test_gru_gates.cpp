@@ -1,48 +1,14 @@
-// The ConvGRU gates against the C++ reference: the same multiplies and adds in the same order,
-// so bit for bit. zr = cat[z, r]; with C not a multiple of 4 r's lanes straddle texels.
+// The ConvGRU gates: their kernel cases (ops/gru_gates_cases.cpp), the update's fp32 order on
+// hand-computed values, and the builder's checks.
 #include <doctest/doctest.h>
 
-#include "ops/reference.hpp"
 #include "test_util.hpp"
 
 using namespace testutil;
 
-namespace {
+TEST_CASE("gruReset matches the reference on its kernel cases") { checkKernelCases(OpKind::GruReset); }
 
-void checkGates(int64_t n, int64_t c, int64_t h, int64_t w) {
-  CAPTURE(n);
-  CAPTURE(c);
-  CAPTURE(h);
-  CAPTURE(w);
-  const HostTensor zr = randomTensor({n, 2 * c, h, w}, 1, 0.0f, 1.0f);  // sigmoid outputs
-  const HostTensor hv = randomTensor({n, c, h, w}, 2);
-  const HostTensor q = randomTensor({n, c, h, w}, 3);
-  Graph g;
-  auto zrIn = g.input("zr", zr.shape), hIn = g.input("h", hv.shape), qIn = g.input("q", q.shape);
-  auto reset = g.gruReset(zrIn, hIn);
-  auto update = g.gruUpdate(hIn, zrIn, qIn);
-  g.output("reset", reset);
-  g.output("update", update);
-  g.output("probe_reset", paddingProbe(g, reset, "probe_reset"));
-  g.output("probe_update", paddingProbe(g, update, "probe_update"));
-  Executor exec(context(), g, poisoned());
-  const auto out = exec.run({{"zr", zr}, {"h", hv}, {"q", q}});
-  CHECK(sameBits(out.at("reset"), cogstereo::ops::referenceGruReset(zr, hv)));
-  CHECK(sameBits(out.at("update"), cogstereo::ops::referenceGruUpdate(hv, zr, q)));
-  CHECK(allFinite(out.at("probe_reset")));
-  CHECK(allFinite(out.at("probe_update")));
-}
-
-}  // namespace
-
-TEST_CASE("gruReset and gruUpdate match the reference bit for bit") {
-  checkGates(1, 128, 15, 20);  // IGEV's hidden state at 1/16 of 240x320
-  checkGates(2, 8, 7, 9);      // batch 2, odd sizes
-  checkGates(2, 5, 3, 7);      // C % 4 == 1: r starts in z's last texel
-  checkGates(1, 6, 5, 5);      // C % 4 == 2
-  checkGates(1, 3, 1, 11);     // C % 4 == 3
-  checkGates(1, 1, 2, 2);      // one channel: z and r share a texel
-}
+TEST_CASE("gruUpdate matches the reference on its kernel cases") { checkKernelCases(OpKind::GruUpdate); }
 
 TEST_CASE("gruUpdate is ((1 - z) * h) + (z * q), not a rearrangement") {
   // z = 0.1, h = 3, q = 0.3: (0.9 * 3) + 0.03 and h + z * (q - h) differ in fp32.
