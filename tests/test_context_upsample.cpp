@@ -1,6 +1,5 @@
-// IGEV's context upsampling against the C++ reference (shader exp differs from the C library's
-// by a few ULP, so a tolerance), bit for bit where every exp is exact (one-hot and flat
-// logits), and against PyTorch's IGEVStereo.upsample on one small case.
+// IGEV's context upsampling: its kernel cases (ops/context_upsample_cases.cpp), the GPU and the
+// C++ reference against PyTorch's IGEVStereo.upsample on one small case, and the builder's checks.
 #include <doctest/doctest.h>
 
 #include "ops/reference.hpp"
@@ -10,56 +9,16 @@ using namespace testutil;
 
 namespace {
 
-// A few ULP of exp in each of 9 weights, times |scale * disp| <= 4.
-constexpr Tolerance kTolerance{2e-6, 2e-6};
-
 HostTensor runUpsample(const HostTensor& disp, const HostTensor& logits, float scale) {
   Graph g;
-  auto y = g.contextUpsample(g.input("disp", disp.shape), g.input("logits", logits.shape), scale);
-  g.output("y", y);
-  g.output("probe", paddingProbe(g, y, "probe"));
+  g.output("y", g.contextUpsample(g.input("disp", disp.shape), g.input("logits", logits.shape), scale));
   Executor exec(context(), g, poisoned());
-  const auto out = exec.run({{"disp", disp}, {"logits", logits}});
-  CHECK(allFinite(out.at("probe")));
-  return out.at("y");
-}
-
-void checkUpsample(int64_t n, int64_t h, int64_t w, int64_t f, float scale) {
-  CAPTURE(n);
-  CAPTURE(h);
-  CAPTURE(w);
-  CAPTURE(f);
-  const HostTensor disp = randomTensor({n, 1, h, w}, 11);
-  const HostTensor logits = randomTensor({n, 9, f * h, f * w}, 12, -6.0f, 6.0f);
-  const Comparison c = compare(runUpsample(disp, logits, scale),
-                               cogstereo::ops::referenceContextUpsample(disp, logits, scale), kTolerance);
-  CHECK_MESSAGE(c.violations == 0, c.str());
+  return exec.run({{"disp", disp}, {"logits", logits}}).at("y");
 }
 
 }  // namespace
 
-TEST_CASE("contextUpsample matches the reference within exp's rounding") {
-  checkUpsample(1, 16, 24, 4, 4.0f);  // IGEV at 64x96
-  checkUpsample(2, 3, 5, 4, 4.0f);    // batch 2, odd sizes
-  checkUpsample(1, 5, 3, 2, 1.5f);    // factor 2, another scale
-  checkUpsample(1, 1, 1, 3, 4.0f);    // a single pixel: every window tap but the centre is outside
-  checkUpsample(1, 4, 4, 1, 4.0f);    // factor 1
-}
-
-TEST_CASE("contextUpsample picks each window tap exactly: one-hot and flat logits, bit for bit") {
-  // One-hot: tap k gets 0, the others -200, whose exp is 0 in fp32, so the weight is exactly 1
-  // and the output is scale * disp at that tap (or 0 outside). Flat: every weight 1/9.
-  const int64_t n = 2, h = 3, w = 5, f = 4;
-  const HostTensor disp = randomTensor({n, 1, h, w}, 21);
-  HostTensor oneHot({n, 9, f * h, f * w}, -200.0f);
-  for (int64_t b = 0; b < n; ++b)
-    for (int64_t y = 0; y < f * h; ++y)
-      for (int64_t x = 0; x < f * w; ++x) oneHot.at(b, (y * 7 + x * 3 + b) % 9, y, x) = 0.0f;
-  const HostTensor flat({n, 9, f * h, f * w}, 0.5f);
-  for (const HostTensor* logits : std::initializer_list<const HostTensor*>{&oneHot, &flat})
-    CHECK(mismatches(runUpsample(disp, *logits, 4.0f), cogstereo::ops::referenceContextUpsample(disp, *logits, 4.0f)) ==
-          0);
-}
+TEST_CASE("contextUpsample matches the reference on its kernel cases") { checkKernelCases(OpKind::ContextUpsample); }
 
 TEST_CASE("contextUpsample matches PyTorch's IGEVStereo.upsample on a small case") {
   // Inputs as in tests/tools/make_op_goldens.py: x[i] = ((i * 37) % 101 - 50) / 7.
