@@ -1,8 +1,7 @@
-// LU-KSS (anchors, fit, apply) against the C++ reference on NaN-poisoned memory, and the C++
-// reference against the NumPy reference of docs/models.md §7.4 (tests/data/lukss_fixtures.inc).
-// The anchor graph is integer work plus a sqrt and two divides per weight: bit for bit on
-// lavapipe, weights within 2 ulps elsewhere. The fit sums in the reference's order, which
-// lavapipe (no FMA) reproduces exactly, other devices within 1e-5.
+// LU-KSS (anchors, fit, apply): their kernel cases (ops/lukss_cases.cpp); the C++ reference
+// against the NumPy reference of docs/models.md §7.4 (tests/data/lukss_fixtures.inc) and
+// torch.quantile's rounding; the GPU's graph, fit and alignment on inputs whose results are
+// known (ties, theta's edge cases, a known scale and shift); reruns; and the builder's checks.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -17,66 +16,22 @@ using namespace cogstereo::ops;
 namespace {
 
 struct Run {
-  HostTensor graph, fit, aligned, probe;
+  HostTensor graph, fit, aligned;
 };
 
-// Anchors from u, then fit and apply with dNew and dPrev; the probe sums every output's padding.
+// Anchors from u, then fit and apply with dNew and dPrev.
 Run runLukss(const HostTensor& u, const HostTensor& dNew, const HostTensor& dPrev, const LukssParams& p) {
   Graph g;
   const Shape s = u.shape;
   auto graph = g.lukssAnchors(g.input("u", s), p);
   auto x = g.input("dnew", s);
   auto fit = g.lukssFit(x, g.input("dprev", s), graph, p);
-  auto aligned = g.lukssApply(x, fit);
   g.output("graph", graph);
   g.output("fit", fit);
-  g.output("aligned", aligned);
-  g.output("probe", g.concat({paddingProbe(g, graph, "probe_graph"), paddingProbe(g, fit, "probe_fit"),
-                              paddingProbe(g, aligned, "probe_aligned")}));
+  g.output("aligned", g.lukssApply(x, fit));
   Executor exec(context(), g, poisoned());
   auto out = exec.run({{"u", u}, {"dnew", dNew}, {"dprev", dPrev}});
-  return {out.at("graph"), out.at("fit"), out.at("aligned"), out.at("probe")};
-}
-
-// Fit and aligned outputs: equal on lavapipe, within 1e-5 relative elsewhere.
-void checkClose(const HostTensor& got, const HostTensor& want) {
-  if (isLavapipe()) {
-    CHECK(mismatches(got, want) == 0);
-  } else {
-    const Comparison c = compare(got, want, {1e-5, 1e-5});
-    CHECK_MESSAGE(c.violations == 0, c.str());
-  }
-}
-
-// Anchor flags and neighbour indices exactly; weights too on lavapipe (its sqrt and divide are
-// IEEE), within 2 ulps (2.4e-7 relative) on devices whose sqrt or divide are not.
-void checkGraph(const HostTensor& got, const HostTensor& want, int knn) {
-  if (isLavapipe()) {
-    CHECK(mismatches(got, want) == 0);
-    return;
-  }
-  const int64_t plane = want.shape.h * want.shape.w;
-  const auto channels = [&](const HostTensor& t, int64_t from, int64_t to) {
-    HostTensor part({1, to - from, want.shape.h, want.shape.w});
-    part.data.assign(t.data.begin() + from * plane, t.data.begin() + to * plane);
-    return part;
-  };
-  CHECK(mismatches(channels(got, 0, 1 + knn), channels(want, 0, 1 + knn)) == 0);
-  const Comparison c =
-      compare(channels(got, 1 + knn, 1 + 2 * knn), channels(want, 1 + knn, 1 + 2 * knn), {0.0, 2.4e-7});
-  CHECK_MESSAGE(c.violations == 0, c.str());
-}
-
-// Checks the GPU against the C++ reference on one input; returns the GPU run.
-Run checkAgainstReference(const HostTensor& u, const HostTensor& dNew, const HostTensor& dPrev, const LukssParams& p) {
-  const Run r = runLukss(u, dNew, dPrev, p);
-  const HostTensor graph = referenceLukssAnchors(u, p);
-  checkGraph(r.graph, graph, p.knn);
-  const HostTensor fit = referenceLukssFit(dNew, dPrev, graph, p);
-  checkClose(r.fit, fit);
-  checkClose(r.aligned, referenceLukssApply(dNew, fit));
-  CHECK(allFinite(r.probe));
-  return r;
+  return {out.at("graph"), out.at("fit"), out.at("aligned")};
 }
 
 HostTensor map(int64_t h, int64_t w, float value) { return HostTensor({1, 1, h, w}, value); }
@@ -104,51 +59,28 @@ const Fixture kFixtures[] = {
 
 }  // namespace
 
-TEST_CASE("LU-KSS matches the C++ reference: 120x160 (the model's 1/4 map), odd sizes, K 1 to 16") {
-  struct Case {
-    const char* name;
-    int64_t h, w;
-    double theta;
-    int knn;
-  };
-  const Case cases[] = {
-      {"120x160, theta 0.2, K 8", 120, 160, 0.2, 8},
-      {"37x53, theta 0.05, K 16 (sparse anchors, wide rings)", 37, 53, 0.05, 16},
-      {"1x97 (one row), theta 0.3, K 3", 1, 97, 0.3, 3},
-      {"61x1 (one column), theta 0.5, K 1", 61, 1, 0.5, 1},
-      {"23x29, theta 0.9, K 5", 23, 29, 0.9, 5},
-  };
-  for (const Case& c : cases) {
-    const std::string name = c.name;
-    CAPTURE(name);
-    const Shape s{1, 1, c.h, c.w};
-    LukssParams p;
-    p.theta = c.theta;
-    p.knn = c.knn;
-    const HostTensor dNew = randomTensor(s, 2, 0.0f, 40.0f);
-    HostTensor dPrev = dNew;
-    const HostTensor noise = randomTensor(s, 3, -0.5f, 0.5f);
-    for (size_t i = 0; i < dPrev.data.size(); ++i) dPrev.data[i] = 0.9f * dNew.data[i] + 1.5f + noise.data[i];
-    checkAgainstReference(randomTensor(s, 1, -3.0f, 3.0f), dNew, dPrev, p);
-  }
-}
+TEST_CASE("LU-KSS anchors match the reference on their kernel cases") { checkKernelCases(OpKind::LukssAnchors); }
 
-TEST_CASE("LU-KSS with knnNonAnchor matches the C++ reference: non-anchors list and average their K nearest anchors") {
+TEST_CASE("LU-KSS fit matches the reference on its kernel cases") { checkKernelCases(OpKind::LukssFit); }
+
+TEST_CASE("LU-KSS apply matches the reference on its kernel cases") { checkKernelCases(OpKind::LukssApply); }
+
+TEST_CASE("LU-KSS with knnNonAnchor: every non-anchor lists K anchors when there are more") {
   for (const double theta : {0.2, 0.02}) {
     CAPTURE(theta);
     const Shape s{1, 1, 41, 57};
     LukssParams p;
     p.theta = theta;
     p.knnNonAnchor = true;
-    const Run r = checkAgainstReference(randomTensor(s, 4, -1.0f, 1.0f), randomTensor(s, 5, 0.0f, 20.0f),
-                                        randomTensor(s, 6, 0.0f, 20.0f), p);
+    const Run r =
+        runLukss(randomTensor(s, 4, -1.0f, 1.0f), randomTensor(s, 5, 0.0f, 20.0f), randomTensor(s, 6, 0.0f, 20.0f), p);
     int64_t listed = 0;  // every pixel has K neighbours (more than K anchors)
     for (int64_t q = 0; q < s.h * s.w; ++q) listed += r.graph.at(0, p.knn, q / s.w, q % s.w) >= 0.0f;
     CHECK(listed == s.h * s.w);
   }
 }
 
-TEST_CASE("the C++ and GPU LU-KSS match the NumPy reference (lukss_reference.py fixtures)") {
+TEST_CASE("the C++ LU-KSS matches the NumPy reference (lukss_reference.py fixtures)") {
   for (const Fixture& f : kFixtures) {
     const std::string name = f.name;
     CAPTURE(name);
@@ -167,7 +99,6 @@ TEST_CASE("the C++ and GPU LU-KSS match the NumPy reference (lukss_reference.py 
     const Comparison a =
         compare(referenceLukssApply(dNew, referenceLukssFit(dNew, dPrev, graph, p)), wantAligned, {1e-4, 1e-5});
     CHECK_MESSAGE(a.violations == 0, a.str());
-    checkAgainstReference(u, dNew, dPrev, p);
   }
 }
 
@@ -180,7 +111,7 @@ TEST_CASE("LU-KSS recovers a known scale and shift: dPrev = s0 dNew + t0 everywh
     CAPTURE(knnNonAnchor);
     LukssParams p;
     p.knnNonAnchor = knnNonAnchor;
-    const Run r = checkAgainstReference(randomTensor(s, 8), dNew, dPrev, p);
+    const Run r = runLukss(randomTensor(s, 8), dNew, dPrev, p);
     // The ridge shrinks s by sxx / (sxx + ridge); with neighbours spread over ~30 px of disparity
     // that is far below 1e-4.
     const Comparison cs = compare(r.fit,
@@ -203,8 +134,7 @@ TEST_CASE("LU-KSS ties: a uniform U makes every pixel an anchor, equal distances
   const int64_t h = 5, w = 5;
   LukssParams p;
   p.knn = 8;
-  const Run r =
-      checkAgainstReference(map(h, w, 0.5f), randomTensor({1, 1, h, w}, 9), randomTensor({1, 1, h, w}, 10), p);
+  const Run r = runLukss(map(h, w, 0.5f), randomTensor({1, 1, h, w}, 9), randomTensor({1, 1, h, w}, 10), p);
   for (float flag : std::vector<float>(r.graph.data.begin(), r.graph.data.begin() + h * w)) CHECK(flag == 1.0f);
   // The centre (2, 2): the 4 at distance 1 in row-major order, then the 4 diagonals.
   CHECK(neighbours(r.graph, 8, 2, 2) == std::vector<float>{7, 11, 13, 17, 6, 8, 16, 18});
@@ -227,24 +157,24 @@ TEST_CASE("LU-KSS theta edge cases: 0, 1, all-equal U, fewer anchors than K + 1,
   LukssParams p;
   SUBCASE("theta 0: the single minimum is a lone anchor, (1, 0) everywhere, d_new unchanged") {
     p.theta = 0.0;
-    const Run r = checkAgainstReference(randomTensor(s, 13), dNew, dPrev, p);
+    const Run r = runLukss(randomTensor(s, 13), dNew, dPrev, p);
     CHECK(anchorsOf(r) == 1);
     CHECK(mismatches(r.aligned, dNew) == 0);
   }
   SUBCASE("theta 1: every pixel is an anchor") {
     p.theta = 1.0;
-    CHECK(anchorsOf(checkAgainstReference(randomTensor(s, 14), dNew, dPrev, p)) == s.h * s.w);
+    CHECK(anchorsOf(runLukss(randomTensor(s, 14), dNew, dPrev, p)) == s.h * s.w);
   }
   SUBCASE("all-equal U: every pixel is an anchor whatever theta") {
     p.theta = 0.1;
-    CHECK(anchorsOf(checkAgainstReference(map(s.h, s.w, -2.0f), dNew, dPrev, p)) == s.h * s.w);
+    CHECK(anchorsOf(runLukss(map(s.h, s.w, -2.0f), dNew, dPrev, p)) == s.h * s.w);
   }
   SUBCASE("3 anchors, K 8: two neighbours each, the other slots -1 and 0") {
     HostTensor u = map(s.h, s.w, 5.0f);
     u.at(0, 0, 1, 1) = u.at(0, 0, 4, 7) = u.at(0, 0, 8, 12) = 1.0f;
     p.theta = 2.5 / static_cast<double>(s.h * s.w - 1);  // rank 2: the third smallest
     p.knnNonAnchor = true;
-    const Run r = checkAgainstReference(u, dNew, dPrev, p);
+    const Run r = runLukss(u, dNew, dPrev, p);
     CHECK(anchorsOf(r) == 3);
     CHECK(neighbours(r.graph, 8, 4, 7) == std::vector<float>{116, 14, -1, -1, -1, -1, -1, -1});
     CHECK(neighbours(r.graph, 8, 0, 0) == std::vector<float>{14, 59, 116, -1, -1, -1, -1, -1});
@@ -254,17 +184,17 @@ TEST_CASE("LU-KSS theta edge cases: 0, 1, all-equal U, fewer anchors than K + 1,
     HostTensor u = randomTensor(s, 15);
     for (int64_t q = 0; q < s.h * s.w; q += 3) u.data[static_cast<size_t>(q)] = NAN;
     p.theta = 0.5;
-    const Run r = checkAgainstReference(u, dNew, dPrev, p);
+    const Run r = runLukss(u, dNew, dPrev, p);
     for (int64_t q = 0; q < s.h * s.w; q += 3) CHECK(r.graph.data[static_cast<size_t>(q)] == 0.0f);
     CHECK(anchorsOf(r) == lukssQuantileRank(s.h * s.w, 0.5) + 1);
     p.theta = 1.0;  // the order statistic is NaN: no anchors, d_new unchanged
-    const Run none = checkAgainstReference(u, dNew, dPrev, p);
+    const Run none = runLukss(u, dNew, dPrev, p);
     CHECK(anchorsOf(none) == 0);
     CHECK(mismatches(none.aligned, dNew) == 0);
   }
 }
 
-TEST_CASE("LU-KSS anchors follow torch.quantile where its double lerp rounds tau up to the next value") {
+TEST_CASE("the C++ LU-KSS anchors follow torch.quantile where its double lerp rounds tau up to the next value") {
   // theta 0.57 of 101 values: theta * 100 = 56.99999999999999, and torch's
   // hi - (hi - lo) * 7.1e-15 rounds to hi when hi - lo is small enough, making 58 anchors rather
   // than 57. The counts are torch 1.13's: (v <= torch.quantile(v.double(), 0.57)).sum().
@@ -296,7 +226,6 @@ TEST_CASE("LU-KSS anchors follow torch.quantile where its double lerp rounds tau
     int64_t anchors = 0;
     for (int64_t q = 0; q < 101; ++q) anchors += graph.data[static_cast<size_t>(q)] == 1.0f;
     CHECK(anchors == c.torchAnchors);
-    checkAgainstReference(u, randomTensor(s, 19), randomTensor(s, 20), p);
   }
 }
 
