@@ -1,5 +1,8 @@
 // Conv2d: implicit GEMM (groups = 1), direct (grouped and depthwise) and the shared-memory
-// kernels, each with and without a residual slice; Winograd F(4x4, 3x3) within its tolerance.
+// kernels, each with and without a residual slice; Winograd F(4x4, 3x3) within its tolerance;
+// linear layers over token matrices.
+#include <array>
+
 #include "check/kernel_cases.hpp"
 
 namespace cogstereo::check {
@@ -67,11 +70,33 @@ KernelCase winogradCase(std::string name, Conv c, Residual r = {}) {
           .variants = sharedMemoryVariants(o)};
 }
 
+// A linear layer over a token matrix {B, K, 1, M}: the 1x1 case of the GEMM kernel. Exact data
+// without an activation, equal to the reference; random data through GELU (erf), within 1e-5.
+std::vector<KernelCase> linearCases(int64_t batch, int64_t m, int64_t k, int64_t n) {
+  const std::string size =
+      std::to_string(batch) + "x" + std::to_string(m) + " tokens, " + std::to_string(k) + "->" + std::to_string(n);
+  const auto build = [=](ActivationSpec act) {
+    return [=](CaseGraph& cg) {
+      cg.output("y", cg.graph.linear(cg.input("x", {batch, k, 1, m}), cg.constant("w", {n, k, 1, 1}, -0.2f, 0.2f),
+                                     cg.constant("b", {1, n, 1, 1}), act));
+    };
+  };
+  return {{.name = "linear " + size,
+           .build = build({}),
+           .fills = {Fill::Exact},
+           .variants = sharedMemoryVariants(exactPath())},
+          {.name = "linear " + size + ", GELU",
+           .build = build({Activation::GELU}),
+           .rule = {.equalWithoutFma = false},
+           .fills = {Fill::Random},
+           .variants = sharedMemoryVariants(exactPath())}};
+}
+
 }  // namespace
 
 std::vector<KernelCase> kernelCasesConv2d() {
   const Conv2dParams stride2{.strideH = 2, .strideW = 2, .padH = 1, .padW = 1};
-  return {
+  std::vector<KernelCase> cases = {
       exactCase("1x1", {{1, 16, 6, 10}, 24, 1, 1, {}, {}}),
       exactCase("1x1 odd channels", {{1, 5, 3, 7}, 7, 1, 1, {}, {}}),
       exactCase("1x1 128 channels, 35 pixels", {{1, 20, 5, 7}, 128, 1, 1, {}, kRelu}),
@@ -115,6 +140,10 @@ std::vector<KernelCase> kernelCasesConv2d() {
       winogradCase("batch 2, residual 24->16 @5x9 at offset 0, tanh",
                    {{2, 24, 5, 9}, 16, 3, 3, kSame, {Activation::Tanh}}, {16, 0}),
   };
+  for (auto [batch, m, k, n] :
+       {std::array<int64_t, 4>{1, 37, 64, 96}, {1, 1, 8, 4}, {2, 75, 30, 45}, {1, 137, 384, 130}, {3, 9, 3, 1}})
+    for (KernelCase& c : linearCases(batch, m, k, n)) cases.push_back(std::move(c));
+  return cases;
 }
 
 }  // namespace cogstereo::check
