@@ -1,46 +1,74 @@
 find_package(doctest REQUIRED)
 include(doctest)
 
-# Every tests/test_*.cpp: a new test file needs no edit here.
-file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-add_executable(cogstereo_tests
-  main.cpp
-  ${test_sources}
-  # The command's progress bar is not in the library; its test compiles it in.
-  ${CMAKE_SOURCE_DIR}/runtime/cli/progress_bar.cpp
-)
-# OpenCV writes the test images (PNG at 8 and 16 bit, JPEG, masks) that the readers take, and is
-# what the core library's own image readers and cubic resize are compared with.
-target_link_libraries(cogstereo_tests PRIVATE cogstereo cogstereo_tools doctest::doctest ${OpenCV_LIBS})
-target_include_directories(cogstereo_tests PRIVATE ${CMAKE_SOURCE_DIR}/runtime ${CMAKE_BINARY_DIR}/shaders)
-# The references in the tests must round like lavapipe: no fused multiply-add.
-target_compile_options(cogstereo_tests PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
+# The suite in families, one folder and one executable each, every test case its own ctest test
+# labelled with its family: `ctest -L ops`, `ctest -LE slow`. A new tests/<family>/test_*.cpp
+# needs no edit here.
+#   ops      every op's kernel cases and error messages, the harness and the dispatch builder
+#   runtime  graph, memory plans, allocator, device, weights, image files, evaluation
+#   models   the networks against the PyTorch goldens, run-to-run and thread-count determinism
+#   cli      the cogstereo command as a user runs it
+#   python   the PyTorch reference, converter and training code (weights/tests/)
+# slow marks the families whose cases take seconds each (models, cli) and the long Python files.
+
+# The doctest main with the shared validation-enabled Context (main.cpp), in every family.
+add_library(cogstereo_test_main OBJECT main.cpp)
+target_link_libraries(cogstereo_test_main PUBLIC cogstereo doctest::doctest)
+target_include_directories(cogstereo_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/runtime
+                                                     ${CMAKE_BINARY_DIR}/shaders)
 
 # Runs a fixed graph and writes its output bits, for the LP_NUM_THREADS comparison. It links the
 # core library alone, so it also shows that the core needs no OpenCV.
 add_executable(graph_digest tools/graph_digest.cpp)
 target_link_libraries(graph_digest PRIVATE cogstereo)
-target_compile_definitions(cogstereo_tests PRIVATE GRAPH_DIGEST_PATH="$<TARGET_FILE:graph_digest>"
-                                                  COGSTEREO_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
-                                                  COGSTEREO_CLI_PATH="$<TARGET_FILE:cogstereo_cli>"
-                                                  COGSTEREO_TEST_BUNDLED_WEIGHTS="${CMAKE_SOURCE_DIR}/weights/bundled/cogstereo-demo.safetensors")
-add_dependencies(cogstereo_tests graph_digest cogstereo_cli)
 
 # Seeded weights from a golden's key list, for scripts/output_digests.sh.
 add_executable(seeded_weights tools/seeded_weights.cpp)
 target_link_libraries(seeded_weights PRIVATE cogstereo)
 
-# Every test case is its own ctest test; all of them run with the validation layer on, and
-# a test fails on any validation message (see main.cpp).
-doctest_discover_tests(cogstereo_tests PROPERTIES ENVIRONMENT "COGSTEREO_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
+function(cogstereo_test_family family labels)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${family}/test_*.cpp)
+  set(target cogstereo_${family}_tests)
+  add_executable(${target} ${sources} ${ARGN})
+  # OpenCV writes the test images (PNG at 8 and 16 bit, JPEG, masks) that the readers take, and is
+  # what the core library's own image readers and cubic resize are compared with.
+  target_link_libraries(${target} PRIVATE cogstereo_test_main cogstereo cogstereo_tools ${OpenCV_LIBS})
+  # The references in the tests must round like lavapipe: no fused multiply-add.
+  target_compile_options(${target} PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
+  target_compile_definitions(${target} PRIVATE GRAPH_DIGEST_PATH="$<TARGET_FILE:graph_digest>"
+                                               COGSTEREO_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
+                                               COGSTEREO_CLI_PATH="$<TARGET_FILE:cogstereo_cli>"
+                                               COGSTEREO_TEST_BUNDLED_WEIGHTS="${CMAKE_SOURCE_DIR}/weights/bundled/cogstereo-demo.safetensors")
+  add_dependencies(${target} graph_digest cogstereo_cli)
+  # All run with the validation layer on; a test fails on any validation message (main.cpp).
+  doctest_discover_tests(${target} PROPERTIES ENVIRONMENT "COGSTEREO_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
+  # doctest's discovery ends every test's properties with its own (empty) LABELS, so the family's
+  # labels are set by a file ctest includes after the discovered tests.
+  set(label_file ${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake)
+  file(WRITE ${label_file} "foreach(t IN LISTS ${target}_TESTS)\n"
+                           "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${labels}\")\n"
+                           "endforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${label_file})
+endfunction()
+
+cogstereo_test_family(ops "ops")
+cogstereo_test_family(runtime "runtime")
+cogstereo_test_family(models "models;slow")
+# The command's progress bar is not in the library; its test compiles it in.
+cogstereo_test_family(cli "cli;slow" ${CMAKE_SOURCE_DIR}/runtime/cli/progress_bar.cpp)
 
 # The Python side (weights/): reference models, converter, LU-KSS reference. Debian's
 # interpreter, which has python3-torch; each test file is one ctest test.
+set(slow_python_tests test_train test_dav2_reference test_convert test_igev_reference)
 file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/weights/tests/test_*.py)
 foreach(test_file IN LISTS python_tests)
   get_filename_component(test_name ${test_file} NAME_WE)
   add_test(NAME python.${test_name}
            COMMAND /usr/bin/python3 -m unittest -v weights/tests/${test_name}.py
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(python.${test_name} PROPERTIES LABELS python)
+  set(labels python)
+  if(test_name IN_LIST slow_python_tests)
+    list(APPEND labels slow)
+  endif()
+  set_tests_properties(python.${test_name} PROPERTIES LABELS "${labels}")
 endforeach()

@@ -2,7 +2,7 @@
 // The bicubic resize Depth-Anything-V2's preprocessing runs: upstream calls cv2.resize with
 // INTER_CUBIC on a float64 image, and our goldens hold its bits, so this reproduces OpenCV 4.6's
 // cv::resize(INTER_CUBIC) on CV_64F images bit for bit without linking OpenCV
-// (tests/test_cubic_resize.cpp compares the two with memcmp).
+// (tests/runtime/test_cubic_resize.cpp compares the two with memcmp).
 #include <vector>
 
 namespace cogstereo::models {

@@ -1,7 +1,7 @@
 """Writes tests/data/images/: small image files in the variants OpenCV's imwrite cannot make
 (palette and low bit-depth PNG, transparency chunks, grey + alpha, Adam7 interlacing, BMP of
 1, 4, 8 and 32 bit, top-down BMP, PGM/PPM with unusual maxvals and comments), and the variants
-readImage8 refuses (16-bit and RLE BMP, plain-text PGM). tests/test_image_decoders.cpp reads each
+readImage8 refuses (16-bit and RLE BMP, plain-text PGM). tests/runtime/test_image_decoders.cpp reads each
 one with readImage8 and with cv::imread and compares the pixels, or checks the refusal.
 PIL writes what it can; the rest is assembled here byte by byte.
 Run: /usr/bin/python3 weights/tools/make_image_fixtures.py"""

@@ -1,5 +1,5 @@
 """Writes tests/data/lukss_fixtures.inc: small LU-KSS cases run through the NumPy reference
-(weights/reference/lukss_reference.py), for tests/test_lukss.cpp to compare the C++ reference
+(weights/reference/lukss_reference.py), for tests/ops/test_lukss.cpp to compare the C++ reference
 and the GPU kernels with. Inputs are float32 (written exactly as hex floats); the expected
 anchor graph and aligned disparity come from the float64 reference.
 Run: /usr/bin/python3 weights/tools/make_lukss_fixtures.py"""

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Digests of PyTorch's CPU resize outputs, pinned in tests/test_resize.cpp.
+"""Digests of PyTorch's CPU resize outputs, pinned in tests/ops/test_resize.cpp.
 
 The C++ reference (runtime/ops/resize_ref.cpp) claims PyTorch 1.13's CPU results bit for bit.
 This prints, for each case, the FNV-1a 64 hash of torch's fp32 output bytes (NCHW order) on the
