@@ -60,12 +60,14 @@ inline TensorRef paddingProbe(Graph& g, TensorRef t, const std::string& name) {
   return g.conv2d(t, g.constant(name + ".ones", HostTensor({1, c, 1, 1}, 1.0f)), std::nullopt, {}, {}, name);
 }
 
-// Runs every kernel case of op (runtime/ops/<op>_cases.cpp), each fill and variant a check.
+// Runs every kernel case of op (runtime/ops/<op>_cases.cpp), each fill and variant a check, with
+// the reads the device chooses and again through the storage-read shaders.
 inline void checkKernelCases(OpKind op) {
   const auto cases = check::kernelCases(op);
   REQUIRE(!cases.empty());
   for (const check::KernelCase& kc : cases)
-    for (const check::CaseResult& r : check::runKernelCase(context(), kc)) {
+    for (const check::CaseResult& r :
+         check::runKernelCase(context(), kc, {TensorReads::Auto, TensorReads::StorageBuffers})) {
       CAPTURE(r.label);
       CHECK_MESSAGE(r.passed, r.detail);
     }

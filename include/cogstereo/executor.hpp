@@ -18,6 +18,12 @@
 
 namespace cogstereo {
 
+// How kernels read tensors. Auto: through uniform texel buffers (on lavapipe a texelFetch is a
+// branch-free gather, a storage-buffer load at a computed address a loop over the SIMD lanes),
+// and through storage buffers in a dispatch where a binding exceeds maxTexelBufferElements (65536
+// on SwiftShader and many mobile GPUs). Forcing one path is for tests and benchmarks.
+enum class TensorReads { Auto, TexelBuffers, StorageBuffers };
+
 struct CompileOptions {
   bool profile = false;  // timestamp queries around every node
   bool warmup = true;    // one small dispatch per pipeline at compile (lavapipe JITs at first use)
@@ -36,6 +42,7 @@ struct CompileOptions {
   // the rule in conv2d_winograd.cpp. Winograd results are close to, not bit-equal with, the
   // direct sum.
   std::optional<bool> winograd;
+  TensorReads tensorReads = TensorReads::Auto;
 };
 
 // Where each intermediate tensor lives: tensors whose lifetimes do not overlap may share bytes.

@@ -99,26 +99,32 @@ std::vector<Variant> sharedMemoryVariants(CompileOptions base) {
 
 bool roundsLikeReference(const DeviceInfo& device) { return device.driverId == kMesaLlvmpipe; }
 
-std::vector<CaseResult> runKernelCase(Context& context, const KernelCase& kc) {
+std::vector<CaseResult> runKernelCase(Context& context, const KernelCase& kc, const std::vector<TensorReads>& reads) {
   std::vector<CaseResult> results;
   for (Fill fill : kc.fills) {
     CaseGraph cg(fill);
     kc.build(cg);
     const auto want = ops::referenceRun(cg.graph, cg.inputs());
-    for (const Variant& v : kc.variants) {
-      CaseResult r;
-      r.label = kc.name + " [" + (fill == Fill::Exact ? "exact" : "random") + ", " + v.name + "]";
-      CompileOptions options = v.options;
-      options.poisonMemory = true;
-      try {
-        Executor exec(context, cg.graph, options);
-        r.detail = failures(cg, kc.rule, roundsLikeReference(context.device()), want, exec.run(cg.inputs()));
-        r.passed = r.detail.empty();
-      } catch (const Error& e) {
-        r.detail = std::string("the run failed: ") + e.what();
+    for (const Variant& v : kc.variants)
+      for (TensorReads path : reads) {
+        CaseResult r;
+        r.label = kc.name + " [" + (fill == Fill::Exact ? "exact" : "random") + ", " + v.name +
+                  (path == TensorReads::StorageBuffers ? ", storage reads"
+                   : path == TensorReads::TexelBuffers ? ", texel reads"
+                                                       : "") +
+                  "]";
+        CompileOptions options = v.options;
+        options.poisonMemory = true;
+        options.tensorReads = path;
+        try {
+          Executor exec(context, cg.graph, options);
+          r.detail = failures(cg, kc.rule, roundsLikeReference(context.device()), want, exec.run(cg.inputs()));
+          r.passed = r.detail.empty();
+        } catch (const Error& e) {
+          r.detail = std::string("the run failed: ") + e.what();
+        }
+        results.push_back(std::move(r));
       }
-      results.push_back(std::move(r));
-    }
   }
   return results;
 }

@@ -82,7 +82,7 @@ std::vector<Variant> sharedMemoryVariants(CompileOptions base = {});
 
 // One run of a case: its fill and variant, and what failed.
 struct CaseResult {
-  std::string label;  // "<case> [exact, shared]"
+  std::string label;  // "<case> [exact, shared]", "<case> [random, default, storage reads]"
   bool passed = false;
   std::string detail;
 };
@@ -91,6 +91,10 @@ struct CaseResult {
 // reference's bits: lavapipe's LLVM back end is built without FMA contraction.
 bool roundsLikeReference(const DeviceInfo& device);
 
-std::vector<CaseResult> runKernelCase(Context& context, const KernelCase& kernelCase);
+// Every fill and variant of the case, each under every read path in `reads` (TensorReads::Auto
+// alone: what the device would choose; add StorageBuffers to cover the storage-read shaders on a
+// device whose texel buffers are large enough for the case).
+std::vector<CaseResult> runKernelCase(Context& context, const KernelCase& kernelCase,
+                                      const std::vector<TensorReads>& reads = {TensorReads::Auto});
 
 }  // namespace cogstereo::check

@@ -4,14 +4,35 @@
 
 #include "cogstereo/error.hpp"
 #include "ops/layout.hpp"
+#include "vk/shader_interface.hpp"
+#include "vk/shader_registry.hpp"
 
 namespace cogstereo::graph {
 
 namespace {
-void checkBinding(const std::string& node, const std::string& what, uint64_t bytes, vk::BindingType type,
+
+using Source = ops::KernelBinding::Source;
+
+uint64_t bindingBytes(const Graph& graph, const std::vector<ops::NodeKernels>& kernels, size_t node,
+                      const ops::KernelBinding& kb, const ConstantPool& constants) {
+  if (kb.byteSize) return kb.byteSize;
+  if (kb.source == Source::Tensor) return static_cast<uint64_t>(ops::packedBytes(graph.tensors()[kb.index].shape));
+  if (kb.source == Source::Scratch) return kernels[node].scratchBytes[kb.index];
+  return constants.preparedBytes(static_cast<int>(node), kb.index);
+}
+
+std::string bindingName(const Graph& graph, const ops::KernelBinding& kb) {
+  const auto& tensors = graph.tensors();
+  if (kb.source == Source::Tensor)
+    return "tensor '" + tensors[kb.index].name + "' (" + tensors[kb.index].shape.str() + ")";
+  return kb.source == Source::Scratch ? "its scratch memory" : "its prepared weights";
+}
+
+void checkBinding(const std::string& node, const std::string& what, bool write, uint64_t bytes, vk::BindingType type,
                   const DeviceInfo& dev) {
   if (type == vk::BindingType::StorageBuffer && bytes > dev.maxStorageBufferRange)
-    throw Error(ErrorKind::Unsupported, "node '" + node + "' writes " + what + " of " + std::to_string(bytes) +
+    throw Error(ErrorKind::Unsupported, "node '" + node + (write ? "' writes " : "' reads ") + what + " of " +
+                                            std::to_string(bytes) +
                                             " bytes through one storage binding, but the device allows " +
                                             std::to_string(dev.maxStorageBufferRange) +
                                             " (maxStorageBufferRange); use a smaller input or split the tensor");
@@ -21,29 +42,38 @@ void checkBinding(const std::string& node, const std::string& what, uint64_t byt
                                             std::to_string(dev.maxTexelBufferElements) +
                                             " (maxTexelBufferElements); use a smaller input or split the tensor");
 }
+
+bool anyTexelBindingTooLarge(const Graph& graph, const std::vector<ops::NodeKernels>& kernels, size_t node,
+                             const ops::KernelDispatch& d, const ConstantPool& constants, const DeviceInfo& device) {
+  for (size_t b = 0; b < d.bindings.size(); ++b)
+    if (d.pipeline.bindings[b] == vk::BindingType::TexelBuffer &&
+        bindingBytes(graph, kernels, node, d.bindings[b], constants) / 16 > device.maxTexelBufferElements)
+      return true;
+  return false;
+}
+
 }  // namespace
+
+void chooseTensorReads(const Graph& graph, std::vector<ops::NodeKernels>& kernels, const ConstantPool& constants,
+                       const DeviceInfo& device, TensorReads policy) {
+  if (policy == TensorReads::TexelBuffers) return;
+  for (size_t i = 0; i < kernels.size(); ++i)
+    for (auto& d : kernels[i].dispatches) {
+      if (d.copy) continue;
+      if (policy == TensorReads::Auto && !anyTexelBindingTooLarge(graph, kernels, i, d, constants, device)) continue;
+      d.pipeline.reads = vk::Reads::Storage;
+      d.pipeline.bindings = vk::shaderInterface(d.pipeline.shader, vk::Reads::Storage).bindings;
+    }
+}
 
 void checkBindingLimits(const Graph& graph, const std::vector<ops::NodeKernels>& kernels, const ConstantPool& constants,
                         const DeviceInfo& device) {
-  using Source = ops::KernelBinding::Source;
-  const auto& tensors = graph.tensors();
   for (size_t i = 0; i < kernels.size(); ++i)
     for (const auto& d : kernels[i].dispatches) {
       if (d.copy) continue;  // a transfer, not a descriptor binding
-      for (size_t b = 0; b < d.bindings.size(); ++b) {
-        const ops::KernelBinding& kb = d.bindings[b];
-        const int node = static_cast<int>(i);
-        const uint64_t bytes = kb.byteSize ? kb.byteSize
-                               : kb.source == Source::Tensor
-                                   ? static_cast<uint64_t>(ops::packedBytes(tensors[kb.index].shape))
-                               : kb.source == Source::Scratch ? kernels[i].scratchBytes[kb.index]
-                                                              : constants.preparedBytes(node, kb.index);
-        const std::string what = kb.source == Source::Tensor
-                                     ? "tensor '" + tensors[kb.index].name + "' (" + tensors[kb.index].shape.str() + ")"
-                                 : kb.source == Source::Scratch ? "its scratch memory"
-                                                                : "its prepared weights";
-        checkBinding(graph.nodes()[i].name, what, bytes, d.pipeline.bindings[b], device);
-      }
+      for (size_t b = 0; b < d.bindings.size(); ++b)
+        checkBinding(graph.nodes()[i].name, bindingName(graph, d.bindings[b]), d.bindings[b].write,
+                     bindingBytes(graph, kernels, i, d.bindings[b], constants), d.pipeline.bindings[b], device);
     }
 }
 

@@ -48,6 +48,7 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   commandPool = vk::createCommandPool(ctx.device, ctx.queueFamily);
   graph::IoSlots io = graph::findIoSlots(graph);
   std::vector<ops::NodeKernels> kernels = planKernels(graph, options);
+  graph::chooseTensorReads(graph, kernels, constants, ctx.info, options.tensorReads);
   graph::checkBindingLimits(graph, kernels, constants, ctx.info);
   constants.allocate(*ctx.allocator);
   memory = graph::allocateDeviceMemory(ctx, graph, kernels, std::move(io), options.maxArenaBytes);

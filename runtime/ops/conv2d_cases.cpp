@@ -59,15 +59,21 @@ KernelCase exactCase(std::string name, Conv c, Residual r = {}) {
 // Winograd's transforms scale by up to 8 per dimension: the rule is a tolerance scaled to the
 // reduction length K = 9 Cin, |gpu - ref| <= K 4e-7 (1 + |ref|) on data in [-1, 1] and weights in
 // [-0.5, 0.5] (observed: at most 0.35 of it against the double reference, K = 144 and 1152).
+// Winograd's batched GEMM runs gemm_subgroup where the device allows it (lavapipe, 128 channels
+// and more), conv_gemm with shared memory, and conv_gemm without either: all three.
 KernelCase winogradCase(std::string name, Conv c, Residual r = {}) {
   CompileOptions o;
   o.winograd = true;
+  std::vector<Variant> variants = sharedMemoryVariants(o);
+  CompileOptions plain = variants[0].options;
+  plain.subgroupGemm = false;
+  variants.push_back({"direct, no subgroup GEMM", plain});
   const double k = 9.0 * static_cast<double>(c.x.c);
   return {.name = "Winograd " + std::move(name),
           .build = [=](CaseGraph& cg) { buildConv(cg, c, r); },
           .rule = {.tolerance = {k * 4e-7, k * 4e-7}, .equalWithoutFma = false},
           .fills = {Fill::Random},
-          .variants = sharedMemoryVariants(o)};
+          .variants = std::move(variants)};
 }
 
 // A linear layer over a token matrix {B, K, 1, M}: the 1x1 case of the GEMM kernel. Exact data

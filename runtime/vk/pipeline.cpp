@@ -6,7 +6,7 @@
 namespace cogstereo::vk {
 
 std::string PipelineDesc::key() const {
-  std::string k = std::string(shaderName(shader)) + "|";
+  std::string k = std::string(shaderName(shader)) + (reads == Reads::Storage ? ".storage|" : "|");
   for (uint32_t v : spec) k += std::to_string(v) + ",";
   k += "|";
   for (BindingType b : bindings) k += b == BindingType::TexelBuffer ? 't' : 's';
@@ -42,15 +42,15 @@ const Pipeline& PipelineRegistry::get(const PipelineDesc& desc) {
 
 std::unique_ptr<Pipeline> PipelineRegistry::create(const PipelineDesc& desc) {
   VkShaderModule module = VK_NULL_HANDLE;
-  if (auto m = modules_.find(desc.shader); m != modules_.end()) {
+  if (auto m = modules_.find({desc.shader, desc.reads}); m != modules_.end()) {
     module = m->second;
   } else {
-    const std::span<const uint32_t> words = shaderWords(desc.shader);
+    const std::span<const uint32_t> words = shaderWords(desc.shader, desc.reads);
     VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     smci.codeSize = words.size() * sizeof(uint32_t);
     smci.pCode = words.data();
     VK_CHECK(vkCreateShaderModule(device_, &smci, nullptr, &module));
-    modules_[desc.shader] = module;
+    modules_[{desc.shader, desc.reads}] = module;
   }
 
   auto p = std::make_unique<Pipeline>();

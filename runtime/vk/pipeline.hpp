@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "shader_ids.hpp"
+#include "vk/shader_registry.hpp"
 
 namespace cogstereo::vk {
 
@@ -18,6 +19,7 @@ enum class BindingType { TexelBuffer, StorageBuffer };
 
 struct PipelineDesc {
   Shader shader{};
+  Reads reads = Reads::Texel;         // which variant of the shader
   std::vector<uint32_t> spec;         // specialization constants 0..n-1, 32 bits each (bools as 0/1)
   std::vector<BindingType> bindings;  // the shader's own, reflected (ops/dispatch_builder.hpp)
   uint32_t pushBytes = 0;
@@ -47,7 +49,7 @@ class PipelineRegistry {
 
   VkDevice device_;
   VkPipelineCache cache_;
-  std::map<Shader, VkShaderModule> modules_;
+  std::map<std::pair<Shader, Reads>, VkShaderModule> modules_;
   std::map<std::string, std::unique_ptr<Pipeline>> pipelines_;
   mutable std::mutex mutex_;
 };
