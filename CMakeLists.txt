@@ -36,6 +36,7 @@ file(GLOB op_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/ops/*
 add_library(cogstereo
   runtime/vk/context.cpp
   runtime/vk/device_info.cpp
+  runtime/vk/device_choice.cpp
   runtime/vk/allocator.cpp
   runtime/vk/pipeline.cpp
   runtime/vk/pipeline_cache.cpp

@@ -41,6 +41,7 @@ struct DeviceInfo {
   bool shaderFloat16 = false;  // fp16 arithmetic
   bool storageBuffer16BitAccess = false;
   bool rgba32fUniformTexelBuffer = false;
+  bool computeQueue = false;
   bool timestamps = false;  // compute queue has timestampValidBits > 0
   float timestampPeriodNs = 0.0f;
 
@@ -49,6 +50,9 @@ struct DeviceInfo {
   // Shared-memory tiling pays on GPUs and costs on CPU drivers: on llvmpipe every shared load
   // is a loop over the SIMD lanes and barriers are coroutine switches (docs/design.md §2).
   bool preferSharedMemory() const { return !isCpu(); }
+  // Why the runtime cannot use this device (Vulkan 1.1, a compute queue, RGBA32F uniform texel
+  // buffers); "" when it can.
+  std::string unmetRequirement() const;
 };
 
 // All Vulkan devices the loader sees, without creating a logical device.

@@ -31,6 +31,7 @@ void printDevice(const DeviceInfo& d) {
               d.timestampPeriodNs, bytes(d.deviceLocalBytes).c_str());
   std::printf("   kernels: %s\n",
               d.preferSharedMemory() ? "shared-memory tiling" : "texel-buffer register blocking (CPU device)");
+  if (const std::string why = d.unmetRequirement(); !why.empty()) std::printf("   unusable: it %s\n", why.c_str());
 }
 }  // namespace
 

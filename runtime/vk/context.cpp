@@ -1,6 +1,5 @@
 // Instance and device creation, device choice, the validation-layer hook.
 #include <algorithm>
-#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -9,6 +8,7 @@
 #include "vk/allocator.hpp"
 #include "vk/check.hpp"
 #include "vk/context_impl.hpp"
+#include "vk/device_choice.hpp"
 #include "vk/device_info.hpp"
 #include "vk/pipeline.hpp"
 #include "vk/pipeline_cache.hpp"
@@ -141,56 +141,6 @@ std::vector<VkPhysicalDevice> physicalDevices(VkInstance instance) {
   return devices;
 }
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
-std::string describeDevices(const std::vector<DeviceInfo>& devices) {
-  std::string s;
-  for (const auto& d : devices)
-    s += (s.empty() ? "" : ", ") + std::to_string(d.index) + ": " + d.name + " (" + deviceTypeName(d.type) + ")";
-  return s.empty() ? "none" : s;
-}
-
-int typeRank(DeviceType t) {
-  switch (t) {
-    case DeviceType::DiscreteGpu:
-      return 0;
-    case DeviceType::IntegratedGpu:
-      return 1;
-    case DeviceType::VirtualGpu:
-      return 2;
-    case DeviceType::Other:
-      return 3;
-    default:
-      return 4;  // CPU last: a real GPU wins whenever there is one
-  }
-}
-
-// request: "" (best device), a decimal index, or a case-insensitive name substring.
-size_t chooseDevice(const std::vector<DeviceInfo>& devices, const std::string& request) {
-  if (devices.empty())
-    throw Error(ErrorKind::Unsupported, "no Vulkan device found (install mesa-vulkan-drivers for lavapipe)");
-  if (request.empty()) {
-    size_t best = 0;
-    for (size_t i = 1; i < devices.size(); ++i)
-      if (typeRank(devices[i].type) < typeRank(devices[best].type)) best = i;
-    return best;
-  }
-  if (std::all_of(request.begin(), request.end(), [](unsigned char c) { return std::isdigit(c); })) {
-    const unsigned long index = request.size() > 6 ? devices.size() : std::stoul(request);
-    if (index >= devices.size())
-      throw Error(ErrorKind::InvalidArgument,
-                  "device index " + request + " is out of range; available devices: " + describeDevices(devices));
-    return index;
-  }
-  for (size_t i = 0; i < devices.size(); ++i)
-    if (lower(devices[i].name).find(lower(request)) != std::string::npos) return i;
-  throw Error(ErrorKind::InvalidArgument,
-              "no device matches '" + request + "'; available devices: " + describeDevices(devices));
-}
-
 }  // namespace
 
 std::vector<DeviceInfo> listDevices() {
@@ -253,21 +203,14 @@ Context::Context(const ContextOptions& options) : impl_(std::make_unique<Impl>()
     const char* env = std::getenv("COGSTEREO_DEVICE");
     if (env) request = env;
   }
-  const size_t chosen = chooseDevice(infos, request);
+  const size_t chosen = vk::chooseDevice(infos, request);
   s.physical = devices[chosen];
   s.info = infos[chosen];
 
-  if (VK_API_VERSION_MAJOR(s.info.apiVersion) == 1 && VK_API_VERSION_MINOR(s.info.apiVersion) < 1)
-    throw Error(ErrorKind::Unsupported, "device '" + s.info.name + "' supports Vulkan " +
-                                            std::to_string(VK_API_VERSION_MINOR(s.info.apiVersion)) +
-                                            ".x only; CogStereo-VK needs Vulkan 1.1");
-  if (!s.info.rgba32fUniformTexelBuffer)
-    throw Error(
-        ErrorKind::Unsupported,
-        "device '" + s.info.name + "' cannot read R32G32B32A32_SFLOAT uniform texel buffers, which every kernel uses");
-  const int family = vk::computeQueueFamily(s.physical);
-  if (family < 0) throw Error(ErrorKind::Unsupported, "device '" + s.info.name + "' has no compute queue");
-  s.queueFamily = static_cast<uint32_t>(family);
+  // A device asked for by name or index is refused here, with the same reason.
+  if (const std::string why = s.info.unmetRequirement(); !why.empty())
+    throw Error(ErrorKind::Unsupported, "device '" + s.info.name + "' " + why);
+  s.queueFamily = static_cast<uint32_t>(vk::computeQueueFamily(s.physical));
 
   const float priority = 1.0f;
   VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};

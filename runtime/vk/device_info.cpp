@@ -1,6 +1,7 @@
 #include "vk/device_info.hpp"
 
 #include <cstring>
+#include <string>
 #include <vector>
 
 namespace cogstereo::vk {
@@ -132,6 +133,7 @@ DeviceInfo readDeviceInfo(VkPhysicalDevice physical, uint32_t index) {
   info.rgba32fUniformTexelBuffer = fmt.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT;
 
   const int family = computeQueueFamily(physical);
+  info.computeQueue = family >= 0;
   if (family >= 0) {
     uint32_t count = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(physical, &count, nullptr);
@@ -150,3 +152,16 @@ DeviceInfo readDeviceInfo(VkPhysicalDevice physical, uint32_t index) {
 }
 
 }  // namespace cogstereo::vk
+
+namespace cogstereo {
+
+std::string DeviceInfo::unmetRequirement() const {
+  if (VK_API_VERSION_MAJOR(apiVersion) == 1 && VK_API_VERSION_MINOR(apiVersion) < 1)
+    return "supports Vulkan 1." + std::to_string(VK_API_VERSION_MINOR(apiVersion)) + " only; CogStereo-VK needs 1.1";
+  if (!computeQueue) return "has no compute queue";
+  if (!rgba32fUniformTexelBuffer)
+    return "cannot read R32G32B32A32_SFLOAT uniform texel buffers, which every kernel uses";
+  return "";
+}
+
+}  // namespace cogstereo

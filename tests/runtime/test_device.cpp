@@ -1,9 +1,12 @@
-// Device listing, DeviceInfo contents and device choice.
+// Device listing, DeviceInfo contents and device choice (on the real devices and on made-up ones).
 #include <doctest/doctest.h>
+
+#include <vulkan/vulkan.h>
 
 #include <cstdlib>
 
 #include "test_util.hpp"
+#include "vk/device_choice.hpp"
 
 using namespace testutil;
 
@@ -60,4 +63,41 @@ TEST_CASE("an unknown device is an error that lists the devices") {
   } catch (const Error& e) {
     CHECK(e.kind() == ErrorKind::InvalidArgument);
   }
+}
+
+namespace {
+DeviceInfo fakeDevice(uint32_t index, const std::string& name, DeviceType type, uint64_t localBytes, uint64_t texels) {
+  DeviceInfo d;
+  d.index = index;
+  d.name = name;
+  d.type = type;
+  d.apiVersion = VK_MAKE_API_VERSION(0, 1, 3, 0);
+  d.computeQueue = true;
+  d.rgba32fUniformTexelBuffer = true;
+  d.deviceLocalBytes = localBytes;
+  d.maxTexelBufferElements = texels;
+  return d;
+}
+}  // namespace
+
+TEST_CASE("the default device is the best usable one: GPU first, then device-local memory, then texel limit") {
+  using cogstereo::vk::chooseDevice;
+  constexpr uint64_t GiB = 1ull << 30;
+  const DeviceInfo swiftshader = fakeDevice(0, "SwiftShader Device", DeviceType::Cpu, 2 * GiB, 65536);
+  const DeviceInfo lavapipe = fakeDevice(1, "llvmpipe", DeviceType::Cpu, 2 * GiB, 1u << 27);
+  DeviceInfo small = fakeDevice(2, "small GPU", DeviceType::DiscreteGpu, 4 * GiB, 1u << 27);
+  DeviceInfo large = fakeDevice(3, "large GPU", DeviceType::DiscreteGpu, 24 * GiB, 1u << 27);
+  CHECK(chooseDevice({swiftshader, lavapipe}, "") == 1);
+  CHECK(chooseDevice({swiftshader, lavapipe, small, large}, "") == 3);
+  // A GPU that misses a requirement is passed over, not chosen and then refused.
+  large.rgba32fUniformTexelBuffer = false;
+  CHECK(large.unmetRequirement() == "cannot read R32G32B32A32_SFLOAT uniform texel buffers, which every kernel uses");
+  CHECK(chooseDevice({swiftshader, lavapipe, small, large}, "") == 2);
+  small.apiVersion = VK_MAKE_API_VERSION(0, 1, 0, 0);
+  CHECK(chooseDevice({lavapipe, small, large}, "") == 0);
+  // Asked for by name, it is still the one given (the Context then refuses it with the reason).
+  CHECK(chooseDevice({lavapipe, small, large}, "large") == 2);
+  CHECK_THROWS_WITH(chooseDevice({small, large}, ""),
+                    "no usable Vulkan device; 2: small GPU supports Vulkan 1.0 only; CogStereo-VK needs 1.1; 3: large "
+                    "GPU cannot read R32G32B32A32_SFLOAT uniform texel buffers, which every kernel uses");
 }
