@@ -37,6 +37,7 @@ add_library(cogstereo
   runtime/vk/context.cpp
   runtime/vk/device_info.cpp
   runtime/vk/device_choice.cpp
+  runtime/vk/device_profile.cpp
   runtime/vk/allocator.cpp
   runtime/vk/pipeline.cpp
   runtime/vk/pipeline_cache.cpp

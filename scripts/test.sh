@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Every test on a fresh machine: install what is missing, check the C++ formatting, build with GCC
-# and run the whole ctest suite, then build everything again with Clang and run its C++ tests
-# (the Python tests do not depend on the compiler). Both builds treat warnings as errors, so a
+# and run the whole ctest suite, run the op and model tests again under the mobile device profile
+# (lavapipe planning GPU kernels within a phone's limits: 65536-texel buffers, 16 KiB shared
+# memory, 128 invocations), then build everything again with Clang and run its C++ tests (the
+# Python tests do not depend on the compiler). Both builds treat warnings as errors, so a
 # construct one compiler rejects or warns about cannot land.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,5 +11,6 @@ bash scripts/setup.sh
 bash scripts/check_format.sh
 CXX=g++ bash scripts/build.sh -DCOGSTEREO_WERROR=ON
 ctest --test-dir build --output-on-failure -j "$(nproc)"
+COGSTEREO_DEVICE_PROFILE=mobile ctest --test-dir build --output-on-failure -j "$(nproc)" -L "ops|models"
 CXX=clang++ BUILD_DIR=build-clang bash scripts/build.sh -DCOGSTEREO_WERROR=ON
 ctest --test-dir build-clang --output-on-failure -j "$(nproc)" --label-exclude python

@@ -24,6 +24,10 @@ namespace cogstereo {
 // on SwiftShader and many mobile GPUs). Forcing one path is for tests and benchmarks.
 enum class TensorReads { Auto, TexelBuffers, StorageBuffers };
 
+// A class of GPU whose limits (and type) the planners assume over the real device's, so that a
+// CPU driver takes the GPU branches (runtime/vk/device_profile.hpp). None: the device as it is.
+enum class DeviceProfile { None, Desktop, Mobile };
+
 struct CompileOptions {
   bool profile = false;  // timestamp queries around every node
   bool warmup = true;    // one small dispatch per pipeline at compile (lavapipe JITs at first use)
@@ -43,6 +47,8 @@ struct CompileOptions {
   // direct sum.
   std::optional<bool> winograd;
   TensorReads tensorReads = TensorReads::Auto;
+  // Unset: COGSTEREO_DEVICE_PROFILE (desktop, mobile or none) from the environment.
+  std::optional<DeviceProfile> deviceProfile;
 };
 
 // Where each intermediate tensor lives: tensors whose lifetimes do not overlap may share bytes.

@@ -14,6 +14,7 @@
 #include "ops/layout.hpp"
 #include "ops/ops.hpp"
 #include "vk/context_impl.hpp"
+#include "vk/device_profile.hpp"
 #include "vk/handles.hpp"
 #include "vk/shader_registry.hpp"
 
@@ -25,6 +26,7 @@ using graph::IoSlot;
 // are destroyed in the reverse: command buffers, pools, views, then memory.
 struct Executor::Impl {
   Context::Impl& ctx;
+  DeviceInfo device;  // what the planners see: the real device, or a profile over it
   std::vector<Graph::Node> nodes;
   std::vector<double> nodeFlops;
   std::vector<NodeTiming> timings;
@@ -44,14 +46,16 @@ struct Executor::Impl {
 };
 
 void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) {
+  device = vk::profiledDevice(ctx.info, vk::effectiveProfile(options.deviceProfile));
   nodes = graph.nodes();
   commandPool = vk::createCommandPool(ctx.device, ctx.queueFamily);
   graph::IoSlots io = graph::findIoSlots(graph);
   std::vector<ops::NodeKernels> kernels = planKernels(graph, options);
-  graph::chooseTensorReads(graph, kernels, constants, ctx.info, options.tensorReads);
-  graph::checkBindingLimits(graph, kernels, constants, ctx.info);
+  graph::chooseTensorReads(graph, kernels, constants, device, options.tensorReads);
+  graph::checkBindingLimits(graph, kernels, constants, device);
   constants.allocate(*ctx.allocator);
-  memory = graph::allocateDeviceMemory(ctx, graph, kernels, std::move(io), options.maxArenaBytes);
+  memory = graph::allocateDeviceMemory(ctx, graph, kernels, std::move(io),
+                                       options.maxArenaBytes ? options.maxArenaBytes : device.maxMemoryAllocationSize);
   constants.upload(ctx, commandPool.get());
   steps = graph::buildSteps(ctx, graph, kernels, constants, memory);
   recording = graph::Recording(ctx.device, commandPool.get(), graph, options.profile && ctx.info.timestamps);
@@ -62,8 +66,8 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
 // Every node's kernels; their prepared constants go to the constant pool.
 std::vector<ops::NodeKernels> Executor::Impl::planKernels(const Graph& graph, const CompileOptions& options) {
   ops::PlanOptions popt;
-  popt.device = &ctx.info;
-  popt.useSharedMemory = options.useSharedMemory.value_or(ctx.info.preferSharedMemory());
+  popt.device = &device;
+  popt.useSharedMemory = options.useSharedMemory.value_or(device.preferSharedMemory());
   popt.subgroupGemm = options.subgroupGemm;
   popt.winograd = options.winograd;
   popt.maxScratchBytes = options.maxArenaBytes;

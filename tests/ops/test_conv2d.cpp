@@ -2,7 +2,13 @@
 // residual slices, Winograd), the builder's checks, and which kernels a layer gets.
 #include <doctest/doctest.h>
 
+#include <string_view>
+
+#include "ops/ops.hpp"
 #include "test_util.hpp"
+#include "vk/device_profile.hpp"
+#include "vk/shader_interface.hpp"
+#include "vk/shader_registry.hpp"
 
 using namespace testutil;
 
@@ -55,6 +61,7 @@ TEST_CASE("on lavapipe Winograd's wide GEMMs run on the subgroup GEMM, linear la
     g.output("y", g.conv2d(g.input("x", {1, 16, 8, 8}), g.constant("w", HostTensor({cout, 16, k, k})), std::nullopt,
                            {.padH = k / 2, .padW = k / 2}, {}, "layer"));
     o.winograd = k == 3;
+    o.deviceProfile = DeviceProfile::None;  // lavapipe as it is, whatever COGSTEREO_DEVICE_PROFILE says
     return Executor(context(), g, o).shadersOf("layer");
   };
   const std::vector<std::string> winograd{"winograd_input", "gemm_subgroup", "winograd_output"};
@@ -66,4 +73,45 @@ TEST_CASE("on lavapipe Winograd's wide GEMMs run on the subgroup GEMM, linear la
   off.subgroupGemm = false;
   CHECK(kernels(128, 3, shared)[1] == "conv_gemm");
   CHECK(kernels(128, 3, off)[1] == "conv_gemm");
+}
+
+namespace {
+uint32_t specValue(const cogstereo::ops::KernelDispatch& d, std::string_view name) {
+  for (const auto& s : cogstereo::vk::shaderInterface(d.pipeline.shader).spec)
+    if (s.name == name) return d.pipeline.spec[s.id];
+  FAIL("no specialization constant " << name);
+  return 0;
+}
+}  // namespace
+
+TEST_CASE("under a device profile lavapipe plans the GPU GEMM: wide tiles, shared memory, shrunk to fit 16 KiB") {
+  Graph g;
+  g.conv2d(g.input("x", {1, 64, 16, 16}), g.constant("w", HostTensor({16, 64, 3, 3})), std::nullopt,
+           {.padH = 1, .padW = 1});
+  const auto gemm = [&](DeviceProfile profile) {
+    const DeviceInfo dev = cogstereo::vk::profiledDevice(context().device(), profile);
+    cogstereo::ops::PlanOptions o{&dev, dev.preferSharedMemory()};
+    o.winograd = false;
+    const auto k = cogstereo::ops::planNode(g, 0, o);
+    REQUIRE(k.dispatches[0].pipeline.shader == cogstereo::vk::Shader::conv_gemm);
+    return k.dispatches[0];
+  };
+  const auto cpu = gemm(DeviceProfile::None), desktop = gemm(DeviceProfile::Desktop),
+             mobile = gemm(DeviceProfile::Mobile);
+  CHECK(specValue(cpu, "local_size_x") == 8);  // CPU tiles, no shared memory
+  CHECK(specValue(cpu, "USE_SHARED") == 0);
+  // The shared tiles of LM pixel blocks, halved from the GPU's 64 (one 16-channel block) until
+  // they fit the profile's shared memory: 32 KiB under desktop (lavapipe's own limit is the
+  // smaller), 16 KiB under mobile.
+  const auto sharedBytes = [](const cogstereo::ops::KernelDispatch& d) {
+    return (specValue(d, "local_size_x") * specValue(d, "TM") * specValue(d, "BK4") +
+            specValue(d, "BK4") * 4 * specValue(d, "local_size_y") * specValue(d, "TN4")) *
+           16;
+  };
+  CHECK(specValue(desktop, "USE_SHARED") == 1);
+  CHECK(specValue(mobile, "USE_SHARED") == 1);
+  CHECK(specValue(desktop, "local_size_x") == 32);
+  CHECK(specValue(mobile, "local_size_x") == 16);
+  CHECK(sharedBytes(desktop) <= 32768);
+  CHECK(sharedBytes(mobile) <= 16384);
 }

@@ -3,10 +3,12 @@
 
 #include <vulkan/vulkan.h>
 
+#include <algorithm>
 #include <cstdlib>
 
 #include "test_util.hpp"
 #include "vk/device_choice.hpp"
+#include "vk/device_profile.hpp"
 
 using namespace testutil;
 
@@ -100,4 +102,24 @@ TEST_CASE("the default device is the best usable one: GPU first, then device-loc
   CHECK_THROWS_WITH(chooseDevice({small, large}, ""),
                     "no usable Vulkan device; 2: small GPU supports Vulkan 1.0 only; CogStereo-VK needs 1.1; 3: large "
                     "GPU cannot read R32G32B32A32_SFLOAT uniform texel buffers, which every kernel uses");
+}
+
+TEST_CASE("a device profile clamps the real limits to its class and never raises one") {
+  using cogstereo::vk::profiledDevice;
+  const DeviceInfo& real = context().device();
+  const DeviceInfo mobile = profiledDevice(real, DeviceProfile::Mobile);
+  CHECK(mobile.type == DeviceType::IntegratedGpu);
+  CHECK(mobile.preferSharedMemory());
+  CHECK(mobile.maxTexelBufferElements == std::min<uint64_t>(real.maxTexelBufferElements, 65536));
+  CHECK(mobile.maxComputeSharedMemorySize == std::min<uint32_t>(real.maxComputeSharedMemorySize, 16384));
+  CHECK(mobile.maxComputeWorkGroupInvocations == std::min<uint32_t>(real.maxComputeWorkGroupInvocations, 128));
+  CHECK(mobile.maxStorageBufferRange == std::min<uint64_t>(real.maxStorageBufferRange, 128ull << 20));
+  const DeviceInfo desktop = profiledDevice(real, DeviceProfile::Desktop);
+  CHECK(desktop.type == DeviceType::DiscreteGpu);
+  CHECK(desktop.maxStorageBufferRange <= real.maxStorageBufferRange);
+  CHECK(desktop.maxComputeSharedMemorySize <= real.maxComputeSharedMemorySize);
+  CHECK(profiledDevice(real, DeviceProfile::None).type == real.type);
+  CHECK(cogstereo::vk::parseDeviceProfile("mobile") == DeviceProfile::Mobile);
+  CHECK_THROWS_WITH(cogstereo::vk::parseDeviceProfile("phone"),
+                    "device profile 'phone' is not one of: desktop, mobile, none");
 }
