@@ -37,7 +37,9 @@ struct CompileOptions {
   // subgroups, no shared memory); false keeps them on conv_gemm. Same bits either way: for
   // benchmarks and driver tests.
   bool subgroupGemm = true;
-  // Largest block the activation memory plan may use; 0: maxMemoryAllocationSize.
+  // Largest block the activation memory plan, and the weights' segments, may use (a weight larger
+  // than that gets a block of its own); 0: maxMemoryAllocationSize for activations, 256 MiB for
+  // weight segments.
   uint64_t maxArenaBytes = 0;
   // Fill all activation memory with NaN before every run, so that a kernel which skips an
   // element, or reads one before it is written, cannot go unnoticed (tests, conformance).

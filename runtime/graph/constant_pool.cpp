@@ -56,19 +56,29 @@ size_t ConstantPool::addBlob(std::vector<float>&& data) {
   return blobs_.size() - 1;
 }
 
-void ConstantPool::allocate(vk::Allocator& allocator) {
+void ConstantPool::allocate(vk::Allocator& allocator, uint64_t maxSegmentBytes) {
+  std::vector<uint64_t> segmentBytes;
   for (Blob& b : blobs_) {
-    b.offset = bytes_;
-    bytes_ = alignUp(bytes_ + b.bytes, allocator.alignment());
+    const uint64_t size = alignUp(b.bytes, allocator.alignment());
+    if (segmentBytes.empty() || (segmentBytes.back() > 0 && segmentBytes.back() + size > maxSegmentBytes))
+      segmentBytes.push_back(0);
+    b.segment = segmentBytes.size() - 1;
+    b.offset = segmentBytes.back();
+    segmentBytes.back() += size;
+    bytes_ += size;
   }
-  if (bytes_)
-    memory_ = vk::OwnedAllocation(allocator, bytes_, vk::MemoryUsage::Device, "weights (" + mib(bytes_) + ")");
+  for (size_t s = 0; s < segmentBytes.size(); ++s)
+    memory_.emplace_back(allocator, segmentBytes[s], vk::MemoryUsage::Device,
+                         "weights, part " + std::to_string(s + 1) + " of " + std::to_string(segmentBytes.size()) +
+                             " (" + mib(segmentBytes[s]) + ")");
 }
 
 void ConstantPool::upload(Context::Impl& ctx, VkCommandPool commandPool) {
-  if (memory_->mapped) {  // host-visible device memory (lavapipe, UMA, resizable BAR): write in place
-    for (const Blob& b : blobs_) std::memcpy(static_cast<char*>(memory_->mapped) + b.offset, b.data.data(), b.bytes);
-  } else if (!blobs_.empty()) {
+  if (memory_.empty()) return;
+  if (memory_[0]->mapped) {  // host-visible device memory (lavapipe, UMA, resizable BAR): write in place
+    for (const Blob& b : blobs_)
+      std::memcpy(static_cast<char*>(memory_[b.segment]->mapped) + b.offset, b.data.data(), b.bytes);
+  } else {
     // Discrete GPUs: through a bounded staging chunk, so large models do not double host-visible memory.
     constexpr VkDeviceSize kChunk = 64ull << 20;
     const vk::OwnedAllocation chunk(*ctx.allocator, kChunk, vk::MemoryUsage::Staging, "weight upload staging");
@@ -80,7 +90,8 @@ void ConstantPool::upload(Context::Impl& ctx, VkCommandPool commandPool) {
         std::memcpy(chunk->mapped, src + done, n);
         vk::Recorder rec(upload[0]);
         rec.begin();
-        rec.copy({chunk->buffer, chunk->offset, n}, {memory_->buffer, memory_->offset + b.offset + done, n});
+        const vk::Allocation& to = *memory_[b.segment];
+        rec.copy({chunk->buffer, chunk->offset, n}, {to.buffer, to.offset + b.offset + done, n});
         rec.end();
         ctx.submitAndWait(upload[0]);
       }
@@ -92,7 +103,8 @@ void ConstantPool::upload(Context::Impl& ctx, VkCommandPool commandPool) {
 }
 
 vk::BufferRange ConstantPool::rangeOf(size_t blob) const {
-  return {memory_->buffer, memory_->offset + blobs_[blob].offset, blobs_[blob].bytes};
+  const Blob& b = blobs_[blob];
+  return {memory_[b.segment]->buffer, memory_[b.segment]->offset + b.offset, b.bytes};
 }
 
 }  // namespace cogstereo::graph

@@ -1,5 +1,7 @@
 #pragma once
-// The constant pool: every constant the kernels of a graph read, in one device range. Graph
+// The constant pool: every constant the kernels of a graph read, in a few device allocations
+// (segments of bounded size, so that DAv2-L's 1.3 GB of weights fits devices whose
+// maxMemoryAllocationSize is the 1 GiB minimum). Graph
 // constants that a kernel binds directly are packed NC4HW4, once per tensor. Blobs that ops
 // prepare (weights in the layout a kernel reads) are kept once per content: a loop such as
 // IGEV's 32 GRU iterations has a node per iteration, each preparing the same weights.
@@ -23,19 +25,22 @@ class ConstantPool {
   void add(const Graph& graph, int node, ops::NodeKernels& kernels);
   uint64_t preparedBytes(int node, int index) const { return blobs_[preparedBlob_[node][index]].bytes; }
 
-  // Lays the blobs out at the allocator's alignment and allocates their device memory.
-  void allocate(vk::Allocator& allocator);
+  // Lays the blobs out at the allocator's alignment in segments of at most maxSegmentBytes (a
+  // blob larger than that gets one of its own) and allocates each segment's device memory.
+  void allocate(vk::Allocator& allocator, uint64_t maxSegmentBytes);
   // Writes the blobs to the device and drops their host copies.
   void upload(Context::Impl& ctx, VkCommandPool commandPool);
 
   uint64_t bytes() const { return bytes_; }
+  size_t segments() const { return memory_.size(); }
   vk::BufferRange preparedRange(int node, int index) const { return rangeOf(preparedBlob_[node][index]); }
   vk::BufferRange constantRange(int tensor) const { return rangeOf(constantBlob_.at(tensor)); }
 
  private:
   struct Blob {
     std::vector<float> data;
-    uint64_t bytes = 0, offset = 0;
+    uint64_t bytes = 0, offset = 0;  // offset within its segment
+    size_t segment = 0;
   };
   size_t addPrepared(std::vector<float>&& data);
   size_t addBlob(std::vector<float>&& data);
@@ -46,7 +51,7 @@ class ConstantPool {
   std::map<int, size_t> constantBlob_;                        // graph tensor -> blob
   std::vector<std::vector<size_t>> preparedBlob_;             // node, prepared index -> blob
   uint64_t bytes_ = 0;
-  vk::OwnedAllocation memory_;
+  std::vector<vk::OwnedAllocation> memory_;  // one per segment
 };
 
 }  // namespace cogstereo::graph

@@ -53,7 +53,11 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   std::vector<ops::NodeKernels> kernels = planKernels(graph, options);
   graph::chooseTensorReads(graph, kernels, constants, device, options.tensorReads);
   graph::checkBindingLimits(graph, kernels, constants, device);
-  constants.allocate(*ctx.allocator);
+  // Weight segments of 256 MiB at most: within every device's maxMemoryAllocationSize (1 GiB at
+  // least) and a small share of any heap. maxArenaBytes bounds them as it bounds activations.
+  constants.allocate(*ctx.allocator, options.maxArenaBytes
+                                         ? options.maxArenaBytes
+                                         : std::min<uint64_t>(256ull << 20, device.maxMemoryAllocationSize));
   memory = graph::allocateDeviceMemory(ctx, graph, kernels, std::move(io),
                                        options.maxArenaBytes ? options.maxArenaBytes : device.maxMemoryAllocationSize);
   constants.upload(ctx, commandPool.get());

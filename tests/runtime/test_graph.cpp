@@ -159,3 +159,25 @@ TEST_CASE("nodes that prepare the same weights share one copy on the device") {
       compare(six.run({{"x", in}}).at("y"), cogstereo::ops::referenceRun(g, {{"x", in}}).at("y"), {1e-4, 1e-4});
   CHECK_MESSAGE(cmp.violations == 0, cmp.str());
 }
+
+TEST_CASE("weights spread over several segments when blocks are small give the same bits") {
+  // Three 3x3 64->64 convs: 147 KiB of prepared weights each. With 256 KiB blocks every conv's
+  // weights start a new segment of device memory.
+  Graph g;
+  TensorRef t = g.input("x", {1, 64, 12, 10});
+  for (int i = 0; i < 3; ++i)
+    t = g.conv2d(t, g.constant("w" + std::to_string(i), randomTensor({64, 64, 3, 3}, 60 + i, -0.1f, 0.1f)),
+                 g.constant("b" + std::to_string(i), randomTensor({1, 64, 1, 1}, 70 + i)), {.padH = 1, .padW = 1},
+                 {Activation::ReLU});
+  g.output("y", t);
+  const HostTensor x = randomTensor({1, 64, 12, 10}, 80);
+  CompileOptions small;
+  small.maxArenaBytes = 256 << 10;
+  small.winograd = false;
+  CompileOptions one = small;
+  one.maxArenaBytes = 0;
+  const HostTensor split = Executor(context(), g, small).run({{"x", x}}).at("y");
+  CHECK(sameBits(split, Executor(context(), g, one).run({{"x", x}}).at("y")));
+  const Comparison cmp = compare(split, cogstereo::ops::referenceRun(g, {{"x", x}}).at("y"), {1e-5, 1e-5});
+  CHECK_MESSAGE(cmp.violations == 0, cmp.str());
+}
