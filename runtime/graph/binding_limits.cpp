@@ -66,11 +66,32 @@ void chooseTensorReads(const Graph& graph, std::vector<ops::NodeKernels>& kernel
     }
 }
 
+// A dispatch's workgroup, from the shader's local_size_x/y/z specialization constants (every
+// shader declares its size that way): within the device's per-axis and total limits.
+void checkWorkgroup(const std::string& node, const ops::KernelDispatch& d, const DeviceInfo& device) {
+  uint32_t size[3] = {1, 1, 1};
+  for (const auto& s : vk::shaderInterface(d.pipeline.shader, d.pipeline.reads).spec)
+    if (s.name.rfind("local_size_", 0) == 0) size[s.name.back() - 'x'] = d.pipeline.spec[s.id];
+  const uint64_t invocations = uint64_t{size[0]} * size[1] * size[2];
+  const bool axesFit = size[0] <= device.maxComputeWorkGroupSize[0] && size[1] <= device.maxComputeWorkGroupSize[1] &&
+                       size[2] <= device.maxComputeWorkGroupSize[2];
+  if (invocations > device.maxComputeWorkGroupInvocations || !axesFit)
+    throw Error(ErrorKind::Unsupported,
+                "node '" + node + "': shader '" + std::string(vk::shaderName(d.pipeline.shader)) +
+                    "' runs workgroups of " + std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" +
+                    std::to_string(size[2]) + " invocations, but the device allows " +
+                    std::to_string(device.maxComputeWorkGroupInvocations) + " (maxComputeWorkGroupInvocations) and " +
+                    std::to_string(device.maxComputeWorkGroupSize[0]) + "x" +
+                    std::to_string(device.maxComputeWorkGroupSize[1]) + "x" +
+                    std::to_string(device.maxComputeWorkGroupSize[2]) + " (maxComputeWorkGroupSize)");
+}
+
 void checkBindingLimits(const Graph& graph, const std::vector<ops::NodeKernels>& kernels, const ConstantPool& constants,
                         const DeviceInfo& device) {
   for (size_t i = 0; i < kernels.size(); ++i)
     for (const auto& d : kernels[i].dispatches) {
       if (d.copy) continue;  // a transfer, not a descriptor binding
+      checkWorkgroup(graph.nodes()[i].name, d, device);
       for (size_t b = 0; b < d.bindings.size(); ++b)
         checkBinding(graph.nodes()[i].name, bindingName(graph, d.bindings[b]), d.bindings[b].write,
                      bindingBytes(graph, kernels, i, d.bindings[b], constants), d.pipeline.bindings[b], device);

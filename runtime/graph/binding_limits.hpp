@@ -1,8 +1,8 @@
 #pragma once
 // The device's per-binding limits, over the planned kernels before the activation memory
 // exists: each dispatch's read path is chosen to fit them, then a tensor too large for one
-// binding fails fast, with an error naming the node, the tensor and the limit, and nothing
-// large has been allocated.
+// binding, or a workgroup too large for the device, fails fast, with an error naming the node,
+// the tensor or shader and the limit, and nothing large has been allocated.
 #include <vector>
 
 #include "cogstereo/context.hpp"

@@ -1,6 +1,8 @@
 // Bad input gets an Error that names the value and what was expected.
 #include <doctest/doctest.h>
 
+#include "graph/binding_limits.hpp"
+#include "graph/constant_pool.hpp"
 #include "test_util.hpp"
 
 using namespace testutil;
@@ -67,4 +69,18 @@ TEST_CASE("a graph without outputs does not compile") {
   Graph g;
   g.activation(g.input("x", {1, 1, 1, 1}), {});
   CHECK_THROWS_WITH(Executor(context(), g), "the graph declares no outputs; call Graph::output()");
+}
+
+TEST_CASE("a workgroup larger than the device allows is refused at compile, naming the shader and the limits") {
+  Graph g;
+  g.activation(g.input("x", {1, 8, 16, 16}), {Activation::ReLU}, "relu");
+  DeviceInfo small = context().device();
+  small.maxComputeWorkGroupInvocations = 64;  // elementwise runs 128-invocation workgroups
+  std::vector<cogstereo::ops::NodeKernels> kernels{cogstereo::ops::planNode(g, 0, {&small, false})};
+  cogstereo::graph::ConstantPool constants;
+  constants.add(g, 0, kernels[0]);
+  CHECK_THROWS_WITH(cogstereo::graph::checkBindingLimits(g, kernels, constants, small),
+                    doctest::Contains("node 'relu': shader 'elementwise' runs workgroups of 128x1x1 invocations, but "
+                                      "the device allows 64 (maxComputeWorkGroupInvocations)"));
+  CHECK_NOTHROW(cogstereo::graph::checkBindingLimits(g, kernels, constants, context().device()));
 }
