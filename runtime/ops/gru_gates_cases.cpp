@@ -34,32 +34,28 @@ const GateShape kShapes[] = {
     {"one channel", {1, 1, 2, 2}},
 };
 
-}  // namespace
-
-std::vector<KernelCase> kernelCasesGruReset() {
+// One case per shape: gate(cg, h) builds the gate's output for hidden state shape h.
+std::vector<KernelCase> overShapes(void (*gate)(CaseGraph&, Shape)) {
   std::vector<KernelCase> cases;
   for (const GateShape& s : kShapes)
-    cases.push_back({.name = s.name,
-                     .build =
-                         [h = s.h](CaseGraph& cg) {
-                           const Gates in = gateInputs(cg, h);
-                           cg.output("reset", cg.graph.gruReset(in.zr, in.h));
-                         },
-                     .rule = kEqual});
+    cases.push_back({.name = s.name, .build = [gate, h = s.h](CaseGraph& cg) { gate(cg, h); }, .rule = kEqual});
   return cases;
 }
 
+}  // namespace
+
+std::vector<KernelCase> kernelCasesGruReset() {
+  return overShapes([](CaseGraph& cg, Shape h) {
+    const Gates in = gateInputs(cg, h);
+    cg.output("reset", cg.graph.gruReset(in.zr, in.h));
+  });
+}
+
 std::vector<KernelCase> kernelCasesGruUpdate() {
-  std::vector<KernelCase> cases;
-  for (const GateShape& s : kShapes)
-    cases.push_back({.name = s.name,
-                     .build =
-                         [h = s.h](CaseGraph& cg) {
-                           const Gates in = gateInputs(cg, h);
-                           cg.output("update", cg.graph.gruUpdate(in.h, in.zr, cg.input("q", h)));
-                         },
-                     .rule = kEqual});
-  return cases;
+  return overShapes([](CaseGraph& cg, Shape h) {
+    const Gates in = gateInputs(cg, h);
+    cg.output("update", cg.graph.gruUpdate(in.h, in.zr, cg.input("q", h)));
+  });
 }
 
 }  // namespace cogstereo::check
