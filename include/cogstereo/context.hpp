@@ -1,5 +1,6 @@
 #pragma once
 // A Context owns one Vulkan instance and one logical device: everything else is built on it.
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -47,6 +48,11 @@ struct DeviceInfo {
 
   // quirks and policies derived from the above
   bool isCpu() const { return type == DeviceType::Cpu; }
+  // What every bound range's offset is a multiple of: both offset limits (powers of two, so
+  // the larger meets both) and 16 bytes, one vec4.
+  uint64_t offsetAlignment() const {
+    return std::max<uint64_t>({16, minStorageBufferOffsetAlignment, minTexelBufferOffsetAlignment});
+  }
   // Shared-memory tiling pays on GPUs and costs on CPU drivers: on llvmpipe every shared load
   // is a loop over the SIMD lanes and barriers are coroutine switches (docs/design.md §2).
   bool preferSharedMemory() const { return !isCpu(); }
@@ -64,6 +70,11 @@ struct ContextOptions {
   std::string device;
   // Enable VK_LAYER_KHRONOS_validation. Also turned on by COGSTEREO_VALIDATION=1.
   bool validation = false;
+  // Validation plus its synchronization checks (VK_EXT_validation_features): a read or write
+  // with no barrier ordering it after the dispatch it depends on is reported, which an in-order
+  // driver such as lavapipe would otherwise hide. Several times slower. Also turned on by
+  // COGSTEREO_VALIDATION=sync.
+  bool synchronizationValidation = false;
   // Where the persistent VkPipelineCache lives. Empty: COGSTEREO_CACHE_DIR, else
   // $XDG_CACHE_HOME/cogstereo, else ~/.cache/cogstereo. "none" disables it.
   std::string pipelineCacheDir;
@@ -78,6 +89,7 @@ class Context {
 
   const DeviceInfo& device() const;
   bool validationEnabled() const;
+  bool synchronizationValidationEnabled() const;
   // Messages the validation layer reported (warnings and errors) since creation.
   std::vector<std::string> validationMessages() const;
   // Writes the pipeline cache now (also done on destruction).

@@ -56,10 +56,10 @@ size_t ConstantPool::addBlob(std::vector<float>&& data) {
   return blobs_.size() - 1;
 }
 
-void ConstantPool::allocate(vk::Allocator& allocator, uint64_t maxSegmentBytes) {
+void ConstantPool::allocate(vk::Allocator& allocator, uint64_t alignment, uint64_t maxSegmentBytes) {
   std::vector<uint64_t> segmentBytes;
   for (Blob& b : blobs_) {
-    const uint64_t size = alignUp(b.bytes, allocator.alignment());
+    const uint64_t size = alignUp(b.bytes, alignment);
     if (segmentBytes.empty() || (segmentBytes.back() > 0 && segmentBytes.back() + size > maxSegmentBytes))
       segmentBytes.push_back(0);
     b.segment = segmentBytes.size() - 1;

@@ -25,9 +25,10 @@ class ConstantPool {
   void add(const Graph& graph, int node, ops::NodeKernels& kernels);
   uint64_t preparedBytes(int node, int index) const { return blobs_[preparedBlob_[node][index]].bytes; }
 
-  // Lays the blobs out at the allocator's alignment in segments of at most maxSegmentBytes (a
-  // blob larger than that gets one of its own) and allocates each segment's device memory.
-  void allocate(vk::Allocator& allocator, uint64_t maxSegmentBytes);
+  // Lays the blobs out at multiples of alignment (the planned device's offsetAlignment()) in
+  // segments of at most maxSegmentBytes (a blob larger than that gets one of its own) and
+  // allocates each segment's device memory.
+  void allocate(vk::Allocator& allocator, uint64_t alignment, uint64_t maxSegmentBytes);
   // Writes the blobs to the device and drops their host copies.
   void upload(Context::Impl& ctx, VkCommandPool commandPool);
 

@@ -44,9 +44,10 @@ struct DeviceMemory {
   }
 };
 
-// Plans and allocates the arenas (none over maxArenaBytes; 0: maxMemoryAllocationSize), then
-// the staging range for io.
+// Plans and allocates the arenas (none over maxArenaBytes; 0: maxMemoryAllocationSize), every
+// tensor and scratch range at a multiple of alignment (the planned device's offsetAlignment()),
+// then the staging range for io.
 DeviceMemory allocateDeviceMemory(Context::Impl& ctx, const Graph& graph, const std::vector<ops::NodeKernels>& kernels,
-                                  IoSlots io, uint64_t maxArenaBytes);
+                                  IoSlots io, uint64_t alignment, uint64_t maxArenaBytes);
 
 }  // namespace cogstereo::graph

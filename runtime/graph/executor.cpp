@@ -55,13 +55,13 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   graph::checkBindingLimits(graph, kernels, constants, device);
   // Weight segments of 256 MiB at most: within every device's maxMemoryAllocationSize (1 GiB at
   // least) and a small share of any heap. maxArenaBytes bounds them as it bounds activations.
-  constants.allocate(*ctx.allocator, options.maxArenaBytes
-                                         ? options.maxArenaBytes
-                                         : std::min<uint64_t>(256ull << 20, device.maxMemoryAllocationSize));
-  memory = graph::allocateDeviceMemory(ctx, graph, kernels, std::move(io),
+  constants.allocate(
+      *ctx.allocator, device.offsetAlignment(),
+      options.maxArenaBytes ? options.maxArenaBytes : std::min<uint64_t>(256ull << 20, device.maxMemoryAllocationSize));
+  memory = graph::allocateDeviceMemory(ctx, graph, kernels, std::move(io), device.offsetAlignment(),
                                        options.maxArenaBytes ? options.maxArenaBytes : device.maxMemoryAllocationSize);
   constants.upload(ctx, commandPool.get());
-  steps = graph::buildSteps(ctx, graph, kernels, constants, memory);
+  steps = graph::buildSteps(ctx, graph, kernels, constants, memory, device);
   recording = graph::Recording(ctx.device, commandPool.get(), graph, options.profile && ctx.info.timestamps);
   if (options.warmup) recording.warmUp(ctx, steps.steps);
   recording.record(steps.steps, memory, options.poisonMemory);

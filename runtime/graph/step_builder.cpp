@@ -2,8 +2,10 @@
 
 #include <algorithm>
 
+#include "cogstereo/error.hpp"
 #include "vk/check.hpp"
 #include "vk/pipeline.hpp"
+#include "vk/shader_registry.hpp"
 
 namespace cogstereo::graph {
 
@@ -27,8 +29,13 @@ vk::DescriptorPool createPoolFor(VkDevice device, const std::vector<ops::NodeKer
 class StepBuilder {
  public:
   StepBuilder(Context::Impl& ctx, const Graph& graph, const ConstantPool& constants, const DeviceMemory& memory,
-              StepList& out)
-      : ctx_(ctx), tensors_(graph.tensors()), constants_(constants), memory_(memory), out_(out) {}
+              const DeviceInfo& device, StepList& out)
+      : ctx_(ctx),
+        graph_(graph),
+        constants_(constants),
+        memory_(memory),
+        alignment_(device.offsetAlignment()),
+        out_(out) {}
 
   Step copy(int node, const ops::KernelDispatch& d) const {
     Step s;
@@ -57,6 +64,7 @@ class StepBuilder {
     std::vector<VkBufferView> viewInfo(n);
     for (size_t b = 0; b < n; ++b) {
       const vk::BufferRange r = rangeOf(node, d.bindings[b]);
+      checkAlignment(node, d, b, r);
       (d.bindings[b].write ? s.writes : s.reads).push_back(r);
       writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
       writes[b].dstSet = s.set;
@@ -78,14 +86,25 @@ class StepBuilder {
   }
 
  private:
+  // The offsets the memory plan gives are multiples of the alignment; a kernel's sub-range
+  // (KernelBinding::byteOffset) must keep them so.
+  void checkAlignment(int node, const ops::KernelDispatch& d, size_t binding, const vk::BufferRange& r) const {
+    if (r.offset % alignment_ == 0) return;
+    throw Error(ErrorKind::Unsupported,
+                "node '" + graph_.nodes()[node].name + "' binds binding " + std::to_string(binding) + " of " +
+                    std::string(vk::shaderName(d.pipeline.shader)) + " at byte " +
+                    std::to_string(d.bindings[binding].byteOffset) + " of its tensor, not a multiple of the " +
+                    std::to_string(alignment_) + "-byte offset alignment the device requires");
+  }
+
   // A binding's bytes: a graph constant's in the pool, other tensors' and scratch in device
   // memory; a binding with a byte size is that sub-range of its tensor.
   vk::BufferRange rangeOf(int node, const ops::KernelBinding& kb) const {
     using Source = ops::KernelBinding::Source;
-    vk::BufferRange r = kb.source == Source::Prepared                     ? constants_.preparedRange(node, kb.index)
-                        : kb.source == Source::Scratch                    ? memory_.scratchRange[node][kb.index]
-                        : tensors_[kb.index].kind == TensorKind::Constant ? constants_.constantRange(kb.index)
-                                                                          : memory_.tensorRange[kb.index];
+    vk::BufferRange r = kb.source == Source::Prepared  ? constants_.preparedRange(node, kb.index)
+                        : kb.source == Source::Scratch ? memory_.scratchRange[node][kb.index]
+                        : graph_.tensors()[kb.index].kind == TensorKind::Constant ? constants_.constantRange(kb.index)
+                                                                                  : memory_.tensorRange[kb.index];
     if (kb.byteSize) {
       r.offset += kb.byteOffset;
       r.size = kb.byteSize;
@@ -94,18 +113,19 @@ class StepBuilder {
   }
 
   Context::Impl& ctx_;
-  const std::vector<Graph::TensorInfo>& tensors_;
+  const Graph& graph_;
   const ConstantPool& constants_;
   const DeviceMemory& memory_;
+  const VkDeviceSize alignment_;
   StepList& out_;
 };
 }  // namespace
 
 StepList buildSteps(Context::Impl& ctx, const Graph& graph, const std::vector<ops::NodeKernels>& kernels,
-                    const ConstantPool& constants, const DeviceMemory& memory) {
+                    const ConstantPool& constants, const DeviceMemory& memory, const DeviceInfo& device) {
   StepList out;
   out.descriptors = createPoolFor(ctx.device, kernels);
-  StepBuilder builder(ctx, graph, constants, memory, out);
+  StepBuilder builder(ctx, graph, constants, memory, device, out);
   for (size_t i = 0; i < kernels.size(); ++i)
     for (const auto& d : kernels[i].dispatches) {
       const int node = static_cast<int>(i);

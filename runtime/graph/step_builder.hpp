@@ -33,8 +33,10 @@ struct StepList {
 };
 
 // One pass over every node's dispatches. Binding limits must have been checked already
-// (binding_limits.hpp): this pass needs the memory that check protects.
+// (binding_limits.hpp): this pass needs the memory that check protects. Every bound offset is
+// checked against the planned device's alignment, so a sub-range that would be misaligned on a
+// stricter GPU fails under its profile too, not only on that GPU.
 StepList buildSteps(Context::Impl& ctx, const Graph& graph, const std::vector<ops::NodeKernels>& kernels,
-                    const ConstantPool& constants, const DeviceMemory& memory);
+                    const ConstantPool& constants, const DeviceMemory& memory, const DeviceInfo& device);
 
 }  // namespace cogstereo::graph

@@ -42,7 +42,7 @@ NodeKernels planResize(const Graph& graph, const Graph::Node& node, const PlanOp
   // dispatch and binding; slice starts keep the storage-offset alignment.
   const uint64_t planeBytes = static_cast<uint64_t>(y.h * y.w) * 16;
   const int64_t planes = y.n * channels4(y);
-  const uint64_t align = std::max<uint64_t>(options.device->minStorageBufferOffsetAlignment, 16);
+  const uint64_t align = options.device->offsetAlignment();
   const int64_t step = static_cast<int64_t>(align / std::gcd(planeBytes, align));  // planes per aligned start
   int64_t perSlice = static_cast<int64_t>(options.device->maxStorageBufferRange / planeBytes) / step * step;
   if (perSlice < 1)

@@ -13,9 +13,10 @@ std::string mib(VkDeviceSize bytes) { return std::to_string((bytes + (1 << 20) -
 
 Allocator::Allocator(VkPhysicalDevice physical, VkDevice device, const DeviceInfo& info) : device_(device) {
   vkGetPhysicalDeviceMemoryProperties(physical, &memory_);
-  // Every range may be bound as a storage buffer and as a texel buffer; both alignments are
-  // powers of two, so the larger satisfies both.
-  alignment_ = std::max<VkDeviceSize>({16, info.minStorageBufferOffsetAlignment, info.minTexelBufferOffsetAlignment});
+  // Every range may be bound as a storage buffer and as a texel buffer. 256 bytes is the largest
+  // offset alignment Vulkan lets a device require, so ranges also suit a plan made for a
+  // device profile's stricter alignment (device_profile.hpp) at a few bytes per allocation.
+  alignment_ = std::max<VkDeviceSize>(info.offsetAlignment(), kMaxOffsetAlignment);
   maxAllocation_ = info.maxMemoryAllocationSize ? info.maxMemoryAllocationSize : (1ull << 30);
 }
 

@@ -29,6 +29,7 @@ struct Allocation {
 class Allocator {
  public:
   static constexpr VkDeviceSize kDefaultBlockBytes = 64ull << 20;
+  static constexpr VkDeviceSize kMaxOffsetAlignment = 256;
 
   Allocator(VkPhysicalDevice physical, VkDevice device, const DeviceInfo& info);
   ~Allocator();

@@ -52,11 +52,12 @@ bool hasInstanceLayer(const char* name) {
   return std::any_of(layers.begin(), layers.end(), [&](const auto& l) { return std::strcmp(l.layerName, name) == 0; });
 }
 
-bool hasInstanceExtension(const char* name) {
+// layer: nullptr for the extensions of the loader and drivers, else those a layer provides.
+bool hasInstanceExtension(const char* name, const char* layer = nullptr) {
   uint32_t count = 0;
-  vkEnumerateInstanceExtensionProperties(nullptr, &count, nullptr);
+  vkEnumerateInstanceExtensionProperties(layer, &count, nullptr);
   std::vector<VkExtensionProperties> exts(count);
-  vkEnumerateInstanceExtensionProperties(nullptr, &count, exts.data());
+  vkEnumerateInstanceExtensionProperties(layer, &count, exts.data());
   return std::any_of(exts.begin(), exts.end(), [&](const auto& e) { return std::strcmp(e.extensionName, name) == 0; });
 }
 
@@ -80,7 +81,8 @@ VKAPI_ATTR VkBool32 VKAPI_CALL onValidationMessage(VkDebugUtilsMessageSeverityFl
   return VK_FALSE;
 }
 
-VkInstance createInstance(bool validation, Context::Impl* impl, VkDebugUtilsMessengerEXT* messenger) {
+VkInstance createInstance(bool validation, bool synchronization, Context::Impl* impl,
+                          VkDebugUtilsMessengerEXT* messenger) {
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "cogstereo";
   app.pEngineName = "CogStereo-VK";
@@ -102,6 +104,12 @@ VkInstance createInstance(bool validation, Context::Impl* impl, VkDebugUtilsMess
     layers.push_back(kValidationLayer);
     extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
   }
+  if (synchronization) {
+    if (!hasInstanceExtension(VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME, kValidationLayer))
+      throw Error(ErrorKind::Unsupported, std::string("synchronization validation was requested but the layer ") +
+                                              kValidationLayer + " does not offer VK_EXT_validation_features");
+    extensions.push_back(VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
+  }
 
   VkInstanceCreateInfo ci{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
   ci.flags = flags;
@@ -118,6 +126,14 @@ VkInstance createInstance(bool validation, Context::Impl* impl, VkDebugUtilsMess
   mci.pfnUserCallback = onValidationMessage;
   mci.pUserData = impl;
   if (validation) ci.pNext = &mci;  // also catches messages from vkCreateInstance itself
+  const VkValidationFeatureEnableEXT syncFeature = VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT;
+  VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+  features.enabledValidationFeatureCount = 1;
+  features.pEnabledValidationFeatures = &syncFeature;
+  if (synchronization) {
+    features.pNext = ci.pNext;
+    ci.pNext = &features;
+  }
 
   VkInstance instance = VK_NULL_HANDLE;
   VkResult r = vkCreateInstance(&ci, nullptr, &instance);
@@ -145,7 +161,7 @@ std::vector<VkPhysicalDevice> physicalDevices(VkInstance instance) {
 
 std::vector<DeviceInfo> listDevices() {
   VkDebugUtilsMessengerEXT none = VK_NULL_HANDLE;
-  VkInstance instance = createInstance(false, nullptr, &none);
+  VkInstance instance = createInstance(false, false, nullptr, &none);
   std::vector<DeviceInfo> out;
   try {
     auto devices = physicalDevices(instance);
@@ -192,8 +208,11 @@ void Context::Impl::submitAndWait(VkCommandBuffer cmd) {
 
 Context::Context(const ContextOptions& options) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
-  s.validation = options.validation || envFlag("COGSTEREO_VALIDATION");
-  s.instance = createInstance(s.validation, &s, &s.messenger);
+  const char* validationEnv = std::getenv("COGSTEREO_VALIDATION");
+  s.synchronizationValidation =
+      options.synchronizationValidation || (validationEnv && std::strcmp(validationEnv, "sync") == 0);
+  s.validation = options.validation || s.synchronizationValidation || envFlag("COGSTEREO_VALIDATION");
+  s.instance = createInstance(s.validation, s.synchronizationValidation, &s, &s.messenger);
 
   auto devices = physicalDevices(s.instance);
   std::vector<DeviceInfo> infos;
@@ -237,6 +256,7 @@ Context::~Context() = default;
 
 const DeviceInfo& Context::device() const { return impl_->info; }
 bool Context::validationEnabled() const { return impl_->validation; }
+bool Context::synchronizationValidationEnabled() const { return impl_->synchronizationValidation; }
 
 std::vector<std::string> Context::validationMessages() const {
   std::lock_guard lock(impl_->messagesMutex);

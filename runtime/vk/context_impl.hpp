@@ -26,6 +26,7 @@ struct Context::Impl {
   uint32_t queueFamily = 0;
   DeviceInfo info;
   bool validation = false;
+  bool synchronizationValidation = false;
 
   std::mutex queueMutex;  // vkQueueSubmit needs external synchronisation
   mutable std::mutex messagesMutex;

@@ -13,14 +13,16 @@ struct ProfileLimits {
   DeviceType type;
   uint64_t texelElements, storageRange, allocation;
   uint32_t sharedMemory, invocations, groupsPerDimension;
+  uint64_t offsetAlignment;  // a floor where the other limits are ceilings
 };
 
-// desktop: a discrete GPU of this decade (NVIDIA's and AMD's common limits); mobile: the Vulkan
-// minimums most phone GPUs report.
+// desktop: a discrete GPU of this decade (NVIDIA's and AMD's common limits, Intel's 64-byte
+// alignment); mobile: the Vulkan minimums most phone GPUs report, and the largest offset
+// alignment Vulkan allows (Mali and Adreno drivers have reported 256 bytes).
 ProfileLimits limitsOf(DeviceProfile p) {
   if (p == DeviceProfile::Desktop)
-    return {DeviceType::DiscreteGpu, 1u << 27, 4ull << 30, 4ull << 30, 48 << 10, 1024, 65535};
-  return {DeviceType::IntegratedGpu, 65536, 128ull << 20, 1ull << 30, 16 << 10, 128, 65535};
+    return {DeviceType::DiscreteGpu, 1u << 27, 4ull << 30, 4ull << 30, 48 << 10, 1024, 65535, 64};
+  return {DeviceType::IntegratedGpu, 65536, 128ull << 20, 1ull << 30, 16 << 10, 128, 65535, 256};
 }
 
 }  // namespace
@@ -37,6 +39,8 @@ DeviceInfo profiledDevice(const DeviceInfo& real, DeviceProfile profile) {
   d.maxComputeWorkGroupInvocations = std::min(d.maxComputeWorkGroupInvocations, l.invocations);
   for (uint32_t& n : d.maxComputeWorkGroupCount) n = std::min(n, l.groupsPerDimension);
   for (uint32_t& n : d.maxComputeWorkGroupSize) n = std::min(n, l.invocations);
+  d.minStorageBufferOffsetAlignment = std::max(d.minStorageBufferOffsetAlignment, l.offsetAlignment);
+  d.minTexelBufferOffsetAlignment = std::max(d.minTexelBufferOffsetAlignment, l.offsetAlignment);
   return d;
 }
 

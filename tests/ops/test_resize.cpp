@@ -1,11 +1,13 @@
 // Resize (bilinear align_corners=True, nearest): its kernel cases (ops/resize_cases.cpp), the
 // C++ reference against digests of PyTorch's own outputs, an output too large for one storage
-// binding, the FLOPs it reports, and the builder's checks.
+// binding (planned for the mobile profile, so on any driver), the FLOPs it reports, and the
+// builder's checks.
 #include <doctest/doctest.h>
 
 #include "ops/ops.hpp"
 #include "ops/reference.hpp"
 #include "test_util.hpp"
+#include "vk/device_profile.hpp"
 
 using namespace testutil;
 
@@ -80,13 +82,18 @@ TEST_CASE("resize rejects an empty output size with a clear message") {
 }
 
 TEST_CASE("an output larger than one storage binding is written in plane slices") {
-  // DAv2-L's head resize writes 1x128x518x686 (173 MiB); 96 channels already exceed the
-  // 128 MiB that lavapipe binds. The graph is the plain resize, no probe, to keep memory low.
-  const int64_t channels = 4 * static_cast<int64_t>(context().device().maxStorageBufferRange / (518 * 686 * 16) + 1);
+  // DAv2-L's head resize writes 1x128x518x686 (173 MiB). Planned for the mobile profile, any
+  // driver binds at most 128 MiB, so 96 channels exceed one binding, and slices start at
+  // 256-byte multiples: every 4th plane. The graph is the plain resize, no probe, to keep
+  // memory low.
+  CompileOptions options = poisoned();
+  options.deviceProfile = DeviceProfile::Mobile;
+  const DeviceInfo planned = cogstereo::vk::profiledDevice(context().device(), DeviceProfile::Mobile);
+  const int64_t channels = 4 * static_cast<int64_t>(planned.maxStorageBufferRange / (518 * 686 * 16) + 1);
   const HostTensor x = randomTensor({1, channels, 296, 392}, 9);
   Graph g;
   g.output("y", g.resize(g.input("x", x.shape), 518, 686, ResizeMode::BilinearAlignCorners));
-  Executor exec(context(), g, poisoned());
+  Executor exec(context(), g, options);
   const HostTensor y = exec.run({{"x", x}}).at("y");
   const HostTensor ref = cogstereo::ops::referenceResize(x, 518, 686, ResizeMode::BilinearAlignCorners);
   const Comparison cmp = compare(y, ref, {3e-7, 0.0});

@@ -114,10 +114,12 @@ TEST_CASE("a device profile clamps the real limits to its class and never raises
   CHECK(mobile.maxComputeSharedMemorySize == std::min<uint32_t>(real.maxComputeSharedMemorySize, 16384));
   CHECK(mobile.maxComputeWorkGroupInvocations == std::min<uint32_t>(real.maxComputeWorkGroupInvocations, 128));
   CHECK(mobile.maxStorageBufferRange == std::min<uint64_t>(real.maxStorageBufferRange, 128ull << 20));
+  CHECK(mobile.offsetAlignment() == std::max<uint64_t>(real.offsetAlignment(), 256));
   const DeviceInfo desktop = profiledDevice(real, DeviceProfile::Desktop);
   CHECK(desktop.type == DeviceType::DiscreteGpu);
   CHECK(desktop.maxStorageBufferRange <= real.maxStorageBufferRange);
   CHECK(desktop.maxComputeSharedMemorySize <= real.maxComputeSharedMemorySize);
+  CHECK(desktop.offsetAlignment() == std::max<uint64_t>(real.offsetAlignment(), 64));
   CHECK(profiledDevice(real, DeviceProfile::None).type == real.type);
   CHECK(cogstereo::vk::parseDeviceProfile("mobile") == DeviceProfile::Mobile);
   CHECK_THROWS_WITH(cogstereo::vk::parseDeviceProfile("phone"),
