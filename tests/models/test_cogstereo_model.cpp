@@ -4,8 +4,13 @@
 // aligned disparity and the upsampled output.
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+
 #include "cogstereo/cogstereo_net.hpp"
 #include "golden_util.hpp"
+#include "ops/reference.hpp"
 
 using namespace testutil;
 
@@ -97,7 +102,25 @@ void checkStages(const std::string& name) {
     if (anchorGraph.data[static_cast<size_t>(p)] == 1.0f) ours.push_back(p);
   std::vector<int64_t> theirs;
   for (float a : anchors.data) theirs.push_back(static_cast<int64_t>(a));
-  CHECK(ours == theirs);
+  if (check::roundsLikeReference(context().device())) {
+    CHECK(ours == theirs);
+  } else {
+    // Another driver's ulp-level differences in U can move a pixel across the theta-quantile
+    // tau: a pixel may be an anchor on one side only where the reference's U lies within U's
+    // stage tolerance (1e-5 of its range) of tau. The fits below are compared when the sets agree.
+    const HostTensor refU = goldenImage(ref, "stage.uncertainty");
+    const double tau = cogstereo::ops::referenceLukssThreshold(refU, run.cfg.modules.theta);
+    double range = 0;
+    for (float v : refU.data) range = std::max(range, double(std::fabs(v)));
+    std::vector<int64_t> differing;
+    std::set_symmetric_difference(ours.begin(), ours.end(), theirs.begin(), theirs.end(),
+                                  std::back_inserter(differing));
+    MESSAGE(differing.size() << " of " << theirs.size() << " anchors differ from the reference's");
+    for (int64_t p : differing) {
+      const double u = refU.data[static_cast<size_t>(p)];
+      CHECK_MESSAGE(std::fabs(u - tau) <= 1e-5 * range, "pixel " << p << ": U " << u << ", tau " << tau);
+    }
+  }
   const int iters = std::stoi(ref.metadataValue("iters"));
   for (int k = 0; k < iters && ours == theirs; ++k) {
     const HostTensor fit = run.out.at("lukss_fit_" + std::to_string(k));

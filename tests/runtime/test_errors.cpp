@@ -4,6 +4,7 @@
 #include "graph/binding_limits.hpp"
 #include "graph/constant_pool.hpp"
 #include "test_util.hpp"
+#include "vk/device_profile.hpp"
 
 using namespace testutil;
 
@@ -29,20 +30,22 @@ TEST_CASE("run() rejects missing, unknown and mis-shaped inputs") {
 }
 
 TEST_CASE("a tensor too large for one binding is rejected at compile, naming tensor and limit") {
-  const DeviceInfo& dev = context().device();
-  const int64_t texels = static_cast<int64_t>(dev.maxStorageBufferRange / 16) + 1;
+  // Planned for the mobile profile, so the limit is the profile's 128 MiB on any driver (a GPU's
+  // own may be GiBs). Its reads go through storage buffers there too, so the input is the first
+  // binding found too large.
+  CompileOptions options;
+  options.deviceProfile = DeviceProfile::Mobile;
+  const uint64_t limit = cogstereo::vk::profiledDevice(context().device(), DeviceProfile::Mobile).maxStorageBufferRange;
+  const int64_t texels = static_cast<int64_t>(limit / 16) + 1;
   const Shape big{1, 4, 1024, (texels + 1023) / 1024};
   try {
-    Executor exec(context(), reluGraph(big));
+    Executor exec(context(), reluGraph(big), options);
     FAIL("compile accepted a tensor larger than maxStorageBufferRange");
   } catch (const Error& e) {
     CHECK(e.kind() == ErrorKind::Unsupported);
     const std::string msg = e.what();
-    std::string expected = "node 'relu' writes tensor 'relu:out' (";
-    expected += big.str();
-    CHECK(msg.find(expected) != std::string::npos);
-    CHECK(msg.find("(maxStorageBufferRange)") != std::string::npos);
-    CHECK(msg.find(std::to_string(dev.maxStorageBufferRange)) != std::string::npos);
+    CHECK_MESSAGE(msg.find("node 'relu' reads tensor 'x' (" + big.str()) != std::string::npos, msg);
+    CHECK_MESSAGE(msg.find(std::to_string(limit) + " (maxStorageBufferRange)") != std::string::npos, msg);
   }
 }
 
