@@ -20,8 +20,22 @@ packages=(
 
 # --bench: also OpenBLAS, for the PyTorch side of the benchmarks (used through LD_LIBRARY_PATH
 # only: the system's libblas alternative is left as it was, so tests see the same libraries).
+# --swiftshader: also SwiftShader, the second Vulkan driver, unpacked into .drivers/swiftshader/
+# (scripts/swiftshader.sh; the test command runs a pass on it).
 bench_packages=(libopenblas0-pthread)
-if [ "${1:-}" = "--bench" ]; then packages+=("${bench_packages[@]}"); fi
+swiftshader=0
+for arg in "$@"; do
+  case "$arg" in
+    --bench) packages+=("${bench_packages[@]}") ;;
+    --swiftshader) swiftshader=1 ;;
+    *) echo "setup: unknown option $arg (expected --bench or --swiftshader)" >&2; exit 2 ;;
+  esac
+done
+place_swiftshader() {
+  if [ "$swiftshader" = 1 ]; then
+    echo "setup: SwiftShader at $(bash "$(dirname "$0")/swiftshader.sh")"
+  fi
+}
 
 missing=()
 for p in "${packages[@]}"; do
@@ -32,6 +46,7 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all ${#packages[@]} packages already installed"
+  place_swiftshader
   exit 0
 fi
 
@@ -45,3 +60,4 @@ $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" </dev/null
 if [ -n "$blas_before" ]; then
   $SUDO update-alternatives --set libblas.so.3-x86_64-linux-gnu "$blas_before" >/dev/null
 fi
+place_swiftshader

@@ -11,8 +11,14 @@ icd="$dir/vk_swiftshader_icd.json"
 if [ ! -f "$icd" ] || [ ! -f "$dir/libvk_swiftshader.so" ]; then
   work=$(mktemp -d)
   trap 'rm -rf "$work"' EXIT
-  (cd "$work" && apt-get download -qq chromium-common 2>/dev/null) ||
-    { echo "swiftshader: apt-get download chromium-common failed (run scripts/setup.sh first)" >&2; exit 1; }
+  # Package lists may be missing on a machine that had everything else installed: refresh once.
+  if ! (cd "$work" && apt-get download -qq chromium-common 2>/dev/null); then
+    SUDO=""
+    if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+    $SUDO apt-get update -qq
+    (cd "$work" && apt-get download -qq chromium-common) ||
+      { echo "swiftshader: apt-get download chromium-common failed" >&2; exit 1; }
+  fi
   dpkg -x "$work"/chromium-common_*.deb "$work/unpacked"
   mkdir -p "$dir"
   cp "$work/unpacked/usr/lib/chromium/libvk_swiftshader.so" "$dir/"

@@ -5,13 +5,18 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <random>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "check/kernel_cases.hpp"
 #include "cogstereo/cogstereo.hpp"
+#include "ops/ops.hpp"
+#include "vk/shader_interface.hpp"
 
 namespace testutil {
 
@@ -60,17 +65,34 @@ inline TensorRef paddingProbe(Graph& g, TensorRef t, const std::string& name) {
   return g.conv2d(t, g.constant(name + ".ones", HostTensor({1, c, 1, 1}, 1.0f)), std::nullopt, {}, {}, name);
 }
 
-// Runs every kernel case of op (runtime/ops/<op>_cases.cpp), each fill and variant a check, with
-// the reads the device chooses and again through the storage-read shaders.
+// The read paths kernel cases run under: the device's choice, then the storage-read shaders as
+// well, unless COGSTEREO_TEST_READS=auto. CI's SwiftShader pass sets it: the storage-read
+// variants are the same SPIR-V on every driver and run in the lavapipe passes, and the second
+// driver's check is of the kernels it would choose itself, in about half the time.
+inline std::vector<TensorReads> testedReads() {
+  const char* only = std::getenv("COGSTEREO_TEST_READS");
+  if (only && std::string(only) == "auto") return {TensorReads::Auto};
+  return {TensorReads::Auto, TensorReads::StorageBuffers};
+}
+
+// Runs every kernel case of op (runtime/ops/<op>_cases.cpp), each fill and variant a check, under
+// testedReads().
 inline void checkKernelCases(OpKind op) {
   const auto cases = check::kernelCases(op);
   REQUIRE(!cases.empty());
   for (const check::KernelCase& kc : cases)
-    for (const check::CaseResult& r :
-         check::runKernelCase(context(), kc, {TensorReads::Auto, TensorReads::StorageBuffers})) {
+    for (const check::CaseResult& r : check::runKernelCase(context(), kc, testedReads())) {
       CAPTURE(r.label);
       CHECK_MESSAGE(r.passed, r.detail);
     }
+}
+
+// A specialization constant of a planned dispatch, by the name its shader gives it.
+inline uint32_t specValue(const ops::KernelDispatch& d, std::string_view name) {
+  for (const auto& s : vk::shaderInterface(d.pipeline.shader).spec)
+    if (s.name == name) return d.pipeline.spec[s.id];
+  FAIL("no specialization constant " << name);
+  return 0;
 }
 
 // The message of the cogstereo::Error that f throws; "" when it throws none.

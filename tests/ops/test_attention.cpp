@@ -1,13 +1,28 @@
 // Fused attention: its kernel cases (ops/attention_cases.cpp: self- and cross-attention, fused
-// QKV, batches, one key or query, large scores), identical bits on every run, and the builder's
-// and compiler's checks.
+// QKV, batches, one key or query, large scores), the GPU query block a device profile plans,
+// identical bits on every run, and the builder's and compiler's checks.
 #include <doctest/doctest.h>
 
 #include "test_util.hpp"
+#include "vk/device_profile.hpp"
 
 using namespace testutil;
 
 TEST_CASE("attention matches the reference on its kernel cases") { checkKernelCases(OpKind::Attention); }
+
+TEST_CASE("under a device profile attention plans the GPU query block: 64 lanes, 2 queries each") {
+  const AttentionParams p{.heads = 6, .dim = 384, .kOffset = 384, .vOffset = 768};
+  Graph g;
+  auto x = g.input("qkv", {1, 1152, 1, 97});
+  g.attention(x, x, x, p);
+  const auto block = [&](DeviceProfile profile) {
+    const DeviceInfo dev = cogstereo::vk::profiledDevice(context().device(), profile);
+    const auto k = cogstereo::ops::planNode(g, 0, {&dev, dev.preferSharedMemory()});
+    return std::pair{specValue(k.dispatches.at(0), "local_size_x"), specValue(k.dispatches.at(0), "TQ")};
+  };
+  CHECK(block(DeviceProfile::None) == std::pair{8u, 16u});  // lavapipe's 8 SIMD lanes
+  CHECK(block(DeviceProfile::Mobile) == std::pair{64u, 2u});
+}
 
 TEST_CASE("attention gives identical bits on every run") {
   // Each output is summed in key order inside one invocation: no atomics, no races.

@@ -75,15 +75,6 @@ TEST_CASE("on lavapipe Winograd's wide GEMMs run on the subgroup GEMM, linear la
   CHECK(kernels(128, 3, off)[1] == "conv_gemm");
 }
 
-namespace {
-uint32_t specValue(const cogstereo::ops::KernelDispatch& d, std::string_view name) {
-  for (const auto& s : cogstereo::vk::shaderInterface(d.pipeline.shader).spec)
-    if (s.name == name) return d.pipeline.spec[s.id];
-  FAIL("no specialization constant " << name);
-  return 0;
-}
-}  // namespace
-
 TEST_CASE("under a device profile lavapipe plans the GPU GEMM: wide tiles, shared memory, shrunk to fit 16 KiB") {
   Graph g;
   g.conv2d(g.input("x", {1, 64, 16, 16}), g.constant("w", HostTensor({16, 64, 3, 3})), std::nullopt,

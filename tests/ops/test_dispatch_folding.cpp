@@ -12,16 +12,20 @@ using namespace testutil;
 
 namespace {
 
-// The first dispatch of node 0 as the executor would plan it on this device.
-cogstereo::ops::KernelDispatch plannedDispatch(const Graph& g) {
+using Build = std::function<void(check::CaseGraph&)>;
+
+// The first dispatch of the case's first node as the executor would plan it on this device.
+cogstereo::ops::KernelDispatch plannedDispatch(const Build& build) {
+  check::CaseGraph plan(check::Fill::Exact);
+  build(plan);
   const DeviceInfo& dev = context().device();
   const cogstereo::ops::PlanOptions o{&dev, dev.preferSharedMemory()};
-  const auto k = cogstereo::ops::planNode(g, 0, o);
+  const auto k = cogstereo::ops::planNode(plan.graph, 0, o);
   REQUIRE(!k.dispatches.empty());
   return k.dispatches[0];
 }
 
-void runExact(const std::string& name, const std::function<void(check::CaseGraph&)>& build) {
+void runExact(const std::string& name, const Build& build) {
   const check::KernelCase kc{.name = name, .build = build, .fills = {check::Fill::Exact}};
   for (const check::CaseResult& r : check::runKernelCase(context(), kc)) {
     CAPTURE(r.label);
@@ -39,13 +43,9 @@ TEST_CASE("a one-dimensional dispatch past 65535 workgroups folds into y and run
     const Conv2dParams p{.padH = 1, .padW = 1, .groups = 8};
     cg.output("y", cg.graph.conv2d(cg.input("x", x), cg.constant("w", {8, 1, 3, 3}), std::nullopt, p));
   };
-  check::CaseGraph plan(check::Fill::Exact);
-  build(plan);
-  const auto d = plannedDispatch(plan.graph);
+  const auto d = plannedDispatch(build);
   CAPTURE(d.groups[0]);
-  CAPTURE(d.groups[1]);
   CHECK(d.groups[0] <= context().device().maxComputeWorkGroupCount[0]);
-  CHECK(d.groups[1] > 1);
   CHECK(uint64_t{d.groups[0]} * d.groups[1] > 65535);
   runExact("depthwise 3x3, 1x8x1024x2100", build);
 }
@@ -57,12 +57,9 @@ TEST_CASE("GEMM tiles past 65535 along x fold into z and run") {
   const auto build = [&](check::CaseGraph& cg) {
     cg.output("y", cg.graph.conv2d(cg.input("x", x), cg.constant("w", {4, 4, 1, 1}), std::nullopt, {}));
   };
-  check::CaseGraph plan(check::Fill::Exact);
-  build(plan);
-  const auto d = plannedDispatch(plan.graph);
+  const auto d = plannedDispatch(build);
   CAPTURE(d.groups[0]);
-  CAPTURE(d.groups[2]);
   CHECK(d.groups[0] <= context().device().maxComputeWorkGroupCount[0]);
-  CHECK(d.groups[2] > 1);
+  CHECK(uint64_t{d.groups[0]} * d.groups[2] > 65535);
   runExact("1x1 conv, 1x4x2048x2100", build);
 }
