@@ -1,7 +1,11 @@
-// cogstereo devices: every Vulkan device with the limits and features the runtime reads.
+// cogstereo devices: every Vulkan device with the limits and features the runtime reads, and
+// the one a command would open.
 #include <cstdio>
+#include <cstdlib>
 
 #include "cli/commands.hpp"
+#include "cogstereo/error.hpp"
+#include "vk/device_choice.hpp"
 #include "vk/shader_registry.hpp"
 
 namespace cogstereo::cli {
@@ -44,6 +48,15 @@ int devicesCommand(int argc, char** argv) {
     return 1;
   }
   for (const auto& d : list) printDevice(d);
+  // The same choice a Context makes (context.cpp), so what is printed is what a command opens.
+  const char* request = std::getenv("COGSTEREO_DEVICE");
+  try {
+    const DeviceInfo& chosen = list[vk::chooseDevice(list, request ? request : "")];
+    std::printf("commands open %u: %s (%s)\n", chosen.index, chosen.name.c_str(),
+                request ? "COGSTEREO_DEVICE" : "the best usable device");
+  } catch (const Error& e) {
+    std::printf("commands open none: %s\n", e.what());
+  }
   std::string features;
   for (const auto& f : vk::shaderCompilerFeatures()) features += (features.empty() ? "" : ", ") + f;
   std::printf("shader compiler features in this build: %s\n", features.empty() ? "none" : features.c_str());

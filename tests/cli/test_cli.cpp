@@ -105,6 +105,15 @@ TEST_CASE("cogstereo stereo errors name the problem") {
   for (const auto& p : {left, right, small, weights, dav2}) fs::remove(p);
 }
 
+TEST_CASE("cogstereo devices lists every device and names the one commands open") {
+  const Run r = cli("devices");
+  CHECK(r.code == 0);
+  CHECK(r.out.find("0: ") == 0);
+  const DeviceInfo& opened = context().device();
+  CAPTURE(r.out);
+  CHECK(r.out.find("commands open " + std::to_string(opened.index) + ": " + opened.name + " (") != std::string::npos);
+}
+
 TEST_CASE("every command answers --help") {
   for (const char* c : {"devices", "mono", "stereo", "eval", "demo", "graph-demo"}) {
     CAPTURE(c);
