@@ -72,8 +72,7 @@ struct ContextOptions {
   bool validation = false;
   // Validation plus its synchronization checks (VK_EXT_validation_features): a read or write
   // with no barrier ordering it after the dispatch it depends on is reported, which an in-order
-  // driver such as lavapipe would otherwise hide. Several times slower. Also turned on by
-  // COGSTEREO_VALIDATION=sync.
+  // driver such as lavapipe would otherwise hide. Also turned on by COGSTEREO_VALIDATION=sync.
   bool synchronizationValidation = false;
   // Where the persistent VkPipelineCache lives. Empty: COGSTEREO_CACHE_DIR, else
   // $XDG_CACHE_HOME/cogstereo, else ~/.cache/cogstereo. "none" disables it.
@@ -89,7 +88,6 @@ class Context {
 
   const DeviceInfo& device() const;
   bool validationEnabled() const;
-  bool synchronizationValidationEnabled() const;
   // Messages the validation layer reported (warnings and errors) since creation.
   std::vector<std::string> validationMessages() const;
   // Writes the pipeline cache now (also done on destruction).

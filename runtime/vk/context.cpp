@@ -209,10 +209,10 @@ void Context::Impl::submitAndWait(VkCommandBuffer cmd) {
 Context::Context(const ContextOptions& options) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   const char* validationEnv = std::getenv("COGSTEREO_VALIDATION");
-  s.synchronizationValidation =
+  const bool synchronization =
       options.synchronizationValidation || (validationEnv && std::strcmp(validationEnv, "sync") == 0);
-  s.validation = options.validation || s.synchronizationValidation || envFlag("COGSTEREO_VALIDATION");
-  s.instance = createInstance(s.validation, s.synchronizationValidation, &s, &s.messenger);
+  s.validation = options.validation || synchronization || envFlag("COGSTEREO_VALIDATION");
+  s.instance = createInstance(s.validation, synchronization, &s, &s.messenger);
 
   auto devices = physicalDevices(s.instance);
   std::vector<DeviceInfo> infos;
@@ -256,7 +256,6 @@ Context::~Context() = default;
 
 const DeviceInfo& Context::device() const { return impl_->info; }
 bool Context::validationEnabled() const { return impl_->validation; }
-bool Context::synchronizationValidationEnabled() const { return impl_->synchronizationValidation; }
 
 std::vector<std::string> Context::validationMessages() const {
   std::lock_guard lock(impl_->messagesMutex);

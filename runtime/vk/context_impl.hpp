@@ -26,7 +26,6 @@ struct Context::Impl {
   uint32_t queueFamily = 0;
   DeviceInfo info;
   bool validation = false;
-  bool synchronizationValidation = false;
 
   std::mutex queueMutex;  // vkQueueSubmit needs external synchronisation
   mutable std::mutex messagesMutex;

@@ -125,3 +125,18 @@ TEST_CASE("a device profile clamps the real limits to its class and never raises
   CHECK_THROWS_WITH(cogstereo::vk::parseDeviceProfile("phone"),
                     "device profile 'phone' is not one of: desktop, mobile, none");
 }
+
+TEST_CASE("a Context with synchronization validation runs a graph and the layer reports no hazard") {
+  ContextOptions o;
+  o.synchronizationValidation = true;
+  Context ctx(o);
+  CHECK(ctx.validationEnabled());
+  // Each node reads what the one before wrote: a barrier must order every pair.
+  Graph g;
+  auto x = g.input("x", {1, 4, 8, 8});
+  auto y = g.activation(g.add(x, x), {Activation::ReLU});
+  g.output("y", g.mul(y, x));
+  Executor exec(ctx, g);
+  exec.run({{"x", HostTensor({1, 4, 8, 8}, 1.5f)}});
+  CHECK(ctx.validationMessages().empty());
+}
