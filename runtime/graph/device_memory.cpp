@@ -57,9 +57,7 @@ DeviceMemory allocateDeviceMemory(Context::Impl& ctx, const Graph& graph, const 
                                   IoSlots io, uint64_t alignment, uint64_t maxArenaBytes) {
   vk::Allocator& allocator = *ctx.allocator;
   DeviceMemory m;
-  uint64_t maxArena = maxArenaBytes ? maxArenaBytes : ctx.info.maxMemoryAllocationSize;
-  if (!maxArena) maxArena = 1ull << 30;
-  m.plan = planMemory(lifetimeRequests(graph, kernels, io), alignment, maxArena);
+  m.plan = planMemory(lifetimeRequests(graph, kernels, io), alignment, maxArenaBytes ? maxArenaBytes : 1ull << 30);
   for (size_t a = 0; a < m.plan.arenaBytes.size(); ++a)
     m.arenas.emplace_back(allocator, m.plan.arenaBytes[a], vk::MemoryUsage::Device,
                           "activation arena " + std::to_string(a) + " (" + mib(m.plan.arenaBytes[a]) + ")");

@@ -44,9 +44,10 @@ struct DeviceMemory {
   }
 };
 
-// Plans and allocates the arenas (none over maxArenaBytes; 0: maxMemoryAllocationSize), every
-// tensor and scratch range at a multiple of alignment (the planned device's offsetAlignment()),
-// then the staging range for io.
+// Plans and allocates the arenas (none over maxArenaBytes, the planned device's
+// maxMemoryAllocationSize or the caller's bound; 0, from a driver that reports none: 1 GiB,
+// Vulkan's minimum), every tensor and scratch range at a multiple of alignment (the planned
+// device's offsetAlignment()), then the staging range for io.
 DeviceMemory allocateDeviceMemory(Context::Impl& ctx, const Graph& graph, const std::vector<ops::NodeKernels>& kernels,
                                   IoSlots io, uint64_t alignment, uint64_t maxArenaBytes);
 
