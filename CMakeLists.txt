@@ -83,6 +83,7 @@ add_library(cogstereo
   runtime/check/compare.cpp
   runtime/check/kernel_check.cpp
   runtime/check/kernel_cases.cpp
+  runtime/check/dispatch_folding_cases.cpp
 )
 target_include_directories(cogstereo
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
@@ -91,6 +92,22 @@ target_include_directories(cogstereo PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(cogstereo PUBLIC Vulkan::Vulkan PRIVATE cogstereo_shaders Threads::Threads)
 target_compile_options(cogstereo PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
 target_compile_definitions(cogstereo PRIVATE COGSTEREO_VERSION="${PROJECT_VERSION}")
+
+# cogstereo_conformance: the conformance suite's cases, worker processes and reports, which the
+# cogstereo command runs (cogstereo conformance) and the tests check.
+add_library(cogstereo_conformance STATIC
+  runtime/conformance/status.cpp
+  runtime/conformance/cases.cpp
+  runtime/conformance/kernel_suite.cpp
+  runtime/conformance/model_cases.cpp
+  runtime/conformance/worker.cpp
+  runtime/conformance/runner.cpp
+  runtime/conformance/expectations.cpp
+  runtime/conformance/session.cpp
+  runtime/conformance/reports.cpp)
+target_include_directories(cogstereo_conformance PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
+target_link_libraries(cogstereo_conformance PUBLIC cogstereo)
+target_compile_options(cogstereo_conformance PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
 
 if(COGSTEREO_BUILD_TOOLS)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
@@ -123,13 +140,15 @@ if(COGSTEREO_BUILD_TOOLS)
     runtime/cli/progress_bar.cpp
     runtime/cli/run_timings.cpp
     runtime/cli/eval_command.cpp
-    runtime/cli/demo_command.cpp)
+    runtime/cli/demo_command.cpp
+    runtime/cli/conformance_command.cpp)
   set_target_properties(cogstereo_cli PROPERTIES OUTPUT_NAME cogstereo)
   # The demo's defaults: the sample pair scripts/demo.sh lays out, and the bundled weights.
   target_compile_definitions(cogstereo_cli PRIVATE
     COGSTEREO_SAMPLE_DIR="${CMAKE_BINARY_DIR}/samples/motorcycle"
-    COGSTEREO_BUNDLED_WEIGHTS="${CMAKE_SOURCE_DIR}/weights/bundled/cogstereo-demo.safetensors")
-  target_link_libraries(cogstereo_cli PRIVATE cogstereo cogstereo_tools)
+    COGSTEREO_BUNDLED_WEIGHTS="${CMAKE_SOURCE_DIR}/weights/bundled/cogstereo-demo.safetensors"
+    COGSTEREO_GOLDEN_DIR="${CMAKE_SOURCE_DIR}/tests/data")
+  target_link_libraries(cogstereo_cli PRIVATE cogstereo cogstereo_tools cogstereo_conformance)
   target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime ${CMAKE_BINARY_DIR}/shaders)
   target_compile_options(cogstereo_cli PRIVATE ${COGSTEREO_WARNINGS})
 endif()

@@ -8,6 +8,8 @@ include(doctest)
 #   runtime  graph, memory plans, allocator, device, weights, image files, evaluation
 #   models   the networks against the PyTorch goldens, run-to-run and thread-count determinism
 #   cli      the cogstereo command as a user runs it
+#   conformance  the conformance suite's cases, runner and reports, and its self-tests (faults
+#            injected into cogstereo conformance: a flipped bit, a crash, a hang)
 #   python   the PyTorch reference, converter and training code (weights/tests/)
 # slow marks the families whose cases take seconds each (models, cli) and the long Python files.
 
@@ -56,6 +58,8 @@ cogstereo_test_family(runtime "runtime")
 cogstereo_test_family(models "models;slow")
 # The command's progress bar is not in the library; its test compiles it in.
 cogstereo_test_family(cli "cli;slow" ${CMAKE_SOURCE_DIR}/runtime/cli/progress_bar.cpp)
+cogstereo_test_family(conformance "conformance;slow")
+target_link_libraries(cogstereo_conformance_tests PRIVATE cogstereo_conformance)
 
 # The Python side (weights/): reference models, converter, LU-KSS reference. Debian's
 # interpreter, which has python3-torch; each test file is one ctest test.

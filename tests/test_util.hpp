@@ -76,13 +76,17 @@ inline std::vector<TensorReads> testedReads() {
 }
 
 // Runs every kernel case of op (runtime/ops/<op>_cases.cpp), each fill and variant a check, under
-// testedReads().
+// testedReads(). A run the device cannot take is reported, not counted.
 inline void checkKernelCases(OpKind op) {
   const auto cases = check::kernelCases(op);
   REQUIRE(!cases.empty());
   for (const check::KernelCase& kc : cases)
     for (const check::CaseResult& r : check::runKernelCase(context(), kc, testedReads())) {
       CAPTURE(r.label);
+      if (!r.skipped.empty()) {  // the device lacks what the variant needs (a profile, a CPU driver's subgroups)
+        MESSAGE(r.label << " skipped: " << r.skipped);
+        continue;
+      }
       CHECK_MESSAGE(r.passed, r.detail);
     }
 }

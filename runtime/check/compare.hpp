@@ -15,6 +15,7 @@ struct Tolerance {
 
 struct Comparison {
   double maxAbs = 0.0, maxRel = 0.0;
+  int64_t maxUlp = 0;      // units in the last place between the two floats, over finite pairs
   int64_t violations = 0;  // -1: the shapes differ
   int64_t firstBad = -1;
   std::string str() const;
@@ -27,5 +28,7 @@ int64_t mismatches(const HostTensor& a, const HostTensor& b);
 // Identical bits, element by element.
 bool sameBits(const HostTensor& a, const HostTensor& b);
 bool allFinite(const HostTensor& t);
+// How many representable floats lie between a and b (0 when equal, -0 == +0).
+int64_t ulpDistance(float a, float b);
 
 }  // namespace cogstereo::check

@@ -6,6 +6,7 @@
 
 #include "cogstereo/error.hpp"
 #include "ops/reference.hpp"
+#include "vk/device_profile.hpp"
 
 namespace cogstereo::check {
 
@@ -31,7 +32,8 @@ HostTensor randomData(Shape shape, uint32_t seed, float lo, float hi) {
 
 // The per-run checks of one case under one fill and variant; "" when all hold.
 std::string failures(const CaseGraph& cg, const Rule& rule, bool roundsLikeRef,
-                     const std::map<std::string, HostTensor>& want, const std::map<std::string, HostTensor>& got) {
+                     const std::map<std::string, HostTensor>& want, const std::map<std::string, HostTensor>& got,
+                     Comparison& worst) {
   std::string out;
   const bool mustEqual = cg.fill() == Fill::Exact ? rule.exactEqual : rule.equalWithoutFma && roundsLikeRef;
   for (const std::string& name : cg.compared()) {
@@ -47,6 +49,9 @@ std::string failures(const CaseGraph& cg, const Rule& rule, bool roundsLikeRef,
       tol.atol *= range;
     }
     const Comparison cmp = compare(g, w, tol);
+    worst.maxAbs = std::max(worst.maxAbs, cmp.maxAbs);
+    worst.maxRel = std::max(worst.maxRel, cmp.maxRel);
+    worst.maxUlp = std::max(worst.maxUlp, cmp.maxUlp);
     if (cmp.violations != 0) out += name + " outside the tolerance: " + cmp.str() + "; ";
     const int64_t unequal = mustEqual ? mismatches(g, w) : 0;
     if (unequal != 0) out += name + ": " + std::to_string(unequal) + " elements differ from the reference; ";
@@ -99,34 +104,74 @@ std::vector<Variant> sharedMemoryVariants(CompileOptions base) {
 
 bool roundsLikeReference(const DeviceInfo& device) { return device.driverId == kMesaLlvmpipe; }
 
+std::string runLabel(const KernelCase& kc, Fill fill, const Variant& v, TensorReads reads) {
+  return kc.name + " [" + (fill == Fill::Exact ? "exact" : "random") + ", " + v.name +
+         (reads == TensorReads::StorageBuffers ? ", storage reads"
+          : reads == TensorReads::TexelBuffers ? ", texel reads"
+                                               : "") +
+         "]";
+}
+
+PreparedFill prepareFill(const KernelCase& kc, Fill fill) {
+  PreparedFill p{CaseGraph(fill), {}};
+  kc.build(p.graph);
+  p.want = ops::referenceRun(p.graph.graph, p.graph.inputs());
+  return p;
+}
+
+CaseResult runKernelVariant(Context& context, const KernelCase& kc, const PreparedFill& prepared, const Variant& v,
+                            TensorReads reads, const Tamper& tamper) {
+  CaseResult r;
+  const CaseGraph& cg = prepared.graph;
+  r.label = runLabel(kc, cg.fill(), v, reads);
+  CompileOptions options = v.options;
+  options.poisonMemory = true;
+  options.tensorReads = reads;
+  if (v.unsupported) {
+    const DeviceInfo planned = vk::profiledDevice(context.device(), vk::effectiveProfile(options.deviceProfile));
+    r.skipped = v.unsupported(planned);
+    if (!r.skipped.empty()) return r;
+  }
+  try {
+    Executor exec(context, cg.graph, options);
+    auto got = exec.run(cg.inputs());
+    if (tamper) tamper(got);
+    std::map<std::string, HostTensor> compared;
+    for (const std::string& name : cg.compared()) compared[name] = got.at(name);
+    r.outputHash = outputHash(compared);
+    r.detail = failures(cg, kc.rule, roundsLikeReference(context.device()), prepared.want, got, r.worst);
+    r.passed = r.detail.empty();
+  } catch (const Error& e) {
+    if (e.kind() == ErrorKind::Unsupported)
+      r.skipped = e.what();
+    else
+      r.detail = std::string("the run failed: ") + e.what();
+  }
+  return r;
+}
+
 std::vector<CaseResult> runKernelCase(Context& context, const KernelCase& kc, const std::vector<TensorReads>& reads) {
   std::vector<CaseResult> results;
   for (Fill fill : kc.fills) {
-    CaseGraph cg(fill);
-    kc.build(cg);
-    const auto want = ops::referenceRun(cg.graph, cg.inputs());
+    const PreparedFill prepared = prepareFill(kc, fill);
     for (const Variant& v : kc.variants)
-      for (TensorReads path : reads) {
-        CaseResult r;
-        r.label = kc.name + " [" + (fill == Fill::Exact ? "exact" : "random") + ", " + v.name +
-                  (path == TensorReads::StorageBuffers ? ", storage reads"
-                   : path == TensorReads::TexelBuffers ? ", texel reads"
-                                                       : "") +
-                  "]";
-        CompileOptions options = v.options;
-        options.poisonMemory = true;
-        options.tensorReads = path;
-        try {
-          Executor exec(context, cg.graph, options);
-          r.detail = failures(cg, kc.rule, roundsLikeReference(context.device()), want, exec.run(cg.inputs()));
-          r.passed = r.detail.empty();
-        } catch (const Error& e) {
-          r.detail = std::string("the run failed: ") + e.what();
-        }
-        results.push_back(std::move(r));
-      }
+      for (TensorReads path : reads) results.push_back(runKernelVariant(context, kc, prepared, v, path));
   }
   return results;
+}
+
+uint64_t outputHash(const std::map<std::string, HostTensor>& outputs) {
+  uint64_t h = 14695981039346656037ull;  // FNV-1a offset basis and prime
+  const auto mix = [&](const void* bytes, size_t n) {
+    for (size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(bytes)[i]) * 1099511628211ull;
+  };
+  for (const auto& [name, t] : outputs) {
+    mix(name.data(), name.size());
+    const int64_t dims[5] = {t.shape.n, t.shape.c, t.shape.d, t.shape.h, t.shape.w};
+    mix(dims, sizeof dims);
+    mix(t.data.data(), t.data.size() * sizeof(float));
+  }
+  return h;
 }
 
 }  // namespace cogstereo::check

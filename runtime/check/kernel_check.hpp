@@ -63,10 +63,13 @@ struct Rule {
   bool equalWithoutFma = true;  // random data on a driver that never fuses: equal as well
 };
 
-// A CompileOptions variant a case runs under; poisonMemory is always set.
+// A CompileOptions variant a case runs under; poisonMemory is always set. `unsupported` says
+// what a device lacks for the variant to run the kernel its name promises ("" when nothing):
+// such a run is skipped, not run on another kernel under the variant's name.
 struct Variant {
   std::string name;
   CompileOptions options;
+  std::function<std::string(const DeviceInfo&)> unsupported;
 };
 
 struct KernelCase {
@@ -74,27 +77,53 @@ struct KernelCase {
   std::function<void(CaseGraph&)> build;
   Rule rule = {};
   std::vector<Fill> fills = {Fill::Exact, Fill::Random};
-  std::vector<Variant> variants = {{"default", {}}};
+  std::vector<Variant> variants = {{"default", {}, {}}};
 };
 
 // The variants the shared-memory kernels need: forced off, then on, over base.
 std::vector<Variant> sharedMemoryVariants(CompileOptions base = {});
 
-// One run of a case: its fill and variant, and what failed.
+// One run of a case: its fill, variant and read path, and what it found.
 struct CaseResult {
   std::string label;  // "<case> [exact, shared]", "<case> [random, default, storage reads]"
   bool passed = false;
-  std::string detail;
+  std::string skipped;      // why the run did not happen: the device lacks what it needs; "" when it ran
+  std::string detail;       // what failed
+  Comparison worst;         // the largest errors over the compared outputs
+  uint64_t outputHash = 0;  // of the compared outputs' bits (outputHash below); 0 when it did not run
 };
 
 // Whether the driver rounds a*b + c twice, as the references do, so that random data give the
 // reference's bits: lavapipe's LLVM back end is built without FMA contraction.
 bool roundsLikeReference(const DeviceInfo& device);
 
+// A case built under one fill, with the reference's outputs: what every run of that fill shares.
+struct PreparedFill {
+  CaseGraph graph;
+  std::map<std::string, HostTensor> want;
+};
+PreparedFill prepareFill(const KernelCase& kernelCase, Fill fill);
+
+// Changes a run's outputs before they are checked: the conformance self-test's injected faults.
+using Tamper = std::function<void(std::map<std::string, HostTensor>&)>;
+
+// One run: the prepared fill under one variant and read path. Throws nothing: a run that throws
+// is a failed result with the error, one the device cannot take (ErrorKind::Unsupported, or the
+// variant's `unsupported`) a skipped one.
+CaseResult runKernelVariant(Context& context, const KernelCase& kernelCase, const PreparedFill& prepared,
+                            const Variant& variant, TensorReads reads, const Tamper& tamper = {});
+
 // Every fill and variant of the case, each under every read path in `reads` (TensorReads::Auto
 // alone: what the device would choose; add StorageBuffers to cover the storage-read shaders on a
 // device whose texel buffers are large enough for the case).
 std::vector<CaseResult> runKernelCase(Context& context, const KernelCase& kernelCase,
                                       const std::vector<TensorReads>& reads = {TensorReads::Auto});
+
+// "<case> [exact, shared, storage reads]": how a run is named in test output.
+std::string runLabel(const KernelCase& kernelCase, Fill fill, const Variant& variant, TensorReads reads);
+
+// A 64-bit FNV-1a hash of the outputs' names, shapes and bits, in map order: two runs whose hashes
+// differ differ in some bit. Not a cryptographic hash; it only has to see change.
+uint64_t outputHash(const std::map<std::string, HostTensor>& outputs);
 
 }  // namespace cogstereo::check

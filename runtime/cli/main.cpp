@@ -17,6 +17,7 @@ const char* kUsage =
     "  stereo       disparity from a rectified stereo pair with CogStereo or IGEV-Stereo\n"
     "  eval         a stereo network's errors on Middlebury, KITTI 2012/2015, ETH3D or one pair\n"
     "  demo         CogStereo on the bundled Middlebury Motorcycle pair, with its errors\n"
+    "  conformance  the runtime's kernels and models as a test suite for the Vulkan driver\n"
     "  graph-demo   run a small conv/linear graph on the device and check it against the CPU\n"
     "               reference\n";
 
@@ -24,10 +25,13 @@ struct Command {
   const char* name;
   int (*run)(int, char**);
 };
-constexpr Command kCommands[] = {
-    {"devices", cogstereo::cli::devicesCommand}, {"mono", cogstereo::cli::monoCommand},
-    {"stereo", cogstereo::cli::stereoCommand},   {"eval", cogstereo::cli::evalCommand},
-    {"demo", cogstereo::cli::demoCommand},       {"graph-demo", cogstereo::cli::graphDemoCommand}};
+constexpr Command kCommands[] = {{"devices", cogstereo::cli::devicesCommand},
+                                 {"mono", cogstereo::cli::monoCommand},
+                                 {"stereo", cogstereo::cli::stereoCommand},
+                                 {"eval", cogstereo::cli::evalCommand},
+                                 {"demo", cogstereo::cli::demoCommand},
+                                 {"graph-demo", cogstereo::cli::graphDemoCommand},
+                                 {"conformance", cogstereo::cli::conformanceCommand}};
 
 }  // namespace
 

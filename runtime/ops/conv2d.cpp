@@ -149,10 +149,19 @@ bool useSubgroupGemm(const ConvGemmShape& s, int64_t cout4, const PlanOptions& o
   const DeviceInfo& dev = *opt.device;
   const bool batchedWeights = s.weightSetTexels > 0;  // one weight set per batch entry: Winograd's GEMM
   return opt.subgroupGemm && pointwise && batchedWeights && cout4 >= kSubgroupGemmMinCout4 && !opt.useSharedMemory &&
-         dev.isCpu() && dev.subgroupSize == 8 && dev.subgroupBallot && vk::shaderBuilt(vk::Shader::gemm_subgroup);
+         subgroupGemmUnavailable(dev).empty();
 }
 
 }  // namespace
+
+std::string subgroupGemmUnavailable(const DeviceInfo& dev) {
+  if (!dev.isCpu()) return "gemm_subgroup runs on CPU drivers only; the planned device is a GPU";
+  if (dev.subgroupSize != 8 || !dev.subgroupBallot)
+    return "gemm_subgroup needs 8-lane subgroups with ballot; the device has " + std::to_string(dev.subgroupSize) +
+           "-lane subgroups" + (dev.subgroupBallot ? "" : " without ballot");
+  if (!vk::shaderBuilt(vk::Shader::gemm_subgroup)) return "this build's glslang could not compile gemm_subgroup";
+  return "";
+}
 
 DispatchBuilder convGemmDispatch(const ConvGemmShape& s, const PlanOptions& opt, const std::string& node) {
   const int64_t cout4 = ceilDiv(s.cout, 4), M = s.outH * s.outW;

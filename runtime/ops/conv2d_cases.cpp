@@ -4,6 +4,8 @@
 #include <array>
 
 #include "check/kernel_cases.hpp"
+#include "ops/gemm_tiles.hpp"
+#include "ops/ops.hpp"
 
 namespace cogstereo::check {
 
@@ -59,15 +61,20 @@ KernelCase exactCase(std::string name, Conv c, Residual r = {}) {
 // Winograd's transforms scale by up to 8 per dimension: the rule is a tolerance scaled to the
 // reduction length K = 9 Cin, |gpu - ref| <= K 4e-7 (1 + |ref|) on data in [-1, 1] and weights in
 // [-0.5, 0.5] (observed: at most 0.35 of it against the double reference, K = 144 and 1152).
-// Winograd's batched GEMM runs gemm_subgroup where the device allows it (lavapipe, 128 channels
-// and more), conv_gemm with shared memory, and conv_gemm without either: all three.
+// Winograd's batched GEMM runs gemm_subgroup where the device allows it (a CPU driver with 8-lane
+// subgroups, 128 output channels and more), conv_gemm with shared memory, and conv_gemm without
+// either: all three. Where gemm_subgroup cannot run, its variant is skipped, not run on conv_gemm.
 KernelCase winogradCase(std::string name, Conv c, Residual r = {}) {
   CompileOptions o;
   o.winograd = true;
   std::vector<Variant> variants = sharedMemoryVariants(o);
   CompileOptions plain = variants[0].options;
   plain.subgroupGemm = false;
-  variants.push_back({"direct, no subgroup GEMM", plain});
+  if (c.cout >= 4 * ops::kSubgroupGemmMinCout4) {
+    variants[0].name = "direct, subgroup GEMM";
+    variants[0].unsupported = ops::subgroupGemmUnavailable;
+  }
+  variants.push_back({"direct, no subgroup GEMM", plain, {}});
   const double k = 9.0 * static_cast<double>(c.x.c);
   return {.name = "Winograd " + std::move(name),
           .build = [=](CaseGraph& cg) { buildConv(cg, c, r); },

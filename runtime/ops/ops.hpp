@@ -53,4 +53,8 @@ struct PlanOptions {
 
 NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options);
 
+// Why gemm_subgroup.comp cannot run on the device ("" when it can): it needs a CPU driver whose
+// SIMD lanes form an 8-wide subgroup with ballot, and a build whose glslang compiled it.
+std::string subgroupGemmUnavailable(const DeviceInfo& device);
+
 }  // namespace cogstereo::ops

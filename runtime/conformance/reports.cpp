@@ -1,0 +1,191 @@
+#include "conformance/reports.hpp"
+
+#include <cinttypes>
+#include <fstream>
+#include <map>
+
+#include "cogstereo/error.hpp"
+
+namespace cogstereo::conformance {
+
+namespace {
+
+std::ofstream create(const std::string& path) {
+  std::ofstream f(path);
+  if (!f) throw Error(ErrorKind::Io, "cannot write '" + path + "'");
+  return f;
+}
+
+void closeOrThrow(std::ofstream& f, const std::string& path) {
+  f.close();
+  if (!f) throw Error(ErrorKind::Io, "cannot write '" + path + "'");
+}
+
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string xmlEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char u[8];
+      std::snprintf(u, sizeof u, "\\u%04x", c);
+      out += u;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string number(double v) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%.6g", v);
+  return s;
+}
+
+std::string hex(uint64_t v) {
+  char s[24];
+  std::snprintf(s, sizeof s, "%016" PRIx64, v);
+  return s;
+}
+
+}  // namespace
+
+int unexpectedCount(const std::vector<CaseReport>& reports) {
+  int n = 0;
+  for (const CaseReport& r : reports) n += isUnexpected(r.status);
+  return n;
+}
+
+void printSummary(std::FILE* out, const std::vector<CaseReport>& reports, const RunInfo& info) {
+  std::map<std::string, std::map<Status, int>> byFamily;
+  std::map<Status, int> total;
+  for (const CaseReport& r : reports) {
+    ++byFamily[r.testCase->family][r.status];
+    ++total[r.status];
+  }
+  std::fprintf(out, "%-22s", "family");
+  for (Status s : kAllStatuses)
+    std::fprintf(out, " %*s", s == Status::ExpectedFail || s == Status::UnexpectedPass ? 14 : 7, statusName(s));
+  std::fputc('\n', out);
+  const auto row = [&](const std::string& name, std::map<Status, int>& counts) {
+    std::fprintf(out, "%-22s", name.c_str());
+    for (Status s : kAllStatuses)
+      std::fprintf(out, " %*d", s == Status::ExpectedFail || s == Status::UnexpectedPass ? 14 : 7, counts[s]);
+    std::fputc('\n', out);
+  };
+  for (auto& [family, counts] : byFamily) row(family, counts);
+  row("total", total);
+  for (const CaseReport& r : reports)
+    if (isUnexpected(r.status) || r.status == Status::Flake)
+      std::fprintf(out, "%s: %s: %s\n", statusName(r.status), r.testCase->name.c_str(), r.detail.c_str());
+  std::fprintf(out, "%zu cases on %s (%s) in %.1f s: %d unexpected\n", reports.size(), info.device.c_str(),
+               info.driver.c_str(), info.seconds, unexpectedCount(reports));
+}
+
+void writeResultsCsv(const std::string& path, const std::vector<CaseReport>& reports) {
+  std::ofstream f = create(path);
+  f << "case,status,seconds,check,max_abs,max_rel,max_ulp,hash,detail\n";
+  for (const CaseReport& r : reports)
+    f << r.testCase->name << "," << statusName(r.status) << "," << number(r.seconds) << ","
+      << checkKindName(r.testCase->kind) << "," << number(r.errors.maxAbs) << "," << number(r.errors.maxRel) << ","
+      << r.errors.maxUlp << "," << (r.hash ? hex(r.hash) : "") << "," << csvField(r.detail) << "\n";
+  closeOrThrow(f, path);
+}
+
+void writeFailuresCsv(const std::string& path, const std::vector<CaseReport>& reports) {
+  std::ofstream f = create(path);
+  // The observed status, so that cases the baseline already expected stay in the next one.
+  for (const CaseReport& r : reports)
+    if (isFailure(r.observed) && r.status != Status::Flake)
+      f << r.testCase->name << "," << statusName(r.observed) << "\n";
+  closeOrThrow(f, path);
+}
+
+void writeJson(const std::string& path, const std::vector<CaseReport>& reports, const RunInfo& info) {
+  std::ofstream f = create(path);
+  std::map<Status, int> counts;
+  for (const CaseReport& r : reports) ++counts[r.status];
+  f << "{\n  \"device\": " << jsonString(info.device) << ",\n  \"driver\": " << jsonString(info.driver)
+    << ",\n  \"seconds\": " << number(info.seconds) << ",\n  \"counts\": {";
+  bool first = true;
+  for (Status s : kAllStatuses) {
+    f << (first ? "" : ", ") << jsonString(statusName(s)) << ": " << counts[s];
+    first = false;
+  }
+  f << "},\n  \"unexpected\": " << unexpectedCount(reports) << ",\n  \"cases\": [\n";
+  for (size_t i = 0; i < reports.size(); ++i) {
+    const CaseReport& r = reports[i];
+    f << "    {\"case\": " << jsonString(r.testCase->name) << ", \"family\": " << jsonString(r.testCase->family)
+      << ", \"check\": " << jsonString(checkKindName(r.testCase->kind))
+      << ", \"status\": " << jsonString(statusName(r.status)) << ", \"seconds\": " << number(r.seconds)
+      << ", \"max_abs\": " << number(r.errors.maxAbs) << ", \"max_rel\": " << number(r.errors.maxRel)
+      << ", \"max_ulp\": " << r.errors.maxUlp << ", \"hash\": " << jsonString(r.hash ? hex(r.hash) : "")
+      << ", \"detail\": " << jsonString(r.detail) << "}" << (i + 1 < reports.size() ? "," : "") << "\n";
+  }
+  f << "  ]\n}\n";
+  closeOrThrow(f, path);
+}
+
+void writeJunit(const std::string& path, const std::vector<CaseReport>& reports, const RunInfo& info) {
+  int failures = 0, errors = 0, skipped = 0;
+  for (const CaseReport& r : reports) {
+    failures += r.status == Status::Fail || r.status == Status::UnexpectedPass;
+    errors += r.status == Status::Crash || r.status == Status::Timeout;
+    skipped += r.status == Status::Skip;
+  }
+  std::ofstream f = create(path);
+  f << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites>\n  <testsuite name=\"cogstereo-conformance\" tests=\""
+    << reports.size() << "\" failures=\"" << failures << "\" errors=\"" << errors << "\" skipped=\"" << skipped
+    << "\" time=\"" << number(info.seconds) << "\" hostname=\"" << xmlEscape(info.device) << "\">\n";
+  for (const CaseReport& r : reports) {
+    f << "    <testcase classname=\"" << xmlEscape(r.testCase->family) << "\" name=\"" << xmlEscape(r.testCase->name)
+      << "\" time=\"" << number(r.seconds) << "\"";
+    const std::string message = xmlEscape(std::string(statusName(r.status)) + ": " + r.detail);
+    if (r.status == Status::Fail || r.status == Status::UnexpectedPass)
+      f << ">\n      <failure message=\"" << message << "\"/>\n    </testcase>\n";
+    else if (r.status == Status::Crash || r.status == Status::Timeout)
+      f << ">\n      <error message=\"" << message << "\"/>\n    </testcase>\n";
+    else if (r.status == Status::Skip)
+      f << ">\n      <skipped message=\"" << message << "\"/>\n    </testcase>\n";
+    else if (r.status == Status::Flake || r.status == Status::ExpectedFail)
+      f << ">\n      <system-out>" << message << "</system-out>\n    </testcase>\n";
+    else
+      f << "/>\n";
+  }
+  f << "  </testsuite>\n</testsuites>\n";
+  closeOrThrow(f, path);
+}
+
+}  // namespace cogstereo::conformance
