@@ -11,7 +11,9 @@
 #      with the reads it chooses, every model golden, and the run-to-run checks but the two
 #      whole-network ones (IGEV, CogStereo: 90 s there, and lavapipe's thread counts mean
 #      nothing to it);
-#   4. build everything again with Clang and run its C++ tests (the Python tests do not depend
+#   4. cogstereo conformance --quick, the driver suite as a driver's CI runs it, on lavapipe (its
+#      output bits held to tests/conformance/lavapipe.hashes) and on SwiftShader;
+#   5. build everything again with Clang and run its C++ tests (the Python tests do not depend
 #      on the compiler).
 # Both builds treat warnings as errors, so a construct one compiler rejects or warns about
 # cannot land.
@@ -25,5 +27,7 @@ COGSTEREO_VALIDATION=sync ctest --test-dir build "${jobs[@]}"
 COGSTEREO_DEVICE_PROFILE=mobile ctest --test-dir build "${jobs[@]}" -L "ops|models"
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" COGSTEREO_TEST_READS=auto \
   ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "^(IGEV-Stereo|CogStereo) gives bit-identical"
+build/cogstereo conformance --quick --hashes tests/conformance/lavapipe.hashes --out build/conformance/lavapipe
+VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" build/cogstereo conformance --quick --out build/conformance/swiftshader
 CXX=clang++ BUILD_DIR=build-clang bash scripts/build.sh -DCOGSTEREO_WERROR=ON
 ctest --test-dir build-clang "${jobs[@]}" --label-exclude python

@@ -76,17 +76,21 @@ inline std::vector<TensorReads> testedReads() {
 }
 
 // Runs every kernel case of op (runtime/ops/<op>_cases.cpp), each fill and variant a check, under
-// testedReads(). A run the device cannot take is reported, not counted.
+// testedReads().
 inline void checkKernelCases(OpKind op) {
   const auto cases = check::kernelCases(op);
   REQUIRE(!cases.empty());
   for (const check::KernelCase& kc : cases)
     for (const check::CaseResult& r : check::runKernelCase(context(), kc, testedReads())) {
       CAPTURE(r.label);
-      if (!r.skipped.empty()) {  // the device lacks what the variant needs (a profile, a CPU driver's subgroups)
+      // A variant whose kernel the planned device cannot run (gemm_subgroup under a GPU profile)
+      // is skipped; the runtime refusing a case (ErrorKind::Unsupported) fails it here, since
+      // every case fits the drivers and profiles CI runs.
+      if (r.variantUnsupported) {
         MESSAGE(r.label << " skipped: " << r.skipped);
         continue;
       }
+      CHECK_MESSAGE(r.skipped.empty(), "the device refused the case: " << r.skipped);
       CHECK_MESSAGE(r.passed, r.detail);
     }
 }

@@ -130,7 +130,8 @@ CaseResult runKernelVariant(Context& context, const KernelCase& kc, const Prepar
   if (v.unsupported) {
     const DeviceInfo planned = vk::profiledDevice(context.device(), vk::effectiveProfile(options.deviceProfile));
     r.skipped = v.unsupported(planned);
-    if (!r.skipped.empty()) return r;
+    r.variantUnsupported = !r.skipped.empty();
+    if (r.variantUnsupported) return r;
   }
   try {
     Executor exec(context, cg.graph, options);

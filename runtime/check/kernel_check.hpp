@@ -87,10 +87,11 @@ std::vector<Variant> sharedMemoryVariants(CompileOptions base = {});
 struct CaseResult {
   std::string label;  // "<case> [exact, shared]", "<case> [random, default, storage reads]"
   bool passed = false;
-  std::string skipped;      // why the run did not happen: the device lacks what it needs; "" when it ran
-  std::string detail;       // what failed
-  Comparison worst;         // the largest errors over the compared outputs
-  uint64_t outputHash = 0;  // of the compared outputs' bits (outputHash below); 0 when it did not run
+  std::string skipped;              // why the run did not happen: the device lacks what it needs; "" when it ran
+  bool variantUnsupported = false;  // skipped by the variant's `unsupported`, not refused by the runtime
+  std::string detail;               // what failed
+  Comparison worst;                 // the largest errors over the compared outputs
+  uint64_t outputHash = 0;          // of the compared outputs' bits (outputHash below); 0 when it did not run
 };
 
 // Whether the driver rounds a*b + c twice, as the references do, so that random data give the

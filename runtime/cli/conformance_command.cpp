@@ -145,14 +145,22 @@ int conformanceCommand(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<conf::CaseReport> reports;
   {
+    // A bar on a terminal; in a log (CI), a line a minute, so a long run shows it is alive.
     std::unique_ptr<ProgressBar> bar;
     std::string shown;
+    const bool terminal = ::isatty(STDERR_FILENO);
+    auto lastLine = std::chrono::steady_clock::now();
     reports = conf::runSession(selected, o, [&](const std::string& phase, int done, int total) {
       if (phase != shown) {
         bar = std::make_unique<ProgressBar>("conformance " + phase);
         shown = phase;
       }
       bar->update(done, total);
+      const auto now = std::chrono::steady_clock::now();
+      if (!terminal && now - lastLine > std::chrono::minutes(1)) {
+        std::fprintf(stderr, "conformance %s: %d of %d done\n", phase.c_str(), done, total);
+        lastLine = now;
+      }
     });
   }
   const conf::RunInfo info{device.name, driver,
