@@ -77,7 +77,8 @@ void addFamily(std::vector<ConformanceCase>& out, const std::string& family, std
             c.family = family;
             c.name = family + "." + slug(kc->name) + "." + (fill == check::Fill::Exact ? "exact" : "random") + "." +
                      slug(kc->variants[v].name) + "." + reads.name + "." + profile.name;
-            c.kind = fill == check::Fill::Exact ? CheckKind::Exact : CheckKind::Tolerance;
+            // Exact data held to a tolerance (transcendental functions, normalisations) check a tolerance.
+            c.kind = fill == check::Fill::Exact && kc->rule.exactEqual ? CheckKind::Exact : CheckKind::Tolerance;
             c.quick = quickFamily && isQuick(q, i, fill, v, reads.reads, profile.profile);
             c.run = [kc, fill, v, r = reads.reads, p = profile.profile](Context& context, const check::Tamper& tamper) {
               const check::PreparedFill prepared = check::prepareFill(*kc, fill);
