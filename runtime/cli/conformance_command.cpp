@@ -3,6 +3,7 @@
 // (--worker), so that a crash or a hang is one case's result; see docs/conformance.md.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -166,6 +167,16 @@ int conformanceCommand(int argc, char** argv) {
   const conf::RunInfo info{device.name, driver,
                            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
   conf::printSummary(stdout, reports, info);
+  if (o.hashFile && !o.record) {
+    // What the hash comparison could not see: new cases, or a file from another driver.
+    const conf::HashFile recorded = conf::readHashes(*o.hashFile);
+    int missing = 0;
+    for (const conf::CaseReport& r : reports) missing += r.hash != 0 && !recorded.hashes.count(r.testCase->name);
+    if (missing > 0) std::printf("%d cases have no hash in %s (--record adds them)\n", missing, o.hashFile->c_str());
+    if (std::find(recorded.comments.begin(), recorded.comments.end(), o.driverLine) == recorded.comments.end())
+      std::printf("%s was not recorded on this device and driver (%s)\n", o.hashFile->c_str(),
+                  o.driverLine.c_str() + 2);
+  }
   if (auto dir = args.get("out")) {
     fs::create_directories(*dir);
     conf::writeResultsCsv((fs::path(*dir) / "results.csv").string(), reports);

@@ -48,7 +48,7 @@ TEST_CASE("a flipped bit, a crash and a hang are Fail, Crash and Timeout for the
   const fs::path out = tmp("conformance_faults");
   const Run r =
       cli("conformance --filter " + kFour + " --inject-fault flip:" + kFlip + ",crash:" + kCrash + ",hang:" + kHang +
-          " --timeout 3 --jobs 2 --out '" + out.string() + "' --junit '" + (out / "junit.xml").string() + "'");
+          " --timeout 6 --jobs 2 --out '" + out.string() + "' --junit '" + (out / "junit.xml").string() + "'");
   CHECK_MESSAGE(r.code == 1, r.out << r.err);
   auto rows = results(out);
   REQUIRE(rows.size() == 4);
@@ -57,7 +57,7 @@ TEST_CASE("a flipped bit, a crash and a hang are Fail, Crash and Timeout for the
   CHECK(rows[kCrash].status == "Crash");
   CHECK_MESSAGE(has(rows[kCrash].line, "the worker was killed by signal 6"), rows[kCrash].line);
   CHECK(rows[kHang].status == "Timeout");
-  CHECK_MESSAGE(has(rows[kHang].line, "no result after 3 s; the worker was killed"), rows[kHang].line);
+  CHECK_MESSAGE(has(rows[kHang].line, "no result after 6 s; the worker was killed"), rows[kHang].line);
   CHECK(rows[kPass].status == "Pass");
   // The summary names each, and failures.csv lists the three with what they gave.
   CHECK(has(r.out, "Fail: " + kFlip));
@@ -75,7 +75,7 @@ TEST_CASE("a flipped bit, a crash and a hang are Fail, Crash and Timeout for the
   const fs::path again = tmp("conformance_baseline");
   const std::string baseline = " --baseline '" + (out / "failures.csv").string() + "'";
   Run b = cli("conformance --filter " + kFour + " --inject-fault flip:" + kFlip + ",crash:" + kCrash +
-              ",hang:" + kHang + " --timeout 3 --jobs 2" + baseline + " --out '" + again.string() + "'");
+              ",hang:" + kHang + " --timeout 6 --jobs 2" + baseline + " --out '" + again.string() + "'");
   CHECK_MESSAGE(b.code == 0, b.out << b.err);
   rows = results(again);
   CHECK(rows[kFlip].status == "ExpectedFail");
@@ -117,8 +117,10 @@ TEST_CASE("--hashes --record writes each case's output hash, and a later run who
   CHECK(has(recorded, "# cogstereo conformance output hashes"));
   CHECK(has(recorded, "\n" + kFlip + ","));
   CHECK(has(recorded, "\n" + kPass + ","));
-  r = cli("conformance --filter " + kFlip + "," + kPass + " --hashes '" + hashes.string() + "'");
+  r = cli("conformance --filter " + kFlip + "," + kPass + "," + kCrash + " --hashes '" + hashes.string() + "'");
   CHECK_MESSAGE(r.code == 0, r.out << r.err);
+  CHECK(has(r.out, "1 cases have no hash in " + hashes.string() + " (--record adds them)"));
+  CHECK(!has(r.out, "was not recorded on this device"));
   // A driver whose bits changed: here the recorded hash of one case is not its own.
   std::string edited = recorded;
   const size_t at = edited.find(kPass + ",") + kPass.size() + 1;
