@@ -84,14 +84,16 @@ HashFile readHashes(const std::string& path) {
   return h;
 }
 
+std::string hashHex(uint64_t hash) {
+  char hex[24];
+  std::snprintf(hex, sizeof hex, "%016" PRIx64, hash);
+  return hex;
+}
+
 void writeHashes(const std::string& path, const HashFile& file) {
   std::ofstream f(path);
   for (const std::string& c : file.comments) f << c << "\n";
-  char hex[24];
-  for (const auto& [name, value] : file.hashes) {
-    std::snprintf(hex, sizeof hex, "%016" PRIx64, value);
-    f << name << "," << hex << "\n";
-  }
+  for (const auto& [name, value] : file.hashes) f << name << "," << hashHex(value) << "\n";
   if (!f) throw Error(ErrorKind::Io, "cannot write the hash file '" + path + "'");
 }
 

@@ -19,7 +19,9 @@ struct HashFile {
   std::vector<std::string> comments;  // kept when the file is rewritten: the driver it came from
   std::map<std::string, uint64_t> hashes;
 };
-HashFile readHashes(const std::string& path);  // an absent file is an empty one (for --record)
+HashFile readHashes(const std::string& path);
+// A hash as the file and the reports write it: 16 lower-case hex digits.
+std::string hashHex(uint64_t hash);  // an absent file is an empty one (for --record)
 void writeHashes(const std::string& path, const HashFile& file);
 
 // Whether name matches one of the globs (fnmatch).

@@ -1,10 +1,11 @@
 #include "conformance/reports.hpp"
 
-#include <cinttypes>
 #include <fstream>
 #include <map>
 
 #include "cogstereo/error.hpp"
+#include "conformance/expectations.hpp"
+#include "weights/json.hpp"
 
 namespace cogstereo::conformance {
 
@@ -51,32 +52,9 @@ std::string xmlEscape(const std::string& s) {
   return out;
 }
 
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char u[8];
-      std::snprintf(u, sizeof u, "\\u%04x", c);
-      out += u;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
 std::string number(double v) {
   char s[32];
   std::snprintf(s, sizeof s, "%.6g", v);
-  return s;
-}
-
-std::string hex(uint64_t v) {
-  char s[24];
-  std::snprintf(s, sizeof s, "%016" PRIx64, v);
   return s;
 }
 
@@ -120,7 +98,7 @@ void writeResultsCsv(const std::string& path, const std::vector<CaseReport>& rep
   for (const CaseReport& r : reports)
     f << r.testCase->name << "," << statusName(r.status) << "," << number(r.seconds) << ","
       << checkKindName(r.testCase->kind) << "," << number(r.errors.maxAbs) << "," << number(r.errors.maxRel) << ","
-      << r.errors.maxUlp << "," << (r.hash ? hex(r.hash) : "") << "," << csvField(r.detail) << "\n";
+      << r.errors.maxUlp << "," << (r.hash ? hashHex(r.hash) : "") << "," << csvField(r.detail) << "\n";
   closeOrThrow(f, path);
 }
 
@@ -137,22 +115,22 @@ void writeJson(const std::string& path, const std::vector<CaseReport>& reports, 
   std::ofstream f = create(path);
   std::map<Status, int> counts;
   for (const CaseReport& r : reports) ++counts[r.status];
-  f << "{\n  \"device\": " << jsonString(info.device) << ",\n  \"driver\": " << jsonString(info.driver)
+  f << "{\n  \"device\": " << json::quote(info.device) << ",\n  \"driver\": " << json::quote(info.driver)
     << ",\n  \"seconds\": " << number(info.seconds) << ",\n  \"counts\": {";
   bool first = true;
   for (Status s : kAllStatuses) {
-    f << (first ? "" : ", ") << jsonString(statusName(s)) << ": " << counts[s];
+    f << (first ? "" : ", ") << json::quote(statusName(s)) << ": " << counts[s];
     first = false;
   }
   f << "},\n  \"unexpected\": " << unexpectedCount(reports) << ",\n  \"cases\": [\n";
   for (size_t i = 0; i < reports.size(); ++i) {
     const CaseReport& r = reports[i];
-    f << "    {\"case\": " << jsonString(r.testCase->name) << ", \"family\": " << jsonString(r.testCase->family)
-      << ", \"check\": " << jsonString(checkKindName(r.testCase->kind))
-      << ", \"status\": " << jsonString(statusName(r.status)) << ", \"seconds\": " << number(r.seconds)
+    f << "    {\"case\": " << json::quote(r.testCase->name) << ", \"family\": " << json::quote(r.testCase->family)
+      << ", \"check\": " << json::quote(checkKindName(r.testCase->kind))
+      << ", \"status\": " << json::quote(statusName(r.status)) << ", \"seconds\": " << number(r.seconds)
       << ", \"max_abs\": " << number(r.errors.maxAbs) << ", \"max_rel\": " << number(r.errors.maxRel)
-      << ", \"max_ulp\": " << r.errors.maxUlp << ", \"hash\": " << jsonString(r.hash ? hex(r.hash) : "")
-      << ", \"detail\": " << jsonString(r.detail) << "}" << (i + 1 < reports.size() ? "," : "") << "\n";
+      << ", \"max_ulp\": " << r.errors.maxUlp << ", \"hash\": " << json::quote(r.hash ? hashHex(r.hash) : "")
+      << ", \"detail\": " << json::quote(r.detail) << "}" << (i + 1 < reports.size() ? "," : "") << "\n";
   }
   f << "  ]\n}\n";
   closeOrThrow(f, path);

@@ -53,20 +53,32 @@ Worker spawn(const WorkerSetup& setup, int serial) {
   std::vector<char*> cargv;
   for (std::string& a : argv) cargv.push_back(a.data());
   cargv.push_back(nullptr);
+  // The environment with the overrides, built here: between fork and exec the child may make
+  // async-signal-safe calls only (a driver thread of ours could hold the allocator's lock).
+  std::vector<std::string> env;
+  for (char** e = environ; *e; ++e) {
+    const std::string entry = *e;
+    bool overridden = false;
+    for (const auto& [name, value] : setup.env) overridden |= entry.rfind(name + "=", 0) == 0;
+    if (!overridden) env.push_back(entry);
+  }
+  for (const auto& [name, value] : setup.env) env.push_back(name + "=" + value);
+  std::vector<char*> cenv;
+  for (std::string& e : env) cenv.push_back(e.data());
+  cenv.push_back(nullptr);
+  const int logFd = ::open(w.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+  if (logFd < 0) throw Error(ErrorKind::Io, "cannot create the worker log '" + w.log + "': " + std::strerror(errno));
   const pid_t pid = ::fork();
   if (pid < 0) throw Error(ErrorKind::Io, std::string("cannot start a conformance worker: ") + std::strerror(errno));
-  if (pid == 0) {  // the child: only async-signal-safe calls until exec, bar setenv/open
-    const int logFd = ::open(w.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  if (pid == 0) {
     ::dup2(in[0], 0);
     ::dup2(out[1], 3);
-    if (logFd >= 0) {
-      ::dup2(logFd, 1);
-      ::dup2(logFd, 2);
-    }
-    for (const auto& [name, value] : setup.env) ::setenv(name.c_str(), value.c_str(), 1);
-    ::execv(cargv[0], cargv.data());
+    ::dup2(logFd, 1);
+    ::dup2(logFd, 2);
+    ::execve(cargv[0], cargv.data(), cenv.data());
     ::_exit(127);
   }
+  ::close(logFd);
   ::close(in[0]);
   ::close(out[1]);
   w.pid = pid;
@@ -128,9 +140,8 @@ std::vector<CaseRun> runInWorkers(const std::vector<const ConformanceCase*>& cas
       const double limit = setup.timeoutSeconds * cases[static_cast<size_t>(w.current)]->timeoutScale;
       w.deadline = w.started + std::chrono::milliseconds(static_cast<int64_t>(limit * 1000.0));
       const std::string line = cases[static_cast<size_t>(w.current)]->name + "\t" + std::to_string(attempt) + "\n";
-      if (::write(w.toWorker, line.data(), line.size()) < 0) {
-        // Seen below as the end of its result pipe.
-      }
+      // A worker that died before reading its case is seen below, at the end of its result pipe.
+      if (::write(w.toWorker, line.data(), line.size()) < 0) continue;
     }
     std::vector<pollfd> fds;
     std::vector<Worker*> owners;

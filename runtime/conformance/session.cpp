@@ -1,17 +1,8 @@
 #include "conformance/session.hpp"
 
-#include <cinttypes>
-#include <cstdio>
-
 namespace cogstereo::conformance {
 
 namespace {
-
-std::string hex(uint64_t v) {
-  char s[24];
-  std::snprintf(s, sizeof s, "%016" PRIx64, v);
-  return s;
-}
 
 // Runs the reports' cases selected by `pick` again; returns the indices and their runs.
 std::pair<std::vector<size_t>, std::vector<CaseRun>> rerun(
@@ -83,8 +74,10 @@ std::vector<CaseReport> runSession(const std::vector<const ConformanceCase*>& ca
       if (other.status != Status::Pass)
         failWith(r, "under " + env + ": " + statusName(other.status) + " (" + other.detail + ")");
       else if (other.hash != r.hash)
-        failWith(r, "under " + env + " the bits differ: hash " + hex(other.hash) + ", " + hex(r.hash) +
+        failWith(r, "under " + env + " the bits differ: hash " + hashHex(other.hash) + ", " + hashHex(r.hash) +
                         " with the default thread count");
+      else
+        r.detail = "the same bits under " + env;
     }
   }
 
@@ -99,8 +92,8 @@ std::vector<CaseReport> runSession(const std::vector<const ConformanceCase*>& ca
       }
       const auto it = file.hashes.find(r.testCase->name);
       if (it != file.hashes.end() && it->second != r.hash)
-        failWith(r,
-                 "the output bits changed: hash " + hex(r.hash) + ", " + *o.hashFile + " records " + hex(it->second));
+        failWith(r, "the output bits changed: hash " + hashHex(r.hash) + ", " + *o.hashFile + " records " +
+                        hashHex(it->second));
     }
     if (o.record) {
       file.comments = {"# cogstereo conformance output hashes (check::outputHash): case,hash", o.driverLine};

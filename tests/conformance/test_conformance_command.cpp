@@ -136,8 +136,11 @@ TEST_CASE("--hashes --record writes each case's output hash, and a later run who
 TEST_CASE(
     "a reproducible model case runs twice (and on lavapipe under a second thread count), and a changed bit fails it") {
   const std::string c = "models.igev_tiny_64x96.reproducible.none";
-  Run r = cli("conformance --filter " + c);
+  const fs::path out = tmp("conformance_reproducible");
+  Run r = cli("conformance --filter " + c + " --out '" + out.string() + "'");
   CHECK_MESSAGE(r.code == 0, r.out << r.err);
+  if (has(r.err, "llvmpipe")) CHECK(has(slurp(out / "results.csv"), ",the same bits under LP_NUM_THREADS="));
+  fs::remove_all(out);
   r = cli("conformance --filter " + c + " --inject-fault flip:" + c);
   CHECK(r.code == 1);
   // The flip reaches every output of the first run (the stages included), so all of them differ.
