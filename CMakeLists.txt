@@ -109,6 +109,22 @@ target_include_directories(cogstereo_conformance PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(cogstereo_conformance PUBLIC cogstereo)
 target_compile_options(cogstereo_conformance PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
 
+# cogstereo_bench: the cogstereo bench command's measurements and reports. Its JSON names the
+# commit it was built from (cmake/GitCommit.cmake, rerun at every build).
+set(git_commit_header ${CMAKE_BINARY_DIR}/generated/git_commit.hpp)
+add_custom_target(cogstereo_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${git_commit_header}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/GitCommit.cmake
+  BYPRODUCTS ${git_commit_header})
+add_library(cogstereo_bench STATIC
+  runtime/bench/stats.cpp
+  runtime/bench/model_bench.cpp
+  runtime/bench/report.cpp)
+add_dependencies(cogstereo_bench cogstereo_git_commit)
+target_include_directories(cogstereo_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(cogstereo_bench PUBLIC cogstereo)
+target_compile_options(cogstereo_bench PRIVATE ${COGSTEREO_WARNINGS})
+
 if(COGSTEREO_BUILD_TOOLS)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 
@@ -141,14 +157,15 @@ if(COGSTEREO_BUILD_TOOLS)
     runtime/cli/run_timings.cpp
     runtime/cli/eval_command.cpp
     runtime/cli/demo_command.cpp
-    runtime/cli/conformance_command.cpp)
+    runtime/cli/conformance_command.cpp
+    runtime/cli/bench_command.cpp)
   set_target_properties(cogstereo_cli PROPERTIES OUTPUT_NAME cogstereo)
   # The demo's defaults: the sample pair scripts/demo.sh lays out, and the bundled weights.
   target_compile_definitions(cogstereo_cli PRIVATE
     COGSTEREO_SAMPLE_DIR="${CMAKE_BINARY_DIR}/samples/motorcycle"
     COGSTEREO_BUNDLED_WEIGHTS="${CMAKE_SOURCE_DIR}/weights/bundled/cogstereo-demo.safetensors"
     COGSTEREO_GOLDEN_DIR="${CMAKE_SOURCE_DIR}/tests/data")
-  target_link_libraries(cogstereo_cli PRIVATE cogstereo cogstereo_tools cogstereo_conformance)
+  target_link_libraries(cogstereo_cli PRIVATE cogstereo cogstereo_tools cogstereo_conformance cogstereo_bench)
   target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime ${CMAKE_BINARY_DIR}/shaders)
   target_compile_options(cogstereo_cli PRIVATE ${COGSTEREO_WARNINGS})
 endif()

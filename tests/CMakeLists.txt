@@ -56,8 +56,10 @@ endfunction()
 cogstereo_test_family(ops "ops")
 cogstereo_test_family(runtime "runtime")
 cogstereo_test_family(models "models;slow")
-# The command's progress bar is not in the library; its test compiles it in.
+# The command's progress bar is not in the library; its test compiles it in. The bench tests
+# check cogstereo_bench's statistics and reports directly.
 cogstereo_test_family(cli "cli;slow" ${CMAKE_SOURCE_DIR}/runtime/cli/progress_bar.cpp)
+target_link_libraries(cogstereo_cli_tests PRIVATE cogstereo_bench)
 cogstereo_test_family(conformance "conformance;slow")
 target_link_libraries(cogstereo_conformance_tests PRIVATE cogstereo_conformance)
 

@@ -72,6 +72,9 @@ struct NodeTiming {
   std::string node, op;
   double ms = 0.0;
   double gflop = 0.0;
+  // What the node's tensors hold (inputs, constants and output, NC4HW4-padded), in GB: the
+  // memory traffic if each is touched once, the denominator of its arithmetic intensity.
+  double gbytes = 0.0;
 };
 
 class Executor {

@@ -5,6 +5,7 @@
 
 namespace cogstereo::cli {
 
+int benchCommand(int argc, char** argv);
 int conformanceCommand(int argc, char** argv);
 int demoCommand(int argc, char** argv);
 int devicesCommand(int argc, char** argv);

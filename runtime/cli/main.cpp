@@ -18,6 +18,7 @@ const char* kUsage =
     "  eval         a stereo network's errors on Middlebury, KITTI 2012/2015, ETH3D or one pair\n"
     "  demo         CogStereo on the bundled Middlebury Motorcycle pair, with its errors\n"
     "  conformance  the runtime's kernels and models as a test suite for the Vulkan driver\n"
+    "  bench        benchmarks: a whole network's latency, compile time, memory and per-op time\n"
     "  graph-demo   run a small conv/linear graph on the device and check it against the CPU\n"
     "               reference\n";
 
@@ -31,7 +32,8 @@ constexpr Command kCommands[] = {{"devices", cogstereo::cli::devicesCommand},
                                  {"eval", cogstereo::cli::evalCommand},
                                  {"demo", cogstereo::cli::demoCommand},
                                  {"graph-demo", cogstereo::cli::graphDemoCommand},
-                                 {"conformance", cogstereo::cli::conformanceCommand}};
+                                 {"conformance", cogstereo::cli::conformanceCommand},
+                                 {"bench", cogstereo::cli::benchCommand}};
 
 }  // namespace
 

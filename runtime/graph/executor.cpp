@@ -28,7 +28,7 @@ struct Executor::Impl {
   Context::Impl& ctx;
   DeviceInfo device;  // what the planners see: the real device, or a profile over it
   std::vector<Graph::Node> nodes;
-  std::vector<double> nodeFlops;
+  std::vector<double> nodeFlops, nodeBytes;
   std::vector<NodeTiming> timings;
 
   graph::ConstantPool constants;
@@ -48,6 +48,15 @@ struct Executor::Impl {
 void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) {
   device = vk::profiledDevice(ctx.info, vk::effectiveProfile(options.deviceProfile));
   nodes = graph.nodes();
+  for (const Graph::Node& n : nodes) {
+    const auto padded = [&](int t) {
+      const Shape& sh = graph.tensors()[static_cast<size_t>(t)].shape;
+      return 16.0 * static_cast<double>(sh.n * ((sh.c + 3) / 4) * sh.d * sh.h * sh.w);
+    };
+    double bytes = padded(n.output);
+    for (int t : n.inputs) bytes += padded(t);
+    nodeBytes.push_back(bytes);
+  }
   commandPool = vk::createCommandPool(ctx.device, ctx.queueFamily);
   graph::IoSlots io = graph::findIoSlots(graph);
   std::vector<ops::NodeKernels> kernels = planKernels(graph, options);
@@ -121,7 +130,7 @@ std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string
   timings.clear();
   const std::vector<double> ms = recording.nodeMilliseconds(ctx);
   for (size_t i = 0; i < ms.size(); ++i)
-    timings.push_back({nodes[i].name, opKindName(nodes[i].op), ms[i], nodeFlops[i] * 1e-9});
+    timings.push_back({nodes[i].name, opKindName(nodes[i].op), ms[i], nodeFlops[i] * 1e-9, nodeBytes[i] * 1e-9});
   return result;
 }
 

@@ -1,0 +1,42 @@
+#pragma once
+// A whole network on one device: compile time with cold and warm caches, latency over repeated
+// runs after a warm-up, back-to-back throughput, the device memory it holds, and every node's
+// GPU time, work and bytes from a profiled run (timestamps around each node).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "bench/stats.hpp"
+#include "cogstereo/context.hpp"
+#include "cogstereo/executor.hpp"
+
+namespace cogstereo::bench {
+
+struct ModelBenchOptions {
+  // dav2-vits, dav2-vitb, dav2-vitl, igev, cogstereo-vits, cogstereo-vitb, cogstereo-vitl; with
+  // a weights file, its family ("dav2", "igev", "cogstereo") decides and this is ignored.
+  std::string model = "igev";
+  std::string weights;  // empty: seeded weights of the model (speed does not depend on values)
+  int64_t height = 480, width = 640;
+  int iterations = 32;      // stereo networks' GRU iterations
+  int64_t inputSize = 518;  // DAv2's short side (CogStereo's DAv2 branch too)
+  int warmup = 1, reps = 5;
+  ContextOptions context;
+  CompileOptions compile;
+};
+
+struct ModelBenchResult {
+  std::string model, device, driver;
+  double compileColdMs = 0, compileWarmMs = 0;
+  std::vector<double> latencyMs;  // each timed run, in order
+  Summary latency;
+  double runsPerSecond = 0;  // the timed runs back to back
+  uint64_t activationBytes = 0, unaliasedActivationBytes = 0, weightBytes = 0;
+  std::vector<NodeTiming> nodes;  // one profiled run; empty on a device without timestamps
+};
+
+// Cold: a fresh pipeline cache (and, on Mesa drivers, a fresh MESA_SHADER_CACHE_DIR) for the
+// first compile; warm: a second compile on the caches the first filled. Throws cogstereo::Error.
+ModelBenchResult benchModel(const ModelBenchOptions& options);
+
+}  // namespace cogstereo::bench

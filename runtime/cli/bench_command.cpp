@@ -1,0 +1,93 @@
+// cogstereo bench: benchmarks of the runtime on a device (runtime/bench/). `model` times a
+// whole network; `--compare` sets saved runs side by side.
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+
+#include "bench/model_bench.hpp"
+#include "bench/report.hpp"
+#include "cli/commands.hpp"
+#include "cogstereo/error.hpp"
+
+namespace cogstereo::cli {
+
+namespace {
+
+const char* kUsage =
+    "usage: cogstereo bench model [options]          a whole network: latency, compile, memory, per-op time\n"
+    "       cogstereo bench --compare A.json B.json...  saved `bench model --json` runs side by side\n"
+    "(cogstereo bench model --help lists its options)\n";
+
+std::optional<bool> onOff(const Args& args, const std::string& name) {
+  const auto v = args.get(name);
+  if (!v) return std::nullopt;
+  if (*v == "on") return true;
+  if (*v == "off") return false;
+  throw UsageError{"--" + name + " must be on or off, got '" + *v + "'"};
+}
+
+int modelBench(int argc, char** argv) {
+  Args args("bench model",
+            "Times a whole network on the device: compile with cold and warm caches, latency over --reps runs after "
+            "--warmup (min, median, p90, max), back-to-back throughput, device memory, and each op family's and "
+            "node's GPU time from a profiled run. Seeded weights unless --weights is given.");
+  args.option("model", "NAME",
+              "dav2-vits|dav2-vitb|dav2-vitl|igev|cogstereo-vits|cogstereo-vitb|cogstereo-vitl (default igev)")
+      .option("weights", "W.safetensors", "a converted weights file instead of seeded weights")
+      .option("height", "H", "image height (default 480)")
+      .option("width", "W", "image width (default 640)")
+      .option("iters", "N", "GRU iterations of a stereo network (default 32)")
+      .option("input-size", "N", "DAv2's short side, a multiple of 14 (default 518)")
+      .option("warmup", "N", "untimed runs first (default 1)")
+      .option("reps", "N", "timed runs (default 5)")
+      .option("top", "N", "slowest nodes listed (default 10)")
+      .option("shared", "on|off", "force the shared-memory kernels on or off")
+      .option("winograd", "on|off", "force Winograd 3x3 convolutions on or off")
+      .option("subgroup", "on|off", "allow gemm_subgroup (default on)")
+      .option("json", "FILE", "write the results as JSON (what --compare reads)")
+      .option("csv", "FILE", "write every node's time, GFLOP and GB as CSV");
+  addDeviceOptions(args);
+  if (!args.parse(argc, argv, 3)) return 0;
+  bench::ModelBenchOptions o;
+  o.model = args.get("model").value_or("igev");
+  o.weights = args.get("weights").value_or("");
+  o.height = args.integer("height", 480, 32, 8192);
+  o.width = args.integer("width", 640, 32, 8192);
+  o.iterations = static_cast<int>(args.integer("iters", 32, 1, 1000));
+  o.inputSize = args.integer("input-size", 518, 14, 8190);
+  if (o.inputSize % 14)
+    throw UsageError{"--input-size must be a multiple of 14 (the patch size), got " + std::to_string(o.inputSize)};
+  o.warmup = static_cast<int>(args.integer("warmup", 1, 0, 1000));
+  o.reps = static_cast<int>(args.integer("reps", 5, 1, 100000));
+  o.context = contextOptions(args);
+  o.compile.useSharedMemory = onOff(args, "shared");
+  o.compile.winograd = onOff(args, "winograd");
+  o.compile.subgroupGemm = onOff(args, "subgroup").value_or(true);
+  const bench::ModelBenchResult r = bench::benchModel(o);
+  bench::printModel(stdout, r, static_cast<int>(args.integer("top", 10, 0, 100000)));
+  if (auto path = args.get("json")) {
+    std::ofstream f(*path);
+    f << bench::modelJson(r, o);
+    if (!f) throw Error(ErrorKind::Io, "cannot write '" + *path + "'");
+  }
+  if (auto path = args.get("csv")) bench::writeNodesCsv(*path, r);
+  return 0;
+}
+
+}  // namespace
+
+int benchCommand(int argc, char** argv) {
+  if (argc < 3 || !std::strcmp(argv[2], "--help") || !std::strcmp(argv[2], "-h")) {
+    std::fputs(kUsage, argc < 3 ? stderr : stdout);
+    return argc < 3 ? 2 : 0;
+  }
+  if (!std::strcmp(argv[2], "model")) return modelBench(argc, argv);
+  if (!std::strcmp(argv[2], "--compare")) {
+    std::vector<std::string> files(argv + 3, argv + argc);
+    bench::printComparison(stdout, files);
+    return 0;
+  }
+  throw UsageError{std::string("unknown mode '") + argv[2] + "' (expected model or --compare)"};
+}
+
+}  // namespace cogstereo::cli
