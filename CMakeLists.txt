@@ -119,9 +119,12 @@ add_custom_target(cogstereo_git_commit
 add_library(cogstereo_bench STATIC
   runtime/bench/stats.cpp
   runtime/bench/model_bench.cpp
+  runtime/bench/peaks.cpp
+  runtime/bench/roofline.cpp
   runtime/bench/report.cpp)
-add_dependencies(cogstereo_bench cogstereo_git_commit)
-target_include_directories(cogstereo_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime PRIVATE ${CMAKE_BINARY_DIR}/generated)
+add_dependencies(cogstereo_bench cogstereo_git_commit cogstereo)
+target_include_directories(cogstereo_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime
+                           PRIVATE ${CMAKE_BINARY_DIR}/generated ${CMAKE_BINARY_DIR}/shaders)
 target_link_libraries(cogstereo_bench PUBLIC cogstereo)
 target_compile_options(cogstereo_bench PRIVATE ${COGSTEREO_WARNINGS})
 

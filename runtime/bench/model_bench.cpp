@@ -177,6 +177,7 @@ ModelBenchResult benchModel(const ModelBenchOptions& o) {
   timed.run();
   timed.run();
   r.nodes = timed.executor().lastTimings();  // empty on a device without timestamp queries
+  if (o.peaks) r.peaks = measurePeaks(ctx, o.reps);
   return r;
 }
 

@@ -3,9 +3,11 @@
 // runs after a warm-up, back-to-back throughput, the device memory it holds, and every node's
 // GPU time, work and bytes from a profiled run (timestamps around each node).
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "bench/peaks.hpp"
 #include "bench/stats.hpp"
 #include "cogstereo/context.hpp"
 #include "cogstereo/executor.hpp"
@@ -21,6 +23,7 @@ struct ModelBenchOptions {
   int iterations = 32;      // stereo networks' GRU iterations
   int64_t inputSize = 518;  // DAv2's short side (CogStereo's DAv2 branch too)
   int warmup = 1, reps = 5;
+  bool peaks = false;  // also measure the device's peaks (the roofline's roofs), same device, same run
   ContextOptions context;
   CompileOptions compile;
 };
@@ -33,6 +36,7 @@ struct ModelBenchResult {
   double runsPerSecond = 0;  // the timed runs back to back
   uint64_t activationBytes = 0, unaliasedActivationBytes = 0, weightBytes = 0;
   std::vector<NodeTiming> nodes;  // one profiled run; empty on a device without timestamps
+  std::optional<Peaks> peaks;     // with ModelBenchOptions::peaks
 };
 
 // Cold: a fresh pipeline cache (and, on Mesa drivers, a fresh MESA_SHADER_CACHE_DIR) for the

@@ -5,6 +5,7 @@
 #include <iterator>
 #include <sstream>
 
+#include "bench/roofline.hpp"
 #include "cogstereo/error.hpp"
 #include "git_commit.hpp"
 #include "weights/json.hpp"
@@ -61,12 +62,22 @@ void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes) {
   double total = 0;
   for (const NodeTiming& t : r.nodes) total += t.ms;
   std::fprintf(out, "GPU time by op family (profiled run, %.1f ms in all):\n", total);
-  std::fprintf(out, "  %-22s %6s %10s %6s %9s %9s %9s %8s\n", "op", "nodes", "ms", "share", "GFLOP", "GFLOPS", "GB/s",
-               "flop/B");
-  for (const FamilyTime& f : familyTimes(r.nodes))
-    std::fprintf(out, "  %-22s %6d %10.2f %5.1f%% %9.3f %9.1f %9.2f %8.2f\n", f.op.c_str(), f.nodes, f.ms,
+  std::optional<Roofline> roof;
+  if (r.peaks) {
+    printPeaks(out, *r.peaks, r.device);
+    roof = Roofline::of(*r.peaks);
+    std::fprintf(out, "roofline: min(%.1f GFLOPS, intensity x %.1f GB/s); 'roof' is the share of it reached\n",
+                 roof->peakGflops, roof->bandwidthGBps);
+  }
+  std::fprintf(out, "  %-22s %6s %10s %6s %9s %9s %9s %8s%s\n", "op", "nodes", "ms", "share", "GFLOP", "GFLOPS", "GB/s",
+               "flop/B", roof ? "    roof" : "");
+  for (const FamilyTime& f : familyTimes(r.nodes)) {
+    std::fprintf(out, "  %-22s %6d %10.2f %5.1f%% %9.3f %9.1f %9.2f %8.2f", f.op.c_str(), f.nodes, f.ms,
                  100.0 * f.ms / total, f.gflop, f.ms > 0 ? f.gflop / (f.ms * 1e-3) : 0.0,
                  f.ms > 0 ? f.gbytes / (f.ms * 1e-3) : 0.0, f.gbytes > 0 ? f.gflop / f.gbytes : 0.0);
+    if (roof) std::fprintf(out, " %6.1f%%", 100.0 * roof->fraction(f.gflop, f.gbytes, f.ms));
+    std::fputc('\n', out);
+  }
   std::vector<NodeTiming> top = r.nodes;
   std::sort(top.begin(), top.end(), [](const NodeTiming& a, const NodeTiming& b) { return a.ms > b.ms; });
   top.resize(std::min<size_t>(top.size(), static_cast<size_t>(std::max(0, topNodes))));
@@ -74,6 +85,38 @@ void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes) {
   for (const NodeTiming& t : top)
     std::fprintf(out, "  %10.2f ms  %-40s %-20s %9.1f GFLOPS %8.2f GB/s\n", t.ms, t.node.c_str(), t.op.c_str(),
                  t.ms > 0 ? t.gflop / (t.ms * 1e-3) : 0.0, t.ms > 0 ? t.gbytes / (t.ms * 1e-3) : 0.0);
+}
+
+void printPeaks(std::FILE* out, const Peaks& p, const std::string& device) {
+  std::fprintf(out, "peaks of %s (median of %d; min-max)%s:\n", device.c_str(), p.fp32Gflops.count,
+               p.timestamps ? "" : ", wall clock: the device has no timestamp queries");
+  bool unsteady = false;
+  const auto row = [&](const char* name, const Summary& s, const char* unit) {
+    const bool wide = !spreadWarning(s, name).empty();
+    unsteady |= wide;
+    std::fprintf(out, "  %-34s %10.2f %-6s (%.2f-%.2f)%s\n", name, s.median, unit, s.min, s.max,
+                 wide ? "  spread over 1.1x" : "");
+  };
+  row("fp32 multiply-add", p.fp32Gflops, "GFLOPS");
+  row("device memory, copy (read + write)", p.copyGBps, "GB/s");
+  row("device memory, read", p.readGBps, "GB/s");
+  row("upload (staging to device)", p.uploadGBps, "GB/s");
+  row("download (device to staging)", p.downloadGBps, "GB/s");
+  row("empty dispatch", p.emptyDispatchUs, "us");
+  row("submit to fence, empty", p.submitToFenceUs, "us");
+  if (unsteady)
+    std::fprintf(out, "warning: a spread over 1.1x says the machine was not steady: report the range, or rerun\n");
+}
+
+std::string peaksJson(const Peaks& p, const std::string& device, const std::string& driver) {
+  return "{\n  \"kind\": \"cogstereo bench peaks\",\n  \"commit\": " + json::quote(COGSTEREO_GIT_COMMIT) +
+         ",\n  \"device\": " + json::quote(device) + ",\n  \"driver\": " + json::quote(driver) +
+         ",\n  \"timestamps\": " + (p.timestamps ? "true" : "false") +
+         ",\n  \"fp32_gflops\": " + summaryJson(p.fp32Gflops) + ",\n  \"copy_gbps\": " + summaryJson(p.copyGBps) +
+         ",\n  \"read_gbps\": " + summaryJson(p.readGBps) + ",\n  \"upload_gbps\": " + summaryJson(p.uploadGBps) +
+         ",\n  \"download_gbps\": " + summaryJson(p.downloadGBps) +
+         ",\n  \"empty_dispatch_us\": " + summaryJson(p.emptyDispatchUs) +
+         ",\n  \"submit_to_fence_us\": " + summaryJson(p.submitToFenceUs) + "\n}\n";
 }
 
 std::string modelJson(const ModelBenchResult& r, const ModelBenchOptions& o) {
@@ -90,18 +133,22 @@ std::string modelJson(const ModelBenchResult& r, const ModelBenchOptions& o) {
     << ",\n  \"compile_ms\": {\"cold\": " << num(r.compileColdMs) << ", \"warm\": " << num(r.compileWarmMs)
     << "},\n  \"memory_bytes\": {\"activations\": " << r.activationBytes
     << ", \"activations_unaliased\": " << r.unaliasedActivationBytes << ", \"weights\": " << r.weightBytes
-    << "},\n  \"families\": [";
+    << "},\n  \"peaks\": " << (r.peaks ? peaksJson(*r.peaks, r.device, r.driver) : "null") << ",\n  \"families\": [";
   const auto families = familyTimes(r.nodes);
   for (size_t i = 0; i < families.size(); ++i) {
     const FamilyTime& f = families[i];
     j << (i ? ",\n    " : "\n    ") << "{\"op\": " << json::quote(f.op) << ", \"nodes\": " << f.nodes
-      << ", \"ms\": " << num(f.ms) << ", \"gflop\": " << num(f.gflop) << ", \"gbytes\": " << num(f.gbytes) << "}";
+      << ", \"ms\": " << num(f.ms) << ", \"gflop\": " << num(f.gflop) << ", \"gbytes\": " << num(f.gbytes);
+    if (r.peaks) j << ", \"roofline_fraction\": " << num(Roofline::of(*r.peaks).fraction(f.gflop, f.gbytes, f.ms));
+    j << "}";
   }
   j << "],\n  \"nodes\": [";
   for (size_t i = 0; i < r.nodes.size(); ++i) {
     const NodeTiming& t = r.nodes[i];
     j << (i ? ",\n    " : "\n    ") << "{\"node\": " << json::quote(t.node) << ", \"op\": " << json::quote(t.op)
-      << ", \"ms\": " << num(t.ms) << ", \"gflop\": " << num(t.gflop) << ", \"gbytes\": " << num(t.gbytes) << "}";
+      << ", \"ms\": " << num(t.ms) << ", \"gflop\": " << num(t.gflop) << ", \"gbytes\": " << num(t.gbytes);
+    if (r.peaks) j << ", \"roofline_fraction\": " << num(Roofline::of(*r.peaks).fraction(t.gflop, t.gbytes, t.ms));
+    j << "}";
   }
   j << "]\n}\n";
   return j.str();

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "bench/model_bench.hpp"
+#include "bench/peaks.hpp"
 
 namespace cogstereo::bench {
 
@@ -20,6 +21,8 @@ struct FamilyTime {
 std::vector<FamilyTime> familyTimes(const std::vector<NodeTiming>& nodes);  // slowest first
 
 void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes);
+void printPeaks(std::FILE* out, const Peaks& p, const std::string& device);
+std::string peaksJson(const Peaks& p, const std::string& device, const std::string& driver);
 std::string modelJson(const ModelBenchResult& r, const ModelBenchOptions& o);
 void writeNodesCsv(const std::string& path, const ModelBenchResult& r);
 

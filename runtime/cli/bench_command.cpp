@@ -1,11 +1,12 @@
-// cogstereo bench: benchmarks of the runtime on a device (runtime/bench/). `model` times a
-// whole network; `--compare` sets saved runs side by side.
+// cogstereo bench: benchmarks of the runtime on a device (runtime/bench/). `peaks` measures the
+// device, `model` times a whole network; `--compare` sets saved runs side by side.
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 
 #include "bench/model_bench.hpp"
 #include "bench/report.hpp"
+#include "bench/roofline.hpp"
 #include "cli/commands.hpp"
 #include "cogstereo/error.hpp"
 
@@ -14,9 +15,10 @@ namespace cogstereo::cli {
 namespace {
 
 const char* kUsage =
-    "usage: cogstereo bench model [options]          a whole network: latency, compile, memory, per-op time\n"
+    "usage: cogstereo bench peaks [options]          the device's fp32 FLOPS, bandwidth and latencies\n"
+    "       cogstereo bench model [options]          a whole network: latency, compile, memory, per-op time\n"
     "       cogstereo bench --compare A.json B.json...  saved `bench model --json` runs side by side\n"
-    "(cogstereo bench model --help lists its options)\n";
+    "(cogstereo bench peaks --help and cogstereo bench model --help list their options)\n";
 
 std::optional<bool> onOff(const Args& args, const std::string& name) {
   const auto v = args.get(name);
@@ -44,6 +46,9 @@ int modelBench(int argc, char** argv) {
       .option("shared", "on|off", "force the shared-memory kernels on or off")
       .option("winograd", "on|off", "force Winograd 3x3 convolutions on or off")
       .option("subgroup", "on|off", "allow gemm_subgroup (default on)")
+      .flag("roofline", "also measure the device's peaks and give each op family's share of the roofline")
+      .option("plot", "FILE.svg",
+              "draw the roofline with every node as a point and the op families' time (implies --roofline)")
       .option("json", "FILE", "write the results as JSON (what --compare reads)")
       .option("csv", "FILE", "write every node's time, GFLOP and GB as CSV");
   addDeviceOptions(args);
@@ -60,6 +65,7 @@ int modelBench(int argc, char** argv) {
   o.warmup = static_cast<int>(args.integer("warmup", 1, 0, 1000));
   o.reps = static_cast<int>(args.integer("reps", 5, 1, 100000));
   o.context = contextOptions(args);
+  o.peaks = args.has("roofline") || args.has("plot");
   o.compile.useSharedMemory = onOff(args, "shared");
   o.compile.winograd = onOff(args, "winograd");
   o.compile.subgroupGemm = onOff(args, "subgroup").value_or(true);
@@ -71,6 +77,35 @@ int modelBench(int argc, char** argv) {
     if (!f) throw Error(ErrorKind::Io, "cannot write '" + *path + "'");
   }
   if (auto path = args.get("csv")) bench::writeNodesCsv(*path, r);
+  if (auto path = args.get("plot")) {
+    if (r.nodes.empty()) throw Error(ErrorKind::Unsupported, "no per-node times to plot: the device has no timestamps");
+    std::ofstream f(*path);
+    f << bench::rooflineSvg(bench::Roofline::of(*r.peaks), r.nodes,
+                            r.model + " on " + r.device + " (" + std::to_string(o.width) + "x" +
+                                std::to_string(o.height) + ", " + std::to_string(r.nodes.size()) + " nodes)");
+    if (!f) throw Error(ErrorKind::Io, "cannot write '" + *path + "'");
+  }
+  return 0;
+}
+
+int peaksBench(int argc, char** argv) {
+  Args args("bench peaks",
+            "Measures what the device can do with synthetic kernels: fp32 multiply-add throughput, device memory "
+            "bandwidth (copy and read, as the kernels access it), upload and download through staging memory, an "
+            "empty dispatch's GPU time and the wall time from submit to fence.");
+  args.option("reps", "N", "measurements of each figure (default 5)").option("json", "FILE", "write them as JSON");
+  addDeviceOptions(args);
+  if (!args.parse(argc, argv, 3)) return 0;
+  Context ctx(contextOptions(args));
+  const DeviceInfo& d = ctx.device();
+  const std::string driver = d.driverName + (d.driverInfo.empty() ? "" : " " + d.driverInfo);
+  const bench::Peaks p = bench::measurePeaks(ctx, static_cast<int>(args.integer("reps", 5, 1, 10000)));
+  bench::printPeaks(stdout, p, d.name);
+  if (auto path = args.get("json")) {
+    std::ofstream f(*path);
+    f << bench::peaksJson(p, d.name, driver);
+    if (!f) throw Error(ErrorKind::Io, "cannot write '" + *path + "'");
+  }
   return 0;
 }
 
@@ -82,12 +117,13 @@ int benchCommand(int argc, char** argv) {
     return argc < 3 ? 2 : 0;
   }
   if (!std::strcmp(argv[2], "model")) return modelBench(argc, argv);
+  if (!std::strcmp(argv[2], "peaks")) return peaksBench(argc, argv);
   if (!std::strcmp(argv[2], "--compare")) {
     std::vector<std::string> files(argv + 3, argv + argc);
     bench::printComparison(stdout, files);
     return 0;
   }
-  throw UsageError{std::string("unknown mode '") + argv[2] + "' (expected model or --compare)"};
+  throw UsageError{std::string("unknown mode '") + argv[2] + "' (expected peaks, model or --compare)"};
 }
 
 }  // namespace cogstereo::cli

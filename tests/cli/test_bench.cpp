@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "bench/report.hpp"
+#include "bench/roofline.hpp"
 #include "bench/stats.hpp"
 #include "cli_util.hpp"
 #include "test_util.hpp"
@@ -73,8 +74,17 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
   CHECK(family == doctest::Approx(conv).epsilon(1e-4));
   CHECK(slurp(csv).rfind("node,op,ms,gflop,gbytes,gflops,gbps\n", 0) == 0);
 
-  r = cli(common + " --json '" + b.string() + "' --winograd off");
+  // With the roofline: the peaks are measured too, each family gets its share, and the plot is drawn.
+  const fs::path svg = tmp("roofline.svg");
+  r = cli(common + " --json '" + b.string() + "' --winograd off --plot '" + svg.string() + "'");
   REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK(r.out.find("roofline: min(") != std::string::npos);
+  const json::Value withRoof = json::parse(slurp(b));
+  CHECK(withRoof.find("peaks")->find("fp32_gflops")->find("median")->number > 0);
+  CHECK(withRoof.find("families")->array.at(0).find("roofline_fraction") != nullptr);
+  CHECK(v.find("peaks")->type == json::Value::Type::Null);
+  CHECK(slurp(svg).find("<circle") != std::string::npos);
+  fs::remove(svg);
   r = cli("bench --compare '" + a.string() + "' '" + b.string() + "'");
   REQUIRE_MESSAGE(r.code == 0, r.err);
   CHECK(r.out.find("[1] " + a.string() + ": igev-tiny @ ") != std::string::npos);
@@ -97,6 +107,47 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
   CHECK(r.err.find("dav2-huge") != std::string::npos);
   r = cli("bench frobnicate");
   CHECK(r.code == 2);
-  CHECK(r.err.find("unknown mode 'frobnicate' (expected model or --compare)") != std::string::npos);
+  CHECK(r.err.find("unknown mode 'frobnicate' (expected peaks, model or --compare)") != std::string::npos);
   for (const fs::path& p : {a, b, csv, fs::path(weights)}) fs::remove(p);
+}
+
+TEST_CASE("the roofline bound is the bandwidth roof below the ridge point and the fp32 peak above it") {
+  const bench::Roofline roof{100.0, 10.0};  // ridge at 10 flop/B
+  CHECK(roof.boundGflops(1.0) == 10.0);
+  CHECK(roof.boundGflops(10.0) == 100.0);
+  CHECK(roof.boundGflops(1000.0) == 100.0);
+  // 1 GFLOP over 0.5 GB (2 flop/B, bound 20 GFLOPS) in 100 ms: 10 GFLOPS, half the roof.
+  CHECK(roof.fraction(1.0, 0.5, 100.0) == doctest::Approx(0.5));
+  CHECK(roof.fraction(0.0, 0.5, 100.0) == 0.0);  // a copy: no work to put under a roof
+  const std::vector<NodeTiming> nodes = {{"conv", "conv2d", 10.0, 1.0, 0.01}, {"copy", "concat", 1.0, 0.0, 0.01}};
+  const std::string svg = bench::rooflineSvg(roof, nodes, "a <title>");
+  CHECK(svg.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\"", 0) == 0);
+  CHECK(svg.find("a &lt;title&gt;") != std::string::npos);
+  CHECK(svg.find("fp32 peak 100.0 GFLOPS") != std::string::npos);
+  CHECK(svg.find("10.0 GB/s") != std::string::npos);
+  // One point (the copy has no flops), and both families as bars.
+  size_t circles = 0;
+  for (size_t at = svg.find("<circle"); at != std::string::npos; at = svg.find("<circle", at + 1)) ++circles;
+  CHECK(circles == 1);
+  CHECK(svg.find(">conv2d</text>") != std::string::npos);
+  CHECK(svg.find(">concat</text>") != std::string::npos);
+  CHECK(svg.substr(svg.size() - 7) == "</svg>\n");
+}
+
+TEST_CASE("cogstereo bench peaks measures the device's FLOPS, bandwidths and latencies, and writes them as JSON") {
+  const fs::path out = tmp("peaks.json");
+  const Run r = cli("bench peaks --reps 2 --json '" + out.string() + "'");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK(r.out.find("fp32 multiply-add") != std::string::npos);
+  CHECK(r.out.find("submit to fence, empty") != std::string::npos);
+  const json::Value v = json::parse(slurp(out));
+  CHECK(v.find("kind")->string == "cogstereo bench peaks");
+  for (const char* key : {"fp32_gflops", "copy_gbps", "read_gbps", "upload_gbps", "download_gbps", "empty_dispatch_us",
+                          "submit_to_fence_us"}) {
+    CAPTURE(key);
+    REQUIRE(v.find(key) != nullptr);
+    CHECK(v.find(key)->find("count")->integer == 2);
+    CHECK(v.find(key)->find("median")->number > 0);
+  }
+  fs::remove(out);
 }
