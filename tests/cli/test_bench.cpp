@@ -76,7 +76,7 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
 
   // With the roofline: the peaks are measured too, each family gets its share, and the plot is drawn.
   const fs::path svg = tmp("roofline.svg");
-  r = cli(common + " --json '" + b.string() + "' --winograd off --plot '" + svg.string() + "'");
+  r = cli(common + " --json '" + b.string() + "' --plot '" + svg.string() + "'");
   REQUIRE_MESSAGE(r.code == 0, r.err);
   CHECK(r.out.find("roofline: min(") != std::string::npos);
   const json::Value withRoof = json::parse(slurp(b));
@@ -90,7 +90,10 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
   CHECK(r.out.find("[1] " + a.string() + ": igev-tiny @ ") != std::string::npos);
   CHECK(r.out.find("latency median ms") != std::string::npos);
   CHECK(r.out.find("weights MiB") != std::string::npos);
-  CHECK(r.out.find("1.00x") != std::string::npos);  // the same weights on both sides
+  // The same network on both sides: the same weights, to the byte.
+  const size_t weightsRow = r.out.find("weights MiB");
+  REQUIRE(weightsRow != std::string::npos);
+  CHECK(r.out.substr(weightsRow, r.out.find('\n', weightsRow) - weightsRow).find("1.00x") != std::string::npos);
   CHECK(r.out.find("op conv2d ms") != std::string::npos);
 
   // Errors name the value.
