@@ -61,7 +61,6 @@ void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes) {
   }
   double total = 0;
   for (const NodeTiming& t : r.nodes) total += t.ms;
-  std::fprintf(out, "GPU time by op family (profiled run, %.1f ms in all):\n", total);
   std::optional<Roofline> roof;
   if (r.peaks) {
     printPeaks(out, *r.peaks, r.device);
@@ -69,6 +68,7 @@ void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes) {
     std::fprintf(out, "roofline: min(%.1f GFLOPS, intensity x %.1f GB/s); 'roof' is the share of it reached\n",
                  roof->peakGflops, roof->bandwidthGBps);
   }
+  std::fprintf(out, "GPU time by op family (profiled run, %.1f ms in all):\n", total);
   std::fprintf(out, "  %-22s %6s %10s %6s %9s %9s %9s %8s%s\n", "op", "nodes", "ms", "share", "GFLOP", "GFLOPS", "GB/s",
                "flop/B", roof ? "    roof" : "");
   for (const FamilyTime& f : familyTimes(r.nodes)) {
@@ -212,6 +212,10 @@ Saved load(const std::string& path) {
   s.metrics["compile warm ms"] = numberAt(v, {"compile_ms", "warm"}, path);
   s.metrics["activations MiB"] = numberAt(v, {"memory_bytes", "activations"}, path) / 1048576.0;
   s.metrics["weights MiB"] = numberAt(v, {"memory_bytes", "weights"}, path) / 1048576.0;
+  if (const json::Value* peaks = v.find("peaks"); peaks && peaks->type == json::Value::Type::Object) {
+    s.metrics["peak fp32 GFLOPS"] = numberAt(*peaks, {"fp32_gflops", "median"}, path);
+    s.metrics["peak copy GB/s"] = numberAt(*peaks, {"copy_gbps", "median"}, path);
+  }
   if (const json::Value* families = v.find("families"))
     for (const json::Value& f : families->array)
       if (const json::Value* op = f.find("op")) s.metrics["op " + op->string + " ms"] = numberAt(f, {"ms"}, path);
