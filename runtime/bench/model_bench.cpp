@@ -117,21 +117,75 @@ class MesaCacheDir {
   std::optional<std::string> before_;
 };
 
-}  // namespace
-
-ModelBenchResult benchModel(const ModelBenchOptions& o) {
+// The weights a run uses: the given file, or seeded ones written into `scratch`.
+struct RunWeights {
+  std::string path, family, model;
+};
+RunWeights runWeights(const ModelBenchOptions& o, const TempDir& scratch) {
   if (o.reps < 1 || o.warmup < 0)
     throw Error(ErrorKind::InvalidArgument, "reps must be at least 1 and warm-up runs at least 0");
-  TempDir scratch("model");
-  std::string weights = o.weights;
-  if (weights.empty()) {
-    weights = (scratch.path / (o.model + ".safetensors")).string();
-    writeSeeded(o.model, weights);
+  RunWeights w{o.weights, "", o.model};
+  if (w.path.empty()) {
+    w.path = (scratch.path / (o.model + ".safetensors")).string();
+    writeSeeded(o.model, w.path);
   }
-  const WeightStore store(weights);
-  const std::string family = store.metadataValue("family");
+  const WeightStore store(w.path);
+  w.family = store.metadataValue("family");
+  if (store.metadata().count("model")) w.model = store.metadataValue("model");
+  return w;
+}
+
+std::string driverOf(const DeviceInfo& d) { return d.driverName + (d.driverInfo.empty() ? "" : " " + d.driverInfo); }
+
+}  // namespace
+
+AbResult benchModelAb(const ModelBenchOptions& o, const std::string& switchName) {
+  TempDir scratch("ab");
+  const RunWeights w = runWeights(o, scratch);
+  CompileOptions a = o.compile, b = o.compile;
+  a.profile = b.profile = false;
+  if (switchName == "winograd") {
+    a.winograd = true;
+    b.winograd = false;
+  } else if (switchName == "shared") {
+    a.useSharedMemory = true;
+    b.useSharedMemory = false;
+  } else if (switchName == "subgroup") {
+    a.subgroupGemm = true;
+    b.subgroupGemm = false;
+  } else {
+    throw Error(ErrorKind::InvalidArgument, "A/B switch '" + switchName + "' is not one of winograd, shared, subgroup");
+  }
+  Context ctx(o.context);
+  AbResult r{w.model, ctx.device().name, driverOf(ctx.device()), switchName, {}, {}, {}, {}, {}};
+  Network netA(ctx, w.family, o, w.path, a), netB(ctx, w.family, o, w.path, b);
+  for (int i = 0; i < o.warmup; ++i) {
+    netA.run();
+    netB.run();
+  }
+  std::vector<double> ratios;
+  for (int i = 0; i < o.reps; ++i) {
+    auto t = Clock::now();
+    netA.run();
+    r.aMs.push_back(msSince(t));
+    t = Clock::now();
+    netB.run();
+    r.bMs.push_back(msSince(t));
+    ratios.push_back(r.bMs.back() / r.aMs.back());
+  }
+  r.a = summarize(r.aMs);
+  r.b = summarize(r.bMs);
+  r.ratio = summarize(ratios);
+  return r;
+}
+
+ModelBenchResult benchModel(const ModelBenchOptions& o) {
+  TempDir scratch("model");
+  const RunWeights w = runWeights(o, scratch);
+  const std::string& weights = w.path;
+  const std::string& family = w.family;
   ModelBenchResult r;
-  r.model = store.metadata().count("model") ? store.metadataValue("model") : o.model;
+  r.model = w.model;
 
   // Both caches empty for the cold compile, then filled for the warm one.
   const fs::path pipelineCache = scratch.path / "pipeline-cache", mesaCache = scratch.path / "mesa-cache";
@@ -150,7 +204,7 @@ ModelBenchResult benchModel(const ModelBenchOptions& o) {
   }  // writes the pipeline cache
   Context ctx(contextOptions);
   r.device = ctx.device().name;
-  r.driver = ctx.device().driverName + (ctx.device().driverInfo.empty() ? "" : " " + ctx.device().driverInfo);
+  r.driver = driverOf(ctx.device());
   const auto t0 = Clock::now();
   Network net(ctx, family, o, weights, plain);
   r.compileWarmMs = msSince(t0);

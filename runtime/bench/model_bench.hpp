@@ -39,6 +39,16 @@ struct ModelBenchResult {
   std::optional<Peaks> peaks;     // with ModelBenchOptions::peaks
 };
 
+// Same-run A/B: two builds of the network on one device that differ in one CompileOptions switch
+// (winograd, shared or subgroup: A on, B off), run alternately, A then B, so that the machine's
+// drift reaches both alike. The ratio is taken pair by pair.
+struct AbResult {
+  std::string model, device, driver, switchName;
+  std::vector<double> aMs, bMs;  // each timed run, in order
+  Summary a, b, ratio;           // ratio: B / A of each pair
+};
+AbResult benchModelAb(const ModelBenchOptions& options, const std::string& switchName);
+
 // Cold: a fresh pipeline cache (and, on Mesa drivers, a fresh MESA_SHADER_CACHE_DIR) for the
 // first compile; warm: a second compile on the caches the first filled. Throws cogstereo::Error.
 ModelBenchResult benchModel(const ModelBenchOptions& options);

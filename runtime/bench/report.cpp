@@ -119,6 +119,34 @@ std::string peaksJson(const Peaks& p, const std::string& device, const std::stri
          ",\n  \"submit_to_fence_us\": " + summaryJson(p.submitToFenceUs) + "\n}\n";
 }
 
+void printAb(std::FILE* out, const AbResult& r) {
+  std::fprintf(out, "%s on %s (%s): %s on (A) against off (B), alternated over %d pairs\n", r.model.c_str(),
+               r.device.c_str(), r.driver.c_str(), r.switchName.c_str(), r.ratio.count);
+  std::fprintf(out, "  A: median %.1f ms (%.1f-%.1f)\n", r.a.median, r.a.min, r.a.max);
+  std::fprintf(out, "  B: median %.1f ms (%.1f-%.1f)\n", r.b.median, r.b.min, r.b.max);
+  std::fprintf(out, "  B / A, pair by pair: median %.3f (%.3f-%.3f)\n", r.ratio.median, r.ratio.min, r.ratio.max);
+  for (const std::string& w : {spreadWarning(r.a, "A's latency"), spreadWarning(r.b, "B's latency")})
+    if (!w.empty()) std::fprintf(out, "%s\n", w.c_str());
+}
+
+std::string abJson(const AbResult& r, const ModelBenchOptions& o) {
+  std::ostringstream j;
+  const auto samples = [&](const std::vector<double>& v) {
+    std::string s = "[";
+    for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + num(v[i]);
+    return s + "]";
+  };
+  j << "{\n  \"kind\": \"cogstereo bench model ab\",\n  \"commit\": " << json::quote(COGSTEREO_GIT_COMMIT)
+    << ",\n  \"device\": " << json::quote(r.device) << ",\n  \"driver\": " << json::quote(r.driver)
+    << ",\n  \"model\": " << json::quote(r.model) << ",\n  \"switch\": " << json::quote(r.switchName)
+    << ",\n  \"settings\": {\"height\": " << o.height << ", \"width\": " << o.width
+    << ", \"iterations\": " << o.iterations << ", \"input_size\": " << o.inputSize << ", \"warmup\": " << o.warmup
+    << ", \"reps\": " << o.reps << "},\n  \"a_ms\": " << summaryJson(r.a) << ",\n  \"b_ms\": " << summaryJson(r.b)
+    << ",\n  \"b_over_a\": " << summaryJson(r.ratio) << ",\n  \"a_samples_ms\": " << samples(r.aMs)
+    << ",\n  \"b_samples_ms\": " << samples(r.bMs) << "\n}\n";
+  return j.str();
+}
+
 std::string modelJson(const ModelBenchResult& r, const ModelBenchOptions& o) {
   std::ostringstream j;
   j << "{\n  \"kind\": \"cogstereo bench model\",\n  \"commit\": " << json::quote(COGSTEREO_GIT_COMMIT)

@@ -22,6 +22,8 @@ std::vector<FamilyTime> familyTimes(const std::vector<NodeTiming>& nodes);  // s
 
 void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes);
 void printPeaks(std::FILE* out, const Peaks& p, const std::string& device);
+void printAb(std::FILE* out, const AbResult& r);
+std::string abJson(const AbResult& r, const ModelBenchOptions& o);
 std::string peaksJson(const Peaks& p, const std::string& device, const std::string& driver);
 std::string modelJson(const ModelBenchResult& r, const ModelBenchOptions& o);
 void writeNodesCsv(const std::string& path, const ModelBenchResult& r);

@@ -46,6 +46,8 @@ int modelBench(int argc, char** argv) {
       .option("shared", "on|off", "force the shared-memory kernels on or off")
       .option("winograd", "on|off", "force Winograd 3x3 convolutions on or off")
       .option("subgroup", "on|off", "allow gemm_subgroup (default on)")
+      .option("ab", "SWITCH",
+              "same-run A/B instead: winograd, shared or subgroup on (A) and off (B), runs alternated A, B, A, B...")
       .flag("roofline", "also measure the device's peaks and give each op family's share of the roofline")
       .option("plot", "FILE.svg",
               "draw the roofline with every node as a point and the op families' time (implies --roofline)")
@@ -66,6 +68,19 @@ int modelBench(int argc, char** argv) {
   o.reps = static_cast<int>(args.integer("reps", 5, 1, 100000));
   o.context = contextOptions(args);
   o.peaks = args.has("roofline") || args.has("plot");
+  if (auto ab = args.get("ab")) {
+    for (const char* other : {"shared", "winograd", "subgroup", "roofline", "plot", "csv"})
+      if (args.has(other))
+        throw UsageError{std::string("--ab ") + *ab + " runs two builds: --" + other + " does not apply"};
+    const bench::AbResult r = bench::benchModelAb(o, *ab);
+    bench::printAb(stdout, r);
+    if (auto path = args.get("json")) {
+      std::ofstream f(*path);
+      f << bench::abJson(r, o);
+      if (!f) throw Error(ErrorKind::Io, "cannot write '" + *path + "'");
+    }
+    return 0;
+  }
   o.compile.useSharedMemory = onOff(args, "shared");
   o.compile.winograd = onOff(args, "winograd");
   o.compile.subgroupGemm = onOff(args, "subgroup").value_or(true);

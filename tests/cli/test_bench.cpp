@@ -2,6 +2,7 @@
 // --compare` as a user runs them (a small IGEV, so the test takes seconds, not minutes).
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "bench/report.hpp"
@@ -153,4 +154,33 @@ TEST_CASE("cogstereo bench peaks measures the device's FLOPS, bandwidths and lat
     CHECK(v.find(key)->find("median")->number > 0);
   }
   fs::remove(out);
+}
+
+TEST_CASE("cogstereo bench model --ab alternates two builds of the network and gives their ratio pair by pair") {
+  const std::string weights = tinyWeights("igev-tiny_64x96", "igev");
+  const fs::path out = tmp("ab.json");
+  const std::string common = "bench model --weights '" + weights + "' --height 64 --width 96 --iters 1 --reps 3";
+  Run r = cli(common + " --ab winograd --json '" + out.string() + "'");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK(r.out.find("winograd on (A) against off (B), alternated over 3 pairs") != std::string::npos);
+  CHECK(r.out.find("B / A, pair by pair: median ") != std::string::npos);
+  const json::Value v = json::parse(slurp(out));
+  CHECK(v.find("kind")->string == "cogstereo bench model ab");
+  const auto& a = v.find("a_samples_ms")->array;
+  const auto& b = v.find("b_samples_ms")->array;
+  REQUIRE(a.size() == 3);
+  REQUIRE(b.size() == 3);
+  // The ratio summary is of the pairs' ratios, not of the two medians.
+  std::vector<double> ratios;
+  for (size_t i = 0; i < 3; ++i) ratios.push_back(b[i].number / a[i].number);
+  std::sort(ratios.begin(), ratios.end());
+  CHECK(v.find("b_over_a")->find("median")->number == doctest::Approx(ratios[1]).epsilon(1e-4));
+  r = cli(common + " --ab colour");
+  CHECK(r.code == 1);
+  CHECK(r.err.find("A/B switch 'colour' is not one of winograd, shared, subgroup") != std::string::npos);
+  r = cli(common + " --ab shared --shared on");
+  CHECK(r.code == 2);
+  CHECK(r.err.find("--ab shared runs two builds: --shared does not apply") != std::string::npos);
+  fs::remove(out);
+  fs::remove(weights);
 }
