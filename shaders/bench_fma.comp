@@ -1,7 +1,8 @@
 #version 450
 // cogstereo bench peaks: fp32 multiply-add throughput. Every invocation runs ITERATIONS rounds
 // of 8 independent vec4 fma chains on registers (independent, so the FMA latency is hidden),
-// 64 flops a round, and stores their sum so that the compiler keeps the work.
+// 64 flops a round, and stores their sum so that the compiler keeps the work. Vulkan lets fma()
+// round twice; lavapipe and SwiftShader do, so there the figure is of multiply-add pairs.
 #extension GL_GOOGLE_include_directive : require
 #include "tensor_io.glsl"
 layout(local_size_x_id = 0) in;

@@ -16,6 +16,7 @@
 #include "check/kernel_cases.hpp"
 #include "cogstereo/cogstereo.hpp"
 #include "ops/ops.hpp"
+#include "vk/device_info.hpp"
 #include "vk/shader_interface.hpp"
 
 namespace testutil {
@@ -113,6 +114,6 @@ inline std::string errorOf(const std::function<void()>& f) {
   return "";
 }
 
-inline bool isLavapipe() { return context().device().driverId == 13 /* VK_DRIVER_ID_MESA_LLVMPIPE */; }
+inline bool isLavapipe() { return vk::isLavapipe(context().device()); }
 
 }  // namespace testutil

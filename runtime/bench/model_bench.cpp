@@ -13,6 +13,7 @@
 #include "cogstereo/error.hpp"
 #include "cogstereo/igev.hpp"
 #include "cogstereo/weights.hpp"
+#include "vk/device_info.hpp"
 
 namespace cogstereo::bench {
 
@@ -135,8 +136,6 @@ RunWeights runWeights(const ModelBenchOptions& o, const TempDir& scratch) {
   return w;
 }
 
-std::string driverOf(const DeviceInfo& d) { return d.driverName + (d.driverInfo.empty() ? "" : " " + d.driverInfo); }
-
 }  // namespace
 
 AbResult benchModelAb(const ModelBenchOptions& o, const std::string& switchName) {
@@ -157,7 +156,7 @@ AbResult benchModelAb(const ModelBenchOptions& o, const std::string& switchName)
     throw Error(ErrorKind::InvalidArgument, "A/B switch '" + switchName + "' is not one of winograd, shared, subgroup");
   }
   Context ctx(o.context);
-  AbResult r{w.model, ctx.device().name, driverOf(ctx.device()), switchName, {}, {}, {}, {}, {}};
+  AbResult r{w.model, ctx.device().name, vk::driverDescription(ctx.device()), switchName, {}, {}, {}, {}, {}};
   Network netA(ctx, w.family, o, w.path, a), netB(ctx, w.family, o, w.path, b);
   for (int i = 0; i < o.warmup; ++i) {
     netA.run();
@@ -204,7 +203,7 @@ ModelBenchResult benchModel(const ModelBenchOptions& o) {
   }  // writes the pipeline cache
   Context ctx(contextOptions);
   r.device = ctx.device().name;
-  r.driver = driverOf(ctx.device());
+  r.driver = vk::driverDescription(ctx.device());
   const auto t0 = Clock::now();
   Network net(ctx, family, o, weights, plain);
   r.compileWarmMs = msSince(t0);

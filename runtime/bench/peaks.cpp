@@ -1,6 +1,7 @@
 #include "bench/peaks.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <chrono>
 #include <functional>
 #include <map>
@@ -49,6 +50,11 @@ class TimedSubmit {
     }
     work(cmd);
     if (ts) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_.get(), 1);
+    VkMemoryBarrier toHost{VK_STRUCTURE_TYPE_MEMORY_BARRIER};  // what the host reads back after the fence
+    toHost.srcAccessMask = VK_ACCESS_MEMORY_WRITE_BIT;
+    toHost.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &toHost, 0, nullptr,
+                         0, nullptr);
     VK_CHECK(vkEndCommandBuffer(cmd));
     const auto t0 = Clock::now();
     ci_.submitAndWait(cmd);
@@ -212,6 +218,66 @@ Peaks measurePeaks(Context& context, int reps, uint64_t bufferBytes) {
     });
   }
   return p;
+}
+
+namespace {
+
+// `bytes` of device memory holding `values` (zeros past them), and a way to read it back.
+class DeviceFloats {
+ public:
+  DeviceFloats(Context::Impl& ci, TimedSubmit& gpu, size_t floats, const std::vector<float>& values = {})
+      : gpu_(gpu),
+        bytes_(std::max<size_t>(16, floats * sizeof(float))),
+        device_(*ci.allocator, bytes_, vk::MemoryUsage::Device, "bench test buffer"),
+        staging_(*ci.allocator, bytes_, vk::MemoryUsage::Staging, "bench test staging") {
+    std::memset(staging_->mapped, 0, bytes_);
+    std::memcpy(staging_->mapped, values.data(), std::min(bytes_, values.size() * sizeof(float)));
+    copy(*staging_, *device_);
+  }
+  vk::BufferRange range() const { return device_.range(); }
+  std::vector<float> read() {
+    copy(*device_, *staging_);
+    std::vector<float> out(bytes_ / sizeof(float));
+    std::memcpy(out.data(), staging_->mapped, bytes_);
+    return out;
+  }
+
+ private:
+  void copy(const vk::Allocation& from, const vk::Allocation& to) {
+    const VkBufferCopy region{from.offset, to.offset, bytes_};
+    gpu_.run([&](VkCommandBuffer cmd) { vkCmdCopyBuffer(cmd, from.buffer, to.buffer, 1, &region); });
+  }
+  TimedSubmit& gpu_;
+  size_t bytes_;
+  vk::OwnedAllocation device_, staging_;
+};
+
+}  // namespace
+
+std::vector<float> benchCopyOutput(Context& context, const std::vector<float>& input, bool copy, uint32_t perInvocation,
+                                   uint32_t groups) {
+  Context::Impl& ci = context.impl();
+  TimedSubmit gpu(ci);
+  const int32_t total = static_cast<int32_t>(input.size() / 4);
+  DeviceFloats src(ci, gpu, input.size(), input), dst(ci, gpu, input.size());
+  const vk::Reads reads =
+      static_cast<uint64_t>(total) <= ci.info.maxTexelBufferElements ? vk::Reads::Texel : vk::Reads::Storage;
+  const BoundKernel k(ci, vk::Shader::bench_copy, reads,
+                      {{"local_size_x", kGroupSize}, {"PER_INVOCATION", perInvocation}, {"COPY", copy ? 1u : 0u}},
+                      {src.range(), dst.range()});
+  gpu.run([&](VkCommandBuffer cmd) { k.dispatch(cmd, groups, &total, sizeof total); });
+  return dst.read();
+}
+
+std::vector<float> benchFmaOutput(Context& context, uint32_t groups, uint32_t iterations) {
+  Context::Impl& ci = context.impl();
+  TimedSubmit gpu(ci);
+  DeviceFloats out(ci, gpu, size_t{groups} * kGroupSize * 4);
+  const BoundKernel fma(ci, vk::Shader::bench_fma, vk::Reads::Texel,
+                        {{"local_size_x", kGroupSize}, {"ITERATIONS", iterations}}, {out.range()});
+  const float seed = 0.0f;
+  gpu.run([&](VkCommandBuffer cmd) { fma.dispatch(cmd, groups, &seed, sizeof seed); });
+  return out.read();
 }
 
 }  // namespace cogstereo::bench

@@ -4,6 +4,9 @@
 // reading as the runtime's kernels do (bench_copy.comp), host-device transfer through the
 // staging memory the executor uses, the GPU time of an empty dispatch and the wall time from
 // vkQueueSubmit to its fence. The roofline of `cogstereo bench` is drawn from these.
+#include <cstdint>
+#include <vector>
+
 #include "bench/stats.hpp"
 #include "cogstereo/context.hpp"
 
@@ -21,5 +24,12 @@ struct Peaks {
 // Each figure over `reps` measurements; buffers of `bufferBytes` (64 MiB by default, within
 // every device's single-allocation limit). Throws cogstereo::Error.
 Peaks measurePeaks(Context& context, int reps, uint64_t bufferBytes = 64ull << 20);
+
+// The peak kernels' outputs, for their tests against a CPU reference. bench_copy over `input`
+// (floats, 4 per texel), 64-invocation workgroups of PER_INVOCATION texels each: the copy, or in
+// read mode one sum per invocation. bench_fma: one vec4 per invocation of `groups` workgroups.
+std::vector<float> benchCopyOutput(Context& context, const std::vector<float>& input, bool copy, uint32_t perInvocation,
+                                   uint32_t groups);
+std::vector<float> benchFmaOutput(Context& context, uint32_t groups, uint32_t iterations);
 
 }  // namespace cogstereo::bench

@@ -6,13 +6,12 @@
 
 #include "cogstereo/error.hpp"
 #include "ops/reference.hpp"
+#include "vk/device_info.hpp"
 #include "vk/device_profile.hpp"
 
 namespace cogstereo::check {
 
 namespace {
-
-constexpr uint32_t kMesaLlvmpipe = 13;  // VK_DRIVER_ID_MESA_LLVMPIPE
 
 HostTensor exactData(Shape shape, uint32_t seed) {
   std::mt19937 rng(seed);
@@ -102,7 +101,7 @@ std::vector<Variant> sharedMemoryVariants(CompileOptions base) {
   return {{"direct", direct}, {"shared", shared}};
 }
 
-bool roundsLikeReference(const DeviceInfo& device) { return device.driverId == kMesaLlvmpipe; }
+bool roundsLikeReference(const DeviceInfo& device) { return vk::isLavapipe(device); }
 
 std::string runLabel(const KernelCase& kc, Fill fill, const Variant& v, TensorReads reads) {
   return kc.name + " [" + (fill == Fill::Exact ? "exact" : "random") + ", " + v.name +

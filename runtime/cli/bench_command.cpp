@@ -9,6 +9,7 @@
 #include "bench/roofline.hpp"
 #include "cli/commands.hpp"
 #include "cogstereo/error.hpp"
+#include "vk/device_info.hpp"
 
 namespace cogstereo::cli {
 
@@ -113,7 +114,7 @@ int peaksBench(int argc, char** argv) {
   if (!args.parse(argc, argv, 3)) return 0;
   Context ctx(contextOptions(args));
   const DeviceInfo& d = ctx.device();
-  const std::string driver = d.driverName + (d.driverInfo.empty() ? "" : " " + d.driverInfo);
+  const std::string driver = vk::driverDescription(d);
   const bench::Peaks p = bench::measurePeaks(ctx, static_cast<int>(args.integer("reps", 5, 1, 10000)));
   bench::printPeaks(stdout, p, d.name);
   if (auto path = args.get("json")) {

@@ -15,6 +15,7 @@
 #include "cogstereo/error.hpp"
 #include "conformance/session.hpp"
 #include "conformance/worker.hpp"
+#include "vk/device_info.hpp"
 
 namespace cogstereo::cli {
 
@@ -22,8 +23,6 @@ namespace conf = cogstereo::conformance;
 namespace fs = std::filesystem;
 
 namespace {
-
-constexpr uint32_t kMesaLlvmpipe = 13;  // VK_DRIVER_ID_MESA_LLVMPIPE
 
 std::vector<std::string> splitCommas(const std::string& s) {
   std::vector<std::string> out;
@@ -137,21 +136,21 @@ int conformanceCommand(int argc, char** argv) {
   o.hashFile = args.get("hashes");
   o.record = args.has("record");
   // lavapipe's default is one rasterizer thread per CPU: the other count is 1 (2 on one CPU).
-  if (device.driverId == kMesaLlvmpipe) o.otherThreadCount = cpus > 1 ? 1 : 2;
-  const std::string driver = device.driverName + (device.driverInfo.empty() ? "" : " " + device.driverInfo);
+  if (vk::isLavapipe(device)) o.otherThreadCount = cpus > 1 ? 1 : 2;
+  const std::string driver = vk::driverDescription(device);
   o.driverLine = "# " + device.name + ", " + driver;
 
   std::fprintf(stderr, "conformance: %zu of %zu cases on %s (%s), %d workers\n", selected.size(), all.size(),
                device.name.c_str(), driver.c_str(), o.workers.jobs);
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<conf::CaseReport> reports;
+  conf::SessionResult session;
   {
     // A bar on a terminal; in a log (CI), a line a minute, so a long run shows it is alive.
     std::unique_ptr<ProgressBar> bar;
     std::string shown;
     const bool terminal = ::isatty(STDERR_FILENO);
     auto lastLine = std::chrono::steady_clock::now();
-    reports = conf::runSession(selected, o, [&](const std::string& phase, int done, int total) {
+    session = conf::runSession(selected, o, [&](const std::string& phase, int done, int total) {
       if (phase != shown) {
         bar = std::make_unique<ProgressBar>("conformance " + phase);
         shown = phase;
@@ -164,19 +163,14 @@ int conformanceCommand(int argc, char** argv) {
       }
     });
   }
+  const std::vector<conf::CaseReport>& reports = session.reports;
   const conf::RunInfo info{device.name, driver,
                            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
   conf::printSummary(stdout, reports, info);
-  if (o.hashFile && !o.record) {
-    // What the hash comparison could not see: new cases, or a file from another driver.
-    const conf::HashFile recorded = conf::readHashes(*o.hashFile);
-    int missing = 0;
-    for (const conf::CaseReport& r : reports) missing += r.hash != 0 && !recorded.hashes.count(r.testCase->name);
-    if (missing > 0) std::printf("%d cases have no hash in %s (--record adds them)\n", missing, o.hashFile->c_str());
-    if (std::find(recorded.comments.begin(), recorded.comments.end(), o.driverLine) == recorded.comments.end())
-      std::printf("%s was not recorded on this device and driver (%s)\n", o.hashFile->c_str(),
-                  o.driverLine.c_str() + 2);
-  }
+  if (session.unrecordedHashes > 0)
+    std::printf("%d cases have no hash in %s (--record adds them)\n", session.unrecordedHashes, o.hashFile->c_str());
+  if (session.hashesFromOtherDriver)
+    std::printf("%s was not recorded on this device and driver (%s)\n", o.hashFile->c_str(), o.driverLine.c_str() + 2);
   if (auto dir = args.get("out")) {
     fs::create_directories(*dir);
     conf::writeResultsCsv((fs::path(*dir) / "results.csv").string(), reports);

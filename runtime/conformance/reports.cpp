@@ -1,5 +1,6 @@
 #include "conformance/reports.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 
@@ -58,6 +59,35 @@ std::string number(double v) {
   return s;
 }
 
+// The cases of each device profile (the last part of a case name): their statuses, the largest
+// ulp error of an exact case, the largest absolute error of a tolerance kernel case and of a
+// model case, and the cases' seconds added up: the README's per-driver table.
+void printProfileSummary(std::FILE* out, const std::vector<CaseReport>& reports) {
+  struct Row {
+    int cases = 0, pass = 0, skip = 0, other = 0;
+    int64_t exactUlp = 0;
+    double kernelAbs = 0, modelAbs = 0, seconds = 0;
+  };
+  std::map<std::string, Row> rows;
+  for (const CaseReport& r : reports) {
+    Row& row = rows[r.testCase->name.substr(r.testCase->name.rfind('.') + 1)];
+    ++row.cases;
+    row.pass += r.status == Status::Pass;
+    row.skip += r.status == Status::Skip;
+    row.other += r.status != Status::Pass && r.status != Status::Skip;
+    row.seconds += r.seconds;
+    if (r.testCase->kind == CheckKind::Exact) row.exactUlp = std::max(row.exactUlp, r.errors.maxUlp);
+    if (r.testCase->kind != CheckKind::Tolerance) continue;
+    double& worst = r.testCase->family == "models" ? row.modelAbs : row.kernelAbs;
+    worst = std::max(worst, r.errors.maxAbs);
+  }
+  std::fprintf(out, "%-10s %6s %6s %6s %6s %10s %12s %12s %9s\n", "profile", "cases", "Pass", "Skip", "other",
+               "exact ulp", "kernels abs", "models abs", "seconds");
+  for (const auto& [profile, r] : rows)
+    std::fprintf(out, "%-10s %6d %6d %6d %6d %10lld %12.2g %12.2g %9.0f\n", profile.c_str(), r.cases, r.pass, r.skip,
+                 r.other, static_cast<long long>(r.exactUlp), r.kernelAbs, r.modelAbs, r.seconds);
+}
+
 }  // namespace
 
 int unexpectedCount(const std::vector<CaseReport>& reports) {
@@ -85,6 +115,7 @@ void printSummary(std::FILE* out, const std::vector<CaseReport>& reports, const 
   };
   for (auto& [family, counts] : byFamily) row(family, counts);
   row("total", total);
+  printProfileSummary(out, reports);
   for (const CaseReport& r : reports)
     if (isUnexpected(r.status) || r.status == Status::Flake)
       std::fprintf(out, "%s: %s: %s\n", statusName(r.status), r.testCase->name.c_str(), r.detail.c_str());

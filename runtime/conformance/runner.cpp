@@ -106,15 +106,22 @@ std::string howItEnded(int status) {
   return "the worker ended";
 }
 
-// Ends the worker (killing it if asked) and returns how it ended.
-std::string reap(Worker& w, bool kill) {
+struct Ended {
+  std::string how, lastOutput;
+};
+
+// Ends the worker (killing it if asked) and removes its log: how it ended and what it said last.
+Ended retire(Worker& w, bool kill) {
   closeFd(w.toWorker);
   closeFd(w.fromWorker);
   if (kill) ::kill(w.pid, SIGKILL);
   int status = 0;
   ::waitpid(w.pid, &status, 0);
   w.pid = -1;
-  return howItEnded(status);
+  Ended e{howItEnded(status), logTail(w.log)};
+  fs::remove(w.log);
+  w.pending.clear();
+  return e;
 }
 
 }  // namespace
@@ -179,21 +186,17 @@ std::vector<CaseRun> runInWorkers(const std::vector<const ConformanceCase*>& cas
           continue;
         }
         // The result pipe ended with the case unfinished: the worker crashed.
-        const std::string how = reap(w, false);
+        const Ended e = retire(w, false);
         CaseRun run;
         run.seconds = seconds;
         run.outcome.status = Status::Crash;
-        const std::string tail = logTail(w.log);
-        run.outcome.detail = how + " while running it" + (tail.empty() ? "" : "; its last output: " + tail);
-        fs::remove(w.log);
-        w.pending.clear();
+        run.outcome.detail =
+            e.how + " while running it" + (e.lastOutput.empty() ? "" : "; its last output: " + e.lastOutput);
         finish(w, std::move(run));
         continue;
       }
       if (Clock::now() >= w.deadline) {
-        reap(w, true);
-        fs::remove(w.log);
-        w.pending.clear();
+        retire(w, true);
         CaseRun run;
         run.seconds = seconds;
         run.outcome.status = Status::Timeout;
@@ -206,10 +209,7 @@ std::vector<CaseRun> runInWorkers(const std::vector<const ConformanceCase*>& cas
     }
   }
   for (Worker& w : workers)
-    if (w.pid >= 0) {
-      reap(w, false);  // its standard input closes: it exits
-      fs::remove(w.log);
-    }
+    if (w.pid >= 0) retire(w, false);  // its standard input closes: it exits
   return runs;
 }
 

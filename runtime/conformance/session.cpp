@@ -1,5 +1,7 @@
 #include "conformance/session.hpp"
 
+#include <algorithm>
+
 namespace cogstereo::conformance {
 
 namespace {
@@ -31,13 +33,15 @@ void failWith(CaseReport& r, const std::string& why) {
 
 }  // namespace
 
-std::vector<CaseReport> runSession(const std::vector<const ConformanceCase*>& cases, const SessionOptions& o,
-                                   const std::function<void(const std::string&, int, int)>& progress) {
+SessionResult runSession(const std::vector<const ConformanceCase*>& cases, const SessionOptions& o,
+                         const std::function<void(const std::string&, int, int)>& progress) {
+  SessionResult result;
   const int total = static_cast<int>(cases.size());
   const auto first = runInWorkers(cases, 1, o.workers, [&](int done) {
     if (progress) progress("cases", done, total);
   });
-  std::vector<CaseReport> reports(cases.size());
+  std::vector<CaseReport>& reports = result.reports;
+  reports.resize(cases.size());
   for (size_t i = 0; i < cases.size(); ++i) {
     CaseReport& r = reports[i];
     r.testCase = cases[i];
@@ -84,6 +88,8 @@ std::vector<CaseReport> runSession(const std::vector<const ConformanceCase*>& ca
   // The driver's recorded bits.
   if (o.hashFile) {
     HashFile file = readHashes(*o.hashFile);
+    result.hashesFromOtherDriver =
+        !o.record && std::find(file.comments.begin(), file.comments.end(), o.driverLine) == file.comments.end();
     for (CaseReport& r : reports) {
       if (r.hash == 0 || r.observed == Status::Crash || r.observed == Status::Timeout) continue;
       if (o.record) {
@@ -91,6 +97,7 @@ std::vector<CaseReport> runSession(const std::vector<const ConformanceCase*>& ca
         continue;
       }
       const auto it = file.hashes.find(r.testCase->name);
+      result.unrecordedHashes += it == file.hashes.end();
       if (it != file.hashes.end() && it->second != r.hash)
         failWith(r, "the output bits changed: hash " + hashHex(r.hash) + ", " + *o.hashFile + " records " +
                         hashHex(it->second));
@@ -115,7 +122,7 @@ std::vector<CaseReport> runSession(const std::vector<const ConformanceCase*>& ca
       r.detail = std::string("the baseline expects ") + statusName(expected->second);
     }
   }
-  return reports;
+  return result;
 }
 
 }  // namespace cogstereo::conformance

@@ -26,7 +26,15 @@ struct SessionOptions {
   std::string driverLine;  // "# <device>, <driver>": the hash file's first line when recorded
 };
 
-std::vector<CaseReport> runSession(const std::vector<const ConformanceCase*>& cases, const SessionOptions& options,
-                                   const std::function<void(const std::string& phase, int done, int total)>& progress);
+struct SessionResult {
+  std::vector<CaseReport> reports;
+  // What the hash comparison could not see: cases the file has no hash for, and whether the file
+  // names another device or driver than this run's.
+  int unrecordedHashes = 0;
+  bool hashesFromOtherDriver = false;
+};
+
+SessionResult runSession(const std::vector<const ConformanceCase*>& cases, const SessionOptions& options,
+                         const std::function<void(const std::string& phase, int done, int total)>& progress);
 
 }  // namespace cogstereo::conformance

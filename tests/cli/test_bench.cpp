@@ -3,8 +3,10 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 
+#include "bench/peaks.hpp"
 #include "bench/report.hpp"
 #include "bench/roofline.hpp"
 #include "bench/stats.hpp"
@@ -183,4 +185,46 @@ TEST_CASE("cogstereo bench model --ab alternates two builds of the network and g
   CHECK(r.err.find("--ab shared runs two builds: --shared does not apply") != std::string::npos);
   fs::remove(out);
   fs::remove(weights);
+}
+
+TEST_CASE(
+    "the peak kernels compute what their CPU references do: bench_copy copies and sums, bench_fma runs its chains") {
+  // Halves: the sums are exact in any order.
+  const uint32_t groups = 3, perInvocation = 4, invocations = groups * 64;
+  std::vector<float> input(4 * (invocations * perInvocation - 37));  // a partial last step
+  for (size_t i = 0; i < input.size(); ++i) input[i] = 0.5f * static_cast<float>(static_cast<int>(i % 9) - 4);
+  const std::vector<float> copied = bench::benchCopyOutput(testutil::context(), input, true, perInvocation, groups);
+  CHECK(std::equal(input.begin(), input.end(), copied.begin()));
+  const std::vector<float> sums = bench::benchCopyOutput(testutil::context(), input, false, perInvocation, groups);
+  const size_t texels = input.size() / 4;
+  for (size_t inv = 0; inv < invocations; ++inv)
+    for (size_t lane = 0; lane < 4; ++lane) {
+      float want = 0.0f;
+      for (size_t k = 0; k < perInvocation && inv + k * invocations < texels; ++k)
+        want += input[4 * (inv + k * invocations) + lane];
+      CHECK_MESSAGE(sums[4 * inv + lane] == want, "invocation " << inv << " lane " << lane);
+    }
+
+  // Vulkan lets fma() round once or twice (SPIR-V OpFma's precision is that of a * b + c); lavapipe and
+  // SwiftShader both round twice. Each output must be one of the two chains' results, bit for bit.
+  const uint32_t iterations = 50;
+  const std::vector<float> fma = bench::benchFmaOutput(testutil::context(), 2, iterations);
+  const auto chains = [&](uint32_t invocation, bool fused) {
+    const float base = 0.0f + static_cast<float>(invocation) * 1e-7f;
+    float a[8] = {base, base + 0.1f, base + 0.2f, base + 0.3f, base + 0.4f, base + 0.5f, base + 0.6f, base + 0.7f};
+    for (uint32_t k = 0; k < iterations; ++k)
+      for (float& v : a) {
+        const float product = v * 0.999f;  // the tests build with -ffp-contract=off: rounded here
+        v = fused ? std::fma(v, 0.999f, 0.001f) : product + 0.001f;
+      }
+    return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+  };
+  for (uint32_t i = 0; i < 2 * 64; ++i) {
+    const float once = chains(i, true), twice = chains(i, false);
+    for (int lane = 0; lane < 4; ++lane) {
+      const float got = fma[4 * i + lane];
+      CHECK_MESSAGE((got == once || got == twice),
+                    "invocation " << i << ": " << got << ", fused " << once << ", rounded twice " << twice);
+    }
+  }
 }

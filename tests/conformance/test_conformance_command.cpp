@@ -64,6 +64,8 @@ TEST_CASE("a flipped bit, a crash and a hang are Fail, Crash and Timeout for the
   CHECK(has(r.out, "Crash: " + kCrash));
   CHECK(has(r.out, "Timeout: " + kHang));
   CHECK(has(r.out, "4 cases on "));
+  CHECK(has(r.out, "profile     cases   Pass   Skip  other  exact ulp"));
+  CHECK(has(r.out, "\nnone            4      1      0      3"));
   CHECK(slurp(out / "failures.csv") == kFlip + ",Fail\n" + kCrash + ",Crash\n" + kHang + ",Timeout\n");
   const std::string junit = slurp(out / "junit.xml");
   CHECK(has(junit, "tests=\"4\" failures=\"1\" errors=\"2\" skipped=\"0\""));
