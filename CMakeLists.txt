@@ -47,6 +47,7 @@ add_library(cogstereo
   runtime/vk/handles.cpp
   runtime/graph/tensor.cpp
   runtime/graph/graph.cpp
+  runtime/graph/node_signature.cpp
   runtime/graph/memory_plan.cpp
   runtime/graph/constant_pool.cpp
   runtime/graph/device_memory.cpp
@@ -118,10 +119,16 @@ add_custom_target(cogstereo_git_commit
   BYPRODUCTS ${git_commit_header})
 add_library(cogstereo_bench STATIC
   runtime/bench/stats.cpp
+  runtime/bench/network.cpp
+  runtime/bench/groups.cpp
+  runtime/bench/json_out.cpp
   runtime/bench/model_bench.cpp
+  runtime/bench/kernel_bench.cpp
   runtime/bench/peaks.cpp
   runtime/bench/roofline.cpp
-  runtime/bench/report.cpp)
+  runtime/bench/report.cpp
+  runtime/bench/kernel_report.cpp
+  runtime/bench/compare.cpp)
 add_dependencies(cogstereo_bench cogstereo_git_commit cogstereo)
 target_include_directories(cogstereo_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime
                            PRIVATE ${CMAKE_BINARY_DIR}/generated ${CMAKE_BINARY_DIR}/shaders)

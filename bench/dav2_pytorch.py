@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The same Depth-Anything-V2 run as cogstereo-bench-dav2, on PyTorch 1.13 CPU with our
+"""The same Depth-Anything-V2 run as `cogstereo bench model --model dav2-vits`, on PyTorch 1.13 CPU with our
 reference: seeded weights, preprocessing, forward, resize back; 1 warm-up, median of N.
 Run it with OpenBLAS (see bench/dav2_vs_pytorch.sh): the system libblas is the slow
 reference BLAS."""
@@ -21,7 +21,7 @@ p.add_argument("--height", type=int, default=480)
 p.add_argument("--width", type=int, default=640)
 p.add_argument("--input-size", type=int, default=518)
 p.add_argument("--reps", type=int, default=3)
-args = p.parse_args()
+args, _ = p.parse_known_args()  # --top, --device and the rest are the Vulkan bench's
 
 torch.set_num_threads(os.cpu_count())
 model = dav2.DepthAnythingV2(dav2.CONFIGS[args.model]).eval()

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The same run as cogstereo-bench-stereo, on PyTorch 1.13 CPU with our reference: seeded
+"""The same run as `cogstereo bench model` of a stereo network, on PyTorch 1.13 CPU with our reference: seeded
 weights, forward in test mode (IGEV pads to multiples of 32; CogStereo takes multiples of 32
 and the left image through DAv2's preprocessing, which is timed); 1 warm-up, median of N, and
 the process's peak RSS. Run it with OpenBLAS (see bench/stereo_vs_pytorch.sh)."""

@@ -75,6 +75,9 @@ struct NodeTiming {
   // What the node's tensors hold (inputs, constants and output, NC4HW4-padded), in GB: the
   // memory traffic if each is touched once, the denominator of its arithmetic intensity.
   double gbytes = 0.0;
+  // Its tensors' shapes and the attributes that change the work (runtime/graph/node_signature.hpp):
+  // nodes of one op with the same signature run the same kernel on as much data.
+  std::string signature;
 };
 
 class Executor {

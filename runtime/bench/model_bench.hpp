@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/network.hpp"
 #include "bench/peaks.hpp"
 #include "bench/stats.hpp"
 #include "cogstereo/context.hpp"
@@ -15,13 +16,10 @@
 namespace cogstereo::bench {
 
 struct ModelBenchOptions {
-  // dav2-vits, dav2-vitb, dav2-vitl, igev, cogstereo-vits, cogstereo-vitb, cogstereo-vitl; with
-  // a weights file, its family ("dav2", "igev", "cogstereo") decides and this is ignored.
+  // One of kModelNames; with a weights file, the file's family decides and this is ignored.
   std::string model = "igev";
   std::string weights;  // empty: seeded weights of the model (speed does not depend on values)
-  int64_t height = 480, width = 640;
-  int iterations = 32;      // stereo networks' GRU iterations
-  int64_t inputSize = 518;  // DAv2's short side (CogStereo's DAv2 branch too)
+  NetworkShape shape;
   int warmup = 1, reps = 5;
   bool peaks = false;  // also measure the device's peaks (the roofline's roofs), same device, same run
   ContextOptions context;
@@ -29,7 +27,7 @@ struct ModelBenchOptions {
 };
 
 struct ModelBenchResult {
-  std::string model, device, driver;
+  std::string model, family, device, driver;
   double compileColdMs = 0, compileWarmMs = 0;
   std::vector<double> latencyMs;  // each timed run, in order
   Summary latency;

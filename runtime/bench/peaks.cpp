@@ -12,6 +12,7 @@
 #include "vk/handles.hpp"
 #include "vk/pipeline.hpp"
 #include "vk/shader_interface.hpp"
+#include "vk/shader_registry.hpp"
 
 namespace cogstereo::bench {
 
@@ -136,7 +137,31 @@ Summary repeat(int reps, const std::function<double()> measure) {
   return summarize(v);
 }
 
+// Multiply-add throughput of bench_fma or bench_fma16 (64 flops per invocation and round),
+// writing one vec4 per invocation into `out`: the dispatch grows until it runs for 20 ms, so
+// that fixed costs do not count.
+Summary fmaGflops(Context::Impl& ci, TimedSubmit& gpu, vk::Shader shader, const vk::BufferRange& out, int reps) {
+  const uint32_t iterations = 1024;
+  const uint64_t texels = out.size / 16;
+  const BoundKernel fma(ci, shader, vk::Reads::Texel, {{"local_size_x", kGroupSize}, {"ITERATIONS", iterations}},
+                        {out});
+  const float seed = 0.0f;
+  uint32_t groups = 16;
+  const uint32_t maxGroups = std::min<uint64_t>(ci.info.maxComputeWorkGroupCount[0], texels / kGroupSize);
+  auto run = [&] { return gpu.run([&](VkCommandBuffer cmd) { fma.dispatch(cmd, groups, &seed, sizeof seed); }); };
+  run();
+  while (groups < maxGroups && run() < 20.0) groups = std::min(maxGroups, groups * 2);
+  const double flops = double(groups) * kGroupSize * iterations * 64.0;
+  return repeat(reps, [&] { return flops / (run() * 1e-3) * 1e-9; });
+}
+
 }  // namespace
+
+std::string fp16Unavailable(const Context& context) {
+  if (!context.device().shaderFloat16) return "the device has no fp16 arithmetic (shaderFloat16)";
+  if (!vk::shaderBuilt(vk::Shader::bench_fma16)) return "this build's glslang could not compile bench_fma16";
+  return "";
+}
 
 Peaks measurePeaks(Context& context, int reps, uint64_t bufferBytes) {
   if (reps < 1) throw Error(ErrorKind::InvalidArgument, "peaks need at least one repetition");
@@ -155,19 +180,9 @@ Peaks measurePeaks(Context& context, int reps, uint64_t bufferBytes) {
   vk::OwnedAllocation staging(*ci.allocator, bufferBytes, vk::MemoryUsage::Staging, "bench staging");
   gpu.run([&](VkCommandBuffer cmd) { vkCmdFillBuffer(cmd, a->buffer, a->offset, bufferBytes, 0); });
 
-  {  // fp32: grow the dispatch until it runs for 20 ms, so fixed costs do not count
-    const uint32_t iterations = 1024;
-    const BoundKernel fma(ci, vk::Shader::bench_fma, vk::Reads::Texel,
-                          {{"local_size_x", kGroupSize}, {"ITERATIONS", iterations}}, {b.range()});
-    const float seed = 0.0f;
-    uint32_t groups = 16;
-    const uint32_t maxGroups = std::min<uint64_t>(dev.maxComputeWorkGroupCount[0], texels / kGroupSize);
-    auto run = [&] { return gpu.run([&](VkCommandBuffer cmd) { fma.dispatch(cmd, groups, &seed, sizeof seed); }); };
-    run();
-    while (groups < maxGroups && run() < 20.0) groups = std::min(maxGroups, groups * 2);
-    const double flops = double(groups) * kGroupSize * iterations * 64.0;
-    p.fp32Gflops = repeat(reps, [&] { return flops / (run() * 1e-3) * 1e-9; });
-  }
+  p.fp32Gflops = fmaGflops(ci, gpu, vk::Shader::bench_fma, b.range(), reps);
+  p.fp16Missing = fp16Unavailable(context);
+  if (p.fp16Missing.empty()) p.fp16Gflops = fmaGflops(ci, gpu, vk::Shader::bench_fma16, b.range(), reps);
   {  // device memory: copy (read + write) and read
     const int32_t total = static_cast<int32_t>(texels);
     const uint32_t perInvocation = 8;
@@ -269,11 +284,13 @@ std::vector<float> benchCopyOutput(Context& context, const std::vector<float>& i
   return dst.read();
 }
 
-std::vector<float> benchFmaOutput(Context& context, uint32_t groups, uint32_t iterations) {
+std::vector<float> benchFmaOutput(Context& context, uint32_t groups, uint32_t iterations, bool fp16) {
+  if (fp16)
+    if (const std::string why = fp16Unavailable(context); !why.empty()) throw Error(ErrorKind::Unsupported, why);
   Context::Impl& ci = context.impl();
   TimedSubmit gpu(ci);
   DeviceFloats out(ci, gpu, size_t{groups} * kGroupSize * 4);
-  const BoundKernel fma(ci, vk::Shader::bench_fma, vk::Reads::Texel,
+  const BoundKernel fma(ci, fp16 ? vk::Shader::bench_fma16 : vk::Shader::bench_fma, vk::Reads::Texel,
                         {{"local_size_x", kGroupSize}, {"ITERATIONS", iterations}}, {out.range()});
   const float seed = 0.0f;
   gpu.run([&](VkCommandBuffer cmd) { fma.dispatch(cmd, groups, &seed, sizeof seed); });

@@ -1,24 +1,23 @@
 #pragma once
-// A model benchmark's outputs: the table on the terminal, JSON (with the device, driver,
-// commit and settings, what --compare reads back), a CSV of its nodes, and the side-by-side
-// comparison of saved runs (two drivers, two devices, two commits).
+// The outputs of `cogstereo bench model` and `bench peaks`: the table on the terminal, JSON (with
+// the device, driver, commit and settings: what --compare reads back) and CSV.
 #include <cstdio>
 #include <map>
 #include <string>
 #include <vector>
 
+#include "bench/groups.hpp"
 #include "bench/model_bench.hpp"
 #include "bench/peaks.hpp"
 
 namespace cogstereo::bench {
 
-// What one op family took in a profiled run: its nodes' GPU time, work and bytes summed.
-struct FamilyTime {
-  std::string op;
-  int nodes = 0;
-  double ms = 0, gflop = 0, gbytes = 0;
+// The peaks as rows, in print order: JSON key, name, unit, summary (fp16 only where measured).
+struct PeakFigure {
+  std::string key, name, unit;
+  Summary summary;
 };
-std::vector<FamilyTime> familyTimes(const std::vector<NodeTiming>& nodes);  // slowest first
+std::vector<PeakFigure> peakFigures(const Peaks& p);
 
 void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes);
 void printPeaks(std::FILE* out, const Peaks& p, const std::string& device);
@@ -27,10 +26,6 @@ std::string abJson(const AbResult& r, const ModelBenchOptions& o);
 std::string peaksJson(const Peaks& p, const std::string& device, const std::string& driver);
 std::string modelJson(const ModelBenchResult& r, const ModelBenchOptions& o);
 void writeNodesCsv(const std::string& path, const ModelBenchResult& r);
-
-// Saved runs side by side: latency, compile times, throughput, memory and each op family's time,
-// each with its ratio to the first file's. Throws cogstereo::Error naming a file that is not a
-// `cogstereo bench model --json` output.
-void printComparison(std::FILE* out, const std::vector<std::string>& jsonPaths);
+void writePeaksCsv(const std::string& path, const Peaks& p, const std::string& device, const std::string& driver);
 
 }  // namespace cogstereo::bench

@@ -3,9 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <map>
-
-#include "bench/report.hpp"
 
 namespace cogstereo::bench {
 
@@ -40,18 +37,23 @@ std::string escape(const std::string& t) {
   return out;
 }
 
-const char* kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b",
-                          "#e377c2", "#7f7f7f", "#bcbd22", "#17becf", "#393b79", "#ad494a"};
+// Each op its own colour in every picture: hues a golden angle apart in op-list order
+// (include/cogstereo/op_list.hpp), so neighbours in the list differ most.
+std::string opColour(const std::string& op) {
+  size_t index = kOpCount;
+  for (size_t i = 0; i < kOpCount; ++i)
+    if (op == opKindName(static_cast<OpKind>(i))) index = i;
+  if (index == kOpCount) return "#7f7f7f";
+  return fmt("hsl(%.0f, 70%%, 42%%)", std::fmod(static_cast<double>(index) * 137.508, 360.0));
+}
 
 }  // namespace
 
-std::string rooflineSvg(const Roofline& roof, const std::vector<NodeTiming>& nodes, const std::string& title) {
+std::string rooflineSvg(const Roofline& roof, const std::vector<NodeTiming>& nodes,
+                        const std::vector<GroupTime>& families, const std::string& title) {
   Axes a;
   a.yMax = std::pow(10.0, std::ceil(std::log10(std::max(roof.peakGflops, 1.0) * 2)));
   a.yMin = a.yMax / 1e6;
-  const std::vector<FamilyTime> families = familyTimes(nodes);
-  std::map<std::string, const char*> colour;
-  for (size_t i = 0; i < families.size(); ++i) colour[families[i].op] = kColours[i % std::size(kColours)];
   const double barsLeft = a.left + a.width + 170, barsWidth = 300;
   std::string svg =
       fmt(R"svg(<svg xmlns="http://www.w3.org/2000/svg" width="%.0f" height="%.0f" font-family="sans-serif" font-size="12">)svg",
@@ -95,25 +97,25 @@ std::string rooflineSvg(const Roofline& roof, const std::vector<NodeTiming>& nod
     const double intensity = std::clamp(n.gflop / n.gbytes, a.xMin, a.xMax);
     const double gflops = std::clamp(n.gflop / (n.ms * 1e-3), a.yMin, a.yMax);
     svg += fmt(R"svg(<circle cx="%.1f" cy="%.1f" r="3" fill-opacity="0.7" fill=")svg", a.x(intensity), a.y(gflops)) +
-           colour[n.op] + "\"><title>" + escape(n.node + " (" + n.op + ")") +
+           opColour(n.op) + "\"><title>" + escape(n.node + " (" + n.op + ")") +
            fmt(": %.3f ms, %.2f GFLOPS, %.2f flop/B</title></circle>\n", n.ms, n.gflop / (n.ms * 1e-3),
                n.gflop / n.gbytes);
   }
   // The op families' GPU time, slowest first, in their colours: the legend as well.
   double total = 0;
-  for (const FamilyTime& f : families) total += f.ms;
+  for (const GroupTime& f : families) total += f.ms;
   svg +=
       fmt(R"svg(<text x="%.1f" y="%.1f">GPU time by op family (%.1f ms)</text>)svg", barsLeft - 160, a.top - 6, total) +
       "\n";
   const double rowHeight = std::min(22.0, a.height / std::max<size_t>(1, families.size()));
   for (size_t i = 0; i < families.size(); ++i) {
-    const FamilyTime& f = families[i];
+    const GroupTime& f = families[i];
     const double yRow = a.top + rowHeight * static_cast<double>(i);
     svg += fmt(R"svg(<text x="%.1f" y="%.1f" text-anchor="end">)svg", barsLeft - 6, yRow + rowHeight * 0.7) +
-           escape(f.op) + "</text>" +
+           escape(f.name) + "</text>" +
            fmt(R"svg(<rect x="%.1f" y="%.1f" width="%.1f" height="%.1f" fill=")svg", barsLeft, yRow + 2,
                std::max(1.0, barsWidth * f.ms / std::max(total, 1e-9)), rowHeight - 4) +
-           colour[f.op] + "\"/>" +
+           opColour(f.name) + "\"/>" +
            fmt(R"svg(<text x="%.1f" y="%.1f">%.1f ms</text>)svg",
                barsLeft + std::max(1.0, barsWidth * f.ms / std::max(total, 1e-9)) + 4, yRow + rowHeight * 0.7, f.ms) +
            "\n";

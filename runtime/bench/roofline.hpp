@@ -1,11 +1,12 @@
 #pragma once
 // The roofline: what a kernel of a given arithmetic intensity (flop per byte moved) can reach
 // on the device, min(peak FLOPS, intensity x bandwidth), from the measured peaks; how far each
-// node of a profiled run is from it; and the picture (SVG): every node as a point on log-log
-// axes under the two roofs, coloured by op family, beside its op families' GPU time as bars.
+// node of a profiled run is from it; and the picture (SVG): every node (or unique kernel) as a
+// point on log-log axes under the two roofs, coloured by op, beside the ops' GPU time as bars.
 #include <string>
 #include <vector>
 
+#include "bench/groups.hpp"
 #include "bench/peaks.hpp"
 #include "cogstereo/executor.hpp"
 
@@ -19,6 +20,9 @@ struct Roofline {
   double fraction(double gflop, double gbytes, double ms) const;
 };
 
-std::string rooflineSvg(const Roofline& roof, const std::vector<NodeTiming>& nodes, const std::string& title);
+// points: their op, ms, gflop and gbytes place them, node names their tooltip; families: the
+// bars (familyTimes), each in its op's colour.
+std::string rooflineSvg(const Roofline& roof, const std::vector<NodeTiming>& points,
+                        const std::vector<GroupTime>& families, const std::string& title);
 
 }  // namespace cogstereo::bench

@@ -9,6 +9,7 @@
 #include "graph/binding_limits.hpp"
 #include "graph/constant_pool.hpp"
 #include "graph/device_memory.hpp"
+#include "graph/node_signature.hpp"
 #include "graph/recording.hpp"
 #include "graph/step_builder.hpp"
 #include "ops/layout.hpp"
@@ -29,6 +30,7 @@ struct Executor::Impl {
   DeviceInfo device;  // what the planners see: the real device, or a profile over it
   std::vector<Graph::Node> nodes;
   std::vector<double> nodeFlops, nodeBytes;
+  std::vector<std::string> nodeSignatures;
   std::vector<NodeTiming> timings;
 
   graph::ConstantPool constants;
@@ -56,6 +58,7 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
     double bytes = padded(n.output);
     for (int t : n.inputs) bytes += padded(t);
     nodeBytes.push_back(bytes);
+    nodeSignatures.push_back(graph::nodeSignature(graph, static_cast<int>(nodeSignatures.size())));
   }
   commandPool = vk::createCommandPool(ctx.device, ctx.queueFamily);
   graph::IoSlots io = graph::findIoSlots(graph);
@@ -130,7 +133,8 @@ std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string
   timings.clear();
   const std::vector<double> ms = recording.nodeMilliseconds(ctx);
   for (size_t i = 0; i < ms.size(); ++i)
-    timings.push_back({nodes[i].name, opKindName(nodes[i].op), ms[i], nodeFlops[i] * 1e-9, nodeBytes[i] * 1e-9});
+    timings.push_back(
+        {nodes[i].name, opKindName(nodes[i].op), ms[i], nodeFlops[i] * 1e-9, nodeBytes[i] * 1e-9, nodeSignatures[i]});
   return result;
 }
 

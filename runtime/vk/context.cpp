@@ -244,6 +244,11 @@ Context::Context(const ContextOptions& options) : impl_(std::make_unique<Impl>()
   dci.pQueueCreateInfos = &qci;
   dci.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
   dci.ppEnabledExtensionNames = extensions.data();
+  // fp16 arithmetic where the device offers it (DeviceInfo reads it from Vulkan 1.2 devices only,
+  // where the struct is core): shaders declaring Float16 need it enabled (bench_fma16).
+  VkPhysicalDeviceShaderFloat16Int8Features f16{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_FLOAT16_INT8_FEATURES};
+  f16.shaderFloat16 = VK_TRUE;
+  if (s.info.shaderFloat16) dci.pNext = &f16;
   VK_CHECK(vkCreateDevice(s.physical, &dci, nullptr, &s.device));
   vkGetDeviceQueue(s.device, s.queueFamily, 0, &s.queue);
 

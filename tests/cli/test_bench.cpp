@@ -1,16 +1,20 @@
-// cogstereo bench: the statistics it reports, the op-family table, and `bench model` / `bench
-// --compare` as a user runs them (a small IGEV, so the test takes seconds, not minutes).
+// cogstereo bench: the statistics it reports, the op-family and stage tables, node signatures,
+// and `bench peaks` / `model` / `kernels` / `--compare` as a user runs them (a small IGEV, so the
+// tests take seconds, not minutes).
 #include <doctest/doctest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <set>
 
+#include "bench/groups.hpp"
 #include "bench/peaks.hpp"
 #include "bench/report.hpp"
 #include "bench/roofline.hpp"
 #include "bench/stats.hpp"
 #include "cli_util.hpp"
+#include "graph/node_signature.hpp"
 #include "test_util.hpp"
 #include "weights/json.hpp"
 
@@ -39,12 +43,42 @@ TEST_CASE("op families sum their nodes' time, work and bytes, slowest first") {
       {"a", "conv2d", 2.0, 1.0, 0.5}, {"b", "binary", 3.0, 0.0, 0.25}, {"c", "conv2d", 4.0, 2.0, 0.5}};
   const auto f = bench::familyTimes(nodes);
   REQUIRE(f.size() == 2);
-  CHECK(f[0].op == "conv2d");
+  CHECK(f[0].name == "conv2d");
   CHECK(f[0].nodes == 2);
   CHECK(f[0].ms == 6.0);
   CHECK(f[0].gflop == 3.0);
   CHECK(f[0].gbytes == 1.0);
-  CHECK(f[1].op == "binary");
+  CHECK(f[1].name == "binary");
+}
+
+TEST_CASE("a node's stage comes from the name its builder gave it") {
+  CHECK(bench::stageOf("igev", "left.feature.conv_stem") == "feature (MobileNetV2 + neck, L+R)");
+  CHECK(bench::stageOf("igev", "cost_agg.conv1_up") == "cost_agg hourglass (3-D)");
+  CHECK(bench::stageOf("igev", "iter3.gru08.convz") == "update: gru08");
+  CHECK(bench::stageOf("igev", "iter0.geo_feat") == "update: geometry lookup");
+  CHECK(bench::stageOf("cogstereo", "dav2.pretrained.blocks.3.attn") == "CogStereo: DAv2 features (left)");
+  CHECK(bench::stageOf("dav2", "pretrained.blocks.3.attn") == "DINOv2 encoder");
+  CHECK(bench::stageOf("dav2", "depth_head.scratch.output_conv1") == "DPT head");
+  const std::vector<NodeTiming> nodes = {{"iter0.gru08.convz", "conv2d", 1.0, 0.1, 0.1},
+                                         {"iter1.gru08.convz", "conv2d", 2.0, 0.1, 0.1},
+                                         {"cnet.conv", "conv2d", 2.5, 0.1, 0.1}};
+  const auto stages = bench::stageTimes("igev", nodes);
+  REQUIRE(stages.size() == 2);
+  CHECK(stages[0].name == "update: gru08");
+  CHECK(stages[0].nodes == 2);
+  CHECK(stages[0].ms == 3.0);
+  CHECK(stages[1].name == "cnet context encoder");
+}
+
+TEST_CASE("a node's signature gives its tensors' shapes and the attributes that change its work") {
+  Graph g;
+  const TensorRef x = g.input("x", {1, 8, 16, 20});
+  const TensorRef w = g.constant("w", HostTensor(Shape{16, 4, 3, 3}, 0.5f));
+  const TensorRef y =
+      g.conv2d(x, w, std::nullopt, {.strideH = 2, .strideW = 2, .padH = 1, .padW = 1, .groups = 2}, {Activation::ReLU});
+  g.output("y", g.add(y, y));
+  CHECK(graph::nodeSignature(g, 0) == "1x8x16x20, 16x4x3x3 -> 1x16x8x10 stride 2x2 pad 1x1 groups 2");
+  CHECK(graph::nodeSignature(g, 1) == "1x16x8x10, 1x16x8x10 -> 1x16x8x10 add");
 }
 
 TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compare sets two runs side by side") {
@@ -75,7 +109,7 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
     if (f.find("op")->string == "conv2d") family = f.find("ms")->number;
   CHECK(conv > 0);
   CHECK(family == doctest::Approx(conv).epsilon(1e-4));
-  CHECK(slurp(csv).rfind("node,op,ms,gflop,gbytes,gflops,gbps\n", 0) == 0);
+  CHECK(slurp(csv).rfind("node,op,signature,ms,gflop,gbytes,gflops,gbps\n", 0) == 0);
 
   // With the roofline: the peaks are measured too, each family gets its share, and the plot is drawn.
   const fs::path svg = tmp("roofline.svg");
@@ -113,7 +147,7 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
   CHECK(r.err.find("dav2-huge") != std::string::npos);
   r = cli("bench frobnicate");
   CHECK(r.code == 2);
-  CHECK(r.err.find("unknown mode 'frobnicate' (expected peaks, model or --compare)") != std::string::npos);
+  CHECK(r.err.find("unknown mode 'frobnicate' (expected peaks, model, kernels or --compare)") != std::string::npos);
   for (const fs::path& p : {a, b, csv, fs::path(weights)}) fs::remove(p);
 }
 
@@ -126,7 +160,7 @@ TEST_CASE("the roofline bound is the bandwidth roof below the ridge point and th
   CHECK(roof.fraction(1.0, 0.5, 100.0) == doctest::Approx(0.5));
   CHECK(roof.fraction(0.0, 0.5, 100.0) == 0.0);  // a copy: no work to put under a roof
   const std::vector<NodeTiming> nodes = {{"conv", "conv2d", 10.0, 1.0, 0.01}, {"copy", "concat", 1.0, 0.0, 0.01}};
-  const std::string svg = bench::rooflineSvg(roof, nodes, "a <title>");
+  const std::string svg = bench::rooflineSvg(roof, nodes, bench::familyTimes(nodes), "a <title>");
   CHECK(svg.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\"", 0) == 0);
   CHECK(svg.find("a &lt;title&gt;") != std::string::npos);
   CHECK(svg.find("fp32 peak 100.0 GFLOPS") != std::string::npos);
@@ -154,6 +188,16 @@ TEST_CASE("cogstereo bench peaks measures the device's FLOPS, bandwidths and lat
     REQUIRE(v.find(key) != nullptr);
     CHECK(v.find(key)->find("count")->integer == 2);
     CHECK(v.find(key)->find("median")->number > 0);
+  }
+  // fp16 is measured where the device has it (lavapipe), and said to be missing where not (SwiftShader).
+  const json::Value* fp16 = v.find("fp16_gflops");
+  REQUIRE(fp16 != nullptr);
+  if (testutil::context().device().shaderFloat16) {
+    CHECK(fp16->find("median")->number > 0);
+    CHECK(r.out.find("fp16 multiply-add") != std::string::npos);
+  } else {
+    CHECK(fp16->type == json::Value::Type::Null);
+    CHECK(v.find("fp16_missing")->string == "the device has no fp16 arithmetic (shaderFloat16)");
   }
   fs::remove(out);
 }
@@ -227,4 +271,127 @@ TEST_CASE(
                     "invocation " << i << ": " << got << ", fused " << once << ", rounded twice " << twice);
     }
   }
+}
+
+namespace {
+
+// x rounded to fp16's 11 significant bits, to nearest even (x normal in fp16's range).
+float toHalf(float x) {
+  int e = 0;
+  std::frexp(x, &e);  // x = m 2^e, 0.5 <= |m| < 1
+  return std::ldexp(std::nearbyint(std::ldexp(x, 11 - e)), e - 11);
+}
+
+}  // namespace
+
+TEST_CASE("bench_fma16 runs bench_fma's chains in fp16, where the device has fp16 arithmetic") {
+  const std::string why = bench::fp16Unavailable(testutil::context());
+  if (!why.empty()) {
+    // SwiftShader: no shaderFloat16. The peak says why, and the kernel is refused.
+    CHECK(errorOf([] { bench::benchFmaOutput(testutil::context(), 1, 4, true); }) == why);
+    return;
+  }
+  // A few rounds, while the chains still differ from their fixed point 1; an fp16 add or multiply
+  // may be rounded from an exact or an fp32 result, so each output is held to 4 fp16 ulps of the
+  // chain rounded after every operation.
+  const uint32_t iterations = 3;
+  const std::vector<float> fma = bench::benchFmaOutput(testutil::context(), 1, iterations, true);
+  for (uint32_t i = 0; i < 64; ++i) {
+    const float base = toHalf(static_cast<float>(i) * 1e-3f);
+    float a[8];
+    for (int c = 0; c < 8; ++c) a[c] = c ? toHalf(base + toHalf(0.1f * static_cast<float>(c))) : base;
+    for (uint32_t k = 0; k < iterations; ++k)
+      for (float& v : a) v = toHalf(toHalf(v * 0.875f) + 0.125f);
+    const float want = toHalf(
+        toHalf(toHalf(toHalf(a[0] + a[1]) + toHalf(a[2] + a[3])) + toHalf(toHalf(a[4] + a[5]) + toHalf(a[6] + a[7]))));
+    for (int lane = 0; lane < 4; ++lane)
+      CHECK_MESSAGE(std::abs(fma[4 * i + lane] - want) <= 4 * std::ldexp(1.0f, -10) * want,
+                    "invocation " << i << ": " << fma[4 * i + lane] << ", want " << want);
+  }
+}
+
+TEST_CASE("cogstereo bench kernels times every unique kernel shape of a network under the roofline") {
+  const std::string weights = tinyWeights("igev-tiny_64x96", "igev");
+  const fs::path json = tmp("kernels.json"), csv = tmp("kernels.csv"), svg = tmp("kernels.svg");
+  const std::string common = "bench kernels --weights '" + weights + "' --height 64 --width 96 --iters 2 --reps 2";
+  Run r = cli(common + " --top 5 --json '" + json.string() + "' --csv '" + csv.string() + "' --plot '" + svg.string() +
+              "'");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK(r.out.find("kernels of igev-tiny on ") != std::string::npos);
+  CHECK(r.out.find("fp32 multiply-add") != std::string::npos);
+  CHECK(r.out.find("more; --top N shows more)") != std::string::npos);
+  const json::Value v = json::parse(slurp(json));
+  CHECK(v.find("kind")->string == "cogstereo bench kernels");
+  CHECK(v.find("settings")->find("iterations")->integer == 2);
+  const auto& kernels = v.find("kernels")->array;
+  REQUIRE(kernels.size() > 5);
+  // Two iterations run the same update-loop kernels: some shapes are called more than once, and
+  // every (op, shaders, signature) is listed once, most total time first.
+  std::set<std::string> seen;
+  double previousTotal = 1e300;
+  int repeated = 0, withWork = 0;
+  for (const json::Value& k : kernels) {
+    const std::string key = k.find("op")->string + "|" + k.find("shaders")->string + "|" + k.find("signature")->string;
+    CAPTURE(key);
+    CHECK(seen.insert(key).second);
+    CHECK(k.find("signature")->string.find(" -> ") != std::string::npos);
+    const double total = k.find("total_ms")->number;
+    CHECK(total <= previousTotal);
+    previousTotal = total;
+    const int calls = static_cast<int>(k.find("calls")->integer);
+    repeated += calls > 1;
+    const json::Value& perCall = *k.find("ms_per_call");
+    CHECK(perCall.find("count")->integer == calls);
+    CHECK(total >= perCall.find("min")->number * calls * 0.999);
+    CHECK(total <= perCall.find("max")->number * calls * 1.001);
+    withWork += k.find("gflop")->number > 0 && k.find("gbytes")->number > 0 && perCall.find("median")->number > 0;
+  }
+  CHECK(repeated > 0);
+  CHECK(slurp(csv).rfind("op,shaders,signature,models,calls,", 0) == 0);
+  // One point per kernel shape that does work.
+  const std::string picture = slurp(svg);
+  size_t circles = 0;
+  for (size_t at = picture.find("<circle"); at != std::string::npos; at = picture.find("<circle", at + 1)) ++circles;
+  CHECK(circles == static_cast<size_t>(withWork));
+
+  // --filter keeps the kernels whose op or shaders name it.
+  r = cli(common + " --filter conv_gemm --json '" + json.string() + "'");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  const json::Value filtered = json::parse(slurp(json));
+  REQUIRE(!filtered.find("kernels")->array.empty());
+  for (const json::Value& k : filtered.find("kernels")->array)
+    CHECK(k.find("shaders")->string.find("conv_gemm") != std::string::npos);
+
+  r = cli("bench kernels --weights '" + weights + "' --model igev");
+  CHECK(r.code == 2);
+  CHECK(r.err.find("--weights and --model name two networks: give one") != std::string::npos);
+  r = cli("bench kernels --model igev,,dav2-vits");
+  CHECK(r.code == 2);
+  CHECK(r.err.find("--model 'igev,,dav2-vits' has an empty name") != std::string::npos);
+  for (const fs::path& p : {json, csv, svg, fs::path(weights)}) fs::remove(p);
+}
+
+TEST_CASE("cogstereo bench --compare sets peaks side by side and refuses files of two kinds") {
+  const fs::path a = tmp("peaks_a.json"), b = tmp("peaks_b.json"), csv = tmp("peaks.csv");
+  Run r = cli("bench peaks --reps 1 --json '" + a.string() + "' --csv '" + csv.string() + "'");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK(slurp(csv).rfind("device,driver,figure,unit,count,min,median,p90,max,mean,stddev\n", 0) == 0);
+  CHECK(slurp(csv).find(",fp32 multiply-add,GFLOPS,1,") != std::string::npos);
+  fs::copy_file(a, b, fs::copy_options::overwrite_existing);
+  r = cli("bench --compare '" + a.string() + "' '" + b.string() + "'");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  const size_t row = r.out.find("peak fp32 GFLOPS");
+  REQUIRE(row != std::string::npos);
+  CHECK(r.out.substr(row, r.out.find('\n', row) - row).find("1.00x") != std::string::npos);
+  // Another kind beside them is refused, naming both.
+  const fs::path other = tmp("other.json");
+  {
+    std::ofstream f(other);
+    f << "{\"kind\": \"cogstereo bench model ab\"}";
+  }
+  r = cli("bench --compare '" + a.string() + "' '" + other.string() + "'");
+  CHECK(r.code == 1);
+  CHECK(r.err.find("is cogstereo bench model ab JSON, '" + a.string() + "' cogstereo bench peaks") !=
+        std::string::npos);
+  for (const fs::path& p : {a, b, csv, other}) fs::remove(p);
 }

@@ -1,0 +1,89 @@
+#include "bench/network.hpp"
+
+#include <unistd.h>
+
+#include "cogstereo/error.hpp"
+#include "cogstereo/weights.hpp"
+
+namespace cogstereo::bench {
+
+namespace fs = std::filesystem;
+
+const char* const kModelNames = "dav2-vits, dav2-vitb, dav2-vitl, igev, cogstereo-vits, cogstereo-vitb, cogstereo-vitl";
+
+TempDir::TempDir(const std::string& name)
+    : path(fs::temp_directory_path() / ("cogstereo_bench_" + name + "_" + std::to_string(::getpid()))) {
+  fs::remove_all(path);
+  fs::create_directories(path);
+}
+TempDir::~TempDir() { fs::remove_all(path); }
+
+namespace {
+
+std::string familyOf(const std::string& model) { return model.substr(0, model.find('-')); }
+
+// Seeded weights for a built-in configuration, written to `path`.
+void writeSeeded(const std::string& model, const std::string& path) {
+  const std::string family = familyOf(model);
+  if (family == "dav2") {
+    const Dav2Config cfg = Dav2Config::builtin(model);
+    writeSeededWeights(path, 1, cfg.expectedWeights(),
+                       {{"family", "dav2"}, {"model", model}, {"config", cfg.toJson()}});
+  } else if (family == "igev") {
+    const IgevConfig cfg = IgevConfig::builtin(model);
+    writeSeededWeights(path, 1, cfg.expectedWeights(),
+                       {{"family", "igev"}, {"model", model}, {"config", cfg.toJson()}});
+  } else if (family == "cogstereo") {
+    const CogStereoConfig cfg = CogStereoConfig::builtin(model);
+    writeSeededWeights(path, 1, cfg.expectedWeights(),
+                       {{"family", "cogstereo"}, {"model", cfg.name}, {"config", cfg.toJson()}});
+  } else {
+    throw Error(ErrorKind::InvalidArgument, "model '" + model + "' is not one of " + kModelNames);
+  }
+}
+
+Image8 pattern(int64_t h, int64_t w, uint32_t salt) {
+  Image8 img{static_cast<int>(h), static_cast<int>(w), std::vector<unsigned char>(static_cast<size_t>(h * w * 3))};
+  for (size_t i = 0; i < img.bgr.size(); ++i) img.bgr[i] = static_cast<unsigned char>(((i + salt) * 2654435761u) >> 24);
+  return img;
+}
+
+}  // namespace
+
+RunWeights runWeights(const std::string& model, const std::string& weightsFile, const TempDir& scratch) {
+  RunWeights w{weightsFile, "", model};
+  if (w.path.empty()) {
+    w.path = (scratch.path / (model + ".safetensors")).string();
+    writeSeeded(model, w.path);
+  }
+  const WeightStore store(w.path);
+  w.family = store.metadataValue("family");
+  if (w.family != "dav2" && w.family != "igev" && w.family != "cogstereo")
+    throw Error(ErrorKind::InvalidArgument,
+                "'" + w.path + "' holds a " + w.family + " network; the benchmarks run dav2, igev and cogstereo");
+  if (store.metadata().count("model")) w.model = store.metadataValue("model");
+  return w;
+}
+
+Network::Network(Context& ctx, const RunWeights& w, const NetworkShape& s, const CompileOptions& compile)
+    : left_(pattern(s.height, s.width, 0)), right_(pattern(s.height, s.width, 7)) {
+  if (w.family == "dav2")
+    dav2_ = std::make_unique<DepthAnythingV2>(ctx, w.path, s.height, s.width, s.inputSize, compile);
+  else if (w.family == "igev")
+    igev_ = std::make_unique<IgevStereo>(ctx, w.path, s.height, s.width, s.iterations, compile);
+  else
+    cog_ = std::make_unique<CogStereo>(ctx, w.path, s.height, s.width, s.iterations, s.inputSize, compile);
+}
+
+void Network::run() {
+  if (dav2_)
+    dav2_->run(left_);
+  else if (igev_)
+    igev_->run(left_, right_);
+  else
+    cog_->run(left_, right_);
+}
+
+Executor& Network::executor() { return dav2_ ? dav2_->executor() : igev_ ? igev_->executor() : cog_->executor(); }
+
+}  // namespace cogstereo::bench
