@@ -10,7 +10,6 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(COGSTEREO_BUILD_TESTS "Build the doctest suite" ON)
-option(COGSTEREO_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(COGSTEREO_BUILD_TOOLS "Build cogstereo_tools (needs OpenCV) and the cogstereo command" ON)
 
 find_package(Vulkan REQUIRED)
@@ -180,9 +179,6 @@ if(COGSTEREO_BUILD_TOOLS)
   target_compile_options(cogstereo_cli PRIVATE ${COGSTEREO_WARNINGS})
 endif()
 
-if(COGSTEREO_BUILD_BENCH)
-  add_subdirectory(bench)
-endif()
 if(COGSTEREO_BUILD_TESTS)
   if(NOT COGSTEREO_BUILD_TOOLS)
     message(FATAL_ERROR "the tests need cogstereo_tools and OpenCV: COGSTEREO_BUILD_TESTS=ON needs COGSTEREO_BUILD_TOOLS=ON")

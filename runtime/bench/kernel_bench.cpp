@@ -11,11 +11,25 @@ namespace cogstereo::bench {
 
 namespace {
 
-std::string joined(const std::vector<std::string>& names) {
+std::string joined(const std::vector<std::string>& names, size_t count) {
   std::string s;
-  for (const std::string& n : names) s += (s.empty() ? "" : "+") + n;
+  for (size_t i = 0; i < count; ++i) s += (i ? "+" : "") + names[i];
   return s;
 }
+
+}  // namespace
+
+std::string shaderList(const std::vector<std::string>& names) {
+  for (size_t period = 1; period < names.size(); ++period) {
+    if (names.size() % period) continue;
+    bool repeats = true;
+    for (size_t i = period; i < names.size() && repeats; ++i) repeats = names[i] == names[i - period];
+    if (repeats) return std::to_string(names.size() / period) + "x(" + joined(names, period) + ")";
+  }
+  return joined(names, names.size());
+}
+
+namespace {
 
 // One node of a profiled run, its GPU time over the runs.
 struct TimedNode {
@@ -33,7 +47,7 @@ std::vector<TimedNode> timeNodes(Network& net, int warmup, int reps) {
     const std::vector<NodeTiming>& t = net.executor().lastTimings();
     if (t.empty()) throw Error(ErrorKind::Unsupported, "no per-node times: the device has no timestamp queries");
     if (nodes.empty())
-      for (const NodeTiming& n : t) nodes.push_back({n, joined(net.executor().shadersOf(n.node)), {}});
+      for (const NodeTiming& n : t) nodes.push_back({n, shaderList(net.executor().shadersOf(n.node)), {}});
     for (size_t i = 0; i < t.size(); ++i) nodes[i].ms.push_back(t[i].ms);
   }
   return nodes;

@@ -26,7 +26,7 @@ struct KernelBenchOptions {
 };
 
 struct KernelShape {
-  std::string op, shaders, signature;  // shaders in dispatch order, joined by '+'
+  std::string op, shaders, signature;  // shaders in dispatch order, joined by '+' ("6x(a+b)" for chunks)
   std::vector<std::string> models;     // the models that run it
   std::string exampleNode;             // the first node that runs it
   int calls = 0;                       // its nodes in one run of every model
@@ -41,6 +41,10 @@ struct KernelBenchResult {
   Peaks peaks;
   std::vector<KernelShape> kernels;  // most total time first
 };
+
+// A node's shaders in dispatch order, joined by '+'; a node split into chunks (a binding past
+// the device's limits) repeats one pattern, written once with its count: "6x(a+b+c)".
+std::string shaderList(const std::vector<std::string>& names);
 
 // Throws cogstereo::Error: an unknown model, a device without timestamp queries.
 KernelBenchResult benchKernels(const KernelBenchOptions& options);

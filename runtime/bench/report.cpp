@@ -101,8 +101,9 @@ void printPeaks(std::FILE* out, const Peaks& p, const std::string& device) {
     unsteady |= wide;
     std::fprintf(out, "  %-34s %10.2f %-6s (%.2f-%.2f)%s\n", f.name.c_str(), f.summary.median, f.unit.c_str(),
                  f.summary.min, f.summary.max, wide ? "  spread over 1.1x" : "");
+    if (f.key == "fp32_gflops" && !p.fp16Gflops)
+      std::fprintf(out, "  %-34s %10s        (%s)\n", "fp16 multiply-add", "-", p.fp16Missing.c_str());
   }
-  if (!p.fp16Gflops) std::fprintf(out, "  %-34s %10s         (%s)\n", "fp16 multiply-add", "-", p.fp16Missing.c_str());
   if (unsteady)
     std::fprintf(out, "warning: a spread over 1.1x says the machine was not steady: report the range, or rerun\n");
 }

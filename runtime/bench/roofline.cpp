@@ -38,13 +38,15 @@ std::string escape(const std::string& t) {
 }
 
 // Each op its own colour in every picture: hues a golden angle apart in op-list order
-// (include/cogstereo/op_list.hpp), so neighbours in the list differ most.
+// (include/cogstereo/op_list.hpp), darker and lighter in turn, so that ops whose hues come
+// close (13 apart in the list: 12 degrees) still differ in lightness.
 std::string opColour(const std::string& op) {
   size_t index = kOpCount;
   for (size_t i = 0; i < kOpCount; ++i)
     if (op == opKindName(static_cast<OpKind>(i))) index = i;
   if (index == kOpCount) return "#7f7f7f";
-  return fmt("hsl(%.0f, 70%%, 42%%)", std::fmod(static_cast<double>(index) * 137.508, 360.0));
+  return fmt("hsl(%.0f, 70%%, %.0f%%)", std::fmod(static_cast<double>(index) * 137.508, 360.0),
+             index % 2 ? 32.0 : 55.0);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "bench/groups.hpp"
+#include "bench/kernel_bench.hpp"
 #include "bench/peaks.hpp"
 #include "bench/report.hpp"
 #include "bench/roofline.hpp"
@@ -308,6 +309,16 @@ TEST_CASE("bench_fma16 runs bench_fma's chains in fp16, where the device has fp1
       CHECK_MESSAGE(std::abs(fma[4 * i + lane] - want) <= 4 * std::ldexp(1.0f, -10) * want,
                     "invocation " << i << ": " << fma[4 * i + lane] << ", want " << want);
   }
+}
+
+TEST_CASE("a kernel's shaders are listed in dispatch order, a node's repeated chunks once with their count") {
+  CHECK(bench::shaderList({"conv_gemm"}) == "conv_gemm");
+  CHECK(bench::shaderList({"winograd_input", "gemm_subgroup", "winograd_output"}) ==
+        "winograd_input+gemm_subgroup+winograd_output");
+  CHECK(bench::shaderList({"a", "b", "a", "b", "a", "b"}) == "3x(a+b)");
+  CHECK(bench::shaderList({"copy", "copy"}) == "2x(copy)");
+  CHECK(bench::shaderList({"a", "b", "a"}) == "a+b+a");
+  CHECK(bench::shaderList({}).empty());
 }
 
 TEST_CASE("cogstereo bench kernels times every unique kernel shape of a network under the roofline") {
