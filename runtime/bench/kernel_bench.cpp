@@ -93,6 +93,8 @@ KernelBenchResult benchKernels(const KernelBenchOptions& o) {
       medians[it->second].push_back(median);
     }
   }
+  if (r.kernels.empty())
+    throw Error(ErrorKind::InvalidArgument, "no kernel's op or shader names contain '" + o.filter + "'");
   for (auto& [i, m] : medians) r.kernels[i].ms = summarize(m);
   std::stable_sort(r.kernels.begin(), r.kernels.end(),
                    [](const KernelShape& a, const KernelShape& b) { return a.totalMs > b.totalMs; });

@@ -373,6 +373,9 @@ TEST_CASE("cogstereo bench kernels times every unique kernel shape of a network 
   for (const json::Value& k : filtered.find("kernels")->array)
     CHECK(k.find("shaders")->string.find("conv_gemm") != std::string::npos);
 
+  r = cli(common + " --filter frobnicate");
+  CHECK(r.code == 1);
+  CHECK(r.err.find("no kernel's op or shader names contain 'frobnicate'") != std::string::npos);
   r = cli("bench kernels --weights '" + weights + "' --model igev");
   CHECK(r.code == 2);
   CHECK(r.err.find("--weights and --model name two networks: give one") != std::string::npos);
