@@ -1,13 +1,13 @@
 #include "bench/report.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <fstream>
-#include <iterator>
 #include <sstream>
 
+#include "bench/json_out.hpp"
 #include "bench/roofline.hpp"
 #include "cogstereo/error.hpp"
-#include "bench/json_out.hpp"
 #include "weights/json.hpp"
 
 namespace cogstereo::bench {
@@ -15,8 +15,6 @@ namespace cogstereo::bench {
 namespace {
 
 double mib(uint64_t b) { return static_cast<double>(b) / 1048576.0; }
-
-std::string num(double v) { return jsonNumber(v); }
 
 void printGroups(std::FILE* out, const char* title, const std::vector<GroupTime>& groups, double total,
                  const std::optional<Roofline>& roof) {
@@ -38,8 +36,9 @@ std::string groupsJson(const std::vector<GroupTime>& groups, const char* key, co
   for (size_t i = 0; i < groups.size(); ++i) {
     const GroupTime& f = groups[i];
     j << (i ? ",\n    " : "\n    ") << "{\"" << key << "\": " << json::quote(f.name) << ", \"nodes\": " << f.nodes
-      << ", \"ms\": " << num(f.ms) << ", \"gflop\": " << num(f.gflop) << ", \"gbytes\": " << num(f.gbytes);
-    if (peaks) j << ", \"roofline_fraction\": " << num(Roofline::of(*peaks).fraction(f.gflop, f.gbytes, f.ms));
+      << ", \"ms\": " << jsonNumber(f.ms) << ", \"gflop\": " << jsonNumber(f.gflop)
+      << ", \"gbytes\": " << jsonNumber(f.gbytes);
+    if (peaks) j << ", \"roofline_fraction\": " << jsonNumber(Roofline::of(*peaks).fraction(f.gflop, f.gbytes, f.ms));
     j << "}";
   }
   return j.str() + "]";
@@ -125,8 +124,8 @@ void writePeaksCsv(const std::string& path, const Peaks& p, const std::string& d
   for (const PeakFigure& fig : peakFigures(p)) {
     const Summary& s = fig.summary;
     f << csvField(device) << "," << csvField(driver) << "," << fig.name << "," << fig.unit << "," << s.count << ","
-      << num(s.min) << "," << num(s.median) << "," << num(s.p90) << "," << num(s.max) << "," << num(s.mean) << ","
-      << num(s.stddev) << "\n";
+      << jsonNumber(s.min) << "," << jsonNumber(s.median) << "," << jsonNumber(s.p90) << "," << jsonNumber(s.max) << ","
+      << jsonNumber(s.mean) << "," << jsonNumber(s.stddev) << "\n";
   }
   if (!f) throw Error(ErrorKind::Io, "cannot write '" + path + "'");
 }
@@ -145,7 +144,7 @@ std::string abJson(const AbResult& r, const ModelBenchOptions& o) {
   std::ostringstream j;
   const auto samples = [&](const std::vector<double>& v) {
     std::string s = "[";
-    for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + num(v[i]);
+    for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + jsonNumber(v[i]);
     return s + "]";
   };
   j << jsonHead("cogstereo bench model ab", r.device, r.driver) << "  \"model\": " << json::quote(r.model)
@@ -163,9 +162,10 @@ std::string modelJson(const ModelBenchResult& r, const ModelBenchOptions& o) {
     << ",\n  \"settings\": " << settingsJson(o.shape, o.warmup, o.reps, o.compile)
     << ",\n  \"seeded_weights\": " << (o.weights.empty() ? "true" : "false")
     << ",\n  \"latency_ms\": " << summaryJson(r.latency) << ",\n  \"latency_samples_ms\": [";
-  for (size_t i = 0; i < r.latencyMs.size(); ++i) j << (i ? ", " : "") << num(r.latencyMs[i]);
-  j << "],\n  \"runs_per_second\": " << num(r.runsPerSecond)
-    << ",\n  \"compile_ms\": {\"cold\": " << num(r.compileColdMs) << ", \"warm\": " << num(r.compileWarmMs)
+  for (size_t i = 0; i < r.latencyMs.size(); ++i) j << (i ? ", " : "") << jsonNumber(r.latencyMs[i]);
+  j << "],\n  \"runs_per_second\": " << jsonNumber(r.runsPerSecond)
+    << ",\n  \"compile_ms\": {\"cold\": " << jsonNumber(r.compileColdMs)
+    << ", \"warm\": " << jsonNumber(r.compileWarmMs)
     << "},\n  \"memory_bytes\": {\"activations\": " << r.activationBytes
     << ", \"activations_unaliased\": " << r.unaliasedActivationBytes << ", \"weights\": " << r.weightBytes
     << "},\n  \"peaks\": " << (r.peaks ? peaksJson(*r.peaks, r.device, r.driver) : "null") << ",\n  \"families\": ";
@@ -174,9 +174,10 @@ std::string modelJson(const ModelBenchResult& r, const ModelBenchOptions& o) {
   for (size_t i = 0; i < r.nodes.size(); ++i) {
     const NodeTiming& t = r.nodes[i];
     j << (i ? ",\n    " : "\n    ") << "{\"node\": " << json::quote(t.node) << ", \"op\": " << json::quote(t.op)
-      << ", \"signature\": " << json::quote(t.signature) << ", \"ms\": " << num(t.ms) << ", \"gflop\": " << num(t.gflop)
-      << ", \"gbytes\": " << num(t.gbytes);
-    if (r.peaks) j << ", \"roofline_fraction\": " << num(Roofline::of(*r.peaks).fraction(t.gflop, t.gbytes, t.ms));
+      << ", \"signature\": " << json::quote(t.signature) << ", \"ms\": " << jsonNumber(t.ms)
+      << ", \"gflop\": " << jsonNumber(t.gflop) << ", \"gbytes\": " << jsonNumber(t.gbytes);
+    if (r.peaks)
+      j << ", \"roofline_fraction\": " << jsonNumber(Roofline::of(*r.peaks).fraction(t.gflop, t.gbytes, t.ms));
     j << "}";
   }
   j << "]\n}\n";
@@ -187,9 +188,10 @@ void writeNodesCsv(const std::string& path, const ModelBenchResult& r) {
   std::ofstream f(path);
   f << "node,op,signature,ms,gflop,gbytes,gflops,gbps\n";
   for (const NodeTiming& t : r.nodes)
-    f << csvField(t.node) << "," << t.op << "," << csvField(t.signature) << "," << num(t.ms) << "," << num(t.gflop)
-      << "," << num(t.gbytes) << "," << num(t.ms > 0 ? t.gflop / (t.ms * 1e-3) : 0.0) << ","
-      << num(t.ms > 0 ? t.gbytes / (t.ms * 1e-3) : 0.0) << "\n";
+    f << csvField(t.node) << "," << t.op << "," << csvField(t.signature) << "," << jsonNumber(t.ms) << ","
+      << jsonNumber(t.gflop) << "," << jsonNumber(t.gbytes) << ","
+      << jsonNumber(t.ms > 0 ? t.gflop / (t.ms * 1e-3) : 0.0) << ","
+      << jsonNumber(t.ms > 0 ? t.gbytes / (t.ms * 1e-3) : 0.0) << "\n";
   if (!f) throw Error(ErrorKind::Io, "cannot write '" + path + "'");
 }
 

@@ -2,7 +2,6 @@
 // The outputs of `cogstereo bench model` and `bench peaks`: the table on the terminal, JSON (with
 // the device, driver, commit and settings: what --compare reads back) and CSV.
 #include <cstdio>
-#include <map>
 #include <string>
 #include <vector>
 
