@@ -80,6 +80,12 @@ struct NodeTiming {
   std::string signature;
 };
 
+// One step of compiling a graph and the wall time it took.
+struct CompileStage {
+  std::string name;
+  double ms = 0.0;
+};
+
 class Executor {
  public:
   Executor(Context& context, const Graph& graph, const CompileOptions& options = {});
@@ -100,6 +106,10 @@ class Executor {
   const std::vector<NodeTiming>& lastTimings() const;
   uint64_t weightBytes() const;
   size_t pipelineCount() const;
+  // Where the constructor's time went, in order: planning the kernels (and preparing their
+  // weights), the binding checks, device memory, the weight upload, pipelines and descriptor
+  // sets, the warm-up dispatches, recording.
+  const std::vector<CompileStage>& compileStages() const;
   // The shaders the named node dispatches, in order ("copy" for a buffer copy); empty for an
   // unknown name. Shows which kernel a layer got on this device.
   std::vector<std::string> shadersOf(const std::string& node) const;

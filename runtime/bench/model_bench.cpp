@@ -115,6 +115,10 @@ ModelBenchResult benchModel(const ModelBenchOptions& o) {
   const auto t0 = Clock::now();
   Network net(ctx, w, o.shape, plain);
   r.compileWarmMs = msSince(t0);
+  double executorMs = 0;
+  for (const CompileStage& stage : net.executor().compileStages()) executorMs += stage.ms;
+  r.compileWarmStages.push_back({"weights file, graph", r.compileWarmMs - executorMs});
+  for (const CompileStage& stage : net.executor().compileStages()) r.compileWarmStages.push_back(stage);
 
   for (int i = 0; i < o.warmup; ++i) net.run();
   const auto loop = Clock::now();

@@ -29,6 +29,9 @@ struct ModelBenchOptions {
 struct ModelBenchResult {
   std::string model, family, device, driver;
   double compileColdMs = 0, compileWarmMs = 0;
+  // The warm compile by stage: reading the weights file and building the graph, then the
+  // executor's own stages (Executor::compileStages).
+  std::vector<CompileStage> compileWarmStages;
   std::vector<double> latencyMs;  // each timed run, in order
   Summary latency;
   double runsPerSecond = 0;  // the timed runs back to back

@@ -4,6 +4,7 @@
 #include "cogstereo/executor.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 #include "cogstereo/error.hpp"
 #include "graph/binding_limits.hpp"
@@ -32,6 +33,7 @@ struct Executor::Impl {
   std::vector<double> nodeFlops, nodeBytes;
   std::vector<std::string> nodeSignatures;
   std::vector<NodeTiming> timings;
+  std::vector<CompileStage> compileStages;
 
   graph::ConstantPool constants;
   graph::DeviceMemory memory;
@@ -47,7 +49,24 @@ struct Executor::Impl {
   std::map<std::string, HostTensor> run(const std::map<std::string, HostTensor>& given, const ProgressFn& progress);
 };
 
+// Times the compile stages: each call to next() closes the stage running since the last one.
+class StageClock {
+ public:
+  explicit StageClock(std::vector<CompileStage>& stages) : stages_(stages), start_(Clock::now()) {}
+  void next(const char* name) {
+    const auto now = Clock::now();
+    stages_.push_back({name, std::chrono::duration<double, std::milli>(now - start_).count()});
+    start_ = now;
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  std::vector<CompileStage>& stages_;
+  Clock::time_point start_;
+};
+
 void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) {
+  StageClock clock(compileStages);
   device = vk::profiledDevice(ctx.info, vk::effectiveProfile(options.deviceProfile));
   nodes = graph.nodes();
   for (const Graph::Node& n : nodes) {
@@ -63,8 +82,10 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   commandPool = vk::createCommandPool(ctx.device, ctx.queueFamily);
   graph::IoSlots io = graph::findIoSlots(graph);
   std::vector<ops::NodeKernels> kernels = planKernels(graph, options);
+  clock.next("plan kernels, prepare weights");
   graph::chooseTensorReads(graph, kernels, constants, device, options.tensorReads);
   graph::checkBindingLimits(graph, kernels, constants, device);
+  clock.next("read paths, binding limits");
   // Weight segments of 256 MiB at most: within every device's maxMemoryAllocationSize (1 GiB at
   // least) and a small share of any heap. maxArenaBytes bounds them as it bounds activations.
   constants.allocate(
@@ -72,11 +93,16 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
       options.maxArenaBytes ? options.maxArenaBytes : std::min<uint64_t>(256ull << 20, device.maxMemoryAllocationSize));
   memory = graph::allocateDeviceMemory(ctx, graph, kernels, std::move(io), device.offsetAlignment(),
                                        options.maxArenaBytes ? options.maxArenaBytes : device.maxMemoryAllocationSize);
+  clock.next("device memory");
   constants.upload(ctx, commandPool.get());
+  clock.next("weight upload");
   steps = graph::buildSteps(ctx, graph, kernels, constants, memory, device);
+  clock.next("pipelines, descriptor sets");
   recording = graph::Recording(ctx.device, commandPool.get(), graph, options.profile && ctx.info.timestamps);
   if (options.warmup) recording.warmUp(ctx, steps.steps);
+  clock.next("warm-up dispatches");
   recording.record(steps.steps, memory, options.poisonMemory);
+  clock.next("recording");
 }
 
 // Every node's kernels; their prepared constants go to the constant pool.
@@ -152,6 +178,7 @@ std::map<std::string, HostTensor> Executor::run(const std::map<std::string, Host
 const MemoryPlan& Executor::memoryPlan() const { return impl_->memory.plan; }
 const std::vector<NodeTiming>& Executor::lastTimings() const { return impl_->timings; }
 uint64_t Executor::weightBytes() const { return impl_->constants.bytes(); }
+const std::vector<CompileStage>& Executor::compileStages() const { return impl_->compileStages; }
 size_t Executor::pipelineCount() const { return impl_->steps.pipelines.size(); }
 
 std::vector<std::string> Executor::shadersOf(const std::string& node) const {
