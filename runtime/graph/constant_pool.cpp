@@ -23,7 +23,15 @@ uint64_t hashWords(const std::vector<float>& data) {
 
 void ConstantPool::add(const Graph& graph, int node, ops::NodeKernels& kernels) {
   preparedBlob_.resize(node + 1);
-  for (auto& p : kernels.prepared) preparedBlob_[node].push_back(addPrepared(std::move(p)));
+  for (ops::PreparedBlob& p : kernels.prepared) {
+    if (p.key.empty()) {
+      preparedBlob_[node].push_back(addPrepared(p.make()));
+      continue;
+    }
+    auto [it, added] = preparedByKey_.emplace(p.key, 0);
+    if (added) it->second = addPrepared(p.make());
+    preparedBlob_[node].push_back(it->second);
+  }
   kernels.prepared.clear();
   for (const auto& d : kernels.dispatches)
     for (const auto& b : d.bindings) {
@@ -100,6 +108,7 @@ void ConstantPool::upload(Context::Impl& ctx, VkCommandPool commandPool) {
   // The device copy is all the kernels read; only sizes and offsets are needed from here on.
   for (Blob& b : blobs_) b.data = {};
   preparedByHash_.clear();
+  preparedByKey_.clear();
 }
 
 vk::BufferRange ConstantPool::rangeOf(size_t blob) const {

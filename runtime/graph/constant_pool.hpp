@@ -8,6 +8,7 @@
 // Use: add() every node, allocate(), upload(); ranges are valid from allocate() on.
 #include <cstdint>
 #include <map>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -20,8 +21,9 @@ namespace cogstereo::graph {
 
 class ConstantPool {
  public:
-  // Takes the node's prepared blobs (kernels.prepared is left empty) and packs each graph
-  // constant that its dispatches bind and no earlier node bound.
+  // Takes the node's prepared blobs (kernels.prepared is left empty): a keyed blob is computed
+  // only the first time its key comes, and any blob whose bits an earlier one has is kept
+  // once. Packs each graph constant that its dispatches bind and no earlier node bound.
   void add(const Graph& graph, int node, ops::NodeKernels& kernels);
   uint64_t preparedBytes(int node, int index) const { return blobs_[preparedBlob_[node][index]].bytes; }
 
@@ -49,6 +51,7 @@ class ConstantPool {
 
   std::vector<Blob> blobs_;
   std::unordered_multimap<uint64_t, size_t> preparedByHash_;  // content hash -> prepared blob
+  std::unordered_map<std::string, size_t> preparedByKey_;     // ops::PreparedBlob::key -> blob
   std::map<int, size_t> constantBlob_;                        // graph tensor -> blob
   std::vector<std::vector<size_t>> preparedBlob_;             // node, prepared index -> blob
   uint64_t bytes_ = 0;

@@ -98,15 +98,17 @@ NodeKernels planDirect(const Graph& graph, const Graph::Node& node, const ConvGe
 
   NodeKernels k;
   // Weights: texel (oc4 * cinPerGroup + icg) * taps + tap, lane j = output channel oc4 * 4 + j.
-  std::vector<float> w(static_cast<size_t>(cout4 * g.cinPerGroup * g.taps * 4), 0.0f);
   const HostTensor& wt = graph.constants().at(node.inputs[1]);
-  for (int64_t co = 0; co < g.w.n; ++co)
-    for (int64_t icg = 0; icg < g.cinPerGroup; ++icg)
-      for (int64_t t = 0; t < g.taps; ++t)
-        w[static_cast<size_t>((((co / 4) * g.cinPerGroup + icg) * g.taps + t) * 4 + co % 4)] =
-            wt.data[static_cast<size_t>((co * g.cinPerGroup + icg) * g.taps + t)];
-  k.prepared.push_back(std::move(w));
-  k.prepared.push_back(biasOf(graph, node));
+  k.prepared.push_back({"direct:" + std::to_string(node.inputs[1]), [&wt, g, cout4] {
+                          std::vector<float> w(static_cast<size_t>(cout4 * g.cinPerGroup * g.taps * 4), 0.0f);
+                          for (int64_t co = 0; co < g.w.n; ++co)
+                            for (int64_t icg = 0; icg < g.cinPerGroup; ++icg)
+                              for (int64_t t = 0; t < g.taps; ++t)
+                                w[static_cast<size_t>((((co / 4) * g.cinPerGroup + icg) * g.taps + t) * 4 + co % 4)] =
+                                    wt.data[static_cast<size_t>((co * g.cinPerGroup + icg) * g.taps + t)];
+                          return w;
+                        }});
+  k.prepared.push_back(preparedValue(biasOf(graph, node)));
 
   const int64_t total = packedTexels(g.y);
   const auto [resC4, resOff4] = residualTexels(graph, node);

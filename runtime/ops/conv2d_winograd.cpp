@@ -84,9 +84,13 @@ NodeKernels planWinograd(const Graph& graph, const Graph::Node& node, std::vecto
   const int64_t resC4 = attrs.hasResidual ? channels4(graph.tensors()[node.inputs[residualInput]].shape) : 0;
 
   NodeKernels k;
-  k.prepared.push_back(transformWeights(graph.constants().at(node.inputs[1]), cin4, cout4));
-  k.prepared.push_back(std::move(bias));
-  k.prepared.push_back(std::vector<float>(static_cast<size_t>(cout4 * 4), 0.0f));  // the GEMM adds no bias
+  const HostTensor& w = graph.constants().at(node.inputs[1]);
+  k.prepared.push_back(
+      {"winograd:" + std::to_string(node.inputs[1]) + ":" + std::to_string(cin4) + ":" + std::to_string(cout4),
+       [&w, cin4, cout4] { return transformWeights(w, cin4, cout4); }});
+  k.prepared.push_back(preparedValue(std::move(bias)));
+  // The GEMM adds no bias.
+  k.prepared.push_back(preparedValue(std::vector<float>(static_cast<size_t>(cout4 * 4), 0.0f)));
   k.scratchBytes = {static_cast<uint64_t>(kPositions * cin4 * chunk * 16),
                     static_cast<uint64_t>(kPositions * cout4 * chunk * 16)};
   for (int64_t base = 0; base < tiles; base += chunk) {

@@ -33,8 +33,10 @@ NodeKernels gemmConvConstants(const Graph& graph, const Graph::Node& node, bool 
   const int64_t cout4 = channels4(y), taps = w.shape.d * w.shape.h * w.shape.w;
   checkIndexRange(node.name, "weight", taps * cin4 * 4 * cout4);
   NodeKernels k;
-  k.prepared.push_back(packGemmWeights(w, transposed, cin4, cout4));
-  k.prepared.push_back(packBias(hasBias ? &graph.constants().at(node.inputs[2]) : nullptr, y.c));
+  k.prepared.push_back({std::string(transposed ? "gemm-transposed:" : "gemm:") + std::to_string(node.inputs[1]) + ":" +
+                            std::to_string(cin4) + ":" + std::to_string(cout4),
+                        [&w, transposed, cin4, cout4] { return packGemmWeights(w, transposed, cin4, cout4); }});
+  k.prepared.push_back(preparedValue(packBias(hasBias ? &graph.constants().at(node.inputs[2]) : nullptr, y.c)));
   return k;
 }
 

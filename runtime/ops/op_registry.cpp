@@ -21,6 +21,10 @@ constexpr ReferenceFn kReferences[] = {COGSTEREO_OPS(COGSTEREO_OP_REFERENCE)};
 static_assert(std::size(kPlanners) == kOpCount && std::size(kReferences) == kOpCount);
 }  // namespace
 
+PreparedBlob preparedValue(std::vector<float> data) {
+  return {"", [d = std::move(data)]() mutable { return std::move(d); }};
+}
+
 NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {
   const Graph::Node& n = graph.nodes()[node];
   // Shaders index texels with 32-bit ints, so every tensor a kernel reads or writes must fit.

@@ -3,6 +3,7 @@
 // it prepares, its scratch memory and FLOP count. Each op's planner is in ops/<op>.cpp
 // (declared by op_table.hpp); planNode picks it by the node's op.
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,9 +35,19 @@ struct KernelDispatch {
   uint32_t groups[3] = {1, 1, 1};
 };
 
+// A constant in the layout a kernel reads, derived from the graph's constants (packed or
+// Winograd-transformed weights, a bias, a table). One derived from a weight tensor names it by
+// `key` (the tensor and the transform), so that the constant pool computes it once for all the
+// nodes that share the weight (IGEV's update loop: every unrolled iteration); `make` computes it.
+struct PreparedBlob {
+  std::string key;  // empty: computed for this node alone, shared only if the same bits recur
+  std::function<std::vector<float>()> make;
+};
+PreparedBlob preparedValue(std::vector<float> data);  // already computed, no key
+
 struct NodeKernels {
   std::vector<KernelDispatch> dispatches;
-  std::vector<std::vector<float>> prepared;  // constants in the layout the kernel reads
+  std::vector<PreparedBlob> prepared;
   // Intermediates passed between this node's dispatches. The memory plan gives each a lifetime
   // of this node alone, so scratch shares bytes with every tensor not live here.
   std::vector<uint64_t> scratchBytes;

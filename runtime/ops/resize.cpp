@@ -35,7 +35,7 @@ NodeKernels planResize(const Graph& graph, const Graph::Node& node, const PlanOp
   std::vector<float> table;
   appendTaps(table, x.h, y.h, mode);
   appendTaps(table, x.w, y.w, mode);
-  k.prepared.push_back(std::move(table));
+  k.prepared.push_back(preparedValue(std::move(table)));
 
   // An output larger than one storage binding (DAv2-L's 1x128x518x686 head map is 173 MiB,
   // lavapipe binds 128 MiB) is written in slices of whole channel planes, each its own

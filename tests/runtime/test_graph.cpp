@@ -1,10 +1,12 @@
 // Whole graphs: device against the CPU reference run, record once and run many, memory plan.
 #include <doctest/doctest.h>
 
+#include "graph/constant_pool.hpp"
 #include "graph/memory_plan.hpp"
 #include "ops/reference.hpp"
 #include "test_util.hpp"
 #include "tools/sample_graph.hpp"
+#include "vk/context_impl.hpp"
 
 using namespace testutil;
 
@@ -158,6 +160,37 @@ TEST_CASE("nodes that prepare the same weights share one copy on the device") {
   const Comparison cmp =
       compare(six.run({{"x", in}}).at("y"), cogstereo::ops::referenceRun(g, {{"x", in}}).at("y"), {1e-4, 1e-4});
   CHECK_MESSAGE(cmp.violations == 0, cmp.str());
+}
+
+TEST_CASE("a prepared blob named by a key is computed once for all the nodes that ask for it") {
+  const Graph g = buildSampleGraph();  // the pool reads bindings from it; these kernels bind none
+  int made = 0;
+  const auto kernels = [&](const std::string& key) {
+    cogstereo::ops::NodeKernels k;
+    k.prepared.push_back({key, [&made] {
+                            ++made;
+                            return std::vector<float>(8, 1.0f);
+                          }});
+    return k;
+  };
+  cogstereo::graph::ConstantPool pool;
+  for (int node = 0; node < 3; ++node) {
+    cogstereo::ops::NodeKernels k = kernels("winograd:7:8:8");
+    pool.add(g, node, k);
+    CHECK(k.prepared.empty());
+  }
+  CHECK(made == 1);
+  cogstereo::ops::NodeKernels other =
+      kernels("winograd:9:8:8");  // another weight: computed, then kept once by its bits
+  pool.add(g, 3, other);
+  CHECK(made == 2);
+  cogstereo::ops::NodeKernels table;
+  table.prepared.push_back(cogstereo::ops::preparedValue({2.0f, 2.0f}));
+  pool.add(g, 4, table);
+  CHECK(pool.preparedBytes(0, 0) == 32);
+  CHECK(pool.preparedBytes(4, 0) == 8);
+  pool.allocate(*context().impl().allocator, 16, 1 << 20);
+  CHECK(pool.bytes() == 32 + 16);  // the 8 ones once, the two twos padded to the alignment
 }
 
 TEST_CASE("weights spread over several segments when blocks are small give the same bits") {
