@@ -107,8 +107,8 @@ class Executor {
   uint64_t weightBytes() const;
   size_t pipelineCount() const;
   // Where the constructor's time went, in order: planning the kernels (and preparing their
-  // weights), the binding checks, device memory, the weight upload, pipelines and descriptor
-  // sets, the warm-up dispatches, recording.
+  // weights), the binding checks, device memory, the weight upload, the pipelines (created on
+  // as many threads as the host has), the descriptor sets, the warm-up dispatches, recording.
   const std::vector<CompileStage>& compileStages() const;
   // The shaders the named node dispatches, in order ("copy" for a buffer copy); empty for an
   // unknown name. Shows which kernel a layer got on this device.

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <thread>
 
 #include "cogstereo/error.hpp"
 #include "graph/binding_limits.hpp"
@@ -96,8 +97,14 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   clock.next("device memory");
   constants.upload(ctx, commandPool.get());
   clock.next("weight upload");
+  std::vector<vk::PipelineDesc> pipelines;
+  for (const ops::NodeKernels& k : kernels)
+    for (const ops::KernelDispatch& d : k.dispatches)
+      if (!d.copy) pipelines.push_back(d.pipeline);
+  ctx.pipelines->createAll(pipelines, std::max(1u, std::thread::hardware_concurrency()));
+  clock.next("pipelines");
   steps = graph::buildSteps(ctx, graph, kernels, constants, memory, device);
-  clock.next("pipelines, descriptor sets");
+  clock.next("descriptor sets");
   recording = graph::Recording(ctx.device, commandPool.get(), graph, options.profile && ctx.info.timestamps);
   if (options.warmup) recording.warmUp(ctx, steps.steps);
   clock.next("warm-up dispatches");

@@ -1,5 +1,10 @@
 #include "vk/pipeline.hpp"
 
+#include <atomic>
+#include <exception>
+#include <set>
+#include <thread>
+
 #include "vk/check.hpp"
 #include "vk/shader_registry.hpp"
 
@@ -15,12 +20,14 @@ std::string PipelineDesc::key() const {
 
 PipelineRegistry::PipelineRegistry(VkDevice device, VkPipelineCache cache) : device_(device), cache_(cache) {}
 
+void PipelineRegistry::destroy(const Pipeline& p) const {
+  vkDestroyPipeline(device_, p.pipeline, nullptr);
+  vkDestroyPipelineLayout(device_, p.layout, nullptr);
+  vkDestroyDescriptorSetLayout(device_, p.setLayout, nullptr);
+}
+
 PipelineRegistry::~PipelineRegistry() {
-  for (auto& [key, p] : pipelines_) {
-    vkDestroyPipeline(device_, p->pipeline, nullptr);
-    vkDestroyPipelineLayout(device_, p->layout, nullptr);
-    vkDestroyDescriptorSetLayout(device_, p->setLayout, nullptr);
-  }
+  for (auto& [key, p] : pipelines_) destroy(*p);
   for (auto& [name, m] : modules_) vkDestroyShaderModule(device_, m, nullptr);
 }
 
@@ -40,18 +47,56 @@ const Pipeline& PipelineRegistry::get(const PipelineDesc& desc) {
   return ref;
 }
 
-std::unique_ptr<Pipeline> PipelineRegistry::create(const PipelineDesc& desc) {
-  VkShaderModule module = VK_NULL_HANDLE;
-  if (auto m = modules_.find({desc.shader, desc.reads}); m != modules_.end()) {
-    module = m->second;
-  } else {
-    const std::span<const uint32_t> words = shaderWords(desc.shader, desc.reads);
-    VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-    smci.codeSize = words.size() * sizeof(uint32_t);
-    smci.pCode = words.data();
-    VK_CHECK(vkCreateShaderModule(device_, &smci, nullptr, &module));
-    modules_[{desc.shader, desc.reads}] = module;
+void PipelineRegistry::createAll(const std::vector<PipelineDesc>& descs, unsigned threads) {
+  std::vector<const PipelineDesc*> missing;
+  {
+    std::lock_guard lock(mutex_);
+    std::set<std::string> seen;
+    for (const PipelineDesc& d : descs) {
+      const std::string key = d.key();
+      if (!pipelines_.count(key) && seen.insert(key).second) missing.push_back(&d);
+    }
   }
+  std::atomic<size_t> next{0};
+  std::exception_ptr failure;
+  std::mutex failureMutex;
+  const auto work = [&] {
+    while (true) {
+      const size_t i = next++;
+      if (i >= missing.size()) return;
+      try {
+        std::unique_ptr<Pipeline> p = create(*missing[i]);
+        std::lock_guard lock(mutex_);
+        // try_emplace leaves p alone when another thread's get() made the same pipeline first.
+        if (!pipelines_.try_emplace(missing[i]->key(), std::move(p)).second) destroy(*p);
+      } catch (...) {
+        std::lock_guard lock(failureMutex);
+        if (!failure) failure = std::current_exception();
+        next = missing.size();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < std::min<size_t>(std::max(1u, threads), missing.size()); ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+}
+
+VkShaderModule PipelineRegistry::module(Shader shader, Reads reads) {
+  std::lock_guard lock(modulesMutex_);
+  if (auto m = modules_.find({shader, reads}); m != modules_.end()) return m->second;
+  const std::span<const uint32_t> words = shaderWords(shader, reads);
+  VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  smci.codeSize = words.size() * sizeof(uint32_t);
+  smci.pCode = words.data();
+  VkShaderModule module = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateShaderModule(device_, &smci, nullptr, &module));
+  return modules_[{shader, reads}] = module;
+}
+
+std::unique_ptr<Pipeline> PipelineRegistry::create(const PipelineDesc& desc) {
+  const VkShaderModule module = this->module(desc.shader, desc.reads);
 
   auto p = std::make_unique<Pipeline>();
   p->desc = desc;

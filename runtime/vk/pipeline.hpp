@@ -42,16 +42,22 @@ class PipelineRegistry {
   PipelineRegistry& operator=(const PipelineRegistry&) = delete;
 
   const Pipeline& get(const PipelineDesc& desc);
+  // Creates those of `descs` not made yet on up to `threads` threads: drivers compile a pipeline
+  // on the thread that creates it (lavapipe runs LLVM there), and a pipeline cache is internally
+  // synchronized, so they compile side by side. get() then finds them.
+  void createAll(const std::vector<PipelineDesc>& descs, unsigned threads);
   size_t size() const;
 
  private:
   std::unique_ptr<Pipeline> create(const PipelineDesc& desc);
+  VkShaderModule module(Shader shader, Reads reads);  // made once per shader and read path
+  void destroy(const Pipeline& p) const;
 
   VkDevice device_;
   VkPipelineCache cache_;
-  std::map<std::pair<Shader, Reads>, VkShaderModule> modules_;
-  std::map<std::string, std::unique_ptr<Pipeline>> pipelines_;
-  mutable std::mutex mutex_;
+  std::map<std::pair<Shader, Reads>, VkShaderModule> modules_;  // guarded by modulesMutex_
+  std::map<std::string, std::unique_ptr<Pipeline>> pipelines_;  // guarded by mutex_
+  mutable std::mutex mutex_, modulesMutex_;
 };
 
 }  // namespace cogstereo::vk

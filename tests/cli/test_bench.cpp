@@ -115,7 +115,7 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
   }
   CHECK(stageNames == std::vector<std::string>{"weights file, graph", "plan kernels, prepare weights",
                                                "read paths, binding limits", "device memory", "weight upload",
-                                               "pipelines, descriptor sets", "warm-up dispatches", "recording"});
+                                               "pipelines", "descriptor sets", "warm-up dispatches", "recording"});
   CHECK(stagesMs == doctest::Approx(compile->find("warm")->number).epsilon(1e-3));
   // Every node of the profiled run, its family's time the sum of its nodes'.
   double conv = 0, family = 0;

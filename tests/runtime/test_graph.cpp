@@ -7,6 +7,8 @@
 #include "test_util.hpp"
 #include "tools/sample_graph.hpp"
 #include "vk/context_impl.hpp"
+#include "vk/pipeline.hpp"
+#include "vk/shader_interface.hpp"
 
 using namespace testutil;
 
@@ -111,6 +113,26 @@ TEST_CASE("identical node configurations share one pipeline") {
   g.output("y", c);
   Executor exec(context(), g);
   CHECK(exec.pipelineCount() == 2);
+}
+
+TEST_CASE("pipelines created side by side on several threads are the ones get() then finds") {
+  cogstereo::vk::PipelineRegistry& registry = *context().impl().pipelines;
+  const cogstereo::vk::ShaderInterface& iface = cogstereo::vk::shaderInterface(cogstereo::vk::Shader::bench_copy);
+  std::vector<cogstereo::vk::PipelineDesc> descs;
+  for (uint32_t perInvocation = 101; perInvocation <= 106; ++perInvocation) {  // values no other test uses
+    cogstereo::vk::PipelineDesc d{
+        cogstereo::vk::Shader::bench_copy, cogstereo::vk::Reads::Texel, {}, iface.bindings, iface.pushBytes};
+    for (const auto& sc : iface.spec) d.spec.push_back(sc.name == "PER_INVOCATION" ? perInvocation : sc.defaultBits);
+    descs.push_back(d);
+  }
+  descs.push_back(descs[0]);  // asked for twice, made once
+  const size_t before = registry.size();
+  registry.createAll(descs, 3);
+  CHECK(registry.size() == before + 6);
+  for (const auto& d : descs) CHECK(registry.get(d).pipeline != VK_NULL_HANDLE);
+  CHECK(registry.size() == before + 6);
+  registry.createAll(descs, 3);  // all there already
+  CHECK(registry.size() == before + 6);
 }
 
 TEST_CASE("marks split the run into submissions, report progress in order and change no bits") {
