@@ -97,9 +97,11 @@ Saved load(const std::string& path, const Saved* first) {
                  {"activations MiB", r.number({"memory_bytes", "activations"}) / 1048576.0},
                  {"weights MiB", r.number({"memory_bytes", "weights"}) / 1048576.0}};
     if (const json::Value* compile = r.object("compile_ms"))
-      if (const json::Value* stages = compile->find("warm_stages"))
-        for (const json::Value& g : stages->array)
-          s.metrics.emplace_back("compile warm: " + r.string(g, "stage") + " ms", r.number(g, {"ms"}));
+      for (const char* which : {"cold", "warm"})
+        if (const json::Value* stages = compile->find(std::string(which) + "_stages"))
+          for (const json::Value& g : stages->array)
+            s.metrics.emplace_back(std::string("compile ") + which + ": " + r.string(g, "stage") + " ms",
+                                   r.number(g, {"ms"}));
     if (const json::Value* peaks = r.object("peaks")) addPeaks(s, r, *peaks);
     for (const json::Value& g : r.array("families"))
       s.metrics.emplace_back("op " + r.string(g, "op") + " ms", r.number(g, {"ms"}));

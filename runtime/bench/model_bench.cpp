@@ -38,6 +38,17 @@ class MesaCacheDir {
   std::optional<std::string> before_;
 };
 
+// A network's compile by stage: what its constructor spent outside the executor (the weights
+// file, the graph), then the executor's stages.
+std::vector<CompileStage> stagesOf(Executor& executor, double totalMs) {
+  std::vector<CompileStage> stages{{"weights file, graph", totalMs}};
+  for (const CompileStage& stage : executor.compileStages()) {
+    stages.front().ms -= stage.ms;
+    stages.push_back(stage);
+  }
+  return stages;
+}
+
 void checkCounts(const ModelBenchOptions& o) {
   if (o.reps < 1 || o.warmup < 0)
     throw Error(ErrorKind::InvalidArgument, "reps must be at least 1 and warm-up runs at least 0");
@@ -108,6 +119,7 @@ ModelBenchResult benchModel(const ModelBenchOptions& o) {
     const auto t0 = Clock::now();
     Network net(cold, w, o.shape, plain);
     r.compileColdMs = msSince(t0);
+    r.compileColdStages = stagesOf(net.executor(), r.compileColdMs);
   }  // writes the pipeline cache
   Context ctx(contextOptions);
   r.device = ctx.device().name;
@@ -115,10 +127,8 @@ ModelBenchResult benchModel(const ModelBenchOptions& o) {
   const auto t0 = Clock::now();
   Network net(ctx, w, o.shape, plain);
   r.compileWarmMs = msSince(t0);
-  double executorMs = 0;
-  for (const CompileStage& stage : net.executor().compileStages()) executorMs += stage.ms;
-  r.compileWarmStages.push_back({"weights file, graph", r.compileWarmMs - executorMs});
-  for (const CompileStage& stage : net.executor().compileStages()) r.compileWarmStages.push_back(stage);
+  r.compileWarmStages = stagesOf(net.executor(), r.compileWarmMs);
+  r.pipelines = net.executor().pipelineCount();
 
   for (int i = 0; i < o.warmup; ++i) net.run();
   const auto loop = Clock::now();

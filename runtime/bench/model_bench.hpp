@@ -29,9 +29,10 @@ struct ModelBenchOptions {
 struct ModelBenchResult {
   std::string model, family, device, driver;
   double compileColdMs = 0, compileWarmMs = 0;
-  // The warm compile by stage: reading the weights file and building the graph, then the
+  // Each compile by stage: reading the weights file and building the graph, then the
   // executor's own stages (Executor::compileStages).
-  std::vector<CompileStage> compileWarmStages;
+  std::vector<CompileStage> compileColdStages, compileWarmStages;
+  size_t pipelines = 0;           // distinct pipelines the network compiles (lavapipe JITs each at its first dispatch)
   std::vector<double> latencyMs;  // each timed run, in order
   Summary latency;
   double runsPerSecond = 0;  // the timed runs back to back

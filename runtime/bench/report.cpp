@@ -44,6 +44,21 @@ std::string groupsJson(const std::vector<GroupTime>& groups, const char* key, co
   return j.str() + "]";
 }
 
+void printStages(std::FILE* out, const char* which, const std::vector<CompileStage>& stages) {
+  std::fprintf(out, "  %s, ms:", which);
+  for (size_t i = 0; i < stages.size(); ++i)
+    std::fprintf(out, "%s %s %.0f", i ? ";" : "", stages[i].name.c_str(), stages[i].ms);
+  std::fputc('\n', out);
+}
+
+std::string stagesJson(const std::vector<CompileStage>& stages) {
+  std::string j = "[";
+  for (size_t i = 0; i < stages.size(); ++i)
+    j += std::string(i ? ", " : "") + "{\"stage\": " + json::quote(stages[i].name) +
+         ", \"ms\": " + jsonNumber(stages[i].ms) + "}";
+  return j + "]";
+}
+
 }  // namespace
 
 void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes) {
@@ -52,10 +67,10 @@ void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes) {
   std::fprintf(out, "latency over %d runs: min %.1f ms, median %.1f, p90 %.1f, max %.1f (stddev %.1f); %.3f runs/s\n",
                l.count, l.min, l.median, l.p90, l.max, l.stddev, r.runsPerSecond);
   if (const std::string w = spreadWarning(l, "latency"); !w.empty()) std::fprintf(out, "%s\n", w.c_str());
-  std::fprintf(out, "compile: %.0f ms with cold caches, %.0f ms warm:", r.compileColdMs, r.compileWarmMs);
-  for (size_t i = 0; i < r.compileWarmStages.size(); ++i)
-    std::fprintf(out, "%s %s %.0f", i ? ";" : "", r.compileWarmStages[i].name.c_str(), r.compileWarmStages[i].ms);
-  std::fputc('\n', out);
+  std::fprintf(out, "compile: %.0f ms with cold caches, %.0f ms warm, %zu pipelines\n", r.compileColdMs,
+               r.compileWarmMs, r.pipelines);
+  printStages(out, "cold", r.compileColdStages);
+  printStages(out, "warm", r.compileWarmStages);
   std::fprintf(out, "device memory: activations %.1f MiB (%.1f MiB unaliased) + weights %.1f MiB\n",
                mib(r.activationBytes), mib(r.unaliasedActivationBytes), mib(r.weightBytes));
   if (r.nodes.empty()) {
@@ -168,11 +183,10 @@ std::string modelJson(const ModelBenchResult& r, const ModelBenchOptions& o) {
   for (size_t i = 0; i < r.latencyMs.size(); ++i) j << (i ? ", " : "") << jsonNumber(r.latencyMs[i]);
   j << "],\n  \"runs_per_second\": " << jsonNumber(r.runsPerSecond)
     << ",\n  \"compile_ms\": {\"cold\": " << jsonNumber(r.compileColdMs)
-    << ", \"warm\": " << jsonNumber(r.compileWarmMs) << ", \"warm_stages\": [";
-  for (size_t i = 0; i < r.compileWarmStages.size(); ++i)
-    j << (i ? ", " : "") << "{\"stage\": " << json::quote(r.compileWarmStages[i].name)
-      << ", \"ms\": " << jsonNumber(r.compileWarmStages[i].ms) << "}";
-  j << "]},\n  \"memory_bytes\": {\"activations\": " << r.activationBytes
+    << ", \"warm\": " << jsonNumber(r.compileWarmMs) << ", \"pipelines\": " << r.pipelines
+    << ", \"cold_stages\": " << stagesJson(r.compileColdStages)
+    << ", \"warm_stages\": " << stagesJson(r.compileWarmStages)
+    << "},\n  \"memory_bytes\": {\"activations\": " << r.activationBytes
     << ", \"activations_unaliased\": " << r.unaliasedActivationBytes << ", \"weights\": " << r.weightBytes
     << "},\n  \"peaks\": " << (r.peaks ? peaksJson(*r.peaks, r.device, r.driver) : "null") << ",\n  \"families\": ";
   j << groupsJson(familyTimes(r.nodes), "op", r.peaks)

@@ -91,7 +91,8 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
   REQUIRE_MESSAGE(r.code == 0, r.err);
   CHECK(r.out.find("latency over 3 runs: min ") != std::string::npos);
   CHECK(r.out.find("compile: ") != std::string::npos);
-  CHECK(r.out.find("weights file, graph ") != std::string::npos);
+  CHECK(r.out.find("  cold, ms: weights file, graph ") != std::string::npos);
+  CHECK(r.out.find("  warm, ms: weights file, graph ") != std::string::npos);
   CHECK(r.out.find("; plan kernels, prepare weights ") != std::string::npos);
   CHECK(r.out.find("GPU time by op family") != std::string::npos);
   CHECK(r.out.find("3 slowest nodes:") != std::string::npos);
@@ -104,19 +105,23 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
   CHECK(latency->find("min")->number <= latency->find("median")->number);
   CHECK(latency->find("median")->number <= latency->find("max")->number);
   CHECK(v.find("memory_bytes")->find("weights")->number > 0);
-  // The warm compile's stages, in order, add up to it.
+  // Each compile's stages, in order, add up to it.
   const json::Value* compile = v.find("compile_ms");
-  std::vector<std::string> stageNames;
-  double stagesMs = 0;
-  for (const json::Value& st : compile->find("warm_stages")->array) {
-    stageNames.push_back(st.find("stage")->string);
-    CHECK(st.find("ms")->number >= 0);
-    stagesMs += st.find("ms")->number;
+  CHECK(compile->find("pipelines")->integer > 10);
+  for (const char* which : {"cold", "warm"}) {
+    CAPTURE(which);
+    std::vector<std::string> stageNames;
+    double stagesMs = 0;
+    for (const json::Value& st : compile->find(std::string(which) + "_stages")->array) {
+      stageNames.push_back(st.find("stage")->string);
+      CHECK(st.find("ms")->number >= 0);
+      stagesMs += st.find("ms")->number;
+    }
+    CHECK(stageNames == std::vector<std::string>{"weights file, graph", "plan kernels, prepare weights",
+                                                 "read paths, binding limits", "device memory", "weight upload",
+                                                 "pipelines", "descriptor sets", "warm-up dispatches", "recording"});
+    CHECK(stagesMs == doctest::Approx(compile->find(which)->number).epsilon(1e-3));
   }
-  CHECK(stageNames == std::vector<std::string>{"weights file, graph", "plan kernels, prepare weights",
-                                               "read paths, binding limits", "device memory", "weight upload",
-                                               "pipelines", "descriptor sets", "warm-up dispatches", "recording"});
-  CHECK(stagesMs == doctest::Approx(compile->find("warm")->number).epsilon(1e-3));
   // Every node of the profiled run, its family's time the sum of its nodes'.
   double conv = 0, family = 0;
   for (const json::Value& n : v.find("nodes")->array)
