@@ -16,7 +16,7 @@
 namespace cogstereo::bench {
 
 struct KernelBenchOptions {
-  std::vector<std::string> models = {"igev"};  // of kModelNames, seeded weights
+  std::vector<std::string> models = {"igev"};  // of builtinModels(), seeded weights
   std::string weights;                         // a converted file instead of `models`
   NetworkShape shape;
   int warmup = 1, reps = 3;

@@ -16,7 +16,7 @@
 namespace cogstereo::bench {
 
 struct ModelBenchOptions {
-  // One of kModelNames; with a weights file, the file's family decides and this is ignored.
+  // One of builtinModels(); with a weights file, the file's family decides and this is ignored.
   std::string model = "igev";
   std::string weights;  // empty: seeded weights of the model (speed does not depend on values)
   NetworkShape shape;

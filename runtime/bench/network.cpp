@@ -9,7 +9,11 @@ namespace cogstereo::bench {
 
 namespace fs = std::filesystem;
 
-const char* const kModelNames = "dav2-vits, dav2-vitb, dav2-vitl, igev, cogstereo-vits, cogstereo-vitb, cogstereo-vitl";
+const std::vector<std::string>& builtinModels() {
+  static const std::vector<std::string> models = {"dav2-vits",      "dav2-vitb",      "dav2-vitl",     "igev",
+                                                  "cogstereo-vits", "cogstereo-vitb", "cogstereo-vitl"};
+  return models;
+}
 
 TempDir::TempDir(const std::string& name)
     : path(fs::temp_directory_path() / ("cogstereo_bench_" + name + "_" + std::to_string(::getpid()))) {
@@ -38,7 +42,9 @@ void writeSeeded(const std::string& model, const std::string& path) {
     writeSeededWeights(path, 1, cfg.expectedWeights(),
                        {{"family", "cogstereo"}, {"model", cfg.name}, {"config", cfg.toJson()}});
   } else {
-    throw Error(ErrorKind::InvalidArgument, "model '" + model + "' is not one of " + kModelNames);
+    std::string names;
+    for (const std::string& m : builtinModels()) names += (names.empty() ? "" : ", ") + m;
+    throw Error(ErrorKind::InvalidArgument, "model '" + model + "' is not one of " + names);
   }
 }
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cogstereo/cogstereo_net.hpp"
 #include "cogstereo/dav2.hpp"
@@ -12,8 +13,9 @@
 
 namespace cogstereo::bench {
 
-// dav2-vits, dav2-vitb, dav2-vitl, igev, cogstereo-vits, cogstereo-vitb, cogstereo-vitl.
-extern const char* const kModelNames;
+// The built-in configurations a benchmark can seed: dav2-vits, dav2-vitb, dav2-vitl, igev,
+// cogstereo-vits, cogstereo-vitb, cogstereo-vitl.
+const std::vector<std::string>& builtinModels();
 
 // A directory that is removed with this.
 struct TempDir {

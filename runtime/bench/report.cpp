@@ -126,14 +126,12 @@ void printPeaks(std::FILE* out, const Peaks& p, const std::string& device) {
 }
 
 std::string peaksJson(const Peaks& p, const std::string& device, const std::string& driver) {
-  return jsonHead("cogstereo bench peaks", device, driver) + "  \"timestamps\": " + (p.timestamps ? "true" : "false") +
-         ",\n  \"fp32_gflops\": " + summaryJson(p.fp32Gflops) +
-         ",\n  \"fp16_gflops\": " + (p.fp16Gflops ? summaryJson(*p.fp16Gflops) : "null") +
-         ",\n  \"fp16_missing\": " + json::quote(p.fp16Missing) + ",\n  \"copy_gbps\": " + summaryJson(p.copyGBps) +
-         ",\n  \"read_gbps\": " + summaryJson(p.readGBps) + ",\n  \"upload_gbps\": " + summaryJson(p.uploadGBps) +
-         ",\n  \"download_gbps\": " + summaryJson(p.downloadGBps) +
-         ",\n  \"empty_dispatch_us\": " + summaryJson(p.emptyDispatchUs) +
-         ",\n  \"submit_to_fence_us\": " + summaryJson(p.submitToFenceUs) + "\n}\n";
+  std::string j = jsonHead("cogstereo bench peaks", device, driver) +
+                  "  \"timestamps\": " + (p.timestamps ? "true" : "false") +
+                  ",\n  \"fp16_missing\": " + json::quote(p.fp16Missing);
+  if (!p.fp16Gflops) j += ",\n  \"fp16_gflops\": null";
+  for (const PeakFigure& f : peakFigures(p)) j += ",\n  \"" + f.key + "\": " + summaryJson(f.summary);
+  return j + "\n}\n";
 }
 
 void writePeaksCsv(const std::string& path, const Peaks& p, const std::string& device, const std::string& driver) {

@@ -124,8 +124,7 @@ int modelBench(int argc, char** argv) {
 }
 
 std::vector<std::string> modelList(const std::string& text) {
-  if (text == "all")
-    return {"dav2-vits", "dav2-vitb", "dav2-vitl", "igev", "cogstereo-vits", "cogstereo-vitb", "cogstereo-vitl"};
+  if (text == "all") return bench::builtinModels();
   std::vector<std::string> models;
   size_t start = 0;
   while (start <= text.size()) {
