@@ -52,6 +52,7 @@ add_library(cogstereo
   runtime/graph/device_memory.cpp
   runtime/graph/binding_limits.cpp
   runtime/graph/step_builder.cpp
+  runtime/graph/command_buffer_plan.cpp
   runtime/graph/recording.cpp
   runtime/graph/executor.cpp
   ${op_sources}

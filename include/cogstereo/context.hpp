@@ -41,6 +41,8 @@ struct DeviceInfo {
   bool subgroupBasic = false, subgroupBallot = false, subgroupShuffle = false, subgroupArithmetic = false;
   bool shaderFloat16 = false;  // fp16 arithmetic
   bool storageBuffer16BitAccess = false;
+  // Vulkan 1.2 timeline semaphores: run() submits a frame once and follows its progress on one.
+  bool timelineSemaphore = false;
   bool rgba32fUniformTexelBuffer = false;
   bool computeQueue = false;
   bool timestamps = false;  // compute queue has timestampValidBits > 0

@@ -1,7 +1,8 @@
 #pragma once
 // The Executor compiles a Graph for one Context: it plans memory, uploads constants, creates
 // every pipeline and descriptor set, warms each pipeline up and records one command buffer.
-// run() then only copies inputs in, submits (once, or once per graph mark) and copies outputs out.
+// run() then only copies inputs in, submits (once per frame where the device has timeline
+// semaphores, else once per graph mark) and copies outputs out.
 // The Context must outlive its Executors. One Executor is used by one thread at a time;
 // Executors of one Context may run on different threads (the queue is locked).
 #include <cstdint>
@@ -51,6 +52,19 @@ struct CompileOptions {
   TensorReads tensorReads = TensorReads::Auto;
   // Unset: COGSTEREO_DEVICE_PROFILE (desktop, mobile or none) from the environment.
   std::optional<DeviceProfile> deviceProfile;
+  // The most estimated GPU time one command buffer may hold, so that none trips a watchdog;
+  // unset: 100 ms on GPUs, unbounded on CPU drivers (runtime/graph/command_buffer_plan.hpp).
+  std::optional<double> commandBufferBudgetMs;
+};
+
+// How run() submits a frame (runtime/graph/recording.hpp).
+struct SubmissionLayout {
+  size_t commandBuffers = 0;
+  size_t submits = 0;  // vkQueueSubmit calls per frame
+  // Progress followed on a timeline semaphore; else one fence per mark segment.
+  bool timeline = false;
+  double budgetMs = 0.0;           // per command buffer; infinity: unbounded
+  double longestEstimateMs = 0.0;  // the largest command buffer's estimated time
 };
 
 // Where each intermediate tensor lives: tensors whose lifetimes do not overlap may share bytes.
@@ -106,6 +120,7 @@ class Executor {
   const std::vector<NodeTiming>& lastTimings() const;
   uint64_t weightBytes() const;
   size_t pipelineCount() const;
+  const SubmissionLayout& submission() const;
   // Where the constructor's time went, in order: planning the kernels (and preparing their
   // weights), the binding checks, device memory, the weight upload, the pipelines (created on
   // as many threads as the host has), the descriptor sets, the warm-up dispatches, recording.

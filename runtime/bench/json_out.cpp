@@ -1,5 +1,6 @@
 #include "bench/json_out.hpp"
 
+#include <cmath>
 #include <cstdio>
 
 #include "git_commit.hpp"
@@ -8,6 +9,7 @@
 namespace cogstereo::bench {
 
 std::string jsonNumber(double v) {
+  if (!std::isfinite(v)) return "null";  // JSON has no infinity or NaN
   char s[32];
   std::snprintf(s, sizeof s, "%.6g", v);
   return s;
@@ -32,7 +34,8 @@ std::string settingsJson(const NetworkShape& shape, int warmup, int reps, const 
          ", \"input_size\": " + std::to_string(shape.inputSize) + ", \"warmup\": " + std::to_string(warmup) +
          ", \"reps\": " + std::to_string(reps) + ", \"shared\": " + onOff(compile.useSharedMemory) +
          ", \"winograd\": " + onOff(compile.winograd) +
-         ", \"subgroup\": " + (compile.subgroupGemm ? "\"on\"" : "\"off\"") + "}";
+         ", \"subgroup\": " + (compile.subgroupGemm ? "\"on\"" : "\"off\"") + ", \"command_buffer_ms\": " +
+         (compile.commandBufferBudgetMs ? jsonNumber(*compile.commandBufferBudgetMs) : "\"auto\"") + "}";
 }
 
 std::string csvField(const std::string& s) {

@@ -129,6 +129,7 @@ ModelBenchResult benchModel(const ModelBenchOptions& o) {
   r.compileWarmMs = msSince(t0);
   r.compileWarmStages = stagesOf(net.executor(), r.compileWarmMs);
   r.pipelines = net.executor().pipelineCount();
+  r.submission = net.executor().submission();
 
   for (int i = 0; i < o.warmup; ++i) net.run();
   const auto loop = Clock::now();

@@ -33,6 +33,7 @@ struct ModelBenchResult {
   // executor's own stages (Executor::compileStages).
   std::vector<CompileStage> compileColdStages, compileWarmStages;
   size_t pipelines = 0;           // distinct pipelines the network compiles (lavapipe JITs each at its first dispatch)
+  SubmissionLayout submission;    // how each frame is submitted
   std::vector<double> latencyMs;  // each timed run, in order
   Summary latency;
   double runsPerSecond = 0;  // the timed runs back to back

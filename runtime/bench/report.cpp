@@ -1,6 +1,7 @@
 #include "bench/report.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <optional>
 #include <fstream>
 #include <sstream>
@@ -71,6 +72,14 @@ void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes) {
                r.compileWarmMs, r.pipelines);
   printStages(out, "cold", r.compileColdStages);
   printStages(out, "warm", r.compileWarmStages);
+  const SubmissionLayout& s = r.submission;
+  std::fprintf(out, "submission: %zu vkQueueSubmit per frame (%s), %zu command buffers, the longest estimated at %.0f ms",
+               s.submits, s.timeline ? "timeline semaphore" : "a fence per mark", s.commandBuffers,
+               s.longestEstimateMs);
+  if (std::isfinite(s.budgetMs))
+    std::fprintf(out, " (budget %.0f ms)\n", s.budgetMs);
+  else
+    std::fprintf(out, " (no budget on a CPU driver)\n");
   std::fprintf(out, "device memory: activations %.1f MiB (%.1f MiB unaliased) + weights %.1f MiB\n",
                mib(r.activationBytes), mib(r.unaliasedActivationBytes), mib(r.weightBytes));
   if (r.nodes.empty()) {
@@ -184,6 +193,11 @@ std::string modelJson(const ModelBenchResult& r, const ModelBenchOptions& o) {
     << ", \"warm\": " << jsonNumber(r.compileWarmMs) << ", \"pipelines\": " << r.pipelines
     << ", \"cold_stages\": " << stagesJson(r.compileColdStages)
     << ", \"warm_stages\": " << stagesJson(r.compileWarmStages)
+    << "},\n  \"submission\": {\"submits\": " << r.submission.submits
+    << ", \"command_buffers\": " << r.submission.commandBuffers
+    << ", \"timeline\": " << (r.submission.timeline ? "true" : "false")
+    << ", \"budget_ms\": " << jsonNumber(r.submission.budgetMs)
+    << ", \"longest_estimate_ms\": " << jsonNumber(r.submission.longestEstimateMs)
     << "},\n  \"memory_bytes\": {\"activations\": " << r.activationBytes
     << ", \"activations_unaliased\": " << r.unaliasedActivationBytes << ", \"weights\": " << r.weightBytes
     << "},\n  \"peaks\": " << (r.peaks ? peaksJson(*r.peaks, r.device, r.driver) : "null") << ",\n  \"families\": ";

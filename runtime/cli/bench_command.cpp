@@ -48,7 +48,9 @@ void addNetworkOptions(Args& args) {
       .option("warmup", "N", "untimed runs first (default 1)")
       .option("shared", "on|off", "force the shared-memory kernels on or off")
       .option("winograd", "on|off", "force Winograd 3x3 convolutions on or off")
-      .option("subgroup", "on|off", "allow gemm_subgroup (default on)");
+      .option("subgroup", "on|off", "allow gemm_subgroup (default on)")
+      .option("command-buffer-ms", "MS",
+              "the most estimated GPU time per command buffer (default 100 on GPUs, unbounded on CPU drivers)");
 }
 
 bench::NetworkShape networkShape(const Args& args) {
@@ -67,6 +69,9 @@ CompileOptions compileSwitches(const Args& args) {
   c.useSharedMemory = onOff(args, "shared");
   c.winograd = onOff(args, "winograd");
   c.subgroupGemm = onOff(args, "subgroup").value_or(true);
+  c.commandBufferBudgetMs = args.number("command-buffer-ms");
+  if (c.commandBufferBudgetMs && *c.commandBufferBudgetMs <= 0)
+    throw UsageError{"--command-buffer-ms must be a positive time, got " + *args.get("command-buffer-ms")};
   return c;
 }
 

@@ -33,6 +33,8 @@ void printDevice(const DeviceInfo& d) {
   std::printf("   fp16 arithmetic %s, 16-bit storage %s, timestamps %s (%.2f ns), device-local %s\n",
               d.shaderFloat16 ? "yes" : "no", d.storageBuffer16BitAccess ? "yes" : "no", d.timestamps ? "yes" : "no",
               d.timestampPeriodNs, bytes(d.deviceLocalBytes).c_str());
+  std::printf("   submission: %s\n", d.timelineSemaphore ? "one per frame (timeline semaphores)"
+                                                         : "one per graph mark, with fences (no timeline semaphores)");
   std::printf("   kernels: %s\n",
               d.preferSharedMemory() ? "shared-memory tiling" : "texel-buffer register blocking (CPU device)");
   if (const std::string why = d.unmetRequirement(); !why.empty()) std::printf("   unusable: it %s\n", why.c_str());

@@ -1,6 +1,6 @@
 // compile() runs the stages in order: kernels for every node, the constant pool, the binding
 // limit check, device memory, constant upload, steps with their descriptor sets, warm-up and
-// recording. run(): copy in, submit once per segment, copy out.
+// recording. run(): copy in, submit the frame, copy out.
 #include "cogstereo/executor.hpp"
 
 #include <algorithm>
@@ -9,6 +9,7 @@
 
 #include "cogstereo/error.hpp"
 #include "graph/binding_limits.hpp"
+#include "graph/command_buffer_plan.hpp"
 #include "graph/constant_pool.hpp"
 #include "graph/device_memory.hpp"
 #include "graph/node_signature.hpp"
@@ -35,6 +36,7 @@ struct Executor::Impl {
   std::vector<std::string> nodeSignatures;
   std::vector<NodeTiming> timings;
   std::vector<CompileStage> compileStages;
+  SubmissionLayout submission;
 
   graph::ConstantPool constants;
   graph::DeviceMemory memory;
@@ -105,7 +107,18 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   clock.next("pipelines");
   steps = graph::buildSteps(ctx, graph, kernels, constants, memory, device);
   clock.next("descriptor sets");
-  recording = graph::Recording(ctx.device, commandPool.get(), graph, options.profile && ctx.info.timestamps);
+  const double budgetMs = options.commandBufferBudgetMs.value_or(graph::defaultCommandBufferBudgetMs(device.type));
+  if (!(budgetMs > 0.0))
+    throw Error(ErrorKind::InvalidArgument,
+                "command buffer budget " + std::to_string(budgetMs) + " ms: expected a positive time");
+  std::vector<graph::CommandBufferSpan> spans =
+      graph::planCommandBuffers(steps.steps, graph::markSegmentEnds(graph), nodeFlops, nodeBytes,
+                                graph::assumedRate(device.type), budgetMs);
+  recording = graph::Recording(ctx.device, commandPool.get(), graph, std::move(spans),
+                               options.profile && ctx.info.timestamps, device.timelineSemaphore);
+  submission = {recording.spans().size(), recording.submitsPerFrame(), recording.timeline(), budgetMs, 0.0};
+  for (const graph::CommandBufferSpan& span : recording.spans())
+    submission.longestEstimateMs = std::max(submission.longestEstimateMs, span.estimatedMs);
   if (options.warmup) recording.warmUp(ctx, steps.steps);
   clock.next("warm-up dispatches");
   recording.record(steps.steps, memory, options.poisonMemory);
@@ -187,6 +200,7 @@ const std::vector<NodeTiming>& Executor::lastTimings() const { return impl_->tim
 uint64_t Executor::weightBytes() const { return impl_->constants.bytes(); }
 const std::vector<CompileStage>& Executor::compileStages() const { return impl_->compileStages; }
 size_t Executor::pipelineCount() const { return impl_->steps.pipelines.size(); }
+const SubmissionLayout& Executor::submission() const { return impl_->submission; }
 
 std::vector<std::string> Executor::shadersOf(const std::string& node) const {
   std::vector<std::string> names;

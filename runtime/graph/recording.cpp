@@ -1,5 +1,7 @@
 #include "graph/recording.hpp"
 
+#include <exception>
+#include <limits>
 #include <set>
 
 #include "vk/check.hpp"
@@ -7,18 +9,24 @@
 
 namespace cogstereo::graph {
 
-Recording::Recording(VkDevice device, VkCommandPool commandPool, const Graph& graph, bool timestamps)
-    : nodeCount_(graph.nodes().size()) {
-  for (const Graph::Mark& m : graph.marks()) {
-    segmentEnd_.push_back(m.nodeCount);
-    segmentLabel_.push_back(m.label);
-  }
-  if (segmentEnd_.empty() || segmentEnd_.back() != nodeCount_) {
-    segmentEnd_.push_back(nodeCount_);
-    segmentLabel_.push_back("");
-  }
-  cmds_ = vk::CommandBuffers(device, commandPool, static_cast<uint32_t>(segmentEnd_.size()));
+std::vector<size_t> markSegmentEnds(const Graph& graph) {
+  std::vector<size_t> ends;
+  for (const Graph::Mark& m : graph.marks()) ends.push_back(m.nodeCount);
+  if (ends.empty() || ends.back() != graph.nodes().size()) ends.push_back(graph.nodes().size());
+  return ends;
+}
+
+Recording::Recording(VkDevice device, VkCommandPool commandPool, const Graph& graph,
+                     std::vector<CommandBufferSpan> spans, bool timestamps, bool timeline)
+    : nodeCount_(graph.nodes().size()), spans_(std::move(spans)) {
+  for (const Graph::Mark& m : graph.marks()) segmentLabel_.push_back(m.label);
+  segmentLabel_.resize(spans_.back().segment + 1);  // the unlabelled segment after the last mark
+  cmds_ = vk::CommandBuffers(device, commandPool, static_cast<uint32_t>(spans_.size()));
   if (timestamps) queries_ = vk::createTimestampQueries(device, static_cast<uint32_t>(nodeCount_ + 1));
+  if (timeline)
+    semaphore_ = vk::createTimelineSemaphore(device);
+  else
+    for (size_t i = 0; i < segmentLabel_.size(); ++i) fences_.push_back(vk::createFence(device));
 }
 
 void Recording::warmUp(Context::Impl& ctx, const std::vector<Step>& steps) const {
@@ -37,11 +45,10 @@ void Recording::warmUp(Context::Impl& ctx, const std::vector<Step>& steps) const
 
 void Recording::record(const std::vector<Step>& steps, const DeviceMemory& memory, bool poison) const {
   const VkQueryPool queries = queries_.get();
-  size_t step = 0;
-  for (size_t seg = 0; seg < cmds_.size(); ++seg) {
-    vk::Recorder rec(cmds_[seg]);
+  for (size_t i = 0; i < spans_.size(); ++i) {
+    vk::Recorder rec(cmds_[i]);
     rec.begin();
-    if (seg == 0) {
+    if (i == 0) {
       if (queries) rec.resetQueries(queries, static_cast<uint32_t>(nodeCount_ + 1));
       constexpr uint32_t kQuietNaN = 0x7fc00000u;
       if (poison)
@@ -49,7 +56,7 @@ void Recording::record(const std::vector<Step>& steps, const DeviceMemory& memor
       for (const IoSlot& in : memory.io.inputs) rec.copy(memory.stagingRange(in), memory.tensorRange[in.tensor]);
       if (queries) rec.timestamp(queries, 0);
     }
-    for (; step < steps.size() && static_cast<size_t>(steps[step].node) < segmentEnd_[seg]; ++step) {
+    for (size_t step = spans_[i].firstStep; step < spans_[i].endStep; ++step) {
       const Step& s = steps[step];
       if (s.copy)
         rec.copy(s.reads[0], s.writes[0]);
@@ -58,17 +65,102 @@ void Recording::record(const std::vector<Step>& steps, const DeviceMemory& memor
       const bool lastOfNode = step + 1 == steps.size() || steps[step + 1].node != s.node;
       if (queries && lastOfNode) rec.timestamp(queries, static_cast<uint32_t>(s.node + 1));
     }
-    if (seg + 1 == cmds_.size())
+    if (i + 1 == spans_.size())
       for (const IoSlot& out : memory.io.outputs) rec.copy(memory.tensorRange[out.tensor], memory.stagingRange(out));
     rec.end();
   }
 }
 
-void Recording::submit(Context::Impl& ctx, const Executor::ProgressFn& progress) const {
-  for (size_t seg = 0; seg < cmds_.size(); ++seg) {
-    ctx.submitAndWait(cmds_[seg]);
-    if (progress && !segmentLabel_[seg].empty()) progress(segmentLabel_[seg], seg + 1, cmds_.size());
+void Recording::submit(Context::Impl& ctx, const Executor::ProgressFn& progress) {
+  if (timeline())
+    submitTimeline(ctx, progress);
+  else
+    submitWithFences(ctx, progress);
+}
+
+void Recording::reportProgress(size_t segment, const Executor::ProgressFn& progress) const {
+  if (progress && !segmentLabel_[segment].empty()) progress(segmentLabel_[segment], segment + 1, segmentLabel_.size());
+}
+
+void Recording::submitTimeline(Context::Impl& ctx, const Executor::ProgressFn& progress) {
+  const size_t n = spans_.size();
+  const VkSemaphore semaphore = semaphore_.get();
+  std::vector<uint64_t> values(n);
+  std::vector<VkTimelineSemaphoreSubmitInfo> signals(n, {VK_STRUCTURE_TYPE_TIMELINE_SEMAPHORE_SUBMIT_INFO});
+  std::vector<VkCommandBuffer> cmds(n);
+  std::vector<VkSubmitInfo> batches(n, {VK_STRUCTURE_TYPE_SUBMIT_INFO});
+  for (size_t i = 0; i < n; ++i) {
+    values[i] = timelineValue_ + i + 1;
+    signals[i].signalSemaphoreValueCount = 1;
+    signals[i].pSignalSemaphoreValues = &values[i];
+    cmds[i] = cmds_[i];
+    batches[i].pNext = &signals[i];
+    batches[i].commandBufferCount = 1;
+    batches[i].pCommandBuffers = &cmds[i];
+    batches[i].signalSemaphoreCount = 1;
+    batches[i].pSignalSemaphores = &semaphore;
   }
+  {
+    std::lock_guard lock(ctx.queueMutex);
+    vk::check(vkQueueSubmit(ctx.queue, static_cast<uint32_t>(n), batches.data(), VK_NULL_HANDLE), "vkQueueSubmit");
+  }
+  timelineValue_ += n;
+  const auto waitFor = [&](uint64_t value) {
+    VkSemaphoreWaitInfo wait{VK_STRUCTURE_TYPE_SEMAPHORE_WAIT_INFO};
+    wait.semaphoreCount = 1;
+    wait.pSemaphores = &semaphore;
+    wait.pValues = &value;
+    return vkWaitSemaphores(ctx.device, &wait, std::numeric_limits<uint64_t>::max());
+  };
+  try {
+    for (size_t i = 0; i < n; ++i) {
+      if (!spans_[i].endsSegment) continue;
+      vk::check(waitFor(values[i]), "vkWaitSemaphores");
+      reportProgress(spans_[i].segment, progress);
+    }
+  } catch (...) {
+    waitFor(timelineValue_);  // a throwing progress callback leaves nothing running
+    throw;
+  }
+}
+
+void Recording::submitWithFences(Context::Impl& ctx, const Executor::ProgressFn& progress) {
+  std::vector<VkCommandBuffer> cmds;
+  for (size_t i = 0; i < spans_.size(); ++i) cmds.push_back(cmds_[i]);
+  size_t submitted = 0;
+  VkResult r = VK_SUCCESS;
+  {
+    std::lock_guard lock(ctx.queueMutex);
+    for (size_t first = 0; first < spans_.size() && r == VK_SUCCESS;) {
+      size_t end = first;
+      while (!spans_[end].endsSegment) ++end;
+      const VkFence fence = fences_[spans_[first].segment].get();
+      r = vkResetFences(ctx.device, 1, &fence);
+      VkSubmitInfo batch{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+      batch.commandBufferCount = static_cast<uint32_t>(end + 1 - first);
+      batch.pCommandBuffers = &cmds[first];
+      if (r == VK_SUCCESS) r = vkQueueSubmit(ctx.queue, 1, &batch, fence);
+      if (r == VK_SUCCESS) ++submitted;
+      first = end + 1;
+    }
+  }
+  // What was queued finishes before any error leaves: its command buffers must not be freed
+  // or re-recorded while the device runs them.
+  // A throwing progress callback is held back until then.
+  std::exception_ptr thrown;
+  for (size_t seg = 0; seg < submitted; ++seg) {
+    const VkFence fence = fences_[seg].get();
+    const VkResult w = vkWaitForFences(ctx.device, 1, &fence, VK_TRUE, std::numeric_limits<uint64_t>::max());
+    if (w != VK_SUCCESS && r == VK_SUCCESS) r = w;
+    if (r != VK_SUCCESS || thrown) continue;
+    try {
+      reportProgress(seg, progress);
+    } catch (...) {
+      thrown = std::current_exception();
+    }
+  }
+  vk::check(r, "vkQueueSubmit/vkWaitForFences");
+  if (thrown) std::rethrow_exception(thrown);
 }
 
 std::vector<double> Recording::nodeMilliseconds(const Context::Impl& ctx) const {

@@ -1,14 +1,21 @@
 #pragma once
-// The recorded graph: one command buffer per segment between the graph's marks (one when it
-// has none), so run() can report progress between submissions, and the timestamp queries
-// when profiling. Segments run in submission order on one queue; each one's end() barrier makes
-// its writes visible to the next, so tensors may cross segments like any other dependency.
+// The recorded graph: its command buffers (command_buffer_plan.hpp says where a frame is cut),
+// the timestamp queries when profiling, and how a frame is submitted. With timeline semaphores a
+// frame is one vkQueueSubmit, one batch per command buffer, each batch signalling the next value
+// of the recording's semaphore; run() waits for the value ending each mark to report progress,
+// while the device goes on. A batch of its own per command buffer keeps each a separate job in
+// the kernel driver (Mesa's drivers split a submission at its batches), so the budget bounds
+// what a watchdog sees. Without them (many Vulkan 1.1 phones) a frame is one submission per
+// mark segment, each with a fence, all queued before the first wait. Command buffers run in
+// submission order on one queue; each one's end() barrier makes its writes visible to the
+// next, so tensors may cross them like any other dependency.
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "cogstereo/executor.hpp"
 #include "cogstereo/graph.hpp"
+#include "graph/command_buffer_plan.hpp"
 #include "graph/device_memory.hpp"
 #include "graph/step_builder.hpp"
 #include "vk/context_impl.hpp"
@@ -19,25 +26,43 @@ namespace cogstereo::graph {
 class Recording {
  public:
   Recording() = default;
-  // Allocates the command buffers from commandPool, which must outlive this.
-  Recording(VkDevice device, VkCommandPool commandPool, const Graph& graph, bool timestamps);
+  // Allocates the command buffers from commandPool, which must outlive this. spans: from
+  // planCommandBuffers() over the graph's markSegmentEnds().
+  Recording(VkDevice device, VkCommandPool commandPool, const Graph& graph, std::vector<CommandBufferSpan> spans,
+            bool timestamps, bool timeline);
 
   // One single-group dispatch per pipeline, submitted now: lavapipe compiles a pipeline at its
   // first dispatch (30-150 ms), and that belongs in compile, not in run().
   void warmUp(Context::Impl& ctx, const std::vector<Step>& steps) const;
-  // Segment 0 starts with the query reset, the NaN fill (poison) and the input copies; the last
-  // one ends with the output copies.
+  // The first command buffer starts with the query reset, the NaN fill (poison) and the input
+  // copies; the last one ends with the output copies.
   void record(const std::vector<Step>& steps, const DeviceMemory& memory, bool poison) const;
-  void submit(Context::Impl& ctx, const Executor::ProgressFn& progress) const;
+  // Runs one frame; progress is called as each labelled mark segment finishes.
+  void submit(Context::Impl& ctx, const Executor::ProgressFn& progress);
   // Each node's GPU time in the last submission, in ms; empty without timestamps.
   std::vector<double> nodeMilliseconds(const Context::Impl& ctx) const;
 
+  const std::vector<CommandBufferSpan>& spans() const { return spans_; }
+  bool timeline() const { return semaphore_.get() != VK_NULL_HANDLE; }
+  size_t submitsPerFrame() const { return timeline() ? 1 : segmentLabel_.size(); }
+
  private:
+  void submitTimeline(Context::Impl& ctx, const Executor::ProgressFn& progress);
+  void submitWithFences(Context::Impl& ctx, const Executor::ProgressFn& progress);
+  void reportProgress(size_t segment, const Executor::ProgressFn& progress) const;
+
   size_t nodeCount_ = 0;
-  std::vector<size_t> segmentEnd_;  // node count at the end of each segment
-  std::vector<std::string> segmentLabel_;
+  std::vector<std::string> segmentLabel_;  // per mark segment; "" for the one after the last mark
+  std::vector<CommandBufferSpan> spans_;
   vk::QueryPool queries_;  // query 0: before node 0; query i + 1: after node i
   vk::CommandBuffers cmds_;
+  vk::Semaphore semaphore_;
+  uint64_t timelineValue_ = 0;  // the value the last frame's last batch signalled
+  std::vector<vk::Fence> fences_;  // per mark segment, without timeline semaphores
 };
+
+// The node count at the end of each mark segment: at each mark, and at the end unless the last
+// mark is there.
+std::vector<size_t> markSegmentEnds(const Graph& graph);
 
 }  // namespace cogstereo::graph

@@ -86,7 +86,9 @@ VkInstance createInstance(bool validation, bool synchronization, Context::Impl* 
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "cogstereo";
   app.pEngineName = "CogStereo-VK";
-  app.apiVersion = VK_API_VERSION_1_1;
+  // The newest core version used where the device has it (1.2: timeline semaphores, float16
+  // features); devices of 1.1 are still accepted, as any loader since 1.1 allows.
+  app.apiVersion = VK_API_VERSION_1_2;
 
   std::vector<const char*> layers, extensions;
   VkInstanceCreateFlags flags = 0;
@@ -244,11 +246,16 @@ Context::Context(const ContextOptions& options) : impl_(std::make_unique<Impl>()
   dci.pQueueCreateInfos = &qci;
   dci.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
   dci.ppEnabledExtensionNames = extensions.data();
-  // fp16 arithmetic where the device offers it (DeviceInfo reads it from Vulkan 1.2 devices only,
-  // where the struct is core): shaders declaring Float16 need it enabled (bench_fma16).
+  // Features DeviceInfo reads from Vulkan 1.2 devices only, where their structs are core, enabled
+  // where offered: fp16 arithmetic for shaders declaring Float16 (bench_fma16), timeline
+  // semaphores for run()'s one submission per frame.
   VkPhysicalDeviceShaderFloat16Int8Features f16{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_FLOAT16_INT8_FEATURES};
   f16.shaderFloat16 = VK_TRUE;
-  if (s.info.shaderFloat16) dci.pNext = &f16;
+  VkPhysicalDeviceTimelineSemaphoreFeatures timeline{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_TIMELINE_SEMAPHORE_FEATURES};
+  timeline.timelineSemaphore = VK_TRUE;
+  void* const timelineOrNone = s.info.timelineSemaphore ? &timeline : nullptr;
+  f16.pNext = timelineOrNone;
+  dci.pNext = s.info.shaderFloat16 ? static_cast<void*>(&f16) : timelineOrNone;
   VK_CHECK(vkCreateDevice(s.physical, &dci, nullptr, &s.device));
   vkGetDeviceQueue(s.device, s.queueFamily, 0, &s.queue);
 

@@ -74,7 +74,7 @@ DeviceInfo readDeviceInfo(VkPhysicalDevice physical, uint32_t index) {
   VkPhysicalDeviceMaintenance3Properties maint3{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
   VkPhysicalDeviceProperties basic{};
   vkGetPhysicalDeviceProperties(physical, &basic);
-  // Driver properties and float16 features are core in 1.2; chaining them on a 1.1 device
+  // Driver properties, float16 and timeline-semaphore features are core in 1.2; chaining them on a 1.1 device
   // would be an invalid pNext chain.
   const bool vulkan12 = basic.apiVersion >= VK_API_VERSION_1_2;
   subgroup.pNext = &maint3;
@@ -121,12 +121,17 @@ DeviceInfo readDeviceInfo(VkPhysicalDevice physical, uint32_t index) {
 
   VkPhysicalDevice16BitStorageFeatures storage16{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_16BIT_STORAGE_FEATURES};
   VkPhysicalDeviceShaderFloat16Int8Features f16{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_FLOAT16_INT8_FEATURES};
-  if (vulkan12) storage16.pNext = &f16;
+  VkPhysicalDeviceTimelineSemaphoreFeatures timeline{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_TIMELINE_SEMAPHORE_FEATURES};
+  if (vulkan12) {
+    storage16.pNext = &f16;
+    f16.pNext = &timeline;
+  }
   VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
   features.pNext = &storage16;
   vkGetPhysicalDeviceFeatures2(physical, &features);
   info.storageBuffer16BitAccess = storage16.storageBuffer16BitAccess;
   info.shaderFloat16 = f16.shaderFloat16;
+  info.timelineSemaphore = timeline.timelineSemaphore;
 
   VkFormatProperties fmt{};
   vkGetPhysicalDeviceFormatProperties(physical, VK_FORMAT_R32G32B32A32_SFLOAT, &fmt);

@@ -41,6 +41,9 @@ DeviceInfo profiledDevice(const DeviceInfo& real, DeviceProfile profile) {
   for (uint32_t& n : d.maxComputeWorkGroupSize) n = std::min(n, l.invocations);
   d.minStorageBufferOffsetAlignment = std::max(d.minStorageBufferOffsetAlignment, l.offsetAlignment);
   d.minTexelBufferOffsetAlignment = std::max(d.minTexelBufferOffsetAlignment, l.offsetAlignment);
+  // Many phones run Vulkan 1.1 drivers without timeline semaphores (Android's 2022 baseline
+  // asks for 1.1 only): under the mobile profile run() takes its fence path.
+  if (profile == DeviceProfile::Mobile) d.timelineSemaphore = false;
   return d;
 }
 

@@ -32,6 +32,23 @@ DescriptorPool createDescriptorPool(VkDevice device, uint32_t maxSets, std::span
   return {device, pool};
 }
 
+Semaphore createTimelineSemaphore(VkDevice device) {
+  VkSemaphoreTypeCreateInfo type{VK_STRUCTURE_TYPE_SEMAPHORE_TYPE_CREATE_INFO};
+  type.semaphoreType = VK_SEMAPHORE_TYPE_TIMELINE;
+  VkSemaphoreCreateInfo ci{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+  ci.pNext = &type;
+  VkSemaphore semaphore = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateSemaphore(device, &ci, nullptr, &semaphore));
+  return {device, semaphore};
+}
+
+Fence createFence(VkDevice device) {
+  VkFenceCreateInfo ci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  VkFence fence = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateFence(device, &ci, nullptr, &fence));
+  return {device, fence};
+}
+
 BufferView createTexelView(VkDevice device, const BufferRange& range) {
   VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
   ci.buffer = range.buffer;

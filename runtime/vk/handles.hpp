@@ -52,11 +52,16 @@ using QueryPool = DeviceObject<VkQueryPool, vkDestroyQueryPool>;
 // Its descriptor sets are freed with it; none is freed alone.
 using DescriptorPool = DeviceObject<VkDescriptorPool, vkDestroyDescriptorPool>;
 using BufferView = DeviceObject<VkBufferView, vkDestroyBufferView>;
+using Semaphore = DeviceObject<VkSemaphore, vkDestroySemaphore>;
+using Fence = DeviceObject<VkFence, vkDestroyFence>;
 
 // A pool whose command buffers can be reset one by one (warm-up re-records its buffer).
 CommandPool createCommandPool(VkDevice device, uint32_t queueFamily);
 QueryPool createTimestampQueries(VkDevice device, uint32_t count);
 DescriptorPool createDescriptorPool(VkDevice device, uint32_t maxSets, std::span<const VkDescriptorPoolSize> sizes);
+// Needs the timelineSemaphore feature enabled on the device.
+Semaphore createTimelineSemaphore(VkDevice device);
+Fence createFence(VkDevice device);
 // range as four floats per texel, the format every texel binding of ours reads.
 BufferView createTexelView(VkDevice device, const BufferRange& range);
 

@@ -96,7 +96,16 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
   CHECK(r.out.find("; plan kernels, prepare weights ") != std::string::npos);
   CHECK(r.out.find("GPU time by op family") != std::string::npos);
   CHECK(r.out.find("3 slowest nodes:") != std::string::npos);
+  CHECK(r.out.find("submission: 1 vkQueueSubmit per frame (timeline semaphore), ") != std::string::npos);
   const json::Value v = json::parse(slurp(a));
+  // One submission of a command buffer per mark (the iterations and the stages before them), no
+  // budget on a CPU driver.
+  const json::Value* submission = v.find("submission");
+  CHECK(submission->find("submits")->integer == 1);
+  CHECK(submission->find("timeline")->boolean);
+  CHECK(submission->find("command_buffers")->integer > 2);
+  CHECK(submission->find("budget_ms")->type == json::Value::Type::Null);
+  CHECK(v.find("settings")->find("command_buffer_ms")->string == "auto");
   CHECK(v.find("kind")->string == "cogstereo bench model");
   CHECK(v.find("commit")->string.size() >= 7);
   CHECK(v.find("settings")->find("iterations")->integer == 2);
@@ -163,6 +172,9 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
   r = cli("bench model --shared maybe");
   CHECK(r.code == 2);
   CHECK(r.err.find("--shared must be on or off, got 'maybe'") != std::string::npos);
+  r = cli("bench model --command-buffer-ms -3");
+  CHECK(r.code == 2);
+  CHECK(r.err.find("--command-buffer-ms must be a positive time, got -3") != std::string::npos);
   r = cli("bench model --model dav2-huge --height 64 --width 64");
   CHECK(r.code == 1);
   CHECK(r.err.find("dav2-huge") != std::string::npos);

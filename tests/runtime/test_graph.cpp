@@ -135,7 +135,7 @@ TEST_CASE("pipelines created side by side on several threads are the ones get() 
   CHECK(registry.size() == before + 6);
 }
 
-TEST_CASE("marks split the run into submissions, report progress in order and change no bits") {
+TEST_CASE("marks report progress in order and change no bits") {
   auto chain = [](bool marks) {
     Graph g;
     TensorRef t = g.input("x", {1, 8, 12, 12});
