@@ -15,6 +15,10 @@
 // is a specialization constant and unrolled, so the arrays stay in registers (a rolled head-dim
 // loop indexes them dynamically, which lavapipe makes 5-7x slower).
 // Each output is summed in key order inside one invocation: reproducible, no atomics.
+//
+// USE_SHARED (GPUs): the workgroup stages KT keys and values at a time in shared memory, each
+// texel fetched once for all its queries instead of once per invocation. The blocks of KB keys
+// and their arithmetic are the same, so the bits are too.
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_GOOGLE_include_directive : require
 #include "tensor_io.glsl"
@@ -24,6 +28,8 @@ layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int TQ = 16;  // queries per invocation
 layout(constant_id = 2) const int KB = 4;   // keys per block
 layout(constant_id = 3) const int DH4 = 16;  // head dim / 4
+layout(constant_id = 4) const bool USE_SHARED = false;
+layout(constant_id = 5) const int KT = 32;  // keys per shared tile, a multiple of KB
 
 TENSOR_IN(0, Q);
 TENSOR_IN(1, K);
@@ -44,6 +50,11 @@ layout(push_constant) uniform Push {
 const int LX = int(gl_WorkGroupSize.x);
 // Below any real score, yet finite: exp(kLowest - max) is 0 without producing inf - inf.
 const float kLowest = -3.0e38;
+// Texel i * KT + key of a tile: the fill's neighbouring invocations read neighbouring keys and
+// write neighbouring entries; in the key loop every invocation reads the same entry (broadcast).
+// Sized 1 when unused, so devices with little shared memory still accept the kernel.
+shared vec4 sK[USE_SHARED ? KT * DH4 : 1];
+shared vec4 sV[USE_SHARED ? KT * DH4 : 1];
 
 void main() {
   const int block = FOLDED_GROUP;
@@ -70,46 +81,62 @@ void main() {
 
   const int kBase = (b * p.kC4 + p.k4 + h * DH4) * p.nk;
   const int vBase = (b * p.vC4 + p.v4 + h * DH4) * p.nk;
-  for (int m0 = 0; m0 < p.nk; m0 += KB) {
-    int key[KB];
-    [[unroll]] for (int j = 0; j < KB; ++j) key[j] = min(m0 + j, p.nk - 1);
+  const int tileKeys = USE_SHARED ? KT : p.nk;
+  for (int t0 = 0; t0 < p.nk; t0 += tileKeys) {
+    if (USE_SHARED) {
+      barrier();  // the last tile's readers are done
+      for (int e = int(gl_LocalInvocationID.x); e < KT * DH4; e += LX) {
+        const int i = e / KT;
+        const int key = min(t0 + e - i * KT, p.nk - 1);
+        sK[e] = LOAD4(K, kBase + i * p.nk + key);
+        sV[e] = LOAD4(V, vBase + i * p.nk + key);
+      }
+      barrier();
+    }
+    const int tileEnd = min(t0 + tileKeys, p.nk);
+    for (int m0 = t0; m0 < tileEnd; m0 += KB) {
+      int key[KB];
+      [[unroll]] for (int j = 0; j < KB; ++j) key[j] = min(m0 + j, p.nk - 1);
 
-    float s[TQ][KB];
-    [[unroll]] for (int t = 0; t < TQ; ++t)
-      [[unroll]] for (int j = 0; j < KB; ++j) s[t][j] = 0.0;
-    [[unroll]] for (int i = 0; i < DH4; ++i) {
-      vec4 kv[KB];
-      [[unroll]] for (int j = 0; j < KB; ++j) kv[j] = LOAD4(K, kBase + i * p.nk + key[j]);
+      float s[TQ][KB];
       [[unroll]] for (int t = 0; t < TQ; ++t)
-        [[unroll]] for (int j = 0; j < KB; ++j) s[t][j] += dot(q[t][i], kv[j]);
-    }
-
-    // Online softmax: keys past the end (the last block's clamped copies) get weight 0.
-    float rescale[TQ];
-    [[unroll]] for (int t = 0; t < TQ; ++t) {
-      float blockMax = kLowest;
-      [[unroll]] for (int j = 0; j < KB; ++j) {
-        s[t][j] = m0 + j < p.nk ? s[t][j] * p.scale : kLowest;
-        blockMax = max(blockMax, s[t][j]);
+        [[unroll]] for (int j = 0; j < KB; ++j) s[t][j] = 0.0;
+      [[unroll]] for (int i = 0; i < DH4; ++i) {
+        vec4 kv[KB];
+        [[unroll]] for (int j = 0; j < KB; ++j)
+          kv[j] = USE_SHARED ? sK[i * KT + key[j] - t0] : LOAD4(K, kBase + i * p.nk + key[j]);
+        [[unroll]] for (int t = 0; t < TQ; ++t)
+          [[unroll]] for (int j = 0; j < KB; ++j) s[t][j] += dot(q[t][i], kv[j]);
       }
-      const float newMax = max(runMax[t], blockMax);
-      rescale[t] = exp(runMax[t] - newMax);
-      float sum = 0.0;
-      [[unroll]] for (int j = 0; j < KB; ++j) {
-        s[t][j] = exp(s[t][j] - newMax);
-        sum += s[t][j];
-      }
-      runSum[t] = runSum[t] * rescale[t] + sum;
-      runMax[t] = newMax;
-    }
 
-    [[unroll]] for (int i = 0; i < DH4; ++i) {
-      vec4 vv[KB];
-      [[unroll]] for (int j = 0; j < KB; ++j) vv[j] = LOAD4(V, vBase + i * p.nk + key[j]);
+      // Online softmax: keys past the end (the last block's clamped copies) get weight 0.
+      float rescale[TQ];
       [[unroll]] for (int t = 0; t < TQ; ++t) {
-        vec4 a = acc[t][i] * rescale[t];
-        [[unroll]] for (int j = 0; j < KB; ++j) a += s[t][j] * vv[j];
-        acc[t][i] = a;
+        float blockMax = kLowest;
+        [[unroll]] for (int j = 0; j < KB; ++j) {
+          s[t][j] = m0 + j < p.nk ? s[t][j] * p.scale : kLowest;
+          blockMax = max(blockMax, s[t][j]);
+        }
+        const float newMax = max(runMax[t], blockMax);
+        rescale[t] = exp(runMax[t] - newMax);
+        float sum = 0.0;
+        [[unroll]] for (int j = 0; j < KB; ++j) {
+          s[t][j] = exp(s[t][j] - newMax);
+          sum += s[t][j];
+        }
+        runSum[t] = runSum[t] * rescale[t] + sum;
+        runMax[t] = newMax;
+      }
+
+      [[unroll]] for (int i = 0; i < DH4; ++i) {
+        vec4 vv[KB];
+        [[unroll]] for (int j = 0; j < KB; ++j)
+          vv[j] = USE_SHARED ? sV[i * KT + key[j] - t0] : LOAD4(V, vBase + i * p.nk + key[j]);
+        [[unroll]] for (int t = 0; t < TQ; ++t) {
+          vec4 a = acc[t][i] * rescale[t];
+          [[unroll]] for (int j = 0; j < KB; ++j) a += s[t][j] * vv[j];
+          acc[t][i] = a;
+        }
       }
     }
   }

@@ -11,7 +11,10 @@
 // reproducible and equal, bit for bit on lavapipe, to a plain C++ loop in that order.
 //
 // USE_SHARED stages BK4 texels of k per step in shared memory, which GPUs need and CPU
-// drivers pay for; the runtime picks it from DeviceInfo.
+// drivers pay for; the runtime picks it from DeviceInfo. There an invocation's TM pixels are
+// LM apart, not consecutive, so that neighbouring invocations read neighbouring vec4 of sA (no
+// bank conflicts; consecutive pixels per invocation put them TM * BK4 vec4 apart, 8-way
+// conflicts) and fill and store neighbouring pixels.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "activation.glsl"
@@ -67,7 +70,9 @@ void main() {
   const int mTile = int(gl_WorkGroupID.x) + int(gl_WorkGroupID.z % p.zFold) * int(gl_NumWorkGroups.x);
   const int tileM = mTile * LM * TM;
   const int tileN4 = int(gl_WorkGroupID.y) * LN * TN4;
-  const int mBase = tileM + lm * TM;
+  // Pixel i of this invocation is tileM + i * pixelStep + pixelFirst.
+  const int pixelStep = USE_SHARED ? LM : 1;
+  const int pixelFirst = USE_SHARED ? lm : lm * TM;
   const int n4Base = tileN4 + ln * TN4;
   const int batch = int(gl_WorkGroupID.z) / p.zFold;
   const int inPlane = p.inH * p.inW;
@@ -77,7 +82,7 @@ void main() {
   int oyS[TM], oxS[TM];
   [[unroll]] for (int i = 0; i < TM; ++i) {
     [[unroll]] for (int j = 0; j < TN4; ++j) acc[i][j] = vec4(0.0);
-    const int m = min(mBase + i, p.M - 1);
+    const int m = min(tileM + i * pixelStep + pixelFirst, p.M - 1);
     const int oy = m / p.outW;
     oyS[i] = oy * SH - PH;
     oxS[i] = (m - oy * p.outW) * SW - PW;
@@ -117,9 +122,9 @@ void main() {
         const int threads = LM * LN;
         for (int c0 = 0; c0 < p.cin4; c0 += BK4) {
           for (int e = li; e < LM * TM * BK4; e += threads) {
-            const int r = e / BK4;
-            const int c4 = c0 + (e - r * BK4);
-            const int m = tileM + r;
+            const int c = e / (LM * TM);
+            const int c4 = c0 + c;
+            const int m = tileM + e - c * LM * TM;
             const int mm = min(m, p.M - 1);
             const int oy = mm / p.outW;
             const int iy = oy * SH - PH + ky * DH;
@@ -139,7 +144,7 @@ void main() {
           barrier();
           [[unroll]] for (int c = 0; c < BK4; ++c) {
             vec4 a[TM];
-            [[unroll]] for (int i = 0; i < TM; ++i) a[i] = sA[(lm * TM + i) * BK4 + c];
+            [[unroll]] for (int i = 0; i < TM; ++i) a[i] = sA[(c * TM + i) * LM + lm];
             [[unroll]] for (int lane = 0; lane < 4; ++lane) {
               [[unroll]] for (int j = 0; j < TN4; ++j) {
                 const vec4 b = sB[(c * 4 + lane) * LN * TN4 + ln * TN4 + j];
@@ -161,7 +166,7 @@ void main() {
     const vec4 bias = LOAD4(Bias, n4);
     const bvec4 real = lessThan(ivec4(n4 * 4) + ivec4(0, 1, 2, 3), ivec4(p.cout));
     [[unroll]] for (int i = 0; i < TM; ++i) {
-      const int m = mBase + i;
+      const int m = tileM + i * pixelStep + pixelFirst;
       if (m >= p.M) continue;
       vec4 sum = acc[i][j] + bias;
       if (RESIDUAL) sum += LOAD4(R, rOff + n4 * p.M + m);

@@ -4,7 +4,8 @@
 //
 // One workgroup per texel plane (4 channels at once, one per lane). Each invocation sums its
 // strided share of the plane in a fixed order, then a fixed tree in shared memory adds the
-// partial sums: deterministic whatever the thread count, no atomics. As in layer_norm.comp the
+// partial sums: deterministic whatever the thread count, no atomics. On GPUs a large plane is
+// spread over many workgroups instead (instance_norm_slices.comp, instance_norm_apply.comp). As in layer_norm.comp the
 // sums are of x - shift (shift = the plane's first pixel), so a large common offset is removed
 // exactly before summing, and the variance is the corrected two-pass form
 // (sum d^2 - (sum d)^2 / N) / N with d = x - shift - mean.
@@ -27,20 +28,7 @@ layout(push_constant) uniform Push {
   int groupsX;  // the dispatch is folded into 2-D when it exceeds the x limit
 } p;
 
-shared vec4 partA[gl_WorkGroupSize.x];
-shared vec4 partB[gl_WorkGroupSize.x];
-
-// Adds the workgroup's partA (and partB) in a fixed tree; the totals end up in element 0.
-void reduceTree() {
-  for (uint stride = gl_WorkGroupSize.x / 2; stride > 0; stride /= 2) {
-    barrier();
-    if (gl_LocalInvocationID.x < stride) {
-      partA[gl_LocalInvocationID.x] += partA[gl_LocalInvocationID.x + stride];
-      partB[gl_LocalInvocationID.x] += partB[gl_LocalInvocationID.x + stride];
-    }
-  }
-  barrier();
-}
+#include "plane_sums.glsl"
 
 void main() {
   const int planeIndex = FOLDED_GROUP;

@@ -1,4 +1,5 @@
 // Fused multi-head attention (shaders/attention.comp): shape inference and the kernel plan.
+#include <algorithm>
 #include <cmath>
 
 #include "cogstereo/error.hpp"
@@ -36,14 +37,23 @@ struct QueryBlock {
   uint32_t queries;  // per invocation
 };
 
-QueryBlock queryBlock(const DeviceInfo& dev, int headDim) {
+QueryBlock queryBlock(const DeviceInfo& dev, int headDim, bool shared) {
   // lavapipe runs x in 8 SIMD lanes (a 4-wide x halves throughput). Each invocation holds queries x
   // headDim / 4 texels of q and as many of output: 16 queries gave the best rate (75-80
   // GFLOPS against 66 for 8 x 8 keys) but at head dim 128 its JIT takes ~21 s instead of ~5 s
   // for 8 queries (~10% slower), so the arrays are capped at 256 texels each.
   if (dev.isCpu()) return {8, headDim <= 64 ? 16u : 8u};
   // GPUs: 64-invocation workgroups and few registers per invocation (not tuned on hardware).
-  return {64, 2};
+  // With keys and values in shared memory one query each, so that DAv2-S at 518 px (1370 tokens,
+  // 6 heads) fills 132 workgroups, not 66; q and the output then hold 2 x headDim floats.
+  return {64, shared ? 1u : 2u};
+}
+
+// Keys per shared tile: 32, or fewer so that the K and V tiles fit the device's shared memory
+// (16 KiB, Vulkan's minimum, takes 16 keys at head dim 128).
+uint32_t keysPerTile(const DeviceInfo& dev, int headDim) {
+  const uint32_t bytesPerKey = 2 * 4 * static_cast<uint32_t>(headDim);
+  return std::min<uint32_t>(32, dev.maxComputeSharedMemorySize / bytesPerKey / kKeysPerBlock * kKeysPerBlock);
 }
 
 void checkTexels(const std::string& node, const char* what, const Shape& s) {
@@ -71,7 +81,8 @@ NodeKernels planAttention(const Graph& graph, const Graph::Node& node, const Pla
                                             std::to_string(p.dim) + " / " + std::to_string(p.heads) +
                                             " heads); the kernel supports multiples of 4 up to 128");
   const DeviceInfo& dev = *options.device;
-  const QueryBlock block = queryBlock(dev, headDim);
+  const bool shared = options.useSharedMemory;
+  const QueryBlock block = queryBlock(dev, headDim, shared);
   const float scale = p.scale != 0.0f ? p.scale : 1.0f / std::sqrt(static_cast<float>(headDim));
 
   NodeKernels kernels;
@@ -83,7 +94,12 @@ NodeKernels planAttention(const Graph& graph, const Graph::Node& node, const Pla
                                             std::to_string(dev.maxComputeWorkGroupCount[2]));
   kernels.dispatches.push_back(
       DispatchBuilder(vk::Shader::attention, node.name)
-          .spec({{"local_size_x", block.lanes}, {"TQ", block.queries}, {"KB", kKeysPerBlock}, {"DH4", headDim / 4}})
+          .spec({{"local_size_x", block.lanes},
+                 {"TQ", block.queries},
+                 {"KB", kKeysPerBlock},
+                 {"DH4", headDim / 4},
+                 {"USE_SHARED", shared},
+                 {"KT", keysPerTile(dev, headDim)}})
           .push({{"nq", q.w},
                  {"nk", k.w},
                  {"heads", p.heads},

@@ -20,12 +20,13 @@ namespace cogstereo::check {
 namespace {
 
 // Within a fraction of max|ref|; softmax's exp and division: random data only, never bit for
-// bit.
+// bit. Each case runs with keys and values read from memory and staged in shared memory.
 KernelCase withinOfMaxRef(std::string name, std::function<void(CaseGraph&)> build, double fraction) {
   return {.name = std::move(name),
           .build = std::move(build),
           .rule = {.tolerance = {fraction, 0.0}, .atolOfRange = true, .exactEqual = false, .equalWithoutFma = false},
-          .fills = {Fill::Random}};
+          .fills = {Fill::Random},
+          .variants = sharedMemoryVariants({})};
 }
 
 KernelCase attentionCase(std::string name, int64_t batch, int64_t nq, int64_t nk, AttentionParams p) {

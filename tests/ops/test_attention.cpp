@@ -10,18 +10,35 @@ using namespace testutil;
 
 TEST_CASE("attention matches the reference on its kernel cases") { checkKernelCases(OpKind::Attention); }
 
-TEST_CASE("under a device profile attention plans the GPU query block: 64 lanes, 2 queries each") {
-  const AttentionParams p{.heads = 6, .dim = 384, .kOffset = 384, .vOffset = 768};
-  Graph g;
-  auto x = g.input("qkv", {1, 1152, 1, 97});
-  g.attention(x, x, x, p);
-  const auto block = [&](DeviceProfile profile) {
+TEST_CASE("under a device profile attention plans the GPU query block: 64 lanes, one query each, K/V tiles shared") {
+  const auto plan = [](DeviceProfile profile, int dim, int heads, std::optional<bool> shared = std::nullopt) {
+    Graph g;
+    auto x = g.input("qkv", {1, 3 * dim, 1, 97});
+    g.attention(x, x, x, {.heads = heads, .dim = dim, .kOffset = dim, .vOffset = 2 * dim});
     const DeviceInfo dev = cogstereo::vk::profiledDevice(context().device(), profile);
-    const auto k = cogstereo::ops::planNode(g, 0, {&dev, dev.preferSharedMemory()});
-    return std::pair{specValue(k.dispatches.at(0), "local_size_x"), specValue(k.dispatches.at(0), "TQ")};
+    const auto k = cogstereo::ops::planNode(g, 0, {&dev, shared.value_or(dev.preferSharedMemory())});
+    const auto& d = k.dispatches.at(0);
+    return std::vector<uint32_t>{specValue(d, "local_size_x"), specValue(d, "TQ"), specValue(d, "USE_SHARED"),
+                                 specValue(d, "KT")};
   };
-  CHECK(block(DeviceProfile::None) == std::pair{8u, 16u});  // lavapipe's 8 SIMD lanes
-  CHECK(block(DeviceProfile::Mobile) == std::pair{64u, 2u});
+  CHECK(plan(DeviceProfile::None, 384, 6) == std::vector<uint32_t>{8, 16, 0, 32});  // lavapipe's 8 SIMD lanes
+  CHECK(plan(DeviceProfile::Mobile, 384, 6) == std::vector<uint32_t>{64, 1, 1, 32});
+  CHECK(plan(DeviceProfile::Mobile, 384, 6, false) == std::vector<uint32_t>{64, 2, 0, 32});
+  // Head dim 128: two 16-key tiles of 128 x 4 bytes each fill the profile's 16 KiB.
+  CHECK(plan(DeviceProfile::Mobile, 128, 1)[3] == 16);
+}
+
+TEST_CASE("attention gives the same bits with its keys and values staged in shared memory") {
+  // The same blocks of keys in the same order: only where k and v are read from changes.
+  const HostTensor qkv = randomTensor({2, 384, 1, 75}, 9);
+  Graph g;
+  auto x = g.input("qkv", qkv.shape);
+  g.output("y", g.attention(x, x, x, {.heads = 1, .dim = 128, .kOffset = 128, .vOffset = 256}));
+  CompileOptions direct = poisoned(), shared = poisoned();
+  direct.useSharedMemory = false;
+  shared.useSharedMemory = true;
+  CHECK(sameBits(Executor(context(), g, shared).run({{"qkv", qkv}}).at("y"),
+                 Executor(context(), g, direct).run({{"qkv", qkv}}).at("y")));
 }
 
 TEST_CASE("attention gives identical bits on every run") {
