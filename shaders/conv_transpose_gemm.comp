@@ -12,7 +12,10 @@
 // The GEMM body is conv_gemm's (TM pixels x TN4 vec4 channels per invocation, texel-buffer
 // reads). Sum order per output: ky ascending, kx ascending, then input channels — the C++
 // reference's order, so lavapipe (which never fuses multiply-add) matches it bit for bit.
-// No shared-memory variant: this op is a few percent of any model's FLOPs.
+//
+// USE_SHARED (GPUs) stages BK4 texels of k per tap in shared memory, laid out as conv_gemm.comp's:
+// an invocation's TM pixels are LM apart, so neighbouring invocations read neighbouring sA
+// entries and fill and store neighbouring pixels. Same sums in the same order.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "activation.glsl"
@@ -28,6 +31,8 @@ layout(constant_id = 7) const int SW = 2;
 layout(constant_id = 8) const int PH = 0;
 layout(constant_id = 9) const int PW = 0;
 layout(constant_id = 10) const int ACT = 0;
+layout(constant_id = 11) const bool USE_SHARED = false;
+layout(constant_id = 12) const int BK4 = 4;
 
 TENSOR_IN(0, X);     // input, NC4HW4
 TENSOR_IN(1, Wt);    // texel ((tap * cin4 + c4) * 4 + lane) * cout4 + n4, tap = ky * KW + kx
@@ -45,6 +50,9 @@ const int LM = int(gl_WorkGroupSize.x);
 const int LN = int(gl_WorkGroupSize.y);
 const int TAPS_Y = (KH + SH - 1) / SH;  // most taps any phase has
 const int TAPS_X = (KW + SW - 1) / SW;
+// Sized 1 when unused, so devices with little shared memory still accept the kernel.
+shared vec4 sA[USE_SHARED ? LM * TM * BK4 : 1];
+shared vec4 sB[USE_SHARED ? BK4 * 4 * LN * TN4 : 1];
 
 // The first q of phase r, whose output index r - pad + stride * q is the first one >= 0, and how
 // many of the phase's outputs fall inside [0, size).
@@ -52,6 +60,49 @@ ivec2 phaseRange(int r, int pad, int stride, int size) {
   const int q0 = max(0, (pad - r + stride - 1) / stride);
   const int first = r - pad + stride * q0;
   return ivec2(q0, first < size ? (size - first + stride - 1) / stride : 0);
+}
+
+// One tap's share of the sums from shared memory: BK4 input texels of the tile's TM * LM
+// pixels of the phase and the matching weight rows per step.
+void accumulateShared(int tap, int jy, int jx, ivec2 rows, ivec2 cols, int M, int tileM, int tileN4, int xOff,
+                      int inPlane, inout vec4 acc[TM][TN4]) {
+  const int lm = int(gl_LocalInvocationID.x);
+  const int ln = int(gl_LocalInvocationID.y);
+  const int li = ln * LM + lm;
+  const int threads = LM * LN;
+  for (int c0 = 0; c0 < p.cin4; c0 += BK4) {
+    for (int e = li; e < LM * TM * BK4; e += threads) {
+      const int c = e / (LM * TM);
+      const int c4 = c0 + c;
+      const int m = tileM + e - c * LM * TM;
+      const int mm = min(m, M - 1);
+      const int t = mm / cols.y;
+      const int iy = rows.x + t - jy, ix = cols.x + mm - t * cols.y - jx;
+      const bool ok = m < M && c4 < p.cin4 && iy >= 0 && iy < p.inH && ix >= 0 && ix < p.inW;
+      const vec4 v = LOAD4(X, ok ? xOff + c4 * inPlane + iy * p.inW + ix : 0);
+      sA[e] = ok ? v : vec4(0.0);
+    }
+    for (int e = li; e < BK4 * 4 * LN * TN4; e += threads) {
+      const int row = e / (LN * TN4);
+      const int c4 = c0 + row / 4;
+      const int n4 = tileN4 + (e - row * LN * TN4);
+      const bool ok = c4 < p.cin4 && n4 < p.cout4;
+      const vec4 v = LOAD4(Wt, ok ? ((tap * p.cin4 + c4) * 4 + (row & 3)) * p.cout4 + n4 : 0);
+      sB[e] = ok ? v : vec4(0.0);
+    }
+    barrier();
+    [[unroll]] for (int c = 0; c < BK4; ++c) {
+      vec4 a[TM];
+      [[unroll]] for (int i = 0; i < TM; ++i) a[i] = sA[(c * TM + i) * LM + lm];
+      [[unroll]] for (int lane = 0; lane < 4; ++lane) {
+        [[unroll]] for (int j = 0; j < TN4; ++j) {
+          const vec4 b = sB[(c * 4 + lane) * LN * TN4 + ln * TN4 + j];
+          [[unroll]] for (int i = 0; i < TM; ++i) acc[i][j] += a[i][lane] * b;
+        }
+      }
+    }
+    barrier();
+  }
 }
 
 void main() {
@@ -67,8 +118,12 @@ void main() {
   if (M == 0) return;             // the whole workgroup: a phase without outputs (stride > output)
 
   const int mTile = int(gl_WorkGroupID.x) + int(gl_WorkGroupID.z % p.zFold) * int(gl_NumWorkGroups.x);
-  const int mBase = mTile * LM * TM + lm * TM;
-  const int n4Base = int(gl_WorkGroupID.y) * LN * TN4 + ln * TN4;
+  const int tileM = mTile * LM * TM;
+  const int tileN4 = int(gl_WorkGroupID.y) * LN * TN4;
+  // Pixel i of this invocation is tileM + i * pixelStep + pixelFirst of the phase.
+  const int pixelStep = USE_SHARED ? LM : 1;
+  const int pixelFirst = USE_SHARED ? lm : lm * TM;
+  const int n4Base = tileN4 + ln * TN4;
   const int inPlane = p.inH * p.inW;
   const int xOff = batch * p.cin4 * inPlane;
 
@@ -76,7 +131,7 @@ void main() {
   int qyS[TM], qxS[TM];  // the input pixel of tap (0, 0); tap (jy, jx) reads (qy - jy, qx - jx)
   [[unroll]] for (int i = 0; i < TM; ++i) {
     [[unroll]] for (int j = 0; j < TN4; ++j) acc[i][j] = vec4(0.0);
-    const int m = min(mBase + i, M - 1);
+    const int m = min(tileM + i * pixelStep + pixelFirst, M - 1);
     const int t = m / cols.y;
     qyS[i] = rows.x + t;
     qxS[i] = cols.x + m - t * cols.y;
@@ -91,6 +146,10 @@ void main() {
       const int kx = rx + jx * SW;
       if (kx >= KW) break;
       const int tap = ky * KW + kx;
+      if (USE_SHARED) {
+        accumulateShared(tap, jy, jx, rows, cols, M, tileM, tileN4, xOff, inPlane, acc);
+        continue;
+      }
       int base[TM];
       bool ok[TM];
       [[unroll]] for (int i = 0; i < TM; ++i) {
@@ -124,7 +183,7 @@ void main() {
     const vec4 bias = LOAD4(Bias, n4);
     const bvec4 real = lessThan(ivec4(n4 * 4) + ivec4(0, 1, 2, 3), ivec4(p.cout));
     [[unroll]] for (int i = 0; i < TM; ++i) {
-      if (mBase + i >= M) continue;
+      if (tileM + i * pixelStep + pixelFirst >= M) continue;
       const int oy = ry - PH + SH * qyS[i];
       const int ox = rx - PW + SW * qxS[i];
       const vec4 v = activate(acc[i][j] + bias, ACT, p.alpha);

@@ -176,18 +176,10 @@ DispatchBuilder convGemmDispatch(const ConvGemmShape& s, const PlanOptions& opt,
     rowsPerGroup = t.SG * t.TMS;
     columnsPerGroup = t.SG * t.TN4;
   } else {
-    constexpr uint32_t BK4 = 4;
-    const GemmTiles tiles = gemmTiles(cout4, *opt.device);
-    const uint32_t TM = tiles.TM, TN4 = tiles.TN4, LN = tiles.LN;
-    uint32_t LM = tiles.LM;
     const bool shared = opt.useSharedMemory;
-    // Shared tiles stay within the device limit by shrinking the pixel block count (LM).
-    if (shared)
-      while (LM > 8 &&
-             (uint64_t(LM) * TM * BK4 + uint64_t(BK4) * 4 * LN * TN4) * 16 > opt.device->maxComputeSharedMemorySize)
-        LM /= 2;
+    const GemmTiles tiles = gemmTiles(cout4, *opt.device, shared);
     const Conv2dParams& p = s.params;
-    specifyTiles(d, {LM, LN, TM, TN4});
+    specifyTiles(d, tiles);
     d.spec({{"KH", s.kh},
             {"KW", s.kw},
             {"SH", p.strideH},
@@ -195,11 +187,10 @@ DispatchBuilder convGemmDispatch(const ConvGemmShape& s, const PlanOptions& opt,
             {"PH", p.padH},
             {"PW", p.padW},
             {"DH", p.dilationH},
-            {"DW", p.dilationW},
-            {"USE_SHARED", shared},
-            {"BK4", BK4}});
-    rowsPerGroup = LM * TM;
-    columnsPerGroup = LN * TN4;
+            {"DW", p.dilationW}});
+    specifyShared(d, shared);
+    rowsPerGroup = tiles.LM * tiles.TM;
+    columnsPerGroup = tiles.LN * tiles.TN4;
   }
   d.spec({{"ACT", static_cast<int>(s.act.kind)}, {"RESIDUAL", s.residual}});
   // Pixel tiles beyond the device's x limit (65535 on many devices: 4 M pixels) fold into z.

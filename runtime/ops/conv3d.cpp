@@ -48,8 +48,11 @@ NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOp
   const int64_t cin4 = channels4(x), cout4 = channels4(y), taps = w.d * w.h * w.w, M = y.d * y.h * y.w;
   NodeKernels k = gemmConvConstants(graph, node, false, attrs.hasBias);
 
-  const GemmTiles tiles = gemmTiles(cout4, *opt.device);
-  const bool rows = cin4 <= kRowsMaxCin4 && w.w > 1;
+  // GPUs stage the operands in shared memory (conv3d_gemm's USE_SHARED) whatever the width;
+  // conv3d_rows is a CPU driver's kernel.
+  const bool shared = opt.useSharedMemory;
+  const GemmTiles tiles = gemmTiles(cout4, *opt.device, shared);
+  const bool rows = !shared && cin4 <= kRowsMaxCin4 && w.w > 1;
   DispatchBuilder d(rows ? vk::Shader::conv3d_rows : vk::Shader::conv3d_gemm, node.name);
   specifyTiles(bindConvOperands(node, d), tiles)
       .spec({{"KD", w.d},
@@ -76,7 +79,7 @@ NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOp
   if (rows)
     d.spec({{"CIN4", cin4}}).push({{"tilesPerRow", tilesPerRow}, {"tiles", rowTiles}});
   else
-    d.push({{"cin4", cin4}, {"M", M}});
+    specifyShared(d, shared).push({{"cin4", cin4}, {"M", M}});
   k.dispatches.push_back(d.build());
   // 2 x MAC over every tap, padding included (PyTorch's convention, as conv2d counts).
   k.flops = 2.0 * static_cast<double>(y.numel()) * static_cast<double>(x.c * taps);

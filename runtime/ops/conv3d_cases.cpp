@@ -1,5 +1,6 @@
 // Conv3d: IGEV's layers at small, odd sizes, channel counts that are not multiples of 4,
-// batch 2. Inputs of up to 16 channels run the row kernel, wider ones and 1x1x1 layers the GEMM.
+// batch 2. Inputs of up to 16 channels run the row kernel, wider ones and 1x1x1 layers the GEMM;
+// with shared memory (GPUs) every case runs the GEMM's shared path.
 #include "check/kernel_cases.hpp"
 
 namespace cogstereo::check {
@@ -19,7 +20,8 @@ KernelCase convCase(std::string name, Shape x, int cout, int k, Conv3dParams p, 
             std::optional<TensorRef> b;
             if (bias) b = cg.constant("b", {1, cout, 1, 1});
             cg.output("y", cg.graph.conv3d(in, w, b, p, act));
-          }};
+          },
+          .variants = sharedMemoryVariants({})};
 }
 
 }  // namespace

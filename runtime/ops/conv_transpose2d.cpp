@@ -42,7 +42,7 @@ NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, con
   const int64_t cin4 = channels4(x), cout4 = channels4(y);
   NodeKernels k = gemmConvConstants(graph, node, true, attrs.hasBias);
 
-  const GemmTiles tiles = gemmTiles(cout4, *opt.device);
+  const GemmTiles tiles = gemmTiles(cout4, *opt.device, opt.useSharedMemory);
   // Pixel tiles cover the largest phase (phases differ by at most one row and column); tiles
   // beyond the device's x limit fold into z.
   const int64_t phases = int64_t{p.strideH} * p.strideW;
@@ -50,7 +50,7 @@ NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, con
   const int64_t mTiles = ceilDiv(maxPhasePixels, int64_t{tiles.LM} * tiles.TM);
   DispatchBuilder d(vk::Shader::conv_transpose_gemm, node.name);
   k.dispatches.push_back(
-      specifyTiles(bindConvOperands(node, d), tiles)
+      specifyShared(specifyTiles(bindConvOperands(node, d), tiles), opt.useSharedMemory)
           .spec({{"KH", w.h},
                  {"KW", w.w},
                  {"SH", p.strideH},

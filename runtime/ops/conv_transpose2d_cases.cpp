@@ -15,7 +15,8 @@ KernelCase convTCase(std::string name, Shape x, int cout, int kh, int kw, ConvTr
             std::optional<TensorRef> b;
             if (bias) b = cg.constant("b", {1, cout, 1, 1});
             cg.output("y", cg.graph.convTranspose2d(in, w, b, p, act));
-          }};
+          },
+          .variants = sharedMemoryVariants({})};
 }
 
 }  // namespace

@@ -20,7 +20,8 @@ KernelCase transposedCase(std::string name, Shape x, int cout, int k, Conv3dPara
             std::optional<TensorRef> b;
             if (bias) b = cg.constant("b", {1, cout, 1, 1});
             cg.output("y", cg.graph.convTranspose3d(in, w, b, p, act));
-          }};
+          },
+          .variants = sharedMemoryVariants({})};
 }
 
 }  // namespace

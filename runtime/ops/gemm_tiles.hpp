@@ -30,6 +30,29 @@ inline GemmTiles gemmTiles(int64_t cout4, const DeviceInfo& device) {
   return t;
 }
 
+// The shared-memory GEMM paths (conv_gemm, conv3d_gemm) stage BK4 texels of k per step.
+constexpr uint32_t kSharedBK4 = 4;
+
+// Their sA and sB tiles stay within the device's shared memory by halving the pixel block count
+// (LM), down to 8.
+inline GemmTiles fitSharedTiles(GemmTiles t, const DeviceInfo& device) {
+  const auto bytes = [&] {
+    return (uint64_t(t.LM) * t.TM * kSharedBK4 + uint64_t(kSharedBK4) * 4 * t.LN * t.TN4) * 16;
+  };
+  while (t.LM > 8 && bytes() > device.maxComputeSharedMemorySize) t.LM /= 2;
+  return t;
+}
+
+// The tiles of a GEMM kernel with or without its shared-memory path.
+inline GemmTiles gemmTiles(int64_t cout4, const DeviceInfo& device, bool shared) {
+  return shared ? fitSharedTiles(gemmTiles(cout4, device), device) : gemmTiles(cout4, device);
+}
+
+// The constants that pick the shared-memory path: USE_SHARED and its BK4.
+inline DispatchBuilder& specifyShared(DispatchBuilder& d, bool shared) {
+  return d.spec({{"USE_SHARED", shared}, {"BK4", kSharedBK4}});
+}
+
 // gemm_subgroup: a workgroup is one 8-lane subgroup and owns SG * TMS pixels x SG * TN4 vec4
 // of channels (32 vec4 accumulators per lane). TMS = 2 with TN4 = 4 beat 1, 3 or 4 rows and 2 or
 // 8 columns on lavapipe. Against conv_gemm, `cogstereo-bench-kernels --only winograd --subgroup
