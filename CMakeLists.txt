@@ -50,6 +50,7 @@ add_library(cogstereo
   runtime/graph/memory_plan.cpp
   runtime/graph/constant_pool.cpp
   runtime/graph/device_memory.cpp
+  runtime/graph/staged_upload.cpp
   runtime/graph/binding_limits.cpp
   runtime/graph/step_builder.cpp
   runtime/graph/command_buffer_plan.cpp

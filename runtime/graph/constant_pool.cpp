@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "graph/byte_sizes.hpp"
+#include "graph/staged_upload.hpp"
 #include "ops/layout.hpp"
 
 namespace cogstereo::graph {
@@ -86,24 +87,10 @@ void ConstantPool::upload(Context::Impl& ctx, VkCommandPool commandPool) {
   if (memory_[0]->mapped) {  // host-visible device memory (lavapipe, UMA, resizable BAR): write in place
     for (const Blob& b : blobs_)
       std::memcpy(static_cast<char*>(memory_[b.segment]->mapped) + b.offset, b.data.data(), b.bytes);
-  } else {
-    // Discrete GPUs: through a bounded staging chunk, so large models do not double host-visible memory.
-    constexpr VkDeviceSize kChunk = 64ull << 20;
-    const vk::OwnedAllocation chunk(*ctx.allocator, kChunk, vk::MemoryUsage::Staging, "weight upload staging");
-    const vk::CommandBuffers upload(ctx.device, commandPool, 1);
-    for (const Blob& b : blobs_) {
-      const char* src = reinterpret_cast<const char*>(b.data.data());
-      for (VkDeviceSize done = 0; done < b.bytes; done += kChunk) {
-        const VkDeviceSize n = std::min(kChunk, b.bytes - done);
-        std::memcpy(chunk->mapped, src + done, n);
-        vk::Recorder rec(upload[0]);
-        rec.begin();
-        const vk::Allocation& to = *memory_[b.segment];
-        rec.copy({chunk->buffer, chunk->offset, n}, {to.buffer, to.offset + b.offset + done, n});
-        rec.end();
-        ctx.submitAndWait(upload[0]);
-      }
-    }
+  } else {  // discrete GPUs: through staging, many blobs per submission (staged_upload.hpp)
+    StagedUpload staged(ctx, commandPool);
+    for (size_t i = 0; i < blobs_.size(); ++i) staged.write(blobs_[i].data.data(), blobs_[i].bytes, rangeOf(i));
+    staged.finish();
   }
   // The device copy is all the kernels read; only sizes and offsets are needed from here on.
   for (Blob& b : blobs_) b.data = {};
