@@ -46,6 +46,10 @@ struct DeviceInfo {
   bool rgba32fUniformTexelBuffer = false;
   bool computeQueue = false;
   bool timestamps = false;  // compute queue has timestampValidBits > 0
+  // A phone GPU's register file (ARM Mali, Qualcomm Adreno, Imagination PowerVR, or the mobile
+  // profile): their drivers halve occupancy or spill past about 64 registers per invocation, so
+  // the GEMM tiles hold half the accumulators.
+  bool smallRegisterFile = false;
   float timestampPeriodNs = 0.0f;
 
   // quirks and policies derived from the above

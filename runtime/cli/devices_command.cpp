@@ -35,8 +35,9 @@ void printDevice(const DeviceInfo& d) {
               d.timestampPeriodNs, bytes(d.deviceLocalBytes).c_str());
   std::printf("   submission: %s\n", d.timelineSemaphore ? "one per frame (timeline semaphores)"
                                                          : "one per graph mark, with fences (no timeline semaphores)");
-  std::printf("   kernels: %s\n",
-              d.preferSharedMemory() ? "shared-memory tiling" : "texel-buffer register blocking (CPU device)");
+  std::printf("   kernels: %s%s\n",
+              d.preferSharedMemory() ? "shared-memory tiling" : "texel-buffer register blocking (CPU device)",
+              d.smallRegisterFile ? ", GEMM tiles halved for a phone GPU's registers" : "");
   if (const std::string why = d.unmetRequirement(); !why.empty()) std::printf("   unusable: it %s\n", why.c_str());
 }
 }  // namespace

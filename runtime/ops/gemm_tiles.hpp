@@ -23,6 +23,8 @@ inline GemmTiles gemmTiles(int64_t cout4, const DeviceInfo& device) {
   GemmTiles t{1, 1, 8, 4};
   // Narrow layers would waste most of a 128-channel tile.
   t.TN4 = static_cast<uint32_t>(std::min<int64_t>(4, cout4));
+  // Accumulators per invocation, TM x TN4 vec4: 128 floats (8 x 4 x 4), 64 on a phone GPU.
+  if (device.smallRegisterFile) t.TM = std::max<uint32_t>(1, std::min<uint32_t>(8, 16 / t.TN4));
   // Channel blocks only as many as the layer is wide. lavapipe runs x in its 8 SIMD lanes and
   // gains nothing from more (16 costs on the 3x3 conv); GPUs get 64-invocation workgroups.
   while (t.LN < 8 && t.LN * t.TN4 < cout4) t.LN *= 2;

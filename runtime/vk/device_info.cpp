@@ -110,6 +110,8 @@ DeviceInfo readDeviceInfo(VkPhysicalDevice physical, uint32_t index) {
     info.maxComputeWorkGroupSize[i] = l.maxComputeWorkGroupSize[i];
   }
   info.maxPushConstantsSize = l.maxPushConstantsSize;
+  constexpr uint32_t kArm = 0x13B5, kQualcomm = 0x5143, kImagination = 0x1010;
+  info.smallRegisterFile = p.vendorID == kArm || p.vendorID == kQualcomm || p.vendorID == kImagination;
   info.timestampPeriodNs = l.timestampPeriod;
 
   info.subgroupSize = subgroup.subgroupSize;

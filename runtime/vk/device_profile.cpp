@@ -42,8 +42,12 @@ DeviceInfo profiledDevice(const DeviceInfo& real, DeviceProfile profile) {
   d.minStorageBufferOffsetAlignment = std::max(d.minStorageBufferOffsetAlignment, l.offsetAlignment);
   d.minTexelBufferOffsetAlignment = std::max(d.minTexelBufferOffsetAlignment, l.offsetAlignment);
   // Many phones run Vulkan 1.1 drivers without timeline semaphores (Android's 2022 baseline
-  // asks for 1.1 only): under the mobile profile run() takes its fence path.
-  if (profile == DeviceProfile::Mobile) d.timelineSemaphore = false;
+  // asks for 1.1 only): under the mobile profile run() takes its fence path, and the GEMMs
+  // plan for a phone's register file.
+  if (profile == DeviceProfile::Mobile) {
+    d.timelineSemaphore = false;
+    d.smallRegisterFile = true;
+  }
   return d;
 }
 

@@ -75,7 +75,7 @@ TEST_CASE("on lavapipe Winograd's wide GEMMs run on the subgroup GEMM, linear la
   CHECK(kernels(128, 3, off)[1] == "conv_gemm");
 }
 
-TEST_CASE("under a device profile lavapipe plans the GPU GEMM: wide tiles, shared memory, shrunk to fit 16 KiB") {
+TEST_CASE("under a device profile lavapipe plans the GPU GEMM: wide tiles, shared memory, shrunk to fit 16 KiB and a phone's registers") {
   Graph g;
   g.conv2d(g.input("x", {1, 64, 16, 16}), g.constant("w", HostTensor({16, 64, 3, 3})), std::nullopt,
            {.padH = 1, .padW = 1});
@@ -93,7 +93,8 @@ TEST_CASE("under a device profile lavapipe plans the GPU GEMM: wide tiles, share
   CHECK(specValue(cpu, "USE_SHARED") == 0);
   // The shared tiles of LM pixel blocks, halved from the GPU's 64 (one 16-channel block) until
   // they fit the profile's shared memory: 32 KiB under desktop (lavapipe's own limit is the
-  // smaller), 16 KiB under mobile.
+  // smaller), 16 KiB under mobile, where each invocation holds 4 pixels, not 8 (64 accumulator
+  // floats for a phone's register file).
   const auto sharedBytes = [](const cogstereo::ops::KernelDispatch& d) {
     return (specValue(d, "local_size_x") * specValue(d, "TM") * specValue(d, "BK4") +
             specValue(d, "BK4") * 4 * specValue(d, "local_size_y") * specValue(d, "TN4")) *
@@ -102,7 +103,9 @@ TEST_CASE("under a device profile lavapipe plans the GPU GEMM: wide tiles, share
   CHECK(specValue(desktop, "USE_SHARED") == 1);
   CHECK(specValue(mobile, "USE_SHARED") == 1);
   CHECK(specValue(desktop, "local_size_x") == 32);
-  CHECK(specValue(mobile, "local_size_x") == 16);
+  CHECK(specValue(mobile, "local_size_x") == 32);
+  CHECK(specValue(desktop, "TM") == 8);
+  CHECK(specValue(mobile, "TM") == 4);
   CHECK(sharedBytes(desktop) <= 32768);
   CHECK(sharedBytes(mobile) <= 16384);
 }
