@@ -73,9 +73,9 @@ void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes) {
   printStages(out, "cold", r.compileColdStages);
   printStages(out, "warm", r.compileWarmStages);
   const SubmissionLayout& s = r.submission;
-  std::fprintf(out, "submission: %zu vkQueueSubmit per frame (%s), %zu command buffers, the longest estimated at %.0f ms",
-               s.submits, s.timeline ? "timeline semaphore" : "a fence per mark", s.commandBuffers,
-               s.longestEstimateMs);
+  std::fprintf(
+      out, "submission: %zu vkQueueSubmit per frame (%s), %zu command buffers, the longest estimated at %.0f ms",
+      s.submits, s.timeline ? "timeline semaphore" : "a fence per mark", s.commandBuffers, s.longestEstimateMs);
   if (std::isfinite(s.budgetMs))
     std::fprintf(out, " (budget %.0f ms)\n", s.budgetMs);
   else

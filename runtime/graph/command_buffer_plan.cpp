@@ -23,7 +23,8 @@ double defaultCommandBufferBudgetMs(DeviceType type) {
   return type == DeviceType::Cpu ? std::numeric_limits<double>::infinity() : 100.0;
 }
 
-std::vector<CommandBufferSpan> planCommandBuffers(const std::vector<Step>& steps, const std::vector<size_t>& segmentEnds,
+std::vector<CommandBufferSpan> planCommandBuffers(const std::vector<Step>& steps,
+                                                  const std::vector<size_t>& segmentEnds,
                                                   const std::vector<double>& nodeFlops,
                                                   const std::vector<double>& nodeBytes, WorkRate rate,
                                                   double budgetMs) {

@@ -35,9 +35,9 @@ struct CommandBufferSpan {
 // segmentEnds: the node count at the end of each mark segment, the last one the node count.
 // A node's estimated time is split evenly over its steps. Every segment gets one command buffer
 // at least, even one whose nodes dispatch nothing.
-std::vector<CommandBufferSpan> planCommandBuffers(const std::vector<Step>& steps, const std::vector<size_t>& segmentEnds,
+std::vector<CommandBufferSpan> planCommandBuffers(const std::vector<Step>& steps,
+                                                  const std::vector<size_t>& segmentEnds,
                                                   const std::vector<double>& nodeFlops,
-                                                  const std::vector<double>& nodeBytes, WorkRate rate,
-                                                  double budgetMs);
+                                                  const std::vector<double>& nodeBytes, WorkRate rate, double budgetMs);
 
 }  // namespace cogstereo::graph

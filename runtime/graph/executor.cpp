@@ -111,9 +111,8 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   if (!(budgetMs > 0.0))
     throw Error(ErrorKind::InvalidArgument,
                 "command buffer budget " + std::to_string(budgetMs) + " ms: expected a positive time");
-  std::vector<graph::CommandBufferSpan> spans =
-      graph::planCommandBuffers(steps.steps, graph::markSegmentEnds(graph), nodeFlops, nodeBytes,
-                                graph::assumedRate(device.type), budgetMs);
+  std::vector<graph::CommandBufferSpan> spans = graph::planCommandBuffers(
+      steps.steps, graph::markSegmentEnds(graph), nodeFlops, nodeBytes, graph::assumedRate(device.type), budgetMs);
   recording = graph::Recording(ctx.device, commandPool.get(), graph, std::move(spans),
                                options.profile && ctx.info.timestamps, device.timelineSemaphore);
   submission = {recording.spans().size(), recording.submitsPerFrame(), recording.timeline(), budgetMs, 0.0};

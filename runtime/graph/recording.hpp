@@ -57,7 +57,7 @@ class Recording {
   vk::QueryPool queries_;  // query 0: before node 0; query i + 1: after node i
   vk::CommandBuffers cmds_;
   vk::Semaphore semaphore_;
-  uint64_t timelineValue_ = 0;  // the value the last frame's last batch signalled
+  uint64_t timelineValue_ = 0;     // the value the last frame's last batch signalled
   std::vector<vk::Fence> fences_;  // per mark segment, without timeline semaphores
 };
 

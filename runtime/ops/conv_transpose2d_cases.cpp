@@ -8,14 +8,16 @@ namespace {
 
 KernelCase convTCase(std::string name, Shape x, int cout, int kh, int kw, ConvTranspose2dParams p,
                      ActivationSpec act = {}, bool bias = true) {
-  return {.name = std::move(name), .build = [=](CaseGraph& cg) {
-            const TensorRef in = cg.input("x", x);
-            // Weights in [-0.5, 0.5] keep random sums of many products near 1.
-            const TensorRef w = cg.constant("w", {x.c, cout, kh, kw}, -0.5f, 0.5f);
-            std::optional<TensorRef> b;
-            if (bias) b = cg.constant("b", {1, cout, 1, 1});
-            cg.output("y", cg.graph.convTranspose2d(in, w, b, p, act));
-          },
+  return {.name = std::move(name),
+          .build =
+              [=](CaseGraph& cg) {
+                const TensorRef in = cg.input("x", x);
+                // Weights in [-0.5, 0.5] keep random sums of many products near 1.
+                const TensorRef w = cg.constant("w", {x.c, cout, kh, kw}, -0.5f, 0.5f);
+                std::optional<TensorRef> b;
+                if (bias) b = cg.constant("b", {1, cout, 1, 1});
+                cg.output("y", cg.graph.convTranspose2d(in, w, b, p, act));
+              },
           .variants = sharedMemoryVariants({})};
 }
 

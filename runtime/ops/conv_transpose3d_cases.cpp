@@ -13,14 +13,16 @@ const ActivationSpec kLeaky{Activation::LeakyReLU, 0.01f};
 // A cube kernel k x k x k; the weight is {Cin, Cout, k, k, k}.
 KernelCase transposedCase(std::string name, Shape x, int cout, int k, Conv3dParams p, ActivationSpec act,
                           bool bias = true) {
-  return {.name = std::move(name), .build = [=](CaseGraph& cg) {
-            const TensorRef in = cg.input("x", x);
-            // Weights in [-0.5, 0.5] keep random sums of many products near 1.
-            const TensorRef w = cg.constant("w", volume(x.c, cout, k, k, k), -0.5f, 0.5f);
-            std::optional<TensorRef> b;
-            if (bias) b = cg.constant("b", {1, cout, 1, 1});
-            cg.output("y", cg.graph.convTranspose3d(in, w, b, p, act));
-          },
+  return {.name = std::move(name),
+          .build =
+              [=](CaseGraph& cg) {
+                const TensorRef in = cg.input("x", x);
+                // Weights in [-0.5, 0.5] keep random sums of many products near 1.
+                const TensorRef w = cg.constant("w", volume(x.c, cout, k, k, k), -0.5f, 0.5f);
+                std::optional<TensorRef> b;
+                if (bias) b = cg.constant("b", {1, cout, 1, 1});
+                cg.output("y", cg.graph.convTranspose3d(in, w, b, p, act));
+              },
           .variants = sharedMemoryVariants({})};
 }
 

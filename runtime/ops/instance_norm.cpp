@@ -28,8 +28,7 @@ constexpr int64_t kSliceTexels = 64 * kLocalSize;
 constexpr int64_t kMaxSlices = 64;
 constexpr int64_t kChunkTexels = 16 * kLocalSize;
 
-NodeKernels planSliced(const Graph::Node& node, const Shape& s, const InstanceNormAttrs& attrs,
-                       const DeviceInfo& dev) {
+NodeKernels planSliced(const Graph::Node& node, const Shape& s, const InstanceNormAttrs& attrs, const DeviceInfo& dev) {
   const int64_t planes = s.n * channels4(s), plane = s.h * s.w;
   const int64_t sliceLen = ceilDiv(plane, std::min(kMaxSlices, ceilDiv(plane, kSliceTexels)));
   const int64_t slices = ceilDiv(plane, sliceLen);  // none empty

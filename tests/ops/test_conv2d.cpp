@@ -75,7 +75,9 @@ TEST_CASE("on lavapipe Winograd's wide GEMMs run on the subgroup GEMM, linear la
   CHECK(kernels(128, 3, off)[1] == "conv_gemm");
 }
 
-TEST_CASE("under a device profile lavapipe plans the GPU GEMM: wide tiles, shared memory, shrunk to fit 16 KiB and a phone's registers") {
+TEST_CASE(
+    "under a device profile lavapipe plans the GPU GEMM: wide tiles, shared memory, shrunk to fit 16 KiB and a phone's "
+    "registers") {
   Graph g;
   g.conv2d(g.input("x", {1, 64, 16, 16}), g.constant("w", HostTensor({16, 64, 3, 3})), std::nullopt,
            {.padH = 1, .padW = 1});

@@ -31,7 +31,8 @@ TEST_CASE("instance norm is deterministic: two runs give the same bits") {
   CHECK(sameBits(runInstanceNorm(x), runInstanceNorm(x)));
 }
 
-TEST_CASE("on a GPU a large plane is normalised in slices: two dispatches, the reference's values, same bits each run") {
+TEST_CASE(
+    "on a GPU a large plane is normalised in slices: two dispatches, the reference's values, same bits each run") {
   // 130 x 170 = 22100 texels: 6 slices of 3684 (the last 3680) and 22 chunks of 1024.
   const auto plan = [](Shape s, DeviceProfile profile) {
     Graph g;

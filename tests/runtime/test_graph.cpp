@@ -135,36 +135,6 @@ TEST_CASE("pipelines created side by side on several threads are the ones get() 
   CHECK(registry.size() == before + 6);
 }
 
-TEST_CASE("marks report progress in order and change no bits") {
-  auto chain = [](bool marks) {
-    Graph g;
-    TensorRef t = g.input("x", {1, 8, 12, 12});
-    for (int i = 0; i < 4; ++i) {
-      t = g.conv2d(t, g.constant("w" + std::to_string(i), randomTensor({8, 8, 3, 3}, 40 + i, -0.3f, 0.3f)),
-                   std::nullopt, {.padH = 1, .padW = 1}, {Activation::Tanh});
-      if (marks && i < 3) g.mark("step " + std::to_string(i));
-    }
-    g.output("y", t);
-    return g;
-  };
-  const HostTensor in = randomTensor({1, 8, 12, 12}, 4);
-  Executor plain(context(), chain(false), poisoned());
-  Executor marked(context(), chain(true), poisoned());
-  std::vector<std::string> seen;
-  const auto out = marked.run({{"x", in}}, [&](const std::string& label, size_t done, size_t total) {
-    CHECK(total == 4);
-    CHECK(done == seen.size() + 1);
-    seen.push_back(label);
-  });
-  CHECK(seen == std::vector<std::string>{"step 0", "step 1", "step 2"});
-  CHECK(sameBits(out.at("y"), plain.run({{"x", in}}).at("y")));
-
-  Graph g;
-  g.activation(g.input("x", {1, 1, 2, 2}), {Activation::ReLU});
-  g.mark("first");
-  CHECK_THROWS_WITH(g.mark("second"), "mark 'second': no node since mark 'first'");
-}
-
 TEST_CASE("nodes that prepare the same weights share one copy on the device") {
   // A loop unrolled into nodes, as IGEV's GRU iterations are: one weight constant, 6 convs.
   auto chain = [](int layers) {

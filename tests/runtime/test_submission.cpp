@@ -14,14 +14,14 @@ using cogstereo::graph::Step;
 
 namespace {
 
-// Eight 3x3 convolutions with a mark after each of the first three pairs.
-Graph markedChain() {
+// Eight 3x3 convolutions, with a mark after each of the first three pairs unless `marks` is false.
+Graph chain(bool marks = true) {
   Graph g;
   TensorRef t = g.input("x", {1, 8, 12, 12});
   for (int i = 0; i < 8; ++i) {
-    t = g.conv2d(t, g.constant("w" + std::to_string(i), randomTensor({8, 8, 3, 3}, 40 + i, -0.3f, 0.3f)),
-                 std::nullopt, {.padH = 1, .padW = 1}, {Activation::Tanh});
-    if (i % 2 == 1 && i < 6) g.mark("step " + std::to_string(i / 2));
+    t = g.conv2d(t, g.constant("w" + std::to_string(i), randomTensor({8, 8, 3, 3}, 40 + i, -0.3f, 0.3f)), std::nullopt,
+                 {.padH = 1, .padW = 1}, {Activation::Tanh});
+    if (marks && i % 2 == 1 && i < 6) g.mark("step " + std::to_string(i / 2));
   }
   g.output("y", t);
   return g;
@@ -66,7 +66,7 @@ TEST_CASE("command buffers are cut at every mark and where the next step would p
     return s.firstStep == first && s.endStep == end && s.segment == segment && s.endsSegment == ends &&
            s.estimatedMs == doctest::Approx(ms);
   };
-  CHECK(is(spans[0], 0, 2, 0, true, 3.0));  // the mark cuts before the budget would
+  CHECK(is(spans[0], 0, 2, 0, true, 3.0));   // the mark cuts before the budget would
   CHECK(is(spans[1], 2, 4, 1, false, 3.0));  // both chunks of node 2 fit, node 3 does not
   CHECK(is(spans[2], 4, 5, 1, true, 4.0));   // over budget, alone
   CHECK(is(spans[3], 5, 5, 2, true, 0.0));   // a segment with nothing to dispatch still ends
@@ -76,10 +76,21 @@ TEST_CASE("command buffers are cut at every mark and where the next step would p
   CHECK(is(unbounded[0], 0, 5, 0, true, 10.0));
 }
 
+TEST_CASE("marks cut a frame without changing its bits, and a mark needs a node before it") {
+  const HostTensor in = randomTensor({1, 8, 12, 12}, 3);
+  Executor marked(context(), chain(), poisoned());
+  CHECK(sameBits(runReporting(marked, in), Executor(context(), chain(false), poisoned()).run({{"x", in}}).at("y")));
+
+  Graph g;
+  g.activation(g.input("x", {1, 1, 2, 2}), {Activation::ReLU});
+  g.mark("first");
+  CHECK_THROWS_WITH(g.mark("second"), "mark 'second': no node since mark 'first'");
+}
+
 TEST_CASE("a frame cut into one command buffer per dispatch reports the same progress and bits") {
   const HostTensor in = randomTensor({1, 8, 12, 12}, 4);
-  Executor whole(context(), markedChain(), withBudget(std::nullopt));
-  Executor cut(context(), markedChain(), withBudget(1e-9));
+  Executor whole(context(), chain(), withBudget(std::nullopt));
+  Executor cut(context(), chain(), withBudget(1e-9));
   CHECK(whole.submission().commandBuffers == 4);  // the CPU driver's budget is unbounded
   CHECK(cut.submission().commandBuffers == 8);
   CHECK(cut.submission().budgetMs == 1e-9);
@@ -94,8 +105,8 @@ TEST_CASE("a frame cut into one command buffer per dispatch reports the same pro
 
 TEST_CASE("without timeline semaphores (the mobile profile) a frame is one fenced submission per mark") {
   const HostTensor in = randomTensor({1, 8, 12, 12}, 5);
-  Executor whole(context(), markedChain(), withBudget(std::nullopt, DeviceProfile::Mobile));
-  Executor cut(context(), markedChain(), withBudget(1e-9, DeviceProfile::Mobile));
+  Executor whole(context(), chain(), withBudget(std::nullopt, DeviceProfile::Mobile));
+  Executor cut(context(), chain(), withBudget(1e-9, DeviceProfile::Mobile));
   CHECK_FALSE(whole.submission().timeline);
   CHECK(whole.submission().submits == 4);
   CHECK(whole.submission().budgetMs == 100.0);  // the GPU budget: the profile is a GPU's
@@ -110,7 +121,7 @@ TEST_CASE("a progress callback that throws leaves the executor idle and usable")
   const HostTensor in = randomTensor({1, 8, 12, 12}, 6);
   for (const DeviceProfile profile : {DeviceProfile::None, DeviceProfile::Mobile}) {
     CAPTURE(static_cast<int>(profile));
-    Executor exec(context(), markedChain(), withBudget(1e-9, profile));
+    Executor exec(context(), chain(), withBudget(1e-9, profile));
     const HostTensor expected = exec.run({{"x", in}}).at("y");
     const auto stopAtSecond = [](const std::string& label, size_t, size_t) {
       if (label == "step 1") throw std::runtime_error("stopped by the caller");
@@ -122,6 +133,6 @@ TEST_CASE("a progress callback that throws leaves the executor idle and usable")
 
 TEST_CASE("a command buffer budget that is not a positive time is refused") {
   for (const double ms : {0.0, -5.0, std::numeric_limits<double>::quiet_NaN()})
-    CHECK_THROWS_WITH_AS(Executor(context(), markedChain(), withBudget(ms)),
-                         doctest::Contains("expected a positive time"), cogstereo::Error);
+    CHECK_THROWS_WITH_AS(Executor(context(), chain(), withBudget(ms)), doctest::Contains("expected a positive time"),
+                         cogstereo::Error);
 }
