@@ -1,6 +1,7 @@
 #pragma once
 // The Executor compiles a Graph for one Context: it plans memory, uploads constants, creates
-// every pipeline and descriptor set, warms each pipeline up and records one command buffer.
+// every pipeline and descriptor set, warms each pipeline up and records the frame's command
+// buffers.
 // run() then only copies inputs in, submits (once per frame where the device has timeline
 // semaphores, else once per graph mark) and copies outputs out.
 // The Context must outlive its Executors. One Executor is used by one thread at a time;

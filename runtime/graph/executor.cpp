@@ -71,6 +71,10 @@ class StageClock {
 void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) {
   StageClock clock(compileStages);
   device = vk::profiledDevice(ctx.info, vk::effectiveProfile(options.deviceProfile));
+  const double budgetMs = options.commandBufferBudgetMs.value_or(graph::defaultCommandBufferBudgetMs(device.type));
+  if (!(budgetMs > 0.0))
+    throw Error(ErrorKind::InvalidArgument,
+                "command buffer budget " + std::to_string(budgetMs) + " ms: expected a positive time");
   nodes = graph.nodes();
   for (const Graph::Node& n : nodes) {
     const auto padded = [&](int t) {
@@ -107,10 +111,6 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   clock.next("pipelines");
   steps = graph::buildSteps(ctx, graph, kernels, constants, memory, device);
   clock.next("descriptor sets");
-  const double budgetMs = options.commandBufferBudgetMs.value_or(graph::defaultCommandBufferBudgetMs(device.type));
-  if (!(budgetMs > 0.0))
-    throw Error(ErrorKind::InvalidArgument,
-                "command buffer budget " + std::to_string(budgetMs) + " ms: expected a positive time");
   std::vector<graph::CommandBufferSpan> spans = graph::planCommandBuffers(
       steps.steps, graph::markSegmentEnds(graph), nodeFlops, nodeBytes, graph::assumedRate(device.type), budgetMs);
   recording = graph::Recording(ctx.device, commandPool.get(), graph, std::move(spans),
