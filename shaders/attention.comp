@@ -43,7 +43,9 @@ layout(push_constant) uniform Push {
   int q4, k4, v4;     // channel offsets / 4
   int outC4;          // dim / 4
   float scale;
-  int queryBlocks;    // ceil(nq / (LX * TQ)): workgroups per (batch, head)
+  // This dispatch's query blocks [blockBase, blockEnd) of ceil(nq / (LX * TQ)) per (batch, head):
+  // a long layer runs as several dispatches.
+  int blockBase, blockEnd;
   int groupsX;        // the block index is folded into x and y when it exceeds the x limit
 } p;
 
@@ -57,8 +59,8 @@ shared vec4 sK[USE_SHARED ? KT * DH4 : 1];
 shared vec4 sV[USE_SHARED ? KT * DH4 : 1];
 
 void main() {
-  const int block = FOLDED_GROUP;
-  if (block >= p.queryBlocks) return;
+  const int block = p.blockBase + FOLDED_GROUP;
+  if (block >= p.blockEnd) return;
   const int b = int(gl_WorkGroupID.z) / p.heads;
   const int h = int(gl_WorkGroupID.z) - b * p.heads;
   const int first = block * LX * TQ + int(gl_LocalInvocationID.x);

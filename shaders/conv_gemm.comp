@@ -52,6 +52,8 @@ layout(push_constant) uniform Push {
   int zFold;  // gl_WorkGroupID.z = batch * zFold + f: M tiles beyond the x limit continue in f
   int resC4, resOff4;  // residual: vec4 channels in all, and the first one added
   int weightSet;       // weight texels per batch entry; 0: one set for the whole batch
+  // This dispatch's M tiles [tileBase, tileEnd): a long layer runs as several dispatches.
+  int tileBase, tileEnd;
 } p;
 
 // A 1x1, stride-1, unpadded layer (every linear layer) never reads outside the input.
@@ -67,7 +69,8 @@ shared vec4 sB[USE_SHARED ? BK4 * 4 * LN * TN4 : 1];
 void main() {
   const int lm = int(gl_LocalInvocationID.x);
   const int ln = int(gl_LocalInvocationID.y);
-  const int mTile = int(gl_WorkGroupID.x) + int(gl_WorkGroupID.z % p.zFold) * int(gl_NumWorkGroups.x);
+  const int mTile = p.tileBase + int(gl_WorkGroupID.x) + int(gl_WorkGroupID.z % p.zFold) * int(gl_NumWorkGroups.x);
+  if (mTile >= p.tileEnd) return;  // the fold's spare tiles: uniform across the workgroup, before any barrier
   const int tileM = mTile * LM * TM;
   const int tileN4 = int(gl_WorkGroupID.y) * LN * TN4;
   // Pixel i of this invocation is tileM + i * pixelStep + pixelFirst.

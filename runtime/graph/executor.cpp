@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include "cogstereo/error.hpp"
@@ -47,7 +48,7 @@ struct Executor::Impl {
   explicit Impl(Context::Impl& c) : ctx(c) {}
 
   void compile(const Graph& graph, const CompileOptions& options);
-  std::vector<ops::NodeKernels> planKernels(const Graph& graph, const CompileOptions& options);
+  std::vector<ops::NodeKernels> planKernels(const Graph& graph, const CompileOptions& options, double budgetMs);
   void packInputs(const std::map<std::string, HostTensor>& given) const;
   std::map<std::string, HostTensor> run(const std::map<std::string, HostTensor>& given, const ProgressFn& progress);
 };
@@ -88,7 +89,7 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   }
   commandPool = vk::createCommandPool(ctx.device, ctx.queueFamily);
   graph::IoSlots io = graph::findIoSlots(graph);
-  std::vector<ops::NodeKernels> kernels = planKernels(graph, options);
+  std::vector<ops::NodeKernels> kernels = planKernels(graph, options, budgetMs);
   clock.next("plan kernels, prepare weights");
   graph::chooseTensorReads(graph, kernels, constants, device, options.tensorReads);
   graph::checkBindingLimits(graph, kernels, constants, device);
@@ -125,13 +126,17 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
 }
 
 // Every node's kernels; their prepared constants go to the constant pool.
-std::vector<ops::NodeKernels> Executor::Impl::planKernels(const Graph& graph, const CompileOptions& options) {
+std::vector<ops::NodeKernels> Executor::Impl::planKernels(const Graph& graph, const CompileOptions& options,
+                                                          double budgetMs) {
   ops::PlanOptions popt;
   popt.device = &device;
   popt.useSharedMemory = options.useSharedMemory.value_or(device.preferSharedMemory());
   popt.subgroupGemm = options.subgroupGemm;
   popt.winograd = options.winograd;
   popt.maxScratchBytes = options.maxArenaBytes;
+  // A layer longer than the command-buffer budget is split over several dispatches, so that the
+  // command-buffer plan can keep each piece within it.
+  if (std::isfinite(budgetMs)) popt.maxDispatchGflop = budgetMs * graph::assumedRate(device.type).gflops * 1e-3;
   std::vector<ops::NodeKernels> kernels;
   for (size_t i = 0; i < nodes.size(); ++i) {
     kernels.push_back(ops::planNode(graph, static_cast<int>(i), popt));

@@ -132,16 +132,20 @@ void Recording::submitWithFences(Context::Impl& ctx, const Executor::ProgressFn&
   {
     std::lock_guard lock(ctx.queueMutex);
     for (size_t first = 0; first < spans_.size() && r == VK_SUCCESS;) {
-      size_t end = first;
-      while (!spans_[end].endsSegment) ++end;
+      // One batch per command buffer here too, so the budget's cuts stay separate jobs.
+      std::vector<VkSubmitInfo> batches;
+      size_t i = first;
+      do {
+        VkSubmitInfo batch{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+        batch.commandBufferCount = 1;
+        batch.pCommandBuffers = &cmds[i];
+        batches.push_back(batch);
+      } while (!spans_[i++].endsSegment);
       const VkFence fence = fences_[spans_[first].segment].get();
       r = vkResetFences(ctx.device, 1, &fence);
-      VkSubmitInfo batch{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-      batch.commandBufferCount = static_cast<uint32_t>(end + 1 - first);
-      batch.pCommandBuffers = &cmds[first];
-      if (r == VK_SUCCESS) r = vkQueueSubmit(ctx.queue, 1, &batch, fence);
+      if (r == VK_SUCCESS) r = vkQueueSubmit(ctx.queue, static_cast<uint32_t>(batches.size()), batches.data(), fence);
       if (r == VK_SUCCESS) ++submitted;
-      first = end + 1;
+      first = i;
     }
   }
   // What was queued finishes before any error leaves: its command buffers must not be freed

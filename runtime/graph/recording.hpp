@@ -6,7 +6,8 @@
 // while the device goes on. A batch of its own per command buffer keeps each a separate job in
 // the kernel driver (Mesa's drivers split a submission at its batches), so the budget bounds
 // what a watchdog sees. Without them (many Vulkan 1.1 phones) a frame is one submission per
-// mark segment, each with a fence, all queued before the first wait. Command buffers run in
+// mark segment, a batch per command buffer again, each submission with a fence, all queued
+// before the first wait. Command buffers run in
 // submission order on one queue; each one's end() barrier makes its writes visible to the
 // next, so tensors may cross them like any other dependency.
 #include <cstdint>

@@ -92,34 +92,39 @@ NodeKernels planAttention(const Graph& graph, const Graph::Node& node, const Pla
     throw Error(ErrorKind::Unsupported, node.name + ": batch x heads = " + std::to_string(batchHeads) +
                                             " exceeds the device's z workgroup limit " +
                                             std::to_string(dev.maxComputeWorkGroupCount[2]));
-  kernels.dispatches.push_back(
-      DispatchBuilder(vk::Shader::attention, node.name)
-          .spec({{"local_size_x", block.lanes},
-                 {"TQ", block.queries},
-                 {"KB", kKeysPerBlock},
-                 {"DH4", headDim / 4},
-                 {"USE_SHARED", shared},
-                 {"KT", keysPerTile(dev, headDim)}})
-          .push({{"nq", q.w},
-                 {"nk", k.w},
-                 {"heads", p.heads},
-                 {"qC4", channels4(q)},
-                 {"kC4", channels4(k)},
-                 {"vC4", channels4(v)},
-                 {"q4", p.qOffset / 4},
-                 {"k4", p.kOffset / 4},
-                 {"v4", p.vOffset / 4},
-                 {"outC4", p.dim / 4},
-                 {"scale", scale},
-                 {"queryBlocks", queryBlocks}})
-          .read(tensor(node.inputs[0]))
-          .read(tensor(node.inputs[1]))
-          .read(tensor(node.inputs[2]))
-          .write(tensor(node.output))
-          .foldedGroups(static_cast<uint64_t>(queryBlocks), dev, static_cast<uint32_t>(batchHeads))
-          .build());
   // q k^T and the weighted sum of v: 2 multiply-adds per (query, key, channel).
   kernels.flops = 4.0 * static_cast<double>(q.n) * static_cast<double>(q.w) * static_cast<double>(k.w) * p.dim;
+  const int64_t parts = dispatchParts(kernels.flops * 1e-9, queryBlocks, options);
+  for (int64_t part = 0; part < parts; ++part) {
+    const int64_t first = queryBlocks * part / parts, end = queryBlocks * (part + 1) / parts;
+    kernels.dispatches.push_back(
+        DispatchBuilder(vk::Shader::attention, node.name)
+            .spec({{"local_size_x", block.lanes},
+                   {"TQ", block.queries},
+                   {"KB", kKeysPerBlock},
+                   {"DH4", headDim / 4},
+                   {"USE_SHARED", shared},
+                   {"KT", keysPerTile(dev, headDim)}})
+            .push({{"nq", q.w},
+                   {"nk", k.w},
+                   {"heads", p.heads},
+                   {"qC4", channels4(q)},
+                   {"kC4", channels4(k)},
+                   {"vC4", channels4(v)},
+                   {"q4", p.qOffset / 4},
+                   {"k4", p.kOffset / 4},
+                   {"v4", p.vOffset / 4},
+                   {"outC4", p.dim / 4},
+                   {"scale", scale},
+                   {"blockBase", first},
+                   {"blockEnd", end}})
+            .read(tensor(node.inputs[0]))
+            .read(tensor(node.inputs[1]))
+            .read(tensor(node.inputs[2]))
+            .write(tensor(node.output))
+            .foldedGroups(static_cast<uint64_t>(end - first), dev, static_cast<uint32_t>(batchHeads))
+            .build());
+  }
   return kernels;
 }
 

@@ -82,8 +82,11 @@ ConvGemmShape gemmShape(const Graph& graph, const Graph::Node& node, const ConvG
 // groups = 1: implicit GEMM, TM pixels x TN4 vec4 channels per invocation (gemm_tiles.hpp).
 NodeKernels planGemm(const Graph& graph, const Graph::Node& node, const ConvGeometry& g, const PlanOptions& opt) {
   NodeKernels k = gemmConvConstants(graph, node, false, std::get<Conv2dAttrs>(node.attrs).hasBias);
-  DispatchBuilder d = convGemmDispatch(gemmShape(graph, node, g), opt, node.name);
-  k.dispatches.push_back(bindOperandsAndResidual(node, d));
+  const ConvGemmShape s = gemmShape(graph, node, g);
+  const double gflop = 2e-9 * static_cast<double>(g.y.numel()) * static_cast<double>(g.cinPerGroup * g.taps);
+  for (DispatchBuilder& d :
+       convGemmDispatches(s, opt, node.name, dispatchParts(gflop, convGemmPixelTiles(s, opt), opt)))
+    k.dispatches.push_back(bindOperandsAndResidual(node, d));
   return k;
 }
 
@@ -165,49 +168,74 @@ std::string subgroupGemmUnavailable(const DeviceInfo& dev) {
   return "";
 }
 
-DispatchBuilder convGemmDispatch(const ConvGemmShape& s, const PlanOptions& opt, const std::string& node) {
-  const int64_t cout4 = ceilDiv(s.cout, 4), M = s.outH * s.outW;
-  const bool subgroup = useSubgroupGemm(s, cout4, opt);
-  DispatchBuilder d(subgroup ? vk::Shader::gemm_subgroup : vk::Shader::conv_gemm, node);
-  int64_t rowsPerGroup = 0, columnsPerGroup = 0;  // pixels and vec4 channels of one workgroup
-  if (subgroup) {
+namespace {
+// Pixels and vec4 channels of one workgroup, as the chosen kernel tiles them.
+struct GemmBlock {
+  bool subgroup;
+  int64_t rows, columns;
+  GemmTiles tiles;  // conv_gemm's
+};
+
+GemmBlock gemmBlock(const ConvGemmShape& s, const PlanOptions& opt) {
+  const int64_t cout4 = ceilDiv(s.cout, 4);
+  if (useSubgroupGemm(s, cout4, opt)) {
     const SubgroupGemmTiles t = subgroupGemmTiles();
-    d.spec({{"SG", t.SG}, {"TMS", t.TMS}, {"TN4", t.TN4}});
-    rowsPerGroup = t.SG * t.TMS;
-    columnsPerGroup = t.SG * t.TN4;
-  } else {
-    const bool shared = opt.useSharedMemory;
-    const GemmTiles tiles = gemmTiles(cout4, *opt.device, shared);
-    const Conv2dParams& p = s.params;
-    specifyTiles(d, tiles);
-    d.spec({{"KH", s.kh},
-            {"KW", s.kw},
-            {"SH", p.strideH},
-            {"SW", p.strideW},
-            {"PH", p.padH},
-            {"PW", p.padW},
-            {"DH", p.dilationH},
-            {"DW", p.dilationW}});
-    specifyShared(d, shared);
-    rowsPerGroup = tiles.LM * tiles.TM;
-    columnsPerGroup = tiles.LN * tiles.TN4;
+    return {true, int64_t{t.SG} * t.TMS, int64_t{t.SG} * t.TN4, {}};
   }
-  d.spec({{"ACT", static_cast<int>(s.act.kind)}, {"RESIDUAL", s.residual}});
-  // Pixel tiles beyond the device's x limit (65535 on many devices: 4 M pixels) fold into z.
-  d.tiledGroups(ceilDiv(M, rowsPerGroup), ceilDiv(cout4, columnsPerGroup), s.batch, *opt.device)
-      .push({{"inH", s.inH},
-             {"inW", s.inW},
-             {"cin4", s.cin4},
-             {"outH", s.outH},
-             {"outW", s.outW},
-             {"cout", s.cout},
-             {"cout4", cout4},
-             {"M", M},
-             {"alpha", s.act.alpha},
-             {"resC4", s.resC4},
-             {"resOff4", s.resOff4},
-             {"weightSet", s.weightSetTexels}});
-  return d;
+  const GemmTiles t = gemmTiles(cout4, *opt.device, opt.useSharedMemory);
+  return {false, int64_t{t.LM} * t.TM, int64_t{t.LN} * t.TN4, t};
+}
+}  // namespace
+
+int64_t convGemmPixelTiles(const ConvGemmShape& s, const PlanOptions& opt) {
+  return ceilDiv(s.outH * s.outW, gemmBlock(s, opt).rows);
+}
+
+std::vector<DispatchBuilder> convGemmDispatches(const ConvGemmShape& s, const PlanOptions& opt, const std::string& node,
+                                                int64_t parts) {
+  const int64_t cout4 = ceilDiv(s.cout, 4), M = s.outH * s.outW;
+  const GemmBlock block = gemmBlock(s, opt);
+  const int64_t mTiles = ceilDiv(M, block.rows);
+  if (block.subgroup) parts = 1;  // Winograd's batched GEMM on a CPU driver: never split
+  std::vector<DispatchBuilder> out;
+  for (int64_t part = 0; part < parts; ++part) {
+    DispatchBuilder d(block.subgroup ? vk::Shader::gemm_subgroup : vk::Shader::conv_gemm, node);
+    const int64_t first = mTiles * part / parts, end = mTiles * (part + 1) / parts;
+    if (block.subgroup) {
+      const SubgroupGemmTiles t = subgroupGemmTiles();
+      d.spec({{"SG", t.SG}, {"TMS", t.TMS}, {"TN4", t.TN4}});
+    } else {
+      const Conv2dParams& p = s.params;
+      specifyTiles(d, block.tiles);
+      d.spec({{"KH", s.kh},
+              {"KW", s.kw},
+              {"SH", p.strideH},
+              {"SW", p.strideW},
+              {"PH", p.padH},
+              {"PW", p.padW},
+              {"DH", p.dilationH},
+              {"DW", p.dilationW}});
+      specifyShared(d, opt.useSharedMemory);
+      d.push({{"tileBase", first}, {"tileEnd", end}});
+    }
+    d.spec({{"ACT", static_cast<int>(s.act.kind)}, {"RESIDUAL", s.residual}});
+    // Pixel tiles beyond the device's x limit (65535 on many devices: 4 M pixels) fold into z.
+    d.tiledGroups(end - first, ceilDiv(cout4, block.columns), s.batch, *opt.device)
+        .push({{"inH", s.inH},
+               {"inW", s.inW},
+               {"cin4", s.cin4},
+               {"outH", s.outH},
+               {"outW", s.outW},
+               {"cout", s.cout},
+               {"cout4", cout4},
+               {"M", M},
+               {"alpha", s.act.alpha},
+               {"resC4", s.resC4},
+               {"resOff4", s.resOff4},
+               {"weightSet", s.weightSetTexels}});
+    out.push_back(std::move(d));
+  }
+  return out;
 }
 
 namespace {

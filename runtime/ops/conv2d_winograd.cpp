@@ -115,7 +115,7 @@ NodeKernels planWinograd(const Graph& graph, const Graph::Node& node, std::vecto
     gs.cin4 = cin4;
     gs.cout = y.c;
     gs.weightSetTexels = cin4 * 4 * cout4;
-    k.dispatches.push_back(convGemmDispatch(gs, opt, node.name)
+    k.dispatches.push_back(convGemmDispatches(gs, opt, node.name)[0]
                                .read(scratch(0))
                                .read(prepared(0))
                                .read(prepared(2))

@@ -3,6 +3,7 @@
 // Winograd's batched GEMM over transformed tiles.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "ops/dispatch_builder.hpp"
 #include "ops/ops.hpp"
@@ -19,9 +20,13 @@ struct ConvGemmShape {
   int64_t weightSetTexels = 0;     // weight texels per batch entry; 0: the batch shares one set
 };
 
-// Shader, specialization and push constants and workgroup counts. The caller binds, in order:
-// the input and the weights, bias (texel buffers), the output (storage), the residual (texel
-// buffer; any texel buffer when there is none), then builds.
-DispatchBuilder convGemmDispatch(const ConvGemmShape& shape, const PlanOptions& options, const std::string& node);
+// Shader, specialization and push constants and workgroup counts, one builder per part: `parts`
+// dispatches share the pixel tiles (conv_gemm; gemm_subgroup always gets one). The caller binds each,
+// in order: the input and the weights, bias (texel buffers), the output (storage), the residual
+// (texel buffer; any texel buffer when there is none), then builds.
+std::vector<DispatchBuilder> convGemmDispatches(const ConvGemmShape& shape, const PlanOptions& options,
+                                                const std::string& node, int64_t parts = 1);
+// Its pixel tiles: what `parts` divides.
+int64_t convGemmPixelTiles(const ConvGemmShape& shape, const PlanOptions& options);
 
 }  // namespace cogstereo::ops

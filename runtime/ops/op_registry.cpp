@@ -1,4 +1,6 @@
 // Dispatches a node to its op's planner or CPU reference, through tables made from the op list.
+#include <algorithm>
+#include <cmath>
 #include <iterator>
 
 #include "cogstereo/error.hpp"
@@ -23,6 +25,11 @@ static_assert(std::size(kPlanners) == kOpCount && std::size(kReferences) == kOpC
 
 PreparedBlob preparedValue(std::vector<float> data) {
   return {"", [d = std::move(data)]() mutable { return std::move(d); }};
+}
+
+int64_t dispatchParts(double gflop, int64_t tiles, const PlanOptions& options) {
+  if (!(options.maxDispatchGflop > 0.0) || gflop <= options.maxDispatchGflop) return 1;
+  return std::clamp<int64_t>(static_cast<int64_t>(std::ceil(gflop / options.maxDispatchGflop)), 1, tiles);
 }
 
 NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options) {

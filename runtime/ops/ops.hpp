@@ -60,7 +60,15 @@ struct PlanOptions {
   bool subgroupGemm = true;      // CompileOptions::subgroupGemm
   std::optional<bool> winograd;  // CompileOptions::winograd
   uint64_t maxScratchBytes = 0;  // one scratch buffer at most (CompileOptions::maxArenaBytes); 0: no limit
+  // The most GFLOP one dispatch of a long GEMM or attention layer may hold, so that one layer
+  // stays within the command-buffer budget (CompileOptions::commandBufferBudgetMs at the device
+  // class's assumed rate); such a layer runs as several dispatches over its pixel or query
+  // tiles, with the same sums. 0: no bound.
+  double maxDispatchGflop = 0.0;
 };
+
+// How many dispatches a layer of `gflop` needs under options.maxDispatchGflop, at most `tiles`.
+int64_t dispatchParts(double gflop, int64_t tiles, const PlanOptions& options);
 
 NodeKernels planNode(const Graph& graph, int node, const PlanOptions& options);
 

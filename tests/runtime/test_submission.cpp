@@ -1,5 +1,6 @@
-// How a frame is submitted: command buffers cut by marks and by a time budget, one timeline
-// submission or fenced submissions per mark segment, and what a throwing progress callback leaves.
+// How a frame is submitted: command buffers cut by marks and by a time budget, long layers split
+// into several dispatches, one timeline submission or fenced submissions per mark segment, and
+// what a throwing progress callback leaves.
 #include <doctest/doctest.h>
 
 #include <limits>
@@ -20,11 +21,19 @@ Graph chain(bool marks = true) {
   TensorRef t = g.input("x", {1, 8, 12, 12});
   for (int i = 0; i < 8; ++i) {
     t = g.conv2d(t, g.constant("w" + std::to_string(i), randomTensor({8, 8, 3, 3}, 40 + i, -0.3f, 0.3f)), std::nullopt,
-                 {.padH = 1, .padW = 1}, {Activation::Tanh});
+                 {.padH = 1, .padW = 1}, {Activation::Tanh}, "conv" + std::to_string(i));
     if (marks && i % 2 == 1 && i < 6) g.mark("step " + std::to_string(i / 2));
   }
   g.output("y", t);
   return g;
+}
+
+// The dispatches of chain()'s eight convolutions: a budget below every one of them gives each its
+// own command buffer.
+size_t dispatchCount(const Executor& exec) {
+  size_t n = 0;
+  for (int i = 0; i < 8; ++i) n += exec.shadersOf("conv" + std::to_string(i)).size();
+  return n;
 }
 
 CompileOptions withBudget(std::optional<double> ms, DeviceProfile profile = DeviceProfile::None) {
@@ -92,7 +101,8 @@ TEST_CASE("a frame cut into one command buffer per dispatch reports the same pro
   Executor whole(context(), chain(), withBudget(std::nullopt));
   Executor cut(context(), chain(), withBudget(1e-9));
   CHECK(whole.submission().commandBuffers == 4);  // the CPU driver's budget is unbounded
-  CHECK(cut.submission().commandBuffers == 8);
+  CHECK(cut.submission().commandBuffers == dispatchCount(cut));
+  CHECK(dispatchCount(cut) > 8);  // several dispatches per convolution
   CHECK(cut.submission().budgetMs == 1e-9);
   for (const Executor* e : {&whole, &cut}) {
     CHECK(e->submission().timeline == context().device().timelineSemaphore);
@@ -111,7 +121,8 @@ TEST_CASE("without timeline semaphores (the mobile profile) a frame is one fence
   CHECK(whole.submission().submits == 4);
   CHECK(whole.submission().budgetMs == 100.0);  // the GPU budget: the profile is a GPU's
   CHECK(cut.submission().submits == 4);
-  CHECK(cut.submission().commandBuffers == 8);
+  CHECK(cut.submission().commandBuffers == dispatchCount(cut));
+  CHECK(dispatchCount(cut) > 8);
   const HostTensor expected = runReporting(whole, in);
   CHECK(sameBits(runReporting(cut, in), expected));
   CHECK(sameBits(runReporting(whole, in), expected));
@@ -135,4 +146,33 @@ TEST_CASE("a command buffer budget that is not a positive time is refused") {
   for (const double ms : {0.0, -5.0, std::numeric_limits<double>::quiet_NaN()})
     CHECK_THROWS_WITH_AS(Executor(context(), chain(), withBudget(ms)), doctest::Contains("expected a positive time"),
                          cogstereo::Error);
+}
+
+TEST_CASE("a layer longer than the budget runs as several dispatches over its tiles, with the same bits") {
+  // A linear layer over 4096 tokens (64 pixel tiles of 8 x 8 on lavapipe) and an attention over
+  // 300 queries (3 blocks of 8 x 16); a budget far below either splits them as far as they go.
+  Graph g;
+  const TensorRef x = g.input("x", {1, 64, 1, 4096});
+  g.output("y",
+           g.conv2d(x, g.constant("w", randomTensor({64, 64, 1, 1}, 3, -0.2f, 0.2f)), std::nullopt, {}, {}, "linear"));
+  const TensorRef qkv = g.input("qkv", {1, 192, 1, 300});
+  g.output("a", g.attention(qkv, qkv, qkv, {.heads = 1, .dim = 64, .kOffset = 64, .vOffset = 128}, "attention"));
+  const std::map<std::string, HostTensor> in{{"x", randomTensor({1, 64, 1, 4096}, 4)},
+                                             {"qkv", randomTensor({1, 192, 1, 300}, 5)}};
+  for (const DeviceProfile profile : {DeviceProfile::None, DeviceProfile::Mobile}) {
+    CAPTURE(static_cast<int>(profile));
+    Executor whole(context(), g, withBudget(std::nullopt, profile));
+    Executor split(context(), g, withBudget(1e-4, profile));
+    CHECK(whole.shadersOf("linear").size() == 1);
+    CHECK(whole.shadersOf("attention").size() == 1);
+    CHECK(split.shadersOf("linear").size() > 4);
+    CHECK(split.shadersOf("attention").size() > 1);
+    if (profile == DeviceProfile::None) {
+      CHECK(split.shadersOf("linear").size() == 64);
+      CHECK(split.shadersOf("attention").size() == 3);
+    }
+    const auto a = whole.run(in), b = split.run(in);
+    CHECK(sameBits(a.at("y"), b.at("y")));
+    CHECK(sameBits(a.at("a"), b.at("a")));
+  }
 }
