@@ -51,6 +51,8 @@ add_library(cogstereo
   runtime/graph/constant_pool.cpp
   runtime/graph/device_memory.cpp
   runtime/graph/staged_upload.cpp
+  runtime/graph/half_float.cpp
+  runtime/graph/precision_plan.cpp
   runtime/graph/binding_limits.cpp
   runtime/graph/step_builder.cpp
   runtime/graph/command_buffer_plan.cpp

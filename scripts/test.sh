@@ -13,8 +13,9 @@
 #      nothing to it);
 #   4. cogstereo conformance --quick, the driver suite as a driver's CI runs it, on lavapipe (its
 #      output bits held to tests/conformance/lavapipe.hashes) and on SwiftShader;
-#   5. build everything again with Clang and run its C++ tests (the Python tests do not depend
-#      on the compiler).
+#   5. build everything again with Clang and run its op, runtime and model tests (the Python
+#      tests do not depend on the compiler; the CLI and conformance tests drive the same library
+#      code through the command, three minutes of CI that a second compiler adds little to).
 # Both builds treat warnings as errors, so a construct one compiler rejects or warns about
 # cannot land.
 set -euo pipefail
@@ -30,4 +31,4 @@ VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" COGSTEREO_TEST_READS=auto \
 build/cogstereo conformance --quick --hashes tests/conformance/lavapipe.hashes --out build/conformance/lavapipe
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" build/cogstereo conformance --quick --out build/conformance/swiftshader
 CXX=clang++ BUILD_DIR=build-clang bash scripts/build.sh -DCOGSTEREO_WERROR=ON
-ctest --test-dir build-clang "${jobs[@]}" --label-exclude python
+ctest --test-dir build-clang "${jobs[@]}" -L "ops|runtime|models"

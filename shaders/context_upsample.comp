@@ -11,9 +11,9 @@ layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int PER_INVOCATION = 8;  // cells (F output pixels of one row) per invocation
 layout(constant_id = 2) const int F = 4;               // upsampling factor
 
-TENSOR_IN(0, DISP);    // {N, 1, h, w}
+TENSOR_IN_F32(0, DISP);    // {N, 1, h, w}
 TENSOR_IN(1, LOGITS);  // {N, 9, F*h, F*w}: three texels per pixel
-TENSOR_OUT(2, outData);
+TENSOR_OUT_F32(2, outData);
 
 layout(push_constant) uniform Push {
   int total;  // cells: N * F*h * w; a cell is the F pixels of one output row under one disparity pixel
@@ -37,7 +37,7 @@ void main() {
     for (int t = 0; t < 9; ++t) {
       const int sy = y + t / 3 - 1, sx = x + t % 3 - 1;
       v[t] = 0.0;
-      if (sy >= 0 && sy < p.h && sx >= 0 && sx < p.w) v[t] = p.scale * LOAD4(DISP, (n * p.h + sy) * p.w + sx).x;
+      if (sy >= 0 && sy < p.h && sx >= 0 && sx < p.w) v[t] = p.scale * LOAD4_F32(DISP, (n * p.h + sy) * p.w + sx).x;
     }
     for (int j = 0; j < F; ++j) {
       const int pixel = Y * outW + x * F + j;
@@ -52,7 +52,7 @@ void main() {
       const float acc = 0.0 + v[0] * (e0.x / sum) + v[1] * (e0.y / sum) + v[2] * (e0.z / sum) + v[3] * (e0.w / sum) +
                         v[4] * (e1.x / sum) + v[5] * (e1.y / sum) + v[6] * (e1.z / sum) + v[7] * (e1.w / sum) +
                         v[8] * (e8 / sum);
-      STORE4(outData, n * plane + pixel, vec4(acc, 0.0, 0.0, 0.0));
+      STORE4_F32(outData, n * plane + pixel, vec4(acc, 0.0, 0.0, 0.0));
     }
   }
 }

@@ -9,7 +9,7 @@
 layout(local_size_x_id = 0) in;
 
 TENSOR_IN(0, Logits);
-TENSOR_OUT(1, y);
+TENSOR_OUT_F32(1, y);
 
 layout(push_constant) uniform Push {
   int total;  // pixels, n * h * w
@@ -29,5 +29,5 @@ void main() {
   for (int z = 0; z < p.D; ++z) sum += exp(LOAD4(Logits, base + z * p.plane).x - m);
   float disparity = 0.0;
   for (int z = 0; z < p.D; ++z) disparity += exp(LOAD4(Logits, base + z * p.plane).x - m) / sum * float(z);
-  STORE4(y, i, vec4(disparity, 0.0, 0.0, 0.0));
+  STORE4_F32(y, i, vec4(disparity, 0.0, 0.0, 0.0));
 }

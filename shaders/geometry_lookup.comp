@@ -28,7 +28,7 @@ const int G4 = (G + 3) / 4;
 
 TENSOR_IN(0, Geo);
 TENSOR_IN(1, Corr);
-TENSOR_IN(2, Disp);
+TENSOR_IN_F32(2, Disp);
 TENSOR_OUT(3, y);
 
 layout(push_constant) uniform Push {
@@ -86,7 +86,7 @@ void main() {
   const int plane = p.H * p.W;
   const int n = i / plane, pixel = i - n * plane;
   const int x = pixel % p.W;
-  const float d = LOAD4(Disp, i).x;
+  const float d = LOAD4_F32(Disp, i).x;
   const int corrBase = n * p.w4s * plane + pixel;
 
   // Every array index below is a compile-time constant once the loops unroll (loop bounds never

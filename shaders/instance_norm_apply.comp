@@ -14,7 +14,7 @@ layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int ACT = 0;
 
 TENSOR_IN(0, X);
-TENSOR_IN(1, stats);
+TENSOR_IN_F32(1, stats);
 TENSOR_OUT(2, y);
 
 layout(push_constant) uniform Push {
@@ -34,15 +34,15 @@ void main() {
   const int end = min(p.plane, first + p.chunkLen);
 
   const int statsBase = 2 * planeIndex * p.slices;
-  vec4 mean = LOAD4(stats, statsBase);  // of x - shift
-  vec4 m2 = LOAD4(stats, statsBase + 1);
+  vec4 mean = LOAD4_F32(stats, statsBase);  // of x - shift
+  vec4 m2 = LOAD4_F32(stats, statsBase + 1);
   float n = float(p.sliceLen);
   for (int s = 1; s < p.slices; ++s) {
     const float ns = float(min(p.sliceLen, p.plane - s * p.sliceLen));
-    const vec4 delta = LOAD4(stats, statsBase + 2 * s) - mean;
+    const vec4 delta = LOAD4_F32(stats, statsBase + 2 * s) - mean;
     const float total = n + ns;
     mean += delta * (ns / total);
-    m2 += LOAD4(stats, statsBase + 2 * s + 1) + delta * delta * (n * ns / total);
+    m2 += LOAD4_F32(stats, statsBase + 2 * s + 1) + delta * delta * (n * ns / total);
     n = total;
   }
   const vec4 rstd = 1.0 / sqrt(m2 / float(p.plane) + p.eps);

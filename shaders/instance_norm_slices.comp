@@ -12,7 +12,7 @@
 layout(local_size_x_id = 0) in;
 
 TENSOR_IN(0, X);
-TENSOR_OUT(1, stats);  // texel 2 * (plane * slices + slice): the mean, then M2
+TENSOR_OUT_F32(1, stats);  // texel 2 * (plane * slices + slice): the mean, then M2
 
 layout(push_constant) uniform Push {
   int planes;  // n * c4
@@ -52,7 +52,7 @@ void main() {
   partB[lid] = sq;
   reduceTree();
   if (lid == 0) {
-    STORE4(stats, 2 * g, mean);
-    STORE4(stats, 2 * g + 1, max(partB[0] - partA[0] * partA[0] * invN, vec4(0.0)));
+    STORE4_F32(stats, 2 * g, mean);
+    STORE4_F32(stats, 2 * g + 1, max(partB[0] - partA[0] * partA[0] * invN, vec4(0.0)));
   }
 }

@@ -5,9 +5,9 @@
 #include "dispatch_index.glsl"
 layout(local_size_x_id = 0) in;
 
-TENSOR_IN(0, DNew);
-TENSOR_IN(1, Fit);
-TENSOR_OUT(2, y);
+TENSOR_IN_F32(0, DNew);
+TENSOR_IN_F32(1, Fit);
+TENSOR_OUT_F32(2, y);
 
 layout(push_constant) uniform Push {
   int pixels;
@@ -17,7 +17,7 @@ layout(push_constant) uniform Push {
 void main() {
   const int i = FOLDED_INVOCATION;
   if (i >= p.pixels) return;
-  const vec4 f = LOAD4(Fit, i);
-  precise const float v = f.x * LOAD4(DNew, i).x + f.y;
-  STORE4(y, i, vec4(v, 0.0, 0.0, 0.0));
+  const vec4 f = LOAD4_F32(Fit, i);
+  precise const float v = f.x * LOAD4_F32(DNew, i).x + f.y;
+  STORE4_F32(y, i, vec4(v, 0.0, 0.0, 0.0));
 }

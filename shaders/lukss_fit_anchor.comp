@@ -12,10 +12,10 @@ layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int K = 8;
 layout(constant_id = 2) const float RIDGE = 1e-4;
 
-TENSOR_IN(0, DNew);
-TENSOR_IN(1, DPrev);
-TENSOR_IN(2, Graph);
-TENSOR_OUT(3, fit);
+TENSOR_IN_F32(0, DNew);
+TENSOR_IN_F32(1, DPrev);
+TENSOR_IN_F32(2, Graph);
+TENSOR_OUT_F32(3, fit);
 
 #include "lukss_graph.glsl"
 
@@ -30,14 +30,14 @@ void main() {
   vec4 g[GRAPH_C4];
   readGraph(i, p.pixels, g);
   if (graphChannel(g, 0) == 0.0 || graphChannel(g, 1) < 0.0) {
-    STORE4(fit, i, vec4(1.0, 0.0, graphChannel(g, 0), 0.0));
+    STORE4_F32(fit, i, vec4(1.0, 0.0, graphChannel(g, 0), 0.0));
     return;
   }
   float x[K], y[K], w[K];
   [[unroll]] for (int j = 0; j < K; ++j) {
     const int q = int(graphChannel(g, 1 + j));
-    x[j] = q >= 0 ? LOAD4(DNew, q).x : 0.0;
-    y[j] = q >= 0 ? LOAD4(DPrev, q).x : 0.0;
+    x[j] = q >= 0 ? LOAD4_F32(DNew, q).x : 0.0;
+    y[j] = q >= 0 ? LOAD4_F32(DPrev, q).x : 0.0;
     w[j] = graphChannel(g, 1 + K + j);  // 0 for unused slots, which then add exact zeros
   }
   precise float s0 = 0.0, sx = 0.0, sy = 0.0;
@@ -55,5 +55,5 @@ void main() {
   }
   precise const float s = sxy / (sxx + RIDGE);
   precise const float t = ym - s * xm;
-  STORE4(fit, i, vec4(s, t, 1.0, 0.0));
+  STORE4_F32(fit, i, vec4(s, t, 1.0, 0.0));
 }

@@ -11,10 +11,10 @@ layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int K = 8;
 layout(constant_id = 2) const bool NON_ANCHOR_KNN = false;
 
-TENSOR_IN(0, AnchorFit);
-TENSOR_IN(1, Mean);  // unused with NON_ANCHOR_KNN
-TENSOR_IN(2, Graph);
-TENSOR_OUT(3, y);
+TENSOR_IN_F32(0, AnchorFit);
+TENSOR_IN_F32(1, Mean);  // unused with NON_ANCHOR_KNN
+TENSOR_IN_F32(2, Graph);
+TENSOR_OUT_F32(3, y);
 
 #include "lukss_graph.glsl"
 
@@ -26,13 +26,13 @@ layout(push_constant) uniform Push {
 void main() {
   const int i = FOLDED_INVOCATION;
   if (i >= p.pixels) return;
-  const vec4 own = LOAD4(AnchorFit, i);
+  const vec4 own = LOAD4_F32(AnchorFit, i);
   if (own.z != 0.0) {
-    STORE4(y, i, vec4(own.xy, 0.0, 0.0));
+    STORE4_F32(y, i, vec4(own.xy, 0.0, 0.0));
     return;
   }
   if (!NON_ANCHOR_KNN) {
-    STORE4(y, i, vec4(LOAD4(Mean, 0).xy, 0.0, 0.0));
+    STORE4_F32(y, i, vec4(LOAD4_F32(Mean, 0).xy, 0.0, 0.0));
     return;
   }
   vec4 g[GRAPH_C4];
@@ -42,11 +42,11 @@ void main() {
   [[unroll]] for (int j = 0; j < K; ++j) {
     const int q = int(graphChannel(g, 1 + j));
     if (q >= 0) {
-      const vec4 f = LOAD4(AnchorFit, q);
+      const vec4 f = LOAD4_F32(AnchorFit, q);
       s += f.x;
       t += f.y;
       count += 1.0;
     }
   }
-  STORE4(y, i, count > 0.0 ? vec4(s / count, t / count, 0.0, 0.0) : vec4(1.0, 0.0, 0.0, 0.0));
+  STORE4_F32(y, i, count > 0.0 ? vec4(s / count, t / count, 0.0, 0.0) : vec4(1.0, 0.0, 0.0, 0.0));
 }

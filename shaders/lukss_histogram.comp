@@ -13,7 +13,7 @@
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int CHUNK = 256;
 
-TENSOR_IN(0, U);
+TENSOR_IN_F32(0, U);
 layout(binding = 1) readonly buffer State { uint state[]; };  // [0] prefix, [1] rank left (lukss_select)
 layout(binding = 2) writeonly buffer Hist { uint hist[]; };
 
@@ -35,7 +35,7 @@ void main() {
   uint count[16];
   [[unroll]] for (int b = 0; b < 16; ++b) count[b] = 0u;
   for (int q = chunk * CHUNK; q < end; ++q) {
-    const uint key = lukssKey(LOAD4(U, q).x);
+    const uint key = lukssKey(LOAD4_F32(U, q).x);
     // 16 means "not counted": the key does not match the prefix.
     const uint digit = (key & mask) == prefix ? (key >> uint(p.shift)) & 15u : 16u;
     [[unroll]] for (int b = 0; b < 16; ++b) count[b] += digit == uint(b) ? 1u : 0u;

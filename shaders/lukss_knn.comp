@@ -21,9 +21,9 @@ layout(constant_id = 3) const float EPS = 1.0;
 
 const int C4 = (1 + 2 * K + 3) / 4;
 
-TENSOR_IN(0, U);
+TENSOR_IN_F32(0, U);
 layout(binding = 1) readonly buffer State { uint state[]; };
-TENSOR_OUT(2, y);
+TENSOR_OUT_F32(2, y);
 
 layout(push_constant) uniform Push {
   int H;
@@ -38,7 +38,7 @@ uint threshold;
 // Offers pixel (y, x), known to be in the image, to the sorted list.
 void offer(int y0, int x0, int y, int x) {
   const int q = y * p.W + x;
-  if (!lukssIsAnchor(lukssKey(LOAD4(U, q).x), threshold)) return;
+  if (!lukssIsAnchor(lukssKey(LOAD4_F32(U, q).x), threshold)) return;
   const uint dy = uint(abs(y - y0)), dx = uint(abs(x - x0));
   const uint d = dy * dy + dx * dx;
   if (d > bestD[K - 1] || (d == bestD[K - 1] && q >= bestI[K - 1])) return;
@@ -69,7 +69,7 @@ void main() {
   if (i >= pixels) return;
   threshold = state[0];
   const int y0 = i / p.W, x0 = i - y0 * p.W;
-  const bool anchor = lukssIsAnchor(lukssKey(LOAD4(U, i).x), threshold);
+  const bool anchor = lukssIsAnchor(lukssKey(LOAD4_F32(U, i).x), threshold);
   [[unroll]] for (int j = 0; j < K; ++j) {
     bestD[j] = 0xFFFFFFFFu;
     bestI[j] = -1;
@@ -98,6 +98,6 @@ void main() {
   }
   [[unroll]] for (int j = 0; j < K; ++j) w[j] = bestI[j] >= 0 ? w[j] / total : 0.0;
   [[unroll]] for (int c4 = 0; c4 < C4; ++c4)
-    STORE4(y, c4 * pixels + i, vec4(channel(4 * c4, anchor, w), channel(4 * c4 + 1, anchor, w),
+    STORE4_F32(y, c4 * pixels + i, vec4(channel(4 * c4, anchor, w), channel(4 * c4 + 1, anchor, w),
                               channel(4 * c4 + 2, anchor, w), channel(4 * c4 + 3, anchor, w)));
 }

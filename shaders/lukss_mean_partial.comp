@@ -7,8 +7,8 @@
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int CHUNK = 256;
 
-TENSOR_IN(0, Fit);  // lukss_fit_anchor's (s, t, anchor, 0)
-TENSOR_OUT(1, partial);
+TENSOR_IN_F32(0, Fit);  // lukss_fit_anchor's (s, t, anchor, 0)
+TENSOR_OUT_F32(1, partial);
 
 layout(push_constant) uniform Push {
   int pixels;
@@ -22,12 +22,12 @@ void main() {
   float count = 0.0;
   const int end = min(p.pixels, (chunk + 1) * CHUNK);
   for (int q = chunk * CHUNK; q < end; ++q) {
-    const vec4 f = LOAD4(Fit, q);
+    const vec4 f = LOAD4_F32(Fit, q);
     if (f.z != 0.0) {
       s += f.x;
       t += f.y;
       count += 1.0;
     }
   }
-  STORE4(partial, chunk, vec4(s, t, count, 0.0));
+  STORE4_F32(partial, chunk, vec4(s, t, count, 0.0));
 }

@@ -5,8 +5,8 @@
 #include "tensor_io.glsl"
 layout(local_size_x = 1) in;
 
-TENSOR_IN(0, Partial);
-TENSOR_OUT(1, mean);
+TENSOR_IN_F32(0, Partial);
+TENSOR_OUT_F32(1, mean);
 
 layout(push_constant) uniform Push {
   int chunks;
@@ -16,10 +16,10 @@ void main() {
   precise float s = 0.0, t = 0.0;
   float count = 0.0;
   for (int c = 0; c < p.chunks; ++c) {
-    const vec4 v = LOAD4(Partial, c);
+    const vec4 v = LOAD4_F32(Partial, c);
     s += v.x;
     t += v.y;
     count += v.z;
   }
-  STORE4(mean, 0, count > 0.0 ? vec4(s / count, t / count, count, 0.0) : vec4(1.0, 0.0, 0.0, 0.0));
+  STORE4_F32(mean, 0, count > 0.0 ? vec4(s / count, t / count, count, 0.0) : vec4(1.0, 0.0, 0.0, 0.0));
 }

@@ -9,7 +9,7 @@
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int CHUNK = 64;
 
-TENSOR_IN(0, U);
+TENSOR_IN_F32(0, U);
 layout(binding = 1) readonly buffer State { uint state[]; };
 layout(binding = 2) writeonly buffer Hist { uint hist[]; };
 
@@ -25,7 +25,7 @@ void main() {
   uint count = 0u, above = 0xFFFFFFFFu, any = 0u;
   const int end = min(p.pixels, (chunk + 1) * CHUNK);
   for (int q = chunk * CHUNK; q < end; ++q) {
-    const uint key = lukssKey(LOAD4(U, q).x);
+    const uint key = lukssKey(LOAD4_F32(U, q).x);
     if (key <= selected) {
       ++count;
     } else {

@@ -12,7 +12,7 @@ layout(constant_id = 1) const bool NEAREST = false;
 layout(constant_id = 2) const int PER_INVOCATION = 8;  // output texels per invocation
 
 TENSOR_IN(0, X);
-TENSOR_IN(1, Taps);  // outH rows, then outW columns: (i0, i1, w0, w1)
+TENSOR_IN_F32(1, Taps);  // outH rows, then outW columns: (i0, i1, w0, w1)
 TENSOR_OUT(2, y);
 
 layout(push_constant) uniform Push {
@@ -33,8 +33,8 @@ void main() {
     const int oy = (i / p.outW) % p.outH;
     const int plane = p.firstPlane + i / (p.outW * p.outH);  // n * c4 + c4
     const int base = plane * p.inH * p.inW;
-    const vec4 row = LOAD4(Taps, oy);
-    const vec4 col = LOAD4(Taps, p.outH + ox);
+    const vec4 row = LOAD4_F32(Taps, oy);
+    const vec4 col = LOAD4_F32(Taps, p.outH + ox);
     const int y0 = int(row.x) * p.inW, x0 = int(col.x);
     if (NEAREST) {
       STORE4(y, i, LOAD4(X, base + y0 + x0));

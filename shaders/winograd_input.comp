@@ -12,7 +12,7 @@
 layout(local_size_x_id = 0) in;
 
 TENSOR_IN(0, X);  // input, NC4HW4
-TENSOR_OUT(1, v);
+TENSOR_OUT_F32(1, v);  // fp32 under fp16 storage too: the transforms amplify rounding
 
 layout(push_constant) uniform Push {
   int inH, inW, cin4;
@@ -62,6 +62,6 @@ void main() {
   const int stride = p.cin4 * p.chunk;
   [[unroll]] for (int c = 0; c < 6; ++c) {
     bt(d[c]);  // along y: d[c][r] is now (B^T d B)[r][c]
-    [[unroll]] for (int r = 0; r < 6; ++r) STORE4(v, (r * 6 + c) * stride + c4 * p.chunk + t, d[c][r]);
+    [[unroll]] for (int r = 0; r < 6; ++r) STORE4_F32(v, (r * 6 + c) * stride + c4 * p.chunk + t, d[c][r]);
   }
 }

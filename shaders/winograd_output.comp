@@ -12,7 +12,7 @@ layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int ACT = 0;
 layout(constant_id = 2) const bool RESIDUAL = false;
 
-TENSOR_IN(0, Mt);    // GEMM results of this chunk
+TENSOR_IN_F32(0, Mt);  // GEMM results of this chunk, fp32 (as winograd_input's tiles)
 TENSOR_IN(1, Bias);  // cout4 texels
 TENSOR_OUT(2, y);
 TENSOR_IN(3, R);     // residual, NC4HW4 (Mt again when unused)
@@ -48,7 +48,7 @@ void main() {
   vec4 rows[6][4];  // rows[r][j] = (m A)[r][j]
   [[unroll]] for (int r = 0; r < 6; ++r) {
     vec4 m[6];
-    [[unroll]] for (int c = 0; c < 6; ++c) m[c] = LOAD4(Mt, (r * 6 + c) * stride + n4 * p.chunk + t);
+    [[unroll]] for (int c = 0; c < 6; ++c) m[c] = LOAD4_F32(Mt, (r * 6 + c) * stride + n4 * p.chunk + t);
     vec4 o[4];
     at(m, o);
     [[unroll]] for (int j = 0; j < 4; ++j) rows[r][j] = o[j];

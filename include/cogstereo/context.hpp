@@ -44,6 +44,8 @@ struct DeviceInfo {
   // Vulkan 1.2 timeline semaphores: run() submits a frame once and follows its progress on one.
   bool timelineSemaphore = false;
   bool rgba32fUniformTexelBuffer = false;
+  // R16G16B16A16_SFLOAT uniform texel buffers: how fp16 tensors are read (CompileOptions::precision)
+  bool rgba16fUniformTexelBuffer = false;
   bool computeQueue = false;
   bool timestamps = false;  // compute queue has timestampValidBits > 0
   // A phone GPU's register file (ARM Mali, Qualcomm Adreno, Imagination PowerVR, or the mobile

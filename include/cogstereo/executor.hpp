@@ -30,6 +30,13 @@ enum class TensorReads { Auto, TexelBuffers, StorageBuffers };
 // CPU driver takes the GPU branches (runtime/vk/device_profile.hpp). None: the device as it is.
 enum class DeviceProfile { None, Desktop, Mobile };
 
+// How tensors are stored between kernels. FP16: weights and activations as fp16 texels (half
+// the device memory and traffic), arithmetic still fp32 inside each kernel; the graph's inputs
+// and outputs, tensors pinned by Graph::keepFp32 and bindings that hold indices, coordinates
+// or disparities keep fp32 (runtime/graph/precision_plan.hpp).
+enum class Precision { FP32, FP16 };
+const char* precisionName(Precision p);  // "fp32", "fp16"
+
 struct CompileOptions {
   bool profile = false;  // timestamp queries around every node
   bool warmup = true;    // one small dispatch per pipeline at compile (lavapipe JITs at first use)
@@ -56,6 +63,7 @@ struct CompileOptions {
   // The most estimated GPU time one command buffer may hold, so that none trips a watchdog;
   // unset: 100 ms on GPUs, unbounded on CPU drivers (runtime/graph/command_buffer_plan.hpp).
   std::optional<double> commandBufferBudgetMs;
+  Precision precision = Precision::FP32;
 };
 
 // How run() submits a frame (runtime/graph/recording.hpp).
@@ -123,8 +131,9 @@ class Executor {
   size_t pipelineCount() const;
   const SubmissionLayout& submission() const;
   // Where the constructor's time went, in order: planning the kernels (and preparing their
-  // weights), the binding checks, device memory, the weight upload, the pipelines (created on
-  // as many threads as the host has), the descriptor sets, the warm-up dispatches, recording.
+  // weights), the precision plan and binding checks, device memory, the weight upload, the
+  // pipelines (created on as many threads as the host has), the descriptor sets, the warm-up
+  // dispatches, recording.
   const std::vector<CompileStage>& compileStages() const;
   // The shaders the named node dispatches, in order ("copy" for a buffer copy); empty for an
   // unknown name. Shows which kernel a layer got on this device.

@@ -187,7 +187,8 @@ class Graph {
     std::string name;
     Shape shape;
     TensorKind kind = TensorKind::Intermediate;
-    int producer = -1;  // node index, -1 for inputs and constants
+    int producer = -1;      // node index, -1 for inputs and constants
+    bool keepFp32 = false;  // stored as fp32 under Precision::FP16 too (keepFp32())
   };
   struct Node {
     OpKind op;
@@ -349,6 +350,9 @@ class Graph {
   TensorRef lukssApply(TensorRef dNew, TensorRef fit, const std::string& name = "");
 
   void output(const std::string& name, TensorRef t);
+  // Keeps t in fp32 when the graph is compiled with Precision::FP16: for values whose error would
+  // grow (a disparity summed over iterations) or that are read as coordinates.
+  void keepFp32(TensorRef t);
 
   // A progress point after the nodes added so far: the executor submits the work up to here
   // as its own command buffer and reports `label` when it is done (IGEV: one per iteration).

@@ -35,7 +35,8 @@ std::string settingsJson(const NetworkShape& shape, int warmup, int reps, const 
          ", \"reps\": " + std::to_string(reps) + ", \"shared\": " + onOff(compile.useSharedMemory) +
          ", \"winograd\": " + onOff(compile.winograd) +
          ", \"subgroup\": " + (compile.subgroupGemm ? "\"on\"" : "\"off\"") + ", \"command_buffer_ms\": " +
-         (compile.commandBufferBudgetMs ? jsonNumber(*compile.commandBufferBudgetMs) : "\"auto\"") + "}";
+         (compile.commandBufferBudgetMs ? jsonNumber(*compile.commandBufferBudgetMs) : "\"auto\"") +
+         ", \"precision\": \"" + precisionName(compile.precision) + "\"}";
 }
 
 std::string csvField(const std::string& s) {

@@ -71,8 +71,12 @@ AbResult benchModelAb(const ModelBenchOptions& o, const std::string& switchName)
   } else if (switchName == "subgroup") {
     a.subgroupGemm = true;
     b.subgroupGemm = false;
+  } else if (switchName == "fp16") {
+    a.precision = Precision::FP16;
+    b.precision = Precision::FP32;
   } else {
-    throw Error(ErrorKind::InvalidArgument, "A/B switch '" + switchName + "' is not one of winograd, shared, subgroup");
+    throw Error(ErrorKind::InvalidArgument,
+                "A/B switch '" + switchName + "' is not one of winograd, shared, subgroup, fp16");
   }
   Context ctx(o.context);
   AbResult r{w.model, ctx.device().name, vk::driverDescription(ctx.device()), switchName, {}, {}, {}, {}, {}};

@@ -43,8 +43,8 @@ struct ModelBenchResult {
 };
 
 // Same-run A/B: two builds of the network on one device that differ in one CompileOptions switch
-// (winograd, shared or subgroup: A on, B off), run alternately, A then B, so that the machine's
-// drift reaches both alike. The ratio is taken pair by pair.
+// (winograd, shared or subgroup: A on, B off; fp16: A fp16, B fp32), run alternately, A then B,
+// so that the machine's drift reaches both alike. The ratio is taken pair by pair.
 struct AbResult {
   std::string model, device, driver, switchName;
   std::vector<double> aMs, bMs;  // each timed run, in order

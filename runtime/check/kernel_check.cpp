@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "cogstereo/error.hpp"
+#include "graph/half_float.hpp"
 #include "ops/reference.hpp"
 #include "vk/device_info.hpp"
 #include "vk/device_profile.hpp"
@@ -28,6 +30,14 @@ HostTensor randomData(Shape shape, uint32_t seed, float lo, float hi) {
   for (float& v : t.data) v = u(rng);
   return t;
 }
+
+HostTensor roundedToHalf(HostTensor t) {
+  for (float& v : t.data) v = graph::halfToFloat(graph::floatToHalf(v));
+  return t;
+}
+
+// What an fp16 run is held to: the case's rtol and fp16OfRange of each output's range.
+Rule fp16Rule(const KernelCase& kc) { return {{kc.fp16OfRange, kc.rule.tolerance.rtol}, true, false, false}; }
 
 // The per-run checks of one case under one fill and variant; "" when all hold.
 std::string failures(const CaseGraph& cg, const Rule& rule, bool roundsLikeRef,
@@ -64,11 +74,13 @@ std::string failures(const CaseGraph& cg, const Rule& rule, bool roundsLikeRef,
 
 HostTensor CaseGraph::data(Shape shape, float lo, float hi) {
   const uint32_t seed = nextSeed_++;
-  return fill_ == Fill::Exact ? exactData(shape, seed) : randomData(shape, seed, lo, hi);
+  HostTensor t = fill_ == Fill::Exact ? exactData(shape, seed) : randomData(shape, seed, lo, hi);
+  return precision_ == Precision::FP16 ? roundedToHalf(std::move(t)) : t;
 }
 
 TensorRef CaseGraph::input(const std::string& name, Shape shape, float lo, float hi) {
-  return input(name, data(shape, lo, hi));
+  const TensorRef raw = input(name, data(shape, lo, hi));
+  return precision_ == Precision::FP16 ? graph.activation(raw, {}, name + ".as_fp16") : raw;
 }
 
 TensorRef CaseGraph::input(const std::string& name, HostTensor value) {
@@ -82,6 +94,7 @@ TensorRef CaseGraph::constant(const std::string& name, Shape shape, float lo, fl
 }
 
 void CaseGraph::output(const std::string& name, TensorRef t) {
+  if (precision_ == Precision::FP16) t = graph.activation(t, {}, name + ".as_fp32");
   graph.output(name, t);
   compared_.push_back(name);
   const Shape s = graph.shape(t);
@@ -111,8 +124,22 @@ std::string runLabel(const KernelCase& kc, Fill fill, const Variant& v, TensorRe
          "]";
 }
 
-PreparedFill prepareFill(const KernelCase& kc, Fill fill) {
-  PreparedFill p{CaseGraph(fill), {}};
+std::vector<Variant> variantsOf(const KernelCase& kc, Fill fill) {
+  std::vector<Variant> all = kc.variants;
+  if (fill != kc.fills.back()) return all;
+  Variant fp16{"fp16", kc.variants.front().options, kc.variants.front().unsupported};
+  fp16.options.precision = Precision::FP16;
+  const auto first = fp16.unsupported;
+  fp16.unsupported = [first](const DeviceInfo& device) -> std::string {
+    if (!device.rgba16fUniformTexelBuffer) return "the device cannot read R16G16B16A16_SFLOAT texel buffers";
+    return first ? first(device) : "";
+  };
+  all.push_back(std::move(fp16));
+  return all;
+}
+
+PreparedFill prepareFill(const KernelCase& kc, Fill fill, Precision precision) {
+  PreparedFill p{CaseGraph(fill, precision), {}};
   kc.build(p.graph);
   p.want = ops::referenceRun(p.graph.graph, p.graph.inputs());
   return p;
@@ -139,7 +166,11 @@ CaseResult runKernelVariant(Context& context, const KernelCase& kc, const Prepar
     std::map<std::string, HostTensor> compared;
     for (const std::string& name : cg.compared()) compared[name] = got.at(name);
     r.outputHash = outputHash(compared);
-    r.detail = failures(cg, kc.rule, roundsLikeReference(context.device()), prepared.want, got, r.worst);
+    const bool fp16 = options.precision == Precision::FP16;
+    if (fp16 != (cg.precision() == Precision::FP16))
+      throw Error(ErrorKind::InvalidArgument, "the fill was prepared for another precision than the variant's");
+    r.detail =
+        failures(cg, fp16 ? fp16Rule(kc) : kc.rule, roundsLikeReference(context.device()), prepared.want, got, r.worst);
     r.passed = r.detail.empty();
   } catch (const Error& e) {
     if (e.kind() == ErrorKind::Unsupported)
@@ -153,9 +184,13 @@ CaseResult runKernelVariant(Context& context, const KernelCase& kc, const Prepar
 std::vector<CaseResult> runKernelCase(Context& context, const KernelCase& kc, const std::vector<TensorReads>& reads) {
   std::vector<CaseResult> results;
   for (Fill fill : kc.fills) {
-    const PreparedFill prepared = prepareFill(kc, fill);
-    for (const Variant& v : kc.variants)
+    const PreparedFill fp32 = prepareFill(kc, fill);
+    std::optional<PreparedFill> fp16;
+    for (const Variant& v : variantsOf(kc, fill)) {
+      if (v.options.precision == Precision::FP16 && !fp16) fp16.emplace(prepareFill(kc, fill, Precision::FP16));
+      const PreparedFill& prepared = v.options.precision == Precision::FP16 ? *fp16 : fp32;
       for (TensorReads path : reads) results.push_back(runKernelVariant(context, kc, prepared, v, path));
+    }
   }
   return results;
 }

@@ -26,10 +26,15 @@ enum class Fill { Exact, Random };
 // One case's graph and the data its inputs and constants get under a fill.
 class CaseGraph {
  public:
-  explicit CaseGraph(Fill fill) : fill_(fill) {}
+  // Under Precision::FP16 the graph is the one an fp16 run needs to reach the op's kernels in
+  // fp16: every drawn value is rounded to fp16 (so the reference sees what the device stores),
+  // and an identity activation stands after each drawn input and before each output, since a
+  // graph's own inputs and outputs are fp32.
+  explicit CaseGraph(Fill fill, Precision precision = Precision::FP32) : fill_(fill), precision_(precision) {}
 
   Graph graph;
   Fill fill() const { return fill_; }
+  Precision precision() const { return precision_; }
 
   // Exact fill: multiples of 0.5 in [-2, 2]; random fill: uniform in [lo, hi]. Each call draws
   // from its own seed, so a case's data do not depend on the variant it runs under.
@@ -50,6 +55,7 @@ class CaseGraph {
 
  private:
   Fill fill_;
+  Precision precision_;
   uint32_t nextSeed_ = 1;
   std::map<std::string, HostTensor> inputs_;
   std::vector<std::string> compared_, probes_;
@@ -78,7 +84,16 @@ struct KernelCase {
   Rule rule = {};
   std::vector<Fill> fills = {Fill::Exact, Fill::Random};
   std::vector<Variant> variants = {{"default", {}, {}}};
+  // The fp16 run's outputs lie within this fraction of their range of the reference (on top of
+  // rule.tolerance's rtol): one fp16 rounding of the op's inputs and of its output is 2^-11 of
+  // a value; ops whose weights are transformed before they are stored round more.
+  double fp16OfRange = 1.0 / 256;
 };
+
+// The variants a fill runs: the case's, and under its last fill (random data where it has them:
+// fp16 rounds exact data's large sums anyway) "fp16" too, the first variant's options with
+// Precision::FP16 (skipped on a device that cannot read fp16 texel buffers).
+std::vector<Variant> variantsOf(const KernelCase& kernelCase, Fill fill);
 
 // The variants the shared-memory kernels need: forced off, then on, over base.
 std::vector<Variant> sharedMemoryVariants(CompileOptions base = {});
@@ -103,7 +118,8 @@ struct PreparedFill {
   CaseGraph graph;
   std::map<std::string, HostTensor> want;
 };
-PreparedFill prepareFill(const KernelCase& kernelCase, Fill fill);
+// The fill's graph for the variant's precision (variant.options.precision).
+PreparedFill prepareFill(const KernelCase& kernelCase, Fill fill, Precision precision = Precision::FP32);
 
 // Changes a run's outputs before they are checked: the conformance self-test's injected faults.
 using Tamper = std::function<void(std::map<std::string, HostTensor>&)>;
@@ -114,7 +130,7 @@ using Tamper = std::function<void(std::map<std::string, HostTensor>&)>;
 CaseResult runKernelVariant(Context& context, const KernelCase& kernelCase, const PreparedFill& prepared,
                             const Variant& variant, TensorReads reads, const Tamper& tamper = {});
 
-// Every fill and variant of the case, each under every read path in `reads` (TensorReads::Auto
+// Every fill and variant of the case (variantsOf), each under every read path in `reads` (TensorReads::Auto
 // alone: what the device would choose; add StorageBuffers to cover the storage-read shaders on a
 // device whose texel buffers are large enough for the case).
 std::vector<CaseResult> runKernelCase(Context& context, const KernelCase& kernelCase,

@@ -51,6 +51,7 @@ void addNetworkOptions(Args& args) {
       .option("subgroup", "on|off", "allow gemm_subgroup (default on)")
       .option("command-buffer-ms", "MS",
               "the most estimated GPU time per command buffer (default 100 on GPUs, unbounded on CPU drivers)");
+  addPrecisionOption(args);
 }
 
 bench::NetworkShape networkShape(const Args& args) {
@@ -70,6 +71,7 @@ CompileOptions compileSwitches(const Args& args) {
   c.winograd = onOff(args, "winograd");
   c.subgroupGemm = onOff(args, "subgroup").value_or(true);
   c.commandBufferBudgetMs = args.number("command-buffer-ms");
+  c.precision = precisionOption(args);
   if (c.commandBufferBudgetMs && *c.commandBufferBudgetMs <= 0)
     throw UsageError{"--command-buffer-ms must be a positive time, got " + *args.get("command-buffer-ms")};
   return c;
@@ -88,7 +90,8 @@ int modelBench(int argc, char** argv) {
       .option("reps", "N", "timed runs (default 5)")
       .option("top", "N", "slowest nodes listed (default 10)")
       .option("ab", "SWITCH",
-              "same-run A/B instead: winograd, shared or subgroup on (A) and off (B), runs alternated A, B, A, B...")
+              "same-run A/B instead: winograd, shared or subgroup on (A) and off (B), or fp16 (A) against fp32\n"
+              "(B), runs alternated A, B, A, B...")
       .flag("roofline", "also measure the device's peaks and give each op family's share of the roofline")
       .option("plot", "FILE.svg",
               "draw the roofline with every node as a point and the op families' time (implies --roofline)")
@@ -106,7 +109,7 @@ int modelBench(int argc, char** argv) {
   o.context = contextOptions(args);
   o.peaks = args.has("roofline") || args.has("plot");
   if (auto ab = args.get("ab")) {
-    for (const char* other : {"shared", "winograd", "subgroup", "roofline", "plot", "csv"})
+    for (const char* other : {"shared", "winograd", "subgroup", "precision", "roofline", "plot", "csv"})
       if (args.has(other))
         throw UsageError{std::string("--ab ") + *ab + " runs two builds: --" + other + " does not apply"};
     const bench::AbResult r = bench::benchModelAb(o, *ab);

@@ -2,6 +2,7 @@
 // One function per cogstereo command; each parses its own options (cli/args.hpp).
 #include "cli/args.hpp"
 #include "cogstereo/context.hpp"
+#include "cogstereo/executor.hpp"
 
 namespace cogstereo::cli {
 
@@ -17,5 +18,8 @@ int stereoCommand(int argc, char** argv);
 // --device and --validation, shared by every command that opens a device.
 void addDeviceOptions(Args& args);
 ContextOptions contextOptions(const Args& args);
+// --precision fp32|fp16 (CompileOptions::precision), for every command that compiles a network.
+void addPrecisionOption(Args& args);
+Precision precisionOption(const Args& args);
 
 }  // namespace cogstereo::cli

@@ -25,6 +25,7 @@ int demoCommand(int argc, char** argv) {
       .option("out", "disp.png", "where the colour-mapped disparity goes (default demo_disparity.png)")
       .option("iters", "N", "GRU iterations (default 32)");
   addDeviceOptions(args);
+  addPrecisionOption(args);
   if (!args.parse(argc, argv, 2)) return 0;
   const int iters = static_cast<int>(args.integer("iters", 32, 1, 1000));
   const std::filesystem::path sample = args.get("sample").value_or(COGSTEREO_SAMPLE_DIR);
@@ -47,7 +48,9 @@ int demoCommand(int argc, char** argv) {
                                                 std::to_string(left.width) + "x" + std::to_string(left.height));
   Context ctx(contextOptions(args));
   const auto t0 = std::chrono::steady_clock::now();
-  CogStereo net(ctx, weights, left.height, left.width, iters);
+  CompileOptions options;
+  options.precision = precisionOption(args);
+  CogStereo net(ctx, weights, left.height, left.width, iters, 518 /* DAv2's default input size */, options);
   const auto t1 = std::chrono::steady_clock::now();
   CogStereo::Result result;
   {

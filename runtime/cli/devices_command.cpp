@@ -33,6 +33,9 @@ void printDevice(const DeviceInfo& d) {
   std::printf("   fp16 arithmetic %s, 16-bit storage %s, timestamps %s (%.2f ns), device-local %s\n",
               d.shaderFloat16 ? "yes" : "no", d.storageBuffer16BitAccess ? "yes" : "no", d.timestamps ? "yes" : "no",
               d.timestampPeriodNs, bytes(d.deviceLocalBytes).c_str());
+  std::printf("   --precision fp16: %s\n", d.rgba16fUniformTexelBuffer
+                                               ? "yes (fp16 storage, read through R16G16B16A16_SFLOAT texel buffers)"
+                                               : "no (no R16G16B16A16_SFLOAT uniform texel buffers)");
   std::printf("   submission: %s\n", d.timelineSemaphore ? "one per frame (timeline semaphores)"
                                                          : "one per graph mark, with fences (no timeline semaphores)");
   std::printf("   kernels: %s%s\n",
@@ -69,6 +72,19 @@ int devicesCommand(int argc, char** argv) {
 void addDeviceOptions(Args& args) {
   args.option("device", "N|NAME", "device index or name substring (also COGSTEREO_DEVICE)")
       .flag("validation", "enable the Vulkan validation layer (also COGSTEREO_VALIDATION=1)");
+}
+
+void addPrecisionOption(Args& args) {
+  args.option("precision", "fp32|fp16",
+              "how weights and activations are stored between kernels (default fp32); fp16 halves their\n"
+              "device memory, arithmetic stays fp32");
+}
+
+Precision precisionOption(const Args& args) {
+  const std::string p = args.get("precision").value_or("fp32");
+  if (p == "fp32") return Precision::FP32;
+  if (p == "fp16") return Precision::FP16;
+  throw UsageError{"--precision must be fp32 or fp16, got '" + p + "'"};
 }
 
 ContextOptions contextOptions(const Args& args) {

@@ -23,6 +23,7 @@ int graphDemoCommand(int argc, char** argv) {
   Args args("graph-demo",
             "Runs a small conv/depthwise/linear graph on the device and compares it with the CPU reference.");
   addDeviceOptions(args);
+  addPrecisionOption(args);
   if (!args.parse(argc, argv, 2)) return 0;
   Context ctx(contextOptions(args));
   std::printf("device: %s (%s)\n", ctx.device().name.c_str(), deviceTypeName(ctx.device().type));
@@ -44,6 +45,7 @@ int graphDemoCommand(int argc, char** argv) {
 
   CompileOptions copt;
   copt.profile = true;
+  copt.precision = precisionOption(args);
   Executor exec(ctx, g, copt);
   const HostTensor image = randomTensor({1, 3, 64, 96}, rng, 1.0f);
   const HostTensor a = exec.run({{"image", image}}).at("features");
@@ -56,7 +58,9 @@ int graphDemoCommand(int argc, char** argv) {
   for (const auto& t : exec.lastTimings()) std::printf("  %-10s %-10s %8.3f ms\n", t.node.c_str(), t.op.c_str(), t.ms);
   std::printf("graph-demo: output %s, max |device - reference| = %.3g (max |reference| %.3g), %zu pipelines\n",
               a.shape.str().c_str(), maxAbs, maxRef, exec.pipelineCount());
-  if (maxAbs > 1e-4 * std::max(1.0, maxRef)) {
+  // fp16 storage rounds each stored layer by up to 2^-11 of its values.
+  const double tolerance = copt.precision == Precision::FP16 ? 1e-2 : 1e-4;
+  if (maxAbs > tolerance * std::max(1.0, maxRef)) {
     std::fprintf(stderr, "graph-demo: FAILED, the device result differs from the reference\n");
     return 1;
   }

@@ -17,7 +17,10 @@ int monoCommand(int argc, char** argv) {
       .option("png", "depth.png", "also write a colour-mapped PNG")
       .option("input-size", "N", "short side of the network input, a multiple of 14 (default 518)");
   addDeviceOptions(args);
+  addPrecisionOption(args);
   if (!args.parse(argc, argv, 2)) return 0;
+  CompileOptions options;
+  options.precision = precisionOption(args);
   const long long inputSize = args.integer("input-size", 518, 14, 8190);
   if (inputSize % 14)
     throw UsageError{"--input-size must be a multiple of 14 (the patch size), got " + std::to_string(inputSize)};
@@ -25,7 +28,7 @@ int monoCommand(int argc, char** argv) {
   const Image8 image = readImage8(args.value("image"));
   Context ctx(contextOptions(args));
   const auto t0 = std::chrono::steady_clock::now();
-  DepthAnythingV2 model(ctx, args.value("weights"), image.height, image.width, inputSize);
+  DepthAnythingV2 model(ctx, args.value("weights"), image.height, image.width, inputSize, options);
   const auto t1 = std::chrono::steady_clock::now();
   const HostTensor depth = model.run(image);
   const auto t2 = std::chrono::steady_clock::now();

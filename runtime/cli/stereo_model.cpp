@@ -2,6 +2,7 @@
 #include "cli/stereo_model.hpp"
 
 #include "cli/args.hpp"
+#include "cli/commands.hpp"
 #include "cogstereo/cogstereo_net.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/eval.hpp"
@@ -14,8 +15,9 @@ namespace {
 
 class IgevModel : public StereoModel {
  public:
-  IgevModel(Context& context, const std::string& weights, int height, int width, int iterations)
-      : net_(context, weights, height, width, iterations) {}
+  IgevModel(Context& context, const std::string& weights, int height, int width, int iterations,
+            const CompileOptions& options)
+      : net_(context, weights, height, width, iterations, options) {}
   StereoOutput run(const Image8& left, const Image8& right, const Progress& progress) override {
     return {net_.run(left, right, progress), std::nullopt};  // IGEV estimates no uncertainty
   }
@@ -27,8 +29,9 @@ class IgevModel : public StereoModel {
 
 class CogStereoModel : public StereoModel {
  public:
-  CogStereoModel(Context& context, const std::string& weights, int height, int width, int iterations)
-      : net_(context, weights, height, width, iterations) {}
+  CogStereoModel(Context& context, const std::string& weights, int height, int width, int iterations,
+                 const CompileOptions& options)
+      : net_(context, weights, height, width, iterations, 518 /* DAv2's default input size */, options) {}
   StereoOutput run(const Image8& left, const Image8& right, const Progress& progress) override {
     CogStereo::Result r = net_.run(left, right, progress);
     return {std::move(r.disparity), std::move(r.uncertainty)};
@@ -81,6 +84,7 @@ void addStereoModelOptions(Args& args) {
               "StereoSGBM, the classical baseline, on the CPU and without weights")
       .option("iters", "N", "GRU iterations (default 32)")
       .option("sgbm-disparities", "N", "--model sgbm: disparities searched, a multiple of 16 (default 64)");
+  addPrecisionOption(args);
 }
 
 StereoModelChoice stereoModelChoice(const Args& args) {
@@ -91,6 +95,8 @@ StereoModelChoice stereoModelChoice(const Args& args) {
   if (sgbm && !weights.empty()) throw UsageError{"--model sgbm takes no --weights"};
   if (!sgbm && weights.empty()) throw UsageError{"--weights is required for --model " + choice.kind.name};
   if (!sgbm && args.has("sgbm-disparities")) throw UsageError{"--sgbm-disparities applies to --model sgbm only"};
+  if (sgbm && args.has("precision")) throw UsageError{"--precision applies to the networks, not --model sgbm"};
+  choice.precision = precisionOption(args);
   choice.sgbmDisparities = static_cast<int>(args.integer("sgbm-disparities", 64, 16, 1 << 14));
   if (choice.sgbmDisparities % 16)
     throw UsageError{"--sgbm-disparities must be a multiple of 16, got " + std::to_string(choice.sgbmDisparities)};
@@ -100,9 +106,11 @@ StereoModelChoice stereoModelChoice(const Args& args) {
 std::unique_ptr<StereoModel> makeStereoModel(const StereoModelChoice& choice, Context& context, int height, int width) {
   const std::string& kind = choice.kind.name;
   if (kind == "sgbm") return std::make_unique<SgbmModel>(choice.sgbmDisparities);
+  CompileOptions options;
+  options.precision = choice.precision;
   if (kind == "cogstereo")
-    return std::make_unique<CogStereoModel>(context, choice.weights, height, width, choice.iterations);
-  return std::make_unique<IgevModel>(context, choice.weights, height, width, choice.iterations);
+    return std::make_unique<CogStereoModel>(context, choice.weights, height, width, choice.iterations, options);
+  return std::make_unique<IgevModel>(context, choice.weights, height, width, choice.iterations, options);
 }
 
 }  // namespace cogstereo::cli

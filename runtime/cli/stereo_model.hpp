@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cogstereo/context.hpp"
+#include "cogstereo/executor.hpp"
 #include "cogstereo/io.hpp"
 
 namespace cogstereo::cli {
@@ -35,12 +36,14 @@ struct StereoModelKind {
 StereoModelKind stereoModelKind(const std::optional<std::string>& name, const std::string& weights);
 
 class Args;
-// --weights, --model, --iters and --sgbm-disparities, for every command that runs a stereo network.
+// --weights, --model, --iters, --precision and --sgbm-disparities, for every command that runs a
+// stereo network.
 void addStereoModelOptions(Args& args);
 struct StereoModelChoice {
   StereoModelKind kind;
   std::string weights;
   int iterations = 32;
+  Precision precision = Precision::FP32;
   int sgbmDisparities = 64;  // --model sgbm only
 };
 StereoModelChoice stereoModelChoice(const Args& args);

@@ -69,25 +69,30 @@ void addFamily(std::vector<ConformanceCase>& out, const std::string& family, std
   const QuickPick q = quickPick(cases);
   for (int i = 0; i < static_cast<int>(cases.size()); ++i) {
     const auto kc = std::make_shared<const check::KernelCase>(std::move(cases[i]));
-    for (check::Fill fill : kc->fills)
-      for (size_t v = 0; v < kc->variants.size(); ++v)
+    for (check::Fill fill : kc->fills) {
+      const auto variants = std::make_shared<const std::vector<check::Variant>>(check::variantsOf(*kc, fill));
+      for (size_t v = 0; v < variants->size(); ++v)
         for (const NamedReads& reads : kReads)
           for (const Named& profile : kProfiles) {
             ConformanceCase c;
             c.family = family;
             c.name = family + "." + slug(kc->name) + "." + (fill == check::Fill::Exact ? "exact" : "random") + "." +
-                     slug(kc->variants[v].name) + "." + reads.name + "." + profile.name;
+                     slug((*variants)[v].name) + "." + reads.name + "." + profile.name;
             // Exact data held to a tolerance (transcendental functions, normalisations) check a tolerance.
-            c.kind = fill == check::Fill::Exact && kc->rule.exactEqual ? CheckKind::Exact : CheckKind::Tolerance;
+            const bool fp16 = (*variants)[v].options.precision == Precision::FP16;
+            c.kind =
+                fill == check::Fill::Exact && kc->rule.exactEqual && !fp16 ? CheckKind::Exact : CheckKind::Tolerance;
             c.quick = quickFamily && isQuick(q, i, fill, v, reads.reads, profile.profile);
-            c.run = [kc, fill, v, r = reads.reads, p = profile.profile](Context& context, const check::Tamper& tamper) {
-              const check::PreparedFill prepared = check::prepareFill(*kc, fill);
-              check::Variant variant = kc->variants[v];
+            c.run = [kc, variants, fill, v, r = reads.reads, p = profile.profile](Context& context,
+                                                                                  const check::Tamper& tamper) {
+              check::Variant variant = (*variants)[v];
+              const check::PreparedFill prepared = check::prepareFill(*kc, fill, variant.options.precision);
               variant.options.deviceProfile = p;
               return outcomeOf(check::runKernelVariant(context, *kc, prepared, variant, r, tamper));
             };
             out.push_back(std::move(c));
           }
+    }
   }
 }
 

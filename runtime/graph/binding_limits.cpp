@@ -13,12 +13,24 @@ namespace {
 
 using Source = ops::KernelBinding::Source;
 
-uint64_t bindingBytes(const Graph& graph, const std::vector<ops::NodeKernels>& kernels, size_t node,
-                      const ops::KernelBinding& kb, const ConstantPool& constants) {
-  if (kb.byteSize) return kb.byteSize;
-  if (kb.source == Source::Tensor) return static_cast<uint64_t>(ops::packedBytes(graph.tensors()[kb.index].shape));
-  if (kb.source == Source::Scratch) return kernels[node].scratchBytes[kb.index];
-  return constants.preparedBytes(static_cast<int>(node), kb.index);
+// A binding's extent as stored: bytes, and texels of 16 (fp32) or 8 (fp16) bytes.
+struct BindingSize {
+  uint64_t bytes = 0, texels = 0;
+};
+
+BindingSize bindingSize(const Graph& graph, const std::vector<ops::NodeKernels>& kernels, size_t node,
+                        const ops::KernelBinding& kb, const ConstantPool& constants, const PrecisionPlan& precision) {
+  const uint64_t texelBytes = precision.halfBinding(graph, constants, static_cast<int>(node), kb) ? 8 : 16;
+  uint64_t bytes = 0;
+  if (kb.byteSize)
+    bytes = kb.byteSize;  // a kernel binds byte ranges of fp32 tensors only
+  else if (kb.source == Source::Prepared)
+    bytes = constants.preparedBytes(static_cast<int>(node), kb.index);
+  else if (kb.source == Source::Scratch)
+    bytes = kernels[node].scratchBytes[kb.index];
+  else
+    bytes = static_cast<uint64_t>(ops::packedTexels(graph.tensors()[kb.index].shape)) * texelBytes;
+  return {bytes, bytes / texelBytes};
 }
 
 std::string bindingName(const Graph& graph, const ops::KernelBinding& kb) {
@@ -28,26 +40,28 @@ std::string bindingName(const Graph& graph, const ops::KernelBinding& kb) {
   return kb.source == Source::Scratch ? "its scratch memory" : "its prepared weights";
 }
 
-void checkBinding(const std::string& node, const std::string& what, bool write, uint64_t bytes, vk::BindingType type,
+void checkBinding(const std::string& node, const std::string& what, bool write, BindingSize size, vk::BindingType type,
                   const DeviceInfo& dev) {
+  const uint64_t bytes = size.bytes;
   if (type == vk::BindingType::StorageBuffer && bytes > dev.maxStorageBufferRange)
     throw Error(ErrorKind::Unsupported, "node '" + node + (write ? "' writes " : "' reads ") + what + " of " +
                                             std::to_string(bytes) +
                                             " bytes through one storage binding, but the device allows " +
                                             std::to_string(dev.maxStorageBufferRange) +
                                             " (maxStorageBufferRange); use a smaller input or split the tensor");
-  if (type == vk::BindingType::TexelBuffer && bytes / 16 > dev.maxTexelBufferElements)
-    throw Error(ErrorKind::Unsupported, "node '" + node + "' reads " + what + " of " + std::to_string(bytes / 16) +
+  if (type == vk::BindingType::TexelBuffer && size.texels > dev.maxTexelBufferElements)
+    throw Error(ErrorKind::Unsupported, "node '" + node + "' reads " + what + " of " + std::to_string(size.texels) +
                                             " texels through one texel buffer, but the device allows " +
                                             std::to_string(dev.maxTexelBufferElements) +
                                             " (maxTexelBufferElements); use a smaller input or split the tensor");
 }
 
 bool anyTexelBindingTooLarge(const Graph& graph, const std::vector<ops::NodeKernels>& kernels, size_t node,
-                             const ops::KernelDispatch& d, const ConstantPool& constants, const DeviceInfo& device) {
+                             const ops::KernelDispatch& d, const ConstantPool& constants,
+                             const PrecisionPlan& precision, const DeviceInfo& device) {
   for (size_t b = 0; b < d.bindings.size(); ++b)
     if (d.pipeline.bindings[b] == vk::BindingType::TexelBuffer &&
-        bindingBytes(graph, kernels, node, d.bindings[b], constants) / 16 > device.maxTexelBufferElements)
+        bindingSize(graph, kernels, node, d.bindings[b], constants, precision).texels > device.maxTexelBufferElements)
       return true;
   return false;
 }
@@ -55,12 +69,13 @@ bool anyTexelBindingTooLarge(const Graph& graph, const std::vector<ops::NodeKern
 }  // namespace
 
 void chooseTensorReads(const Graph& graph, std::vector<ops::NodeKernels>& kernels, const ConstantPool& constants,
-                       const DeviceInfo& device, TensorReads policy) {
+                       const PrecisionPlan& precision, const DeviceInfo& device, TensorReads policy) {
   if (policy == TensorReads::TexelBuffers) return;
   for (size_t i = 0; i < kernels.size(); ++i)
     for (auto& d : kernels[i].dispatches) {
       if (d.copy) continue;
-      if (policy == TensorReads::Auto && !anyTexelBindingTooLarge(graph, kernels, i, d, constants, device)) continue;
+      if (policy == TensorReads::Auto && !anyTexelBindingTooLarge(graph, kernels, i, d, constants, precision, device))
+        continue;
       d.pipeline.reads = vk::Reads::Storage;
       d.pipeline.bindings = vk::shaderInterface(d.pipeline.shader, vk::Reads::Storage).bindings;
     }
@@ -87,14 +102,15 @@ void checkWorkgroup(const std::string& node, const ops::KernelDispatch& d, const
 }
 
 void checkBindingLimits(const Graph& graph, const std::vector<ops::NodeKernels>& kernels, const ConstantPool& constants,
-                        const DeviceInfo& device) {
+                        const PrecisionPlan& precision, const DeviceInfo& device) {
   for (size_t i = 0; i < kernels.size(); ++i)
     for (const auto& d : kernels[i].dispatches) {
       if (d.copy) continue;  // a transfer, not a descriptor binding
       checkWorkgroup(graph.nodes()[i].name, d, device);
       for (size_t b = 0; b < d.bindings.size(); ++b)
         checkBinding(graph.nodes()[i].name, bindingName(graph, d.bindings[b]), d.bindings[b].write,
-                     bindingBytes(graph, kernels, i, d.bindings[b], constants), d.pipeline.bindings[b], device);
+                     bindingSize(graph, kernels, i, d.bindings[b], constants, precision), d.pipeline.bindings[b],
+                     device);
     }
 }
 

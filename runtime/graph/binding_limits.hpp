@@ -9,6 +9,7 @@
 #include "cogstereo/executor.hpp"
 #include "cogstereo/graph.hpp"
 #include "graph/constant_pool.hpp"
+#include "graph/precision_plan.hpp"
 #include "ops/ops.hpp"
 
 namespace cogstereo::graph {
@@ -16,9 +17,9 @@ namespace cogstereo::graph {
 // Texel-buffer reads unless the policy asks for storage buffers, or (Auto) a texel binding of
 // the dispatch exceeds maxTexelBufferElements: then the shader's storage-read variant.
 void chooseTensorReads(const Graph& graph, std::vector<ops::NodeKernels>& kernels, const ConstantPool& constants,
-                       const DeviceInfo& device, TensorReads policy);
+                       const PrecisionPlan& precision, const DeviceInfo& device, TensorReads policy);
 
 void checkBindingLimits(const Graph& graph, const std::vector<ops::NodeKernels>& kernels, const ConstantPool& constants,
-                        const DeviceInfo& device);
+                        const PrecisionPlan& precision, const DeviceInfo& device);
 
 }  // namespace cogstereo::graph

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "graph/byte_sizes.hpp"
+#include "graph/half_float.hpp"
 #include "graph/staged_upload.hpp"
 #include "ops/layout.hpp"
 
@@ -25,13 +26,16 @@ uint64_t hashWords(const std::vector<float>& data) {
 void ConstantPool::add(const Graph& graph, int node, ops::NodeKernels& kernels) {
   preparedBlob_.resize(node + 1);
   for (ops::PreparedBlob& p : kernels.prepared) {
+    size_t blob = 0;
     if (p.key.empty()) {
-      preparedBlob_[node].push_back(addPrepared(p.make()));
-      continue;
+      blob = addPrepared(p.make());
+    } else {
+      auto [it, added] = preparedByKey_.emplace(p.key, 0);
+      if (added) it->second = addPrepared(p.make());
+      blob = it->second;
     }
-    auto [it, added] = preparedByKey_.emplace(p.key, 0);
-    if (added) it->second = addPrepared(p.make());
-    preparedBlob_[node].push_back(it->second);
+    blobs_[blob].keepFp32 = blobs_[blob].keepFp32 || p.keepFp32;
+    preparedBlob_[node].push_back(blob);
   }
   kernels.prepared.clear();
   for (const auto& d : kernels.dispatches)
@@ -59,7 +63,7 @@ size_t ConstantPool::addPrepared(std::vector<float>&& data) {
 
 size_t ConstantPool::addBlob(std::vector<float>&& data) {
   Blob blob;
-  blob.bytes = data.size() * sizeof(float);
+  blob.floats = data.size();
   blob.data = std::move(data);
   blobs_.push_back(std::move(blob));
   return blobs_.size() - 1;
@@ -68,7 +72,7 @@ size_t ConstantPool::addBlob(std::vector<float>&& data) {
 void ConstantPool::allocate(vk::Allocator& allocator, uint64_t alignment, uint64_t maxSegmentBytes) {
   std::vector<uint64_t> segmentBytes;
   for (Blob& b : blobs_) {
-    const uint64_t size = alignUp(b.bytes, alignment);
+    const uint64_t size = alignUp(b.bytes(), alignment);
     if (segmentBytes.empty() || (segmentBytes.back() > 0 && segmentBytes.back() + size > maxSegmentBytes))
       segmentBytes.push_back(0);
     b.segment = segmentBytes.size() - 1;
@@ -84,12 +88,19 @@ void ConstantPool::allocate(vk::Allocator& allocator, uint64_t alignment, uint64
 
 void ConstantPool::upload(Context::Impl& ctx, VkCommandPool commandPool) {
   if (memory_.empty()) return;
+  // The bytes as stored: the floats, or their fp16 conversions.
+  std::vector<uint16_t> halves;
+  const auto storedBytes = [&](const Blob& b) -> const void* {
+    if (!b.half) return b.data.data();
+    halves = floatsToHalves(b.data);
+    return halves.data();
+  };
   if (memory_[0]->mapped) {  // host-visible device memory (lavapipe, UMA, resizable BAR): write in place
     for (const Blob& b : blobs_)
-      std::memcpy(static_cast<char*>(memory_[b.segment]->mapped) + b.offset, b.data.data(), b.bytes);
+      std::memcpy(static_cast<char*>(memory_[b.segment]->mapped) + b.offset, storedBytes(b), b.bytes());
   } else {  // discrete GPUs: through staging, many blobs per submission (staged_upload.hpp)
     StagedUpload staged(ctx, commandPool);
-    for (size_t i = 0; i < blobs_.size(); ++i) staged.write(blobs_[i].data.data(), blobs_[i].bytes, rangeOf(i));
+    for (size_t i = 0; i < blobs_.size(); ++i) staged.write(storedBytes(blobs_[i]), blobs_[i].bytes(), rangeOf(i));
     staged.finish();
   }
   // The device copy is all the kernels read; only sizes and offsets are needed from here on.
@@ -100,7 +111,15 @@ void ConstantPool::upload(Context::Impl& ctx, VkCommandPool commandPool) {
 
 vk::BufferRange ConstantPool::rangeOf(size_t blob) const {
   const Blob& b = blobs_[blob];
-  return {memory_[b.segment]->buffer, memory_[b.segment]->offset + b.offset, b.bytes};
+  return {memory_[b.segment]->buffer, memory_[b.segment]->offset + b.offset, b.bytes()};
+}
+
+std::optional<size_t> ConstantPool::blobOf(const Graph& graph, int node, const ops::KernelBinding& binding) const {
+  using Source = ops::KernelBinding::Source;
+  if (binding.source == Source::Prepared) return preparedBlob_[node][binding.index];
+  if (binding.source == Source::Tensor && graph.tensors()[binding.index].kind == TensorKind::Constant)
+    return constantBlob_.at(binding.index);
+  return std::nullopt;
 }
 
 }  // namespace cogstereo::graph

@@ -8,6 +8,7 @@
 // Use: add() every node, allocate(), upload(); ranges are valid from allocate() on.
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -25,7 +26,16 @@ class ConstantPool {
   // only the first time its key comes, and any blob whose bits an earlier one has is kept
   // once. Packs each graph constant that its dispatches bind and no earlier node bound.
   void add(const Graph& graph, int node, ops::NodeKernels& kernels);
-  uint64_t preparedBytes(int node, int index) const { return blobs_[preparedBlob_[node][index]].bytes; }
+  uint64_t preparedBytes(int node, int index) const { return blobs_[preparedBlob_[node][index]].bytes(); }
+
+  // The blob a binding of the node reads (prepared data or a graph constant); none for other
+  // tensors and scratch. Blobs are shared, so a blob's precision holds for all its readers.
+  std::optional<size_t> blobOf(const Graph& graph, int node, const ops::KernelBinding& binding) const;
+  size_t blobCount() const { return blobs_.size(); }
+  // Stores the blob as fp16 (before allocate()): half the bytes, converted at upload.
+  void setHalf(size_t blob) { blobs_[blob].half = true; }
+  bool half(size_t blob) const { return blobs_[blob].half; }
+  bool keepsFp32(size_t blob) const { return blobs_[blob].keepFp32; }  // an op asked (PreparedBlob::keepFp32)
 
   // Lays the blobs out at multiples of alignment (the planned device's offsetAlignment()) in
   // segments of at most maxSegmentBytes (a blob larger than that gets one of its own) and
@@ -42,8 +52,10 @@ class ConstantPool {
  private:
   struct Blob {
     std::vector<float> data;
-    uint64_t bytes = 0, offset = 0;  // offset within its segment
+    uint64_t floats = 0, offset = 0;  // offset within its segment
     size_t segment = 0;
+    bool half = false, keepFp32 = false;
+    uint64_t bytes() const { return floats * (half ? 2 : 4); }
   };
   size_t addPrepared(std::vector<float>&& data);
   size_t addBlob(std::vector<float>&& data);

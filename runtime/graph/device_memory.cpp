@@ -26,7 +26,7 @@ namespace {
 // One request per non-constant tensor, live from its first to its last use, then one per
 // scratch buffer, live at its node alone.
 std::vector<PlanRequest> lifetimeRequests(const Graph& graph, const std::vector<ops::NodeKernels>& kernels,
-                                          const IoSlots& io) {
+                                          const PrecisionPlan& precision, const IoSlots& io) {
   const auto& tensors = graph.tensors();
   const auto& nodes = graph.nodes();
   const int end = static_cast<int>(nodes.size());
@@ -44,8 +44,7 @@ std::vector<PlanRequest> lifetimeRequests(const Graph& graph, const std::vector<
   std::vector<PlanRequest> requests;
   for (size_t t = 0; t < tensors.size(); ++t) {
     if (tensors[t].kind == TensorKind::Constant) continue;
-    requests.push_back(
-        {static_cast<int>(t), static_cast<uint64_t>(ops::packedBytes(tensors[t].shape)), first[t], last[t]});
+    requests.push_back({static_cast<int>(t), precision.tensorBytes(graph, static_cast<int>(t)), first[t], last[t]});
   }
   for (int i = 0; i < end; ++i)
     for (uint64_t bytes : kernels[i].scratchBytes) requests.push_back({-1, bytes, i, i, i});
@@ -54,10 +53,12 @@ std::vector<PlanRequest> lifetimeRequests(const Graph& graph, const std::vector<
 }  // namespace
 
 DeviceMemory allocateDeviceMemory(Context::Impl& ctx, const Graph& graph, const std::vector<ops::NodeKernels>& kernels,
-                                  IoSlots io, uint64_t alignment, uint64_t maxArenaBytes) {
+                                  const PrecisionPlan& precision, IoSlots io, uint64_t alignment,
+                                  uint64_t maxArenaBytes) {
   vk::Allocator& allocator = *ctx.allocator;
   DeviceMemory m;
-  m.plan = planMemory(lifetimeRequests(graph, kernels, io), alignment, maxArenaBytes ? maxArenaBytes : 1ull << 30);
+  m.plan = planMemory(lifetimeRequests(graph, kernels, precision, io), alignment,
+                      maxArenaBytes ? maxArenaBytes : 1ull << 30);
   for (size_t a = 0; a < m.plan.arenaBytes.size(); ++a)
     m.arenas.emplace_back(allocator, m.plan.arenaBytes[a], vk::MemoryUsage::Device,
                           "activation arena " + std::to_string(a) + " (" + mib(m.plan.arenaBytes[a]) + ")");
@@ -68,8 +69,7 @@ DeviceMemory allocateDeviceMemory(Context::Impl& ctx, const Graph& graph, const 
     const vk::Allocation& arena = *m.arenas[s.arena];
     const VkDeviceSize offset = arena.offset + s.offset;
     if (s.tensor >= 0) {
-      m.tensorRange[s.tensor] = {arena.buffer, offset,
-                                 static_cast<VkDeviceSize>(ops::packedBytes(graph.tensors()[s.tensor].shape))};
+      m.tensorRange[s.tensor] = {arena.buffer, offset, precision.tensorBytes(graph, s.tensor)};
     } else {
       std::vector<vk::BufferRange>& node = m.scratchRange[s.scratchNode];
       node.push_back({arena.buffer, offset, kernels[s.scratchNode].scratchBytes[node.size()]});

@@ -8,6 +8,7 @@
 
 #include "cogstereo/executor.hpp"
 #include "cogstereo/graph.hpp"
+#include "graph/precision_plan.hpp"
 #include "ops/ops.hpp"
 #include "vk/context_impl.hpp"
 #include "vk/handles.hpp"
@@ -49,6 +50,7 @@ struct DeviceMemory {
 // Vulkan's minimum), every tensor and scratch range at a multiple of alignment (the planned
 // device's offsetAlignment()), then the staging range for io.
 DeviceMemory allocateDeviceMemory(Context::Impl& ctx, const Graph& graph, const std::vector<ops::NodeKernels>& kernels,
-                                  IoSlots io, uint64_t alignment, uint64_t maxArenaBytes);
+                                  const PrecisionPlan& precision, IoSlots io, uint64_t alignment,
+                                  uint64_t maxArenaBytes);
 
 }  // namespace cogstereo::graph

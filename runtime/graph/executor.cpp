@@ -14,6 +14,7 @@
 #include "graph/constant_pool.hpp"
 #include "graph/device_memory.hpp"
 #include "graph/node_signature.hpp"
+#include "graph/precision_plan.hpp"
 #include "graph/recording.hpp"
 #include "graph/step_builder.hpp"
 #include "ops/layout.hpp"
@@ -24,6 +25,8 @@
 #include "vk/shader_registry.hpp"
 
 namespace cogstereo {
+
+const char* precisionName(Precision p) { return p == Precision::FP16 ? "fp16" : "fp32"; }
 
 using graph::IoSlot;
 
@@ -40,6 +43,7 @@ struct Executor::Impl {
   SubmissionLayout submission;
 
   graph::ConstantPool constants;
+  graph::PrecisionPlan precision;
   graph::DeviceMemory memory;
   graph::StepList steps;
   vk::CommandPool commandPool;  // per executor: executors may record on different threads
@@ -91,15 +95,16 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   graph::IoSlots io = graph::findIoSlots(graph);
   std::vector<ops::NodeKernels> kernels = planKernels(graph, options, budgetMs);
   clock.next("plan kernels, prepare weights");
-  graph::chooseTensorReads(graph, kernels, constants, device, options.tensorReads);
-  graph::checkBindingLimits(graph, kernels, constants, device);
-  clock.next("read paths, binding limits");
+  precision = graph::planPrecision(graph, kernels, constants, options.precision, device);
+  graph::chooseTensorReads(graph, kernels, constants, precision, device, options.tensorReads);
+  graph::checkBindingLimits(graph, kernels, constants, precision, device);
+  clock.next("precision, read paths, binding limits");
   // Weight segments of 256 MiB at most: within every device's maxMemoryAllocationSize (1 GiB at
   // least) and a small share of any heap. maxArenaBytes bounds them as it bounds activations.
   constants.allocate(
       *ctx.allocator, device.offsetAlignment(),
       options.maxArenaBytes ? options.maxArenaBytes : std::min<uint64_t>(256ull << 20, device.maxMemoryAllocationSize));
-  memory = graph::allocateDeviceMemory(ctx, graph, kernels, std::move(io), device.offsetAlignment(),
+  memory = graph::allocateDeviceMemory(ctx, graph, kernels, precision, std::move(io), device.offsetAlignment(),
                                        options.maxArenaBytes ? options.maxArenaBytes : device.maxMemoryAllocationSize);
   clock.next("device memory");
   constants.upload(ctx, commandPool.get());
@@ -110,7 +115,7 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
       if (!d.copy) pipelines.push_back(d.pipeline);
   ctx.pipelines->createAll(pipelines, std::max(1u, std::thread::hardware_concurrency()));
   clock.next("pipelines");
-  steps = graph::buildSteps(ctx, graph, kernels, constants, memory, device);
+  steps = graph::buildSteps(ctx, graph, kernels, constants, precision, memory, device);
   clock.next("descriptor sets");
   std::vector<graph::CommandBufferSpan> spans = graph::planCommandBuffers(
       steps.steps, graph::markSegmentEnds(graph), nodeFlops, nodeBytes, graph::assumedRate(device.type), budgetMs);
@@ -134,6 +139,7 @@ std::vector<ops::NodeKernels> Executor::Impl::planKernels(const Graph& graph, co
   popt.subgroupGemm = options.subgroupGemm;
   popt.winograd = options.winograd;
   popt.maxScratchBytes = options.maxArenaBytes;
+  popt.precision = options.precision;
   // A layer longer than the command-buffer budget is split over several dispatches, so that the
   // command-buffer plan can keep each piece within it.
   if (std::isfinite(budgetMs)) popt.maxDispatchGflop = budgetMs * graph::assumedRate(device.type).gflops * 1e-3;

@@ -136,4 +136,9 @@ void Graph::output(const std::string& name, TensorRef t) {
   outputs_[name] = t.id;
 }
 
+void Graph::keepFp32(TensorRef t) {
+  checked(t, "keepFp32");
+  tensors_[t.id].keepFp32 = true;
+}
+
 }  // namespace cogstereo

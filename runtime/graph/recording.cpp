@@ -50,7 +50,9 @@ void Recording::record(const std::vector<Step>& steps, const DeviceMemory& memor
     rec.begin();
     if (i == 0) {
       if (queries) rec.resetQueries(queries, static_cast<uint32_t>(nodeCount_ + 1));
-      constexpr uint32_t kQuietNaN = 0x7fc00000u;
+      // A quiet NaN read as one fp32 word or as two fp16 halves (0x7fc0 each), so that poison
+      // shows in tensors of either precision.
+      constexpr uint32_t kQuietNaN = 0x7fc07fc0u;
       if (poison)
         for (const auto& a : memory.arenas) rec.fill(a.range(), kQuietNaN);
       for (const IoSlot& in : memory.io.inputs) rec.copy(memory.stagingRange(in), memory.tensorRange[in.tensor]);

@@ -28,11 +28,12 @@ vk::DescriptorPool createPoolFor(VkDevice device, const std::vector<ops::NodeKer
 
 class StepBuilder {
  public:
-  StepBuilder(Context::Impl& ctx, const Graph& graph, const ConstantPool& constants, const DeviceMemory& memory,
-              const DeviceInfo& device, StepList& out)
+  StepBuilder(Context::Impl& ctx, const Graph& graph, const ConstantPool& constants, const PrecisionPlan& precision,
+              const DeviceMemory& memory, const DeviceInfo& device, StepList& out)
       : ctx_(ctx),
         graph_(graph),
         constants_(constants),
+        precision_(precision),
         memory_(memory),
         alignment_(device.offsetAlignment()),
         out_(out) {}
@@ -71,7 +72,8 @@ class StepBuilder {
       writes[b].dstBinding = static_cast<uint32_t>(b);
       writes[b].descriptorCount = 1;
       if (d.pipeline.bindings[b] == vk::BindingType::TexelBuffer) {
-        out_.views.push_back(vk::createTexelView(ctx_.device, r));
+        out_.views.push_back(
+            vk::createTexelView(ctx_.device, r, precision_.halfBinding(graph_, constants_, node, d.bindings[b])));
         viewInfo[b] = out_.views.back().get();
         writes[b].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
         writes[b].pTexelBufferView = &viewInfo[b];
@@ -115,6 +117,7 @@ class StepBuilder {
   Context::Impl& ctx_;
   const Graph& graph_;
   const ConstantPool& constants_;
+  const PrecisionPlan& precision_;
   const DeviceMemory& memory_;
   const VkDeviceSize alignment_;
   StepList& out_;
@@ -122,10 +125,11 @@ class StepBuilder {
 }  // namespace
 
 StepList buildSteps(Context::Impl& ctx, const Graph& graph, const std::vector<ops::NodeKernels>& kernels,
-                    const ConstantPool& constants, const DeviceMemory& memory, const DeviceInfo& device) {
+                    const ConstantPool& constants, const PrecisionPlan& precision, const DeviceMemory& memory,
+                    const DeviceInfo& device) {
   StepList out;
   out.descriptors = createPoolFor(ctx.device, kernels);
-  StepBuilder builder(ctx, graph, constants, memory, device, out);
+  StepBuilder builder(ctx, graph, constants, precision, memory, device, out);
   for (size_t i = 0; i < kernels.size(); ++i)
     for (const auto& d : kernels[i].dispatches) {
       const int node = static_cast<int>(i);

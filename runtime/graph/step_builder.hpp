@@ -8,6 +8,7 @@
 #include "cogstereo/graph.hpp"
 #include "graph/constant_pool.hpp"
 #include "graph/device_memory.hpp"
+#include "graph/precision_plan.hpp"
 #include "ops/ops.hpp"
 #include "vk/context_impl.hpp"
 #include "vk/handles.hpp"
@@ -36,7 +37,9 @@ struct StepList {
 // (binding_limits.hpp): this pass needs the memory that check protects. Every bound offset is
 // checked against the planned device's alignment, so a sub-range that would be misaligned on a
 // stricter GPU fails under its profile too, not only on that GPU.
+// Texel views of fp16 buffers (precision) get the R16G16B16A16_SFLOAT format.
 StepList buildSteps(Context::Impl& ctx, const Graph& graph, const std::vector<ops::NodeKernels>& kernels,
-                    const ConstantPool& constants, const DeviceMemory& memory, const DeviceInfo& device);
+                    const ConstantPool& constants, const PrecisionPlan& precision, const DeviceMemory& memory,
+                    const DeviceInfo& device);
 
 }  // namespace cogstereo::graph

@@ -244,7 +244,10 @@ IgevFrame buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int6
                        n + "gru04", "update_block.gru04", h, g.shape(motion).c + h);
     auto hidden = b.conv(net[0], n + "disp_head.conv1", "update_block.disp_head.conv1", 256, h, 3, kSame3, kReLU);
     auto delta = b.conv(hidden, n + "disp_head.conv2", "update_block.disp_head.conv2", 1, 256, 3, kSame3);
-    disp = hooks->onIteration(it, g.add(disp, delta, n + "disp"), disp);
+    auto summed = g.add(disp, delta, n + "disp");
+    // A sum over every iteration: in fp16 its step at 100 px would be 0.06 px.
+    g.keepFp32(summed);
+    disp = hooks->onIteration(it, summed, disp);
     stage("disp_iter_" + std::to_string(it), disp);
     if (it + 1 == options.iterations)  // upstream computes it every iteration; only the last is used
       maskFeat = b.conv(net[0], n + "mask_feat_4", "update_block.mask_feat_4.0", kMaskChannels, h, 3, kSame3, kReLU);

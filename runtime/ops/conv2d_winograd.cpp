@@ -64,7 +64,10 @@ bool useWinograd(const Graph& graph, const Graph::Node& node, const PlanOptions&
                     p.dilationH == 1 && p.dilationW == 1 && p.groups == 1;
   if (!fits) return false;
   // Narrow layers leave the GEMM too little work per transformed texel to pay for the transforms.
-  return options.winograd.value_or(x.c >= 16 && w.n >= 16);
+  // F(4x4, 3x3)'s output transform multiplies by up to 8 what rounding its tiles leave: stored
+  // in fp16 they gave 1/100 of the output's range (conv2d kernel cases), so fp16 storage runs
+  // the direct GEMM unless Winograd is forced, and a forced one keeps its tiles and weights fp32.
+  return options.winograd.value_or(x.c >= 16 && w.n >= 16 && options.precision == Precision::FP32);
 }
 
 NodeKernels planWinograd(const Graph& graph, const Graph::Node& node, std::vector<float> bias, const PlanOptions& opt) {
@@ -87,7 +90,7 @@ NodeKernels planWinograd(const Graph& graph, const Graph::Node& node, std::vecto
   const HostTensor& w = graph.constants().at(node.inputs[1]);
   k.prepared.push_back(
       {"winograd:" + std::to_string(node.inputs[1]) + ":" + std::to_string(cin4) + ":" + std::to_string(cout4),
-       [&w, cin4, cout4] { return transformWeights(w, cin4, cout4); }});
+       [&w, cin4, cout4] { return transformWeights(w, cin4, cout4); }, true});
   k.prepared.push_back(preparedValue(std::move(bias)));
   // The GEMM adds no bias.
   k.prepared.push_back(preparedValue(std::vector<float>(static_cast<size_t>(cout4 * 4), 0.0f)));

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cogstereo/context.hpp"
+#include "cogstereo/executor.hpp"
 #include "cogstereo/graph.hpp"
 #include "vk/pipeline.hpp"
 
@@ -42,6 +43,7 @@ struct KernelDispatch {
 struct PreparedBlob {
   std::string key;  // empty: computed for this node alone, shared only if the same bits recur
   std::function<std::vector<float>()> make;
+  bool keepFp32 = false;  // stored as fp32 under Precision::FP16 too (runtime/graph/precision_plan.hpp)
 };
 PreparedBlob preparedValue(std::vector<float> data);  // already computed, no key
 
@@ -65,6 +67,7 @@ struct PlanOptions {
   // class's assumed rate); such a layer runs as several dispatches over its pixel or query
   // tiles, with the same sums. 0: no bound.
   double maxDispatchGflop = 0.0;
+  Precision precision = Precision::FP32;  // CompileOptions::precision
 };
 
 // How many dispatches a layer of `gflop` needs under options.maxDispatchGflop, at most `tiles`.

@@ -138,6 +138,8 @@ DeviceInfo readDeviceInfo(VkPhysicalDevice physical, uint32_t index) {
   VkFormatProperties fmt{};
   vkGetPhysicalDeviceFormatProperties(physical, VK_FORMAT_R32G32B32A32_SFLOAT, &fmt);
   info.rgba32fUniformTexelBuffer = fmt.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT;
+  vkGetPhysicalDeviceFormatProperties(physical, VK_FORMAT_R16G16B16A16_SFLOAT, &fmt);
+  info.rgba16fUniformTexelBuffer = fmt.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT;
 
   const int family = computeQueueFamily(physical);
   info.computeQueue = family >= 0;

@@ -49,10 +49,10 @@ Fence createFence(VkDevice device) {
   return {device, fence};
 }
 
-BufferView createTexelView(VkDevice device, const BufferRange& range) {
+BufferView createTexelView(VkDevice device, const BufferRange& range, bool half) {
   VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
   ci.buffer = range.buffer;
-  ci.format = VK_FORMAT_R32G32B32A32_SFLOAT;
+  ci.format = half ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R32G32B32A32_SFLOAT;
   ci.offset = range.offset;
   ci.range = range.size;
   VkBufferView view = VK_NULL_HANDLE;

@@ -63,7 +63,8 @@ DescriptorPool createDescriptorPool(VkDevice device, uint32_t maxSets, std::span
 Semaphore createTimelineSemaphore(VkDevice device);
 Fence createFence(VkDevice device);
 // range as four floats per texel, the format every texel binding of ours reads.
-BufferView createTexelView(VkDevice device, const BufferRange& range);
+// A view of vec4 texels: R32G32B32A32_SFLOAT, or R16G16B16A16_SFLOAT for an fp16 tensor.
+BufferView createTexelView(VkDevice device, const BufferRange& range, bool half = false);
 
 // Primary command buffers allocated from one pool together, and freed together.
 class CommandBuffers {

@@ -92,11 +92,24 @@ class Reader {
         const auto binding = decoration(id, Binding);
         if (!binding) fail("has a resource without a binding number");
         if (si.bindings.size() <= *binding) si.bindings.resize(*binding + 1, BindingType(-1));
-        si.bindings[*binding] = bindingType(var.storage, pointee);
+        const BindingType kind = bindingType(var.storage, pointee);
+        // A binding declared twice is an fp32 and an fp16 view of one buffer (tensor_io.glsl).
+        if (si.bindings[*binding] != BindingType(-1) && si.bindings[*binding] != kind)
+          fail("declares binding " + std::to_string(*binding) + " twice, as different kinds of resource");
+        si.bindings[*binding] = kind;
       }
     }
     for (size_t b = 0; b < si.bindings.size(); ++b)
       if (si.bindings[b] == BindingType(-1)) fail("skips binding " + std::to_string(b));
+    si.halfCapable.assign(si.bindings.size(), false);
+    for (const auto& s : si.spec) {
+      if (s.id < kHalfSpecBase) continue;
+      const uint32_t b = s.id - kHalfSpecBase;
+      if (b >= si.bindings.size() || s.type != ScalarType::Bool || !s.name.ends_with("_HALF"))
+        fail("has specialization constant '" + s.name + "' at id " + std::to_string(s.id) + "; ids from " +
+             std::to_string(kHalfSpecBase) + " on are the bindings' bool NAME_HALF flags (tensor_io.glsl)");
+      si.halfCapable[b] = true;
+    }
     return si;
   }
 

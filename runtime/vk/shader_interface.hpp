@@ -14,6 +14,9 @@
 namespace cogstereo::vk {
 
 enum class ScalarType { Int, Uint, Float, Bool };
+
+// Specialization ids from here on are the bindings' storage-precision flags (tensor_io.glsl).
+constexpr uint32_t kHalfSpecBase = 20;
 const char* scalarTypeName(ScalarType t);
 
 struct ShaderInterface {
@@ -34,6 +37,9 @@ struct ShaderInterface {
   std::vector<PushMember> push;    // ordered by offset
   uint32_t pushBytes = 0;
   std::vector<BindingType> bindings;  // by binding number, 0..n-1, descriptor set 0
+  // Per binding: whether it may hold fp16 texels, i.e. declares the NAME_HALF constant at id
+  // kHalfSpecBase + binding (TENSOR_IN / TENSOR_OUT in tensor_io.glsl, not their _F32 forms).
+  std::vector<bool> halfCapable;
 
   const SpecConstant* findSpec(std::string_view name) const;
   const PushMember* findPush(std::string_view name) const;

@@ -127,8 +127,9 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
       stagesMs += st.find("ms")->number;
     }
     CHECK(stageNames == std::vector<std::string>{"weights file, graph", "plan kernels, prepare weights",
-                                                 "read paths, binding limits", "device memory", "weight upload",
-                                                 "pipelines", "descriptor sets", "warm-up dispatches", "recording"});
+                                                 "precision, read paths, binding limits", "device memory",
+                                                 "weight upload", "pipelines", "descriptor sets", "warm-up dispatches",
+                                                 "recording"});
     CHECK(stagesMs == doctest::Approx(compile->find(which)->number).epsilon(1e-3));
   }
   // Every node of the profiled run, its family's time the sum of its nodes'.
@@ -256,7 +257,7 @@ TEST_CASE("cogstereo bench model --ab alternates two builds of the network and g
   CHECK(v.find("b_over_a")->find("median")->number == doctest::Approx(ratios[1]).epsilon(1e-4));
   r = cli(common + " --ab colour");
   CHECK(r.code == 1);
-  CHECK(r.err.find("A/B switch 'colour' is not one of winograd, shared, subgroup") != std::string::npos);
+  CHECK(r.err.find("A/B switch 'colour' is not one of winograd, shared, subgroup, fp16") != std::string::npos);
   r = cli(common + " --ab shared --shared on");
   CHECK(r.code == 2);
   CHECK(r.err.find("--ab shared runs two builds: --shared does not apply") != std::string::npos);

@@ -17,13 +17,19 @@ namespace vk = cogstereo::vk;
 TEST_CASE("a shader's interface is read from its SPIR-V: constants, push members, bindings") {
   const vk::ShaderInterface& si = vk::shaderInterface(vk::Shader::avg_pool);
   CHECK(si.shader == "avg_pool");
-  REQUIRE(si.spec.size() == 5);
+  REQUIRE(si.spec.size() == 7);
   CHECK(si.spec[0].name == "local_size_x");
   CHECK(si.spec[1].name == "PER_INVOCATION");
   CHECK(si.spec[1].defaultBits == 8);
   CHECK(si.spec[2].name == "KERNEL");
   CHECK(si.spec[4].name == "PAD");
   CHECK(si.spec[4].id == 4);
+  // Each tensor binding's precision flag, at kHalfSpecBase + binding (tensor_io.glsl).
+  CHECK(si.spec[5].name == "X_HALF");
+  CHECK(si.spec[5].id == vk::kHalfSpecBase);
+  CHECK(si.spec[6].name == "y_HALF");
+  CHECK(si.spec[6].id == vk::kHalfSpecBase + 1);
+  CHECK(si.halfCapable == std::vector<bool>{true, true});
   CHECK(si.pushNames() == "total, inH, inW, outH, outW, groupsX");
   CHECK(si.pushBytes == 24);
   CHECK(si.findPush("outW")->offset == 16);
@@ -35,6 +41,7 @@ TEST_CASE("a shader's interface is read from its SPIR-V: constants, push members
   const vk::ShaderInterface& knn = vk::shaderInterface(vk::Shader::lukss_knn);
   CHECK(knn.findSpec("EPS")->type == vk::ScalarType::Float);
   CHECK(knn.findSpec("NON_ANCHOR_KNN")->type == vk::ScalarType::Bool);
+  CHECK(knn.halfCapable == std::vector<bool>{false, false, false});  // keys, state, anchor lists: fp32
 }
 
 TEST_CASE("every shader of the build reflects, and its push constants fit the 128 bytes every device has") {
@@ -61,7 +68,12 @@ TEST_CASE("the dispatch builder places values where the shader declares them") {
                      .foldedGroups(3, dev)
                      .build();
   CHECK(d.pipeline.shader == vk::Shader::avg_pool);
-  CHECK(d.pipeline.spec == std::vector<uint32_t>{1, 8, 5, 2, 1});  // unset: the GLSL defaults
+  std::vector<uint32_t> spec(vk::kHalfSpecBase + 2, 0);  // unset: the GLSL defaults; fp32 bindings
+  for (uint32_t id : {0, 4}) spec[id] = 1;
+  spec[1] = 8;
+  spec[2] = 5;
+  spec[3] = 2;
+  CHECK(d.pipeline.spec == spec);
   CHECK(d.push == std::vector<uint32_t>{100, 1, 2, 3, 7, 3});
   CHECK(d.pipeline.pushBytes == 24);
   REQUIRE(d.bindings.size() == 2);
@@ -83,7 +95,7 @@ TEST_CASE("the dispatch builder refuses names, types, values and bindings the sh
       "pool: shader 'avg_pool' has no push constant 'inh' (it has: total, inH, inW, outH, outW, groupsX)");
   CHECK_THROWS_WITH((pool().spec({{"STRIDES", 1}})),
                     "pool: shader 'avg_pool' has no specialization constant 'STRIDES' (it has: local_size_x, "
-                    "PER_INVOCATION, KERNEL, STRIDE, PAD)");
+                    "PER_INVOCATION, KERNEL, STRIDE, PAD, X_HALF, y_HALF)");
   CHECK_THROWS_WITH((pool().push({{"inH", 1.5f}})),
                     "pool: shader 'avg_pool' push constant 'inH' is an int, not what was given");
   CHECK_THROWS_WITH((pool().push({{"inH", int64_t{1} << 31}})),

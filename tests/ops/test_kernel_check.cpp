@@ -49,8 +49,9 @@ TEST_CASE("a case the kernel cannot meet fails, naming the output and how far it
       .fills = {Fill::Random},
       .variants = {{"winograd", winograd}}};
   const auto results = check::runKernelCase(context(), strict);
-  REQUIRE(results.size() == 1);
+  REQUIRE(results.size() == 2);  // the variant, then fp16
   CHECK(results[0].label == "Winograd held to zero tolerance [random, winograd]");
+  CHECK(results[1].label == "Winograd held to zero tolerance [random, fp16]");
   CHECK(!results[0].passed);
   CHECK(results[0].detail.find("y outside the tolerance: max abs ") == 0);
 }
@@ -65,7 +66,7 @@ TEST_CASE("a run that throws is a failed result with the error, and the other ru
                                 },
                             .variants = {{"tiny arena", tiny}, {"default", {}}}};
   const auto results = check::runKernelCase(context(), c);
-  REQUIRE(results.size() == 4);  // 2 fills x 2 variants
+  REQUIRE(results.size() == 5);  // 2 fills x 2 variants, and fp16 under the random fill
   CHECK(!results[0].passed);
   CHECK(results[0].detail.find("the run failed: ") == 0);
   CHECK(results[1].passed);

@@ -82,8 +82,10 @@ TEST_CASE("a workgroup larger than the device allows is refused at compile, nami
   std::vector<cogstereo::ops::NodeKernels> kernels{cogstereo::ops::planNode(g, 0, {&small, false})};
   cogstereo::graph::ConstantPool constants;
   constants.add(g, 0, kernels[0]);
-  CHECK_THROWS_WITH(cogstereo::graph::checkBindingLimits(g, kernels, constants, small),
+  const cogstereo::graph::PrecisionPlan fp32 =
+      cogstereo::graph::planPrecision(g, kernels, constants, Precision::FP32, small);
+  CHECK_THROWS_WITH(cogstereo::graph::checkBindingLimits(g, kernels, constants, fp32, small),
                     doctest::Contains("node 'relu': shader 'elementwise' runs workgroups of 128x1x1 invocations, but "
                                       "the device allows 64 (maxComputeWorkGroupInvocations)"));
-  CHECK_NOTHROW(cogstereo::graph::checkBindingLimits(g, kernels, constants, context().device()));
+  CHECK_NOTHROW(cogstereo::graph::checkBindingLimits(g, kernels, constants, fp32, context().device()));
 }

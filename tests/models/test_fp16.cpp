@@ -1,0 +1,107 @@
+// fp16 storage (CompileOptions::precision = FP16) on the models' goldens: the error it adds to
+// each output, measured against the reference and bounded here, and the device memory it saves.
+// Arithmetic stays fp32, so the error is the rounding of stored weights and activations. The
+// bounds are about 2.5 times what lavapipe measured (in the comments), the stated fractions of
+// the reference's range.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "cogstereo/cogstereo_net.hpp"
+#include "cogstereo/dav2.hpp"
+#include "cogstereo/igev.hpp"
+#include "golden_util.hpp"
+
+using namespace testutil;
+
+namespace {
+
+// The device memory of the graph's weights and activations: compiled with Winograd off, as fp16
+// storage runs it (conv2d_winograd.cpp), so that the same kernels are compared.
+struct Footprint {
+  uint64_t activationBytes = 0, weightBytes = 0;
+};
+Footprint footprint(const Graph& g, Precision precision) {
+  CompileOptions o;
+  o.precision = precision;
+  o.winograd = false;
+  o.warmup = false;
+  const Executor exec(context(), g, o);
+  return {exec.memoryPlan().totalBytes(), exec.weightBytes()};
+}
+
+double rangeOf(const HostTensor& t) {
+  double range = 0;
+  for (float v : t.data) range = std::max(range, double(std::fabs(v)));
+  return range;
+}
+
+double meanAbsError(const HostTensor& a, const HostTensor& b) {
+  double sum = 0;
+  for (size_t i = 0; i < a.data.size(); ++i) sum += std::fabs(double(a.data[i]) - double(b.data[i]));
+  return sum / static_cast<double>(a.data.size());
+}
+
+// The fp16 run's error against the reference, as fractions of the reference's range: its
+// largest (maxOfRange) and its mean (meanOfRange). Weights and activations take about half the
+// device memory (not exactly: graph inputs, outputs and pinned tensors keep fp32).
+void checkFp16(const std::string& what, const Graph& g, const std::map<std::string, HostTensor>& inputs,
+               const std::string& output, const HostTensor& reference, double maxOfRange, double meanOfRange) {
+  CompileOptions o = poisoned();
+  o.precision = Precision::FP16;
+  Executor exec(context(), g, o);
+  const HostTensor ours = exec.run(inputs).at(output);
+  const double range = rangeOf(reference);
+  const Comparison e16 = compare(ours, reference, {maxOfRange * range, 0.0});
+  const double mean16 = meanAbsError(ours, reference);
+  const Footprint fp32 = footprint(g, Precision::FP32), fp16 = footprint(g, Precision::FP16);
+  MESSAGE(what << " " << output << " (range " << range << "): fp16 max abs error " << e16.maxAbs << " ("
+               << e16.maxAbs / range << " of the range), mean " << mean16 << " (" << mean16 / range
+               << "); activations " << fp32.activationBytes << " -> " << fp16.activationBytes << " bytes, weights "
+               << fp32.weightBytes << " -> " << fp16.weightBytes);
+  CHECK(allFinite(ours));
+  CHECK_MESSAGE(e16.violations == 0, e16.str());
+  CHECK(mean16 <= meanOfRange * range);
+  CHECK(fp16.weightBytes <= fp32.weightBytes * 0.55);
+  CHECK(fp16.activationBytes <= fp32.activationBytes * 0.55);
+}
+
+}  // namespace
+
+TEST_CASE("IGEV in fp16 storage stays near the reference's disparity with half the memory") {
+  const Golden golden = loadGolden("igev_64x96", "igev");
+  const WeightStore weights(golden.weightsPath);
+  const int iters = std::stoi(golden.store.metadataValue("iters"));
+  const HostTensor left = goldenImage(golden.store, "input.left"), right = goldenImage(golden.store, "input.right");
+  const Graph g = buildIgevGraph(weights, IgevConfig::fromWeights(weights), left.shape.h, left.shape.w,
+                                 {.iterations = iters});
+  checkFp16("IGEV", g, {{"left", igevNormalize(left)}, {"right", igevNormalize(right)}}, "disparity",
+            goldenImage(golden.store, "stage.disp_up"), 6e-4, 6e-5);  // measured 2.3e-4, 2.3e-5
+}
+
+TEST_CASE("DAv2 ViT-S in fp16 storage stays near the reference's depth with half the memory") {
+  Golden golden = loadGolden("dav2-vits_60x80", "dav2");
+  const WeightStore weights(golden.weightsPath);
+  const WeightInfo* in = golden.store.find("input.dav2");
+  const WeightInfo* raw = golden.store.find("input.image_bgr");
+  REQUIRE((in && raw));
+  const Shape inShape{in->shape[0], in->shape[1], in->shape[2], in->shape[3]};
+  const Graph g = buildDav2Graph(weights, Dav2Config::fromWeights(weights), inShape.h, inShape.w, raw->shape[0],
+                                 raw->shape[1], false);
+  checkFp16("DAv2-S", g, {{"image", stage(golden.store, "input.dav2", inShape)}}, "depth",
+            stage(golden.store, "stage.depth_resized", Shape{1, 1, raw->shape[0], raw->shape[1]}), 6e-3,
+            3e-4);  // measured 2.4e-3, 1.1e-4
+}
+
+TEST_CASE("the bundled demo in fp16 storage stays near the reference's disparity") {
+  const WeightStore ref(std::string(COGSTEREO_TEST_DATA) + "/cogstereo-demo-bundled_96x128.safetensors");
+  const WeightStore weights(COGSTEREO_TEST_BUNDLED_WEIGHTS);
+  const int iters = std::stoi(ref.metadataValue("iters"));
+  const HostTensor left = goldenImage(ref, "input.left"), right = goldenImage(ref, "input.right");
+  const HostTensor dav2 = goldenImage(ref, "input.dav2");
+  const Graph g = buildCogStereoGraph(weights, CogStereoConfig::fromWeights(weights), left.shape.h, left.shape.w,
+                                      dav2.shape.h, dav2.shape.w, {.iterations = iters});
+  checkFp16("CogStereo demo", g, {{"left", igevNormalize(left)}, {"right", igevNormalize(right)}, {"dav2", dav2}},
+            "disparity", goldenImage(ref, "stage.disp_up"), 1.5e-3, 1.5e-4);  // measured 6.7e-4, 6.1e-5
+}
