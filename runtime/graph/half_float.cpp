@@ -8,7 +8,7 @@ uint16_t floatToHalf(float f) {
   const uint32_t x = std::bit_cast<uint32_t>(f);
   const uint32_t sign = (x >> 16) & 0x8000u;
   const uint32_t absBits = x & 0x7fffffffu;
-  if (absBits > 0x7f800000u) return static_cast<uint16_t>(sign | 0x7e00u);  // NaN, quiet
+  if (absBits > 0x7f800000u) return static_cast<uint16_t>(sign | 0x7e00u);   // NaN, quiet
   if (absBits >= 0x477ff000u) return static_cast<uint16_t>(sign | 0x7c00u);  // rounds past 65504: inf
   if (absBits >= 0x38800000u) {  // normal in half: rebias the exponent, round the 13 dropped bits
     const uint32_t mantissaOdd = (absBits >> 13) & 1u;

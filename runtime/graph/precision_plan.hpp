@@ -19,7 +19,7 @@
 namespace cogstereo::graph {
 
 struct PrecisionPlan {
-  std::vector<bool> halfTensor;               // per graph tensor; constants: whether their blob is fp16
+  std::vector<bool> halfTensor;                // per graph tensor; constants: whether their blob is fp16
   std::vector<std::vector<bool>> halfScratch;  // per node, per scratch buffer (whose size is then halved)
 
   bool halfBinding(const Graph& graph, const ConstantPool& constants, int node, const ops::KernelBinding& b) const;

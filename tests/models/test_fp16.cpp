@@ -57,9 +57,9 @@ void checkFp16(const std::string& what, const Graph& g, const std::map<std::stri
   const double mean16 = meanAbsError(ours, reference);
   const Footprint fp32 = footprint(g, Precision::FP32), fp16 = footprint(g, Precision::FP16);
   MESSAGE(what << " " << output << " (range " << range << "): fp16 max abs error " << e16.maxAbs << " ("
-               << e16.maxAbs / range << " of the range), mean " << mean16 << " (" << mean16 / range
-               << "); activations " << fp32.activationBytes << " -> " << fp16.activationBytes << " bytes, weights "
-               << fp32.weightBytes << " -> " << fp16.weightBytes);
+               << e16.maxAbs / range << " of the range), mean " << mean16 << " (" << mean16 / range << "); activations "
+               << fp32.activationBytes << " -> " << fp16.activationBytes << " bytes, weights " << fp32.weightBytes
+               << " -> " << fp16.weightBytes);
   CHECK(allFinite(ours));
   CHECK_MESSAGE(e16.violations == 0, e16.str());
   CHECK(mean16 <= meanOfRange * range);
@@ -74,8 +74,8 @@ TEST_CASE("IGEV in fp16 storage stays near the reference's disparity with half t
   const WeightStore weights(golden.weightsPath);
   const int iters = std::stoi(golden.store.metadataValue("iters"));
   const HostTensor left = goldenImage(golden.store, "input.left"), right = goldenImage(golden.store, "input.right");
-  const Graph g = buildIgevGraph(weights, IgevConfig::fromWeights(weights), left.shape.h, left.shape.w,
-                                 {.iterations = iters});
+  const Graph g =
+      buildIgevGraph(weights, IgevConfig::fromWeights(weights), left.shape.h, left.shape.w, {.iterations = iters});
   checkFp16("IGEV", g, {{"left", igevNormalize(left)}, {"right", igevNormalize(right)}}, "disparity",
             goldenImage(golden.store, "stage.disp_up"), 6e-4, 6e-5);  // measured 2.3e-4, 2.3e-5
 }

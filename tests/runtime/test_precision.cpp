@@ -20,16 +20,16 @@ TEST_CASE("floats convert to fp16 rounding to nearest even, and every fp16 value
   CHECK(floatToHalf(1.0f) == 0x3c00);
   CHECK(floatToHalf(-2.0f) == 0xc000);
   CHECK(floatToHalf(65504.0f) == 0x7bff);
-  CHECK(floatToHalf(65519.0f) == 0x7bff);   // below the midpoint to 65536
-  CHECK(floatToHalf(65520.0f) == 0x7c00);   // the midpoint rounds to even: infinity
-  CHECK(floatToHalf(1.0f + 0x1p-11f) == 0x3c00);      // a tie, to the even 1.0
-  CHECK(floatToHalf(1.0f + 3 * 0x1p-11f) == 0x3c02);  // a tie, to the even 1 + 2^-9
+  CHECK(floatToHalf(65519.0f) == 0x7bff);                    // below the midpoint to 65536
+  CHECK(floatToHalf(65520.0f) == 0x7c00);                    // the midpoint rounds to even: infinity
+  CHECK(floatToHalf(1.0f + 0x1p-11f) == 0x3c00);             // a tie, to the even 1.0
+  CHECK(floatToHalf(1.0f + 3 * 0x1p-11f) == 0x3c02);         // a tie, to the even 1 + 2^-9
   CHECK(floatToHalf(1.0f + 0x1p-11f + 0x1p-20f) == 0x3c01);  // past the tie: up
-  CHECK(floatToHalf(0x1p-24f) == 0x0001);              // the smallest subnormal
-  CHECK(floatToHalf(0x1p-25f) == 0x0000);              // half of it, a tie: to zero
-  CHECK(floatToHalf(3 * 0x1p-26f) == 0x0001);          // past half of it: up
-  CHECK(floatToHalf(3 * 0x1p-25f) == 0x0002);          // 1.5 units, a tie: to the even 2
-  CHECK(floatToHalf(0x1p-14f - 0x1p-30f) == 0x0400);   // rounds up into the normals
+  CHECK(floatToHalf(0x1p-24f) == 0x0001);                    // the smallest subnormal
+  CHECK(floatToHalf(0x1p-25f) == 0x0000);                    // half of it, a tie: to zero
+  CHECK(floatToHalf(3 * 0x1p-26f) == 0x0001);                // past half of it: up
+  CHECK(floatToHalf(3 * 0x1p-25f) == 0x0002);                // 1.5 units, a tie: to the even 2
+  CHECK(floatToHalf(0x1p-14f - 0x1p-30f) == 0x0400);         // rounds up into the normals
   CHECK(floatToHalf(-0.0f) == 0x8000);
   CHECK(floatToHalf(std::numeric_limits<float>::infinity()) == 0x7c00);
   CHECK(std::isnan(halfToFloat(floatToHalf(std::numeric_limits<float>::quiet_NaN()))));
