@@ -17,6 +17,7 @@ find_package(Threads REQUIRED)
 # stb_image (header only; Debian's libstb-dev puts it in /usr/include/stb).
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
 
+include(GNUInstallDirs)
 include(cmake/Shaders.cmake)
 cogstereo_probe_shader_features()
 cogstereo_embed_shaders(cogstereo_shaders ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
@@ -89,8 +90,9 @@ add_library(cogstereo
   runtime/check/kernel_cases.cpp
   runtime/check/dispatch_folding_cases.cpp
 )
+add_library(cogstereo::cogstereo ALIAS cogstereo)  # the name an installed package gives it
 target_include_directories(cogstereo
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
 target_include_directories(cogstereo PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(cogstereo PUBLIC Vulkan::Vulkan PRIVATE cogstereo_shaders Threads::Threads)
@@ -182,6 +184,8 @@ if(COGSTEREO_BUILD_TOOLS)
   target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime ${CMAKE_BINARY_DIR}/shaders)
   target_compile_options(cogstereo_cli PRIVATE ${COGSTEREO_WARNINGS})
 endif()
+
+include(cmake/Install.cmake)
 
 if(COGSTEREO_BUILD_TESTS)
   if(NOT COGSTEREO_BUILD_TOOLS)

@@ -109,6 +109,7 @@ const std::vector<std::string>& shaderCompilerFeatures() {
   configure_file("${registry}.in" "${registry}" COPYONLY)
   add_library(${target} STATIC "${registry}" ${headers})
   target_include_directories(${target} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/runtime")
-  # shader_ids.hpp, for every target that names shaders.
-  target_include_directories(${target} PUBLIC "${out_dir}")
+  # shader_ids.hpp, for every target of the tree that names shaders (an installed library's
+  # users name none).
+  target_include_directories(${target} PUBLIC "$<BUILD_INTERFACE:${out_dir}>")
 endfunction()

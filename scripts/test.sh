@@ -8,14 +8,15 @@
 #      kernels within a phone's limits: 65536-texel buffers, 16 KiB shared memory, 128
 #      invocations, 256-byte offsets);
 #   3. the op and model tests on SwiftShader, the second Vulkan driver: every op's kernel cases
-#      with the reads it chooses, every model golden, and the run-to-run checks but the two
-#      whole-network ones (IGEV, CogStereo: 90 s there, and lavapipe's thread counts mean
-#      nothing to it);
+#      with the reads it chooses, every model golden, the fp16 ones but IGEV's (the bundled
+#      demo's runs IGEV inside CogStereo), and the run-to-run checks but the two whole-network
+#      ones (IGEV, CogStereo: 90 s there, and lavapipe's thread counts mean nothing to it);
 #   4. cogstereo conformance --quick, the driver suite as a driver's CI runs it, on lavapipe (its
 #      output bits held to tests/conformance/lavapipe.hashes) and on SwiftShader;
-#   5. build everything again with Clang and run its op, runtime and model tests (the Python
-#      tests do not depend on the compiler; the CLI and conformance tests drive the same library
-#      code through the command, three minutes of CI that a second compiler adds little to).
+#   5. build everything again with Clang and run its op and runtime tests (the Python tests do
+#      not depend on the compiler; the model, CLI and conformance tests drive the same library
+#      code through larger graphs and the command: minutes of CI that a second compiler adds
+#      little to, with the suite near its 20 minutes).
 # Both builds treat warnings as errors, so a construct one compiler rejects or warns about
 # cannot land.
 set -euo pipefail
@@ -27,8 +28,8 @@ jobs=(--output-on-failure -j "$(nproc)")
 COGSTEREO_VALIDATION=sync ctest --test-dir build "${jobs[@]}"
 COGSTEREO_DEVICE_PROFILE=mobile ctest --test-dir build "${jobs[@]}" -L "ops|models"
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" COGSTEREO_TEST_READS=auto \
-  ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "^(IGEV-Stereo|CogStereo) gives bit-identical"
+  ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "^(IGEV-Stereo|CogStereo) gives bit-identical|^IGEV in fp16"
 build/cogstereo conformance --quick --hashes tests/conformance/lavapipe.hashes --out build/conformance/lavapipe
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" build/cogstereo conformance --quick --out build/conformance/swiftshader
 CXX=clang++ BUILD_DIR=build-clang bash scripts/build.sh -DCOGSTEREO_WERROR=ON
-ctest --test-dir build-clang "${jobs[@]}" -L "ops|runtime|models"
+ctest --test-dir build-clang "${jobs[@]}" -L "ops|runtime"

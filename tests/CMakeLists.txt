@@ -78,3 +78,10 @@ foreach(test_file IN LISTS python_tests)
   endif()
   set_tests_properties(python.${test_name} PROPERTIES LABELS "${labels}")
 endforeach()
+
+# The installed package (cmake/Install.cmake) as another project uses it: examples/consumer built
+# against a fresh prefix, through find_package and through pkg-config.
+add_test(NAME "an installed prefix builds and runs examples/consumer through CMake and pkg-config"
+         COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check_install.sh ${CMAKE_BINARY_DIR})
+set_tests_properties("an installed prefix builds and runs examples/consumer through CMake and pkg-config"
+                     PROPERTIES LABELS "install;slow")

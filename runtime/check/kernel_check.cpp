@@ -185,11 +185,13 @@ std::vector<CaseResult> runKernelCase(Context& context, const KernelCase& kc, co
   std::vector<CaseResult> results;
   for (Fill fill : kc.fills) {
     const PreparedFill fp32 = prepareFill(kc, fill);
-    std::optional<PreparedFill> fp16;
+    std::optional<PreparedFill> fp16;  // prepared for the fp16 variant
     for (const Variant& v : variantsOf(kc, fill)) {
-      if (v.options.precision == Precision::FP16 && !fp16) fp16.emplace(prepareFill(kc, fill, Precision::FP16));
-      const PreparedFill& prepared = v.options.precision == Precision::FP16 ? *fp16 : fp32;
-      for (TensorReads path : reads) results.push_back(runKernelVariant(context, kc, prepared, v, path));
+      const bool half = v.options.precision == Precision::FP16;
+      if (half && !fp16) fp16.emplace(prepareFill(kc, fill, Precision::FP16));
+      for (TensorReads path : reads)
+        if (!half || path == reads.front())
+          results.push_back(runKernelVariant(context, kc, half ? *fp16 : fp32, v, path));
     }
   }
   return results;

@@ -130,7 +130,9 @@ using Tamper = std::function<void(std::map<std::string, HostTensor>&)>;
 CaseResult runKernelVariant(Context& context, const KernelCase& kernelCase, const PreparedFill& prepared,
                             const Variant& variant, TensorReads reads, const Tamper& tamper = {});
 
-// Every fill and variant of the case (variantsOf), each under every read path in `reads` (TensorReads::Auto
+// Every fill and variant of the case (variantsOf), each under every read path in `reads` (the fp16
+// variant under the first alone: test_precision.cpp holds both read paths to the same bits in
+// fp16, and conformance runs it under both) (TensorReads::Auto
 // alone: what the device would choose; add StorageBuffers to cover the storage-read shaders on a
 // device whose texel buffers are large enough for the case).
 std::vector<CaseResult> runKernelCase(Context& context, const KernelCase& kernelCase,
