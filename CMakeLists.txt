@@ -67,6 +67,7 @@ add_library(cogstereo
   runtime/weights/seeded_weights.cpp
   runtime/io/image_io.cpp
   runtime/io/bgr8_samples.cpp
+  runtime/io/rgb_image.cpp
   runtime/io/stb_decode.cpp
   runtime/io/stb_image_impl.cpp
   runtime/io/pnm.cpp
@@ -85,6 +86,9 @@ add_library(cogstereo
   runtime/models/cogstereo_config.cpp
   runtime/models/cogstereo_graph.cpp
   runtime/models/cogstereo_net.cpp
+  runtime/runner/runner_checks.cpp
+  runtime/runner/stereo_runner.cpp
+  runtime/runner/mono_runner.cpp
   runtime/check/compare.cpp
   runtime/check/kernel_check.cpp
   runtime/check/kernel_cases.cpp
@@ -185,6 +189,7 @@ if(COGSTEREO_BUILD_TOOLS)
   target_compile_options(cogstereo_cli PRIVATE ${COGSTEREO_WARNINGS})
 endif()
 
+include(cmake/Python.cmake)
 include(cmake/Install.cmake)
 
 if(COGSTEREO_BUILD_TESTS)

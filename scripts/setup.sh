@@ -16,6 +16,8 @@ packages=(
   python3-torch python3-numpy python3-opencv
   # sample data: Middlebury 2014 Motorcycle ships in scikit-image
   python3-skimage
+  # the Python module (pybind11's headers and CMake package, Python's headers) and its tests
+  pybind11-dev python3-dev python3-pytest
 )
 
 # --bench: also OpenBLAS, for the PyTorch side of the benchmarks (used through LD_LIBRARY_PATH

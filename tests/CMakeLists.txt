@@ -79,6 +79,27 @@ foreach(test_file IN LISTS python_tests)
   set_tests_properties(python.${test_name} PROPERTIES LABELS "${labels}")
 endforeach()
 
+# The Python module (runtime/python/module.cpp) under pytest, from the build tree; each test file
+# is one ctest test. test_motorcycle runs the bundled weights on the full sample pair.
+if(COGSTEREO_BUILD_PYTHON)
+  file(GLOB module_tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/python/test_*.py)
+  foreach(test_file IN LISTS module_tests)
+    get_filename_component(test_name ${test_file} NAME_WE)
+    add_test(NAME module.${test_name}
+             COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${test_file}
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/python)
+    set(labels python)
+    if(test_name STREQUAL "test_motorcycle")
+      list(APPEND labels slow)
+    endif()
+    set_tests_properties(module.${test_name} PROPERTIES LABELS "${labels}" ENVIRONMENT
+      "PYTHONPATH=${CMAKE_BINARY_DIR}/python;COGSTEREO_CLI=$<TARGET_FILE:cogstereo_cli>;\
+COGSTEREO_SEEDED_WEIGHTS=$<TARGET_FILE:seeded_weights>;COGSTEREO_TEST_DATA=${CMAKE_SOURCE_DIR}/tests/data;\
+COGSTEREO_SOURCE_DIR=${CMAKE_SOURCE_DIR};COGSTEREO_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache;\
+COGSTEREO_BUNDLED_WEIGHTS=${CMAKE_SOURCE_DIR}/weights/bundled/cogstereo-demo.safetensors")
+  endforeach()
+endif()
+
 # The installed package (cmake/Install.cmake) as another project uses it: examples/consumer built
 # against a fresh prefix, through find_package and through pkg-config.
 add_test(NAME "an installed prefix builds and runs examples/consumer through CMake and pkg-config"

@@ -1,11 +1,42 @@
-// Runs a 3x3 box filter as a one-layer graph on the default Vulkan device and checks it: the
-// smallest complete use of the runtime's public API (include/cogstereo/cogstereo.hpp).
+// Uses an installed runtime (include/cogstereo/cogstereo.hpp) two ways and checks each:
+//   consumer            a 3x3 box filter as a one-layer graph on the default Vulkan device;
+//   consumer W.safetensors   also the stereo network those weights hold, through StereoRunner,
+//                       on a synthetic pair whose right image is the left shifted by 4 pixels.
 #include <cmath>
 #include <cstdio>
 
 #include "cogstereo/cogstereo.hpp"
 
-int main() {
+namespace {
+
+int runStereo(const char* weights) {
+  cogstereo::RunnerOptions options;
+  options.iterations = 1;
+  cogstereo::StereoRunner stereo(weights, options);
+  const int h = 64, w = 96, shift = 4;
+  cogstereo::Image8 left{h, w, std::vector<unsigned char>(size_t(h) * w * 3)}, right = left;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) {
+        auto texture = [&](int u) { return static_cast<unsigned char>((u * 7919 + y * 104729 + c * 31) % 251); };
+        left.bgr[(size_t(y) * w + x) * 3 + c] = texture(x);
+        right.bgr[(size_t(y) * w + x) * 3 + c] = texture(x + shift);
+      }
+  const cogstereo::StereoResult r = stereo.run(left, right);
+  for (float d : r.disparity.data)
+    if (!std::isfinite(d)) {
+      std::fprintf(stderr, "consumer: %s gave a non-finite disparity\n", stereo.name().c_str());
+      return 1;
+    }
+  std::printf("consumer: %s ran on a %dx%d pair: disparity %lldx%lld%s\n", stereo.name().c_str(), w, h,
+              static_cast<long long>(r.disparity.shape.w), static_cast<long long>(r.disparity.shape.h),
+              r.uncertainty ? ", with its uncertainty" : "");
+  return r.disparity.shape.h == h && r.disparity.shape.w == w ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
   try {
     cogstereo::Context context;
     cogstereo::Graph graph;
@@ -27,7 +58,7 @@ int main() {
           return 1;
         }
     std::printf("consumer: a 3x3 box filter ran on %s and gave the expected sums\n", context.device().name.c_str());
-    return 0;
+    return argc > 1 ? runStereo(argv[1]) : 0;
   } catch (const cogstereo::Error& e) {
     std::fprintf(stderr, "consumer: %s\n", e.what());
     return 1;

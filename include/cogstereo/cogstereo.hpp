@@ -1,6 +1,7 @@
 #pragma once
-// The whole public API: a Context (device), HostTensors, a Graph and the Executor that runs it,
-// and the WeightStore that reads converted checkpoints.
+// The whole public API: the runners (weights file in, disparity or depth out), and below them a
+// Context (device), HostTensors, a Graph and the Executor that runs it, and the WeightStore that
+// reads converted checkpoints.
 #include "cogstereo/cogstereo_net.hpp"
 #include "cogstereo/context.hpp"
 #include "cogstereo/dav2.hpp"
@@ -9,5 +10,6 @@
 #include "cogstereo/graph.hpp"
 #include "cogstereo/igev.hpp"
 #include "cogstereo/io.hpp"
+#include "cogstereo/runner.hpp"
 #include "cogstereo/tensor.hpp"
 #include "cogstereo/weights.hpp"

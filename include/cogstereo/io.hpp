@@ -23,6 +23,10 @@ struct Image8 {
   std::vector<unsigned char> bgr;
 };
 Image8 readImage8(const std::string& path);
+// An Image8 from interleaved 8-bit RGB rows (numpy's H x W x 3, PIL's "RGB"), rowStride bytes
+// apart, and back.
+Image8 image8FromRgb(const unsigned char* rgb, int height, int width, size_t rowStride);
+std::vector<unsigned char> rgbBytes(const Image8& image);
 
 // Single-channel float maps as Middlebury-style PFM ("Pf", bottom row first, little endian).
 // map: {1, 1, H, W}. readPfm rejects colour ("PF") files: a disparity map has one channel.

@@ -70,8 +70,8 @@ int evalCommand(int argc, char** argv) {
 
   Context ctx(contextOptions(args));
   EvalRun run{args.get("dataset").value_or("pair"), kind.name, ctx.device().name, iters, {}};
-  std::unique_ptr<StereoModel> net;
-  int netHeight = 0, netWidth = 0;  // a model is compiled per image size; scenes of one size share it
+  const std::unique_ptr<StereoModel> net = makeStereoModel(choice, ctx);  // compiles once per image size
+  run.model = net->name();
   for (size_t i = 0; i < scenes.size(); ++i) {
     const EvalScene& s = scenes[i];
     const Image8 left = readImage8(s.left), right = readImage8(s.right);
@@ -82,15 +82,9 @@ int evalCommand(int argc, char** argv) {
                   "ground truth '" + s.groundTruth + "' is " + std::to_string(gt.disparity.shape.w) + "x" +
                       std::to_string(gt.disparity.shape.h) + " but the image '" + s.left + "' is " +
                       std::to_string(left.width) + "x" + std::to_string(left.height));
-    if (!net || netHeight != left.height || netWidth != left.width) {
-      net.reset();  // free the previous size's device memory first
-      net = makeStereoModel(choice, ctx, left.height, left.width);
-      netHeight = left.height;
-      netWidth = left.width;
-      run.model = net->name();
-    }
+    net->prepare(left.height, left.width);  // the scene's time is inference alone
     const auto t0 = std::chrono::steady_clock::now();
-    StereoOutput out;
+    StereoResult out;
     {
       ProgressBar bar("eval " + std::to_string(i + 1) + "/" + std::to_string(scenes.size()) + " " + s.name);
       out = net->run(left, right, [&](int done, int total) { bar.update(done, total); });

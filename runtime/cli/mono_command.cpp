@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "cli/commands.hpp"
-#include "cogstereo/dav2.hpp"
+#include "cogstereo/runner.hpp"
 #include "cogstereo/disparity_png.hpp"
 #include "cogstereo/io.hpp"
 
@@ -19,7 +19,7 @@ int monoCommand(int argc, char** argv) {
   addDeviceOptions(args);
   addPrecisionOption(args);
   if (!args.parse(argc, argv, 2)) return 0;
-  CompileOptions options;
+  RunnerOptions options;
   options.precision = precisionOption(args);
   const long long inputSize = args.integer("input-size", 518, 14, 8190);
   if (inputSize % 14)
@@ -28,14 +28,16 @@ int monoCommand(int argc, char** argv) {
   const Image8 image = readImage8(args.value("image"));
   Context ctx(contextOptions(args));
   const auto t0 = std::chrono::steady_clock::now();
-  DepthAnythingV2 model(ctx, args.value("weights"), image.height, image.width, inputSize, options);
+  options.dav2InputSize = inputSize;
+  MonoRunner model(ctx, args.value("weights"), options);
+  model.prepare(image.height, image.width);
   const auto t1 = std::chrono::steady_clock::now();
   const HostTensor depth = model.run(image);
   const auto t2 = std::chrono::steady_clock::now();
   writePfm(args.value("out"), depth);
   if (auto png = args.get("png")) writeColorPng(*png, depth);
   using ms = std::chrono::duration<double, std::milli>;
-  std::fprintf(stderr, "mono: %s on %s, %dx%d, load+compile %.0f ms, inference %.0f ms\n", model.config().name.c_str(),
+  std::fprintf(stderr, "mono: %s on %s, %dx%d, load+compile %.0f ms, inference %.0f ms\n", model.name().c_str(),
                ctx.device().name.c_str(), image.width, image.height, ms(t1 - t0).count(), ms(t2 - t1).count());
   return 0;
 }

@@ -71,9 +71,10 @@ int stereoCommand(int argc, char** argv) {
   Context ctx(contextOptions(args));
   RunTimings timings{.device = ctx.device().name, .width = left.width, .height = left.height, .iterations = iters};
   const auto t0 = std::chrono::steady_clock::now();
-  auto net = makeStereoModel(choice, ctx, left.height, left.width);
+  auto net = makeStereoModel(choice, ctx);
+  net->prepare(left.height, left.width);
   const auto t1 = std::chrono::steady_clock::now();
-  StereoOutput out;
+  StereoResult out;
   {
     ProgressBar bar("stereo");
     StageClock clock;

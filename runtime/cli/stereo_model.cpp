@@ -3,54 +3,39 @@
 
 #include "cli/args.hpp"
 #include "cli/commands.hpp"
-#include "cogstereo/cogstereo_net.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/eval.hpp"
-#include "cogstereo/igev.hpp"
 #include "cogstereo/weights.hpp"
 
 namespace cogstereo::cli {
 
 namespace {
 
-class IgevModel : public StereoModel {
+class NetworkModel : public StereoModel {
  public:
-  IgevModel(Context& context, const std::string& weights, int height, int width, int iterations,
-            const CompileOptions& options)
-      : net_(context, weights, height, width, iterations, options) {}
-  StereoOutput run(const Image8& left, const Image8& right, const Progress& progress) override {
-    return {net_.run(left, right, progress), std::nullopt};  // IGEV estimates no uncertainty
+  NetworkModel(Context& context, const std::string& weights, const RunnerOptions& options)
+      : runner_(context, weights, options) {}
+  StereoResult run(const Image8& left, const Image8& right, const Progress& progress) override {
+    return runner_.run(left, right, progress);
   }
-  std::string name() const override { return net_.config().name; }
+  void prepare(int height, int width) override { runner_.prepare(height, width); }
+  std::string name() const override { return runner_.name(); }
+  const std::string& family() const { return runner_.family(); }
 
  private:
-  IgevStereo net_;
-};
-
-class CogStereoModel : public StereoModel {
- public:
-  CogStereoModel(Context& context, const std::string& weights, int height, int width, int iterations,
-                 const CompileOptions& options)
-      : net_(context, weights, height, width, iterations, 518 /* DAv2's default input size */, options) {}
-  StereoOutput run(const Image8& left, const Image8& right, const Progress& progress) override {
-    CogStereo::Result r = net_.run(left, right, progress);
-    return {std::move(r.disparity), std::move(r.uncertainty)};
-  }
-  std::string name() const override { return net_.config().name; }
-
- private:
-  CogStereo net_;
+  StereoRunner runner_;
 };
 
 // The classical baseline on the CPU, so that eval scores it with the networks' metrics.
 class SgbmModel : public StereoModel {
  public:
   explicit SgbmModel(int numDisparities) { options_.numDisparities = numDisparities; }
-  StereoOutput run(const Image8& left, const Image8& right, const Progress& progress) override {
-    StereoOutput out{sgbmDisparity(left, right, options_), std::nullopt};
+  StereoResult run(const Image8& left, const Image8& right, const Progress& progress) override {
+    StereoResult out{sgbmDisparity(left, right, options_), std::nullopt};
     progress(1, 1);
     return out;
   }
+  void prepare(int, int) override {}  // nothing to compile
   std::string name() const override { return "sgbm"; }
 
  private:
@@ -103,14 +88,17 @@ StereoModelChoice stereoModelChoice(const Args& args) {
   return choice;
 }
 
-std::unique_ptr<StereoModel> makeStereoModel(const StereoModelChoice& choice, Context& context, int height, int width) {
-  const std::string& kind = choice.kind.name;
-  if (kind == "sgbm") return std::make_unique<SgbmModel>(choice.sgbmDisparities);
-  CompileOptions options;
+std::unique_ptr<StereoModel> makeStereoModel(const StereoModelChoice& choice, Context& context) {
+  if (choice.kind.name == "sgbm") return std::make_unique<SgbmModel>(choice.sgbmDisparities);
+  RunnerOptions options;
+  options.iterations = choice.iterations;
   options.precision = choice.precision;
-  if (kind == "cogstereo")
-    return std::make_unique<CogStereoModel>(context, choice.weights, height, width, choice.iterations, options);
-  return std::make_unique<IgevModel>(context, choice.weights, height, width, choice.iterations, options);
+  options.maxCompiledSizes = 1;  // one size at a time: a dataset of many sizes peaks at its largest
+  auto model = std::make_unique<NetworkModel>(context, choice.weights, options);
+  if (model->family() != choice.kind.name)
+    throw Error(ErrorKind::InvalidArgument, "--model " + choice.kind.name + ", but weights '" + choice.weights +
+                                                "' hold the " + model->family() + " model '" + model->name() + "'");
+  return model;
 }
 
 }  // namespace cogstereo::cli

@@ -1,6 +1,6 @@
 #pragma once
-// The stereo networks the commands can run, behind one interface: a model compiled for one
-// image size returns the disparity and, when the network has one, an uncertainty map.
+// The stereo models the commands can run, behind one interface: the networks (a StereoRunner,
+// which compiles once per image size) and OpenCV's StereoSGBM, the classical baseline.
 #include <functional>
 #include <memory>
 #include <optional>
@@ -9,20 +9,18 @@
 #include "cogstereo/context.hpp"
 #include "cogstereo/executor.hpp"
 #include "cogstereo/io.hpp"
+#include "cogstereo/runner.hpp"
 
 namespace cogstereo::cli {
-
-struct StereoOutput {
-  HostTensor disparity;                   // {1, 1, H, W}, full-resolution pixels
-  std::optional<HostTensor> uncertainty;  // {1, 1, H, W}, when the network estimates one
-};
 
 class StereoModel {
  public:
   virtual ~StereoModel() = default;
   // Called after each refinement iteration with (done, total).
   using Progress = std::function<void(int done, int total)>;
-  virtual StereoOutput run(const Image8& left, const Image8& right, const Progress& progress) = 0;
+  virtual StereoResult run(const Image8& left, const Image8& right, const Progress& progress) = 0;
+  // Compiles for that image size now, so that run() times inference alone.
+  virtual void prepare(int height, int width) = 0;
   virtual std::string name() const = 0;  // from the weights' config, e.g. "igev"
 };
 
@@ -48,6 +46,7 @@ struct StereoModelChoice {
 };
 StereoModelChoice stereoModelChoice(const Args& args);
 
-std::unique_ptr<StereoModel> makeStereoModel(const StereoModelChoice& choice, Context& context, int height, int width);
+// Images of any size: the networks compile for each new size they are given, keeping one.
+std::unique_ptr<StereoModel> makeStereoModel(const StereoModelChoice& choice, Context& context);
 
 }  // namespace cogstereo::cli

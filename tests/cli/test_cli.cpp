@@ -89,7 +89,7 @@ TEST_CASE("cogstereo stereo errors name the problem") {
   CHECK(r.err.find("hold a dav2 model, not a stereo network (cogstereo or igev)") != std::string::npos);
   r = run(left, left, dav2, "--model igev");
   CHECK(r.code == 1);
-  CHECK(r.err.find("expected an IGEV-Stereo model") != std::string::npos);
+  CHECK(r.err.find("hold a dav2 model, not a stereo network") != std::string::npos);
   r = run(small, small, weights);
   CHECK(r.code == 1);
   CHECK(r.err.find("image 30x20 is too small for IGEV") != std::string::npos);
@@ -98,7 +98,8 @@ TEST_CASE("cogstereo stereo errors name the problem") {
   CHECK(r.err.find("--iters") != std::string::npos);
   r = run(left, left, weights, "--model cogstereo");
   CHECK(r.code == 1);
-  CHECK(r.err.find("hold model 'igev-tiny', expected a CogStereo model") != std::string::npos);
+  CHECK(r.err.find("--model cogstereo, but weights '" + weights + "' hold the igev model 'igev-tiny'") !=
+        std::string::npos);
   r = run(left, left, weights, "--model psmnet");
   CHECK(r.code == 2);
   CHECK(r.err.find("--model must be cogstereo, igev or sgbm, got 'psmnet'") != std::string::npos);

@@ -338,7 +338,7 @@ TEST_CASE("cogstereo eval errors name the problem") {
            {"--dataset middlebury --root '" + root.string() + "' --weights '" + dav2 + "'", 1,
             "hold a dav2 model, not a stereo network (cogstereo or igev)"},
            {"--dataset middlebury --root '" + root.string() + "' --model igev --weights '" + dav2 + "'", 1,
-            "expected an IGEV-Stereo model"},
+            "hold a dav2 model, not a stereo network"},
            {"--dataset middlebury --root '" + root.string() + "' --device no-such-gpu" + w, 1,
             "no device matches 'no-such-gpu'"},
            {"--dataset middlebury --root '" + root.string() + "' --model psmnet" + w, 2,

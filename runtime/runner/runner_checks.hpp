@@ -1,0 +1,18 @@
+#pragma once
+// What both runners check: their options before they make a Context, an image before it runs.
+#include <memory>
+#include <string>
+
+#include "cogstereo/context.hpp"
+#include "cogstereo/io.hpp"
+#include "cogstereo/runner.hpp"
+
+namespace cogstereo::detail {
+
+// checkRunnerOptions, then the Context options.context asks for.
+std::unique_ptr<Context> checkedContext(const RunnerOptions& options);
+// An Error(InvalidArgument) naming the image ("left", "image", ...) unless it has a positive
+// size and H x W x 3 bytes.
+void checkImage8(const Image8& image, const std::string& which);
+
+}  // namespace cogstereo::detail
