@@ -158,6 +158,9 @@ if(COGSTEREO_BUILD_TOOLS)
     runtime/eval/sgbm.cpp
     runtime/disparity_png/kitti_png.cpp
     runtime/disparity_png/color_png.cpp
+    runtime/disparity_png/colour_map.cpp
+    runtime/disparity_png/picture.cpp
+    runtime/disparity_png/panel.cpp
   )
   target_link_libraries(cogstereo_tools PUBLIC cogstereo PRIVATE ${OpenCV_LIBS})
   target_include_directories(cogstereo_tools PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
@@ -172,6 +175,7 @@ if(COGSTEREO_BUILD_TOOLS)
     runtime/cli/mono_command.cpp
     runtime/cli/stereo_command.cpp
     runtime/cli/stereo_model.cpp
+    runtime/cli/stereo_pairs.cpp
     runtime/cli/progress_bar.cpp
     runtime/cli/run_timings.cpp
     runtime/cli/eval_command.cpp

@@ -94,7 +94,7 @@ class MonoRunner {
   MonoRunner& operator=(const MonoRunner&) = delete;
 
   HostTensor run(const Image8& image);  // {1, 1, H, W}
-  void prepare(int height, int width);   // compiles for that size now
+  void prepare(int height, int width);  // compiles for that size now
 
   const std::string& name() const { return name_; }  // e.g. "dav2-vits"
   const DeviceInfo& device() const { return context_->device(); }

@@ -1,6 +1,7 @@
 // cogstereo demo: CogStereo on the Middlebury 2014 Motorcycle pair the set-up lays out
-// (weights/tools/sample_motorcycle.py), its disparity as a colour PNG and its errors against
-// the pair's ground truth, beside those of OpenCV's StereoSGBM. It runs the bundled weights
+// (weights/tools/sample_motorcycle.py): one panel PNG (the left image, the disparity, its errors
+// against the pair's ground truth and the uncertainty) and the errors as a table, beside those
+// of OpenCV's StereoSGBM. It runs the bundled weights
 // (weights/bundled/cogstereo-demo.safetensors, trained by weights/train/demo_recipe.sh).
 #include <chrono>
 #include <cstdio>
@@ -8,21 +9,22 @@
 
 #include "cli/commands.hpp"
 #include "cli/progress_bar.hpp"
-#include "cogstereo/cogstereo_net.hpp"
 #include "cogstereo/disparity_png.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/eval.hpp"
+#include "cogstereo/igev.hpp"
 #include "cogstereo/io.hpp"
+#include "cogstereo/runner.hpp"
 
 namespace cogstereo::cli {
 
 int demoCommand(int argc, char** argv) {
   Args args("demo",
-            "CogStereo on the bundled Middlebury Motorcycle pair: the disparity PNG and its errors,\n"
-            "beside those of OpenCV's StereoSGBM.");
+            "CogStereo on the bundled Middlebury Motorcycle pair: a panel PNG of the disparity, its errors\n"
+            "and its uncertainty, and the errors beside those of OpenCV's StereoSGBM.");
   args.option("sample", "DIR", "a Middlebury scene: im0.png, im1.png, disp0GT.pfm (default: the one the set-up made)")
-      .option("weights", "W.safetensors", "a converted cogstereo file (default: the bundled weights)")
-      .option("out", "disp.png", "where the colour-mapped disparity goes (default demo_disparity.png)")
+      .option("weights", "W.safetensors", "a converted cogstereo or igev file (default: the bundled weights)")
+      .option("out", "panel.png", "where the panel goes (default demo_panel.png)")
       .option("iters", "N", "GRU iterations (default 32)");
   addDeviceOptions(args);
   addPrecisionOption(args);
@@ -48,27 +50,30 @@ int demoCommand(int argc, char** argv) {
                                                 std::to_string(left.width) + "x" + std::to_string(left.height));
   Context ctx(contextOptions(args));
   const auto t0 = std::chrono::steady_clock::now();
-  CompileOptions options;
+  RunnerOptions options;
+  options.iterations = iters;
   options.precision = precisionOption(args);
-  CogStereo net(ctx, weights, left.height, left.width, iters, 518 /* DAv2's default input size */, options);
+  StereoRunner net(ctx, weights, options);
+  net.prepare(left.height, left.width);
   const auto t1 = std::chrono::steady_clock::now();
-  CogStereo::Result result;
+  StereoResult result;
   {
     ProgressBar bar("demo");
     result = net.run(left, right, [&](int done, int total) { bar.update(done, total); });
   }
   const auto t2 = std::chrono::steady_clock::now();
-  const std::string out = args.get("out").value_or("demo_disparity.png");
-  writeColorPng(out, result.disparity);
+  const std::string out = args.get("out").value_or("demo_panel.png");
+  writeStereoPanel(out,
+                   {left, result.disparity, gt, result.uncertainty,
+                    net.name() + " on " + sample.filename().string() + ", " + std::to_string(iters) + " iterations"});
 
   using ms = std::chrono::duration<double, std::milli>;
-  EvalRun run{"middlebury", net.config().name, ctx.device().name, iters, {}};
+  EvalRun run{"middlebury", net.name(), ctx.device().name, iters, {}};
   run.rows.push_back({sample.filename().string(), left.width, left.height, evaluateScene(result.disparity, gt, {}),
                       ms(t2 - t1).count()});
-  std::printf("demo: %s on %s, %dx%d, %d iterations: load+compile %.0f ms, inference %.0f ms\n",
-              net.config().name.c_str(), ctx.device().name.c_str(), left.width, left.height, iters, ms(t1 - t0).count(),
-              ms(t2 - t1).count());
-  std::printf("demo: disparity written to %s\n%s", out.c_str(), formatEvalTable(run).c_str());
+  std::printf("demo: %s on %s, %dx%d, %d iterations: load+compile %.0f ms, inference %.0f ms\n", net.name().c_str(),
+              ctx.device().name.c_str(), left.width, left.height, iters, ms(t1 - t0).count(), ms(t2 - t1).count());
+  std::printf("demo: panel written to %s\n%s", out.c_str(), formatEvalTable(run).c_str());
 
   const auto t3 = std::chrono::steady_clock::now();
   const HostTensor sgbm = sgbmDisparity(left, right);  // 64 disparities: Motorcycle's reach 60 px (design.md §6)

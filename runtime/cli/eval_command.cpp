@@ -1,4 +1,5 @@
 // cogstereo eval: a stereo network's errors on a benchmark's training scenes, or on one pair.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include "cli/commands.hpp"
 #include "cli/progress_bar.hpp"
 #include "cli/stereo_model.hpp"
+#include "cogstereo/disparity_png.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/eval.hpp"
 #include "cogstereo/igev.hpp"
@@ -59,7 +61,8 @@ int evalCommand(int argc, char** argv) {
       .option("gt", "GT", "single-pair mode: ground truth, PFM (inf = invalid) or KITTI 16-bit PNG (0 = invalid)")
       .option("mask", "M", "single-pair mode: mask0nocc.png (255 non-occluded, anything else occluded)")
       .option("csv", "F.csv", "also write the table as CSV")
-      .option("json", "F.json", "also write the table as JSON, with per-scene timings");
+      .option("json", "F.json", "also write the table as JSON, with per-scene timings")
+      .option("plots", "DIR", "write a panel PNG per scene: image, disparity, errors, uncertainty");
   addStereoModelOptions(args);
   addDeviceOptions(args);
   if (!args.parse(argc, argv, 2)) return 0;
@@ -68,6 +71,8 @@ int evalCommand(int argc, char** argv) {
   const int iters = choice.iterations;
   const std::vector<EvalScene> scenes = scenesFromArgs(args);
 
+  const std::optional<std::filesystem::path> plots = args.get("plots");
+  if (plots) std::filesystem::create_directories(*plots);
   Context ctx(contextOptions(args));
   EvalRun run{args.get("dataset").value_or("pair"), kind.name, ctx.device().name, iters, {}};
   const std::unique_ptr<StereoModel> net = makeStereoModel(choice, ctx);  // compiles once per image size
@@ -91,6 +96,12 @@ int evalCommand(int argc, char** argv) {
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     run.rows.push_back({s.name, left.width, left.height, evaluateScene(out.disparity, gt.disparity, gt.mask), ms});
+    if (plots) {
+      std::string file = s.name;
+      std::replace(file.begin(), file.end(), '/', '_');
+      writeStereoPanel((*plots / (file + ".png")).string(),
+                       {left, out.disparity, gt.disparity, out.uncertainty, run.model + " on " + s.name});
+    }
   }
   std::fputs(formatEvalTable(run).c_str(), stdout);
   if (auto p = args.get("csv")) writeEvalCsv(*p, run);

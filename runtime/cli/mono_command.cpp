@@ -14,7 +14,7 @@ int monoCommand(int argc, char** argv) {
   args.option("image", "IMG", "the input image (PNG, JPEG, BMP, PGM/PPM, PFM; 8 or 16 bit, grey or colour)", true)
       .option("weights", "W.safetensors", "a converted dav2-vits/vitb/vitl file (weights/convert.py)", true)
       .option("out", "depth.pfm", "write the depth map as PFM", true)
-      .option("png", "depth.png", "also write a colour-mapped PNG")
+      .option("png", "depth.png", "also write a colour-mapped PNG with its scale")
       .option("input-size", "N", "short side of the network input, a multiple of 14 (default 518)");
   addDeviceOptions(args);
   addPrecisionOption(args);
@@ -35,7 +35,7 @@ int monoCommand(int argc, char** argv) {
   const HostTensor depth = model.run(image);
   const auto t2 = std::chrono::steady_clock::now();
   writePfm(args.value("out"), depth);
-  if (auto png = args.get("png")) writeColorPng(*png, depth);
+  if (auto png = args.get("png")) writeColorPng(*png, depth, ColourMap::Turbo, "inv depth");
   using ms = std::chrono::duration<double, std::milli>;
   std::fprintf(stderr, "mono: %s on %s, %dx%d, load+compile %.0f ms, inference %.0f ms\n", model.name().c_str(),
                ctx.device().name.c_str(), image.width, image.height, ms(t1 - t0).count(), ms(t2 - t1).count());

@@ -1,13 +1,15 @@
-// cogstereo stereo: disparity of the left image from a rectified pair, and what follows from it
-// (KITTI PNG, point cloud, uncertainty, timings).
+// cogstereo stereo: disparity of the left image from a rectified pair, or from each pair of a
+// list or two folders, and what follows from it (KITTI PNG, point cloud, uncertainty, timings).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <set>
 
 #include "cli/commands.hpp"
 #include "cli/progress_bar.hpp"
 #include "cli/run_timings.hpp"
 #include "cli/stereo_model.hpp"
+#include "cli/stereo_pairs.hpp"
 #include "cogstereo/disparity_png.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/igev.hpp"
@@ -16,6 +18,9 @@
 namespace cogstereo::cli {
 
 namespace {
+
+namespace fs = std::filesystem;
+using ms = std::chrono::duration<double, std::milli>;
 
 // The camera for --ply: --calib first, then any of --focal/--baseline/--cx/--cy/--doffs on top.
 StereoCamera cameraFromArgs(const Args& args) {
@@ -35,73 +40,166 @@ StereoCamera cameraFromArgs(const Args& args) {
   return cam;
 }
 
+// Where one pair's outputs go; an empty path is not written.
+struct OutputPaths {
+  std::string pfm, png, kitti, ply, uncertainty, uncertaintyPng;
+};
+
+// One pair: each option names its file; the uncertainty's PNG goes beside its PFM.
+OutputPaths singleOutputs(const Args& args) {
+  OutputPaths to{args.get("out").value_or(""), args.get("png").value_or(""),         args.get("kitti").value_or(""),
+                 args.get("ply").value_or(""), args.get("uncertainty").value_or(""), ""};
+  if (!to.uncertainty.empty() && !to.png.empty())
+    to.uncertaintyPng = fs::path(to.uncertainty).replace_extension(".png").string();
+  return to;
+}
+
+// A batch: each option names a folder, and the file names differ by option, so that one folder
+// may take them all.
+OutputPaths batchOutputs(const Args& args, const std::string& name) {
+  auto in = [&](const char* option, const std::string& suffix) {
+    const auto dir = args.get(option);
+    return dir ? (fs::path(*dir) / (name + suffix)).string() : std::string();
+  };
+  OutputPaths to{in("out", ".pfm"),
+                 in("png", ".png"),
+                 in("kitti", "_kitti.png"),
+                 in("ply", ".ply"),
+                 in("uncertainty", "_uncertainty.pfm"),
+                 ""};
+  if (!to.uncertainty.empty() && !to.png.empty()) to.uncertaintyPng = in("png", "_uncertainty.png");
+  return to;
+}
+
+void writeOutputs(const OutputPaths& to, const StereoResult& out, const Image8& left,
+                  const std::optional<StereoCamera>& camera, const std::string& model) {
+  if (!to.pfm.empty()) writePfm(to.pfm, out.disparity);
+  if (!to.png.empty()) writeColorPng(to.png, out.disparity, ColourMap::Turbo, "px");
+  if (!to.kitti.empty()) writeKittiPng(to.kitti, out.disparity);
+  if (!to.ply.empty()) writePly(to.ply, out.disparity, left, *camera);
+  if (!to.uncertainty.empty()) {
+    if (!out.uncertainty) throw Error(ErrorKind::Unsupported, "the " + model + " model returned no uncertainty");
+    writePfm(to.uncertainty, *out.uncertainty);
+    if (!to.uncertaintyPng.empty()) writeColorPng(to.uncertaintyPng, *out.uncertainty, ColourMap::Inferno, "log var");
+  }
+}
+
+struct Pair8 {
+  Image8 left, right;
+};
+Pair8 readPair(const std::string& left, const std::string& right) {
+  Pair8 p{readImage8(left), readImage8(right)};
+  checkStereoPair(p.left, p.right);  // before the model is compiled for the left image's size
+  return p;
+}
+
 }  // namespace
 
 int stereoCommand(int argc, char** argv) {
-  Args args("stereo", "Disparity (full-resolution pixels) of the left image of a rectified stereo pair.");
-  args.option("left", "L", "the left image (PNG, JPEG, BMP, PGM/PPM, PFM; 8 or 16 bit, grey or colour)", true)
-      .option("right", "R", "the right image, the same size as the left", true)
-      .option("out", "disp.pfm", "write the disparity as PFM (Middlebury)")
-      .option("png", "disp.png", "also write a colour-mapped PNG (of the uncertainty too, beside its PFM)")
-      .option("kitti", "disp.png", "write the disparity as a KITTI 16-bit PNG (d * 256, 0 = invalid)")
-      .option("ply", "cloud.ply", "write a coloured point cloud (binary PLY); needs the camera")
+  Args args("stereo",
+            "Disparity (full-resolution pixels) of the left image of a rectified stereo pair, or of each pair\n"
+            "of a list or of two folders (batch mode: each output option then names a folder).");
+  args.option("left", "L", "the left image (PNG, JPEG, BMP, PGM/PPM, PFM; 8 or 16 bit, grey or colour)")
+      .option("right", "R", "the right image, the same size as the left")
+      .option("list", "FILE", "batch: a file of 'LEFT RIGHT' lines (paths relative to it)")
+      .option("left-dir", "DIR", "batch: the left images; each pairs with the same name in --right-dir")
+      .option("right-dir", "DIR", "batch: the right images")
+      .option("out", "disp.pfm", "write the disparity as PFM (Middlebury); batch: DIR/<name>.pfm")
+      .option("png", "disp.png",
+              "also write a colour-mapped PNG with its scale (of the uncertainty too, beside its PFM);\n"
+              "batch: DIR/<name>.png and DIR/<name>_uncertainty.png")
+      .option("kitti", "disp.png",
+              "write the disparity as a KITTI 16-bit PNG (d * 256, 0 = invalid); batch: DIR/<name>_kitti.png")
+      .option("ply", "cloud.ply", "write a coloured point cloud (binary PLY); needs the camera; batch: DIR/<name>.ply")
       .option("calib", "FILE", "camera from Middlebury calib.txt or KITTI calib_cam_to_cam.txt")
       .option("focal", "F", "focal length in pixels (overrides --calib)")
       .option("baseline", "B", "baseline; the point cloud's unit (overrides --calib)")
       .option("cx", "X", "principal point x in pixels (default: the image centre)")
       .option("cy", "Y", "principal point y in pixels (default: the image centre)")
       .option("doffs", "D", "x difference of the principal points, Middlebury's doffs (default 0)")
-      .option("uncertainty", "U.pfm", "write the model's uncertainty map as PFM (models that have one)")
-      .option("json", "timings.json", "write the timings: load+compile, inference, per stage");
+      .option("uncertainty", "U.pfm",
+              "write the model's uncertainty map as PFM (models that have one); batch: DIR/<name>_uncertainty.pfm")
+      .option("json", "timings.json", "one pair: write the timings: load+compile, inference, per stage");
   addStereoModelOptions(args);
   addDeviceOptions(args);
   if (!args.parse(argc, argv, 2)) return 0;
   const StereoModelChoice choice = stereoModelChoice(args);
   const StereoModelKind& kind = choice.kind;
   const int iters = choice.iterations;
+  const int modes =
+      (args.has("left") || args.has("right")) + args.has("list") + (args.has("left-dir") || args.has("right-dir"));
+  if (modes != 1) throw UsageError{"give one of: --left L --right R, --list FILE, or --left-dir L --right-dir R"};
+  const bool batch = !args.has("left");
+  for (const auto& [a, b] : {std::pair{"left", "right"}, std::pair{"left-dir", "right-dir"}})
+    if (args.has(a) != args.has(b)) throw UsageError{std::string("missing --") + (args.has(a) ? b : a)};
   if (!args.has("out") && !args.has("kitti") && !args.has("ply") && !args.has("uncertainty"))
     throw UsageError{"nothing to write: give --out, --kitti, --ply or --uncertainty"};
   if (args.has("uncertainty") && !kind.hasUncertainty)
     throw UsageError{"--uncertainty: the " + kind.name + " model estimates no uncertainty (cogstereo does)"};
+  if (batch && args.has("json")) throw UsageError{"--json writes one pair's timings; batch mode takes none"};
   const std::optional<StereoCamera> camera = args.has("ply") ? std::optional(cameraFromArgs(args)) : std::nullopt;
 
-  const Image8 left = readImage8(args.value("left"));
-  const Image8 right = readImage8(args.value("right"));
-  checkStereoPair(left, right);  // before the model is compiled for the left image's size
+  if (!batch) {
+    const Pair8 pair = readPair(args.value("left"), args.value("right"));
+    Context ctx(contextOptions(args));
+    RunTimings timings{
+        .device = ctx.device().name, .width = pair.left.width, .height = pair.left.height, .iterations = iters};
+    const auto t0 = std::chrono::steady_clock::now();
+    auto net = makeStereoModel(choice, ctx);
+    net->prepare(pair.left.height, pair.left.width);
+    const auto t1 = std::chrono::steady_clock::now();
+    StereoResult out;
+    {
+      ProgressBar bar("stereo");
+      StageClock clock;
+      out = net->run(pair.left, pair.right, [&](int done, int total) {
+        clock.iterationDone(done, timings);
+        bar.update(done, total);
+      });
+      clock.finish(timings);
+    }
+    const auto t2 = std::chrono::steady_clock::now();
+    writeOutputs(singleOutputs(args), out, pair.left, camera, net->name());
+    timings.model = net->name();
+    timings.loadCompileMs = ms(t1 - t0).count();
+    timings.inferenceMs = ms(t2 - t1).count();
+    if (auto p = args.get("json")) writeTimingsJson(*p, timings);
+    std::fprintf(stderr, "stereo: %s on %s, %dx%d, %d iterations, load+compile %.0f ms, inference %.0f ms\n",
+                 timings.model.c_str(), timings.device.c_str(), pair.left.width, pair.left.height, iters,
+                 timings.loadCompileMs, timings.inferenceMs);
+    return 0;
+  }
+
+  const std::vector<StereoPair> pairs = args.has("list")
+                                            ? pairsFromList(args.value("list"))
+                                            : pairsFromFolders(args.value("left-dir"), args.value("right-dir"));
+  for (const char* option : {"out", "png", "kitti", "ply", "uncertainty"})
+    if (auto dir = args.get(option)) fs::create_directories(*dir);
   Context ctx(contextOptions(args));
-  RunTimings timings{.device = ctx.device().name, .width = left.width, .height = left.height, .iterations = iters};
-  const auto t0 = std::chrono::steady_clock::now();
-  auto net = makeStereoModel(choice, ctx);
-  net->prepare(left.height, left.width);
-  const auto t1 = std::chrono::steady_clock::now();
-  StereoResult out;
+  // Two sizes kept: a list that alternates between two (KITTI's 1242 and 1224 widths) compiles twice.
+  auto net = makeStereoModel(choice, ctx, 2);
+  double compileMs = 0, inferenceMs = 0;
+  std::set<std::pair<int, int>> sizes;
   {
-    ProgressBar bar("stereo");
-    StageClock clock;
-    out = net->run(left, right, [&](int done, int total) {
-      clock.iterationDone(done, timings);
-      bar.update(done, total);
-    });
-    clock.finish(timings);
+    ProgressBar bar("stereo " + std::to_string(pairs.size()) + " pairs");
+    for (size_t i = 0; i < pairs.size(); ++i) {
+      const Pair8 pair = readPair(pairs[i].left, pairs[i].right);
+      const auto t0 = std::chrono::steady_clock::now();
+      net->prepare(pair.left.height, pair.left.width);
+      const auto t1 = std::chrono::steady_clock::now();
+      const StereoResult out = net->run(pair.left, pair.right, [](int, int) {});
+      compileMs += ms(t1 - t0).count();
+      inferenceMs += ms(std::chrono::steady_clock::now() - t1).count();
+      sizes.insert({pair.left.width, pair.left.height});
+      writeOutputs(batchOutputs(args, pairs[i].name), out, pair.left, camera, net->name());
+      bar.update(static_cast<int>(i + 1), static_cast<int>(pairs.size()));
+    }
   }
-  const auto t2 = std::chrono::steady_clock::now();
-  if (auto p = args.get("out")) writePfm(*p, out.disparity);
-  if (auto p = args.get("png")) writeColorPng(*p, out.disparity);
-  if (auto p = args.get("kitti")) writeKittiPng(*p, out.disparity);
-  if (auto p = args.get("ply")) writePly(*p, out.disparity, left, *camera);
-  if (auto p = args.get("uncertainty")) {
-    if (!out.uncertainty) throw Error(ErrorKind::Unsupported, "the " + net->name() + " model returned no uncertainty");
-    writePfm(*p, *out.uncertainty);
-    if (args.has("png")) writeColorPng(std::filesystem::path(*p).replace_extension(".png").string(), *out.uncertainty);
-  }
-  using ms = std::chrono::duration<double, std::milli>;
-  timings.model = net->name();
-  timings.loadCompileMs = ms(t1 - t0).count();
-  timings.inferenceMs = ms(t2 - t1).count();
-  if (auto p = args.get("json")) writeTimingsJson(*p, timings);
-  std::fprintf(stderr, "stereo: %s on %s, %dx%d, %d iterations, load+compile %.0f ms, inference %.0f ms\n",
-               timings.model.c_str(), timings.device.c_str(), left.width, left.height, iters, timings.loadCompileMs,
-               timings.inferenceMs);
+  std::fprintf(stderr,
+               "stereo: %s on %s, %zu pairs of %zu image size(s), %d iterations, load+compile %.0f ms, "
+               "inference %.0f ms (%.0f ms a pair)\n",
+               net->name().c_str(), ctx.device().name.c_str(), pairs.size(), sizes.size(), iters, compileMs,
+               inferenceMs, inferenceMs / static_cast<double>(pairs.size()));
   return 0;
 }
 

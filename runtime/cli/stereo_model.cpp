@@ -88,12 +88,12 @@ StereoModelChoice stereoModelChoice(const Args& args) {
   return choice;
 }
 
-std::unique_ptr<StereoModel> makeStereoModel(const StereoModelChoice& choice, Context& context) {
+std::unique_ptr<StereoModel> makeStereoModel(const StereoModelChoice& choice, Context& context, int keepSizes) {
   if (choice.kind.name == "sgbm") return std::make_unique<SgbmModel>(choice.sgbmDisparities);
   RunnerOptions options;
   options.iterations = choice.iterations;
   options.precision = choice.precision;
-  options.maxCompiledSizes = 1;  // one size at a time: a dataset of many sizes peaks at its largest
+  options.maxCompiledSizes = keepSizes;
   auto model = std::make_unique<NetworkModel>(context, choice.weights, options);
   if (model->family() != choice.kind.name)
     throw Error(ErrorKind::InvalidArgument, "--model " + choice.kind.name + ", but weights '" + choice.weights +

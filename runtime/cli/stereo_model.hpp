@@ -46,7 +46,8 @@ struct StereoModelChoice {
 };
 StereoModelChoice stereoModelChoice(const Args& args);
 
-// Images of any size: the networks compile for each new size they are given, keeping one.
-std::unique_ptr<StereoModel> makeStereoModel(const StereoModelChoice& choice, Context& context);
+// Images of any size: the networks compile for each new size they are given, keeping the last
+// keepSizes compiled (each holds its device memory: one, for a dataset of many sizes).
+std::unique_ptr<StereoModel> makeStereoModel(const StereoModelChoice& choice, Context& context, int keepSizes = 1);
 
 }  // namespace cogstereo::cli

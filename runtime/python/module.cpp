@@ -167,7 +167,8 @@ PYBIND11_MODULE(cogstereo, m) {
       .def_property_readonly("iterations", &StereoRunner::iterations)
       .def_property_readonly("device", [](const StereoRunner& r) { return r.device().name; });
 
-  py::class_<MonoRunner>(m, "Mono", "Depth-Anything-V2 ViT-S/B/L: relative inverse depth, compiled once per image size.")
+  py::class_<MonoRunner>(m, "Mono",
+                         "Depth-Anything-V2 ViT-S/B/L: relative inverse depth, compiled once per image size.")
       .def(py::init([](const std::string& weights, const std::optional<std::string>& device, int64_t inputSize,
                        const std::string& precision) {
              return openRunner<MonoRunner>(weights, runnerOptions(device, precision, inputSize));

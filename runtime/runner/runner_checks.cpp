@@ -28,10 +28,9 @@ void checkImage8(const Image8& image, const std::string& which) {
                                                 std::to_string(image.height) + "; expected a positive size");
   const size_t expected = static_cast<size_t>(image.height) * image.width * 3;
   if (image.bgr.size() != expected)
-    throw Error(ErrorKind::InvalidArgument, which + " image holds " + std::to_string(image.bgr.size()) +
-                                                " bytes; a " + std::to_string(image.width) + "x" +
-                                                std::to_string(image.height) + " image has " +
-                                                std::to_string(expected) + " (3 per pixel)");
+    throw Error(ErrorKind::InvalidArgument, which + " image holds " + std::to_string(image.bgr.size()) + " bytes; a " +
+                                                std::to_string(image.width) + "x" + std::to_string(image.height) +
+                                                " image has " + std::to_string(expected) + " (3 per pixel)");
 }
 
 }  // namespace detail

@@ -53,8 +53,8 @@ void StereoRunner::open(const std::string& weightsPath, const RunnerOptions& opt
   else if (family_ == "cogstereo")
     name_ = CogStereoConfig::fromWeights(weights).name;
   else
-    throw Error(ErrorKind::InvalidArgument, "weights '" + weightsPath + "' hold a " + family_ +
-                                                " model, not a stereo network (cogstereo or igev)");
+    throw Error(ErrorKind::InvalidArgument,
+                "weights '" + weightsPath + "' hold a " + family_ + " model, not a stereo network (cogstereo or igev)");
   compiled_ = std::make_unique<detail::CompiledSizes<detail::StereoNet>>(options.maxCompiledSizes);
 }
 

@@ -209,9 +209,13 @@ TEST_CASE("cogstereo eval on a Middlebury tree gives the metrics of the model ru
   writeScene(root / "trainingQ" / "Motorcycle", 5);
   const std::string weights = tinyWeights("igev-tiny_64x96", "igev");
   const std::string csv = tmp("eval.csv").string(), json = tmp("eval.json").string();
+  const fs::path plots = tmp("eval_plots");
   const Run r = cli("eval --dataset middlebury --root '" + root.string() + "' --weights '" + weights +
-                    "' --iters 2 --csv '" + csv + "' --json '" + json + "'");
+                    "' --iters 2 --csv '" + csv + "' --json '" + json + "' --plots '" + plots.string() + "'");
   REQUIRE_MESSAGE(r.code == 0, r.err);
+  for (const char* scene : {"Bicycle", "Motorcycle"})
+    CHECK(readImage8((plots / scene).string() + ".png").width > 2 * kW);
+  fs::remove_all(plots);
 
   IgevStereo model(context(), weights, kH, kW, 2);
   std::vector<std::vector<std::string>> expected = {
@@ -371,8 +375,8 @@ TEST_CASE("cogstereo stereo runs CogStereo from its weights alone and writes its
   const CogStereo::Result expected = net.run(readImage8(left), readImage8(right));
   CHECK(sameBits(readPfm(pfm), expected.disparity));
   CHECK(sameBits(readPfm(u), expected.uncertainty));
-  CHECK(readImage8(png).width == kW);
-  CHECK(readImage8(uPng).height == kH);
+  CHECK(readImage8(png).width > kW);  // the map, then its colour bar
+  CHECK(readImage8(uPng).height > kH);
   for (const auto& p : {left, right, weights, pfm, png, u, uPng}) fs::remove(p);
 }
 
@@ -388,7 +392,8 @@ TEST_CASE("cogstereo demo runs CogStereo on a sample scene and prints its errors
   CHECK(has(r.out, "motorcycle all"));
   CHECK(has(r.out, "OpenCV's StereoSGBM"));
   CHECK(r.out.find("motorcycle all") != r.out.rfind("motorcycle all"));  // a row for each
-  CHECK(readImage8(out).width == kW);
+  CHECK(has(r.out, "demo: panel written to " + out));
+  CHECK(readImage8(out).width > 2 * kW);  // two tiles a row
   // Without --weights: the bundled model.
   r = cli("demo --sample '" + scene.string() + "' --out '" + out + "' --iters 1");
   REQUIRE_MESSAGE(r.code == 0, r.err);
