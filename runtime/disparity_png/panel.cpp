@@ -26,7 +26,10 @@ cv::Mat scaledToTile(const cv::Mat& image) {
 // The tiles on a white grid, two to a row, each cell the size of the largest tile.
 cv::Mat grid(const std::vector<cv::Mat>& tiles) {
   int cw = 0, ch = 0;
-  for (const cv::Mat& t : tiles) cw = std::max(cw, t.cols), ch = std::max(ch, t.rows);
+  for (const cv::Mat& t : tiles) {
+    cw = std::max(cw, t.cols);
+    ch = std::max(ch, t.rows);
+  }
   constexpr int gap = 8;
   const int rows = static_cast<int>((tiles.size() + 1) / 2);
   cv::Mat out(rows * ch + (rows + 1) * gap, 2 * cw + 3 * gap, CV_8UC3, cv::Scalar(255, 255, 255));
