@@ -56,22 +56,23 @@ void writeStereoPanel(const std::string& path, const StereoPanel& panel) {
   sameSize(panel.groundTruth.shape, "ground truth");
   sameSize({1, 3, panel.left.height, panel.left.width}, "left image");
   if (panel.left.bgr.size() != static_cast<size_t>(h * w * 3))
-    throw Error(ErrorKind::InvalidArgument, what + ": the left image holds " + std::to_string(panel.left.bgr.size()) +
-                                                " bytes, not 3 per pixel");
+    throw Error(ErrorKind::InvalidArgument,
+                what + ": the left image holds " + std::to_string(panel.left.bgr.size()) + " bytes, not 3 per pixel");
   if (panel.uncertainty) {
     picture::checkMap(*panel.uncertainty, what + ", uncertainty");
     sameSize(panel.uncertainty->shape, "uncertainty");
   }
 
   std::vector<cv::Mat> tiles;
-  const cv::Mat left(static_cast<int>(h), static_cast<int>(w), CV_8UC3, const_cast<unsigned char*>(panel.left.bgr.data()));
+  const cv::Mat left(static_cast<int>(h), static_cast<int>(w), CV_8UC3,
+                     const_cast<unsigned char*>(panel.left.bgr.data()));
   tiles.push_back(picture::titled(scaledToTile(left), panel.title));
 
   const picture::ValueRange dr = picture::finiteRange(panel.disparity);
-  tiles.push_back(picture::titled(
-      picture::withColourBar(scaledToTile(picture::colourise(panel.disparity, ColourMap::Turbo, dr)), ColourMap::Turbo,
-                             dr, "px"),
-      "disparity"));
+  tiles.push_back(
+      picture::titled(picture::withColourBar(scaledToTile(picture::colourise(panel.disparity, ColourMap::Turbo, dr)),
+                                             ColourMap::Turbo, dr, "px"),
+                      "disparity"));
 
   cv::Mat error;
   const double badShare = picture::errorImage(panel.disparity, panel.groundTruth, panel.badThreshold, error);

@@ -62,8 +62,8 @@ TEST_CASE("writeColorPng maps the finite range onto the colour map and draws its
   const int top = png.rows - 50;  // the strip above the map holds the bar's label
   CHECK(top > 0);
   CHECK(png.cols > 60 + 16);
-  CHECK(rgbAt(png, top + 5, 0) == colourAt(ColourMap::Turbo, 0.0));     // 10, the minimum
-  CHECK(rgbAt(png, top + 5, 59) == colourAt(ColourMap::Turbo, 1.0));    // 39.5, the maximum
+  CHECK(rgbAt(png, top + 5, 0) == colourAt(ColourMap::Turbo, 0.0));   // 10, the minimum
+  CHECK(rgbAt(png, top + 5, 59) == colourAt(ColourMap::Turbo, 1.0));  // 39.5, the maximum
   CHECK(rgbAt(png, top + 5, 30) == colourAt(ColourMap::Turbo, 15.0 / 29.5));
   CHECK(rgbAt(png, top + 0, 0) == Rgb{0, 0, 0});  // NaN and infinity are black
   CHECK(rgbAt(png, top + 1, 0) == Rgb{0, 0, 0});
@@ -86,7 +86,7 @@ TEST_CASE("the panel's error tile marks bad pixels red and pixels without ground
   disparity.data = {10.0f, 11.0f, 12.5f, 3.0f, std::numeric_limits<float>::quiet_NaN()};
   cv::Mat error;
   CHECK(picture::errorImage(disparity, gt, 2.0, error) == doctest::Approx(50.0));  // 2 bad of 4 with truth
-  CHECK(rgbAt(error, 0, 0) == Rgb{245, 245, 245});  // exact: white
+  CHECK(rgbAt(error, 0, 0) == Rgb{245, 245, 245});                                 // exact: white
   CHECK(rgbAt(error, 0, 1) == Rgb{163, 163, 163});  // 1 px of 2: halfway to the dark grey (80)
   CHECK(rgbAt(error, 0, 2) == Rgb{230, 0, 0});      // 2.5 px: bad-2
   CHECK(rgbAt(error, 0, 3) == Rgb{0, 0, 0});        // no ground truth
