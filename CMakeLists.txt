@@ -69,6 +69,7 @@ add_library(cogstereo
   runtime/io/bgr8_samples.cpp
   runtime/io/rgb_image.cpp
   runtime/io/stb_decode.cpp
+  runtime/io/png_chunks.cpp
   runtime/io/stb_image_impl.cpp
   runtime/io/pnm.cpp
   runtime/io/pfm.cpp
@@ -137,7 +138,8 @@ add_library(cogstereo_bench STATIC
   runtime/bench/roofline.cpp
   runtime/bench/report.cpp
   runtime/bench/kernel_report.cpp
-  runtime/bench/compare.cpp)
+  runtime/bench/compare.cpp
+  runtime/bench/soak.cpp)
 add_dependencies(cogstereo_bench cogstereo_git_commit cogstereo)
 target_include_directories(cogstereo_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime
                            PRIVATE ${CMAKE_BINARY_DIR}/generated ${CMAKE_BINARY_DIR}/shaders)
@@ -157,6 +159,7 @@ if(COGSTEREO_BUILD_TOOLS)
     runtime/eval/report.cpp
     runtime/eval/sgbm.cpp
     runtime/disparity_png/kitti_png.cpp
+    runtime/disparity_png/opencv_read.cpp
     runtime/disparity_png/color_png.cpp
     runtime/disparity_png/colour_map.cpp
     runtime/disparity_png/picture.cpp

@@ -10,7 +10,8 @@
 #   3. the op and model tests on SwiftShader, the second Vulkan driver: every op's kernel cases
 #      with the reads it chooses, every model golden, the fp16 ones but IGEV's (the bundled
 #      demo's runs IGEV inside CogStereo), and the run-to-run checks but the two whole-network
-#      ones (IGEV, CogStereo: 90 s there, and lavapipe's thread counts mean nothing to it);
+#      ones (IGEV, CogStereo: 90 s there, and lavapipe's thread counts mean nothing to it); not
+#      the runners' tests, whose size cache and errors are no driver's business (80 s there);
 #   4. cogstereo conformance --quick, the driver suite as a driver's CI runs it, on lavapipe (its
 #      output bits held to tests/conformance/lavapipe.hashes) and on SwiftShader;
 #   5. build everything again with Clang and run its op and runtime tests (the Python tests do
@@ -28,7 +29,7 @@ jobs=(--output-on-failure -j "$(nproc)")
 COGSTEREO_VALIDATION=sync ctest --test-dir build "${jobs[@]}"
 COGSTEREO_DEVICE_PROFILE=mobile ctest --test-dir build "${jobs[@]}" -L "ops|models"
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" COGSTEREO_TEST_READS=auto \
-  ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "^(IGEV-Stereo|CogStereo) gives bit-identical|^IGEV in fp16"
+  ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "^(IGEV-Stereo|CogStereo) gives bit-identical|^IGEV in fp16|^(Stereo|Mono)Runner|^the runners"
 build/cogstereo conformance --quick --hashes tests/conformance/lavapipe.hashes --out build/conformance/lavapipe
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" build/cogstereo conformance --quick --out build/conformance/swiftshader
 CXX=clang++ BUILD_DIR=build-clang bash scripts/build.sh -DCOGSTEREO_WERROR=ON

@@ -44,7 +44,8 @@ struct StereoCamera {
 // calib_cam_to_cam.txt (P_rect_02 / P_rect_03, or a per-frame calib with P2 / P3): f, cx, cy from
 // the left projection, baseline = (tx_left - tx_right) / f. Throws Error naming the file and key.
 StereoCamera readStereoCalib(const std::string& path);
-// Throws Error(InvalidArgument) unless focal and baseline are positive and finite.
+// Throws Error(InvalidArgument) unless focal and baseline are positive and finite, and cx, cy and
+// doffs finite.
 void checkStereoCamera(const StereoCamera& camera);
 
 // A binary little-endian PLY of the points the disparity sees: Z = f * B / (d + doffs),

@@ -81,13 +81,10 @@ Network::Network(Context& ctx, const RunWeights& w, const NetworkShape& s, const
     cog_ = std::make_unique<CogStereo>(ctx, w.path, s.height, s.width, s.iterations, s.inputSize, compile);
 }
 
-void Network::run() {
-  if (dav2_)
-    dav2_->run(left_);
-  else if (igev_)
-    igev_->run(left_, right_);
-  else
-    cog_->run(left_, right_);
+HostTensor Network::run() {
+  if (dav2_) return dav2_->run(left_);
+  if (igev_) return igev_->run(left_, right_);
+  return cog_->run(left_, right_).disparity;
 }
 
 Executor& Network::executor() { return dav2_ ? dav2_->executor() : igev_ ? igev_->executor() : cog_->executor(); }

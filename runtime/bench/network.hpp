@@ -45,7 +45,7 @@ RunWeights runWeights(const std::string& model, const std::string& weightsFile, 
 class Network {
  public:
   Network(Context& ctx, const RunWeights& weights, const NetworkShape& shape, const CompileOptions& compile);
-  void run();
+  HostTensor run();  // the depth or disparity
   Executor& executor();
 
  private:

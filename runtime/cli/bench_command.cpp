@@ -1,6 +1,6 @@
 // cogstereo bench: benchmarks of the runtime on a device (runtime/bench/). `peaks` measures the
 // device, `model` times a whole network, `kernels` every unique kernel shape the networks run;
-// `--compare` sets saved runs side by side.
+// `soak` runs one for long, `--compare` sets saved runs side by side.
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -10,6 +10,7 @@
 #include "bench/model_bench.hpp"
 #include "bench/report.hpp"
 #include "bench/roofline.hpp"
+#include "bench/soak.hpp"
 #include "cli/commands.hpp"
 #include "cogstereo/error.hpp"
 #include "vk/device_info.hpp"
@@ -22,6 +23,7 @@ const char* kUsage =
     "usage: cogstereo bench peaks [options]          the device's FLOPS, bandwidths and latencies\n"
     "       cogstereo bench model [options]          a whole network: latency, compile, memory, per-op time\n"
     "       cogstereo bench kernels [options]        every kernel shape the networks run, under the roofline\n"
+    "       cogstereo bench soak [options]           1000 runs and 100 compile cycles: memory flat, bits fixed\n"
     "       cogstereo bench --compare A.json B.json...  saved runs of one kind side by side\n"
     "(cogstereo bench MODE --help lists a mode's options)\n";
 
@@ -205,6 +207,38 @@ int peaksBench(int argc, char** argv) {
   return 0;
 }
 
+int soakBench(int argc, char** argv) {
+  Args args("bench soak",
+            "A long run: back-to-back inferences on one compiled network, then compile/run/destroy cycles,\n"
+            "with host RSS and the device memory the runtime holds before and after each, and every output\n"
+            "compared bit for bit with the first. Exit status 1 if any differs.");
+  args.option("model", "NAME", "a built-in configuration on seeded weights (default igev)")
+      .option("weights", "W.safetensors", "a converted file instead")
+      .option("height", "H", "image height (default 64)")
+      .option("width", "W", "image width (default 96)")
+      .option("iters", "N", "GRU iterations of stereo networks (default 2)")
+      .option("input-size", "N", "DAv2's short side, a multiple of 14 (default 70)")
+      .option("runs", "N", "inferences on one executor (default 1000)")
+      .option("cycles", "N", "compile/run/destroy cycles (default 100)");
+  addDeviceOptions(args);
+  if (!args.parse(argc, argv, 3)) return 0;
+  bench::SoakOptions o;
+  o.model = args.get("model").value_or("igev");
+  o.weights = args.get("weights").value_or("");
+  if (!o.weights.empty() && args.has("model")) throw UsageError{"--weights and --model name two networks: give one"};
+  o.shape.height = args.integer("height", 64, 32, 8192);
+  o.shape.width = args.integer("width", 96, 32, 8192);
+  o.shape.iterations = static_cast<int>(args.integer("iters", 2, 1, 1000));
+  o.shape.inputSize = args.integer("input-size", 70, 14, 8190);
+  if (o.shape.inputSize % 14) throw UsageError{"--input-size must be a multiple of 14"};
+  o.runs = static_cast<int>(args.integer("runs", 1000, 1, 1000000));
+  o.cycles = static_cast<int>(args.integer("cycles", 100, 0, 100000));
+  Context ctx(contextOptions(args));
+  const bench::SoakResult r = bench::runSoak(ctx, o);
+  bench::printSoak(stdout, r);
+  return r.mismatches ? 1 : 0;
+}
+
 }  // namespace
 
 int benchCommand(int argc, char** argv) {
@@ -215,12 +249,13 @@ int benchCommand(int argc, char** argv) {
   if (!std::strcmp(argv[2], "model")) return modelBench(argc, argv);
   if (!std::strcmp(argv[2], "kernels")) return kernelsBench(argc, argv);
   if (!std::strcmp(argv[2], "peaks")) return peaksBench(argc, argv);
+  if (!std::strcmp(argv[2], "soak")) return soakBench(argc, argv);
   if (!std::strcmp(argv[2], "--compare")) {
     std::vector<std::string> files(argv + 3, argv + argc);
     bench::printComparison(stdout, files);
     return 0;
   }
-  throw UsageError{std::string("unknown mode '") + argv[2] + "' (expected peaks, model, kernels or --compare)"};
+  throw UsageError{std::string("unknown mode '") + argv[2] + "' (expected peaks, model, kernels, soak or --compare)"};
 }
 
 }  // namespace cogstereo::cli

@@ -1,6 +1,8 @@
 // The cogstereo command line: dispatches to the command named first.
 #include <cstdio>
 #include <cstring>
+#include <exception>
+#include <new>
 #include <string>
 
 #include "cli/commands.hpp"
@@ -50,6 +52,12 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "cogstereo %s: %s (see cogstereo %s --help)\n", c.name, e.message.c_str(), c.name);
       return 2;
     } catch (const cogstereo::Error& e) {
+      std::fprintf(stderr, "cogstereo %s: %s\n", c.name, e.what());
+      return 1;
+    } catch (const std::bad_alloc&) {
+      std::fprintf(stderr, "cogstereo %s: out of host memory\n", c.name);
+      return 1;
+    } catch (const std::exception& e) {  // a library's own exception (OpenCV's, the standard library's)
       std::fprintf(stderr, "cogstereo %s: %s\n", c.name, e.what());
       return 1;
     }

@@ -7,6 +7,7 @@
 
 #include "cogstereo/disparity_png.hpp"
 #include "cogstereo/error.hpp"
+#include "disparity_png/opencv_read.hpp"
 
 namespace cogstereo {
 
@@ -27,9 +28,7 @@ void writeKittiPng(const std::string& path, const HostTensor& disparity) {
 }
 
 HostTensor readKittiPng(const std::string& path) {
-  const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (m.empty())
-    throw Error(ErrorKind::Io, "cannot read KITTI disparity '" + path + "': missing, unreadable or not a PNG");
+  const cv::Mat m = readUnchanged(path, "KITTI disparity");
   if (m.depth() != CV_16U || m.channels() != 1)
     throw Error(ErrorKind::InvalidArgument, "'" + path + "' is not a KITTI disparity PNG (expected 16-bit grey, got " +
                                                 std::to_string(m.channels()) + " channel(s) of " +

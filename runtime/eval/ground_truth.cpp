@@ -8,6 +8,7 @@
 #include "cogstereo/error.hpp"
 #include "cogstereo/eval.hpp"
 #include "cogstereo/io.hpp"
+#include "disparity_png/opencv_read.hpp"
 
 namespace cogstereo {
 
@@ -33,8 +34,7 @@ HostTensor readGroundTruth(const std::string& path) {
 }
 
 HostTensor readMask(const std::string& path) {
-  const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (m.empty()) throw Error(ErrorKind::Io, "cannot read mask '" + path + "': missing, unreadable or not an image");
+  const cv::Mat m = readUnchanged(path, "mask");
   if (m.depth() != CV_8U || m.channels() != 1)
     throw Error(ErrorKind::InvalidArgument,
                 "mask '" + path + "' must be 8-bit grey (0 invalid, 128 occluded, 255 non-occluded)");

@@ -41,6 +41,11 @@ HostTensor sgbmDisparity(const Image8& left, const Image8& right, const SgbmOpti
   if (options.numDisparities < 16 || options.numDisparities % 16)
     throw Error(ErrorKind::InvalidArgument, "sgbm: numDisparities is " + std::to_string(options.numDisparities) +
                                                 ", expected a positive multiple of 16");
+  // OpenCV 4.6 aborts or crashes (not throws) on images no wider than the disparities searched.
+  if (left.width <= options.numDisparities)
+    throw Error(ErrorKind::InvalidArgument,
+                "sgbm: the images are " + std::to_string(left.width) + " pixels wide, expected more than the " +
+                    std::to_string(options.numDisparities) + " disparities searched (--sgbm-disparities)");
   const int area = options.blockSize * options.blockSize * 3;
   cv::Ptr<cv::StereoSGBM> sgbm =
       cv::StereoSGBM::create(0, options.numDisparities, options.blockSize, 8 * area, 32 * area, 1, 0,

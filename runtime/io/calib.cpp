@@ -74,7 +74,11 @@ StereoCamera readStereoCalib(const std::string& path) {
                                                   "' is neither Middlebury's calib.txt (cam0=, baseline=) nor KITTI's "
                                                   "(P_rect_02/P_rect_03 or P2/P3)");
   }
-  checkStereoCamera(cam);
+  try {
+    checkStereoCamera(cam);
+  } catch (const Error& e) {
+    throw Error(e.kind(), "calibration '" + path + "': " + e.what());
+  }
   return cam;
 }
 
@@ -84,6 +88,11 @@ void checkStereoCamera(const StereoCamera& camera) {
                 "the focal length must be a positive number of pixels, got " + std::to_string(camera.focal));
   if (!(camera.baseline > 0.0) || !std::isfinite(camera.baseline))
     throw Error(ErrorKind::InvalidArgument, "the baseline must be positive, got " + std::to_string(camera.baseline));
+  for (const auto& [name, value] : {std::pair{"cx", camera.cx}, std::pair{"cy", camera.cy},
+                                    std::pair{"doffs", std::optional<double>(camera.doffs)}})
+    if (value && !std::isfinite(*value))
+      throw Error(ErrorKind::InvalidArgument,
+                  std::string("the camera's ") + name + " must be finite, got " + std::to_string(*value));
 }
 
 }  // namespace cogstereo

@@ -19,6 +19,11 @@ Image8 bgr8FromSamples(const uint16_t* samples, int height, int width, int chann
 // uncompressed BMP through stb_image. Throws Error(Io) with stb_image's reason on failure.
 Image8 decodeWithStb(const std::vector<unsigned char>& file, const std::string& path);
 
+// A PNG's signature; then every chunk's length and CRC up to IEND, an Error(Io) naming the
+// chunk otherwise (stb_image checks neither).
+bool isPng(const std::vector<unsigned char>& file);
+void checkPngChunks(const std::vector<unsigned char>& file, const std::string& path);
+
 // Binary PGM (P5) and PPM (P6): maxval up to 255 gives 8-bit samples, up to 65535 16-bit
 // big-endian ones, taken as stored (not rescaled to maxval), as OpenCV reads them.
 Image8 decodePnm(const std::vector<unsigned char>& file, const std::string& path);

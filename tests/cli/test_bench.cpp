@@ -181,7 +181,8 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
   CHECK(r.err.find("dav2-huge") != std::string::npos);
   r = cli("bench frobnicate");
   CHECK(r.code == 2);
-  CHECK(r.err.find("unknown mode 'frobnicate' (expected peaks, model, kernels or --compare)") != std::string::npos);
+  CHECK(r.err.find("unknown mode 'frobnicate' (expected peaks, model, kernels, soak or --compare)") !=
+        std::string::npos);
   for (const fs::path& p : {a, b, csv, fs::path(weights)}) fs::remove(p);
 }
 
@@ -441,4 +442,17 @@ TEST_CASE("cogstereo bench --compare sets peaks side by side and refuses files o
   CHECK(r.err.find("is cogstereo bench model ab JSON, '" + a.string() + "' cogstereo bench peaks") !=
         std::string::npos);
   for (const fs::path& p : {a, b, csv, other}) fs::remove(p);
+}
+
+TEST_CASE("cogstereo bench soak reports memory at each phase and the runs' bits") {
+  const std::string weights = tinyWeights("igev-tiny_64x96", "igev");
+  const Run r = cli("bench soak --weights '" + weights + "' --height 48 --width 64 --runs 5 --cycles 2");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK(r.out.find("soak: igev-tiny on ") != std::string::npos);
+  CHECK(r.out.find("5 runs on one executor") != std::string::npos);
+  CHECK(r.out.find("2 compile/run/destroy cycles") != std::string::npos);
+  for (const char* row : {"start ", "compiled ", "after runs ", "after cycles "})
+    CHECK(r.out.find(std::string("\n") + row) != std::string::npos);
+  CHECK(r.out.find("outputs differing from the first run's bits: 0 of 7") != std::string::npos);
+  fs::remove(weights);
 }
