@@ -164,7 +164,8 @@ TEST_CASE("damaged PGM/PPM files and images name the problem") {
   REQUIRE(cv::imencode(".png", cv::Mat(8, 8, CV_8UC3, cv::Scalar(9, 8, 7)), encoded));
   writeBytes(png, std::string(encoded.begin(), encoded.begin() + 40));
   CHECK(errorOf([&] { readImage8(png.string()); }) ==
-        "cannot read image '" + png.string() + "': damaged PNG: it ends at byte 40 without its IEND chunk (truncated?)");
+        "cannot read image '" + png.string() +
+            "': damaged PNG: it ends at byte 40 without its IEND chunk (truncated?)");
   fs::remove(p);
   fs::remove(png);
 }
