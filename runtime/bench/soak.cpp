@@ -50,11 +50,15 @@ SoakResult runSoak(Context& ctx, const SoakOptions& o) {
 
 void printSoak(std::FILE* out, const SoakResult& r) {
   constexpr double MiB = 1024.0 * 1024.0;
-  std::fprintf(out, "soak: %s on %s: %d runs on one executor (%.1f ms each), then %d compile/run/destroy cycles "
-               "(%.0f ms each)\n", r.model.c_str(), r.device.c_str(), r.runs, r.msPerRun, r.cycles, r.msPerCycle);
+  std::fprintf(out,
+               "soak: %s on %s: %d runs on one executor (%.1f ms each), then %d compile/run/destroy cycles "
+               "(%.0f ms each)\n",
+               r.model.c_str(), r.device.c_str(), r.runs, r.msPerRun, r.cycles, r.msPerCycle);
   std::fprintf(out, "%-16s %12s %18s %14s\n", "", "host RSS MiB", "device reserved MiB", "device used MiB");
-  const std::pair<const char*, const MemorySample*> rows[] = {
-      {"start", &r.start}, {"compiled", &r.afterCompile}, {"after runs", &r.afterRuns}, {"after cycles", &r.afterCycles}};
+  const std::pair<const char*, const MemorySample*> rows[] = {{"start", &r.start},
+                                                              {"compiled", &r.afterCompile},
+                                                              {"after runs", &r.afterRuns},
+                                                              {"after cycles", &r.afterCycles}};
   for (const auto& [name, m] : rows)
     std::fprintf(out, "%-16s %12.1f %18.1f %14.1f\n", name, m->rssBytes / MiB, m->deviceReserved / MiB,
                  m->deviceUsed / MiB);

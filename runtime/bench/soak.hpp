@@ -19,9 +19,9 @@ struct SoakOptions {
 };
 
 struct MemorySample {
-  uint64_t rssBytes = 0;           // the process's resident set (/proc/self/statm)
-  uint64_t deviceReserved = 0;     // device memory blocks the runtime's allocator holds
-  uint64_t deviceUsed = 0;         // of which suballocated
+  uint64_t rssBytes = 0;        // the process's resident set (/proc/self/statm)
+  uint64_t deviceReserved = 0;  // device memory blocks the runtime's allocator holds
+  uint64_t deviceUsed = 0;      // of which suballocated
 };
 MemorySample sampleMemory(Context& ctx);
 

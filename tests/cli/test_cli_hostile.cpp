@@ -21,7 +21,9 @@ fs::path writeBytes(const std::string& name, const Bytes& bytes) {
   std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
   return p;
 }
-fs::path writeText(const std::string& name, const std::string& text) { return writeBytes(name, Bytes(text.begin(), text.end())); }
+fs::path writeText(const std::string& name, const std::string& text) {
+  return writeBytes(name, Bytes(text.begin(), text.end()));
+}
 
 Bytes encoded(const std::string& ext, const cv::Mat& m) {
   Bytes b;
@@ -109,8 +111,8 @@ TEST_CASE("hostile images, maps, masks and calibration files end in exit 1 and a
 
   // Ground truth and masks (OpenCV's reader throws for declared sizes past its limit).
   const std::vector<Case> truths = {
-      {"KITTI PNG declaring 100000x100000", writeBytes("g1.png", pngDeclaring(cv::Mat(48, 80, CV_16U, 300), 100000, 100000)),
-       "cannot read KITTI disparity"},
+      {"KITTI PNG declaring 100000x100000",
+       writeBytes("g1.png", pngDeclaring(cv::Mat(48, 80, CV_16U, 300), 100000, 100000)), "cannot read KITTI disparity"},
       {"ground-truth PFM cut short", writeText("g2.pfm", "Pf\n80 48\n-1\nabc"), "is truncated"},
   };
   for (const Case& c : truths) {

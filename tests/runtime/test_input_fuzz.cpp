@@ -40,8 +40,8 @@ cv::Mat pattern(int h, int w, int type) {
 }
 
 Bytes pfmBytes(int h, int w, int channels) {
-  std::string header = std::string(channels == 3 ? "PF" : "Pf") + "\n" + std::to_string(w) + " " +
-                       std::to_string(h) + "\n-1\n";
+  std::string header =
+      std::string(channels == 3 ? "PF" : "Pf") + "\n" + std::to_string(w) + " " + std::to_string(h) + "\n-1\n";
   Bytes out = textBytes(header);
   for (int i = 0; i < h * w * channels; ++i) {
     const float v = static_cast<float>(i % 97);
@@ -148,8 +148,8 @@ TEST_CASE("6000 mutated files of every input format end in an image or a cogster
     const fs::path path = dir / ("case" + f.ext);
     for (int i = 0; i < (f.name == "calib.txt" ? 500 : 550); ++i, ++cases) {
       const Bytes bytes = mutate(f.valid, rng);
-      std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
-                                                  static_cast<std::streamsize>(bytes.size()));
+      std::ofstream(path, std::ios::binary)
+          .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
       try {
         const bool wellFormedResult = f.read(path.string());  // outside CHECK, which would catch what it throws
         CHECK_MESSAGE(wellFormedResult, f.name << " case " << i << " read a malformed result");
