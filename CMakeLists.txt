@@ -70,6 +70,7 @@ add_library(cogstereo
   runtime/io/rgb_image.cpp
   runtime/io/stb_decode.cpp
   runtime/io/png_chunks.cpp
+  runtime/io/jpeg_markers.cpp
   runtime/io/stb_image_impl.cpp
   runtime/io/pnm.cpp
   runtime/io/pfm.cpp

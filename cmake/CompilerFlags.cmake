@@ -19,6 +19,7 @@ endif()
 set(COGSTEREO_FP -ffp-contract=off)
 
 if(COGSTEREO_SANITIZE)
-  add_compile_options(-fsanitize=${COGSTEREO_SANITIZE} -fno-omit-frame-pointer)
+  # No recovery: a report ends the process, so the test that caused it fails.
+  add_compile_options(-fsanitize=${COGSTEREO_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${COGSTEREO_SANITIZE})
 endif()

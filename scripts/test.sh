@@ -13,11 +13,13 @@
 #      ones (IGEV, CogStereo: 90 s there, and lavapipe's thread counts mean nothing to it); not
 #      the runners' tests, whose size cache and errors are no driver's business (80 s there);
 #   4. cogstereo conformance --quick, the driver suite as a driver's CI runs it, on lavapipe (its
-#      output bits held to tests/conformance/lavapipe.hashes) and on SwiftShader;
-#   5. build everything again with Clang and run its op and runtime tests (the Python tests do
-#      not depend on the compiler; the model, CLI and conformance tests drive the same library
-#      code through larger graphs and the command: minutes of CI that a second compiler adds
-#      little to, with the suite near its 20 minutes).
+#      output bits held to tests/conformance/lavapipe.hashes; pass 3 runs its kernel cases and
+#      goldens on SwiftShader, more of them, all but its mobile-profile picks, whose GPU branches
+#      pass 2 runs on lavapipe);
+#   5. build everything again with Clang, with AddressSanitizer and UndefinedBehaviorSanitizer,
+#      and run its op and runtime tests (the runtime tests hold the input fuzzing and every
+#      file reader; the model, CLI and conformance tests drive the same library code through
+#      larger graphs and the command: minutes of CI that a second compiler adds little to).
 # Both builds treat warnings as errors, so a construct one compiler rejects or warns about
 # cannot land.
 set -euo pipefail
@@ -31,6 +33,13 @@ COGSTEREO_DEVICE_PROFILE=mobile ctest --test-dir build "${jobs[@]}" -L "ops|mode
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" COGSTEREO_TEST_READS=auto \
   ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "^(IGEV-Stereo|CogStereo) gives bit-identical|^IGEV in fp16|^(Stereo|Mono)Runner|^the runners"
 build/cogstereo conformance --quick --hashes tests/conformance/lavapipe.hashes --out build/conformance/lavapipe
-VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" build/cogstereo conformance --quick --out build/conformance/swiftshader
-CXX=clang++ BUILD_DIR=build-clang bash scripts/build.sh -DCOGSTEREO_WERROR=ON
-ctest --test-dir build-clang "${jobs[@]}" -L "ops|runtime"
+# The Clang build carries AddressSanitizer and UndefinedBehaviorSanitizer (any report ends the
+# test with a failure; LeakSanitizer reports at exit). The Python module is left out: an
+# instrumented module needs the sanitizer runtime preloaded into python3.
+CXX=clang++ BUILD_DIR=build-clang bash scripts/build.sh -DCOGSTEREO_WERROR=ON \
+  -DCOGSTEREO_SANITIZE=address,undefined -DCOGSTEREO_BUILD_PYTHON=OFF
+# The synchronization-validation test is left out there: the validation layer's synchronization
+# checks leak 3.7 KB inside the layer (allocated from the layer, unloaded by the time
+# LeakSanitizer reports), which pass 1 runs with no sanitizer.
+ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-clang "${jobs[@]}" -L "ops|runtime" \
+  -E "^a Context with synchronization validation"

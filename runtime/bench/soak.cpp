@@ -26,7 +26,7 @@ SoakResult runSoak(Context& ctx, const SoakOptions& o) {
   using clock = std::chrono::steady_clock;
   const TempDir scratch("soak");
   const RunWeights w = runWeights(o.model, o.weights, scratch);
-  SoakResult r{w.model, ctx.device().name, sampleMemory(ctx), {}, {}, {}, 0, 0, o.runs, o.cycles, 0};
+  SoakResult r{w.model, ctx.device().name, sampleMemory(ctx), {}, {}, {}, {}, 0, 0, o.runs, o.cycles, 0};
   HostTensor first;
   {
     Network net(ctx, w, o.shape, {});
@@ -40,8 +40,11 @@ SoakResult runSoak(Context& ctx, const SoakOptions& o) {
   }
   const auto t1 = clock::now();
   for (int i = 0; i < o.cycles; ++i) {  // compile, run once, destroy
-    Network net(ctx, w, o.shape, {});
-    if (!check::sameBits(net.run(), first)) ++r.mismatches;
+    {
+      Network net(ctx, w, o.shape, {});
+      if (!check::sameBits(net.run(), first)) ++r.mismatches;
+    }
+    if (i == 0) r.afterFirstCycle = sampleMemory(ctx);  // what a cycle leaves: later ones must add nothing
   }
   r.msPerCycle = std::chrono::duration<double, std::milli>(clock::now() - t1).count() / std::max(o.cycles, 1);
   r.afterCycles = sampleMemory(ctx);
@@ -58,6 +61,7 @@ void printSoak(std::FILE* out, const SoakResult& r) {
   const std::pair<const char*, const MemorySample*> rows[] = {{"start", &r.start},
                                                               {"compiled", &r.afterCompile},
                                                               {"after runs", &r.afterRuns},
+                                                              {"after 1 cycle", &r.afterFirstCycle},
                                                               {"after cycles", &r.afterCycles}};
   for (const auto& [name, m] : rows)
     std::fprintf(out, "%-16s %12.1f %18.1f %14.1f\n", name, m->rssBytes / MiB, m->deviceReserved / MiB,

@@ -27,7 +27,7 @@ MemorySample sampleMemory(Context& ctx);
 
 struct SoakResult {
   std::string model, device;
-  MemorySample start, afterCompile, afterRuns, afterCycles;
+  MemorySample start, afterCompile, afterRuns, afterFirstCycle, afterCycles;
   double msPerRun = 0, msPerCycle = 0;
   int runs = 0, cycles = 0, mismatches = 0;  // outputs whose bits differ from the first run's
 };

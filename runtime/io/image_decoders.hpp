@@ -24,6 +24,11 @@ Image8 decodeWithStb(const std::vector<unsigned char>& file, const std::string& 
 bool isPng(const std::vector<unsigned char>& file);
 void checkPngChunks(const std::vector<unsigned char>& file, const std::string& path);
 
+// A JPEG's signature; then each Huffman table's code count, at most 256, an Error(Io) otherwise
+// (stb_image writes out of bounds past that).
+bool isJpeg(const std::vector<unsigned char>& file);
+void checkJpegHuffmanTables(const std::vector<unsigned char>& file, const std::string& path);
+
 // Binary PGM (P5) and PPM (P6): maxval up to 255 gives 8-bit samples, up to 65535 16-bit
 // big-endian ones, taken as stored (not rescaled to maxval), as OpenCV reads them.
 Image8 decodePnm(const std::vector<unsigned char>& file, const std::string& path);

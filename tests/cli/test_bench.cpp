@@ -451,7 +451,7 @@ TEST_CASE("cogstereo bench soak reports memory at each phase and the runs' bits"
   CHECK(r.out.find("soak: igev-tiny on ") != std::string::npos);
   CHECK(r.out.find("5 runs on one executor") != std::string::npos);
   CHECK(r.out.find("2 compile/run/destroy cycles") != std::string::npos);
-  for (const char* row : {"start ", "compiled ", "after runs ", "after cycles "})
+  for (const char* row : {"start ", "compiled ", "after runs ", "after 1 cycle ", "after cycles "})
     CHECK(r.out.find(std::string("\n") + row) != std::string::npos);
   CHECK(r.out.find("outputs differing from the first run's bits: 0 of 7") != std::string::npos);
   fs::remove(weights);

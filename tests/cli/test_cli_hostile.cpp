@@ -69,6 +69,12 @@ TEST_CASE("hostile images, maps, masks and calibration files end in exit 1 and a
   cutPng.resize(cutPng.size() / 2);
   flippedPng[flippedPng.size() / 2] ^= 0x10;
   cutJpeg.resize(cutJpeg.size() / 2);
+  Bytes hugeTable = encoded(".jpg", image);  // the first Huffman table's last count raised to 255
+  for (size_t i = 2; i + 20 < hugeTable.size(); ++i)
+    if (hugeTable[i] == 0xff && hugeTable[i + 1] == 0xc4) {
+      hugeTable[i + 4 + 16] = 255;
+      break;
+    }
   std::string pfmNan = "Pf\n80 48\n-1\n";
   for (int i = 0; i < 80 * 48; ++i) pfmNan.append("\x00\x00\xc0\x7f", 4);  // quiet NaN
 
@@ -81,6 +87,7 @@ TEST_CASE("hostile images, maps, masks and calibration files end in exit 1 and a
       {"PNG cut in half", writeBytes("h3.png", cutPng), "damaged PNG: "},
       {"PNG with a flipped bit", writeBytes("h4.png", flippedPng), "fails its CRC"},
       {"JPEG cut in half", writeBytes("h5.jpg", cutJpeg), "damaged"},
+      {"JPEG with a Huffman table of over 256 codes", writeBytes("h5b.jpg", hugeTable), "a table has at most 256"},
       {"BMP declaring 0 columns", writeBytes("h6.bmp", bmpDeclaring(image, 0, 48)), "declares 0x48 pixels"},
       {"BMP declaring 100000x100000", writeBytes("h7.bmp", bmpDeclaring(image, 100000, 100000)), "too large"},
       {"PPM declaring 100000x100000", writeText("h8.ppm", "P6\n100000 100000\n255\nxyz"), "is truncated"},

@@ -7,6 +7,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -142,11 +143,16 @@ TEST_CASE("6000 mutated files of every input format end in an image or a cogster
   };
   const fs::path dir = fs::temp_directory_path() / ("cogstereo_fuzz_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  std::mt19937 rng(20261224);
+  // COGSTEREO_FUZZ_SEED and COGSTEREO_FUZZ_SCALE (a multiple of the case count) run other and
+  // longer campaigns by hand; CI runs the default 6000 cases.
+  const char* seed = std::getenv("COGSTEREO_FUZZ_SEED");
+  const char* scaleText = std::getenv("COGSTEREO_FUZZ_SCALE");
+  const int scale = scaleText ? std::max(1, std::atoi(scaleText)) : 1;
+  std::mt19937 rng(seed ? static_cast<uint32_t>(std::strtoul(seed, nullptr, 10)) : 20261224u);
   int cases = 0, read = 0, refused = 0;
   for (const Format& f : formats) {
     const fs::path path = dir / ("case" + f.ext);
-    for (int i = 0; i < (f.name == "calib.txt" ? 500 : 550); ++i, ++cases) {
+    for (int i = 0; i < scale * (f.name == "calib.txt" ? 500 : 550); ++i, ++cases) {
       const Bytes bytes = mutate(f.valid, rng);
       std::ofstream(path, std::ios::binary)
           .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
@@ -164,7 +170,7 @@ TEST_CASE("6000 mutated files of every input format end in an image or a cogster
     }
   }
   fs::remove_all(dir);
-  CHECK(cases == 6000);
+  CHECK(cases == 6000 * scale);
   MESSAGE(cases << " cases: " << read << " read, " << refused << " refused with a cogstereo::Error");
   CHECK(refused > cases / 4);  // the mutations do reach the checks
 }
