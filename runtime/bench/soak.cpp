@@ -26,7 +26,12 @@ SoakResult runSoak(Context& ctx, const SoakOptions& o) {
   using clock = std::chrono::steady_clock;
   const TempDir scratch("soak");
   const RunWeights w = runWeights(o.model, o.weights, scratch);
-  SoakResult r{w.model, ctx.device().name, sampleMemory(ctx), {}, {}, {}, {}, 0, 0, o.runs, o.cycles, 0};
+  SoakResult r;
+  r.model = w.model;
+  r.device = ctx.device().name;
+  r.runs = o.runs;
+  r.cycles = o.cycles;
+  r.start = sampleMemory(ctx);
   HostTensor first;
   {
     Network net(ctx, w, o.shape, {});

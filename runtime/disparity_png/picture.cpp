@@ -51,11 +51,7 @@ ValueRange finiteRange(const HostTensor& map) {
 }
 
 cv::Mat colourise(const HostTensor& map, ColourMap colours, ValueRange range) {
-  cv::Mat lut(1, 256, CV_8UC3);
-  for (int i = 0; i < 256; ++i) {
-    const auto c = colourAt(colours, i / 255.0);
-    lut.at<cv::Vec3b>(0, i) = {c[2], c[1], c[0]};
-  }
+  const cv::Mat& lut = colourTable(colours);
   const int h = static_cast<int>(map.shape.h), w = static_cast<int>(map.shape.w);
   cv::Mat out(h, w, CV_8UC3, cv::Scalar(0, 0, 0));
   const double span = range.hi - range.lo;

@@ -21,6 +21,9 @@ struct ValueRange {
 };
 ValueRange finiteRange(const HostTensor& map);
 
+// The colour map's 256 entries, 1 x 256 BGR, built once.
+const cv::Mat& colourTable(ColourMap map);
+
 // Each finite value v as the colour at (v - lo) / (hi - lo); non-finite values black.
 cv::Mat colourise(const HostTensor& map, ColourMap colours, ValueRange range);
 
