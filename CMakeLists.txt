@@ -39,6 +39,8 @@ add_library(cogstereo
   runtime/vk/device_choice.cpp
   runtime/vk/device_profile.cpp
   runtime/vk/allocator.cpp
+  runtime/vk/device_wait.cpp
+  runtime/vk/memory_limit.cpp
   runtime/vk/pipeline.cpp
   runtime/vk/pipeline_cache.cpp
   runtime/vk/recorder.cpp

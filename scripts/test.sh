@@ -12,6 +12,7 @@
 #      demo's runs IGEV inside CogStereo), and the run-to-run checks but the two whole-network
 #      ones (IGEV, CogStereo: 90 s there, and lavapipe's thread counts mean nothing to it); not
 #      the runners' tests, whose size cache and errors are no driver's business (80 s there);
+#      and the device-memory and device-loss tests, whose allocations and waits are the driver's;
 #   4. cogstereo conformance --quick, the driver suite as a driver's CI runs it, on lavapipe (its
 #      output bits held to tests/conformance/lavapipe.hashes; pass 3 runs its kernel cases and
 #      goldens on SwiftShader, more of them, all but its mobile-profile picks, whose GPU branches
@@ -21,7 +22,8 @@
 #      file reader; the model, CLI and conformance tests drive the same library code through
 #      larger graphs and the command: minutes of CI that a second compiler adds little to).
 # Both builds treat warnings as errors, so a construct one compiler rejects or warns about
-# cannot land.
+# cannot land in the library, the command or the op and runtime tests (Clang builds only the
+# tests it runs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh --swiftshader
@@ -32,14 +34,18 @@ COGSTEREO_VALIDATION=sync ctest --test-dir build "${jobs[@]}"
 COGSTEREO_DEVICE_PROFILE=mobile ctest --test-dir build "${jobs[@]}" -L "ops|models"
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" COGSTEREO_TEST_READS=auto \
   ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "^(IGEV-Stereo|CogStereo) gives bit-identical|^IGEV in fp16|^(Stereo|Mono)Runner|^the runners"
+VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" ctest --test-dir build "${jobs[@]}" -R "^device (memory|loss): "
 build/cogstereo conformance --quick --hashes tests/conformance/lavapipe.hashes --out build/conformance/lavapipe
 # The Clang build carries AddressSanitizer and UndefinedBehaviorSanitizer (any report ends the
 # test with a failure; LeakSanitizer reports at exit). The Python module is left out: an
 # instrumented module needs the sanitizer runtime preloaded into python3.
-CXX=clang++ BUILD_DIR=build-clang bash scripts/build.sh -DCOGSTEREO_WERROR=ON \
-  -DCOGSTEREO_SANITIZE=address,undefined -DCOGSTEREO_BUILD_PYTHON=OFF
+# Only what that pass runs is built: the op and runtime tests and what they call.
+CXX=clang++ BUILD_DIR=build-clang TARGETS="cogstereo_ops_tests cogstereo_runtime_tests" bash scripts/build.sh \
+  -DCOGSTEREO_WERROR=ON -DCOGSTEREO_SANITIZE=address,undefined -DCOGSTEREO_BUILD_PYTHON=OFF
 # The synchronization-validation test is left out there: the validation layer's synchronization
 # checks leak 3.7 KB inside the layer (allocated from the layer, unloaded by the time
 # LeakSanitizer reports), which pass 1 runs with no sanitizer.
-ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-clang "${jobs[@]}" -L "ops|runtime" \
+# The kernel cases run with the reads the device chooses alone (COGSTEREO_TEST_READS=auto): the
+# forced storage-read variants run the same host code on other shaders, checked in pass 1.
+ASAN_OPTIONS=detect_leaks=1 COGSTEREO_TEST_READS=auto ctest --test-dir build-clang "${jobs[@]}" -L "ops|runtime" \
   -E "^a Context with synchronization validation"

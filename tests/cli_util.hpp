@@ -28,9 +28,11 @@ struct Run {
   std::string err, out;
 };
 
-inline Run cli(const std::string& args) {
+// env: "NAME=value ..." set for this run alone.
+inline Run cli(const std::string& args, const std::string& env = "") {
   const fs::path err = tmp("stderr"), out = tmp("stdout");
-  const std::string cmd = "'" COGSTEREO_CLI_PATH "' " + args + " > '" + out.string() + "' 2> '" + err.string() + "'";
+  const std::string cmd =
+      env + " '" COGSTEREO_CLI_PATH "' " + args + " > '" + out.string() + "' 2> '" + err.string() + "'";
   const int status = std::system(cmd.c_str());
   Run r{WEXITSTATUS(status), slurp(err), slurp(out)};
   fs::remove(err);

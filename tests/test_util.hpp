@@ -114,6 +114,17 @@ inline std::string errorOf(const std::function<void()>& f) {
   return "";
 }
 
+// The message of the error f throws, checked to be of kind; "" when it throws none.
+inline std::string errorOfKind(ErrorKind kind, const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    CHECK(e.kind() == kind);
+    return e.what();
+  }
+  return "";
+}
+
 inline bool isLavapipe() { return vk::isLavapipe(context().device()); }
 
 }  // namespace testutil

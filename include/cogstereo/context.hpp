@@ -85,6 +85,15 @@ struct ContextOptions {
   // Where the persistent VkPipelineCache lives. Empty: COGSTEREO_CACHE_DIR, else
   // $XDG_CACHE_HOME/cogstereo, else ~/.cache/cogstereo. "none" disables it.
   std::string pipelineCacheDir;
+  // The most device memory this Context takes from any one heap, in bytes, as if the device
+  // had no more: a small GPU's limits on any driver. 0: COGSTEREO_DEVICE_MEMORY_LIMIT ("512M",
+  // "2G"), else the heaps' own sizes. Running out is an ErrorKind::OutOfMemory error naming
+  // the request, the heap and what is in use, and leaves the Context usable.
+  uint64_t deviceMemoryLimit = 0;
+  // How long any wait for the device may take before the run fails (ErrorKind::DeviceLost, and
+  // the Context runs nothing more). 0: COGSTEREO_GPU_TIMEOUT, else 600 s, room for one segment
+  // of a large graph on a CPU driver.
+  double gpuTimeoutSeconds = 0;
 };
 
 class Context {

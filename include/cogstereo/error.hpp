@@ -12,6 +12,7 @@ enum class ErrorKind {
   OutOfMemory,      // a host or device allocation failed
   Io,               // a file could not be read or written
   Vulkan,           // the driver returned an unexpected error
+  DeviceLost,       // the device was lost or did not finish within the GPU timeout: make a new Context
 };
 
 class Error : public std::runtime_error {

@@ -58,7 +58,7 @@ class TimedSubmit {
                          0, nullptr);
     VK_CHECK(vkEndCommandBuffer(cmd));
     const auto t0 = Clock::now();
-    ci_.submitAndWait(cmd);
+    ci_.submitAndWait(cmd, "a peak-rate kernel");
     const double wall = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     if (!ts) return wall;
     uint64_t stamps[2] = {};
@@ -228,7 +228,7 @@ Peaks measurePeaks(Context& context, int reps, uint64_t bufferBytes) {
     VK_CHECK(vkEndCommandBuffer(cmds[0]));
     p.submitToFenceUs = repeat(reps, [&] {
       const auto t0 = Clock::now();
-      ci.submitAndWait(cmds[0]);
+      ci.submitAndWait(cmds[0], "an empty command buffer");
       return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
     });
   }

@@ -7,32 +7,26 @@
 #include "cogstereo/error.hpp"
 #include "vk/device_choice.hpp"
 #include "vk/shader_registry.hpp"
+#include "vk/size_text.hpp"
 
 namespace cogstereo::cli {
 
 namespace {
-std::string bytes(uint64_t b) {
-  char s[64];
-  if (b >= (1ull << 30))
-    std::snprintf(s, sizeof s, "%.1f GiB", b / double(1ull << 30));
-  else
-    std::snprintf(s, sizeof s, "%.1f MiB", b / double(1ull << 20));
-  return s;
-}
+using vk::sizeText;
 
 void printDevice(const DeviceInfo& d) {
   std::printf("%u: %s (%s)\n", d.index, d.name.c_str(), deviceTypeName(d.type));
   std::printf("   driver %s %s, Vulkan %s, vendor 0x%04x device 0x%04x\n", d.driverName.c_str(), d.driverInfo.c_str(),
               vulkanVersionString(d.apiVersion).c_str(), d.vendorId, d.deviceId);
   std::printf("   maxStorageBufferRange %s, maxTexelBufferElements %llu, maxMemoryAllocationSize %s\n",
-              bytes(d.maxStorageBufferRange).c_str(), static_cast<unsigned long long>(d.maxTexelBufferElements),
-              bytes(d.maxMemoryAllocationSize).c_str());
+              sizeText(d.maxStorageBufferRange).c_str(), static_cast<unsigned long long>(d.maxTexelBufferElements),
+              sizeText(d.maxMemoryAllocationSize).c_str());
   std::printf("   shared memory %u B, workgroup invocations %u, subgroup %u (ballot %s, shuffle %s, arithmetic %s)\n",
               d.maxComputeSharedMemorySize, d.maxComputeWorkGroupInvocations, d.subgroupSize,
               d.subgroupBallot ? "yes" : "no", d.subgroupShuffle ? "yes" : "no", d.subgroupArithmetic ? "yes" : "no");
   std::printf("   fp16 arithmetic %s, 16-bit storage %s, timestamps %s (%.2f ns), device-local %s\n",
               d.shaderFloat16 ? "yes" : "no", d.storageBuffer16BitAccess ? "yes" : "no", d.timestamps ? "yes" : "no",
-              d.timestampPeriodNs, bytes(d.deviceLocalBytes).c_str());
+              d.timestampPeriodNs, sizeText(d.deviceLocalBytes).c_str());
   std::printf("   --precision fp16: %s\n", d.rgba16fUniformTexelBuffer
                                                ? "yes (fp16 storage, read through R16G16B16A16_SFLOAT texel buffers)"
                                                : "no (no R16G16B16A16_SFLOAT uniform texel buffers)");

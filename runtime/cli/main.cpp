@@ -55,7 +55,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "cogstereo %s: %s\n", c.name, e.what());
       return 1;
     } catch (const std::bad_alloc&) {
-      std::fprintf(stderr, "cogstereo %s: out of host memory\n", c.name);
+      std::fprintf(stderr, "cogstereo %s: out of host memory: an allocation failed (smaller images need less)\n",
+                   c.name);
       return 1;
     } catch (const std::exception& e) {  // a library's own exception (OpenCV's, the standard library's)
       std::fprintf(stderr, "cogstereo %s: %s\n", c.name, e.what());

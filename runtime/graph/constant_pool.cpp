@@ -69,21 +69,22 @@ size_t ConstantPool::addBlob(std::vector<float>&& data) {
   return blobs_.size() - 1;
 }
 
-void ConstantPool::allocate(vk::Allocator& allocator, uint64_t alignment, uint64_t maxSegmentBytes) {
-  std::vector<uint64_t> segmentBytes;
+void ConstantPool::layout(uint64_t alignment, uint64_t maxSegmentBytes) {
   for (Blob& b : blobs_) {
     const uint64_t size = alignUp(b.bytes(), alignment);
-    if (segmentBytes.empty() || (segmentBytes.back() > 0 && segmentBytes.back() + size > maxSegmentBytes))
-      segmentBytes.push_back(0);
-    b.segment = segmentBytes.size() - 1;
-    b.offset = segmentBytes.back();
-    segmentBytes.back() += size;
+    if (segmentBytes_.empty() || (segmentBytes_.back() > 0 && segmentBytes_.back() + size > maxSegmentBytes))
+      segmentBytes_.push_back(0);
+    b.segment = segmentBytes_.size() - 1;
+    b.offset = segmentBytes_.back();
+    segmentBytes_.back() += size;
     bytes_ += size;
   }
-  for (size_t s = 0; s < segmentBytes.size(); ++s)
-    memory_.emplace_back(allocator, segmentBytes[s], vk::MemoryUsage::Device,
-                         "weights, part " + std::to_string(s + 1) + " of " + std::to_string(segmentBytes.size()) +
-                             " (" + mib(segmentBytes[s]) + ")");
+}
+
+void ConstantPool::allocate(vk::Allocator& allocator) {
+  for (size_t s = 0; s < segmentBytes_.size(); ++s)
+    memory_.emplace_back(allocator, segmentBytes_[s], vk::MemoryUsage::Device,
+                         "weights, part " + std::to_string(s + 1) + " of " + std::to_string(segmentBytes_.size()));
 }
 
 void ConstantPool::upload(Context::Impl& ctx, VkCommandPool commandPool) {

@@ -5,7 +5,7 @@
 // constants that a kernel binds directly are packed NC4HW4, once per tensor. Blobs that ops
 // prepare (weights in the layout a kernel reads) are kept once per content: a loop such as
 // IGEV's 32 GRU iterations has a node per iteration, each preparing the same weights.
-// Use: add() every node, allocate(), upload(); ranges are valid from allocate() on.
+// Use: add() every node, layout(), allocate(), upload(); ranges are valid from allocate() on.
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -38,9 +38,11 @@ class ConstantPool {
   bool keepsFp32(size_t blob) const { return blobs_[blob].keepFp32; }  // an op asked (PreparedBlob::keepFp32)
 
   // Lays the blobs out at multiples of alignment (the planned device's offsetAlignment()) in
-  // segments of at most maxSegmentBytes (a blob larger than that gets one of its own) and
-  // allocates each segment's device memory.
-  void allocate(vk::Allocator& allocator, uint64_t alignment, uint64_t maxSegmentBytes);
+  // segments of at most maxSegmentBytes (a blob larger than that gets one of its own); bytes()
+  // is known from here on.
+  void layout(uint64_t alignment, uint64_t maxSegmentBytes);
+  // Allocates each segment's device memory.
+  void allocate(vk::Allocator& allocator);
   // Writes the blobs to the device and drops their host copies.
   void upload(Context::Impl& ctx, VkCommandPool commandPool);
 
@@ -67,6 +69,7 @@ class ConstantPool {
   std::map<int, size_t> constantBlob_;                        // graph tensor -> blob
   std::vector<std::vector<size_t>> preparedBlob_;             // node, prepared index -> blob
   uint64_t bytes_ = 0;
+  std::vector<uint64_t> segmentBytes_;
   std::vector<vk::OwnedAllocation> memory_;  // one per segment
 };
 

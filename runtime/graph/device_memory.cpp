@@ -52,16 +52,28 @@ std::vector<PlanRequest> lifetimeRequests(const Graph& graph, const std::vector<
 }
 }  // namespace
 
-DeviceMemory allocateDeviceMemory(Context::Impl& ctx, const Graph& graph, const std::vector<ops::NodeKernels>& kernels,
-                                  const PrecisionPlan& precision, IoSlots io, uint64_t alignment,
-                                  uint64_t maxArenaBytes) {
-  vk::Allocator& allocator = *ctx.allocator;
+DeviceMemory planDeviceMemory(const Graph& graph, const std::vector<ops::NodeKernels>& kernels,
+                              const PrecisionPlan& precision, IoSlots io, uint64_t alignment, uint64_t maxArenaBytes,
+                              uint64_t stagingAlignment) {
   DeviceMemory m;
   m.plan = planMemory(lifetimeRequests(graph, kernels, precision, io), alignment,
                       maxArenaBytes ? maxArenaBytes : 1ull << 30);
+  for (auto* list : {&io.inputs, &io.outputs})
+    for (IoSlot& slot : *list) {
+      slot.bytes = static_cast<VkDeviceSize>(ops::packedBytes(slot.shape));
+      slot.stagingOffset = m.stagingBytes;
+      m.stagingBytes = alignUp(m.stagingBytes + slot.bytes, stagingAlignment);
+    }
+  m.io = std::move(io);
+  return m;
+}
+
+void allocateDeviceMemory(vk::Allocator& allocator, const Graph& graph, const std::vector<ops::NodeKernels>& kernels,
+                          const PrecisionPlan& precision, DeviceMemory& m) {
   for (size_t a = 0; a < m.plan.arenaBytes.size(); ++a)
-    m.arenas.emplace_back(allocator, m.plan.arenaBytes[a], vk::MemoryUsage::Device,
-                          "activation arena " + std::to_string(a) + " (" + mib(m.plan.arenaBytes[a]) + ")");
+    m.arenas.emplace_back(
+        allocator, m.plan.arenaBytes[a], vk::MemoryUsage::Device,
+        "activation arena " + std::to_string(a + 1) + " of " + std::to_string(m.plan.arenaBytes.size()));
 
   m.tensorRange.assign(graph.tensors().size(), {});
   m.scratchRange.assign(graph.nodes().size(), {});
@@ -75,18 +87,7 @@ DeviceMemory allocateDeviceMemory(Context::Impl& ctx, const Graph& graph, const 
       node.push_back({arena.buffer, offset, kernels[s.scratchNode].scratchBytes[node.size()]});
     }
   }
-
-  VkDeviceSize stagingBytes = 0;
-  for (auto* list : {&io.inputs, &io.outputs})
-    for (IoSlot& slot : *list) {
-      slot.bytes = static_cast<VkDeviceSize>(ops::packedBytes(slot.shape));
-      slot.stagingOffset = stagingBytes;
-      stagingBytes = alignUp(stagingBytes + slot.bytes, allocator.alignment());
-    }
-  m.io = std::move(io);
-  m.staging = vk::OwnedAllocation(allocator, stagingBytes, vk::MemoryUsage::Staging,
-                                  "input/output staging (" + mib(stagingBytes) + ")");
-  return m;
+  m.staging = vk::OwnedAllocation(allocator, m.stagingBytes, vk::MemoryUsage::Staging, "input/output staging");
 }
 
 }  // namespace cogstereo::graph

@@ -35,6 +35,7 @@ struct DeviceMemory {
   std::vector<vk::BufferRange> tensorRange;                // per graph tensor; empty for constants
   std::vector<std::vector<vk::BufferRange>> scratchRange;  // per node, per scratch index
   IoSlots io;
+  VkDeviceSize stagingBytes = 0;
   vk::OwnedAllocation staging;
 
   vk::BufferRange stagingRange(const IoSlot& slot) const {
@@ -45,12 +46,15 @@ struct DeviceMemory {
   }
 };
 
-// Plans and allocates the arenas (none over maxArenaBytes, the planned device's
-// maxMemoryAllocationSize or the caller's bound; 0, from a driver that reports none: 1 GiB,
-// Vulkan's minimum), every tensor and scratch range at a multiple of alignment (the planned
-// device's offsetAlignment()), then the staging range for io.
-DeviceMemory allocateDeviceMemory(Context::Impl& ctx, const Graph& graph, const std::vector<ops::NodeKernels>& kernels,
-                                  const PrecisionPlan& precision, IoSlots io, uint64_t alignment,
-                                  uint64_t maxArenaBytes);
+// Plans the arenas (none over maxArenaBytes, the planned device's maxMemoryAllocationSize or the
+// caller's bound; 0, from a driver that reports none: 1 GiB, Vulkan's minimum), every tensor and
+// scratch range at a multiple of alignment (the planned device's offsetAlignment()), and the io
+// staging layout at multiples of stagingAlignment. Nothing is allocated yet.
+DeviceMemory planDeviceMemory(const Graph& graph, const std::vector<ops::NodeKernels>& kernels,
+                              const PrecisionPlan& precision, IoSlots io, uint64_t alignment, uint64_t maxArenaBytes,
+                              uint64_t stagingAlignment);
+// Allocates the planned arenas and staging range and fills the tensor and scratch ranges.
+void allocateDeviceMemory(vk::Allocator& allocator, const Graph& graph, const std::vector<ops::NodeKernels>& kernels,
+                          const PrecisionPlan& precision, DeviceMemory& m);
 
 }  // namespace cogstereo::graph

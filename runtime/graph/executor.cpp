@@ -19,10 +19,12 @@
 #include "graph/step_builder.hpp"
 #include "ops/layout.hpp"
 #include "ops/ops.hpp"
+#include "vk/allocator.hpp"
 #include "vk/context_impl.hpp"
 #include "vk/device_profile.hpp"
 #include "vk/handles.hpp"
 #include "vk/shader_registry.hpp"
+#include "vk/size_text.hpp"
 
 namespace cogstereo {
 
@@ -50,9 +52,11 @@ struct Executor::Impl {
   graph::Recording recording;
 
   explicit Impl(Context::Impl& c) : ctx(c) {}
+  ~Impl() { ctx.settleIfLost(); }  // a lost run's command buffers and memory may still be in use
 
   void compile(const Graph& graph, const CompileOptions& options);
   std::vector<ops::NodeKernels> planKernels(const Graph& graph, const CompileOptions& options, double budgetMs);
+  void allocateMemory(const Graph& graph, const std::vector<ops::NodeKernels>& kernels);
   void packInputs(const std::map<std::string, HostTensor>& given) const;
   std::map<std::string, HostTensor> run(const std::map<std::string, HostTensor>& given, const ProgressFn& progress);
 };
@@ -74,6 +78,7 @@ class StageClock {
 };
 
 void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) {
+  ctx.checkUsable();
   StageClock clock(compileStages);
   device = vk::profiledDevice(ctx.info, vk::effectiveProfile(options.deviceProfile));
   const double budgetMs = options.commandBufferBudgetMs.value_or(graph::defaultCommandBufferBudgetMs(device.type));
@@ -101,11 +106,13 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   clock.next("precision, read paths, binding limits");
   // Weight segments of 256 MiB at most: within every device's maxMemoryAllocationSize (1 GiB at
   // least) and a small share of any heap. maxArenaBytes bounds them as it bounds activations.
-  constants.allocate(
-      *ctx.allocator, device.offsetAlignment(),
-      options.maxArenaBytes ? options.maxArenaBytes : std::min<uint64_t>(256ull << 20, device.maxMemoryAllocationSize));
-  memory = graph::allocateDeviceMemory(ctx, graph, kernels, precision, std::move(io), device.offsetAlignment(),
-                                       options.maxArenaBytes ? options.maxArenaBytes : device.maxMemoryAllocationSize);
+  constants.layout(device.offsetAlignment(), options.maxArenaBytes
+                                                 ? options.maxArenaBytes
+                                                 : std::min<uint64_t>(256ull << 20, device.maxMemoryAllocationSize));
+  memory = graph::planDeviceMemory(graph, kernels, precision, std::move(io), device.offsetAlignment(),
+                                   options.maxArenaBytes ? options.maxArenaBytes : device.maxMemoryAllocationSize,
+                                   ctx.allocator->alignment());
+  allocateMemory(graph, kernels);
   clock.next("device memory");
   constants.upload(ctx, commandPool.get());
   clock.next("weight upload");
@@ -128,6 +135,29 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   clock.next("warm-up dispatches");
   recording.record(steps.steps, memory, options.poisonMemory);
   clock.next("recording");
+}
+
+// The weights' and activations' device memory. A graph larger than the heap is refused before
+// anything is allocated; one that fits the heap but not what is left of it fails at the
+// allocation that runs out, and whatever was allocated before is freed as the Impl goes.
+void Executor::Impl::allocateMemory(const Graph& graph, const std::vector<ops::NodeKernels>& kernels) {
+  using vk::sizeText;
+  const vk::Allocator& allocator = *ctx.allocator;
+  const uint64_t weights = constants.bytes(), activations = memory.plan.totalBytes();
+  const uint64_t io = allocator.stagingInDeviceHeap() ? memory.stagingBytes : 0;
+  const std::string needs = "the graph needs " + sizeText(weights + activations + io) + " of device memory (weights " +
+                            sizeText(weights) + ", activations " + sizeText(activations) +
+                            (io ? ", input/output " + sizeText(io) : "") + ")";
+  if (weights + activations + io > allocator.capacity(vk::MemoryUsage::Device))
+    throw Error(ErrorKind::OutOfMemory,
+                needs + ", more than the device's " + allocator.heapText(vk::MemoryUsage::Device) + " holds");
+  try {
+    constants.allocate(*ctx.allocator);
+    graph::allocateDeviceMemory(*ctx.allocator, graph, kernels, precision, memory);
+  } catch (const Error& e) {
+    if (e.kind() != ErrorKind::OutOfMemory) throw;
+    throw Error(ErrorKind::OutOfMemory, needs + ": " + e.what());
+  }
 }
 
 // Every node's kernels; their prepared constants go to the constant pool.
@@ -181,6 +211,7 @@ void Executor::Impl::packInputs(const std::map<std::string, HostTensor>& given) 
 
 std::map<std::string, HostTensor> Executor::Impl::run(const std::map<std::string, HostTensor>& given,
                                                       const ProgressFn& progress) {
+  ctx.checkUsable();
   packInputs(given);
   recording.submit(ctx, progress);
   std::map<std::string, HostTensor> result;

@@ -1,7 +1,6 @@
 #include "graph/recording.hpp"
 
 #include <exception>
-#include <limits>
 #include <set>
 
 #include "vk/check.hpp"
@@ -39,7 +38,7 @@ void Recording::warmUp(Context::Impl& ctx, const std::vector<Step>& steps) const
     rec.dispatch(*s.pipeline, s.set, s.push.data(), one, s.reads, s.writes);
   }
   rec.end();
-  ctx.submitAndWait(cmds_[0]);
+  ctx.submitAndWait(cmds_[0], "the warm-up dispatches");
   VK_CHECK(vkResetCommandBuffer(cmds_[0], 0));
 }
 
@@ -107,23 +106,23 @@ void Recording::submitTimeline(Context::Impl& ctx, const Executor::ProgressFn& p
     vk::check(vkQueueSubmit(ctx.queue, static_cast<uint32_t>(n), batches.data(), VK_NULL_HANDLE), "vkQueueSubmit");
   }
   timelineValue_ += n;
-  const auto waitFor = [&](uint64_t value) {
-    VkSemaphoreWaitInfo wait{VK_STRUCTURE_TYPE_SEMAPHORE_WAIT_INFO};
-    wait.semaphoreCount = 1;
-    wait.pSemaphores = &semaphore;
-    wait.pValues = &value;
-    return vkWaitSemaphores(ctx.device, &wait, std::numeric_limits<uint64_t>::max());
-  };
-  try {
-    for (size_t i = 0; i < n; ++i) {
-      if (!spans_[i].endsSegment) continue;
-      vk::check(waitFor(values[i]), "vkWaitSemaphores");
+  for (size_t i = 0; i < n; ++i) {
+    if (!spans_[i].endsSegment) continue;
+    // A failed wait leaves the Context lost: waiting again for the rest would only wait longer.
+    ctx.checkWait(ctx.waitForTimeline(semaphore, values[i]), segmentText(spans_[i].segment));
+    try {
       reportProgress(spans_[i].segment, progress);
+    } catch (...) {
+      ctx.waitForTimeline(semaphore, timelineValue_);  // a throwing progress callback leaves nothing running
+      throw;
     }
-  } catch (...) {
-    waitFor(timelineValue_);  // a throwing progress callback leaves nothing running
-    throw;
   }
+}
+
+std::string Recording::segmentText(size_t segment) const {
+  const std::string label = segmentLabel_[segment].empty() ? "" : " ('" + segmentLabel_[segment] + "')";
+  return "segment " + std::to_string(segment + 1) + " of " + std::to_string(segmentLabel_.size()) + label +
+         " of the graph";
 }
 
 void Recording::submitWithFences(Context::Impl& ctx, const Executor::ProgressFn& progress) {
@@ -153,19 +152,22 @@ void Recording::submitWithFences(Context::Impl& ctx, const Executor::ProgressFn&
   // What was queued finishes before any error leaves: its command buffers must not be freed
   // or re-recorded while the device runs them.
   // A throwing progress callback is held back until then.
+  // A failed wait leaves the Context lost and the waits after it are skipped.
   std::exception_ptr thrown;
-  for (size_t seg = 0; seg < submitted; ++seg) {
-    const VkFence fence = fences_[seg].get();
-    const VkResult w = vkWaitForFences(ctx.device, 1, &fence, VK_TRUE, std::numeric_limits<uint64_t>::max());
-    if (w != VK_SUCCESS && r == VK_SUCCESS) r = w;
-    if (r != VK_SUCCESS || thrown) continue;
+  VkResult waited = VK_SUCCESS;
+  size_t failedSegment = 0;
+  for (size_t seg = 0; seg < submitted && waited == VK_SUCCESS; ++seg) {
+    waited = ctx.waitForFence(fences_[seg].get());
+    failedSegment = seg;
+    if (waited != VK_SUCCESS || r != VK_SUCCESS || thrown) continue;
     try {
       reportProgress(seg, progress);
     } catch (...) {
       thrown = std::current_exception();
     }
   }
-  vk::check(r, "vkQueueSubmit/vkWaitForFences");
+  ctx.checkWait(waited, segmentText(failedSegment));
+  vk::check(r, "vkQueueSubmit");
   if (thrown) std::rethrow_exception(thrown);
 }
 

@@ -50,6 +50,7 @@ class Recording {
  private:
   void submitTimeline(Context::Impl& ctx, const Executor::ProgressFn& progress);
   void submitWithFences(Context::Impl& ctx, const Executor::ProgressFn& progress);
+  std::string segmentText(size_t segment) const;  // names a segment in errors
   void reportProgress(size_t segment, const Executor::ProgressFn& progress) const;
 
   size_t nodeCount_ = 0;

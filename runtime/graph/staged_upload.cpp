@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <limits>
 
 #include "vk/check.hpp"
 #include "vk/recorder.hpp"
@@ -19,10 +18,8 @@ StagedUpload::StagedUpload(Context::Impl& ctx, VkCommandPool commandPool, VkDevi
 
 StagedUpload::~StagedUpload() {
   for (size_t h = 0; h < 2; ++h)
-    if (halves_[h].inFlight) {
-      const VkFence fence = fences_[h].get();
-      vkWaitForFences(ctx_.device, 1, &fence, VK_TRUE, std::numeric_limits<uint64_t>::max());
-    }
+    if (halves_[h].inFlight) ctx_.waitForFence(fences_[h].get());
+  ctx_.settleIfLost();
 }
 
 void StagedUpload::write(const void* bytes, VkDeviceSize size, const vk::BufferRange& dst) {
@@ -75,10 +72,8 @@ void StagedUpload::submit(size_t h) {
 void StagedUpload::wait(size_t h) {
   Half& half = halves_[h];
   if (half.inFlight) {
-    const VkFence fence = fences_[h].get();
-    vk::check(vkWaitForFences(ctx_.device, 1, &fence, VK_TRUE, std::numeric_limits<uint64_t>::max()),
-              "vkWaitForFences (weight upload)");
-    half.inFlight = false;
+    half.inFlight = false;  // after a failed wait the Context is lost: the destructor need not wait again
+    ctx_.checkWait(ctx_.waitForFence(fences_[h].get()), "a weight upload");
   }
   half.used = 0;
   half.copies.clear();

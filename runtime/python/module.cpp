@@ -96,7 +96,8 @@ PYBIND11_MODULE(cogstereo, m) {
   m.doc() = "CogStereo-VK: stereo disparity and monocular depth networks on any Vulkan device.";
   m.attr("__version__") = COGSTEREO_VERSION;
 
-  // Error(InvalidArgument) is the caller's value: ValueError; Io: OSError; the rest: RuntimeError.
+  // Error(InvalidArgument) is the caller's value: ValueError; Io: OSError; OutOfMemory:
+  // MemoryError; the rest: RuntimeError.
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -105,6 +106,8 @@ PYBIND11_MODULE(cogstereo, m) {
         PyErr_SetString(PyExc_ValueError, e.what());
       else if (e.kind() == ErrorKind::Io)
         PyErr_SetString(PyExc_OSError, e.what());
+      else if (e.kind() == ErrorKind::OutOfMemory)
+        PyErr_SetString(PyExc_MemoryError, e.what());
       else
         PyErr_SetString(PyExc_RuntimeError, e.what());
     }

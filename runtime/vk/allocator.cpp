@@ -3,21 +3,47 @@
 #include <algorithm>
 
 #include "vk/check.hpp"
+#include "vk/size_text.hpp"
 
 namespace cogstereo::vk {
 
 namespace {
 VkDeviceSize alignUp(VkDeviceSize v, VkDeviceSize a) { return (v + a - 1) / a * a; }
-std::string mib(VkDeviceSize bytes) { return std::to_string((bytes + (1 << 20) - 1) >> 20) + " MiB"; }
+
+// Every range may be bound as a storage buffer, as a texel buffer, and copied to and from.
+constexpr VkBufferUsageFlags kBlockUsage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
+                                           VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                                           VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+
+VkBuffer createBlockBuffer(VkDevice device, VkDeviceSize size) {
+  VkBufferCreateInfo bci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  bci.size = size;
+  bci.usage = kBlockUsage;
+  bci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  VkBuffer buffer = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateBuffer(device, &bci, nullptr, &buffer));
+  return buffer;
+}
+
+bool isOutOfMemory(VkResult r) { return r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY; }
 }  // namespace
 
-Allocator::Allocator(VkPhysicalDevice physical, VkDevice device, const DeviceInfo& info) : device_(device) {
+Allocator::Allocator(VkPhysicalDevice physical, VkDevice device, const DeviceInfo& info, VkDeviceSize heapLimit)
+    : device_(device), heapLimit_(heapLimit) {
   vkGetPhysicalDeviceMemoryProperties(physical, &memory_);
-  // Every range may be bound as a storage buffer and as a texel buffer. 256 bytes is the largest
-  // offset alignment Vulkan lets a device require, so ranges also suit a plan made for a
-  // device profile's stricter alignment (device_profile.hpp) at a few bytes per allocation.
+  // 256 bytes is the largest offset alignment Vulkan lets a device require, so ranges also suit
+  // a plan made for a device profile's stricter alignment (device_profile.hpp) at a few bytes
+  // per allocation.
   alignment_ = std::max<VkDeviceSize>(info.offsetAlignment(), kMaxOffsetAlignment);
   maxAllocation_ = info.maxMemoryAllocationSize ? info.maxMemoryAllocationSize : (1ull << 30);
+  // Buffers made with the same usage flags accept the same memory types (Vulkan's rule for
+  // vkGetBufferMemoryRequirements), so one probe chooses the memory of every block.
+  const VkBuffer probe = createBlockBuffer(device_, alignment_);
+  VkMemoryRequirements req{};
+  vkGetBufferMemoryRequirements(device_, probe, &req);
+  vkDestroyBuffer(device_, probe, nullptr);
+  for (MemoryUsage usage : {MemoryUsage::Device, MemoryUsage::Staging})
+    memoryType_[int(usage)] = chooseMemoryType(req.memoryTypeBits, usage);
 }
 
 Allocator::~Allocator() {
@@ -25,7 +51,7 @@ Allocator::~Allocator() {
     if (b) destroyBlock(*b);
 }
 
-uint32_t Allocator::memoryType(uint32_t allowedTypes, MemoryUsage usage) const {
+uint32_t Allocator::chooseMemoryType(uint32_t allowedTypes, MemoryUsage usage) const {
   const VkMemoryPropertyFlags required =
       usage == MemoryUsage::Staging ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT : 0;
   const VkMemoryPropertyFlags preferred =
@@ -38,35 +64,63 @@ uint32_t Allocator::memoryType(uint32_t allowedTypes, MemoryUsage usage) const {
     if ((f & preferred) == preferred) return i;
     if (fallback < 0) fallback = static_cast<int>(i);
   }
-  if (fallback < 0) throw Error(ErrorKind::Unsupported, "the device has no memory type usable for this buffer");
+  if (fallback < 0)
+    throw Error(ErrorKind::Unsupported, std::string("the device has no memory type usable for ") +
+                                            (usage == MemoryUsage::Staging ? "staging" : "storage") + " buffers");
   return static_cast<uint32_t>(fallback);
 }
 
-int Allocator::createBlock(VkDeviceSize size, MemoryUsage usage, const std::string& what) {
+VkDeviceSize Allocator::heapReserved(uint32_t heap) const {
+  VkDeviceSize bytes = 0;
+  for (const auto& b : blocks_)
+    if (b && heapOf(b->usage) == heap) bytes += b->size;
+  return bytes;
+}
+
+VkDeviceSize Allocator::capacity(MemoryUsage usage) const {
+  const VkDeviceSize heapBytes = memory_.memoryHeaps[heapOf(usage)].size;
+  return heapLimit_ ? std::min(heapBytes, heapLimit_) : heapBytes;
+}
+
+std::string Allocator::heapText(MemoryUsage usage) const {
+  const uint32_t heap = heapOf(usage);
+  const VkMemoryHeap& h = memory_.memoryHeaps[heap];
+  std::string s = "heap " + std::to_string(heap) + " (" + sizeText(h.size) +
+                  (h.flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT ? ", device-local" : ", host");
+  if (heapLimit_ && heapLimit_ < h.size) s += ", limited to " + sizeText(heapLimit_) + " by the device memory limit";
+  return s + ")";
+}
+
+void Allocator::throwOutOfMemory(VkDeviceSize size, MemoryUsage usage, const std::string& what,
+                                 VkResult refused) const {
+  const VkDeviceSize held = heapReserved(heapOf(usage));
+  std::string message = "out of device memory: " + what + " needs " + sizeText(size) + " from " + heapText(usage) +
+                        ", of which this Context holds " + sizeText(held);
+  if (refused == VK_SUCCESS)
+    message += " and " + sizeText(capacity(usage) - std::min(held, capacity(usage))) + " is free";
+  else
+    message += std::string(", and vkAllocateMemory failed: ") + resultName(refused);
+  throw Error(ErrorKind::OutOfMemory, message);
+}
+
+int Allocator::createBlock(VkDeviceSize size, MemoryUsage usage, VkResult& refused) {
+  refused = VK_SUCCESS;
+  if (heapLimit_ && heapReserved(heapOf(usage)) + size > heapLimit_) return -1;
   auto block = std::make_unique<Block>();
   block->size = size;
   block->usage = usage;
-  VkBufferCreateInfo bci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-  bci.size = size;
-  bci.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
-              VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-  bci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  VK_CHECK(vkCreateBuffer(device_, &bci, nullptr, &block->buffer));
+  block->buffer = createBlockBuffer(device_, size);
   VkMemoryRequirements req{};
   vkGetBufferMemoryRequirements(device_, block->buffer, &req);
   VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   mai.allocationSize = req.size;
-  try {
-    mai.memoryTypeIndex = memoryType(req.memoryTypeBits, usage);
-  } catch (...) {
-    vkDestroyBuffer(device_, block->buffer, nullptr);
-    throw;
-  }
-  VkResult r = vkAllocateMemory(device_, &mai, nullptr, &block->memory);
+  mai.memoryTypeIndex = memoryType_[int(usage)];
+  const VkResult r = vkAllocateMemory(device_, &mai, nullptr, &block->memory);
   if (r != VK_SUCCESS) {
     vkDestroyBuffer(device_, block->buffer, nullptr);
-    throw Error(ErrorKind::OutOfMemory,
-                "out of device memory: a block of " + mib(size) + " for " + what + " failed (" + resultName(r) + ")");
+    if (!isOutOfMemory(r)) check(r, "vkAllocateMemory");
+    refused = r;
+    return -1;
   }
   VkResult bound = vkBindBufferMemory(device_, block->buffer, block->memory, 0);
   if (bound != VK_SUCCESS) {
@@ -104,8 +158,9 @@ Allocation Allocator::allocate(VkDeviceSize size, MemoryUsage usage, const std::
   if (size == 0) size = alignment_;
   size = alignUp(size, alignment_);
   if (size > maxAllocation_)
-    throw Error(ErrorKind::OutOfMemory, what + " needs " + mib(size) + " in one range but the device allows at most " +
-                                            mib(maxAllocation_) + " per allocation (maxMemoryAllocationSize)");
+    throw Error(ErrorKind::OutOfMemory, what + " needs " + sizeText(size) +
+                                            " in one range but the device allows at most " + sizeText(maxAllocation_) +
+                                            " per allocation (maxMemoryAllocationSize)");
   std::lock_guard lock(mutex_);
   // Best fit over every block of this usage; a new block only when none has room.
   int bestBlock = -1;
@@ -120,10 +175,19 @@ Allocation Allocator::allocate(VkDeviceSize size, MemoryUsage usage, const std::
       }
   }
   if (bestBlock < 0) {
-    const VkDeviceSize blockSize = std::min(maxAllocation_, std::max(kDefaultBlockBytes, alignUp(size, 1 << 20)));
-    bestBlock = createBlock(blockSize, usage, what);
+    // A roomy block serves the small requests that follow; where the heap cannot give one, a
+    // block of this request's size may still fit.
+    const VkDeviceSize exact = std::min(maxAllocation_, alignUp(size, 1 << 20));
+    const VkDeviceSize roomy = std::min(maxAllocation_, std::max(kDefaultBlockBytes, exact));
+    VkResult refused = VK_SUCCESS;
+    bestBlock = createBlock(roomy, usage, refused);
+    bestSize = roomy;
+    if (bestBlock < 0 && exact < roomy) {
+      bestBlock = createBlock(exact, usage, refused);
+      bestSize = exact;
+    }
+    if (bestBlock < 0) throwOutOfMemory(size, usage, what, refused);
     bestOffset = 0;
-    bestSize = blockSize;
   }
   Block& b = *blocks_[bestBlock];
   b.freeRanges.erase(bestOffset);

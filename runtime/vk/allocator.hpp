@@ -1,6 +1,8 @@
 #pragma once
 // A sub-allocating device-memory allocator: a few large blocks, each one VkDeviceMemory bound
 // to one VkBuffer, carved into aligned ranges. Tensors never get an allocation of their own.
+// A heap limit (ContextOptions::deviceMemoryLimit) makes each memory heap act as if it held no
+// more than that, so that a small device's exhaustion can be tried on any driver.
 #include <vulkan/vulkan.h>
 
 #include <map>
@@ -31,12 +33,14 @@ class Allocator {
   static constexpr VkDeviceSize kDefaultBlockBytes = 64ull << 20;
   static constexpr VkDeviceSize kMaxOffsetAlignment = 256;
 
-  Allocator(VkPhysicalDevice physical, VkDevice device, const DeviceInfo& info);
+  // heapLimit: the most bytes this allocator reserves from any one heap; 0: no limit of its own.
+  Allocator(VkPhysicalDevice physical, VkDevice device, const DeviceInfo& info, VkDeviceSize heapLimit);
   ~Allocator();
   Allocator(const Allocator&) = delete;
   Allocator& operator=(const Allocator&) = delete;
 
-  // what: names the request in the error raised when memory runs out.
+  // what: names the request in the error raised when memory runs out, which also names the
+  // heap, its size and limit, and what this allocator holds of it.
   Allocation allocate(VkDeviceSize size, MemoryUsage usage, const std::string& what);
   void free(const Allocation& a);
 
@@ -46,6 +50,12 @@ class Allocator {
     VkDeviceSize reservedBytes = 0, usedBytes = 0;
   };
   Stats stats() const;
+  // What a heap may hold for this usage's memory: its size, or the heap limit when smaller.
+  VkDeviceSize capacity(MemoryUsage usage) const;
+  // Names the heap that usage's memory comes from, with its size and any limit.
+  std::string heapText(MemoryUsage usage) const;
+  // Whether staging memory comes from the device memory's heap (CPU drivers, UMA GPUs).
+  bool stagingInDeviceHeap() const { return heapOf(MemoryUsage::Staging) == heapOf(MemoryUsage::Device); }
 
  private:
   struct Block {
@@ -57,14 +67,22 @@ class Allocator {
     std::map<VkDeviceSize, VkDeviceSize> freeRanges;  // offset -> size, coalesced
     VkDeviceSize used = 0;
   };
-  int createBlock(VkDeviceSize size, MemoryUsage usage, const std::string& what);
+  // A new block's index, or -1 when the heap cannot give it: over the limit (refused stays
+  // VK_SUCCESS) or refused by the driver (refused says how).
+  int createBlock(VkDeviceSize size, MemoryUsage usage, VkResult& refused);
   void destroyBlock(Block& b);
-  uint32_t memoryType(uint32_t allowedTypes, MemoryUsage usage) const;
+  uint32_t chooseMemoryType(uint32_t allowedTypes, MemoryUsage usage) const;
+  uint32_t heapOf(MemoryUsage usage) const { return memory_.memoryTypes[memoryType_[int(usage)]].heapIndex; }
+  VkDeviceSize heapReserved(uint32_t heap) const;
+  [[noreturn]] void throwOutOfMemory(VkDeviceSize size, MemoryUsage usage, const std::string& what,
+                                     VkResult refused) const;
 
   VkDevice device_;
   VkPhysicalDeviceMemoryProperties memory_{};
   VkDeviceSize alignment_ = 16;
   VkDeviceSize maxAllocation_ = 0;
+  VkDeviceSize heapLimit_ = 0;
+  uint32_t memoryType_[2] = {};                 // per MemoryUsage, chosen once: every block buffer has the same usage
   std::vector<std::unique_ptr<Block>> blocks_;  // null entries are released blocks
   mutable std::mutex mutex_;
 };

@@ -3,13 +3,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <limits>
 
 #include "vk/allocator.hpp"
 #include "vk/check.hpp"
 #include "vk/context_impl.hpp"
 #include "vk/device_choice.hpp"
 #include "vk/device_info.hpp"
+#include "vk/device_wait.hpp"
+#include "vk/memory_limit.hpp"
 #include "vk/pipeline.hpp"
 #include "vk/pipeline_cache.hpp"
 
@@ -191,7 +192,8 @@ Context::Impl::~Impl() {
   if (instance) vkDestroyInstance(instance, nullptr);
 }
 
-void Context::Impl::submitAndWait(VkCommandBuffer cmd) {
+void Context::Impl::submitAndWait(VkCommandBuffer cmd, const std::string& what) {
+  checkUsable();
   VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
   VkFence fence = VK_NULL_HANDLE;
   VK_CHECK(vkCreateFence(device, &fci, nullptr, &fence));
@@ -203,13 +205,20 @@ void Context::Impl::submitAndWait(VkCommandBuffer cmd) {
     std::lock_guard lock(queueMutex);
     r = vkQueueSubmit(queue, 1, &si, fence);
   }
-  if (r == VK_SUCCESS) r = vkWaitForFences(device, 1, &fence, VK_TRUE, std::numeric_limits<uint64_t>::max());
+  if (r != VK_SUCCESS) {
+    vkDestroyFence(device, fence, nullptr);
+    vk::check(r, "vkQueueSubmit");
+  }
+  r = waitForFence(fence);
+  settleIfLost();
   vkDestroyFence(device, fence, nullptr);
-  vk::check(r, "vkQueueSubmit/vkWaitForFences");
+  checkWait(r, what);
 }
 
 Context::Context(const ContextOptions& options) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
+  s.gpuTimeoutNs = vk::gpuTimeoutNs(options.gpuTimeoutSeconds);
+  s.simulatedFault = vk::simulatedFaultFromEnvironment();
   const char* validationEnv = std::getenv("COGSTEREO_VALIDATION");
   const bool synchronization =
       options.synchronizationValidation || (validationEnv && std::strcmp(validationEnv, "sync") == 0);
@@ -259,7 +268,9 @@ Context::Context(const ContextOptions& options) : impl_(std::make_unique<Impl>()
   VK_CHECK(vkCreateDevice(s.physical, &dci, nullptr, &s.device));
   vkGetDeviceQueue(s.device, s.queueFamily, 0, &s.queue);
 
-  s.allocator = std::make_unique<vk::Allocator>(s.physical, s.device, s.info);
+  const uint64_t memoryLimit = vk::effectiveMemoryLimit(options.deviceMemoryLimit);
+  if (memoryLimit) s.info.deviceLocalBytes = std::min(s.info.deviceLocalBytes, memoryLimit);
+  s.allocator = std::make_unique<vk::Allocator>(s.physical, s.device, s.info, memoryLimit);
   s.pipelineCache = std::make_unique<vk::PersistentPipelineCache>(s.device, s.info, options.pipelineCacheDir);
   s.pipelines = std::make_unique<vk::PipelineRegistry>(s.device, s.pipelineCache->handle());
 }

@@ -157,3 +157,61 @@ TEST_CASE("hostile images, maps, masks and calibration files end in exit 1 and a
   for (const Case& c : truths) fs::remove(c.file);
   for (const fs::path& p : {nan, gt, mask}) fs::remove(p);
 }
+
+namespace {
+// The bundled model's stereo command on a pair.
+std::string bundledStereo(const std::string& left, const std::string& right, const std::string& out) {
+  return "stereo --weights '" COGSTEREO_TEST_BUNDLED_WEIGHTS "' --left '" + left + "' --right '" + right + "' --out '" +
+         out + "'";
+}
+}  // namespace
+
+TEST_CASE("device memory exhaustion and a lost or hung device end in exit 1 and the reason") {
+  const std::string left = writePpm(96, 64, "device_left.ppm", 2), right = writePpm(96, 64, "device_right.ppm");
+  const std::string out = tmp("device_out.pfm").string();
+  const std::string pair = bundledStereo(left, right, out);
+  struct Case {
+    std::string env, message;
+  };
+  const std::vector<Case> cases = {
+      {"COGSTEREO_DEVICE_MEMORY_LIMIT=4M", "limited to 4.0 MiB by the device memory limit"},
+      {"COGSTEREO_DEVICE_MEMORY_LIMIT=lots", "COGSTEREO_DEVICE_MEMORY_LIMIT 'lots' is not a size"},
+      {"COGSTEREO_SIMULATE_GPU_FAULT=device-lost", "was lost while running the warm-up dispatches"},
+      {"COGSTEREO_SIMULATE_GPU_FAULT=timeout@2", "within the GPU timeout of 600 s"},
+      {"COGSTEREO_GPU_TIMEOUT=never", "COGSTEREO_GPU_TIMEOUT 'never': expected a positive number of seconds"},
+  };
+  for (const Case& c : cases) {
+    const Run r = cli(pair, c.env);
+    CHECK_MESSAGE(r.code == 1, c.env << ": exit " << r.code << ", " << r.err);
+    CHECK_MESSAGE(has(r.err, "cogstereo stereo: "), c.env << ": " << r.err);
+    CHECK_MESSAGE(has(r.err, c.message), c.env << ": " << r.err);
+    CHECK_MESSAGE(!fs::exists(out), c.env);
+  }
+  const Run fits = cli(pair, "COGSTEREO_DEVICE_MEMORY_LIMIT=256M COGSTEREO_GPU_TIMEOUT=60");
+  CHECK_MESSAGE(fits.code == 0, fits.err);
+  CHECK(fs::exists(out));
+  for (const std::string& f : {left, right, out}) fs::remove(f);
+}
+
+TEST_CASE("under an address-space limit the command ends in out-of-memory errors, never a crash") {
+  // 960x640 needs about 2 GB of address space in all (lavapipe's device memory is host memory);
+  // each limit runs out at another place: mapping the weights, a host allocation, the device's.
+  const std::string left = writePpm(960, 640, "limit_left.ppm", 2), right = writePpm(960, 640, "limit_right.ppm");
+  const std::string out = tmp("limit_out.pfm").string();
+  const std::string pair = bundledStereo(left, right, out);
+  int refused = 0;
+  for (const std::string kib : {"600000", "1000000", "1400000"}) {
+    // Without the validation layer: how it copes with running out is not what is tested here.
+    const Run r = cli(pair, "ulimit -v " + kib + "; COGSTEREO_VALIDATION=0");
+    CAPTURE(kib);
+    CAPTURE(r.err);
+    CHECK((r.code == 0 || r.code == 1));
+    if (r.code != 1) continue;
+    ++refused;
+    CHECK((has(r.err, "out of host memory") || has(r.err, "out of device memory") ||
+           has(r.err, "Cannot allocate memory")));
+    CHECK(!fs::exists(out));
+  }
+  CHECK(refused > 0);
+  for (const std::string& f : {left, right, out}) fs::remove(f);
+}

@@ -1,5 +1,5 @@
 """The Python module: the runners with numpy arrays, the same bits as the command, and a
-ValueError or RuntimeError with the runtime's message for what it cannot run."""
+ValueError, RuntimeError or MemoryError with the runtime's message for what it cannot run."""
 import threading
 
 import cv2
@@ -123,3 +123,16 @@ def test_device_and_weights_problems_raise_runtime_error(seeded, tmp_path):
         cogstereo.Stereo(str(torn))
     with pytest.raises(OSError, match="cannot read image '/no/such.png'"):
         cogstereo.read_image("/no/such.png")
+
+
+def test_device_memory_and_device_loss_raise_memory_error_and_runtime_error(seeded, monkeypatch):
+    weights = seeded("igev-tiny_64x96", "igev")
+    image = pattern(48, 70)
+    # Both are read when the runner's Context is made.
+    monkeypatch.setenv("COGSTEREO_DEVICE_MEMORY_LIMIT", "1M")
+    with pytest.raises(MemoryError, match="limited to 1.0 MiB by the device memory limit"):
+        cogstereo.Stereo(weights, iters=2).run(image, image)
+    monkeypatch.delenv("COGSTEREO_DEVICE_MEMORY_LIMIT")
+    monkeypatch.setenv("COGSTEREO_SIMULATE_GPU_FAULT", "device-lost")
+    with pytest.raises(RuntimeError, match="was lost while running the warm-up dispatches"):
+        cogstereo.Stereo(weights, iters=2).run(image, image)

@@ -181,7 +181,7 @@ TEST_CASE("a prepared blob named by a key is computed once for all the nodes tha
   pool.add(g, 4, table);
   CHECK(pool.preparedBytes(0, 0) == 32);
   CHECK(pool.preparedBytes(4, 0) == 8);
-  pool.allocate(*context().impl().allocator, 16, 1 << 20);
+  pool.layout(16, 1 << 20);
   CHECK(pool.bytes() == 32 + 16);  // the 8 ones once, the two twos padded to the alignment
 }
 
