@@ -83,14 +83,16 @@ class CogStereo(nn.Module):
             return feats[f"tokens_{self.dav2.cfg.tapped_blocks[-1]}"]
         return F.interpolate(feats["dpt_path_1"], size=quarter_size, mode="bilinear", align_corners=True)
 
-    def forward(self, left, right, dav2_image, iters=32, test_mode=True, record=None):
+    def forward(self, left, right, dav2_image, iters=32, test_mode=True, record=None, lukss=True):
         """left, right: 1x3xHxW in 0..255 (H, W multiples of 32); dav2_image: the left image
         through dav2.preprocess. Returns what IGEVStereo.forward returns; the uncertainty map is
-        in record["uncertainty"] (1/4) and uncertainty_full_res() gives it at full resolution."""
+        in record["uncertainty"] (1/4) and uncertainty_full_res() gives it at full resolution.
+        lukss=False leaves each iteration's disparity unaligned (an ablation; the runtime always
+        aligns)."""
         quarter = (left.shape[-2] // 4, left.shape[-1] // 4)
         with torch.no_grad():  # DAv2 is frozen
             features = self.spatial_features(dav2_image, quarter, record)
-        hooks = _CogStereoHooks(self, features, record)
+        hooks = _CogStereoHooks(self, features, record, lukss)
         out = self.igev(left, right, iters=iters, test_mode=test_mode, record=record, hooks=hooks)
         self.last_uncertainty = hooks.uncertainty
         return out
@@ -104,8 +106,8 @@ class CogStereo(nn.Module):
 class _CogStereoHooks:
     """Connects the modules to IGEV's hook points (igev.py documents them)."""
 
-    def __init__(self, model, features, record):
-        self.model, self.features, self.record = model, features, record
+    def __init__(self, model, features, record, lukss=True):
+        self.model, self.features, self.record, self.lukss = model, features, record, lukss
         self.uncertainty = None
         self.graph = None
 
@@ -131,6 +133,8 @@ class _CogStereoHooks:
         return cz + dz, cr + dr, cq + dq
 
     def on_iteration(self, k, disp_new, disp_prev):
+        if not self.lukss:
+            return None
         aligned, s, t = lukss_align(self.graph, disp_new, disp_prev, self.model.cfg.modules)
         self.keep(f"lukss_s_{k}", s)
         self.keep(f"lukss_t_{k}", t)
