@@ -81,6 +81,23 @@ def quantile_linear(values, q):
     return torch.quantile(values.flatten().double(), q)
 
 
+def _nearest(ys, xs, flat, cand_ys, cand_xs, cand_flat, k, hw, exclude_self, chunk=1024):
+    """For each query pixel (ys, xs; row-major index flat), the k nearest candidates by (squared
+    distance, row-major index): their positions in the candidate list and squared distances.
+    Queries go in chunks, so memory stays at chunk x candidates however many anchors ties make."""
+    orders, dists = [], []
+    for i in range(0, ys.numel(), chunk):
+        qy, qx, qf = ys[i:i + chunk], xs[i:i + chunk], flat[i:i + chunk]
+        dist2 = (qy[:, None] - cand_ys[None, :]) ** 2 + (qx[:, None] - cand_xs[None, :]) ** 2  # exact integers
+        key = dist2 * hw + cand_flat[None, :]  # distance first, then the candidate's row-major index
+        if exclude_self:
+            key[qf[:, None] == cand_flat[None, :]] = torch.iinfo(torch.int64).max  # never its own neighbour
+        order = torch.sort(key, dim=1, stable=True).indices[:, :k]
+        orders.append(order)
+        dists.append(torch.gather(dist2, 1, order))
+    return torch.cat(orders), torch.cat(dists)
+
+
 class AnchorGraph:
     """Anchors and their K nearest anchors with normalised inverse-distance weights, built once
     per frame from the uncertainty map (h x w). Ties are broken by (distance, y, x)."""
@@ -95,24 +112,18 @@ class AnchorGraph:
         ys, xs = flat // w, flat % w
         n = flat.numel()
         k = min(cfg.knn, n - 1)
-        dist2 = (ys[:, None] - ys[None, :]) ** 2 + (xs[:, None] - xs[None, :]) ** 2   # exact integers
-        # one sortable key per candidate: distance first, then the candidate's row-major index
-        key = dist2 * (h * w) + flat[None, :]
-        key.fill_diagonal_(torch.iinfo(torch.int64).max)                    # never its own neighbour
-        order = torch.sort(key, dim=1, stable=True).indices[:, :k]
+        order, dist2 = _nearest(ys, xs, flat, ys, xs, flat, k, h * w, exclude_self=True)
         self.neighbours = flat[order]                                       # pixel indices, n x k
-        inv = 1.0 / (torch.gather(dist2, 1, order).double().sqrt() + cfg.knn_eps)
+        inv = 1.0 / (dist2.double().sqrt() + cfg.knn_eps)
         self.weights = inv / inv.sum(dim=1, keepdim=True)
         self.is_anchor = torch.zeros(h * w, dtype=torch.bool, device=u.device)
         self.is_anchor[flat] = True
         self.non_anchor_neighbours = None
         if cfg.non_anchor == "knn":
             others = torch.nonzero(~self.is_anchor).flatten()
-            oy, ox = others // w, others % w
-            d2 = (oy[:, None] - ys[None, :]) ** 2 + (ox[:, None] - xs[None, :]) ** 2
-            okey = d2 * (h * w) + flat[None, :]
             self.non_anchor_pixels = others
-            self.non_anchor_neighbours = torch.sort(okey, dim=1, stable=True).indices[:, :max(k, 1)]
+            self.non_anchor_neighbours, _ = _nearest(others // w, others % w, others, ys, xs, flat, max(k, 1), h * w,
+                                                     exclude_self=False)
 
 
 def lukss_align(graph, d_new, d_prev, cfg: CogModulesConfig):

@@ -10,7 +10,7 @@ import torch
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 from weights import models, safetensors_io  # noqa: E402
-from weights.train import datasets, train  # noqa: E402
+from weights.train import datasets, losses, train  # noqa: E402
 
 
 def tiny(**overrides):
@@ -36,6 +36,18 @@ class TrainTest(unittest.TestCase):
         last = sum(e["total"] for e in log[-4:]) / 4
         self.assertLess(last, 0.8 * first, f"loss {first:.3f} -> {last:.3f}")
         self.assertTrue(all(set(e) >= {"init", "sequence", "nll", "lr"} for e in log))
+
+    def test_addg_covers_the_last_or_every_iteration(self):
+        gt = torch.zeros(1, 1, 2, 2)
+        mask = torch.ones_like(gt, dtype=torch.bool)
+        # ADDG at the paper's single scale: the first error's x and y means are 3 and 2, the last's 1 and 0
+        preds = [torch.tensor([[[[0.0, 2.0], [1.0, 5.0]]]]), torch.tensor([[[[0.0, 1.0], [0.0, 1.0]]]])]
+        self.assertAlmostEqual(train.gradient_term(preds, gt, mask, tiny()).item(), 1.0)
+        first, last = losses.sequence_weights(2, 0.9)
+        every = train.gradient_term(preds, gt, mask, tiny(gradient_iterations="all"))
+        self.assertAlmostEqual(every.item(), first * 5.0 + last * 1.0, places=5)
+        with self.assertRaises(ValueError):
+            train.gradient_term(preds, gt, mask, tiny(gradient_iterations="first"))
 
     def test_resumed_run_gives_the_same_weights(self):
         cfg = tiny(steps=4, checkpoint_every=2)

@@ -101,8 +101,9 @@ def main(argv=None):
         sets[f"synthetic ({a.synthetic} pairs {h}x{w}, disparities up to {a.synthetic_disparity} px)"] = \
             [data[i] for i in range(a.synthetic)]
     if a.middlebury:
-        files = datasets.middlebury_files(a.middlebury)
-        sets[f"middlebury ({a.middlebury}, {len(files)} scenes)"] = list(datasets.StereoFiles(files))
+        scenes = datasets.StereoFiles(datasets.middlebury_files(a.middlebury))
+        # by index: StereoFiles takes any index (it wraps round), so iterating it never ends
+        sets[f"middlebury ({a.middlebury}, {len(scenes)} scenes)"] = [scenes[i] for i in range(len(scenes))]
     if not sets:
         print("eval_iterations: nothing to evaluate: give --synthetic N or --middlebury ROOT", file=sys.stderr)
         return 1

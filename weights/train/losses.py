@@ -6,18 +6,19 @@ over the pixels a validity mask keeps (ground truth present and below the maximu
                            iterations weighted more; IGEV's rule rescales gamma so that the first
                            prediction's weight does not depend on the iteration count
   uncertainty_nll          0.5 exp(-s) (d - d_gt)^2 + 0.5 s, s = the predicted log variance
-  gradient_loss            our stand-in for the paper's ADDG gradient term (below)
+  gradient_loss            the paper's ADDG gradient term (below), or its multi-scale form
   scale_shift_invariant_loss   the monocular pretraining objective of the DAv2 branch
 
 ADDG: docs/models.md §7.6 gives the paper's form, the L1 of the forward differences along x and
-y of the aligned disparity's error at one scale; its weight and the iterations it covers are
-left open. We use its multi-scale form, the gradient matching loss of MegaDepth/MiDaS, on the
-disparity error R = d - d_gt (scales=1 is the paper's single scale, as a mean over valid pairs):
+y of the aligned disparity's error R = d - d_gt, over pixel pairs whose two pixels are valid:
+scales=1 here. Its weight (1 as written) and the iterations it covers are left open, and are
+training options (train.py: gradient_weight, gradient_iterations). scales > 1 adds the error
+subsampled by 2^s, the gradient matching loss of MegaDepth/MiDaS, which the bundled model was
+trained with (4 scales, weight 0.5, last iteration) before the paper's form was read:
   sum over scales s = 0..S-1 (R and the mask subsampled by 2^s) of
   mean over pixel pairs whose two pixels are valid of |R(x+1) - R(x)| (and the same along y).
 It punishes errors that change from pixel to pixel (blurred or misplaced edges, noise) and
-ignores a constant offset, which the L1 terms already handle. Its weight and scale count are
-training options, so a later reading of the paper can replace it without touching the rest.
+ignores a constant offset, which the L1 terms already handle.
 """
 import torch
 import torch.nn.functional as F
@@ -47,7 +48,7 @@ def sequence_loss(predictions, gt, mask, gamma=0.9, igev_rescale=True):
     return sum(w * (p - gt).abs()[mask].mean() for w, p in zip(weights, predictions))
 
 
-def gradient_loss(pred, gt, mask, scales=4):
+def gradient_loss(pred, gt, mask, scales=1):
     """Multi-scale gradient matching of R = pred - gt over valid neighbour pairs (see above);
     pred, gt, mask: ...xHxW. A scale with no valid pair adds nothing."""
     total = pred.new_zeros(())

@@ -7,8 +7,9 @@
   Stage 2 starts from stage 1's export (--init).
 
 Objective (losses.py): smooth-L1 on the initial disparity + the gamma-weighted L1 over every
-iteration's aligned disparity + gradient_weight x the gradient term (our stand-in for the paper's
-ADDG, losses.py says why) on the last disparity + nll_weight x the uncertainty NLL (the adapter's
+iteration's aligned disparity + gradient_weight x the paper's ADDG gradient term (losses.py) on
+the last disparity, or on every iteration with the sequence's gamma weights
+(--gradient-iterations all) + nll_weight x the uncertainty NLL (the adapter's
 log variance upsampled to full resolution as the runtime does, against the last disparity).
 AdamW with a one-cycle schedule (IGEV's: 1% warm-up, linear annealing). Every `checkpoint_every` steps and at the end
 OUT/last.pt holds the model, optimizer, schedule, step and random states, so --resume continues
@@ -49,8 +50,9 @@ class TrainConfig:
     synthetic_disparity: int = 0  # synthetic scenes' largest disparity; 0: a quarter of the crop width
     gamma: float = 0.9
     nll_weight: float = 1.0
-    gradient_weight: float = 0.5  # the ADDG stand-in (losses.gradient_loss) on the last disparity
-    gradient_scales: int = 4
+    gradient_weight: float = 1.0  # ADDG (losses.gradient_loss), 1 as the paper writes it
+    gradient_scales: int = 1      # 1: the paper's ADDG; more: the multi-scale form
+    gradient_iterations: str = "last"  # "last" disparity, or "all" iterations with the sequence's weights
     freeze_bn: int = 1            # 1: BatchNorms in eval mode (IGEV's fine-tuning); 0: they train
     dav2_size: int = 56         # the short side DAv2 sees, a multiple of 14
     seed: int = 0
@@ -107,11 +109,21 @@ def loss_terms(model, sample, cfg):
     u = model.uncertainty_full_res()
     terms = {"init": losses.initial_disparity_loss(init, gt, mask),
              "sequence": losses.sequence_loss(preds, gt, mask, cfg.gamma),
-             "gradient": losses.gradient_loss(preds[-1], gt, mask, cfg.gradient_scales),
+             "gradient": gradient_term(preds, gt, mask, cfg),
              "nll": losses.uncertainty_nll(u, preds[-1], gt, mask)}
     terms["total"] = (terms["init"] + terms["sequence"] + cfg.gradient_weight * terms["gradient"] +
                       cfg.nll_weight * terms["nll"])
     return terms
+
+
+def gradient_term(preds, gt, mask, cfg):
+    """ADDG on the last prediction, or over all of them with the sequence loss's gamma weights."""
+    if cfg.gradient_iterations == "last":
+        return losses.gradient_loss(preds[-1], gt, mask, cfg.gradient_scales)
+    if cfg.gradient_iterations == "all":
+        weights = losses.sequence_weights(len(preds), cfg.gamma)
+        return sum(w * losses.gradient_loss(p, gt, mask, cfg.gradient_scales) for w, p in zip(weights, preds))
+    raise ValueError(f"gradient_iterations must be 'last' or 'all', got {cfg.gradient_iterations!r}")
 
 
 def make_dataset(spec, cfg):
