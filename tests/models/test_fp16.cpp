@@ -103,5 +103,5 @@ TEST_CASE("the bundled demo in fp16 storage stays near the reference's disparity
   const Graph g = buildCogStereoGraph(weights, CogStereoConfig::fromWeights(weights), left.shape.h, left.shape.w,
                                       dav2.shape.h, dav2.shape.w, {.iterations = iters});
   checkFp16("CogStereo demo", g, {{"left", igevNormalize(left)}, {"right", igevNormalize(right)}, {"dav2", dav2}},
-            "disparity", goldenImage(ref, "stage.disp_up"), 1.5e-3, 1.5e-4);  // measured 6.7e-4, 6.1e-5
+            "disparity", goldenImage(ref, "stage.disp_up"), 3e-3, 4e-4);  // measured 1.3e-3, 1.8e-4
 }

@@ -12,14 +12,14 @@ import sys
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 BUNDLED = os.path.join(ROOT, "weights", "bundled")
-PHASES = ("dav2", "stage1", "stage2")
+PHASES = ("dav2", "stage1", "stage2", "frozen-bn")
 
 
 def bundle(runs, out_dir=BUNDLED):
-    exports = [os.path.join(runs, p, "cogstereo-demo.safetensors") for p in ("stage2", "stage1")]
+    exports = [os.path.join(runs, p, "cogstereo-demo.safetensors") for p in ("frozen-bn", "stage2", "stage1")]
     found = [p for p in exports if os.path.exists(p)]
     if not found:
-        raise FileNotFoundError(f"no export under {runs} (stage1/ or stage2/cogstereo-demo.safetensors)")
+        raise FileNotFoundError(f"no export under {runs} (stage1/, stage2/ or frozen-bn/cogstereo-demo.safetensors)")
     shutil.copyfile(found[0], os.path.join(out_dir, "cogstereo-demo.safetensors"))
     with open(os.path.join(out_dir, "cogstereo-demo.train.log"), "w") as log:
         for phase in PHASES:

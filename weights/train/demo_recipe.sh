@@ -4,6 +4,11 @@
 #   1. depth pretraining of its monocular branch (dav2-demo)
 #   2. stage 1: the IGEV backbone and the Uncertainty Adapter, DAv2 frozen
 #   3. stage 2: also UG-SCA, from stage 1's weights
+#   4. the same layers again with the BatchNorms frozen: stages 1 and 2 train them on one pair at a
+#      time, normalising by that pair's statistics, while inference (the runtime, as upstream IGEV)
+#      uses their running averages; the GRU iterations, which refine under the first, make the
+#      disparity worse under the second (weights/train/eval_iterations.py measures it). Trained
+#      under the statistics it will run with, the network refines.
 # Every step checkpoints in RUNS and resumes: run it again after an interruption and it goes on
 # from the last checkpoint to the same bits. UNTIL=N stops the stage in progress at step N (a
 # session-sized piece) and exports the weights reached so far to RUNS/stage*/cogstereo-demo.safetensors.
@@ -40,5 +45,13 @@ if ! finished "$runs/stage1"; then
   if [ -n "${UNTIL:-}" ]; then exit 0; fi  # UNTIL was stage 1's
 fi
 
-"${py[@]}" -m weights.train.train "${common[@]}" --stage 2 --steps 300 --out "$runs/stage2" --resume \
-  --init "$stage1" "${until[@]}" --export "$runs/stage2/cogstereo-demo.safetensors"
+stage2=$runs/stage2/cogstereo-demo.safetensors
+if ! finished "$runs/stage2"; then
+  "${py[@]}" -m weights.train.train "${common[@]}" --stage 2 --steps 300 --out "$runs/stage2" --resume \
+    --init "$stage1" "${until[@]}" --export "$stage2"
+  if [ -n "${UNTIL:-}" ]; then exit 0; fi  # UNTIL was stage 2's
+fi
+
+# New scenes (seeds from 100000), the BatchNorms in eval mode (--freeze-bn 1), the paper's ADDG.
+"${py[@]}" -m weights.train.train "${common[@]}" --freeze-bn 1 --seed 100000 --lr 1e-4 --stage 2 --steps 1500 \
+  --out "$runs/frozen-bn" --resume --init "$stage2" "${until[@]}" --export "$runs/frozen-bn/cogstereo-demo.safetensors"
