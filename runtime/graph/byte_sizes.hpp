@@ -1,12 +1,9 @@
 #pragma once
-// Byte arithmetic shared by the compile stages.
+// Byte arithmetic shared by the compile stages (sizes in messages: vk/size_text.hpp).
 #include <cstdint>
-#include <string>
 
 namespace cogstereo::graph {
 
 inline uint64_t alignUp(uint64_t v, uint64_t a) { return (v + a - 1) / a * a; }
-// Whole MiB, rounded down: names allocations in out-of-memory errors.
-inline std::string mib(uint64_t bytes) { return std::to_string(bytes >> 20) + " MiB"; }
 
 }  // namespace cogstereo::graph
