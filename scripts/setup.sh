@@ -14,8 +14,9 @@ packages=(
   libeigen3-dev libopencv-dev libstb-dev doctest-dev
   # weights/: PyTorch reference and converter (Debian's python, not pyenv's)
   python3-torch python3-numpy python3-opencv
-  # sample data: Middlebury 2014 Motorcycle ships in scikit-image
-  python3-skimage
+  # sample data: Middlebury 2014 Motorcycle ships in scikit-image; Pillow decodes the synthetic
+  # scenes' textures (weights/train/textures.py)
+  python3-skimage python3-pil
   # the Python module (pybind11's headers and CMake package, Python's headers) and its tests
   pybind11-dev python3-dev python3-pytest
 )
@@ -24,13 +25,18 @@ packages=(
 # only: the system's libblas alternative is left as it was, so tests see the same libraries).
 # --swiftshader: also SwiftShader, the second Vulkan driver, unpacked into .drivers/swiftshader/
 # (scripts/swiftshader.sh; the test command runs a pass on it).
+# --training: what weights/train/demo_recipe.sh trains the bundled model with: OpenBLAS, and
+# opencv-doc, whose example images become synthetic textures and whose Middlebury Aloe pair is
+# the real scene the model is checked on (weights/tools/sample_aloe.py).
 bench_packages=(libopenblas0-pthread)
+training_packages=(libopenblas0-pthread opencv-doc)
 swiftshader=0
 for arg in "$@"; do
   case "$arg" in
     --bench) packages+=("${bench_packages[@]}") ;;
     --swiftshader) swiftshader=1 ;;
-    *) echo "setup: unknown option $arg (expected --bench or --swiftshader)" >&2; exit 2 ;;
+    --training) packages+=("${training_packages[@]}") ;;
+    *) echo "setup: unknown option $arg (expected --bench, --swiftshader or --training)" >&2; exit 2 ;;
   esac
 done
 place_swiftshader() {

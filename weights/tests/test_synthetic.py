@@ -111,6 +111,22 @@ class BruteForceTest(unittest.TestCase):
             with self.subTest(seed=seed):
                 self.check_scene(synthetic.generate(seed, H, W, MAX_DISPARITY, layers=5))
 
+    def test_room_scene_matches_brute_force(self):
+        # Floors, ceilings, side walls, tables on thin legs, rods: all must still be exact.
+        for seed in (2, 5, 6):
+            with self.subTest(seed=seed):
+                sample = synthetic.generate(seed, H, W, MAX_DISPARITY, kind="room")
+                self.check_scene(sample)
+                floor = sample["scene"].layers[1]
+                self.assertGreater(floor.plane[2], 0, "the floor's disparity should grow towards the bottom")
+
+    def test_seeds_draw_both_kinds_and_thin_rods(self):
+        scenes = [synthetic.random_scene(np.random.default_rng(seed), H, W, MAX_DISPARITY) for seed in range(20)]
+        floors = sum(len(s.layers) > 1 and s.layers[1].shape == "polygon" and s.layers[1].plane[2] > 0 for s in scenes)
+        rods = sum(any(layer.shape == "rectangle" and layer.geometry["ry"] <= 2.5 for layer in s.layers) for s in scenes)
+        self.assertTrue(5 <= floors <= 17, floors)
+        self.assertGreater(rods, 3)
+
     def test_integer_scene_matches_brute_force(self):
         self.check_scene(synthetic.generate(4, H, W, MAX_DISPARITY, layers=5, slanted=False, integer_disparity=True))
 
@@ -163,6 +179,18 @@ class DeterminismTest(unittest.TestCase):
         self.assertNotEqual(on["left"].tobytes(), off["left"].tobytes())
         gain = on["scene"].gains
         self.assertFalse(np.allclose(gain[0], gain[1]), "left and right gains should differ")
+
+    def test_specular_highlights_move_between_views(self):
+        # A highlight belongs to the view, not to the surface: the right view's is `shift` px
+        # left of the left view's, whatever the surface's disparity there.
+        scene = synthetic.random_scene(np.random.default_rng(7), H, W, MAX_DISPARITY)
+        scene.speculars = np.array([[30.0, 15.0, 2.0, 150.0, 9.0]])
+        flat, quiet = np.full((H, W, 3), 60.0), np.zeros((H, W, 3))
+        peaks = [np.unravel_index(np.argmax(synthetic.photometric(flat, scene, view, quiet).sum(axis=2)), (H, W))
+                 for view in (0, 1)]
+        self.assertEqual(peaks, [(15, 30), (15, 21)])
+        self.assertGreater(sum(len(synthetic.random_scene(np.random.default_rng(seed), H, W, MAX_DISPARITY).speculars)
+                               for seed in range(20)), 5, "seeds should draw highlights")
 
 
 class CommandLineTest(unittest.TestCase):

@@ -15,36 +15,16 @@ CLI: /usr/bin/python3 -m weights.train.synthetic --out DIR --count N --seed S --
 writes DIR/seedNNNNNN/{im0.png, im1.png, disp0GT.pfm, mask0nocc.png}, a MiddEval3-like layout.
 """
 import argparse
-import functools
 import os
 from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
 
-# Real photographs that Debian's python3-skimage ships. Astronaut and chelsea are left out
-# because their PNGs make libpng print an sRGB-profile warning on every load.
-PHOTO_DIR = "/usr/lib/python3/dist-packages/skimage/data"
-PHOTO_FILES = ("coffee.png", "rocket.jpg", "ihc.png", "brick.png", "grass.png", "gravel.png",
-               "camera.png", "moon.png", "coins.png")
+from . import textures
 
 SHAPES = ("rectangle", "ellipse", "polygon")
-
-
-@functools.lru_cache(maxsize=None)
-def load_photos(directory=PHOTO_DIR):
-    """The texture photographs as float32 HxWx3 RGB arrays (grey ones repeated to 3 channels)."""
-    photos = []
-    for name in PHOTO_FILES:
-        path = os.path.join(directory, name)
-        image = cv2.imread(path, cv2.IMREAD_COLOR) if os.path.isfile(path) else None
-        if image is not None:
-            photos.append(np.ascontiguousarray(image[:, :, ::-1], dtype=np.float32))
-    if not photos:
-        raise FileNotFoundError(
-            f"no texture photographs found: expected some of {', '.join(PHOTO_FILES)} in {directory} "
-            "(Debian package python3-skimage)")
-    return tuple(photos)
+KINDS = ("layers", "room")
 
 
 def mirror(coordinate, size):
@@ -74,9 +54,11 @@ class Layer:
     plane: tuple            # (a, b, c): d(x, y) = a + b x + c y
     shape: str              # "background", "rectangle", "ellipse" or "polygon"
     geometry: dict          # centre/half sizes/angle, or polygon vertices
-    photo: int              # index into load_photos()
+    photo: int              # index into textures.texture()
     texture: tuple          # (scale, angle, u0, v0): texture coordinates from (x_l, y)
     tint: np.ndarray = field(default_factory=lambda: np.ones(3))
+    contrast: float = 1.0   # below 1: a weakly textured surface (the texture pulled to its mean)
+    shading: tuple = (1.0, 0.0, 0.0)  # (s0, sx, sy): brightness s0 + sx x + sy y over the surface
 
     def disparity(self, x, y):
         a, b, c = self.plane
@@ -101,13 +83,17 @@ class Layer:
             return (np.abs(u) <= g["rx"]) & (np.abs(v) <= g["ry"])
         return (u / g["rx"]) ** 2 + (v / g["ry"]) ** 2 <= 1.0
 
-    def colour(self, x, y, photos):
+    def colour(self, x, y):
         """The surface's RGB at left coordinates (x, y), float, unclipped."""
         scale, angle, u0, v0 = self.texture
         cos, sin = np.cos(angle), np.sin(angle)
         u = scale * (cos * x - sin * y) + u0
         v = scale * (sin * x + cos * y) + v0
-        return bilinear(photos[self.photo], u, v) * self.tint
+        image = textures.texture(self.photo)
+        mean = image.mean(axis=(0, 1))
+        s0, sx, sy = self.shading
+        brightness = (s0 + sx * x + sy * y)[..., None]
+        return (mean + self.contrast * (bilinear(image, u, v) - mean)) * self.tint * brightness
 
 
 def inside_polygon(vertices, x, y):
@@ -130,6 +116,8 @@ class Scene:
     gains: np.ndarray       # (2, 3): left and right per-channel gain
     biases: np.ndarray      # (2,): left and right bias, grey levels
     noise_sigma: np.ndarray  # (2,): left and right Gaussian noise, grey levels
+    gammas: np.ndarray = field(default_factory=lambda: np.ones(2))  # (2,): left and right gamma
+    speculars: np.ndarray = field(default_factory=lambda: np.zeros((0, 5)))  # (n, 5): x, y, sigma, peak, shift
 
 
 def random_plane(rng, centre_disparity, margin, x0, y0, half_w, half_h, slanted, integer_disparity):
@@ -161,12 +149,38 @@ def random_geometry(rng, shape, height, width):
     return dict(vertices=vertices)
 
 
-def random_scene(rng, height, width, max_disparity, layers=None, slanted=True, integer_disparity=False):
-    if integer_disparity and slanted:
-        raise ValueError("integer_disparity needs slanted=False: a slanted plane has fractional disparities")
-    if max_disparity < 2:
-        raise ValueError(f"max_disparity must be at least 2, got {max_disparity}")
-    photos = load_photos()
+def random_surface(rng, plane, shape, geometry, height, width, weak):
+    """A layer with a random texture, tint, contrast and shading; weak surfaces (walls, floors)
+    get little texture more often than objects do."""
+    photo = textures.random_texture(rng)
+    ph, pw = textures.texture(photo).shape[:2]
+    texture = (rng.uniform(0.4, 1.5), rng.uniform(0.0, 2 * np.pi), rng.uniform(0, pw), rng.uniform(0, ph))
+    tint = rng.uniform(0.6, 1.2, size=3)
+    contrast = float(np.exp(rng.uniform(np.log(0.03), 0.0))) if rng.uniform() < (0.7 if weak else 0.2) else 1.0
+    gx, gy = rng.uniform(-0.3, 0.3, size=2)  # brightness changes by at most 0.6 across the frame
+    shading = (1.0 - gx / 2 - gy / 2, gx / max(width - 1, 1), gy / max(height - 1, 1))
+    return Layer(plane, shape, geometry, photo, texture, tint, contrast, shading)
+
+
+def thin_rods(rng, count, height, width, low, high):
+    """Thin bars (cables, spokes, legs): rectangles 1 to 5 px across at random angles."""
+    rods = []
+    for _ in range(count):
+        d = rng.uniform(low, high)
+        cx, cy = rng.uniform(0, width - 1), rng.uniform(0, height - 1)
+        geometry = dict(cx=cx, cy=cy, rx=rng.uniform(0.2, 0.8) * max(height, width), ry=rng.uniform(0.5, 2.5),
+                        angle=rng.uniform(0.0, np.pi))
+        slope = rng.uniform(-0.05, 0.05) * min(d - low, high - d) / max(width, 1)
+        rods.append(random_surface(rng, (d - slope * cx, slope, 0.0), "rectangle", geometry, height, width, False))
+    return rods
+
+
+def box(x0, y0, x1, y1):
+    return dict(vertices=np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=np.float64))
+
+
+def layer_scene(rng, height, width, max_disparity, layers, slanted, integer_disparity):
+    """A background plane and 3 to 8 shapes on planes of their own in front of it."""
     count = int(rng.integers(3, 9)) if layers is None else layers
     low, high = 1.0, float(max_disparity)
     # Planes are bounded over every left abscissa either view can reach: [0, W - 1 + max_disparity].
@@ -180,20 +194,101 @@ def random_scene(rng, height, width, max_disparity, layers=None, slanted=True, i
         margin = min(centres[k] - low, high - centres[k])
         plane = random_plane(rng, centres[k], margin, x0, y0, half_w, half_h, slanted, integer_disparity)
         geometry = {} if k == 0 else random_geometry(rng, shape, height, width)
-        photo = int(rng.integers(len(photos)))
-        ph, pw = photos[photo].shape[:2]
-        texture = (rng.uniform(0.4, 1.5), rng.uniform(0.0, 2 * np.pi), rng.uniform(0, pw), rng.uniform(0, ph))
-        tint = rng.uniform(0.6, 1.2, size=3)
-        scene_layers.append(Layer(plane, shape, geometry, photo, texture, tint))
-    gain = rng.uniform(0.8, 1.2)
-    gains = np.stack([gain * rng.uniform(0.97, 1.03, size=3), gain * rng.uniform(0.9, 1.1) * rng.uniform(0.97, 1.03, size=3)])
-    return Scene(height, width, scene_layers, gains, rng.uniform(-10.0, 10.0, size=2), rng.uniform(0.5, 3.0, size=2))
+        scene_layers.append(random_surface(rng, plane, shape, geometry, height, width, k == 0))
+    return scene_layers
+
+
+def room_scene(rng, height, width, max_disparity):
+    """An indoor view: a back wall, a floor whose disparity grows towards the bottom, sometimes a
+    ceiling, side walls and a table on legs, then objects and thin rods in front. Walls, floor
+    and ceiling are large, slanted and often weakly textured, as in Middlebury's rooms."""
+    low, high = 1.0, float(max_disparity)
+    span = high - low
+    reach = width - 1 + max_disparity  # the largest left abscissa either view samples
+    wall_d = rng.uniform(low + 0.02 * span, low + 0.4 * span)
+    wall_slant = rng.uniform(-1.0, 1.0, size=2) * min(wall_d - low, 0.1 * span) / np.array([reach, max(height, 1)])
+    layers = [random_surface(rng, (wall_d - wall_slant[0] * reach / 2 - wall_slant[1] * (height - 1) / 2,
+                                   wall_slant[0], wall_slant[1]), "background", {}, height, width, True)]
+    wall_low = wall_d - abs(wall_slant[0]) * reach / 2 - abs(wall_slant[1]) * height / 2  # >= low
+    # The floor: d = wall_low at the horizon row, growing to near_d at the bottom row.
+    horizon = rng.uniform(-0.3, 0.8) * (height - 1)
+    near_d = rng.uniform(wall_low + 0.3 * (high - wall_low), high)
+    c = (near_d - wall_low) / max(height - 1 - horizon, 1.0)
+    layers.append(random_surface(rng, (wall_low - c * horizon, 0.0, c), "polygon",
+                                 box(-2.0, horizon, reach + 2.0, height + 1.0), height, width, True))
+    if rng.uniform() < 0.3:  # a ceiling, the floor's mirror above a row near the top
+        top = rng.uniform(0.0, 0.35) * (height - 1)
+        c_top = rng.uniform(0.3, 1.0) * (high - wall_low) / (top + 1.0)
+        layers.append(random_surface(rng, (wall_low + c_top * top, 0.0, -c_top), "polygon",
+                                     box(-2.0, -1.0, reach + 2.0, top), height, width, True))
+    for side in (-1, 1):  # side walls: disparity growing towards the frame's edge, slope <= 0.5
+        if rng.uniform() < 0.4:
+            edge = rng.uniform(0.1, 0.35) * reach
+            slope = min(0.5, rng.uniform(0.2, 1.0) * (high - wall_low) / (edge + 2.0))
+            start = edge if side < 0 else reach - edge
+            plane = (wall_low + slope * start, -slope, 0.0) if side < 0 else (wall_low - slope * start, slope, 0.0)
+            footprint = box(-2.0, -2.0, start, height + 1.0) if side < 0 else box(start, -2.0, reach + 2.0, height + 1.0)
+            layers.append(random_surface(rng, plane, "polygon", footprint, height, width, True))
+    if rng.uniform() < 0.5:  # a table: a top tilted like the floor, two legs under its front edge
+        far = rng.uniform(wall_low + 0.2 * (high - wall_low), wall_low + 0.6 * (high - wall_low))
+        y_far, depth = rng.uniform(0.1, 0.6) * (height - 1), rng.uniform(0.1, 0.3) * height
+        c_table = rng.uniform(0.0, 1.0) * (high - far) / depth
+        x_left, x_right = np.sort(rng.uniform(-0.1, 1.1, size=2) * (width - 1))
+        inset = rng.uniform(0.0, 0.15) * (x_right - x_left)
+        top = dict(vertices=np.array([[x_left + inset, y_far], [x_right - inset, y_far],
+                                      [x_right, y_far + depth], [x_left, y_far + depth]]))
+        layers.append(random_surface(rng, (far - c_table * y_far, 0.0, c_table), "polygon", top, height, width, False))
+        front = far + c_table * depth
+        for x in (x_left + 2, x_right - 2):
+            leg = box(x - rng.uniform(0.7, 3.0), y_far + depth, x + rng.uniform(0.7, 3.0), height + 1.0)
+            layers.append(random_surface(rng, (front, 0.0, 0.0), "polygon", leg, height, width, False))
+    x0, y0 = reach / 2.0, (height - 1) / 2.0
+    for _ in range(int(rng.integers(1, 5))):  # objects in the room
+        centre = rng.uniform(wall_low + 0.1 * (high - wall_low), high - 0.05 * span)
+        shape = SHAPES[int(rng.integers(len(SHAPES)))]
+        plane = random_plane(rng, centre, min(centre - low, high - centre), x0, y0, reach / 2.0,
+                             max(height - 1, 1) / 2.0, True, False)
+        layers.append(random_surface(rng, plane, shape, random_geometry(rng, shape, height, width), height, width, False))
+    return layers + thin_rods(rng, int(rng.integers(0, 4)), height, width, wall_low, high)
+
+
+def random_scene(rng, height, width, max_disparity, layers=None, slanted=True, integer_disparity=False, kind=None):
+    """kind: "layers" (shapes before a background), "room" (room_scene), or None: drawn from the
+    seed, a room 60 % of the time (layers= and the fronto-parallel options ask for "layers")."""
+    if integer_disparity and slanted:
+        raise ValueError("integer_disparity needs slanted=False: a slanted plane has fractional disparities")
+    if max_disparity < 2:
+        raise ValueError(f"max_disparity must be at least 2, got {max_disparity}")
+    drawn = KINDS[int(rng.uniform() < 0.6)]
+    if kind is None:
+        kind = "layers" if layers is not None or not slanted else drawn
+    if kind == "layers":
+        scene_layers = layer_scene(rng, height, width, max_disparity, layers, slanted, integer_disparity)
+        scene_layers += thin_rods(rng, int(rng.integers(0, 3)), height, width, 1.0, float(max_disparity)) \
+            if layers is None and slanted else []
+    elif kind == "room":
+        if layers is not None or not slanted:
+            raise ValueError("a room's layers are its own: layers= and slanted=False need kind='layers'")
+        scene_layers = room_scene(rng, height, width, max_disparity)
+    else:
+        raise ValueError(f"kind must be one of {', '.join(KINDS)}, got '{kind}'")
+    # The views differ in exposure (gain, gamma), colour balance, bias and noise, and each sees
+    # its own specular highlights: blobs whose left and right positions do not follow the surface.
+    gain = rng.uniform(0.75, 1.25)
+    gains = np.stack([gain * rng.uniform(0.94, 1.06, size=3),
+                      gain * rng.uniform(0.85, 1.18) * rng.uniform(0.92, 1.08, size=3)])
+    gammas = rng.uniform(0.85, 1.15, size=2)
+    count = int(rng.choice(4, p=(0.5, 0.3, 0.15, 0.05)))
+    speculars = np.stack([rng.uniform(0, width - 1, size=count), rng.uniform(0, height - 1, size=count),
+                          rng.uniform(1.0, 0.06 * min(height, width) + 1.5, size=count),
+                          rng.uniform(40.0, 160.0, size=count), rng.uniform(0.0, max_disparity, size=count)], axis=1)
+    return Scene(height, width, scene_layers, gains, rng.uniform(-12.0, 12.0, size=2), rng.uniform(0.5, 3.0, size=2),
+                 gammas, speculars)
 
 
 def render(scene, right):
     """Z-buffers the layers in one view: (RGB float HxWx3, left disparity of the visible point,
     index of the visible layer)."""
-    photos = load_photos()
     ys, xs = np.mgrid[0:scene.height, 0:scene.width].astype(np.float64)
     best = np.full(xs.shape, -np.inf)
     index = np.zeros(xs.shape, dtype=np.int16)
@@ -204,7 +299,7 @@ def render(scene, right):
         wins = layer.covers(x_left, ys) & (d >= best)  # later layers win ties
         best[wins] = d[wins]
         index[wins] = k
-        rgb[wins] = layer.colour(x_left[wins], ys[wins], photos)
+        rgb[wins] = layer.colour(x_left[wins], ys[wins])
     return rgb, best, index
 
 
@@ -223,14 +318,20 @@ def occlusion(scene, disparity, index):
 
 
 def photometric(rgb, scene, view, noise):
-    """Gain, bias and Gaussian noise of one view, then rounding to uint8."""
+    """Gamma, gain, bias, specular highlights and Gaussian noise of one view, then rounding to
+    uint8; view None renders the plain surfaces."""
     if view is not None:
+        rgb = 255.0 * (np.clip(rgb, 0.0, 255.0) / 255.0) ** scene.gammas[view]
         rgb = rgb * scene.gains[view] + scene.biases[view] + noise * scene.noise_sigma[view]
+        ys, xs = np.mgrid[0:scene.height, 0:scene.width].astype(np.float64)
+        for x, y, sigma, peak, shift in scene.speculars:
+            x = x - shift if view == 1 else x
+            rgb = rgb + (peak * np.exp(-((xs - x) ** 2 + (ys - y) ** 2) / (2 * sigma * sigma)))[..., None]
     return np.clip(np.round(rgb), 0, 255).astype(np.uint8)
 
 
 def generate(seed, height, width, max_disparity, layers=None, slanted=True, integer_disparity=False,
-             photometric_effects=True):
+             photometric_effects=True, kind=None):
     """One synthetic rectified pair.
 
     Returns dict(left, right: HxWx3 uint8 RGB; disparity: HxW float32, left view, pixels, > 0;
@@ -238,10 +339,11 @@ def generate(seed, height, width, max_disparity, layers=None, slanted=True, inte
     int16, the visible layer per pixel; scene: the Scene, for checks).
     layers: how many layers above the background (default: 3 to 8 from the seed).
     slanted=False gives fronto-parallel layers; integer_disparity also rounds their disparities.
-    photometric_effects=False renders the plain textures (no gain, bias or noise) of the same scene.
+    photometric_effects=False renders the plain surfaces (no gamma, gain, bias, highlights or
+    noise) of the same scene. kind: see random_scene.
     """
     rng = np.random.default_rng(seed)
-    scene = random_scene(rng, height, width, max_disparity, layers, slanted, integer_disparity)
+    scene = random_scene(rng, height, width, max_disparity, layers, slanted, integer_disparity, kind)
     noise = rng.normal(size=(2, height, width, 3))
     left_rgb, disparity, layer_left = render(scene, right=False)
     right_rgb, _, layer_right = render(scene, right=True)
