@@ -3,20 +3,20 @@ runtime knows, how to build its reference, and the config stored in converted fi
 import json
 from dataclasses import asdict
 
-from .reference import cogstereo, dav2, igev
+from .reference import cogstereo, dav2, igev, raft_stereo
+
+FAMILIES = {"igev": igev.CONFIGS, "dav2": dav2.CONFIGS, "cogstereo": cogstereo.CONFIGS,
+            "raft-stereo": raft_stereo.CONFIGS}
 
 
 def names():
-    return sorted(list(igev.CONFIGS) + list(dav2.CONFIGS) + list(cogstereo.CONFIGS))
+    return sorted(name for configs in FAMILIES.values() for name in configs)
 
 
 def family(name):
-    if name in igev.CONFIGS:
-        return "igev"
-    if name in dav2.CONFIGS:
-        return "dav2"
-    if name in cogstereo.CONFIGS:
-        return "cogstereo"
+    for kind, configs in FAMILIES.items():
+        if name in configs:
+            return kind
     raise KeyError(f"unknown model '{name}'; known models: {', '.join(names())}")
 
 
@@ -26,13 +26,15 @@ def build(name):
         return igev.IGEVStereo(igev.CONFIGS[name])
     if kind == "dav2":
         return dav2.DepthAnythingV2(dav2.CONFIGS[name])
+    if kind == "raft-stereo":
+        return raft_stereo.RAFTStereo(raft_stereo.CONFIGS[name])
     return cogstereo.CogStereo(cogstereo.CONFIGS[name])
 
 
 def config_json(name):
     """The config as the runtime reads it from the safetensors metadata."""
     kind = family(name)
-    cfg = {"igev": igev.CONFIGS, "dav2": dav2.CONFIGS, "cogstereo": cogstereo.CONFIGS}[kind][name]
+    cfg = FAMILIES[kind][name]
     d = asdict(cfg)
     if kind == "cogstereo":  # spell out the parts, so the runtime needs no second lookup
         d["igev_config"] = asdict(igev.CONFIGS[cfg.igev])

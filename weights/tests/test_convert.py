@@ -53,7 +53,9 @@ class ConvertTest(unittest.TestCase):
 
     def test_expected_keys_equal_the_public_checkpoints(self):
         for model, filename in (("igev", "igev_sceneflow.txt"), ("dav2-vits", "dav2_vits.txt"),
-                                ("dav2-vitb", "dav2_vitb.txt"), ("dav2-vitl", "dav2_vitl.txt")):
+                                ("dav2-vitb", "dav2_vitb.txt"), ("dav2-vitl", "dav2_vitl.txt"),
+                                ("raft-stereo", "raft_stereo_sceneflow.txt"),
+                                ("raft-stereo-realtime", "raft_stereo_realtime.txt")):
             with self.subTest(model=model):
                 expected = models.expected_tensors(models.build(model))
                 spec = spec_shapes(filename)
@@ -78,6 +80,23 @@ class ConvertTest(unittest.TestCase):
         again = self.path("again.safetensors")
         self.assertEqual(run([out, again, "--model", "igev-tiny"])[0], 0)
         self.assertTrue(all(torch.equal(a, b) for a, b in zip(safetensors_io.load(again)[0].values(), tensors.values())))
+
+    def test_raft_stereo_checkpoint_converts_and_a_mismatched_one_is_refused(self):
+        model = models.build("raft-stereo-realtime-tiny")
+        state = seeded.seeded_state_dict(model, 5)
+        src, out = self.path("raft_dp.pth"), self.path("raft.safetensors")
+        torch.save({"module." + k: v for k, v in state.items()}, src)
+        self.assertEqual(run([src, out, "--model", "raft-stereo-realtime-tiny"]), (0, ""))
+        tensors, meta = safetensors_io.load(out)
+        self.assertEqual(meta["family"], "raft-stereo")
+        config = json.loads(meta["config"])
+        self.assertEqual((config["n_downsample"], config["shared_backbone"], config["slow_fast_gru"]), (3, True, True))
+        self.assertTrue(torch.equal(tensors["update_block.mask.2.weight"], state["update_block.mask.2.weight"]))
+        # The sceneflow configuration has fnet where the realtime one has conv2.
+        code, err = run([src, self.path("wrong.safetensors"), "--model", "raft-stereo-tiny"])
+        self.assertEqual(code, 1)
+        self.assertIn("missing fnet.conv1.weight", err)
+        self.assertIn("6 unexpected", err)  # conv2.*, the shared backbone's head
 
     def test_fp16_and_wrapped_checkpoints(self):
         src = self.path("wrapped.pth")

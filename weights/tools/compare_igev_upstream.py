@@ -97,6 +97,13 @@ def upstream_args(cfg):
 # Weights and inputs
 
 def randomise(model, seed):
+    """randomise_layers, and the classifier scaled so its softmax over D is not nearly flat."""
+    randomise_layers(model, seed)
+    with torch.no_grad():
+        model.classifier.weight.mul_(20.0)
+
+
+def randomise_layers(model, seed):
     """Default conv init from a seeded generator; BN affine and running stats random too."""
     gen = torch.Generator().manual_seed(seed)
     with torch.no_grad():
@@ -117,8 +124,6 @@ def randomise(model, seed):
                 module.bias.normal_(0.0, 0.1, generator=gen)
                 module.running_mean.normal_(0.0, 0.2, generator=gen)
                 module.running_var.uniform_(0.5, 2.0, generator=gen)
-        # Otherwise the logits span ~0.1 and the softmax over D is nearly flat.
-        model.classifier.weight.mul_(20.0)
 
 
 def stereo_pair(h, w, seed, shift=6):
