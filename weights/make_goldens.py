@@ -70,7 +70,8 @@ def seeded_model(name, seed):
 
 
 def case_stereo(name, h, w, iters, seed):
-    """A stereo network whose forward is (left, right, iters, test_mode, record): IGEV, RAFT-Stereo."""
+    """A stereo network whose forward is (left, right, iters, test_mode, record): IGEV, RAFT-Stereo,
+    Selective-IGEV."""
     def run():
         model, keys, checks = seeded_model(name, seed)
         _, left, right = stereo_pair(h, w, seed)
@@ -141,6 +142,7 @@ CASES = {
     "igev_64x96": case_stereo("igev", 64, 96, iters=3, seed=12),
     "raft-stereo-tiny_64x96": case_stereo("raft-stereo-tiny", 64, 96, iters=3, seed=18),
     "raft-stereo-realtime-tiny_64x96": case_stereo("raft-stereo-realtime-tiny", 64, 96, iters=3, seed=19),
+    "selective-igev-tiny_64x96": case_stereo("selective-igev-tiny", 64, 96, iters=3, seed=20),
     "dav2-tiny_56x84": case_dav2("dav2-tiny", 56, 84, input_size=56, seed=13),
     "dav2-vits_60x80": case_dav2("dav2-vits", 60, 80, input_size=70, seed=14),
     "cogstereo-tiny_64x96": case_cogstereo("cogstereo-tiny", 64, 96, input_size=56, iters=3, seed=15),

@@ -3,10 +3,10 @@ runtime knows, how to build its reference, and the config stored in converted fi
 import json
 from dataclasses import asdict
 
-from .reference import cogstereo, dav2, igev, raft_stereo
+from .reference import cogstereo, dav2, igev, raft_stereo, selective_igev
 
 FAMILIES = {"igev": igev.CONFIGS, "dav2": dav2.CONFIGS, "cogstereo": cogstereo.CONFIGS,
-            "raft-stereo": raft_stereo.CONFIGS}
+            "raft-stereo": raft_stereo.CONFIGS, "selective-igev": selective_igev.CONFIGS}
 
 
 def names():
@@ -28,6 +28,8 @@ def build(name):
         return dav2.DepthAnythingV2(dav2.CONFIGS[name])
     if kind == "raft-stereo":
         return raft_stereo.RAFTStereo(raft_stereo.CONFIGS[name])
+    if kind == "selective-igev":
+        return selective_igev.SelectiveIGEV(selective_igev.CONFIGS[name])
     return cogstereo.CogStereo(cogstereo.CONFIGS[name])
 
 

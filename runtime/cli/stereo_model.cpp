@@ -6,6 +6,7 @@
 #include "cogstereo/error.hpp"
 #include "cogstereo/eval.hpp"
 #include "cogstereo/weights.hpp"
+#include "runner/runner_checks.hpp"
 
 namespace cogstereo::cli {
 
@@ -52,9 +53,7 @@ StereoModelKind stereoModelKind(const std::optional<std::string>& name, const st
     throw UsageError{"--weights is required (or --model sgbm, which needs none)"};
   } else {  // the network the file holds
     model = WeightStore(weights).metadataValue("family");
-    if (model != "cogstereo" && model != "igev")
-      throw Error(ErrorKind::InvalidArgument,
-                  "weights '" + weights + "' hold a " + model + " model, not a stereo network (cogstereo or igev)");
+    detail::checkStereoFamily(weights, model);
   }
   if (model == "cogstereo") return {"cogstereo", true};
   if (model == "igev") return {"igev", false};

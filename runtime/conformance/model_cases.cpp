@@ -197,6 +197,12 @@ std::vector<fs::path> goldenFiles(const std::string& dir) {
   return files;
 }
 
+// The networks the runtime builds. tests/data also holds goldens of networks whose references
+// came first (RAFT-Stereo, Selective-IGEV): they become cases when the runtime builds them.
+bool runtimeBuilds(const std::string& family) {
+  return family == "igev" || family == "dav2" || family == "cogstereo" || family == "bundled";
+}
+
 // The tiny goldens (a few layers each) and the demo's: the --quick models.
 bool quickGolden(const std::string& golden) {
   return golden.find("tiny") != std::string::npos || golden.find("bundled") != std::string::npos;
@@ -210,6 +216,7 @@ void addModelCases(std::vector<ConformanceCase>& out, const CaseSource& source) 
     const std::string model = golden.metadataValue("model");
     GoldenModel m{file.stem().string(),
                   golden.metadataValue("weights") == "bundled" ? "bundled" : model.substr(0, model.find('-'))};
+    if (!runtimeBuilds(m.family)) continue;
     const std::string path = file.string(), bundled = source.bundledWeights;
     const auto add = [&](const std::string& check, CheckKind kind, DeviceProfile profile, const char* profileName,
                          bool quick) {

@@ -33,5 +33,15 @@ void checkImage8(const Image8& image, const std::string& which) {
                                                 " image has " + std::to_string(expected) + " (3 per pixel)");
 }
 
+void checkStereoFamily(const std::string& weightsPath, const std::string& family) {
+  if (family == "cogstereo" || family == "igev") return;
+  if (family == "raft-stereo" || family == "selective-igev")
+    throw Error(ErrorKind::InvalidArgument, "weights '" + weightsPath + "' hold a " + family +
+                                                " model, which the runtime does not run yet (its PyTorch reference in "
+                                                "weights/reference/ does); it runs cogstereo and igev");
+  throw Error(ErrorKind::InvalidArgument,
+              "weights '" + weightsPath + "' hold a " + family + " model, not a stereo network (cogstereo or igev)");
+}
+
 }  // namespace detail
 }  // namespace cogstereo

@@ -48,13 +48,8 @@ void StereoRunner::open(const std::string& weightsPath, const RunnerOptions& opt
   // first image.
   const WeightStore weights(weightsPath);
   family_ = weights.metadataValue("family");
-  if (family_ == "igev")
-    name_ = IgevConfig::fromWeights(weights).name;
-  else if (family_ == "cogstereo")
-    name_ = CogStereoConfig::fromWeights(weights).name;
-  else
-    throw Error(ErrorKind::InvalidArgument,
-                "weights '" + weightsPath + "' hold a " + family_ + " model, not a stereo network (cogstereo or igev)");
+  detail::checkStereoFamily(weightsPath, family_);
+  name_ = family_ == "igev" ? IgevConfig::fromWeights(weights).name : CogStereoConfig::fromWeights(weights).name;
   compiled_ = std::make_unique<detail::CompiledSizes<detail::StereoNet>>(options.maxCompiledSizes);
 }
 

@@ -87,6 +87,13 @@ TEST_CASE("goldens carry the stages the model tests compare") {
        {"input.left", "input.dav2", "stage.uncertainty", "stage.f_sc", "stage.anchors", "stage.disp_iter_2",
         "stage.disp_up"}},
       {"bundled", {"input.left", "input.right", "input.dav2", "stage.init_disp", "stage.uncertainty", "stage.disp_up"}},
+      // References ahead of the runtime (docs/models.md §8): what its tests will compare.
+      {"raft",
+       {"input.left", "input.right", "stage.fmap_left", "stage.all_pairs_corr", "stage.corr_0", "stage.disp_iter_0",
+        "stage.disp_iter_2", "stage.up_mask", "stage.disp_up"}},
+      {"selective",
+       {"input.left", "input.right", "stage.geo_volume", "stage.init_disp", "stage.context.0.0", "stage.context.0.1",
+        "stage.disp_iter_2", "stage.mask_feat", "stage.disp_up"}},
   };
   for (const fs::path& file : goldenFiles()) {
     CAPTURE(file.string());

@@ -88,6 +88,9 @@ TEST_CASE("MonoRunner gives DepthAnythingV2's depth at the image size") {
 TEST_CASE("the runners' errors name the value and what was expected") {
   const std::string igev = tinyWeights("igev-tiny_64x96", "igev"), dav2 = tinyWeights();
   CHECK_THROWS_WITH(StereoRunner(context(), dav2), doctest::Contains("hold a dav2 model, not a stereo network"));
+  const std::string raft = tinyWeights("raft-stereo-tiny_64x96", "raft-stereo");
+  CHECK_THROWS_WITH(StereoRunner(context(), raft),
+                    doctest::Contains("hold a raft-stereo model, which the runtime does not run yet"));
   CHECK_THROWS_WITH(MonoRunner(context(), igev), doctest::Contains("expected a Depth-Anything-V2 model"));
   CHECK_THROWS_WITH(StereoRunner(context(), "/no/such.safetensors"), doctest::Contains("/no/such.safetensors"));
   RunnerOptions bad;
@@ -117,6 +120,7 @@ TEST_CASE("the runners' errors name the value and what was expected") {
   CHECK_THROWS_WITH(mono.run(Image8{}), "the image is 0x0; expected a positive size");
   fs::remove(igev);
   fs::remove(dav2);
+  fs::remove(raft);
 }
 
 TEST_CASE("RGB rows convert to Image8 and back, whatever their stride") {

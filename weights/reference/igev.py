@@ -243,8 +243,7 @@ class IGEVStereo(nn.Module):
         h = cfg.hidden_dim
         # Registration order = checkpoint key order.
         self.cnet = ContextEncoder(h, cfg.context_dims)
-        self.update_block = UpdateBlock(cfg)
-        self.context_zqr_convs = nn.ModuleList(nn.Conv2d(h, 3 * h, 3, padding=1) for _ in range(cfg.n_gru_layers))
+        self.build_update(cfg)
         self.feature = Feature()
         self.stem_2 = conv_in_relu_stem(3, 32, 2)
         self.stem_4 = conv_in_relu_stem(32, 48, 2)
@@ -260,6 +259,21 @@ class IGEVStereo(nn.Module):
         self.corr_feature_att = FeatureAtt(GWC_GROUPS, MATCH_CHANNELS)
         self.cost_agg = Hourglass(GWC_GROUPS)
         self.classifier = nn.Conv3d(GWC_GROUPS, 1, 3, 1, 1, bias=False)
+
+    def build_update(self, cfg):
+        """The update loop's modules, registered where the checkpoint has them: the update block
+        and the convs that turn the context into each GRU's (cz, cr, cq)."""
+        h = cfg.hidden_dim
+        self.update_block = UpdateBlock(cfg)
+        self.context_zqr_convs = nn.ModuleList(nn.Conv2d(h, 3 * h, 3, padding=1) for _ in range(cfg.n_gru_layers))
+
+    def make_context(self, inp, hook):
+        """Per GRU level what the update block reads besides the hidden state: (cz, cr, cq)."""
+        context = []
+        for level, (x, conv) in enumerate(zip(inp, self.context_zqr_convs)):
+            czrq = conv(x).split(self.cfg.hidden_dim, 1)
+            context.append(tuple(hook("on_context", level, *czrq) or czrq))
+        return context
 
     @staticmethod
     def upsample(disp, weights):
@@ -318,10 +332,7 @@ class IGEVStereo(nn.Module):
         inp = [torch.relu(heads[1]) for heads in levels]
         keep("net", list(net))
         keep("inp", list(inp))
-        context = []
-        for level, (x, conv) in enumerate(zip(inp, self.context_zqr_convs)):
-            czrq = conv(x).split(self.cfg.hidden_dim, 1)
-            context.append(tuple(hook("on_context", level, *czrq) or czrq))
+        context = self.make_context(inp, hook)
         keep("context", list(context))
 
         geo_fn = GeometryEncoding(match_left, match_right, geo_volume,

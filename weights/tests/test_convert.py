@@ -55,7 +55,8 @@ class ConvertTest(unittest.TestCase):
         for model, filename in (("igev", "igev_sceneflow.txt"), ("dav2-vits", "dav2_vits.txt"),
                                 ("dav2-vitb", "dav2_vitb.txt"), ("dav2-vitl", "dav2_vitl.txt"),
                                 ("raft-stereo", "raft_stereo_sceneflow.txt"),
-                                ("raft-stereo-realtime", "raft_stereo_realtime.txt")):
+                                ("raft-stereo-realtime", "raft_stereo_realtime.txt"),
+                                ("selective-igev", "selective_igev.txt")):
             with self.subTest(model=model):
                 expected = models.expected_tensors(models.build(model))
                 spec = spec_shapes(filename)
