@@ -15,8 +15,10 @@ import torch.nn.functional as F
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
+sys.path.insert(0, HERE)  # key_listing.py
 from reference.igev import (CONFIGS, IGEVStereo, build_gwc_volume, context_upsample,  # noqa: E402
                             lerp_zero_pad, load_checkpoint, pad_to_multiple, pool2x, unpad)
+from key_listing import key_listing  # noqa: E402
 
 KEYS_SHA256 = "b3c65060f189463c731eed532733914ee11efd0ed2c67acff947d4fdf2914a43"
 KEYS_COUNT = 770
@@ -27,15 +29,6 @@ def find_keys_file():
     """The committed key list of upstream's sceneflow.pth, or another given by $IGEV_KEYS."""
     candidates = [os.environ.get("IGEV_KEYS", ""), os.path.join(HERE, "..", "keys", "igev_sceneflow.txt")]
     return next((p for p in candidates if p and os.path.isfile(p)), None)
-
-
-def key_listing(model):
-    """Our state_dict in the spec file's format, with its `module.` prefix."""
-    lines = []
-    for name, value in model.state_dict().items():
-        shape = "scalar" if value.dim() == 0 else "x".join(map(str, value.shape))
-        lines.append(f"module.{name} {shape} {str(value.dtype).replace('torch.', '')}")
-    return lines
 
 
 def stereo_pair(seed, h=H, w=W):

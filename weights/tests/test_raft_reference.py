@@ -13,20 +13,14 @@ import torch.nn.functional as F
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
+sys.path.insert(0, HERE)  # key_listing.py
 from reference.raft_stereo import CONFIGS, CorrelationPyramid, RAFTStereo, RAFTStereoConfig, convex_upsample  # noqa: E402
+from key_listing import key_listing  # noqa: E402
 
 KEYS = {  # key list file -> (config, SHA-256 of the file, key count, float parameters)
     "raft_stereo_sceneflow.txt": ("raft-stereo", "6648402a", 337, 11_125_584),
     "raft_stereo_realtime.txt": ("raft-stereo-realtime", "190f359f", 309, 9_874_976),
 }
-
-
-def key_listing(model):
-    lines = []
-    for name, value in model.state_dict().items():
-        shape = "scalar" if value.dim() == 0 else "x".join(map(str, value.shape))
-        lines.append(f"module.{name} {shape} {str(value.dtype).replace('torch.', '')}")
-    return lines
 
 
 def stereo_pair(seed, h=64, w=96):

@@ -13,20 +13,14 @@ import torch.nn.functional as F
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
+sys.path.insert(0, HERE)  # key_listing.py
 from reference.igev import CONFIGS as IGEV_CONFIGS  # noqa: E402
 from reference.igev import IGEVConfig, IGEVStereo  # noqa: E402
 from reference.selective_igev import (CONFIGS, ChannelAttention, SelectiveConvGRU, SelectiveIGEV,  # noqa: E402
                                       SpatialAttention)
+from key_listing import key_listing  # noqa: E402
 
 KEYS_SHA256_PREFIX = "6acf5232"
-
-
-def key_listing(model):
-    lines = []
-    for name, value in model.state_dict().items():
-        shape = "scalar" if value.dim() == 0 else "x".join(map(str, value.shape))
-        lines.append(f"module.{name} {shape} {str(value.dtype).replace('torch.', '')}")
-    return lines
 
 
 def stereo_pair(seed, h=64, w=96):

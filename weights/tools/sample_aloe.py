@@ -19,16 +19,11 @@ import sys
 import cv2
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+from weights.train.synthetic import write_pfm  # noqa: E402
+
 OPENCV_DATA = "/usr/share/doc/opencv-doc/examples/data"
 FACTOR = 3
-
-
-def write_pfm(path, disparity):
-    """Grey PFM, little endian (negative scale), rows bottom to top."""
-    h, w = disparity.shape
-    with open(path, "wb") as f:
-        f.write(f"Pf\n{w} {h}\n-1\n".encode("ascii"))
-        f.write(np.ascontiguousarray(disparity[::-1], dtype="<f4").tobytes())
 
 
 def read(name, flags):
