@@ -29,6 +29,7 @@ import torch
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import compare_cases  # noqa: E402
 from compare_igev_upstream import diff, randomise_layers, stereo_pair  # noqa: E402
 from reference.raft_stereo import CONFIGS, RAFTStereo  # noqa: E402
 
@@ -121,25 +122,13 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--upstream", required=True, help="princeton-vl/RAFT-Stereo checkout")
     parser.add_argument("--config", default="raft-stereo", choices=sorted(CONFIGS))
-    parser.add_argument("--sizes", default="128x160,96x352", help="HxW list, each a multiple of 32")
-    parser.add_argument("--iters", type=int, default=4)
-    parser.add_argument("--long-size", default="64x96", help="size of the extra long run ('' skips it)")
-    parser.add_argument("--long-iters", type=int, default=32)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--fp64", action="store_true", help="also compare both with our float64 run")
-    parser.add_argument("--threads", type=int, default=0, help="torch threads (0: torch default)")
+    compare_cases.add_arguments(parser)
     parser.add_argument("--tolerance", type=float, default=1e-3, help="px allowed on the final disparity")
     args = parser.parse_args()
-    if args.threads:
-        torch.set_num_threads(args.threads)
 
     raft_module, corr_module = load_upstream(args.upstream)
-    cases = [(s, args.iters) for s in args.sizes.split(",") if s]
-    if args.long_size:
-        cases.append((args.long_size, args.long_iters))
     worst = {}
-    for size, iters in cases:
-        h, w = map(int, size.split("x"))
+    for size, h, w, iters in compare_cases.cases(args):
         worst[(size, iters)] = run_case(raft_module, corr_module, args.config, h, w, iters, args.seed, args.fp64)
     print("\nfinal disparity, max abs difference (full-resolution px):")
     for (size, iters), value in worst.items():

@@ -27,6 +27,7 @@ import torch
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import compare_cases  # noqa: E402
 from compare_igev_upstream import diff, load_upstream, randomise, stereo_pair, upstream_args  # noqa: E402
 from reference.selective_igev import CONFIGS, SelectiveIGEV  # noqa: E402
 
@@ -83,26 +84,14 @@ def main():
     parser.add_argument("--upstream", required=True, help="Windsrain/Selective-Stereo checkout (or its Selective-IGEV/)")
     parser.add_argument("--timm", required=True, help="folder with a timm 0.5.x package")
     parser.add_argument("--config", default="selective-igev", choices=sorted(CONFIGS))
-    parser.add_argument("--sizes", default="128x160,96x352", help="HxW list, each a multiple of 32")
-    parser.add_argument("--iters", type=int, default=4)
-    parser.add_argument("--long-size", default="64x96", help="size of the extra long run ('' skips it)")
-    parser.add_argument("--long-iters", type=int, default=32)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--fp64", action="store_true", help="also compare both with our float64 run")
-    parser.add_argument("--threads", type=int, default=0, help="torch threads (0: torch default)")
+    compare_cases.add_arguments(parser)
     parser.add_argument("--tolerance", type=float, default=1e-3, help="px allowed on the final disparity")
     parser.add_argument("--relative", type=float, default=1e-4, help="plus this fraction of its range")
     args = parser.parse_args()
-    if args.threads:
-        torch.set_num_threads(args.threads)
 
     module = load(args.upstream, args.timm)
-    cases = [(s, args.iters) for s in args.sizes.split(",") if s]
-    if args.long_size:
-        cases.append((args.long_size, args.long_iters))
     results = {}
-    for size, iters in cases:
-        h, w = map(int, size.split("x"))
+    for size, h, w, iters in compare_cases.cases(args):
         results[(size, iters)] = run_case(module, args.config, h, w, iters, args.seed, args.fp64)
     print("\nfinal disparity, max abs difference (full-resolution px), and the disparity's range:")
     for (size, iters), (value, span) in results.items():
