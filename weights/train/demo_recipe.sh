@@ -9,11 +9,6 @@
 #      uses their running averages; the GRU iterations, which refine under the first, make the
 #      disparity worse under the second (weights/train/eval_iterations.py measures it). Trained
 #      under the statistics it will run with, the network refines.
-#   5. rooms: the same layers and settings again on the richer scenes of synthetic.py (rooms with
-#      slanted, weakly textured floors and walls, tables on thin legs, rods, repetitive patterns,
-#      highlights that move between the views, exposure and colour differences, every image the
-#      installed Debian packages ship as a texture: `scripts/setup.sh --training` installs
-#      opencv-doc, whose images the bundled file's scenes used) with disparities up to 90 px.
 # Every step checkpoints in RUNS and resumes: run it again after an interruption and it goes on
 # from the last checkpoint to the same bits. UNTIL=N stops the stage in progress at step N (a
 # session-sized piece) and exports the weights reached so far to RUNS/stage*/cogstereo-demo.safetensors.
@@ -58,14 +53,5 @@ if ! finished "$runs/stage2"; then
 fi
 
 # New scenes (seeds from 100000), the BatchNorms in eval mode (--freeze-bn 1), the paper's ADDG.
-frozen=$runs/frozen-bn/cogstereo-demo.safetensors
-if ! finished "$runs/frozen-bn"; then
-  "${py[@]}" -m weights.train.train "${common[@]}" --freeze-bn 1 --seed 100000 --lr 1e-4 --stage 2 --steps 1500 \
-    --out "$runs/frozen-bn" --resume --init "$stage2" "${until[@]}" --export "$frozen"
-  if [ -n "${UNTIL:-}" ]; then exit 0; fi  # UNTIL was this phase's
-fi
-
-# The richer scenes (seeds from 200000), disparities up to 90 px.
-"${py[@]}" -m weights.train.train "${common[@]}" --freeze-bn 1 --seed 200000 --lr 1e-4 --stage 2 --steps 2500 \
-  --synthetic-disparity 90 --out "$runs/rooms" --resume --init "$frozen" "${until[@]}" \
-  --export "$runs/rooms/cogstereo-demo.safetensors"
+"${py[@]}" -m weights.train.train "${common[@]}" --freeze-bn 1 --seed 100000 --lr 1e-4 --stage 2 --steps 1500 \
+  --out "$runs/frozen-bn" --resume --init "$stage2" "${until[@]}" --export "$runs/frozen-bn/cogstereo-demo.safetensors"
