@@ -8,7 +8,7 @@
 #      kernels within a phone's limits: 65536-texel buffers, 16 KiB shared memory, 128
 #      invocations, 256-byte offsets);
 #   3. the op and model tests on SwiftShader, the second Vulkan driver: every op's kernel cases
-#      with the reads it chooses, every model golden, the fp16 ones but IGEV's (the bundled
+#      with the reads it chooses under their last (random) fill, every model golden, the fp16 ones but IGEV's (the bundled
 #      demo's runs IGEV inside CogStereo), and the run-to-run checks but the two whole-network
 #      ones (IGEV, CogStereo: 90 s there, and lavapipe's thread counts mean nothing to it); not
 #      the runners' tests, whose size cache and errors are no driver's business (80 s there);
@@ -32,7 +32,7 @@ CXX=g++ bash scripts/build.sh -DCOGSTEREO_WERROR=ON
 jobs=(--output-on-failure -j "$(nproc)")
 COGSTEREO_VALIDATION=sync ctest --test-dir build "${jobs[@]}"
 COGSTEREO_DEVICE_PROFILE=mobile ctest --test-dir build "${jobs[@]}" -L "ops|models"
-VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" COGSTEREO_TEST_READS=auto \
+VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" COGSTEREO_TEST_READS=auto COGSTEREO_TEST_FILLS=last \
   ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "^(IGEV-Stereo|CogStereo) gives bit-identical|^IGEV in fp16|^(Stereo|Mono)Runner|^the runners"
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" ctest --test-dir build "${jobs[@]}" -R "^device (memory|loss): "
 build/cogstereo conformance --quick --hashes tests/conformance/lavapipe.hashes --out build/conformance/lavapipe

@@ -76,11 +76,23 @@ inline std::vector<TensorReads> testedReads() {
   return {TensorReads::Auto, TensorReads::StorageBuffers};
 }
 
+// Whether kernel cases run under their last fill alone (COGSTEREO_TEST_FILLS=last): CI's
+// SwiftShader pass sets it. The last fill is the random one where a case has two, the one its
+// fp16 variant runs under; the exact fill's bit-for-bit check is the lavapipe passes', where the
+// references round as the driver does, and the second driver's tolerance check of random data
+// sees the same indexing and boundary mistakes.
+inline bool lastFillOnly() {
+  const char* fills = std::getenv("COGSTEREO_TEST_FILLS");
+  return fills && std::string(fills) == "last";
+}
+
 // Runs every kernel case of op (runtime/ops/<op>_cases.cpp), each fill and variant a check, under
 // testedReads().
 inline void checkKernelCases(OpKind op) {
-  const auto cases = check::kernelCases(op);
+  auto cases = check::kernelCases(op);
   REQUIRE(!cases.empty());
+  if (lastFillOnly())
+    for (check::KernelCase& kc : cases) kc.fills = {kc.fills.back()};
   for (const check::KernelCase& kc : cases)
     for (const check::CaseResult& r : check::runKernelCase(context(), kc, testedReads())) {
       CAPTURE(r.label);
