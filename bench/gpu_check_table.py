@@ -25,7 +25,7 @@ def main(paths):
     if not paths:
         print("gpu_check_table: no benchmark JSON files given", file=sys.stderr)
         return 2
-    print(f"| model | size | precision | median ms | min-max ms | compile cold s | warm s | weights + activations MiB |")
+    print("| model | size | precision | median ms | min-max ms | compile cold s | warm s | weights + activations MiB |")
     print("|---|---|---|---:|---:|---:|---:|---:|")
     for path in paths:
         try:

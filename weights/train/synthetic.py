@@ -2,14 +2,19 @@
 
 A scene is a background plane plus layers (rectangles, ellipses, polygons), each lying on a
 plane that is affine in disparity space, d(x, y) = a + b x + c y, in left-image pixel
-coordinates (pixel centres at integers). Both views are rendered from the same description by
-inverse mapping: a right pixel (x_r, y) meets layer k at the left abscissa
+coordinates (pixel centres at integers). Two kinds are drawn from the seed: shapes before a
+background, and rooms (room_scene: wall, floor, ceiling, side walls, a table on legs, objects);
+both get thin rods. Textures are textures.py's (every shipped image, and repetitive patterns),
+often pulled towards their mean (weak texture) and shaded. Both views are rendered from the same
+description by inverse mapping: a right pixel (x_r, y) meets layer k at the left abscissa
 x_l = (x_r + a + c y) / (1 - b), the solution of x_r = x_l - d(x_l, y). Textures are sampled in
 each layer's own (x_l, y) coordinates, so both views see the same surface point, and the
 nearest layer (largest disparity; on a tie the later layer) wins per pixel.
 
 Everything random comes from numpy.random.default_rng(seed), drawn in a fixed order, so a seed
-gives the same bytes; switching photometric effects off leaves the scene itself unchanged.
+gives the same bytes on one machine (the texture list is what its packages ship); switching
+photometric effects (gamma, gain, bias, noise, highlights that move between the views) off leaves
+the scene itself unchanged.
 
 CLI: /usr/bin/python3 -m weights.train.synthetic --out DIR --count N --seed S --size HxW
 writes DIR/seedNNNNNN/{im0.png, im1.png, disp0GT.pfm, mask0nocc.png}, a MiddEval3-like layout.
