@@ -70,6 +70,7 @@ for size in $sizes; do
   for model in $models; do
     for precision in fp32 fp16; do
       name="$model-$size-$precision"
+      rm -f "$out/bench-$name.json"  # an earlier run's must not stand in for a failed one
       step "bench $name" "bench-$name.log" "$build/cogstereo" bench model --model "$model" --height "${size%x*}" \
         --width "${size#*x}" --iters "$iters" --reps "$reps" --precision "$precision" --json "$out/bench-$name.json"
       if [ -f "$out/bench-$name.json" ]; then benches+=("$out/bench-$name.json"); fi
