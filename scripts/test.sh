@@ -6,23 +6,21 @@
 #      fails the test that records it);
 #   2. the op and model tests again under the mobile device profile (lavapipe planning GPU
 #      kernels within a phone's limits: 65536-texel buffers, 16 KiB shared memory, 128
-#      invocations, 256-byte offsets), kernel cases under their last fill;
+#      invocations, 256-byte offsets);
 #   3. the op and model tests on SwiftShader, the second Vulkan driver: every op's kernel cases
-#      with the reads it chooses under their last (random) fill, every model golden, the fp16
-#      ones but IGEV's (the bundled demo's runs IGEV inside CogStereo), and the run-to-run
-#      checks but the two whole-network ones (IGEV, CogStereo: 90 s there, and lavapipe's
-#      thread counts mean nothing to it); not the runners' tests, whose size cache and errors
-#      are no driver's business (80 s there);
+#      with the reads it chooses under their last (random) fill, every model golden, the fp16 ones but IGEV's (the bundled
+#      demo's runs IGEV inside CogStereo), and the run-to-run checks but the two whole-network
+#      ones (IGEV, CogStereo: 90 s there, and lavapipe's thread counts mean nothing to it); not
+#      the runners' tests, whose size cache and errors are no driver's business (80 s there);
 #      and the device-memory and device-loss tests, whose allocations and waits are the driver's;
 #   4. cogstereo conformance --quick, the driver suite as a driver's CI runs it, on lavapipe (its
 #      output bits held to tests/conformance/lavapipe.hashes; pass 3 runs its kernel cases and
 #      goldens on SwiftShader, more of them, all but its mobile-profile picks, whose GPU branches
 #      pass 2 runs on lavapipe);
 #   5. build everything again with Clang, with AddressSanitizer and UndefinedBehaviorSanitizer,
-#      and run its op and runtime tests, kernel cases under their last fill (the runtime tests
-#      hold the input fuzzing and every file reader; the model, CLI and conformance tests drive
-#      the same library code through larger graphs and the command: minutes of CI that a second
-#      compiler adds little to).
+#      and run its op and runtime tests (the runtime tests hold the input fuzzing and every
+#      file reader; the model, CLI and conformance tests drive the same library code through
+#      larger graphs and the command: minutes of CI that a second compiler adds little to).
 # Both builds treat warnings as errors, so a construct one compiler rejects or warns about
 # cannot land in the library, the command or the op and runtime tests (Clang builds only the
 # tests it runs).
@@ -33,10 +31,7 @@ bash scripts/check_format.sh
 CXX=g++ bash scripts/build.sh -DCOGSTEREO_WERROR=ON
 jobs=(--output-on-failure -j "$(nproc)")
 COGSTEREO_VALIDATION=sync ctest --test-dir build "${jobs[@]}"
-# Passes 2, 3 and 5 run the kernel cases under their last fill alone (COGSTEREO_TEST_FILLS=last):
-# the exact fill's data change no planning and no host code path, only the numbers, which pass 1
-# checks bit for bit on lavapipe (where random data give the reference's bits too).
-COGSTEREO_DEVICE_PROFILE=mobile COGSTEREO_TEST_FILLS=last ctest --test-dir build "${jobs[@]}" -L "ops|models"
+COGSTEREO_DEVICE_PROFILE=mobile ctest --test-dir build "${jobs[@]}" -L "ops|models"
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" COGSTEREO_TEST_READS=auto COGSTEREO_TEST_FILLS=last \
   ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "^(IGEV-Stereo|CogStereo) gives bit-identical|^IGEV in fp16|^(Stereo|Mono)Runner|^the runners"
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" ctest --test-dir build "${jobs[@]}" -R "^device (memory|loss): "
@@ -52,5 +47,5 @@ CXX=clang++ BUILD_DIR=build-clang TARGETS="cogstereo_ops_tests cogstereo_runtime
 # LeakSanitizer reports), which pass 1 runs with no sanitizer.
 # The kernel cases run with the reads the device chooses alone (COGSTEREO_TEST_READS=auto): the
 # forced storage-read variants run the same host code on other shaders, checked in pass 1.
-ASAN_OPTIONS=detect_leaks=1 COGSTEREO_TEST_READS=auto COGSTEREO_TEST_FILLS=last ctest --test-dir build-clang "${jobs[@]}" -L "ops|runtime" \
+ASAN_OPTIONS=detect_leaks=1 COGSTEREO_TEST_READS=auto ctest --test-dir build-clang "${jobs[@]}" -L "ops|runtime" \
   -E "^a Context with synchronization validation"
