@@ -94,8 +94,7 @@ class Layer:
         cos, sin = np.cos(angle), np.sin(angle)
         u = scale * (cos * x - sin * y) + u0
         v = scale * (sin * x + cos * y) + v0
-        image = textures.texture(self.photo)
-        mean = image.mean(axis=(0, 1))
+        image, mean = textures.texture(self.photo), textures.texture_mean(self.photo)
         s0, sx, sy = self.shading
         brightness = (s0 + sx * x + sy * y)[..., None]
         return (mean + self.contrast * (bilinear(image, u, v) - mean)) * self.tint * brightness

@@ -138,3 +138,9 @@ def texture(index):
     if index < len(paths):
         return _load_image(paths[index])
     return procedural(*PROCEDURAL[index - len(paths)])
+
+
+@functools.lru_cache(maxsize=96)
+def texture_mean(index):
+    """The texture's per-channel mean, what a weakly textured surface is pulled towards."""
+    return texture(index).mean(axis=(0, 1))
