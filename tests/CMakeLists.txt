@@ -13,8 +13,14 @@ include(doctest)
 #   python   the PyTorch reference, converter and training code (weights/tests/)
 # slow marks the families whose cases take seconds each (models, cli) and the long Python files.
 
+# Test code is built at -O1 whatever the build type: doctest's expanded assertions make -O3 cost
+# half as much again of the build (6.5 s against 4.3 s for tests/cli/test_bench.cpp), and the
+# heavy work the tests wait for (the drivers, the library's CPU references) is not in them.
+set(COGSTEREO_TEST_OPTIMIZE -O1)
+
 # The doctest main with the shared validation-enabled Context (main.cpp), in every family.
 add_library(cogstereo_test_main OBJECT main.cpp)
+target_compile_options(cogstereo_test_main PRIVATE ${COGSTEREO_TEST_OPTIMIZE})
 target_link_libraries(cogstereo_test_main PUBLIC cogstereo doctest::doctest)
 target_include_directories(cogstereo_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/runtime
                                                      ${CMAKE_BINARY_DIR}/shaders)
@@ -36,7 +42,7 @@ function(cogstereo_test_family family labels)
   # what the core library's own image readers and cubic resize are compared with.
   target_link_libraries(${target} PRIVATE cogstereo_test_main cogstereo cogstereo_tools ${OpenCV_LIBS})
   # The references in the tests must round like lavapipe: no fused multiply-add.
-  target_compile_options(${target} PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
+  target_compile_options(${target} PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP} ${COGSTEREO_TEST_OPTIMIZE})
   target_compile_definitions(${target} PRIVATE GRAPH_DIGEST_PATH="$<TARGET_FILE:graph_digest>"
                                                COGSTEREO_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
                                                COGSTEREO_CLI_PATH="$<TARGET_FILE:cogstereo_cli>"
