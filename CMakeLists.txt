@@ -87,6 +87,10 @@ add_library(cogstereo
   runtime/models/igev_graph.cpp
   runtime/models/igev_config.cpp
   runtime/models/igev.cpp
+  runtime/models/stereo_run.cpp
+  runtime/models/raft_stereo_graph.cpp
+  runtime/models/raft_stereo_config.cpp
+  runtime/models/raft_stereo.cpp
   runtime/models/cogstereo_config.cpp
   runtime/models/cogstereo_graph.cpp
   runtime/models/cogstereo_net.cpp

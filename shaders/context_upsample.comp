@@ -4,21 +4,27 @@
 // SCALE * disp around (X / F, Y / F), k = 3 * (dy + 1) + (dx + 1). Sums run k = 0..8 from 0,
 // PyTorch's order for a plane whose size is a multiple of 32 (every IGEV input). An
 // invocation takes cells: the F pixels of an output row that share one window.
+// CONVEX: RAFT-Stereo's convex upsampling, the same sums over logits that stay at the
+// disparity's resolution, {N, 9*F*F, h, w}: tap k of sub-pixel (i, j) = (Y % F, X % F) is
+// channel k*F*F + i*F + j.
+#extension GL_EXT_control_flow_attributes : require
 #extension GL_GOOGLE_include_directive : require
 #include "tensor_io.glsl"
 #include "dispatch_index.glsl"
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int PER_INVOCATION = 8;  // cells (F output pixels of one row) per invocation
 layout(constant_id = 2) const int F = 4;               // upsampling factor
+layout(constant_id = 3) const bool CONVEX = false;     // the logits' layout (above)
 
 TENSOR_IN_F32(0, DISP);    // {N, 1, h, w}
-TENSOR_IN(1, LOGITS);  // {N, 9, F*h, F*w}: three texels per pixel
+TENSOR_IN(1, LOGITS);  // {N, 9, F*h, F*w}: three texels per pixel; CONVEX: {N, 9*F*F, h, w}
 TENSOR_OUT_F32(2, outData);
 
 layout(push_constant) uniform Push {
   int total;  // cells: N * F*h * w; a cell is the F pixels of one output row under one disparity pixel
   int h, w;   // disparity size; the output is F*h x F*w
   float scale;
+  int c4s;      // CONVEX: texels of the logits' channels, (9*F*F + 3) / 4
   int groupsX;  // the dispatch is folded into 2-D when it exceeds the x limit
 } p;
 
@@ -34,24 +40,39 @@ void main() {
     const int y = Y / F;
     // The window is shared by the cell's F pixels: fetched once.
     float v[9];
-    for (int t = 0; t < 9; ++t) {
+    [[unroll]] for (int t = 0; t < 9; ++t) {
       const int sy = y + t / 3 - 1, sx = x + t % 3 - 1;
       v[t] = 0.0;
       if (sy >= 0 && sy < p.h && sx >= 0 && sx < p.w) v[t] = p.scale * LOAD4_F32(DISP, (n * p.h + sy) * p.w + sx).x;
     }
     for (int j = 0; j < F; ++j) {
       const int pixel = Y * outW + x * F + j;
-      const int base = 3 * n * plane + pixel;
-      const vec4 l0 = LOAD4(LOGITS, base), l1 = LOAD4(LOGITS, base + plane);
-      const float l8 = LOAD4(LOGITS, base + 2 * plane).x;
-      const vec4 m4 = max(l0, l1);
-      const float m = max(max(max(m4.x, m4.y), max(m4.z, m4.w)), l8);
-      const vec4 e0 = exp(l0 - m), e1 = exp(l1 - m);
-      const float e8 = exp(l8 - m);
-      const float sum = 0.0 + e0.x + e0.y + e0.z + e0.w + e1.x + e1.y + e1.z + e1.w + e8;
-      const float acc = 0.0 + v[0] * (e0.x / sum) + v[1] * (e0.y / sum) + v[2] * (e0.z / sum) + v[3] * (e0.w / sum) +
-                        v[4] * (e1.x / sum) + v[5] * (e1.y / sum) + v[6] * (e1.z / sum) + v[7] * (e1.w / sum) +
-                        v[8] * (e8 / sum);
+      float l[9];
+      if (CONVEX) {
+        const int sub = (Y - y * F) * F + j;
+        [[unroll]] for (int t = 0; t < 9; ++t) {
+          const int c = t * F * F + sub;
+          l[t] = LOAD4(LOGITS, ((n * p.c4s + (c >> 2)) * p.h + y) * p.w + x)[c & 3];
+        }
+      } else {
+        const int base = 3 * n * plane + pixel;
+        const vec4 l0 = LOAD4(LOGITS, base), l1 = LOAD4(LOGITS, base + plane);
+        [[unroll]] for (int t = 0; t < 4; ++t) {
+          l[t] = l0[t];
+          l[4 + t] = l1[t];
+        }
+        l[8] = LOAD4(LOGITS, base + 2 * plane).x;
+      }
+      float m = l[0];
+      [[unroll]] for (int t = 1; t < 9; ++t) m = max(m, l[t]);
+      float e[9];
+      float sum = 0.0;
+      [[unroll]] for (int t = 0; t < 9; ++t) {
+        e[t] = exp(l[t] - m);
+        sum += e[t];
+      }
+      float acc = 0.0;
+      [[unroll]] for (int t = 0; t < 9; ++t) acc += v[t] * (e[t] / sum);
       STORE4_F32(outData, n * plane + pixel, vec4(acc, 0.0, 0.0, 0.0));
     }
   }

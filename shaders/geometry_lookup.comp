@@ -1,5 +1,6 @@
 #version 450
-// IGEV's Combined_Geo_Encoding_Volume lookup around the current disparity d of each pixel:
+// IGEV's Combined_Geo_Encoding_Volume lookup around the current disparity d of each pixel
+// (with G = 0 groups, RAFT-Stereo's CorrBlock1D lookup: the correlation alone, Geo unread):
 //   geo  NC4DHW4 {N, G, D, H, W} (4 groups per texel), corr NC4HW4 {N, W, H, W} (4 x2 per
 //   texel), disp {N, 1, H, W} -> NC4HW4 {N, LEVELS * TAPS * (G + 1), H, W}, per level i
 //   geo_i (channel c * TAPS + tap) then corr_i (TAPS), TAPS = 2R + 1, j = tap - R:
@@ -25,6 +26,7 @@ layout(constant_id = 3) const int LEVELS = 2;  // at most Graph::kGeometryMaxLev
 
 const int TAPS = 2 * R + 1;
 const int G4 = (G + 3) / 4;
+const int G4_ARRAY = G4 > 0 ? G4 : 1;  // an array needs a length; with G = 0 no loop touches it
 
 TENSOR_IN(0, Geo);
 TENSOR_IN(1, Corr);
@@ -103,7 +105,7 @@ void main() {
     const int geoLength = p.D >> level, corrLength = p.W >> level;
 
     const int geoStart = windowStart(dl, geoLength);
-    vec4 geoWindow[G4 * WINDOW];
+    vec4 geoWindow[G4_ARRAY * WINDOW];
     [[unroll]] for (int g4 = 0; g4 < G4; ++g4) {
       const int base = (n * G4 + g4) * p.D * plane + pixel;
       [[unroll]] for (int m = 0; m < WINDOW; ++m)

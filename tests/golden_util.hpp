@@ -71,4 +71,14 @@ inline HostTensor channelSlice(const HostTensor& t, int64_t first, int64_t count
   return out;
 }
 
+// Our all-pairs correlation, channel x2 at (y, x1), as the reference's (b, h, x1, x2).
+inline HostTensor correlationAsReference(const HostTensor& t) {
+  const int64_t w = t.shape.w, h = t.shape.h;
+  HostTensor out(Shape{1, h, w, w});
+  for (int64_t y = 0; y < h; ++y)
+    for (int64_t x1 = 0; x1 < w; ++x1)
+      for (int64_t x2 = 0; x2 < w; ++x2) out.at(0, y, x1, x2) = t.at(0, x2, y, x1);
+  return out;
+}
+
 }  // namespace testutil

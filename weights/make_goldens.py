@@ -142,6 +142,8 @@ CASES = {
     "igev_64x96": case_stereo("igev", 64, 96, iters=3, seed=12),
     "raft-stereo-tiny_64x96": case_stereo("raft-stereo-tiny", 64, 96, iters=3, seed=18),
     "raft-stereo-realtime-tiny_64x96": case_stereo("raft-stereo-realtime-tiny", 64, 96, iters=3, seed=19),
+    "raft-stereo_64x96": case_stereo("raft-stereo", 64, 96, iters=3, seed=21),
+    "raft-stereo-realtime_64x96": case_stereo("raft-stereo-realtime", 64, 96, iters=3, seed=22),
     "selective-igev-tiny_64x96": case_stereo("selective-igev-tiny", 64, 96, iters=3, seed=20),
     "dav2-tiny_56x84": case_dav2("dav2-tiny", 56, 84, input_size=56, seed=13),
     "dav2-vits_60x80": case_dav2("dav2-vits", 60, 80, input_size=70, seed=14),

@@ -10,6 +10,7 @@
 #include "cogstereo/graph.hpp"
 #include "cogstereo/igev.hpp"
 #include "cogstereo/io.hpp"
+#include "cogstereo/raft_stereo.hpp"
 #include "cogstereo/runner.hpp"
 #include "cogstereo/tensor.hpp"
 #include "cogstereo/weights.hpp"

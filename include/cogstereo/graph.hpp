@@ -112,6 +112,7 @@ struct GruResetAttrs {};
 struct GruUpdateAttrs {};
 struct ContextUpsampleAttrs {
   float scale = 4.0f;
+  bool convex = false;  // the logits at the disparity's resolution (Graph::convexUpsample)
 };
 enum class PadMode { Replicate };
 struct PadAttrs {
@@ -278,6 +279,10 @@ class Graph {
   // sum_k w_k * v_k where v_k is the zero-padded 3x3 window (k = 3*(dy+1) + (dx+1)) of
   // scale*disp around (Y/f, X/f). IGEV: scale 4, f 4.
   TensorRef contextUpsample(TensorRef disp, TensorRef logits, float scale, const std::string& name = "");
+  // RAFT-Stereo's convex upsampling: contextUpsample with the logits of output pixel (Y, X) kept
+  // at the disparity's resolution, mask {N, 9*f*f, h, w} -> {N, 1, f*h, f*w}: tap k of sub-pixel
+  // (i, j) = (Y % f, X % f) is channel k*f*f + i*f + j (upstream's view(N, 1, 9, f, f, h, w)).
+  TensorRef convexUpsample(TensorRef disp, TensorRef mask, int factor, float scale, const std::string& name = "");
 
   // Pads H and W (IGEV's InputPadder: replicate).
   TensorRef pad(TensorRef x, int top, int bottom, int left, int right, PadMode mode, const std::string& name = "");
@@ -320,6 +325,9 @@ class Graph {
   static constexpr int kGeometryMaxLevels = 4;
   TensorRef geometryLookup(TensorRef geo, TensorRef corr, TensorRef disp, int levels, int radius,
                            const std::string& name = "");
+  // RAFT-Stereo's CorrBlock1D lookup: geometryLookup without the volume, corr {N, W, H, W} and
+  // disp {N, 1, H, W} -> {N, levels * (2*radius+1), H, W}, per level the corr_i taps alone.
+  TensorRef correlationLookup(TensorRef corr, TensorRef disp, int levels, int radius, const std::string& name = "");
 
   // ---- LU-KSS (CogStereo, docs/models.md §7.4), on one-channel maps {1, 1, h, w}
   // The anchor graph, built once per frame from the uncertainty U {1, 1, h, w} ->

@@ -1,8 +1,8 @@
 #pragma once
 // The high-level API: "these weights on these images". A runner opens a converted weights file,
 // finds the network it holds, and compiles that network for each image size it is given,
-// keeping the compiled models for reuse. The models below it (IgevStereo, CogStereo,
-// DepthAnythingV2) are compiled for one size; the runner is what an application usually wants.
+// keeping the compiled models for reuse. The models below it (IgevStereo, RaftStereo,
+// CogStereo, DepthAnythingV2) are compiled for one size; the runner is what an application usually wants.
 //
 //   cogstereo::StereoRunner stereo("cogstereo-demo.safetensors");
 //   cogstereo::StereoResult r = stereo.run(cogstereo::readImage8("im0.png"), cogstereo::readImage8("im1.png"));
@@ -42,12 +42,12 @@ struct StereoResult {
 
 class DepthAnythingV2;
 namespace detail {
-class StereoNet;  // IGEV-Stereo or CogStereo compiled for one size
+class StereoNet;  // IGEV-Stereo, RAFT-Stereo or CogStereo compiled for one size
 template <class Model>
 class CompiledSizes;
 }  // namespace detail
 
-// IGEV-Stereo or CogStereo of any size, whichever the file holds. run() takes the two images of a
+// IGEV-Stereo, RAFT-Stereo or CogStereo of any size, whichever the file holds. run() takes the two images of a
 // rectified pair, of one size (at least 32 x 32), and may be called from several threads: calls
 // run one at a time.
 class StereoRunner {

@@ -29,7 +29,7 @@ struct StereoModelKind {
   std::string name;
   bool hasUncertainty = false;
 };
-// --model's value ("cogstereo", "igev" or "sgbm"; a UsageError otherwise) or, without one, the
+// --model's value ("cogstereo", "igev", "raft-stereo" or "sgbm"; a UsageError otherwise) or, without one, the
 // network the weights file holds.
 StereoModelKind stereoModelKind(const std::optional<std::string>& name, const std::string& weights);
 

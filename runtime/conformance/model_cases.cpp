@@ -14,6 +14,7 @@
 #include "cogstereo/dav2.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/igev.hpp"
+#include "cogstereo/raft_stereo.hpp"
 #include "cogstereo/weights.hpp"
 #include "conformance/cases.hpp"
 
@@ -32,7 +33,7 @@ struct StageCheck {
 
 struct GoldenModel {
   std::string golden;  // file stem, "igev_64x96"
-  std::string family;  // "dav2", "igev", "cogstereo", or "bundled" (the demo weights)
+  std::string family;  // "dav2", "igev", "raft-stereo", "cogstereo", or "bundled" (the demo weights)
 };
 
 Shape shapeOf(const std::vector<int64_t>& s) {
@@ -92,6 +93,12 @@ Prepared prepare(const WeightStore& ref, const WeightStore& weights, const std::
     p.graph = buildIgevGraph(weights, IgevConfig::fromWeights(weights), left.shape.h, left.shape.w,
                              {.iterations = iters, .stages = true});
     p.checks = {{"init_disp", "stage.init_disp", 1e-5}, {"disparity", "stage.disp_up", 0.0, 1e-3}};
+    return p;
+  }
+  if (family == "raft-stereo") {
+    p.graph = buildRaftStereoGraph(weights, RaftStereoConfig::fromWeights(weights), left.shape.h, left.shape.w,
+                                   {.iterations = iters, .stages = true});
+    p.checks = {{"disp_iter_0", "stage.disp_iter_0", 1e-4}, {"disparity", "stage.disp_up", 0.0, 1e-3}};
     return p;
   }
   const HostTensor dav2 = goldenImage(ref, "input.dav2");
@@ -198,9 +205,19 @@ std::vector<fs::path> goldenFiles(const std::string& dir) {
 }
 
 // The networks the runtime builds. tests/data also holds goldens of networks whose references
-// came first (RAFT-Stereo, Selective-IGEV): they become cases when the runtime builds them.
+// came first (Selective-IGEV): they become cases when the runtime builds them.
 bool runtimeBuilds(const std::string& family) {
-  return family == "igev" || family == "dav2" || family == "cogstereo" || family == "bundled";
+  return family == "igev" || family == "dav2" || family == "raft-stereo" || family == "cogstereo" ||
+         family == "bundled";
+}
+
+// A golden's family: the metadata "family" its seeded weights get, "bundled" for the demo's.
+std::string goldenFamily(const WeightStore& golden) {
+  if (golden.metadataValue("weights") == "bundled") return "bundled";
+  const std::string model = golden.metadataValue("model");
+  for (const char* family : {"raft-stereo", "selective-igev"})
+    if (model.rfind(family, 0) == 0) return family;
+  return model.substr(0, model.find('-'));
 }
 
 // The tiny goldens (a few layers each) and the demo's: the --quick models.
@@ -213,9 +230,7 @@ bool quickGolden(const std::string& golden) {
 void addModelCases(std::vector<ConformanceCase>& out, const CaseSource& source) {
   for (const fs::path& file : goldenFiles(source.goldenDir)) {
     const WeightStore golden(file.string());
-    const std::string model = golden.metadataValue("model");
-    GoldenModel m{file.stem().string(),
-                  golden.metadataValue("weights") == "bundled" ? "bundled" : model.substr(0, model.find('-'))};
+    GoldenModel m{file.stem().string(), goldenFamily(golden)};
     if (!runtimeBuilds(m.family)) continue;
     const std::string path = file.string(), bundled = source.bundledWeights;
     const auto add = [&](const std::string& check, CheckKind kind, DeviceProfile profile, const char* profileName,

@@ -46,6 +46,8 @@ std::string attributes(const NodeAttrs& attrs) {
           s += a.mode == ResizeMode::Nearest ? " nearest" : " bilinear";
         } else if constexpr (std::is_same_v<A, AvgPool2dAttrs>) {
           s += one("kernel", a.kernel) + one("stride", a.stride) + one("pad", a.pad);
+        } else if constexpr (std::is_same_v<A, ContextUpsampleAttrs>) {
+          if (a.convex) s += " convex";
         } else if constexpr (std::is_same_v<A, GeometryLookupAttrs>) {
           s += one("levels", a.levels) + one("radius", a.radius);
         } else if constexpr (std::is_same_v<A, LukssAnchorsAttrs> || std::is_same_v<A, LukssFitAttrs>) {

@@ -1,6 +1,7 @@
 // IgevStereo: the compiled IGEV graph for one image size, with upstream's input normalisation.
 #include "cogstereo/error.hpp"
 #include "cogstereo/igev.hpp"
+#include "models/stereo_run.hpp"
 
 namespace cogstereo {
 
@@ -36,21 +37,7 @@ IgevStereo::IgevStereo(Context& context, const std::string& weightsPath, int64_t
 }
 
 HostTensor IgevStereo::run(const Image8& left, const Image8& right, const Progress& progress) {
-  auto checkSize = [&](const Image8& image, const char* which) {
-    if (image.height != height_ || image.width != width_)
-      throw Error(ErrorKind::InvalidArgument, std::string(which) + " image is " + std::to_string(image.width) + "x" +
-                                                  std::to_string(image.height) + " but the model was built for " +
-                                                  std::to_string(width_) + "x" + std::to_string(height_));
-  };
-  checkStereoPair(left, right);
-  checkSize(left, "left");
-  checkSize(right, "right");
-  Executor::ProgressFn report;
-  if (progress)
-    report = [&](const std::string& label, size_t, size_t) {
-      if (label.rfind("iteration ", 0) == 0) progress(std::stoi(label.substr(10)), iterations_);
-    };
-  return exec_->run({{"left", igevNormalize(left)}, {"right", igevNormalize(right)}}, report).at("disparity");
+  return models::runStereoGraph(*exec_, left, right, height_, width_, iterations_, progress);
 }
 
 }  // namespace cogstereo

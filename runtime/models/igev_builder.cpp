@@ -53,8 +53,8 @@ TensorRef IgevBuilder::convBn(TensorRef x, const std::string& node, const std::s
 }
 
 TensorRef IgevBuilder::convIn(TensorRef x, const std::string& node, const std::string& key, int64_t cout, int64_t cin,
-                              int64_t k, Conv2dParams p, ActivationSpec act) {
-  auto y = conv(x, node + ".conv", key, cout, cin, k, p, {}, false);
+                              int64_t k, Conv2dParams p, ActivationSpec act, bool bias) {
+  auto y = conv(x, node + ".conv", key, cout, cin, k, p, {}, bias);
   return g_.instanceNorm(y, kInstanceNormEps, act, node + ".IN");
 }
 
@@ -86,15 +86,38 @@ TensorRef IgevBuilder::upConcat(TensorRef x, TensorRef skip, const std::string& 
   return convIn(y, node + ".conv2", c2 + ".conv", 2 * cout, 2 * cout, 3, same);
 }
 
-TensorRef IgevBuilder::residualBlock(TensorRef x, const std::string& key, int64_t cin, int64_t cout, int stride) {
+TensorRef IgevBuilder::residualBlock(TensorRef x, const std::string& key, int64_t cin, int64_t cout, int stride,
+                                     bool instanceNorm, const std::string& node) {
+  const std::string& n = node.empty() ? key : node;
   const Conv2dParams first{.strideH = stride, .strideW = stride, .padH = 1, .padW = 1};
-  auto y = convBn(x, key + ".conv1", key + ".conv1", key + ".norm1", cout, cin, 3, first, {Activation::ReLU}, true);
-  y = convBn(y, key + ".conv2", key + ".conv2", key + ".norm2", cout, cout, 3, {.padH = 1, .padW = 1},
-             {Activation::ReLU}, true);
-  if (stride != 1 || cin != cout)
-    x = convBn(x, key + ".downsample", key + ".downsample.0", key + ".downsample.1", cout, cin, 1,
-               {.strideH = stride, .strideW = stride}, {}, true);
-  return g_.activation(g_.add(x, y, key + ".add"), {Activation::ReLU}, key + ".relu");
+  const Conv2dParams same{.padH = 1, .padW = 1}, down{.strideH = stride, .strideW = stride};
+  const ActivationSpec relu{Activation::ReLU};
+  const bool project = stride != 1 || cin != cout;
+  TensorRef y;
+  if (instanceNorm) {
+    y = convIn(x, n + ".conv1", key + ".conv1", cout, cin, 3, first, relu, true);
+    y = convIn(y, n + ".conv2", key + ".conv2", cout, cout, 3, same, relu, true);
+    if (project) x = convIn(x, n + ".downsample", key + ".downsample.0", cout, cin, 1, down, {}, true);
+  } else {
+    y = convBn(x, n + ".conv1", key + ".conv1", key + ".norm1", cout, cin, 3, first, relu, true);
+    y = convBn(y, n + ".conv2", key + ".conv2", key + ".norm2", cout, cout, 3, same, relu, true);
+    if (project)
+      x = convBn(x, n + ".downsample", key + ".downsample.0", key + ".downsample.1", cout, cin, 1, down, {}, true);
+  }
+  return g_.activation(g_.add(x, y, n + ".add"), relu, n + ".relu");
+}
+
+std::pair<TensorRef, TensorRef> IgevBuilder::contextHeads(TensorRef x, const std::string& key, int64_t cin,
+                                                          int64_t hidden, bool residual) {
+  const ActivationSpec act[2] = {{Activation::Tanh}, {Activation::ReLU}};  // net = tanh(.), inp = relu(.)
+  TensorRef out[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string hk = key + "." + std::to_string(i);
+    TensorRef y = x;
+    if (residual) y = residualBlock(x, hk + ".0", cin, cin, 1);
+    out[i] = conv(y, hk, residual ? hk + ".1" : hk, hidden, cin, 3, {.padH = 1, .padW = 1}, act[i]);
+  }
+  return {out[0], out[1]};
 }
 
 TensorRef IgevBuilder::conv3dBn(TensorRef x, const std::string& key, int64_t cin, int64_t cout, int64_t k, int stride) {

@@ -117,23 +117,12 @@ std::vector<std::pair<TensorRef, TensorRef>> contextEncoder(IgevBuilder& b, Tens
   x = b.residualBlock(x, k + "layer2.1", c2, c2, 1);
   x = b.residualBlock(x, k + "layer3.0", c2, c3, 2);
   x = b.residualBlock(x, k + "layer3.1", c3, c3, 1);
-  const ActivationSpec headAct[2] = {{Activation::Tanh}, kReLU};  // net = tanh(.), inp = relu(.)
   std::vector<std::pair<TensorRef, TensorRef>> levels;
-  auto heads = [&](const std::string& key, bool residual) {
-    TensorRef out[2];
-    for (int i = 0; i < 2; ++i) {
-      const std::string hk = key + "." + std::to_string(i);
-      TensorRef y = x;
-      if (residual) y = b.residualBlock(x, hk + ".0", c3, c3, 1);
-      out[i] = b.conv(y, hk, residual ? hk + ".1" : hk, h, c3, 3, kSame3, headAct[i]);
-    }
-    levels.push_back({out[0], out[1]});
-  };
-  heads(k + "outputs04", true);
+  levels.push_back(b.contextHeads(x, k + "outputs04", c3, h, true));
   x = b.residualBlock(b.residualBlock(x, k + "layer4.0", c3, c3, 2), k + "layer4.1", c3, c3, 1);
-  heads(k + "outputs08", true);
+  levels.push_back(b.contextHeads(x, k + "outputs08", c3, h, true));
   x = b.residualBlock(b.residualBlock(x, k + "layer5.0", c3, c3, 2), k + "layer5.1", c3, c3, 1);
-  heads(k + "outputs16", false);
+  levels.push_back(b.contextHeads(x, k + "outputs16", c3, h, false));
   return levels;
 }
 

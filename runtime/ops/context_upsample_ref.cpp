@@ -1,4 +1,5 @@
-// Plain C++ reference of IGEV's context_upsample (softmax weights over a 3x3 window).
+// Plain C++ reference of IGEV's context_upsample (softmax weights over a 3x3 window), and of
+// RAFT-Stereo's convex upsampling, whose logits are first laid out at full resolution.
 #include <algorithm>
 #include <cmath>
 
@@ -33,8 +34,26 @@ HostTensor referenceContextUpsample(const HostTensor& disp, const HostTensor& lo
   return y;
 }
 
+namespace {
+
+// RAFT's mask {N, 9*f*f, h, w} as IGEV's full-resolution logits {N, 9, f*h, f*w}.
+HostTensor convexLogits(const HostTensor& mask, int64_t h, int64_t w) {
+  const Shape& s = mask.shape;
+  const int64_t f = h / s.h;
+  HostTensor out({s.n, 9, h, w});
+  for (int64_t n = 0; n < s.n; ++n)
+    for (int64_t k = 0; k < 9; ++k)
+      for (int64_t Y = 0; Y < h; ++Y)
+        for (int64_t X = 0; X < w; ++X) out.at(n, k, Y, X) = mask.at(n, k * f * f + (Y % f) * f + X % f, Y / f, X / f);
+  return out;
+}
+
+}  // namespace
+
 HostTensor referenceContextUpsampleNode(const ReferenceNode& r) {
-  return referenceContextUpsample(r.in(0), r.in(1), r.attrs<ContextUpsampleAttrs>().scale);
+  const auto& a = r.attrs<ContextUpsampleAttrs>();
+  if (!a.convex) return referenceContextUpsample(r.in(0), r.in(1), a.scale);
+  return referenceContextUpsample(r.in(0), convexLogits(r.in(1), r.outShape().h, r.outShape().w), a.scale);
 }
 
 }  // namespace cogstereo::ops

@@ -1,6 +1,7 @@
 // Geometry lookup (IGEV's pyramid sampling; the reference builds both pyramids explicitly,
 // the kernel pools on the fly): disparities negative, past the depth and at or just below
-// integers, group counts and widths off the texel size, batch 2, 1 to 4 levels, radius 0 to 4.
+// integers, group counts and widths off the texel size, batch 2, 1 to 4 levels, radius 0 to 4;
+// and the correlation alone (RAFT-Stereo's lookup, no volume).
 #include <iterator>
 
 #include "check/kernel_cases.hpp"
@@ -14,7 +15,10 @@ struct Lookup {
   int levels, radius;
 };
 
+// groups 0: the correlation lookup, without a volume.
 TensorRef lookup(CaseGraph& cg, const Lookup& l, TensorRef disp) {
+  if (l.groups == 0)
+    return cg.graph.correlationLookup(cg.input("corr", {l.n, l.w, l.h, l.w}, -8.0f, 8.0f), disp, l.levels, l.radius);
   const TensorRef geo = cg.input("geo", {.n = l.n, .c = l.groups, .h = l.h, .w = l.w, .d = l.depth});
   const TensorRef corr = cg.input("corr", {l.n, l.w, l.h, l.w}, -8.0f, 8.0f);
   return cg.graph.geometryLookup(geo, corr, disp, l.levels, l.radius);
@@ -62,6 +66,8 @@ std::vector<KernelCase> kernelCasesGeometryLookup() {
       lookupCase("4 levels, 17 deep, 19 wide", {1, 4, 17, 2, 19, 4, 2}, -3.0f, 20.0f),
       lookupCase("tiny IGEV: 8 groups, 16 deep, levels 2, radius 2", {1, 8, 16, 3, 24, 2, 2}, 0.0f, 16.0f),
       nearIntegerCase(),
+      lookupCase("RAFT-Stereo: the correlation alone, 4 levels, radius 4", {1, 0, 1, 3, 40, 4, 4}, -4.0f, 44.0f),
+      lookupCase("the correlation alone, 19 wide, 3 levels, radius 1, batch 2", {2, 0, 1, 2, 19, 3, 1}, -2.0f, 21.0f),
   };
 }
 

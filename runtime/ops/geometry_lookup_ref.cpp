@@ -1,4 +1,5 @@
-// Plain C++ reference of IGEV's geometry encoding lookup: the two pyramids are built
+// Plain C++ reference of IGEV's geometry encoding lookup (and, without the volume, of
+// RAFT-Stereo's correlation lookup): the two pyramids are built
 // explicitly, level by level, the way PyTorch's avg_pool1d pools them, and then sampled with
 // zero-padded linear interpolation; the kernel pools on the fly and must agree bit for bit.
 #include <cmath>
@@ -36,9 +37,11 @@ float lerpZeroPad(const std::vector<float>& v, float pos) {
 
 }  // namespace
 
-HostTensor referenceGeometryLookup(const HostTensor& geo, const HostTensor& corr, const HostTensor& disp, int levels,
+HostTensor referenceGeometryLookup(const HostTensor* geo, const HostTensor& corr, const HostTensor& disp, int levels,
                                    int radius) {
-  const Shape& s = geo.shape;
+  Shape s = disp.shape;  // N, H, W; the volume's groups and depth, none without one
+  s.c = geo ? geo->shape.c : 0;
+  s.d = geo ? geo->shape.d : 1;
   const int64_t taps = 2 * radius + 1;
   HostTensor out({s.n, levels * taps * (s.c + 1), s.h, s.w});
   for (int64_t n = 0; n < s.n; ++n)
@@ -47,7 +50,7 @@ HostTensor referenceGeometryLookup(const HostTensor& geo, const HostTensor& corr
         std::vector<Pyramid> geoPyramids;
         for (int64_t c = 0; c < s.c; ++c) {
           std::vector<float> line(static_cast<size_t>(s.d));
-          for (int64_t z = 0; z < s.d; ++z) line[static_cast<size_t>(z)] = geo.at(n, c, z, y, x);
+          for (int64_t z = 0; z < s.d; ++z) line[static_cast<size_t>(z)] = geo->at(n, c, z, y, x);
           geoPyramids.push_back(pool(std::move(line), levels));
         }
         std::vector<float> row(static_cast<size_t>(s.w));
@@ -73,7 +76,8 @@ HostTensor referenceGeometryLookup(const HostTensor& geo, const HostTensor& corr
 
 HostTensor referenceGeometryLookupNode(const ReferenceNode& r) {
   const auto& a = r.attrs<GeometryLookupAttrs>();
-  return referenceGeometryLookup(r.in(0), r.in(1), r.in(2), a.levels, a.radius);
+  if (r.inputCount() == 2) return referenceGeometryLookup(nullptr, r.in(0), r.in(1), a.levels, a.radius);
+  return referenceGeometryLookup(&r.in(0), r.in(1), r.in(2), a.levels, a.radius);
 }
 
 }  // namespace cogstereo::ops

@@ -71,8 +71,9 @@ HostTensor referenceDisparityRegression(const HostTensor& logits);
 // out[n, x2, y, x1] = sum over c in order from 0 of L[n, c, y, x1] * R[n, c, y, x2].
 HostTensor referenceAllPairsCorrelation(const HostTensor& left, const HostTensor& right);
 // Builds both pyramids level by level as PyTorch's avg_pool1d does, then samples them
-// (Graph::geometryLookup gives the formulas).
-HostTensor referenceGeometryLookup(const HostTensor& geo, const HostTensor& corr, const HostTensor& disp, int levels,
+// (Graph::geometryLookup gives the formulas); geo null: the correlation alone
+// (Graph::correlationLookup).
+HostTensor referenceGeometryLookup(const HostTensor* geo, const HostTensor& corr, const HostTensor& disp, int levels,
                                    int radius);
 
 // LU-KSS (Graph::lukssAnchors / lukssFit / lukssApply give the definitions). The anchors'

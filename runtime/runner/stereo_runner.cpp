@@ -4,6 +4,7 @@
 #include "cogstereo/cogstereo_net.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/igev.hpp"
+#include "cogstereo/raft_stereo.hpp"
 #include "cogstereo/runner.hpp"
 #include "cogstereo/weights.hpp"
 #include "runner/compiled_sizes.hpp"
@@ -16,16 +17,20 @@ namespace detail {
 class StereoNet {
  public:
   explicit StereoNet(std::unique_ptr<IgevStereo> igev) : net_(std::move(igev)) {}
+  explicit StereoNet(std::unique_ptr<RaftStereo> raft) : net_(std::move(raft)) {}
   explicit StereoNet(std::unique_ptr<CogStereo> cog) : net_(std::move(cog)) {}
   StereoResult run(const Image8& left, const Image8& right, const StereoRunner::Progress& progress) {
+    // IGEV and RAFT-Stereo estimate no uncertainty.
     if (auto* igev = std::get_if<std::unique_ptr<IgevStereo>>(&net_))
-      return {(*igev)->run(left, right, progress), std::nullopt};  // IGEV estimates no uncertainty
+      return {(*igev)->run(left, right, progress), std::nullopt};
+    if (auto* raft = std::get_if<std::unique_ptr<RaftStereo>>(&net_))
+      return {(*raft)->run(left, right, progress), std::nullopt};
     CogStereo::Result r = std::get<std::unique_ptr<CogStereo>>(net_)->run(left, right, progress);
     return {std::move(r.disparity), std::move(r.uncertainty)};
   }
 
  private:
-  std::variant<std::unique_ptr<IgevStereo>, std::unique_ptr<CogStereo>> net_;
+  std::variant<std::unique_ptr<IgevStereo>, std::unique_ptr<RaftStereo>, std::unique_ptr<CogStereo>> net_;
 };
 
 }  // namespace detail
@@ -49,7 +54,12 @@ void StereoRunner::open(const std::string& weightsPath, const RunnerOptions& opt
   const WeightStore weights(weightsPath);
   family_ = weights.metadataValue("family");
   detail::checkStereoFamily(weightsPath, family_);
-  name_ = family_ == "igev" ? IgevConfig::fromWeights(weights).name : CogStereoConfig::fromWeights(weights).name;
+  if (family_ == "igev")
+    name_ = IgevConfig::fromWeights(weights).name;
+  else if (family_ == "raft-stereo")
+    name_ = RaftStereoConfig::fromWeights(weights).name;
+  else
+    name_ = CogStereoConfig::fromWeights(weights).name;
   compiled_ = std::make_unique<detail::CompiledSizes<detail::StereoNet>>(options.maxCompiledSizes);
 }
 
@@ -63,6 +73,9 @@ detail::StereoNet& StereoRunner::compiled(int height, int width) {
     if (family_ == "igev")
       return std::make_unique<detail::StereoNet>(
           std::make_unique<IgevStereo>(*context_, weightsPath_, height, width, options_.iterations, compile));
+    if (family_ == "raft-stereo")
+      return std::make_unique<detail::StereoNet>(
+          std::make_unique<RaftStereo>(*context_, weightsPath_, height, width, options_.iterations, compile));
     return std::make_unique<detail::StereoNet>(std::make_unique<CogStereo>(
         *context_, weightsPath_, height, width, options_.iterations, options_.dav2InputSize, compile));
   });

@@ -86,6 +86,16 @@ TEST_CASE("IGEV-Stereo gives bit-identical disparity across runs and LP_NUM_THRE
   std::filesystem::remove(weights);
 }
 
+TEST_CASE("RAFT-Stereo gives bit-identical disparity across runs and LP_NUM_THREADS=1 and 2") {
+  const std::string weights = seededFromGolden("raft-stereo-tiny_64x96", "raft-stereo");
+  const std::string one = digestWithThreads(1, "--raft-stereo '" + weights + "'");
+  const std::string two = digestWithThreads(2, "--raft-stereo '" + weights + "'");
+  REQUIRE(one.size() == 48 * 70 * 4);
+  CHECK(one == two);
+  CHECK(two == digestWithThreads(2, "--raft-stereo '" + weights + "'"));
+  std::filesystem::remove(weights);
+}
+
 TEST_CASE("CogStereo gives bit-identical disparity and uncertainty across runs and LP_NUM_THREADS=1 and 2") {
   const std::string weights = seededFromGolden("cogstereo-tiny_64x96", "cogstereo");
   const std::string one = digestWithThreads(1, "--cogstereo '" + weights + "'");

@@ -6,6 +6,7 @@
 #include "cogstereo/dav2.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/igev.hpp"
+#include "cogstereo/raft_stereo.hpp"
 #include "cogstereo/runner.hpp"
 #include "cli_util.hpp"
 #include "test_util.hpp"
@@ -72,6 +73,29 @@ TEST_CASE("StereoRunner runs CogStereo and returns its uncertainty") {
   fs::remove(weights);
 }
 
+TEST_CASE("StereoRunner runs RAFT-Stereo at a size it pads, with each iteration's progress") {
+  const std::string weights = tinyWeights("raft-stereo-realtime-tiny_64x96", "raft-stereo");
+  StereoRunner runner(context(), weights, twoIterations());
+  CHECK(runner.family() == "raft-stereo");
+  CHECK(runner.name() == "raft-stereo-realtime-tiny");
+  CHECK_FALSE(runner.hasUncertainty());
+  const Image8 left = patternImage(70, 48, 0), right = patternImage(70, 48, 4);
+  std::vector<int> seen;
+  const StereoResult r = runner.run(left, right, [&](int done, int total) {
+    CHECK(total == 2);
+    seen.push_back(done);
+  });
+  CHECK(r.disparity.shape == Shape{1, 1, 48, 70});
+  CHECK(seen == std::vector<int>{1, 2});
+  CHECK(allFinite(r.disparity));
+  CHECK_FALSE(r.uncertainty);
+  RaftStereo direct(context(), weights, 48, 70, 2);
+  CHECK(sameBits(r.disparity, direct.run(left, right)));
+  CHECK_THROWS_WITH(RaftStereo(context(), weights, 24, 70, 2),
+                    doctest::Contains("image 70x24 is too small for RAFT-Stereo: both sides must be at least 32"));
+  fs::remove(weights);
+}
+
 TEST_CASE("MonoRunner gives DepthAnythingV2's depth at the image size") {
   const std::string weights = tinyWeights();
   RunnerOptions options;
@@ -88,9 +112,9 @@ TEST_CASE("MonoRunner gives DepthAnythingV2's depth at the image size") {
 TEST_CASE("the runners' errors name the value and what was expected") {
   const std::string igev = tinyWeights("igev-tiny_64x96", "igev"), dav2 = tinyWeights();
   CHECK_THROWS_WITH(StereoRunner(context(), dav2), doctest::Contains("hold a dav2 model, not a stereo network"));
-  const std::string raft = tinyWeights("raft-stereo-tiny_64x96", "raft-stereo");
-  CHECK_THROWS_WITH(StereoRunner(context(), raft),
-                    doctest::Contains("hold a raft-stereo model, which the runtime does not run yet"));
+  const std::string selective = tinyWeights("selective-igev-tiny_64x96", "selective-igev");
+  CHECK_THROWS_WITH(StereoRunner(context(), selective),
+                    doctest::Contains("hold a selective-igev model, which the runtime does not run yet"));
   CHECK_THROWS_WITH(MonoRunner(context(), igev), doctest::Contains("expected a Depth-Anything-V2 model"));
   CHECK_THROWS_WITH(StereoRunner(context(), "/no/such.safetensors"), doctest::Contains("/no/such.safetensors"));
   RunnerOptions bad;
@@ -120,7 +144,7 @@ TEST_CASE("the runners' errors name the value and what was expected") {
   CHECK_THROWS_WITH(mono.run(Image8{}), "the image is 0x0; expected a positive size");
   fs::remove(igev);
   fs::remove(dav2);
-  fs::remove(raft);
+  fs::remove(selective);
 }
 
 TEST_CASE("RGB rows convert to Image8 and back, whatever their stride") {

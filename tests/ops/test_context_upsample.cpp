@@ -56,3 +56,19 @@ TEST_CASE("contextUpsample rejects logits that are not 9 channels at an integer,
                     "up_e: logits 2x9x16x20 and disp 1x1x4x5 differ in batch");
   CHECK(g.shape(g.contextUpsample(disp, g.input("ok", {1, 9, 16, 20}), 4.0f)) == Shape{1, 1, 16, 20});
 }
+
+TEST_CASE("convexUpsample rejects a mask that is not 9*f*f channels at the disparity's size") {
+  Graph g;
+  auto disp = g.input("disp", {1, 1, 4, 5});
+  CHECK_THROWS_WITH(g.convexUpsample(g.input("two", {1, 2, 4, 5}), g.input("m0", {1, 144, 4, 5}), 4, 4.0f, "cu_a"),
+                    "cu_a: disp 1x2x4x5 must have 1 channel");
+  CHECK_THROWS_WITH(g.convexUpsample(disp, g.input("m1", {1, 144, 4, 5}), 0, 4.0f, "cu_b"),
+                    "cu_b: factor must be at least 1, got 0");
+  CHECK_THROWS_WITH(
+      g.convexUpsample(disp, g.input("m2", {1, 576, 4, 5}), 4, 4.0f, "cu_c"),
+      "cu_c: mask 1x576x4x5 does not fit disp 1x1x4x5 at factor 4; expected {N, 9*f*f, h, w} = 1x144x4x5");
+  CHECK_THROWS_WITH(
+      g.convexUpsample(disp, g.input("m3", {1, 144, 8, 10}), 4, 4.0f, "cu_d"),
+      "cu_d: mask 1x144x8x10 does not fit disp 1x1x4x5 at factor 4; expected {N, 9*f*f, h, w} = 1x144x4x5");
+  CHECK(g.shape(g.convexUpsample(disp, g.input("ok", {1, 576, 4, 5}), 8, 8.0f)) == Shape{1, 1, 32, 40});
+}

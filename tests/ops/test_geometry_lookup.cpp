@@ -54,3 +54,18 @@ TEST_CASE("geometry lookup rejects mismatched correlation and disparity, and lev
   CHECK_THROWS_WITH(g.geometryLookup(geo, corr, disp, 2, -1, "geo_g"), "geo_g: radius must be at least 0, got -1");
   CHECK(g.shape(g.geometryLookup(geo, corr, disp, 2, 4, "geo_h")).str() == "1x162x4x6");
 }
+
+TEST_CASE("correlation lookup rejects what is not a correlation and its disparity, and levels that do not fit") {
+  Graph g;
+  auto corr = g.input("corr", {1, 6, 4, 6});
+  auto disp = g.input("disp", {1, 1, 4, 6});
+  CHECK_THROWS_WITH(g.correlationLookup(g.input("c2", {1, 5, 4, 6}), disp, 2, 4, "corr_a"),
+                    "corr_a: corr 1x5x4x6 is not an all-pairs correlation {N, W, H, W}");
+  CHECK_THROWS_WITH(g.correlationLookup(corr, g.input("d2", {1, 1, 4, 5}), 2, 4, "corr_b"),
+                    "corr_b: disp 1x1x4x5 does not fit corr 1x6x4x6; expected {N, 1, H, W} = 1x1x4x6");
+  CHECK_THROWS_WITH(g.correlationLookup(corr, disp, 5, 4, "corr_c"), "corr_c: levels must be 1 to 4, got 5");
+  CHECK_THROWS_WITH(g.correlationLookup(corr, disp, 4, 4, "corr_d"),
+                    "corr_d: 4 levels pool width 6 to nothing (each level halves it, rounding down)");
+  CHECK_THROWS_WITH(g.correlationLookup(corr, disp, 2, -1, "corr_e"), "corr_e: radius must be at least 0, got -1");
+  CHECK(g.shape(g.correlationLookup(corr, disp, 3, 4, "corr_f")).str() == "1x27x4x6");
+}

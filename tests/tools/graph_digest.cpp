@@ -3,6 +3,7 @@
 //   graph_digest OUT_FILE                   the sample graph (one node of each kernel family)
 //   graph_digest OUT_FILE --dav2 WEIGHTS    Depth-Anything-V2 on a fixed 40x50 image
 //   graph_digest OUT_FILE --igev WEIGHTS    IGEV-Stereo, 3 iterations, on a fixed 48x70 pair
+//   graph_digest OUT_FILE --raft-stereo WEIGHTS  RAFT-Stereo, 3 iterations, on the same pair
 //   graph_digest OUT_FILE --cogstereo WEIGHTS  CogStereo, 3 iterations, on the same pair: disparity, then uncertainty
 //   graph_digest OUT_FILE --winograd        two Winograd 3x3 convs (batch 2, odd sizes, residual)
 //   graph_digest OUT_FILE --lukss           LU-KSS anchors, fit and apply on a 61x83 map, both non-anchor modes
@@ -22,17 +23,18 @@ void write(std::ofstream& f, const cogstereo::HostTensor& t) {
 
 int main(int argc, char** argv) {
   const std::string model = argc >= 3 ? argv[2] : "";
-  if (argc != 2 && !(argc == 4 && (model == "--dav2" || model == "--igev" || model == "--cogstereo")) &&
+  const bool stereo = model == "--igev" || model == "--raft-stereo" || model == "--cogstereo";
+  if (argc != 2 && !(argc == 4 && (model == "--dav2" || stereo)) &&
       !(argc == 3 && (model == "--winograd" || model == "--lukss"))) {
     std::fprintf(stderr,
-                 "usage: graph_digest OUT_FILE [--dav2 WEIGHTS | --igev WEIGHTS | --cogstereo WEIGHTS | --winograd | "
-                 "--lukss]\n");
+                 "usage: graph_digest OUT_FILE [--dav2 WEIGHTS | --igev WEIGHTS | --raft-stereo WEIGHTS | --cogstereo "
+                 "WEIGHTS | --winograd | --lukss]\n");
     return 2;
   }
   try {
     cogstereo::Context ctx;
     std::ofstream f(argv[1], std::ios::binary);
-    if (model == "--igev" || model == "--cogstereo") {
+    if (stereo) {
       cogstereo::Image8 left{48, 70, std::vector<unsigned char>(48 * 70 * 3)}, right = left;
       for (size_t i = 0; i < left.bgr.size(); ++i) {
         left.bgr[i] = static_cast<unsigned char>((i * 2654435761u) >> 24);
@@ -40,6 +42,9 @@ int main(int argc, char** argv) {
       }
       if (model == "--igev") {
         cogstereo::IgevStereo net(ctx, argv[3], 48, 70, 3);
+        write(f, net.run(left, right));
+      } else if (model == "--raft-stereo") {
+        cogstereo::RaftStereo net(ctx, argv[3], 48, 70, 3);
         write(f, net.run(left, right));
       } else {
         cogstereo::CogStereo net(ctx, argv[3], 48, 70, 3, 56);
