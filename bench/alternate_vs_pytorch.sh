@@ -3,7 +3,8 @@
 # that the machine's drift reaches both sides alike: each round runs `cogstereo bench model`,
 # then the PyTorch script, each with one warm-up first. Report the per-round figures as ranges.
 #   bench/alternate_vs_pytorch.sh ROUNDS MODEL [--reps N] [--height 480 --width 640] [--iters 32]
-#     MODEL: igev, cogstereo-vits|vitb|vitl (bench/stereo_pytorch.py) or dav2-vits|vitb|vitl
+#     MODEL: igev, raft-stereo, raft-stereo-realtime, cogstereo-vits|vitb|vitl
+#     (bench/stereo_pytorch.py) or dav2-vits|vitb|vitl
 #     (bench/dav2_pytorch.py); the options go to both sides (default --reps 1).
 # PyTorch gets OpenBLAS through LD_LIBRARY_PATH for this command only (docs/design.md §5).
 set -euo pipefail

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """The same run as `cogstereo bench model` of a stereo network, on PyTorch 1.13 CPU with our reference: seeded
-weights, forward in test mode (IGEV pads to multiples of 32; CogStereo takes multiples of 32
+weights, forward in test mode (IGEV, Selective-IGEV and RAFT-Stereo pad to multiples of 32; CogStereo takes multiples of 32
 and the left image through DAv2's preprocessing, which is timed); 1 warm-up, median of N, and
 the process's peak RSS. Run it with OpenBLAS (see bench/stereo_vs_pytorch.sh)."""
 import argparse
@@ -17,7 +17,8 @@ from weights import models, seeded  # noqa: E402
 from weights.reference import dav2  # noqa: E402
 
 p = argparse.ArgumentParser()
-p.add_argument("--model", default="igev", help="igev, cogstereo-vits, cogstereo-vitb, cogstereo-vitl")
+p.add_argument("--model", default="igev",
+               help="igev, selective-igev, raft-stereo, raft-stereo-realtime, cogstereo-vits|vitb|vitl")
 p.add_argument("--height", type=int, default=480)
 p.add_argument("--width", type=int, default=640)
 p.add_argument("--iters", type=int, default=32)
@@ -35,7 +36,7 @@ left, right = (torch.from_numpy(x).permute(2, 0, 1)[None].contiguous() for x in 
 
 def run():
     with torch.no_grad():
-        if models.family(args.model) == "igev":
+        if models.family(args.model) in ("igev", "selective-igev", "raft-stereo"):
             return model.predict(left, right, iters=args.iters)
         image = dav2.preprocess(hwc[0].astype(np.uint8), 518)  # the left image, as BGR bytes
         return model(left, right, image, iters=args.iters, test_mode=True)

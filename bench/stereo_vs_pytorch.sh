@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # A stereo network on the default Vulkan device (`cogstereo bench model`) beside PyTorch 1.13 CPU
 # (bench/stereo_pytorch.py), in one run, on the same seeded weights' configuration and pixels.
-#   bench/stereo_vs_pytorch.sh [--model igev|cogstereo-vits|cogstereo-vitb|cogstereo-vitl] [--height 480 --width 640]
+#   bench/stereo_vs_pytorch.sh [--model igev|raft-stereo|raft-stereo-realtime|cogstereo-vits|...] [--height 480 --width 640]
 #                              [--iters 32] [--reps 3]   (options go to both; later ones win)
 # PyTorch gets OpenBLAS through LD_LIBRARY_PATH for this command only (docs/design.md §5).
 set -euo pipefail

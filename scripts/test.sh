@@ -33,7 +33,7 @@ jobs=(--output-on-failure -j "$(nproc)")
 COGSTEREO_VALIDATION=sync ctest --test-dir build "${jobs[@]}"
 COGSTEREO_DEVICE_PROFILE=mobile ctest --test-dir build "${jobs[@]}" -L "ops|models"
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" COGSTEREO_TEST_READS=auto COGSTEREO_TEST_FILLS=last \
-  ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "^(IGEV-Stereo|RAFT-Stereo|CogStereo) gives bit-identical|^IGEV in fp16|^(Stereo|Mono)Runner|^the runners"
+  ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "^(IGEV-Stereo|Selective-IGEV|RAFT-Stereo|CogStereo) gives bit-identical|^IGEV in fp16|^(Stereo|Mono)Runner|^the runners"
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" ctest --test-dir build "${jobs[@]}" -R "^device (memory|loss): "
 build/cogstereo conformance --quick --hashes tests/conformance/lavapipe.hashes --out build/conformance/lavapipe
 # The Clang build carries AddressSanitizer and UndefinedBehaviorSanitizer (any report ends the

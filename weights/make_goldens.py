@@ -69,15 +69,16 @@ def seeded_model(name, seed):
     return model, keys, checks
 
 
-def case_stereo(name, h, w, iters, seed):
+def case_stereo(name, h, w, iters, seed, drop=()):
     """A stereo network whose forward is (left, right, iters, test_mode, record): IGEV, RAFT-Stereo,
-    Selective-IGEV."""
+    Selective-IGEV. Stages whose names start with one of `drop` are not stored."""
     def run():
         model, keys, checks = seeded_model(name, seed)
         _, left, right = stereo_pair(h, w, seed)
         record = {}
         with torch.no_grad():
             model(left, right, iters=iters, test_mode=True, record=record)
+        record = {k: v for k, v in record.items() if not k.startswith(tuple(drop))}
         inputs = {"input.left": left, "input.right": right}
         return model, keys, checks, inputs, record, {"iters": str(iters)}
     return name, seed, run
@@ -145,6 +146,9 @@ CASES = {
     "raft-stereo_64x96": case_stereo("raft-stereo", 64, 96, iters=3, seed=21),
     "raft-stereo-realtime_64x96": case_stereo("raft-stereo-realtime", 64, 96, iters=3, seed=22),
     "selective-igev-tiny_64x96": case_stereo("selective-igev-tiny", 64, 96, iters=3, seed=20),
+    # Its front end is IGEV's, whose stages igev_64x96 holds: only the volume the loop samples is kept.
+    "selective-igev_64x96": case_stereo("selective-igev", 64, 96, iters=3, seed=23,
+                                        drop=("gwc_", "features_", "stem_", "match_", "geo_feat_0")),
     "dav2-tiny_56x84": case_dav2("dav2-tiny", 56, 84, input_size=56, seed=13),
     "dav2-vits_60x80": case_dav2("dav2-vits", 60, 80, input_size=70, seed=14),
     "cogstereo-tiny_64x96": case_cogstereo("cogstereo-tiny", 64, 96, input_size=56, iters=3, seed=15),

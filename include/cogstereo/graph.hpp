@@ -149,6 +149,12 @@ struct LukssFitAttrs {
 };
 struct LukssApplyAttrs {};
 struct BlendAttrs {};
+enum class ReduceOp { Mean, Max };
+enum class ReduceAxes { Spatial, Channels };
+struct ReduceAttrs {
+  ReduceOp op = ReduceOp::Mean;
+  ReduceAxes axes = ReduceAxes::Spatial;
+};
 enum class OpKind {
 #define COGSTEREO_OP_KIND(Kind, name, volumes) Kind,
   COGSTEREO_OPS(COGSTEREO_OP_KIND)
@@ -273,6 +279,11 @@ class Graph {
   // PyTorch does: (a * w) + (b * (1 - w)). b has a's shape; weight a's shape or {N, 1, H, W},
   // one map for every channel.
   TensorRef blend(TensorRef a, TensorRef b, TensorRef weight, const std::string& name = "");
+  // Selective-IGEV's attention inputs: the mean or max of x {N, C, H, W} over H and W -> {N, C,
+  // 1, 1} (adaptive_avg_pool2d / adaptive_max_pool2d to 1), or over C -> {N, 1, H, W} (x.mean(1),
+  // x.max(1)[0]). A mean sums in order (rows then columns, or channels from 0) and divides by
+  // the count once.
+  TensorRef reduce(TensorRef x, ReduceOp op, ReduceAxes axes, const std::string& name = "");
 
   // IGEV's final upsampling: disp {N, 1, h, w}, logits {N, 9, f*h, f*w} (f integer, same on both
   // axes) -> {N, 1, f*h, f*w}: w = softmax over the 9 channels (max-subtracted), out[Y, X] =

@@ -1,6 +1,8 @@
 #pragma once
 // IGEV-Stereo (CVPR 2023): disparity from a rectified stereo pair, for the public sceneflow.pth
-// checkpoint once converted. A model is compiled for one image size and iteration count.
+// checkpoint once converted; and Selective-IGEV (Selective-Stereo, CVPR 2024), IGEV with another
+// update loop, for its public checkpoint. A model is compiled for one image size and iteration
+// count.
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -17,7 +19,10 @@
 namespace cogstereo {
 
 struct IgevConfig {
-  std::string name;         // "igev", "igev-tiny"
+  std::string name;  // "igev", "igev-tiny", "selective-igev", "selective-igev-tiny"
+  // Selective-IGEV: channel and spatial attention on the context instead of context_zqr_convs,
+  // Selective Recurrent Units (1x1 and 3x3 GRUs mixed by the attention) instead of ConvGRUs.
+  bool selective = false;
   int64_t hiddenDim = 128;  // ConvGRU width, the same at all three levels
   int64_t gruLevels = 3;    // 1/4, 1/8, 1/16 (upstream's and the only one its checkpoint layout fits)
   int64_t corrLevels = 2;   // geometry / correlation pyramid levels
@@ -31,8 +36,10 @@ struct IgevConfig {
   int64_t geometryChannels() const;
 
   static IgevConfig fromWeights(const WeightStore& weights);
-  static IgevConfig builtin(const std::string& name);  // "igev", "igev-tiny" (weights/reference/igev.py)
-  std::string toJson() const;                          // the metadata "config" entry
+  // "igev", "igev-tiny" (weights/reference/igev.py), "selective-igev", "selective-igev-tiny"
+  // (weights/reference/selective_igev.py).
+  static IgevConfig builtin(const std::string& name);
+  std::string toJson() const;  // the metadata "config" entry
   // Every tensor a converted file holds, with its shape, including the training-only upsampler
   // (spx, spx_2, spx_4) and the BatchNorms upstream registers but never runs.
   std::vector<ExpectedWeight> expectedWeights() const;
@@ -51,6 +58,8 @@ struct IgevGraphOptions {
 // Inputs "left" and "right" {1, 3, H, W}, already normalised to 2 * (x / 255) - 1 (any H, W of
 // at least 32: the graph replicate-pads to multiples of 32 and crops back). Output "disparity"
 // {1, 1, H, W} in full-resolution pixels. A mark after every iteration ("iteration <k>").
+// Selective-IGEV's stages have per level "context.<l>.0" (the attended context) and
+// "context.<l>.1" (its spatial attention) where IGEV's have "context.<l>".
 Graph buildIgevGraph(const WeightStore& weights, const IgevConfig& cfg, int64_t height, int64_t width,
                      const IgevGraphOptions& options = {});
 

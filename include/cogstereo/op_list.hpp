@@ -37,4 +37,5 @@
   X(LukssFit, "lukss_fit", false) \
   X(LukssApply, "lukss_apply", false) \
   X(Blend, "blend", false) \
+  X(Reduce, "reduce", false) \
   /* a new op's line goes above this one */

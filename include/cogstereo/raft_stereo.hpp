@@ -33,6 +33,7 @@ struct RaftStereoConfig {
   static RaftStereoConfig fromWeights(const WeightStore& weights);
   // The configurations of weights/reference/raft_stereo.py.
   static RaftStereoConfig builtin(const std::string& name);
+  std::string toJson() const;  // the metadata "config" entry, as weights/convert.py writes it
   // Every tensor a converted file holds, with its shape, including the heads of GRU levels the
   // configuration does not run and the norm upstream registers twice.
   std::vector<ExpectedWeight> expectedWeights() const;

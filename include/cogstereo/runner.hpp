@@ -47,9 +47,9 @@ template <class Model>
 class CompiledSizes;
 }  // namespace detail
 
-// IGEV-Stereo, RAFT-Stereo or CogStereo of any size, whichever the file holds. run() takes the two images of a
-// rectified pair, of one size (at least 32 x 32), and may be called from several threads: calls
-// run one at a time.
+// IGEV-Stereo, Selective-IGEV, RAFT-Stereo or CogStereo of any size, whichever the file holds. run() takes the two
+// images of a rectified pair, of one size (at least 32 x 32), and may be called from several threads: calls run one at
+// a time.
 class StereoRunner {
  public:
   // Makes its own Context from options.context.

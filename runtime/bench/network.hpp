@@ -1,5 +1,5 @@
 #pragma once
-// The network a benchmark runs: one of the three families, built through its public class as an
+// The network a benchmark runs: one of the five families, built through its public class as an
 // application would, on seeded weights of a built-in configuration when no file is given (speed
 // does not depend on the values), fed a fixed pixel pattern.
 #include <filesystem>
@@ -10,11 +10,12 @@
 #include "cogstereo/cogstereo_net.hpp"
 #include "cogstereo/dav2.hpp"
 #include "cogstereo/igev.hpp"
+#include "cogstereo/raft_stereo.hpp"
 
 namespace cogstereo::bench {
 
 // The built-in configurations a benchmark can seed: dav2-vits, dav2-vitb, dav2-vitl, igev,
-// cogstereo-vits, cogstereo-vitb, cogstereo-vitl.
+// selective-igev, raft-stereo, raft-stereo-realtime, cogstereo-vits, cogstereo-vitb, cogstereo-vitl.
 const std::vector<std::string>& builtinModels();
 
 // A directory that is removed with this.
@@ -52,6 +53,7 @@ class Network {
   Image8 left_, right_;
   std::unique_ptr<DepthAnythingV2> dav2_;
   std::unique_ptr<IgevStereo> igev_;
+  std::unique_ptr<RaftStereo> raft_;
   std::unique_ptr<CogStereo> cog_;
 };
 

@@ -87,7 +87,8 @@ int modelBench(int argc, char** argv) {
             "--warmup (min, median, p90, max), back-to-back throughput, device memory, and each op family's, "
             "stage's and node's GPU time from a profiled run. Seeded weights unless --weights is given.");
   args.option("model", "NAME",
-              "dav2-vits|dav2-vitb|dav2-vitl|igev|cogstereo-vits|cogstereo-vitb|cogstereo-vitl (default igev)")
+              "dav2-vits|dav2-vitb|dav2-vitl|igev|selective-igev|raft-stereo|raft-stereo-realtime|\n"
+              "cogstereo-vits|cogstereo-vitb|cogstereo-vitl (default igev)")
       .option("weights", "W.safetensors", "a converted weights file instead of seeded weights")
       .option("reps", "N", "timed runs (default 5)")
       .option("top", "N", "slowest nodes listed (default 10)")

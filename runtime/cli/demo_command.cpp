@@ -23,8 +23,7 @@ int demoCommand(int argc, char** argv) {
             "CogStereo on the bundled Middlebury Motorcycle pair: a panel PNG of the disparity, its errors\n"
             "and its uncertainty, and the errors beside those of OpenCV's StereoSGBM.");
   args.option("sample", "DIR", "a Middlebury scene: im0.png, im1.png, disp0GT.pfm (default: the one the set-up made)")
-      .option("weights", "W.safetensors",
-              "a converted cogstereo, igev or raft-stereo file (default: the bundled weights)")
+      .option("weights", "W.safetensors", "a converted stereo network's file (default: the bundled weights)")
       .option("out", "panel.png", "where the panel goes (default demo_panel.png)")
       .option("iters", "N", "GRU iterations (default 32)");
   addDeviceOptions(args);

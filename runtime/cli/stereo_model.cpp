@@ -58,15 +58,16 @@ StereoModelKind stereoModelKind(const std::optional<std::string>& name, const st
   if (model == "cogstereo") return {"cogstereo", true};
   if (model == "igev") return {"igev", false};
   if (model == "raft-stereo") return {"raft-stereo", false};
+  if (model == "selective-igev") return {"selective-igev", false};
   if (model == "sgbm") return {"sgbm", false};
-  throw UsageError{"--model must be cogstereo, igev, raft-stereo or sgbm, got '" + model + "'"};
+  throw UsageError{"--model must be cogstereo, igev, raft-stereo, selective-igev or sgbm, got '" + model + "'"};
 }
 
 void addStereoModelOptions(Args& args) {
-  args.option("weights", "W.safetensors", "a converted cogstereo, igev or raft-stereo file (weights/convert.py)")
+  args.option("weights", "W.safetensors", "a converted stereo network's file (weights/convert.py)")
       .option("model", "NAME",
-              "cogstereo, igev or raft-stereo (default: the one the weights hold), or sgbm:\n"
-              "OpenCV's StereoSGBM, the classical baseline, on the CPU and without weights")
+              "cogstereo, igev, raft-stereo or selective-igev (default: the one the weights hold),\n"
+              "or sgbm: OpenCV's StereoSGBM, the classical baseline, on the CPU and without weights")
       .option("iters", "N", "GRU iterations (default 32)")
       .option("sgbm-disparities", "N", "--model sgbm: disparities searched, a multiple of 16 (default 64)");
   addPrecisionOption(args);

@@ -29,8 +29,8 @@ struct StereoModelKind {
   std::string name;
   bool hasUncertainty = false;
 };
-// --model's value ("cogstereo", "igev", "raft-stereo" or "sgbm"; a UsageError otherwise) or, without one, the
-// network the weights file holds.
+// --model's value ("cogstereo", "igev", "raft-stereo", "selective-igev" or "sgbm"; a UsageError otherwise) or, without
+// one, the network the weights file holds.
 StereoModelKind stereoModelKind(const std::optional<std::string>& name, const std::string& weights);
 
 class Args;

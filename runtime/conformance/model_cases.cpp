@@ -33,7 +33,7 @@ struct StageCheck {
 
 struct GoldenModel {
   std::string golden;  // file stem, "igev_64x96"
-  std::string family;  // "dav2", "igev", "raft-stereo", "cogstereo", or "bundled" (the demo weights)
+  std::string family;  // "dav2", "igev", "selective-igev", "raft-stereo", "cogstereo", or "bundled" (the demo weights)
 };
 
 Shape shapeOf(const std::vector<int64_t>& s) {
@@ -89,7 +89,7 @@ Prepared prepare(const WeightStore& ref, const WeightStore& weights, const std::
   const int iters = std::stoi(ref.metadataValue("iters"));
   const HostTensor left = goldenImage(ref, "input.left"), right = goldenImage(ref, "input.right");
   p.inputs = {{"left", igevNormalize(left)}, {"right", igevNormalize(right)}};
-  if (family == "igev") {
+  if (family == "igev" || family == "selective-igev") {
     p.graph = buildIgevGraph(weights, IgevConfig::fromWeights(weights), left.shape.h, left.shape.w,
                              {.iterations = iters, .stages = true});
     p.checks = {{"init_disp", "stage.init_disp", 1e-5}, {"disparity", "stage.disp_up", 0.0, 1e-3}};
@@ -204,11 +204,11 @@ std::vector<fs::path> goldenFiles(const std::string& dir) {
   return files;
 }
 
-// The networks the runtime builds. tests/data also holds goldens of networks whose references
-// came first (Selective-IGEV): they become cases when the runtime builds them.
+// The networks the runtime builds: a golden of a network whose reference came first becomes
+// cases when the runtime builds it.
 bool runtimeBuilds(const std::string& family) {
-  return family == "igev" || family == "dav2" || family == "raft-stereo" || family == "cogstereo" ||
-         family == "bundled";
+  return family == "igev" || family == "selective-igev" || family == "dav2" || family == "raft-stereo" ||
+         family == "cogstereo" || family == "bundled";
 }
 
 // A golden's family: the metadata "family" its seeded weights get, "bundled" for the demo's.

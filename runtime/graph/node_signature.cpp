@@ -50,6 +50,9 @@ std::string attributes(const NodeAttrs& attrs) {
           if (a.convex) s += " convex";
         } else if constexpr (std::is_same_v<A, GeometryLookupAttrs>) {
           s += one("levels", a.levels) + one("radius", a.radius);
+        } else if constexpr (std::is_same_v<A, ReduceAttrs>) {
+          s += a.op == ReduceOp::Max ? " max" : " mean";
+          s += a.axes == ReduceAxes::Spatial ? " over H, W" : " over C";
         } else if constexpr (std::is_same_v<A, LukssAnchorsAttrs> || std::is_same_v<A, LukssFitAttrs>) {
           s += one("knn", a.params.knn) + one("theta", a.params.theta);
         }

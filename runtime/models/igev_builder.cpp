@@ -153,32 +153,55 @@ TensorRef IgevBuilder::featureAtt(TensorRef volume, TensorRef feat, const std::s
   return g_.mul(volume, gate, key);
 }
 
-TensorRef IgevBuilder::convGru(TensorRef h, TensorRef context, const std::vector<TensorRef>& x, const std::string& node,
-                               const std::string& key, int64_t hidden, int64_t inputChannels) {
+TensorRef IgevBuilder::convGru(TensorRef h, std::optional<TensorRef> context, const std::vector<TensorRef>& x,
+                               const std::string& node, const std::string& key, int64_t hidden, int64_t inputChannels,
+                               int64_t k) {
   const int64_t cin = hidden + inputChannels;
   const std::string zrKey = key + ".convz+convr";
   if (!constants_.count(zrKey + ".weight")) {
     // convz's output channels, then convr's: z lands in [0, hidden), r in [hidden, 2 hidden).
-    std::vector<float> w = read(key + ".convz.weight", {hidden, cin, 3, 3});
-    const std::vector<float> wr = read(key + ".convr.weight", {hidden, cin, 3, 3});
+    std::vector<float> w = read(key + ".convz.weight", {hidden, cin, k, k});
+    const std::vector<float> wr = read(key + ".convr.weight", {hidden, cin, k, k});
     w.insert(w.end(), wr.begin(), wr.end());
     std::vector<float> b = read(key + ".convz.bias", {hidden});
     const std::vector<float> br = read(key + ".convr.bias", {hidden});
     b.insert(b.end(), br.begin(), br.end());
-    cached(zrKey + ".weight", HostTensor(Shape{2 * hidden, cin, 3, 3}, std::move(w)));
+    cached(zrKey + ".weight", HostTensor(Shape{2 * hidden, cin, k, k}, std::move(w)));
     cached(zrKey + ".bias", HostTensor(Shape{1, 2 * hidden, 1, 1}, std::move(b)));
   }
   std::vector<TensorRef> hx = {h};
   hx.insert(hx.end(), x.begin(), x.end());
-  const Conv2dParams same{.padH = 1, .padW = 1};
-  auto zr = g_.conv2dAdd(g_.concat(hx, node + ".hx"), constants_.at(zrKey + ".weight"), constants_.at(zrKey + ".bias"),
-                         context, 0, same, {Activation::Sigmoid}, node + ".zr");
+  const int pad = static_cast<int>(k / 2);
+  const Conv2dParams same{.padH = pad, .padW = pad};
+  // With a context its terms are added inside the conv (cz, cr at 0, cq at 2 hidden).
+  auto conv = [&](TensorRef in, TensorRef w, TensorRef b, int contextOffset, Activation act, const std::string& n) {
+    if (context) return g_.conv2dAdd(in, w, b, *context, contextOffset, same, {act}, n);
+    return g_.conv2d(in, w, b, same, {act}, n);
+  };
+  auto zr = conv(g_.concat(hx, node + ".hx"), constants_.at(zrKey + ".weight"), constants_.at(zrKey + ".bias"), 0,
+                 Activation::Sigmoid, node + ".zr");
   std::vector<TensorRef> rhx = {g_.gruReset(zr, h, node + ".rh")};
   rhx.insert(rhx.end(), x.begin(), x.end());
-  auto q = g_.conv2dAdd(g_.concat(rhx, node + ".rhx"), weight(key + ".convq.weight", {hidden, cin, 3, 3}),
-                        vec(key + ".convq.bias", hidden), context, static_cast<int>(2 * hidden), same,
-                        {Activation::Tanh}, node + ".q");
+  auto q = conv(g_.concat(rhx, node + ".rhx"), weight(key + ".convq.weight", {hidden, cin, k, k}),
+                vec(key + ".convq.bias", hidden), static_cast<int>(2 * hidden), Activation::Tanh, node + ".q");
   return g_.gruUpdate(h, zr, q, node);
+}
+
+TensorRef IgevBuilder::convScaled(TensorRef x, const std::string& node, const std::string& key, int64_t cout,
+                                  int64_t keep, int64_t cin, int64_t k, float scale, ActivationSpec act) {
+  const std::string derived = key + "*" + std::to_string(scale);
+  if (!constants_.count(derived + ".weight")) {
+    std::vector<float> w = read(key + ".weight", {cout, cin, k, k}), b = read(key + ".bias", {cout});
+    w.resize(static_cast<size_t>(keep * cin * k * k));
+    b.resize(static_cast<size_t>(keep));
+    for (float& v : w) v *= scale;
+    for (float& v : b) v *= scale;
+    cached(derived + ".weight", HostTensor(Shape{keep, cin, k, k}, std::move(w)));
+    cached(derived + ".bias", HostTensor(Shape{1, keep, 1, 1}, std::move(b)));
+  }
+  const int pad = static_cast<int>(k / 2);
+  return g_.conv2d(x, constants_.at(derived + ".weight"), constants_.at(derived + ".bias"), {.padH = pad, .padW = pad},
+                   act, node);
 }
 
 }  // namespace cogstereo::models

@@ -57,10 +57,17 @@ class IgevBuilder {
   // FeatureAtt: volume * sigmoid(conv1x1(LeakyReLU(BN(conv1x1(feat))))) broadcast over depth.
   TensorRef featureAtt(TensorRef volume, TensorRef feat, const std::string& key, int64_t volumeChannels,
                        int64_t featChannels);
-  // ConvGRU: h' = (1 - z) h + z q with z, r, q from 3x3 convs of [h, x...] plus the context
-  // (channels [0, 3h) of `context` are cz, cr, cq). convz and convr run as one conv.
-  TensorRef convGru(TensorRef h, TensorRef context, const std::vector<TensorRef>& x, const std::string& node,
-                    const std::string& key, int64_t hidden, int64_t inputChannels);
+  // ConvGRU: h' = (1 - z) h + z q with z, r, q from k x k convs of [h, x...] plus the context
+  // (channels [0, 3h) of `context` are cz, cr, cq; none for Selective-IGEV's plain GRUs). convz
+  // and convr run as one conv.
+  TensorRef convGru(TensorRef h, std::optional<TensorRef> context, const std::vector<TensorRef>& x,
+                    const std::string& node, const std::string& key, int64_t hidden, int64_t inputChannels,
+                    int64_t k = 3);
+  // A conv's first `keep` output channels (of `cout`), weight and bias times `scale`, with `act`:
+  // RAFT-Stereo's flow head x row negated, the 0.25 its and Selective-IGEV's masks carry. With a
+  // power-of-two scale the products are the unscaled ones, scaled: no rounding is added.
+  TensorRef convScaled(TensorRef x, const std::string& node, const std::string& key, int64_t cout, int64_t keep,
+                       int64_t cin, int64_t k, float scale, ActivationSpec act = {});
 
   static constexpr ActivationSpec kLeaky{Activation::LeakyReLU, 0.01f};
 

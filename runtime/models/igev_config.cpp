@@ -15,10 +15,18 @@ int64_t IgevConfig::geometryChannels() const { return corrLevels * (2 * corrRadi
 IgevConfig IgevConfig::fromWeights(const WeightStore& weights) {
   const std::string& family = weights.metadataValue("family");
   const std::string& model = weights.metadataValue("model");
-  if (family != "igev")
-    throw Error(ErrorKind::InvalidArgument, "weights '" + weights.path() + "' hold model '" + model +
-                                                "', expected an IGEV-Stereo model (igev, igev-tiny)");
-  return models::igevConfigFromJson(json::parse(weights.metadataValue("config")), model, weights.path());
+  if (family != "igev" && family != "selective-igev")
+    throw Error(ErrorKind::InvalidArgument,
+                "weights '" + weights.path() + "' hold model '" + model +
+                    "', expected an IGEV-Stereo model (igev, igev-tiny, selective-igev, selective-igev-tiny)");
+  IgevConfig cfg = models::igevConfigFromJson(json::parse(weights.metadataValue("config")), model, weights.path());
+  cfg.selective = family == "selective-igev";
+  // The channel attention's bottleneck is a sixteenth of the GRU width.
+  if (cfg.selective && cfg.hiddenDim < 16)
+    throw Error(ErrorKind::InvalidArgument, "weights '" + weights.path() + "': Selective-IGEV '" + model +
+                                                "' has hidden dims " + std::to_string(cfg.hiddenDim) +
+                                                "; its channel attention needs at least 16");
+  return cfg;
 }
 
 namespace models {
@@ -54,14 +62,17 @@ IgevConfig igevConfigFromJson(const json::Value& c, const std::string& name, con
 IgevConfig IgevConfig::builtin(const std::string& name) {
   IgevConfig c;
   c.name = name;
-  if (name == "igev") return c;
-  if (name == "igev-tiny") {
+  c.selective = name.rfind("selective-", 0) == 0;
+  const std::string base = c.selective ? name.substr(10) : name;  // Selective-IGEV's are IGEV's configs
+  if (base == "igev") return c;
+  if (base == "igev-tiny") {
     c.hiddenDim = 32;
     c.corrRadius = 2;
     c.maxDisp = 64;
     return c;
   }
-  throw Error(ErrorKind::InvalidArgument, "unknown IGEV model '" + name + "'; known: igev, igev-tiny");
+  throw Error(ErrorKind::InvalidArgument,
+              "unknown IGEV model '" + name + "'; known: igev, igev-tiny, selective-igev, selective-igev-tiny");
 }
 
 std::string IgevConfig::toJson() const {

@@ -1,5 +1,6 @@
 // IGEV-Stereo as a Graph, following docs/models.md §1.2 module for module, with the
-// checkpoint's key names (upstream's, `module.` stripped).
+// checkpoint's key names (upstream's, `module.` stripped); and Selective-IGEV, whose context and
+// GRUs differ (§8).
 #include "cogstereo/error.hpp"
 #include "cogstereo/igev.hpp"
 #include "models/igev_builder.hpp"
@@ -138,6 +139,32 @@ TensorRef motionEncoder(IgevBuilder& b, TensorRef disp, TensorRef geo, const Ige
   return g.concat({m, disp}, n + "motion");
 }
 
+// Selective-IGEV's context at one level: inp * cam(inp), cam = sigmoid(fc(avg) + fc(max)) with fc
+// a bias-free 1x1 bottleneck of a sixteenth of the width; and the spatial attention, sigmoid of a
+// bias-free 7x7 conv over the attended context's channel mean and max.
+std::pair<TensorRef, TensorRef> selectiveContext(IgevBuilder& b, TensorRef inp, int64_t h, const std::string& n) {
+  Graph& g = b.graph();
+  const int64_t mid = h / 16;
+  auto fc = [&](TensorRef pooled, const std::string& which) {
+    auto y = b.conv(pooled, n + "cam.fc.0." + which, "cam.fc.0", mid, h, 1, {}, kReLU, false);
+    return b.conv(y, n + "cam.fc.2." + which, "cam.fc.2", h, mid, 1, {}, {}, false);
+  };
+  auto gate = g.add(fc(g.reduce(inp, ReduceOp::Mean, ReduceAxes::Spatial, n + "cam.avg"), "avg"),
+                    fc(g.reduce(inp, ReduceOp::Max, ReduceAxes::Spatial, n + "cam.max"), "max"), n + "cam.sum");
+  auto attended = g.mul(inp, g.activation(gate, {Activation::Sigmoid}, n + "cam"), n + "inp");
+  auto pooled = g.concat({g.reduce(attended, ReduceOp::Mean, ReduceAxes::Channels, n + "sam.mean"),
+                          g.reduce(attended, ReduceOp::Max, ReduceAxes::Channels, n + "sam.max")},
+                         n + "sam.pooled");
+  auto att = b.conv(pooled, n + "sam", "sam.samconv", 1, 2, 7, {.padH = 3, .padW = 3}, {Activation::Sigmoid}, false);
+  return {attended, att};
+}
+
+int64_t channelsOf(const Graph& g, const std::vector<TensorRef>& x) {
+  int64_t c = 0;
+  for (TensorRef t : x) c += g.shape(t).c;
+  return c;
+}
+
 }  // namespace
 
 IgevFrame buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int64_t height, int64_t width,
@@ -198,15 +225,25 @@ IgevFrame buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int6
   stage("init_disp", disp);
 
   const auto heads = contextEncoder(b, images[0], cfg);
-  std::vector<TensorRef> net, context;
+  // Per level: IGEV's cz, cr, cq as one tensor; Selective-IGEV's attended context and attention.
+  std::vector<TensorRef> net, context, inp, att;
   for (size_t l = 0; l < heads.size(); ++l) {
+    const std::string level = std::to_string(l);
     net.push_back(heads[l].first);
-    const std::string k = "context_zqr_convs." + std::to_string(l);
+    stage("net." + level, heads[l].first);
+    stage("inp." + level, heads[l].second);
+    if (cfg.selective) {
+      const auto [attended, attention] = selectiveContext(b, heads[l].second, cfg.hiddenDim, "context" + level + ".");
+      inp.push_back(attended);
+      att.push_back(attention);
+      stage("context." + level + ".0", attended);
+      stage("context." + level + ".1", attention);
+      continue;
+    }
+    const std::string k = "context_zqr_convs." + level;
     context.push_back(b.conv(heads[l].second, k, k, 3 * cfg.hiddenDim, cfg.hiddenDim, 3, kSame3));
     if (l == 0) context.back() = hooks->onContext04(context.back());
-    stage("net." + std::to_string(l), heads[l].first);
-    stage("inp." + std::to_string(l), heads[l].second);
-    stage("context." + std::to_string(l), context.back());
+    stage("context." + level, context.back());
   }
   g.mark("features");
 
@@ -216,21 +253,30 @@ IgevFrame buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int6
   TensorRef maskFeat;
   for (int it = 0; it < options.iterations; ++it) {
     const std::string n = "iter" + std::to_string(it) + ".";
+    // Level l's GRU on inputs x: IGEV's ConvGRU with the level's context; Selective-IGEV's
+    // Selective Recurrent Unit, whose GRUs also read the attended context, first.
+    auto gru = [&](size_t l, std::vector<TensorRef> x, const std::string& name) {
+      const std::string key = "update_block." + name;
+      if (!cfg.selective) return b.convGru(net[l], context[l], x, n + name, key, h, channelsOf(g, x));
+      x.insert(x.begin(), inp[l]);
+      const int64_t cin = channelsOf(g, x);
+      auto small = b.convGru(net[l], std::nullopt, x, n + name + ".small", key + ".small_gru", h, cin, 1);
+      auto large = b.convGru(net[l], std::nullopt, x, n + name + ".large", key + ".large_gru", h, cin, 3);
+      return g.blend(small, large, att[l], n + name);
+    };
     auto geo = g.geometryLookup(geoVolume, corr, disp, static_cast<int>(cfg.corrLevels),
                                 static_cast<int>(cfg.corrRadius), n + "geo_feat");
     if (it == 0) stage("geo_feat_0", geo);
     // gru16 (old net08), gru08 (new net16, old net04), motion, gru04 (new net08).
     const Shape s08 = g.shape(net[1]), s04 = g.shape(net[0]);
-    net[2] = b.convGru(net[2], context[2], {g.avgPool2d(net[1], 3, 2, 1, n + "pool_08")}, n + "gru16",
-                       "update_block.gru16", h, h);
-    net[1] = b.convGru(net[1], context[1],
-                       {g.avgPool2d(net[0], 3, 2, 1, n + "pool_04"),
-                        g.resize(net[2], s08.h, s08.w, ResizeMode::BilinearAlignCorners, n + "interp_16")},
-                       n + "gru08", "update_block.gru08", h, 2 * h);
+    net[2] = gru(2, {g.avgPool2d(net[1], 3, 2, 1, n + "pool_08")}, "gru16");
+    net[1] = gru(1,
+                 {g.avgPool2d(net[0], 3, 2, 1, n + "pool_04"),
+                  g.resize(net[2], s08.h, s08.w, ResizeMode::BilinearAlignCorners, n + "interp_16")},
+                 "gru08");
     auto motion = motionEncoder(b, disp, geo, cfg, n + "encoder.");
-    net[0] = b.convGru(net[0], context[0],
-                       {motion, g.resize(net[1], s04.h, s04.w, ResizeMode::BilinearAlignCorners, n + "interp_08")},
-                       n + "gru04", "update_block.gru04", h, g.shape(motion).c + h);
+    net[0] =
+        gru(0, {motion, g.resize(net[1], s04.h, s04.w, ResizeMode::BilinearAlignCorners, n + "interp_08")}, "gru04");
     auto hidden = b.conv(net[0], n + "disp_head.conv1", "update_block.disp_head.conv1", 256, h, 3, kSame3, kReLU);
     auto delta = b.conv(hidden, n + "disp_head.conv2", "update_block.disp_head.conv2", 1, 256, 3, kSame3);
     auto summed = g.add(disp, delta, n + "disp");
@@ -238,8 +284,13 @@ IgevFrame buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int6
     g.keepFp32(summed);
     disp = hooks->onIteration(it, summed, disp);
     stage("disp_iter_" + std::to_string(it), disp);
-    if (it + 1 == options.iterations)  // upstream computes it every iteration; only the last is used
-      maskFeat = b.conv(net[0], n + "mask_feat_4", "update_block.mask_feat_4.0", kMaskChannels, h, 3, kSame3, kReLU);
+    // Upstream computes it every iteration; only the last is used. Selective-IGEV scales it by
+    // 0.25, folded into the conv (relu commutes with it).
+    const std::string maskKey = "update_block.mask_feat_4.0";
+    if (it + 1 == options.iterations)
+      maskFeat = cfg.selective ? b.convScaled(net[0], n + "mask_feat_4", maskKey, kMaskChannels, kMaskChannels, h, 3,
+                                              0.25f, kReLU)
+                               : b.conv(net[0], n + "mask_feat_4", maskKey, kMaskChannels, h, 3, kSame3, kReLU);
     g.mark("iteration " + std::to_string(it + 1));
   }
   stage("mask_feat", maskFeat);

@@ -62,6 +62,15 @@ RaftStereoConfig RaftStereoConfig::fromWeights(const WeightStore& weights) {
   return cfg;
 }
 
+std::string RaftStereoConfig::toJson() const {
+  const std::string h = std::to_string(hiddenDim);
+  auto flag = [](bool b) { return b ? "true" : "false"; };
+  return "{\"context_norm\": \"batch\", \"corr_levels\": " + std::to_string(corrLevels) +
+         ", \"corr_radius\": " + std::to_string(corrRadius) + ", \"hidden_dims\": [" + h + ", " + h + ", " + h +
+         "], \"n_downsample\": " + std::to_string(downsample) + ", \"n_gru_layers\": " + std::to_string(gruLevels) +
+         ", \"shared_backbone\": " + flag(sharedBackbone) + ", \"slow_fast_gru\": " + flag(slowFast) + "}";
+}
+
 std::vector<ExpectedWeight> RaftStereoConfig::expectedWeights() const { return models::raftStereoKeys(*this); }
 
 }  // namespace cogstereo

@@ -97,25 +97,9 @@ void coarseGrus(IgevBuilder& b, std::vector<TensorRef>& net, const std::vector<T
   net[1] = b.convGru(net[1], context[1], x, n + "gru16", kGruKeys[1], h, h * static_cast<int64_t>(x.size()));
 }
 
-// A {1, n, 1, 1} scale for broadcasting.
+// A {1, 1, 1, 1} constant, broadcast by a multiply.
 TensorRef scalar(IgevBuilder& b, const std::string& key, float v) {
   return b.constant(key, HostTensor({1, 1, 1, 1}, v));
-}
-
-// Output channel 0 of a conv whose weight is [cout, cin, k, k], times `scale`: the flow head's x
-// flow negated (d = -flow_x), the mask's logits times upstream's 0.25. Both scales are exact in
-// fp32, so the conv gives upstream's products, scaled.
-TensorRef scaledConv(IgevBuilder& b, TensorRef x, const std::string& node, const std::string& key, int64_t cout,
-                     int64_t keep, int64_t cin, int64_t k, float scale) {
-  const std::string derived = key + "*" + std::to_string(scale);
-  std::vector<float> w = b.read(key + ".weight", {cout, cin, k, k}), bias = b.read(key + ".bias", {cout});
-  w.resize(static_cast<size_t>(keep * cin * k * k));
-  bias.resize(static_cast<size_t>(keep));
-  for (float& v : w) v *= scale;
-  for (float& v : bias) v *= scale;
-  auto wt = b.constant(derived + ".weight", HostTensor(Shape{keep, cin, k, k}, std::move(w)));
-  auto bt = b.constant(derived + ".bias", HostTensor(Shape{1, keep, 1, 1}, std::move(bias)));
-  return b.graph().conv2d(x, wt, bt, {.padH = static_cast<int>(k / 2), .padW = static_cast<int>(k / 2)}, {}, node);
 }
 
 }  // namespace
@@ -206,15 +190,16 @@ void buildRaftStereo(Graph& g, WeightReader& weights, const RaftStereoConfig& cf
         b.convGru(net[0], context[0], x, n + "gru08", kGruKeys[0], h, kMotionChannels + (cfg.gruLevels >= 2 ? h : 0));
     auto hidden =
         b.conv(net[0], n + "flow_head.conv1", "update_block.flow_head.conv1", kHeadChannels, h, 3, kSame3, kReLU);
+    // The x row of the flow step, negated: the disparity's step.
     auto step =
-        scaledConv(b, hidden, n + "flow_head.conv2", "update_block.flow_head.conv2", 2, 1, kHeadChannels, 3, -1.0f);
+        b.convScaled(hidden, n + "flow_head.conv2", "update_block.flow_head.conv2", 2, 1, kHeadChannels, 3, -1.0f);
     disp = g.add(disp, step, n + "disp");
     g.keepFp32(disp);  // a sum over every iteration, as IGEV's
     stage("disp_iter_" + std::to_string(it), disp);
     if (it + 1 == options.iterations) {  // upstream computes it every iteration; only the last is used
       auto m = b.conv(net[0], n + "mask.0", "update_block.mask.0", kHeadChannels, h, 3, kSame3, kReLU);
-      mask = scaledConv(b, m, n + "mask.2", "update_block.mask.2", 9 * cfg.factor() * cfg.factor(),
-                        9 * cfg.factor() * cfg.factor(), kHeadChannels, 1, 0.25f);
+      const int64_t logits = 9 * cfg.factor() * cfg.factor();
+      mask = b.convScaled(m, n + "mask.2", "update_block.mask.2", logits, logits, kHeadChannels, 1, 0.25f);
     }
     g.mark("iteration " + std::to_string(it + 1));
   }

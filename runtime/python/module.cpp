@@ -136,9 +136,10 @@ PYBIND11_MODULE(cogstereo, m) {
       "An image file (PNG, JPEG, BMP, PGM/PPM, PFM) as H x W x 3 uint8 RGB, decoded as the "
       "cogstereo command decodes it.");
 
-  py::class_<StereoRunner>(m, "Stereo",
-                           "IGEV-Stereo or CogStereo, whichever the weights file holds, compiled once per image "
-                           "size (the last two sizes are kept).")
+  py::class_<StereoRunner>(
+      m, "Stereo",
+      "IGEV-Stereo, RAFT-Stereo or CogStereo, whichever the weights file holds, compiled once per image "
+      "size (the last two sizes are kept).")
       .def(py::init([](const std::string& weights, const std::optional<std::string>& device,
                        const std::optional<int>& iters, const std::string& precision, int64_t dav2InputSize) {
              RunnerOptions options = runnerOptions(device, precision, dav2InputSize);

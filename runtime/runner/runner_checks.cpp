@@ -34,13 +34,10 @@ void checkImage8(const Image8& image, const std::string& which) {
 }
 
 void checkStereoFamily(const std::string& weightsPath, const std::string& family) {
-  if (family == "cogstereo" || family == "igev" || family == "raft-stereo") return;
-  if (family == "selective-igev")
-    throw Error(ErrorKind::InvalidArgument, "weights '" + weightsPath + "' hold a " + family +
-                                                " model, which the runtime does not run yet (its PyTorch reference in "
-                                                "weights/reference/ does); it runs cogstereo, igev and raft-stereo");
-  throw Error(ErrorKind::InvalidArgument, "weights '" + weightsPath + "' hold a " + family +
-                                              " model, not a stereo network (cogstereo, igev or raft-stereo)");
+  if (family == "cogstereo" || family == "igev" || family == "raft-stereo" || family == "selective-igev") return;
+  throw Error(ErrorKind::InvalidArgument,
+              "weights '" + weightsPath + "' hold a " + family +
+                  " model, not a stereo network (cogstereo, igev, raft-stereo or selective-igev)");
 }
 
 }  // namespace detail

@@ -20,7 +20,7 @@ class StereoNet {
   explicit StereoNet(std::unique_ptr<RaftStereo> raft) : net_(std::move(raft)) {}
   explicit StereoNet(std::unique_ptr<CogStereo> cog) : net_(std::move(cog)) {}
   StereoResult run(const Image8& left, const Image8& right, const StereoRunner::Progress& progress) {
-    // IGEV and RAFT-Stereo estimate no uncertainty.
+    // IGEV (and Selective-IGEV) and RAFT-Stereo estimate no uncertainty.
     if (auto* igev = std::get_if<std::unique_ptr<IgevStereo>>(&net_))
       return {(*igev)->run(left, right, progress), std::nullopt};
     if (auto* raft = std::get_if<std::unique_ptr<RaftStereo>>(&net_))
@@ -54,7 +54,7 @@ void StereoRunner::open(const std::string& weightsPath, const RunnerOptions& opt
   const WeightStore weights(weightsPath);
   family_ = weights.metadataValue("family");
   detail::checkStereoFamily(weightsPath, family_);
-  if (family_ == "igev")
+  if (family_ == "igev" || family_ == "selective-igev")
     name_ = IgevConfig::fromWeights(weights).name;
   else if (family_ == "raft-stereo")
     name_ = RaftStereoConfig::fromWeights(weights).name;
@@ -70,7 +70,7 @@ detail::StereoNet& StereoRunner::compiled(int height, int width) {
   return compiled_->get(height, width, [&] {
     CompileOptions compile;
     compile.precision = options_.precision;
-    if (family_ == "igev")
+    if (family_ == "igev" || family_ == "selective-igev")
       return std::make_unique<detail::StereoNet>(
           std::make_unique<IgevStereo>(*context_, weightsPath_, height, width, options_.iterations, compile));
     if (family_ == "raft-stereo")

@@ -8,7 +8,7 @@
 #include "cogstereo/dav2.hpp"
 #include "cogstereo/igev.hpp"
 #include "cogstereo/io.hpp"
-#include "cogstereo/raft_stereo.hpp"
+#include "cogstereo/runner.hpp"
 #include "cli_util.hpp"
 #include "test_util.hpp"
 
@@ -71,20 +71,28 @@ TEST_CASE("cogstereo stereo writes the disparity as PFM and PNG at the image siz
   for (const auto& p : {left, right, weights, pfm, png}) fs::remove(p);
 }
 
-TEST_CASE("cogstereo stereo --model raft-stereo runs RAFT-Stereo weights") {
+TEST_CASE("cogstereo stereo --model raft-stereo and selective-igev run those networks' weights") {
   const std::string left = writePpm(70, 48, "left.ppm"), right = writePpm(70, 48, "right.ppm");
-  const std::string weights = tinyWeights("raft-stereo-tiny_64x96", "raft-stereo"), pfm = tmp("disp.pfm").string();
-  const std::string common =
-      "stereo --left '" + left + "' --right '" + right + "' --weights '" + weights + "' --out '" + pfm + "' --iters 2";
-  const Run r = cli(common + " --model raft-stereo");
-  REQUIRE_MESSAGE(r.code == 0, r.err);
-  RaftStereo model(context(), weights, 48, 70, 2);
-  CHECK(sameBits(readPfm(pfm), model.run(readImage8(left), readImage8(right))));
-  const Run wrong = cli(common + " --model igev");
-  CHECK(wrong.code == 1);
-  CHECK(wrong.err.find("--model igev, but weights '" + weights + "' hold the raft-stereo model 'raft-stereo-tiny'") !=
-        std::string::npos);
-  for (const auto& p : {left, right, weights, pfm}) fs::remove(p);
+  const std::string pfm = tmp("disp.pfm").string();
+  for (const auto& [golden, family, model] :
+       {std::tuple{"raft-stereo-tiny_64x96", "raft-stereo", "raft-stereo-tiny"},
+        std::tuple{"selective-igev-tiny_64x96", "selective-igev", "selective-igev-tiny"}}) {
+    CAPTURE(family);
+    const std::string weights = tinyWeights(golden, family);
+    const std::string common = "stereo --left '" + left + "' --right '" + right + "' --weights '" + weights +
+                               "' --out '" + pfm + "' --iters 2";
+    const Run r = cli(common + " --model " + family);
+    REQUIRE_MESSAGE(r.code == 0, r.err);
+    const StereoResult expected =
+        StereoRunner(context(), weights, {.iterations = 2}).run(readImage8(left), readImage8(right));
+    CHECK(sameBits(readPfm(pfm), expected.disparity));
+    const Run wrong = cli(common + " --model igev");
+    CHECK(wrong.code == 1);
+    CHECK(wrong.err.find("--model igev, but weights '" + weights + "' hold the " + family + " model '" + model + "'") !=
+          std::string::npos);
+    fs::remove(weights);
+  }
+  for (const auto& p : {left, right, pfm}) fs::remove(p);
 }
 
 TEST_CASE("cogstereo stereo errors name the problem") {
@@ -103,7 +111,8 @@ TEST_CASE("cogstereo stereo errors name the problem") {
   CHECK(r.err.find("cannot read image '/no/such.png'") != std::string::npos);
   r = run(left, left, dav2);
   CHECK(r.code == 1);
-  CHECK(r.err.find("hold a dav2 model, not a stereo network (cogstereo, igev or raft-stereo)") != std::string::npos);
+  CHECK(r.err.find("hold a dav2 model, not a stereo network (cogstereo, igev, raft-stereo or selective-igev)") !=
+        std::string::npos);
   r = run(left, left, dav2, "--model igev");
   CHECK(r.code == 1);
   CHECK(r.err.find("hold a dav2 model, not a stereo network") != std::string::npos);
@@ -119,7 +128,8 @@ TEST_CASE("cogstereo stereo errors name the problem") {
         std::string::npos);
   r = run(left, left, weights, "--model psmnet");
   CHECK(r.code == 2);
-  CHECK(r.err.find("--model must be cogstereo, igev, raft-stereo or sgbm, got 'psmnet'") != std::string::npos);
+  CHECK(r.err.find("--model must be cogstereo, igev, raft-stereo, selective-igev or sgbm, got 'psmnet'") !=
+        std::string::npos);
   for (const auto& p : {left, right, small, weights, dav2}) fs::remove(p);
 }
 

@@ -86,6 +86,17 @@ TEST_CASE("IGEV-Stereo gives bit-identical disparity across runs and LP_NUM_THRE
   std::filesystem::remove(weights);
 }
 
+TEST_CASE("Selective-IGEV gives bit-identical disparity across runs and LP_NUM_THREADS=1 and 2") {
+  // graph_digest's --igev runs IgevStereo, which runs whichever of the two the file holds.
+  const std::string weights = seededFromGolden("selective-igev-tiny_64x96", "selective-igev");
+  const std::string one = digestWithThreads(1, "--igev '" + weights + "'");
+  const std::string two = digestWithThreads(2, "--igev '" + weights + "'");
+  REQUIRE(one.size() == 48 * 70 * 4);
+  CHECK(one == two);
+  CHECK(two == digestWithThreads(2, "--igev '" + weights + "'"));
+  std::filesystem::remove(weights);
+}
+
 TEST_CASE("RAFT-Stereo gives bit-identical disparity across runs and LP_NUM_THREADS=1 and 2") {
   const std::string weights = seededFromGolden("raft-stereo-tiny_64x96", "raft-stereo");
   const std::string one = digestWithThreads(1, "--raft-stereo '" + weights + "'");

@@ -80,7 +80,8 @@ TEST_CASE("the IGEV key list derived from the builder is exactly the reference's
     // The built-in config is the one weights/convert.py writes for this model.
     CHECK(IgevConfig::builtin(cfg.name).toJson() == golden.store.metadataValue("config"));
   }
-  CHECK_THROWS_WITH(IgevConfig::builtin("igev-huge"), "unknown IGEV model 'igev-huge'; known: igev, igev-tiny");
+  CHECK_THROWS_WITH(IgevConfig::builtin("igev-huge"),
+                    "unknown IGEV model 'igev-huge'; known: igev, igev-tiny, selective-igev, selective-igev-tiny");
 }
 
 TEST_CASE("IGEV tiny matches the reference stage by stage") { runGolden("igev-tiny_64x96"); }

@@ -100,12 +100,8 @@ TEST_CASE("the RAFT-Stereo key list derived from the builder is exactly the refe
     const auto expected = cfg.expectedWeights();
     CHECK(expected.size() == weights.tensors().size());
     CHECK(weights.validate(expected).empty());
-    const RaftStereoConfig builtin = RaftStereoConfig::builtin(cfg.name);
-    CHECK(builtin.hiddenDim == cfg.hiddenDim);
-    CHECK(builtin.gruLevels == cfg.gruLevels);
-    CHECK(builtin.downsample == cfg.downsample);
-    CHECK(builtin.sharedBackbone == cfg.sharedBackbone);
-    CHECK(builtin.slowFast == cfg.slowFast);
+    // The built-in config is the one weights/convert.py writes for this model.
+    CHECK(RaftStereoConfig::builtin(cfg.name).toJson() == golden.store.metadataValue("config"));
   }
   CHECK_THROWS_WITH(RaftStereoConfig::builtin("raft-stereo-huge"), doctest::Contains("unknown RAFT-Stereo model"));
 }

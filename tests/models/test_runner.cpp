@@ -96,6 +96,20 @@ TEST_CASE("StereoRunner runs RAFT-Stereo at a size it pads, with each iteration'
   fs::remove(weights);
 }
 
+TEST_CASE("StereoRunner runs Selective-IGEV through IGEV's model") {
+  const std::string weights = tinyWeights("selective-igev-tiny_64x96", "selective-igev");
+  StereoRunner runner(context(), weights, twoIterations());
+  CHECK(runner.family() == "selective-igev");
+  CHECK(runner.name() == "selective-igev-tiny");
+  CHECK_FALSE(runner.hasUncertainty());
+  const Image8 left = patternImage(70, 48, 0), right = patternImage(70, 48, 6);
+  const StereoResult r = runner.run(left, right);
+  IgevStereo direct(context(), weights, 48, 70, 2);
+  CHECK(direct.config().selective);
+  CHECK(sameBits(r.disparity, direct.run(left, right)));
+  fs::remove(weights);
+}
+
 TEST_CASE("MonoRunner gives DepthAnythingV2's depth at the image size") {
   const std::string weights = tinyWeights();
   RunnerOptions options;
@@ -112,9 +126,6 @@ TEST_CASE("MonoRunner gives DepthAnythingV2's depth at the image size") {
 TEST_CASE("the runners' errors name the value and what was expected") {
   const std::string igev = tinyWeights("igev-tiny_64x96", "igev"), dav2 = tinyWeights();
   CHECK_THROWS_WITH(StereoRunner(context(), dav2), doctest::Contains("hold a dav2 model, not a stereo network"));
-  const std::string selective = tinyWeights("selective-igev-tiny_64x96", "selective-igev");
-  CHECK_THROWS_WITH(StereoRunner(context(), selective),
-                    doctest::Contains("hold a selective-igev model, which the runtime does not run yet"));
   CHECK_THROWS_WITH(MonoRunner(context(), igev), doctest::Contains("expected a Depth-Anything-V2 model"));
   CHECK_THROWS_WITH(StereoRunner(context(), "/no/such.safetensors"), doctest::Contains("/no/such.safetensors"));
   RunnerOptions bad;
@@ -144,7 +155,6 @@ TEST_CASE("the runners' errors name the value and what was expected") {
   CHECK_THROWS_WITH(mono.run(Image8{}), "the image is 0x0; expected a positive size");
   fs::remove(igev);
   fs::remove(dav2);
-  fs::remove(selective);
 }
 
 TEST_CASE("RGB rows convert to Image8 and back, whatever their stride") {

@@ -47,6 +47,20 @@ def test_stereo_returns_cogstereos_uncertainty(seeded):
     assert np.isfinite(out["uncertainty"]).all()
 
 
+def test_stereo_runs_raft_stereo_with_the_bits_of_the_command(seeded, tmp_path):
+    weights = seeded("raft-stereo-realtime-tiny_64x96", "raft-stereo")
+    left, right = pattern(48, 70), pattern(48, 70, 5)
+    cv2.imwrite(str(tmp_path / "l.png"), left[:, :, ::-1])
+    cv2.imwrite(str(tmp_path / "r.png"), right[:, :, ::-1])
+    code, err = cli("stereo", "--left", tmp_path / "l.png", "--right", tmp_path / "r.png", "--weights", weights,
+                    "--iters", 2, "--out", tmp_path / "d.pfm")
+    assert code == 0, err
+    stereo = cogstereo.Stereo(weights, iters=2)
+    assert (stereo.family, stereo.name, stereo.has_uncertainty) == ("raft-stereo", "raft-stereo-realtime-tiny", False)
+    disparity = stereo.run(left, right)["disparity"]
+    assert np.array_equal(disparity.view(np.uint32), read_pfm(tmp_path / "d.pfm").view(np.uint32))
+
+
 def test_mono_gives_the_bits_of_the_command(seeded, tmp_path):
     weights = seeded("dav2-tiny_56x84", "dav2")
     image = pattern(40, 50, 1)

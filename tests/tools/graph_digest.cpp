@@ -2,7 +2,7 @@
 // to a file, so a test can compare runs under different LP_NUM_THREADS settings.
 //   graph_digest OUT_FILE                   the sample graph (one node of each kernel family)
 //   graph_digest OUT_FILE --dav2 WEIGHTS    Depth-Anything-V2 on a fixed 40x50 image
-//   graph_digest OUT_FILE --igev WEIGHTS    IGEV-Stereo, 3 iterations, on a fixed 48x70 pair
+//   graph_digest OUT_FILE --igev WEIGHTS    IGEV-Stereo (or Selective-IGEV), 3 iterations, on a fixed 48x70 pair
 //   graph_digest OUT_FILE --raft-stereo WEIGHTS  RAFT-Stereo, 3 iterations, on the same pair
 //   graph_digest OUT_FILE --cogstereo WEIGHTS  CogStereo, 3 iterations, on the same pair: disparity, then uncertainty
 //   graph_digest OUT_FILE --winograd        two Winograd 3x3 convs (batch 2, odd sizes, residual)
