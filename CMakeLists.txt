@@ -23,6 +23,7 @@ cogstereo_probe_shader_features()
 cogstereo_embed_shaders(cogstereo_shaders ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
 
 include(cmake/CompilerFlags.cmake)
+include(cmake/PrecompiledHeaders.cmake)
 
 # Each op's files (runtime/ops/<op>.cpp, <op>_ref.cpp, <op>_cases.cpp): adding an op edits no
 # build file.
@@ -109,6 +110,7 @@ target_include_directories(cogstereo
 target_include_directories(cogstereo PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(cogstereo PUBLIC Vulkan::Vulkan PRIVATE cogstereo_shaders Threads::Threads)
 target_compile_options(cogstereo PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
+cogstereo_precompile(cogstereo)
 target_compile_definitions(cogstereo PRIVATE COGSTEREO_VERSION="${PROJECT_VERSION}")
 
 # cogstereo_conformance: the conformance suite's cases, worker processes and reports, which the
@@ -126,6 +128,7 @@ add_library(cogstereo_conformance STATIC
 target_include_directories(cogstereo_conformance PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
 target_link_libraries(cogstereo_conformance PUBLIC cogstereo)
 target_compile_options(cogstereo_conformance PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
+cogstereo_precompile(cogstereo_conformance)
 
 # cogstereo_bench: the cogstereo bench command's measurements and reports. Its JSON names the
 # commit it was built from (cmake/GitCommit.cmake, rerun at every build).
@@ -152,6 +155,7 @@ target_include_directories(cogstereo_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/ru
                            PRIVATE ${CMAKE_BINARY_DIR}/generated ${CMAKE_BINARY_DIR}/shaders)
 target_link_libraries(cogstereo_bench PUBLIC cogstereo)
 target_compile_options(cogstereo_bench PRIVATE ${COGSTEREO_WARNINGS})
+cogstereo_precompile(cogstereo_bench)
 
 if(COGSTEREO_BUILD_TOOLS)
   find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
@@ -175,6 +179,7 @@ if(COGSTEREO_BUILD_TOOLS)
   target_link_libraries(cogstereo_tools PUBLIC cogstereo PRIVATE ${OpenCV_LIBS})
   target_include_directories(cogstereo_tools PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
   target_compile_options(cogstereo_tools PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
+  cogstereo_precompile(cogstereo_tools)
 
   # The cogstereo command: the core library and the tools.
   add_executable(cogstereo_cli
@@ -201,6 +206,7 @@ if(COGSTEREO_BUILD_TOOLS)
   target_link_libraries(cogstereo_cli PRIVATE cogstereo cogstereo_tools cogstereo_conformance cogstereo_bench)
   target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime ${CMAKE_BINARY_DIR}/shaders)
   target_compile_options(cogstereo_cli PRIVATE ${COGSTEREO_WARNINGS})
+  cogstereo_precompile(cogstereo_cli)
 endif()
 
 include(cmake/Python.cmake)

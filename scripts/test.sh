@@ -6,11 +6,14 @@
 #      fails the test that records it);
 #   2. the op and model tests again under the mobile device profile (lavapipe planning GPU
 #      kernels within a phone's limits: 65536-texel buffers, 16 KiB shared memory, 128
-#      invocations, 256-byte offsets);
+#      invocations, 256-byte offsets), but the whole networks' thread-count checks and the
+#      runners' tests: host code that pass 1 runs and the profile does not change (80 s of CPU);
 #   3. the op and model tests on SwiftShader, the second Vulkan driver: every op's kernel cases
-#      with the reads it chooses under their last (random) fill, every model golden, the fp16 ones but IGEV's (the bundled
-#      demo's runs IGEV inside CogStereo), and the run-to-run checks but the two whole-network
-#      ones (IGEV, CogStereo: 90 s there, and lavapipe's thread counts mean nothing to it); not
+#      with the reads it chooses under their last (random) fill; the model goldens of every
+#      checkpoint configuration and of CogStereo, not the tiny twins of the first (they run the
+#      same kernels at other widths, 70 s there) nor the padding tests (host code); DAv2-S's fp16
+#      golden (every kernel case also runs its fp16 variant there); and the run-to-run checks but
+#      the whole-network ones (90 s there, and lavapipe's thread counts mean nothing to it); not
 #      the runners' tests, whose size cache and errors are no driver's business (80 s there);
 #      and the device-memory and device-loss tests, whose allocations and waits are the driver's;
 #   4. cogstereo conformance --quick, the driver suite as a driver's CI runs it, on lavapipe (its
@@ -31,9 +34,12 @@ bash scripts/check_format.sh
 CXX=g++ bash scripts/build.sh -DCOGSTEREO_WERROR=ON
 jobs=(--output-on-failure -j "$(nproc)")
 COGSTEREO_VALIDATION=sync ctest --test-dir build "${jobs[@]}"
-COGSTEREO_DEVICE_PROFILE=mobile ctest --test-dir build "${jobs[@]}" -L "ops|models"
+networks="^(IGEV-Stereo|Selective-IGEV|RAFT-Stereo|CogStereo) gives bit-identical"
+runners="^(Stereo|Mono)Runner|^the runners"
+COGSTEREO_DEVICE_PROFILE=mobile ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "$networks|$runners"
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" COGSTEREO_TEST_READS=auto COGSTEREO_TEST_FILLS=last \
-  ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "^(IGEV-Stereo|Selective-IGEV|RAFT-Stereo|CogStereo) gives bit-identical|^IGEV in fp16|^(Stereo|Mono)Runner|^the runners"
+  ctest --test-dir build "${jobs[@]}" -L "ops|models" \
+  -E "$networks|$runners|^(IGEV|the bundled demo) in fp16|^(IGEV|RAFT-Stereo|RAFT-Stereo realtime|Selective-IGEV) tiny matches|^(IGEV|CogStereo) pads"
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" ctest --test-dir build "${jobs[@]}" -R "^device (memory|loss): "
 build/cogstereo conformance --quick --hashes tests/conformance/lavapipe.hashes --out build/conformance/lavapipe
 # The Clang build carries AddressSanitizer and UndefinedBehaviorSanitizer (any report ends the

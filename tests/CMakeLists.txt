@@ -43,11 +43,11 @@ function(cogstereo_test_family family labels)
   target_link_libraries(${target} PRIVATE cogstereo_test_main cogstereo cogstereo_tools ${OpenCV_LIBS})
   # The references in the tests must round like lavapipe: no fused multiply-add.
   target_compile_options(${target} PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP} ${COGSTEREO_TEST_OPTIMIZE})
+  cogstereo_precompile(${target} <doctest/doctest.h>)
   target_compile_definitions(${target} PRIVATE GRAPH_DIGEST_PATH="$<TARGET_FILE:graph_digest>"
                                                COGSTEREO_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
                                                COGSTEREO_CLI_PATH="$<TARGET_FILE:cogstereo_cli>"
                                                COGSTEREO_TEST_BUNDLED_WEIGHTS="${CMAKE_SOURCE_DIR}/weights/bundled/cogstereo-demo.safetensors")
-  add_dependencies(${target} graph_digest cogstereo_cli)
   # All run with the validation layer on; a test fails on any validation message (main.cpp).
   doctest_discover_tests(${target} PROPERTIES ENVIRONMENT "COGSTEREO_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
   # doctest's discovery ends every test's properties with its own (empty) LABELS, so the family's
@@ -62,11 +62,17 @@ endfunction()
 cogstereo_test_family(ops "ops")
 cogstereo_test_family(runtime "runtime")
 cogstereo_test_family(models "models;slow")
+# What each family's tests run besides themselves: the determinism tests graph_digest, the command
+# and conformance tests the cogstereo command. The op and runtime families need neither, so the
+# sanitizer pass of scripts/test.sh builds no command.
+add_dependencies(cogstereo_models_tests graph_digest)
 # The command's progress bar is not in the library; its test compiles it in. The bench tests
 # check cogstereo_bench's statistics and reports directly.
 cogstereo_test_family(cli "cli;slow" ${CMAKE_SOURCE_DIR}/runtime/cli/progress_bar.cpp)
 target_link_libraries(cogstereo_cli_tests PRIVATE cogstereo_bench)
+add_dependencies(cogstereo_cli_tests cogstereo_cli)
 cogstereo_test_family(conformance "conformance;slow")
+add_dependencies(cogstereo_conformance_tests cogstereo_cli)
 target_link_libraries(cogstereo_conformance_tests PRIVATE cogstereo_conformance)
 
 # The Python side (weights/): reference models, converter, LU-KSS reference. Debian's

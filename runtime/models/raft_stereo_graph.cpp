@@ -47,7 +47,8 @@ TensorRef trunk(IgevBuilder& b, TensorRef image, const std::string& key, const s
 
 // The context net's (net, inp) heads per GRU level from its trunk output at 1/2^downsample;
 // upstream names the levels outputs08, outputs16, outputs32 whatever the resolution.
-std::vector<std::pair<TensorRef, TensorRef>> contextHeads(IgevBuilder& b, TensorRef x, int64_t levels, int64_t hidden) {
+std::vector<std::pair<TensorRef, TensorRef>> contextLevels(IgevBuilder& b, TensorRef x, int64_t levels,
+                                                           int64_t hidden) {
   const std::string k = "cnet.";
   const int64_t c = kTrunkChannels;
   std::vector<std::pair<TensorRef, TensorRef>> heads;
@@ -138,12 +139,12 @@ void buildRaftStereo(Graph& g, WeightReader& weights, const RaftStereoConfig& cf
   if (cfg.sharedBackbone) {  // one trunk for both: its features go through conv2 to matching features
     for (int i = 0; i < 2; ++i) {
       auto x = trunk(b, images[i], "cnet.", std::string(sides[i]) + "cnet.", cfg.downsample, false);
-      if (i == 0) heads = contextHeads(b, x, cfg.gruLevels, h);
+      if (i == 0) heads = contextLevels(b, x, cfg.gruLevels, h);
       x = b.residualBlock(x, "conv2.0", kTrunkChannels, kTrunkChannels, 1, true, std::string(sides[i]) + "conv2.0");
       fmaps[i] = b.conv(x, std::string(sides[i]) + "conv2.1", "conv2.1", kFeatureChannels, kTrunkChannels, 3, kSame3);
     }
   } else {
-    heads = contextHeads(b, trunk(b, images[0], "cnet.", "cnet.", cfg.downsample, false), cfg.gruLevels, h);
+    heads = contextLevels(b, trunk(b, images[0], "cnet.", "cnet.", cfg.downsample, false), cfg.gruLevels, h);
     for (int i = 0; i < 2; ++i) {
       auto x = trunk(b, images[i], "fnet.", std::string(sides[i]) + "fnet.", cfg.downsample, true);
       fmaps[i] = b.conv(x, std::string(sides[i]) + "fnet.conv2", "fnet.conv2", kFeatureChannels, kTrunkChannels, 1, {});
