@@ -51,7 +51,9 @@ CXX=clang++ BUILD_DIR=build-clang TARGETS="cogstereo_ops_tests cogstereo_runtime
 # The synchronization-validation test is left out there: the validation layer's synchronization
 # checks leak 3.7 KB inside the layer (allocated from the layer, unloaded by the time
 # LeakSanitizer reports), which pass 1 runs with no sanitizer.
-# The kernel cases run with the reads the device chooses alone (COGSTEREO_TEST_READS=auto): the
-# forced storage-read variants run the same host code on other shaders, checked in pass 1.
-ASAN_OPTIONS=detect_leaks=1 COGSTEREO_TEST_READS=auto ctest --test-dir build-clang "${jobs[@]}" -L "ops|runtime" \
+# The kernel cases run with the reads the device chooses alone (COGSTEREO_TEST_READS=auto), under
+# their last fill alone (COGSTEREO_TEST_FILLS=last): the forced storage-read variants and the
+# exact fill run the same host code on other shaders and data, checked in pass 1 (conv2d's cases
+# there: 21.1 s to 17.2 s).
+ASAN_OPTIONS=detect_leaks=1 COGSTEREO_TEST_READS=auto COGSTEREO_TEST_FILLS=last ctest --test-dir build-clang "${jobs[@]}" -L "ops|runtime" \
   -E "^a Context with synchronization validation"
