@@ -89,6 +89,7 @@ add_library(cogstereo
   runtime/models/igev_config.cpp
   runtime/models/igev.cpp
   runtime/models/stereo_run.cpp
+  runtime/models/stereo_input.cpp
   runtime/models/raft_stereo_graph.cpp
   runtime/models/raft_stereo_config.cpp
   runtime/models/raft_stereo.cpp

@@ -5,6 +5,7 @@
 #include "cogstereo/igev.hpp"
 #include "models/igev_builder.hpp"
 #include "models/igev_graph.hpp"
+#include "models/stereo_input.hpp"
 
 namespace cogstereo {
 
@@ -181,14 +182,8 @@ IgevFrame buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int6
   auto stage = [&](const std::string& name, TensorRef t) {
     if (options.stages) g.output(name, t);
   };
-  // InputPadder('sintel'): replicate to multiples of 32, the odd pixel at the bottom / right.
-  const int64_t ph = (-height % 32 + 32) % 32, pw = (-width % 32 + 32) % 32;
-  const int top = static_cast<int>(ph / 2), left = static_cast<int>(pw / 2);
-  TensorRef images[2] = {g.input("left", {1, 3, height, width}), g.input("right", {1, 3, height, width})};
-  if (ph || pw)
-    for (int i = 0; i < 2; ++i)
-      images[i] = g.pad(images[i], top, static_cast<int>(ph) - top, left, static_cast<int>(pw) - left,
-                        PadMode::Replicate, i ? "pad_right" : "pad_left");
+  const StereoInput input = stereoInput(g, height, width);
+  const TensorRef images[2] = {input.left, input.right};
 
   Features fl = features(b, images[0], "left"), fr = features(b, images[1], "right");
   for (int i = 0; i < 4; ++i) {
@@ -300,9 +295,9 @@ IgevFrame buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int6
                                      {.strideH = 2, .strideW = 2, .padH = 1, .padW = 1}, {}, "spx_gru");
   auto up = g.contextUpsample(disp, spxLogits, 4.0f, "disp_up");
   stage("disp_up", up);
-  if (ph || pw) up = g.crop(up, top, left, height, width, "crop");
+  up = input.crop(g, up, "crop");
   g.output("disparity", up);
-  return {height, width, top, left, spxLogits};
+  return {height, width, input.top, input.leftPad, spxLogits};
 }
 
 }  // namespace models

@@ -8,6 +8,7 @@
 #include "cogstereo/raft_stereo.hpp"
 #include "models/igev_builder.hpp"
 #include "models/raft_stereo_graph.hpp"
+#include "models/stereo_input.hpp"
 
 namespace cogstereo {
 
@@ -113,9 +114,8 @@ void buildRaftStereo(Graph& g, WeightReader& weights, const RaftStereoConfig& cf
                                                 std::to_string(kRaftStereoMinSide) + " pixels");
   if (options.iterations < 1)
     throw Error(ErrorKind::InvalidArgument, "iterations must be at least 1, got " + std::to_string(options.iterations));
-  // upstream's InputPadder(divis_by=32): replicate, the odd pixel at the bottom / right.
-  const int64_t ph = (-height % 32 + 32) % 32, pw = (-width % 32 + 32) % 32;
-  if (((width + pw) / cfg.factor()) >> (cfg.corrLevels - 1) < 1)
+  const StereoInput input = stereoInput(g, height, width);
+  if ((input.paddedWidth / cfg.factor()) >> (cfg.corrLevels - 1) < 1)
     throw Error(ErrorKind::InvalidArgument, "image " + std::to_string(width) + "x" + std::to_string(height) +
                                                 " is too narrow for '" + cfg.name + "': its " +
                                                 std::to_string(cfg.corrLevels) + " correlation levels at 1/" +
@@ -125,12 +125,7 @@ void buildRaftStereo(Graph& g, WeightReader& weights, const RaftStereoConfig& cf
   auto stage = [&](const std::string& name, TensorRef t) {
     if (options.stages) g.output(name, t);
   };
-  const int top = static_cast<int>(ph / 2), left = static_cast<int>(pw / 2);
-  TensorRef images[2] = {g.input("left", {1, 3, height, width}), g.input("right", {1, 3, height, width})};
-  if (ph || pw)
-    for (int i = 0; i < 2; ++i)
-      images[i] = g.pad(images[i], top, static_cast<int>(ph) - top, left, static_cast<int>(pw) - left,
-                        PadMode::Replicate, i ? "pad_right" : "pad_left");
+  const TensorRef images[2] = {input.left, input.right};
 
   const int64_t h = cfg.hiddenDim;
   std::vector<std::pair<TensorRef, TensorRef>> heads;
@@ -208,7 +203,7 @@ void buildRaftStereo(Graph& g, WeightReader& weights, const RaftStereoConfig& cf
   const int f = static_cast<int>(cfg.factor());
   auto up = g.convexUpsample(disp, mask, f, static_cast<float>(f), "disp_up");
   stage("disp_up", up);
-  if (ph || pw) up = g.crop(up, top, left, height, width, "crop");
+  up = input.crop(g, up, "crop");
   g.output("disparity", up);
 }
 
