@@ -141,9 +141,14 @@ class BruteForceTest(unittest.TestCase):
         np.testing.assert_array_equal(d, s["disparity"])
         ys, xs = np.nonzero(~s["occlusion"])
         np.testing.assert_array_equal(s["right"][ys, xs - d[ys, xs]], s["left"][ys, xs])
-        # One pixel off, most pixels differ: the check above can fail.
+        # One pixel off, most pixels differ where the texture varies along the row: the check
+        # above can fail. (Where the textures are flat, and how much of them is, depends on the
+        # images the machine's packages ship: textures.image_paths.)
         shifted = np.maximum(xs - d[ys, xs] - 1, 0)
-        self.assertGreater(np.mean(np.any(s["right"][ys, shifted] != s["left"][ys, xs], axis=1)), 0.5)
+        textured = np.any(s["left"][ys, np.maximum(xs - 1, 0)] != s["left"][ys, xs], axis=1)
+        self.assertGreater(textured.mean(), 0.05)
+        differs = np.any(s["right"][ys, shifted] != s["left"][ys, xs], axis=1)
+        self.assertGreater(differs[textured].mean(), 0.5)
 
     def test_slanted_disparity_reprojects_within_interpolation_error(self):
         s = synthetic.generate(3, H, W, MAX_DISPARITY, layers=5, photometric_effects=False)
@@ -158,7 +163,9 @@ class BruteForceTest(unittest.TestCase):
             shifted_errors.append(np.abs(sample_row(s["right"], y, x_right + 1) - s["left"][y, x]).mean())
         self.assertGreater(len(errors), 0.3 * H * W)
         self.assertLess(np.median(errors), 4.0)
-        self.assertLess(np.median(errors), 0.5 * np.median(shifted_errors))
+        # Means, not medians: over flat textures both errors are 0, and how many pixels are flat
+        # depends on the images the machine ships.
+        self.assertLess(np.mean(errors), 0.5 * np.mean(shifted_errors))
 
 
 class DeterminismTest(unittest.TestCase):
