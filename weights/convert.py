@@ -4,6 +4,9 @@
   convert.py IN.pth OUT.safetensors --model igev|dav2-vits|dav2-vitb|dav2-vitl|cogstereo-vitl|...
   convert.py --assemble OUT.safetensors --model cogstereo-vitl --igev sceneflow.pth
              --dav2 depth_anything_v2_vitl.pth --cog cogstereo_layers.pth
+  (--igev is the base network's checkpoint, whichever the base: IGEV's sceneflow.pth for
+  cogstereo-vit*, Selective-IGEV's for cogstereo-selective-*, raftstereo-sceneflow.pth or
+  raftstereo-realtime.pth for cogstereo-raft-* and cogstereo-raft-realtime-*)
 
 IN may be an upstream .pth (a state_dict, or a dict holding one under "state_dict" or
 "model"), one of ours, or a .safetensors file. `module.` prefixes (nn.DataParallel) are
@@ -91,8 +94,8 @@ def convert(in_path, out_path, model_name, fp16=False):
 
 
 def assemble(out_path, model_name, igev_path, dav2_path, cog_path, fp16=False):
-    """A CogStereo file from an IGEV checkpoint, a DAv2 checkpoint and the CogStereo-only
-    layers (adapter.*, ugsca.*: a training checkpoint of ours, or a CogStereo file)."""
+    """A CogStereo file from its base's checkpoint (IGEV, Selective-IGEV or RAFT-Stereo), a DAv2
+    checkpoint and the CogStereo-only layers (adapter.*, ugsca.*: a training checkpoint of ours, or a CogStereo file)."""
     if models.family(model_name) != "cogstereo":
         raise ConversionError(f"--assemble builds a cogstereo-* model, not '{model_name}'")
     model = models.build(model_name)
@@ -118,7 +121,7 @@ def main(argv=None):
     p.add_argument("--model", required=True, help="one of: " + ", ".join(models.names()))
     p.add_argument("--fp16", action="store_true", help="store float16 (default float32)")
     p.add_argument("--assemble", action="store_true", help="build a CogStereo file from its parts")
-    p.add_argument("--igev", help="with --assemble: the IGEV checkpoint (e.g. sceneflow.pth)")
+    p.add_argument("--igev", help="with --assemble: the base network's checkpoint (e.g. IGEV's sceneflow.pth)")
     p.add_argument("--dav2", help="with --assemble: the Depth-Anything-V2 checkpoint")
     p.add_argument("--cog", help="with --assemble: the CogStereo-only layers")
     args = p.parse_args(argv)

@@ -99,7 +99,8 @@ def case_dav2(name, h, w, input_size, seed):
     return name, seed, run
 
 
-def case_cogstereo(name, h, w, input_size, iters, seed):
+def case_cogstereo(name, h, w, input_size, iters, seed, drop=()):
+    """Stages whose names start with one of `drop` are not stored."""
     def run():
         model, keys, checks = seeded_model(name, seed)
         bgr, left, right = stereo_pair(h, w, seed)
@@ -107,6 +108,8 @@ def case_cogstereo(name, h, w, input_size, iters, seed):
         record = {}
         with torch.no_grad():
             model(left, right, x, iters=iters, test_mode=True, record=record)
+            record["uncertainty_up"] = model.uncertainty_full_res()
+        record = {k: v for k, v in record.items() if not k.startswith(tuple(drop))}
         inputs = {"input.left": left, "input.right": right, "input.image_bgr": torch.from_numpy(bgr.astype(np.float32)),
                   "input.dav2": x}
         return model, keys, checks, inputs, record, {"iters": str(iters), "input_size": str(input_size)}
@@ -137,6 +140,10 @@ def case_bundled(h, w, input_size, iters, seed):
     return "cogstereo-demo", seed, run
 
 
+# The base networks' stages that CogStereo leaves as they are, and DAv2's but its tokens.
+COG_BASE_STAGES = ("gwc_", "features_", "stem_", "match_", "geo_", "net", "inp", "fmap_", "all_pairs_corr",
+                   "mask_feat", "up_mask", "dav2_pos_embed", "dav2_dpt_")
+
 # file stem -> (model, seed, run)
 CASES = {
     "igev-tiny_64x96": case_stereo("igev-tiny", 64, 96, iters=3, seed=11),
@@ -154,6 +161,14 @@ CASES = {
     "cogstereo-tiny_64x96": case_cogstereo("cogstereo-tiny", 64, 96, input_size=56, iters=3, seed=15),
     "cogstereo-tiny-dpt_64x96": case_cogstereo("cogstereo-tiny-dpt", 64, 96, input_size=56, iters=3, seed=16),
     "cogstereo-demo-bundled_96x128": case_bundled(96, 128, input_size=98, iters=3, seed=17),
+    # The modules on the other bases: the bases' own goldens hold their front ends and DAv2's
+    # are in cogstereo-tiny_64x96, so only what the modules read, write and change is kept.
+    "cogstereo-selective-tiny_64x96": case_cogstereo("cogstereo-selective-tiny", 64, 96, input_size=56, iters=3,
+                                                     seed=24, drop=COG_BASE_STAGES),
+    "cogstereo-raft-tiny_64x96": case_cogstereo("cogstereo-raft-tiny", 64, 96, input_size=56, iters=3, seed=25,
+                                                drop=COG_BASE_STAGES),
+    "cogstereo-raft-realtime-tiny_64x96": case_cogstereo("cogstereo-raft-realtime-tiny", 64, 96, input_size=56,
+                                                         iters=3, seed=26, drop=COG_BASE_STAGES),
 }
 
 

@@ -39,7 +39,7 @@ def config_json(name):
     cfg = FAMILIES[kind][name]
     d = asdict(cfg)
     if kind == "cogstereo":  # spell out the parts, so the runtime needs no second lookup
-        d["igev_config"] = asdict(igev.CONFIGS[cfg.igev])
+        d["igev_config"] = asdict(cfg.base_config())  # "igev" names the base, whichever family
         d["dav2_config"] = asdict(dav2.CONFIGS[cfg.dav2])
     return json.dumps(d, sort_keys=True)
 

@@ -1,13 +1,16 @@
 #pragma once
-// CogStereo (arXiv 2510.22119): IGEV-Stereo with frozen Depth-Anything-V2 features as a spatial
-// prior, an Uncertainty Adapter, UG-SCA (uncertainty-guided cross-attention into the 1/4-level
-// GRU context) and LU-KSS (a per-iteration scale/shift alignment over low-uncertainty anchors),
-// wired as docs/models.md §7 proposes; weights/reference/cogstereo.py is its PyTorch
-// twin. A model is compiled for one image size and iteration count.
+// CogStereo (arXiv 2510.22119): a stereo network with frozen Depth-Anything-V2 features as a
+// spatial prior, an Uncertainty Adapter, UG-SCA (uncertainty-guided cross-attention into the
+// finest GRU level's context) and LU-KSS (a per-iteration scale/shift alignment over
+// low-uncertainty anchors). The paper's network is IGEV-Stereo with the modules, wired as
+// docs/models.md §7 proposes; its "extension to other frameworks" puts them on Selective-IGEV
+// and RAFT-Stereo, wired as §7.7 fixes. weights/reference/cogstereo.py is its PyTorch twin. A
+// model is compiled for one image size and iteration count.
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "cogstereo/context.hpp"
@@ -16,6 +19,7 @@
 #include "cogstereo/graph.hpp"
 #include "cogstereo/igev.hpp"
 #include "cogstereo/io.hpp"
+#include "cogstereo/raft_stereo.hpp"
 #include "cogstereo/weights.hpp"
 
 namespace cogstereo {
@@ -33,35 +37,51 @@ struct CogModulesConfig {
   double knnEps = 1.0;             // weights 1 / (distance + eps), distance in 1/4-resolution pixels
   double ridge = 1e-4;             // lambda of the centred least squares
   bool knnNonAnchor = false;       // other pixels: the mean (s, t) of their K nearest anchors, not of all
+  // The first iteration (0-based) LU-KSS aligns; RAFT-Stereo's configurations use 1, as its
+  // iteration 0 starts from disparity 0, to which a fit would pull every update back.
+  int64_t lukssStart = 0;
 
   bool operator==(const CogModulesConfig&) const = default;
 };
 
 struct CogStereoConfig {
-  std::string name;  // "cogstereo-vits", ..., "cogstereo-tiny"
-  IgevConfig igev;
+  std::string name;  // "cogstereo-vits", ..., "cogstereo-tiny", "cogstereo-raft-vitl", ...
+  // The base network: IGEV-Stereo or Selective-IGEV (IgevConfig::selective), or RAFT-Stereo.
+  std::variant<IgevConfig, RaftStereoConfig> base;
   Dav2Config dav2;
   CogModulesConfig modules;
 
+  // The base's family as converted files name it: "igev", "selective-igev" or "raft-stereo".
+  std::string baseFamily() const;
+  const std::string& baseName() const;
+  int64_t hiddenDim() const;  // the base's GRU width
+  // What the Uncertainty Adapter reads: IGEV's D = max_disp / 4 cost logits, or RAFT-Stereo's
+  // levels * (2r + 1) correlation taps at disparity 0.
+  int64_t costChannels() const;
+
   // From a converted file's metadata; an Error names the file when it holds another model.
   static CogStereoConfig fromWeights(const WeightStore& weights);
-  // "cogstereo-vits", "cogstereo-vitb", "cogstereo-vitl" (IGEV + DAv2 of that size) and
-  // "cogstereo-tiny" (weights/reference/cogstereo.py's CONFIGS).
+  // weights/reference/cogstereo.py's CONFIGS: "cogstereo-vits", "-vitb", "-vitl" (IGEV + DAv2
+  // of that size), "cogstereo-selective-vit*", "cogstereo-raft-vit*" and
+  // "cogstereo-raft-realtime-vit*" (the public checkpoints' configurations of the other bases),
+  // and the tiny ones for tests: "cogstereo-tiny", "cogstereo-selective-tiny",
+  // "cogstereo-raft-tiny", "cogstereo-raft-realtime-tiny".
   static CogStereoConfig builtin(const std::string& name);
   std::string toJson() const;  // the metadata "config" entry, which fromWeights reads
-  // Every tensor a converted file holds: igev.*, dav2.* and the modules' adapter.*, ugsca.*.
+  // Every tensor a converted file holds: the base's under igev.* (whichever the base), dav2.*
+  // and the modules' adapter.*, ugsca.*.
   std::vector<ExpectedWeight> expectedWeights() const;
 };
 
 struct CogStereoGraphOptions {
   int iterations = 32;
-  // Also output the stages the goldens hold (IGEV's, DAv2's as "dav2_tokens_<block>" and
-  // "dav2_dpt_path_<n>" (feature Dpt), and
-  // "uncertainty_04" (log variance at 1/4), "f_sc", "anchor_graph", "lukss_fit_<k>").
+  // Also output the stages the goldens hold (the base's, DAv2's as "dav2_tokens_<block>" and
+  // "dav2_dpt_path_<n>" (feature Dpt), and "uncertainty_04" (log variance at the GRU
+  // resolution, 1/4 but for RAFT-Stereo's realtime 1/8), "f_sc", "anchor_graph", "lukss_fit_<k>").
   bool stages = false;
 };
 
-// Inputs "left" and "right" {1, 3, H, W} normalised as IGEV takes them (igevNormalize), and
+// Inputs "left" and "right" {1, 3, H, W} normalised as every base takes them (igevNormalize), and
 // "dav2" {1, 3, dh, dw}, the left image as Depth-Anything-V2 takes it (multiples of 14).
 // Outputs "disparity" and "uncertainty" (log variance, upsampled like the disparity) {1, 1, H, W}.
 Graph buildCogStereoGraph(const WeightStore& weights, const CogStereoConfig& cfg, int64_t height, int64_t width,

@@ -103,11 +103,15 @@ Prepared prepare(const WeightStore& ref, const WeightStore& weights, const std::
   }
   const HostTensor dav2 = goldenImage(ref, "input.dav2");
   p.inputs["dav2"] = dav2;
-  p.graph = buildCogStereoGraph(weights, CogStereoConfig::fromWeights(weights), left.shape.h, left.shape.w,
-                                dav2.shape.h, dav2.shape.w, {.iterations = iters, .stages = true});
-  p.checks = {{"init_disp", "stage.init_disp", 1e-4},
-              {"uncertainty_04", "stage.uncertainty", 1e-4},
-              {"disparity", "stage.disp_up", 0.0, 1e-3}};
+  const CogStereoConfig cfg = CogStereoConfig::fromWeights(weights);
+  p.graph = buildCogStereoGraph(weights, cfg, left.shape.h, left.shape.w, dav2.shape.h, dav2.shape.w,
+                                {.iterations = iters, .stages = true});
+  // RAFT-Stereo has no initial disparity: its first iteration's stands in.
+  const bool raft = std::holds_alternative<RaftStereoConfig>(cfg.base);
+  p.checks = {
+      raft ? StageCheck{"disp_iter_0", "stage.disp_iter_0", 1e-4} : StageCheck{"init_disp", "stage.init_disp", 1e-4},
+      {"uncertainty_04", "stage.uncertainty", 1e-4},
+      {"disparity", "stage.disp_up", 0.0, 1e-3}};
   return p;
 }
 

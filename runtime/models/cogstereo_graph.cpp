@@ -1,12 +1,16 @@
-// CogStereo as a Graph: DAv2 on the left image, then IGEV with CogStereo's modules at its hook
-// points, as weights/reference/cogstereo.py wires them (docs/models.md §7.1):
-//   logits --Uncertainty Adapter--> U (1/4, once)
-//   F_sc = UG-SCA(U, DAv2 features), added once to the 1/4-level GRU context
+// CogStereo as a Graph: DAv2 on the left image, then the base network (IGEV-Stereo,
+// Selective-IGEV or RAFT-Stereo) with CogStereo's modules at its hook points, as
+// weights/reference/cogstereo.py wires them (docs/models.md §7.1, §7.7):
+//   cost volume --Uncertainty Adapter--> U (GRU resolution, once): IGEV's classifier logits,
+//     RAFT-Stereo's first correlation lookup
+//   F_sc = UG-SCA(U, DAv2 features), added once to the finest GRU level's context (cz, cr, cq),
+//     or to Selective-IGEV's context features before its attentions
 //   anchors from U once; every iteration the new disparity is aligned by LU-KSS
 #include "cogstereo/cogstereo_net.hpp"
 #include "models/dav2_graph.hpp"
 #include "models/igev_builder.hpp"
 #include "models/igev_graph.hpp"
+#include "models/raft_stereo_graph.hpp"
 
 namespace cogstereo {
 
@@ -15,16 +19,17 @@ namespace {
 constexpr Conv2dParams kSame3{.padH = 1, .padW = 1};
 constexpr ActivationSpec kReLU{Activation::ReLU};
 
-class CogStereoHooks : public models::IgevHooks {
+class CogStereoHooks : public models::StereoHooks {
  public:
   CogStereoHooks(Graph& g, models::WeightReader& weights, const CogStereoConfig& cfg, TensorRef features, bool stages)
       : g_(g), w_(weights), b_(g, weights), cfg_(cfg), features_(features), stages_(stages) {}
 
-  // The Uncertainty Adapter on the logits as D channels: log variance at 1/4.
-  void onCost(TensorRef logits) override {
+  // The Uncertainty Adapter on the cost volume as channels (IGEV's D logits, RAFT-Stereo's
+  // lookup taps): log variance at the GRU resolution.
+  void onCost(TensorRef cost) override {
     const CogModulesConfig& m = cfg_.modules;
-    auto x = g_.depthToChannels(logits, "adapter.logits");
-    x = b_.conv(x, "adapter.conv1", "adapter.conv1", m.adapterChannels, cfg_.igev.disparities(), 3, kSame3, kReLU);
+    auto x = std::holds_alternative<RaftStereoConfig>(cfg_.base) ? cost : g_.depthToChannels(cost, "adapter.logits");
+    x = b_.conv(x, "adapter.conv1", "adapter.conv1", m.adapterChannels, cfg_.costChannels(), 3, kSame3, kReLU);
     uncertainty_ = b_.conv(x, "adapter.conv2", "adapter.conv2", 1, m.adapterChannels, 3, kSame3);
     stage("uncertainty_04", uncertainty_);
     // LU-KSS's anchors and their neighbours, once: they depend on U alone.
@@ -32,42 +37,16 @@ class CogStereoHooks : public models::IgevHooks {
     stage("anchor_graph", anchorGraph_);
   }
 
-  // UG-SCA: softmax(phi_q(Conv(U)) phi_k(F)^T / sqrt(d)) phi_v(F), injected through a 3x3 conv
-  // into (cz, cr, cq), once: U and F do not change over the iterations.
-  TensorRef onContext04(TensorRef context) override {
-    const CogModulesConfig& m = cfg_.modules;
-    const Shape quarter = g_.shape(context);
-    const int64_t d = m.attentionDim, pixels = quarter.h * quarter.w;
-    auto q = b_.conv(uncertainty_, "ugsca.query_conv", "ugsca.query_conv", d, 1, 3, kSame3, kReLU);
-    q = b_.conv(q, "ugsca.query_proj", "ugsca.query_proj", d, d, 1, {});
-    q = g_.reshape(q, {1, d, 1, pixels}, "ugsca.queries");
-
-    TensorRef f = features_;
-    if (m.feature == CogModulesConfig::Feature::Dpt)  // DEFOM-style: the fused map at 1/4
-      f = g_.resize(f, quarter.h, quarter.w, ResizeMode::BilinearAlignCorners, "ugsca.features_04");
-    const Shape fs = g_.shape(f);
-    auto tokens = g_.reshape(f, {1, fs.c, 1, fs.h * fs.w}, "ugsca.tokens");
-    auto kv = g_.linear(tokens, keyValueWeight(fs.c), keyValueBias(), {}, "ugsca.key_value");
-    AttentionParams ap;
-    ap.heads = static_cast<int>(m.attentionHeads);
-    ap.dim = static_cast<int>(d);
-    ap.vOffset = static_cast<int>(d);
-    auto fsc = g_.reshape(g_.attention(q, kv, kv, ap, "ugsca.attention"), {1, d, quarter.h, quarter.w}, "ugsca.f_sc");
-    stage("f_sc", fsc);
-
-    const int64_t h3 = 3 * cfg_.igev.hiddenDim;
-    if (!m.gateByUncertainty) {
-      return g_.conv2dAdd(fsc, b_.weight("ugsca.inject.weight", {h3, d, 3, 3}), b_.vec("ugsca.inject.bias", h3),
-                          context, 0, kSame3, {}, "ugsca.inject");
-    }
-    auto delta = b_.conv(fsc, "ugsca.inject", "ugsca.inject", h3, d, 3, kSame3);
-    auto gate = g_.activation(uncertainty_, {Activation::Sigmoid}, "ugsca.gate");
-    return g_.add(context, g_.mul(delta, gate, "ugsca.gated"), "ugsca.injected");
-  }
+  // UG-SCA's F_sc injected through a 3x3 conv into (cz, cr, cq), once: U and F do not change
+  // over the iterations.
+  TensorRef onFinestContext(TensorRef context) override { return inject(context); }
+  // Selective-IGEV: into its context features, which its attentions then read.
+  TensorRef onFinestContextInput(TensorRef inp) override { return inject(inp); }
 
   // LU-KSS: the new disparity aligned to the previous one by each anchor's fitted (s, t), the
   // other pixels by the mean of the anchors' (all, or their K nearest).
   TensorRef onIteration(int k, TensorRef dispNew, TensorRef dispPrev) override {
+    if (k < cfg_.modules.lukssStart) return dispNew;
     const std::string n = "iter" + std::to_string(k) + ".lukss";
     auto fit = g_.lukssFit(dispNew, dispPrev, anchorGraph_, lukssParams(), n + "_fit");
     stage("lukss_fit_" + std::to_string(k), fit);
@@ -77,6 +56,43 @@ class CogStereoHooks : public models::IgevHooks {
   TensorRef uncertainty() const { return uncertainty_; }
 
  private:
+  // target + ZeroConv3x3(F_sc) (gated by sigmoid(U) if so configured), target's channels.
+  TensorRef inject(TensorRef target) {
+    const CogModulesConfig& m = cfg_.modules;
+    const int64_t d = m.attentionDim, channels = g_.shape(target).c;
+    auto fsc = attend(g_.shape(target));
+    if (!m.gateByUncertainty) {
+      return g_.conv2dAdd(fsc, b_.weight("ugsca.inject.weight", {channels, d, 3, 3}),
+                          b_.vec("ugsca.inject.bias", channels), target, 0, kSame3, {}, "ugsca.inject");
+    }
+    auto delta = b_.conv(fsc, "ugsca.inject", "ugsca.inject", channels, d, 3, kSame3);
+    auto gate = g_.activation(uncertainty_, {Activation::Sigmoid}, "ugsca.gate");
+    return g_.add(target, g_.mul(delta, gate, "ugsca.gated"), "ugsca.injected");
+  }
+
+  // UG-SCA: F_sc = softmax(phi_q(Conv(U)) phi_k(F)^T / sqrt(d)) phi_v(F) on the GRU grid.
+  TensorRef attend(const Shape& grid) {
+    const CogModulesConfig& m = cfg_.modules;
+    const int64_t d = m.attentionDim, pixels = grid.h * grid.w;
+    auto q = b_.conv(uncertainty_, "ugsca.query_conv", "ugsca.query_conv", d, 1, 3, kSame3, kReLU);
+    q = b_.conv(q, "ugsca.query_proj", "ugsca.query_proj", d, d, 1, {});
+    q = g_.reshape(q, {1, d, 1, pixels}, "ugsca.queries");
+
+    TensorRef f = features_;
+    if (m.feature == CogModulesConfig::Feature::Dpt)  // DEFOM-style: the fused map on the GRU grid
+      f = g_.resize(f, grid.h, grid.w, ResizeMode::BilinearAlignCorners, "ugsca.features_04");
+    const Shape fs = g_.shape(f);
+    auto tokens = g_.reshape(f, {1, fs.c, 1, fs.h * fs.w}, "ugsca.tokens");
+    auto kv = g_.linear(tokens, keyValueWeight(fs.c), keyValueBias(), {}, "ugsca.key_value");
+    AttentionParams ap;
+    ap.heads = static_cast<int>(m.attentionHeads);
+    ap.dim = static_cast<int>(d);
+    ap.vOffset = static_cast<int>(d);
+    auto fsc = g_.reshape(g_.attention(q, kv, kv, ap, "ugsca.attention"), {1, d, grid.h, grid.w}, "ugsca.f_sc");
+    stage("f_sc", fsc);
+    return fsc;
+  }
+
   LukssParams lukssParams() const {
     const CogModulesConfig& m = cfg_.modules;
     return {.theta = m.theta,
@@ -129,14 +145,18 @@ Graph buildCogStereoGraph(const WeightStore& weights, const CogStereoConfig& cfg
   }
 
   models::StoreReader store(weights);
-  models::PrefixReader igevWeights(store, "igev.");
+  models::PrefixReader baseWeights(store, "igev.");  // the base's keys, whichever the base
   CogStereoHooks hooks(g, store, cfg, tokens ? dav2.tokens.back() : dav2.paths.back(), options.stages);
-  const models::IgevFrame frame = models::buildIgev(
-      g, igevWeights, cfg.igev, height, width, {.iterations = options.iterations, .stages = options.stages}, &hooks);
+  const IgevGraphOptions baseOptions{.iterations = options.iterations, .stages = options.stages};
+  const auto* raft = std::get_if<RaftStereoConfig>(&cfg.base);
+  const models::StereoFrame frame =
+      raft ? models::buildRaftStereo(g, baseWeights, *raft, height, width, baseOptions, &hooks)
+           : models::buildIgev(g, baseWeights, std::get<IgevConfig>(cfg.base), height, width, baseOptions, &hooks);
   // The uncertainty at full resolution through the disparity's own upsampling weights, unscaled.
-  auto u = g.contextUpsample(hooks.uncertainty(), frame.spxLogits, 1.0f, "uncertainty_up");
-  if (g.shape(u).h != height || g.shape(u).w != width)
-    u = g.crop(u, frame.top, frame.left, height, width, "uncertainty_crop");
+  auto u = frame.convexFactor ? g.convexUpsample(hooks.uncertainty(), frame.upsampleWeights, frame.convexFactor, 1.0f,
+                                                 "uncertainty_up")
+                              : g.contextUpsample(hooks.uncertainty(), frame.upsampleWeights, 1.0f, "uncertainty_up");
+  u = frame.input.crop(g, u, "uncertainty_crop");
   g.output("uncertainty", u);
   return g;
 }

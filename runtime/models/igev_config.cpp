@@ -19,21 +19,16 @@ IgevConfig IgevConfig::fromWeights(const WeightStore& weights) {
     throw Error(ErrorKind::InvalidArgument,
                 "weights '" + weights.path() + "' hold model '" + model +
                     "', expected an IGEV-Stereo model (igev, igev-tiny, selective-igev, selective-igev-tiny)");
-  IgevConfig cfg = models::igevConfigFromJson(json::parse(weights.metadataValue("config")), model, weights.path());
-  cfg.selective = family == "selective-igev";
-  // The channel attention's bottleneck is a sixteenth of the GRU width.
-  if (cfg.selective && cfg.hiddenDim < 16)
-    throw Error(ErrorKind::InvalidArgument, "weights '" + weights.path() + "': Selective-IGEV '" + model +
-                                                "' has hidden dims " + std::to_string(cfg.hiddenDim) +
-                                                "; its channel attention needs at least 16");
-  return cfg;
+  return models::igevConfigFromJson(json::parse(weights.metadataValue("config")), model, weights.path(),
+                                    family == "selective-igev");
 }
 
 namespace models {
 
-IgevConfig igevConfigFromJson(const json::Value& c, const std::string& name, const std::string& p) {
+IgevConfig igevConfigFromJson(const json::Value& c, const std::string& name, const std::string& p, bool selective) {
   IgevConfig cfg;
   cfg.name = name;
+  cfg.selective = selective;
   const std::vector<int64_t> hidden = models::intList(c, "hidden_dims", p);
   cfg.gruLevels = models::intField(c, "n_gru_layers", p);
   cfg.corrLevels = models::intField(c, "corr_levels", p);
@@ -54,6 +49,11 @@ IgevConfig igevConfigFromJson(const json::Value& c, const std::string& name, con
                     "positive context_dims)");
   cfg.hiddenDim = hidden[0];
   std::copy(context.begin(), context.end(), cfg.contextDims.begin());
+  // The channel attention's bottleneck is a sixteenth of the GRU width.
+  if (selective && cfg.hiddenDim < 16)
+    throw Error(ErrorKind::InvalidArgument, "weights '" + p + "': Selective-IGEV '" + name + "' has hidden dims " +
+                                                std::to_string(cfg.hiddenDim) +
+                                                "; its channel attention needs at least 16");
   return cfg;
 }
 

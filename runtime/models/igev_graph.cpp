@@ -168,9 +168,9 @@ int64_t channelsOf(const Graph& g, const std::vector<TensorRef>& x) {
 
 }  // namespace
 
-IgevFrame buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int64_t height, int64_t width,
-                    const IgevGraphOptions& options, IgevHooks* hooks) {
-  IgevHooks noHooks;
+StereoFrame buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int64_t height, int64_t width,
+                      const IgevGraphOptions& options, StereoHooks* hooks) {
+  StereoHooks noHooks;
   if (!hooks) hooks = &noHooks;
   if (height < kIgevMinSide || width < kIgevMinSide)
     throw Error(ErrorKind::InvalidArgument, "image " + std::to_string(width) + "x" + std::to_string(height) +
@@ -228,7 +228,8 @@ IgevFrame buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int6
     stage("net." + level, heads[l].first);
     stage("inp." + level, heads[l].second);
     if (cfg.selective) {
-      const auto [attended, attention] = selectiveContext(b, heads[l].second, cfg.hiddenDim, "context" + level + ".");
+      const TensorRef features = l == 0 ? hooks->onFinestContextInput(heads[0].second) : heads[l].second;
+      const auto [attended, attention] = selectiveContext(b, features, cfg.hiddenDim, "context" + level + ".");
       inp.push_back(attended);
       att.push_back(attention);
       stage("context." + level + ".0", attended);
@@ -237,7 +238,7 @@ IgevFrame buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int6
     }
     const std::string k = "context_zqr_convs." + level;
     context.push_back(b.conv(heads[l].second, k, k, 3 * cfg.hiddenDim, cfg.hiddenDim, 3, kSame3));
-    if (l == 0) context.back() = hooks->onContext04(context.back());
+    if (l == 0) context.back() = hooks->onFinestContext(context.back());
     stage("context." + level, context.back());
   }
   g.mark("features");
@@ -297,7 +298,7 @@ IgevFrame buildIgev(Graph& g, WeightReader& weights, const IgevConfig& cfg, int6
   stage("disp_up", up);
   up = input.crop(g, up, "crop");
   g.output("disparity", up);
-  return {height, width, input.top, input.leftPad, spxLogits};
+  return {input, spxLogits};
 }
 
 }  // namespace models

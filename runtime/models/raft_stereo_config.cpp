@@ -3,6 +3,7 @@
 #include "cogstereo/error.hpp"
 #include "cogstereo/raft_stereo.hpp"
 #include "models/config_fields.hpp"
+#include "models/model_configs.hpp"
 #include "models/raft_stereo_graph.hpp"
 #include "weights/json.hpp"
 
@@ -38,7 +39,12 @@ RaftStereoConfig RaftStereoConfig::fromWeights(const WeightStore& weights) {
   if (weights.metadataValue("family") != "raft-stereo")
     throw Error(ErrorKind::InvalidArgument,
                 "weights '" + p + "' hold model '" + model + "', expected a RAFT-Stereo model (raft-stereo, ...)");
-  const json::Value c = json::parse(weights.metadataValue("config"));
+  return models::raftStereoConfigFromJson(json::parse(weights.metadataValue("config")), model, p);
+}
+
+namespace models {
+
+RaftStereoConfig raftStereoConfigFromJson(const json::Value& c, const std::string& model, const std::string& p) {
   RaftStereoConfig cfg;
   cfg.name = model;
   const std::vector<int64_t> hidden = models::intList(c, "hidden_dims", p);
@@ -61,6 +67,8 @@ RaftStereoConfig RaftStereoConfig::fromWeights(const WeightStore& weights) {
   cfg.hiddenDim = hidden[0];
   return cfg;
 }
+
+}  // namespace models
 
 std::string RaftStereoConfig::toJson() const {
   const std::string h = std::to_string(hiddenDim);

@@ -106,8 +106,10 @@ TensorRef scalar(IgevBuilder& b, const std::string& key, float v) {
 
 }  // namespace
 
-void buildRaftStereo(Graph& g, WeightReader& weights, const RaftStereoConfig& cfg, int64_t height, int64_t width,
-                     const IgevGraphOptions& options) {
+StereoFrame buildRaftStereo(Graph& g, WeightReader& weights, const RaftStereoConfig& cfg, int64_t height, int64_t width,
+                            const IgevGraphOptions& options, StereoHooks* hooks) {
+  StereoHooks noHooks;
+  if (!hooks) hooks = &noHooks;
   if (height < kRaftStereoMinSide || width < kRaftStereoMinSide)
     throw Error(ErrorKind::InvalidArgument, "image " + std::to_string(width) + "x" + std::to_string(height) +
                                                 " is too small for RAFT-Stereo: both sides must be at least " +
@@ -148,31 +150,38 @@ void buildRaftStereo(Graph& g, WeightReader& weights, const RaftStereoConfig& cf
   stage("fmap_left", fmaps[0]);
   stage("fmap_right", fmaps[1]);
 
+  // The correlation / sqrt(256), as upstream's CorrBlock1D: a power of two, so exact.
+  auto corr = g.mul(g.allPairsCorrelation(fmaps[0], fmaps[1], "all_pairs_corr.dot"),
+                    scalar(b, "corr_scale", 1.0f / 16.0f), "all_pairs_corr");
+  stage("all_pairs_corr", corr);
+  const Shape s0 = g.shape(heads[0].first);
+  auto zeros = b.constant("zero_plane", HostTensor({1, 1, s0.h, s0.w}, 0.0f));
+  auto lookup = [&](TensorRef disp, const std::string& name) {
+    return g.correlationLookup(corr, disp, static_cast<int>(cfg.corrLevels), static_cast<int>(cfg.corrRadius), name);
+  };
+  // The first iteration's lookup, at disparity 0, is RAFT-Stereo's cost volume: taken before
+  // the context, as the reference does, so that a hook can read it first.
+  const TensorRef firstTaps = lookup(zeros, "iter0.corr");
+  stage("corr_0", firstTaps);
+  hooks->onCost(firstTaps);
+
   std::vector<TensorRef> net, context;
   for (size_t l = 0; l < heads.size(); ++l) {
     net.push_back(heads[l].first);
     const std::string k = "context_zqr_convs." + std::to_string(l);
     context.push_back(b.conv(heads[l].second, k, k, 3 * h, h, 3, kSame3));
+    if (l == 0) context.back() = hooks->onFinestContext(context.back());
     stage("net." + std::to_string(l), heads[l].first);
     stage("inp." + std::to_string(l), heads[l].second);
     stage("context." + std::to_string(l), context.back());
   }
-
-  // The correlation / sqrt(256), as upstream's CorrBlock1D: a power of two, so exact.
-  auto corr = g.mul(g.allPairsCorrelation(fmaps[0], fmaps[1], "all_pairs_corr.dot"),
-                    scalar(b, "corr_scale", 1.0f / 16.0f), "all_pairs_corr");
-  stage("all_pairs_corr", corr);
   g.mark("features");
 
-  const Shape s0 = g.shape(net[0]);
-  auto zeros = b.constant("zero_plane", HostTensor({1, 1, s0.h, s0.w}, 0.0f));
   auto minusOne = scalar(b, "minus_one", -1.0f);
   TensorRef disp = zeros, mask;
   for (int it = 0; it < options.iterations; ++it) {
     const std::string n = "iter" + std::to_string(it) + ".";
-    auto taps =
-        g.correlationLookup(corr, disp, static_cast<int>(cfg.corrLevels), static_cast<int>(cfg.corrRadius), n + "corr");
-    if (it == 0) stage("corr_0", taps);
+    auto taps = it == 0 ? firstTaps : lookup(disp, n + "corr");
     auto flow = g.concat({g.mul(disp, minusOne, n + "flow_x"), zeros}, n + "flow");
     if (cfg.slowFast) {
       if (cfg.gruLevels == 3) coarseGrus(b, net, context, cfg, 1, n + "slow32.");
@@ -189,8 +198,9 @@ void buildRaftStereo(Graph& g, WeightReader& weights, const RaftStereoConfig& cf
     // The x row of the flow step, negated: the disparity's step.
     auto step =
         b.convScaled(hidden, n + "flow_head.conv2", "update_block.flow_head.conv2", 2, 1, kHeadChannels, 3, -1.0f);
-    disp = g.add(disp, step, n + "disp");
-    g.keepFp32(disp);  // a sum over every iteration, as IGEV's
+    auto summed = g.add(disp, step, n + "disp");
+    g.keepFp32(summed);  // a sum over every iteration, as IGEV's
+    disp = hooks->onIteration(it, summed, disp);
     stage("disp_iter_" + std::to_string(it), disp);
     if (it + 1 == options.iterations) {  // upstream computes it every iteration; only the last is used
       auto m = b.conv(net[0], n + "mask.0", "update_block.mask.0", kHeadChannels, h, 3, kSame3, kReLU);
@@ -205,6 +215,7 @@ void buildRaftStereo(Graph& g, WeightReader& weights, const RaftStereoConfig& cf
   stage("disp_up", up);
   up = input.crop(g, up, "crop");
   g.output("disparity", up);
+  return {input, mask, f};
 }
 
 std::vector<ExpectedWeight> raftStereoKeys(const RaftStereoConfig& cfg) {

@@ -58,8 +58,8 @@ TEST_CASE(
   CHECK(quickFamilies.count("models"));
   CHECK(families.count("dispatch_folding"));
   CHECK(!quickFamilies.count("dispatch_folding"));
-  // The 13 goldens in tests/data, each checked under three profiles and for reproducibility.
-  CHECK(models == 13 * 4);
+  // The 16 goldens in tests/data, each checked under three profiles and for reproducibility.
+  CHECK(models == 16 * 4);
   // One kernel-case run, six ways: two read paths by three profiles.
   for (const char* reads : {"auto", "storage"})
     for (const char* profile : {"none", "desktop", "mobile"})

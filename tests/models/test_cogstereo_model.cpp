@@ -1,7 +1,7 @@
 // CogStereo on the device against the PyTorch reference's goldens (weights/reference/
-// cogstereo.py, cogstereo-tiny at 64x96), stage by stage: DAv2's tokens, IGEV's front end, the
-// uncertainty map, UG-SCA's F_sc and the context it changes, LU-KSS's anchors and fits, every
-// aligned disparity and the upsampled output.
+// cogstereo.py at 64x96, on IGEV, Selective-IGEV and RAFT-Stereo), stage by stage: DAv2's
+// tokens, IGEV's front end, what the adapter reads, the uncertainty map, UG-SCA's F_sc and the
+// context it changes, LU-KSS's anchors and fits, every aligned disparity and the upsampled output.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -39,30 +39,58 @@ CogRun runCogStereo(const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("the CogStereo key list is exactly the reference's state_dict") {
-  const Golden golden = loadGolden("cogstereo-tiny_64x96", "cogstereo");
+namespace {
+
+// Each golden's key list, base config and round trip through the metadata JSON.
+void checkConfig(const std::string& goldenName, const std::string& builtinName, const std::string& baseFamily,
+                 const std::string& baseName) {
+  INFO(goldenName);
+  const Golden golden = loadGolden(goldenName, "cogstereo");
   const WeightStore weights(golden.weightsPath);
   const CogStereoConfig cfg = CogStereoConfig::fromWeights(weights);
   const auto expected = cfg.expectedWeights();
   CHECK(expected.size() == weights.tensors().size());
   CHECK(weights.validate(expected).empty());
-  CHECK(cfg.igev.name == "igev-tiny");
+  CHECK(cfg.baseFamily() == baseFamily);
+  CHECK(cfg.baseName() == baseName);
   CHECK(cfg.dav2.name == "dav2-tiny");
   // The built-in config is the file's, and survives its own JSON.
-  const CogStereoConfig builtin = CogStereoConfig::builtin("cogstereo-tiny");
-  CHECK(builtin.igev.toJson() == cfg.igev.toJson());
-  CHECK(builtin.dav2.toJson() == cfg.dav2.toJson());
+  const CogStereoConfig builtin = CogStereoConfig::builtin(builtinName);
+  CHECK(builtin.toJson() == cfg.toJson());
   CHECK(builtin.modules == cfg.modules);
   const std::string path = golden.weightsPath + ".builtin";
   writeSeededWeights(path, 3, builtin.expectedWeights(),
                      {{"family", "cogstereo"}, {"model", builtin.name}, {"config", builtin.toJson()}});
   const CogStereoConfig back = CogStereoConfig::fromWeights(WeightStore(path));
   std::filesystem::remove(path);
+  CHECK(back.toJson() == builtin.toJson());
   CHECK(back.modules == builtin.modules);
-  CHECK(back.igev.toJson() == builtin.igev.toJson());
-  CHECK(back.dav2.toJson() == builtin.dav2.toJson());
+}
+
+}  // namespace
+
+TEST_CASE("the CogStereo key lists are exactly the reference's state_dicts, on every base") {
+  checkConfig("cogstereo-tiny_64x96", "cogstereo-tiny", "igev", "igev-tiny");
+  checkConfig("cogstereo-selective-tiny_64x96", "cogstereo-selective-tiny", "selective-igev", "selective-igev-tiny");
+  checkConfig("cogstereo-raft-tiny_64x96", "cogstereo-raft-tiny", "raft-stereo", "raft-stereo-tiny");
+  checkConfig("cogstereo-raft-realtime-tiny_64x96", "cogstereo-raft-realtime-tiny", "raft-stereo",
+              "raft-stereo-realtime-tiny");
+  // The full-size configurations: the base's checkpoint keys under igev., and what the adapter
+  // reads and UG-SCA writes.
+  const CogStereoConfig raft = CogStereoConfig::builtin("cogstereo-raft-vitl");
+  CHECK(raft.baseFamily() == "raft-stereo");
+  CHECK(raft.costChannels() == 36);  // 4 levels x 9 taps
+  const CogStereoConfig selective = CogStereoConfig::builtin("cogstereo-selective-vits");
+  CHECK(selective.costChannels() == 48);  // 192 / 4 bins
+  for (const CogStereoConfig* cfg : {&raft, &selective}) {
+    const auto keys = cfg->expectedWeights();
+    const auto injected =
+        std::find_if(keys.begin(), keys.end(), [](const auto& k) { return k.name == "ugsca.inject.weight"; });
+    REQUIRE(injected != keys.end());
+    CHECK(injected->shape[0] == (cfg == &raft ? 3 * 128 : 128));
+  }
   CHECK_THROWS_WITH(CogStereoConfig::builtin("cogstereo-vitg"),
-                    doctest::Contains("unknown CogStereo model 'cogstereo-vitg'"));
+                    doctest::Contains("unknown CogStereo model 'cogstereo-vitg'; known: cogstereo-vit{s,b,l}"));
 }
 
 namespace {
@@ -78,19 +106,39 @@ void checkStages(const std::string& name) {
     image(n, n, 1e-5);
   }
   if (run.cfg.modules.feature == CogModulesConfig::Feature::Dpt) image("dav2_dpt_path_1", "dav2_dpt_path_1", 1e-5);
-  for (int i = 0; i < 4; ++i) image("features_left." + std::to_string(i), "features_left." + std::to_string(i), 3e-5);
-  const HostTensor logits = run.out.at("cost_logits");
-  checkStage("cost_logits", logits, HostTensor(logits.shape, goldenImage(ref, "stage.cost_logits").data), 1e-5);
+  const std::string base = run.cfg.baseFamily();
+  // The goldens of the other bases leave out the front ends their own goldens hold.
+  if (base == "igev")
+    for (int i = 0; i < 4; ++i) image("features_left." + std::to_string(i), "features_left." + std::to_string(i), 3e-5);
+  // What the adapter reads: the cost logits, or RAFT-Stereo's first lookup.
+  if (base == "raft-stereo") {
+    image("corr_0", "corr_0", 1e-5);
+  } else {
+    const HostTensor logits = run.out.at("cost_logits");
+    checkStage("cost_logits", logits, HostTensor(logits.shape, goldenImage(ref, "stage.cost_logits").data), 1e-5);
+    image("init_disp", "init_disp", 1e-5);
+  }
   image("uncertainty_04", "uncertainty", 1e-5);
-  image("init_disp", "init_disp", 1e-5);
-  image("f_sc", "f_sc", 1e-5);
-  const int64_t h = run.cfg.igev.hiddenDim;
-  for (int l = 0; l < 3; ++l)
-    for (int k = 0; k < 3; ++k) {  // level 0 after UG-SCA's injection
-      const std::string n = "context." + std::to_string(l) + "." + std::to_string(k);
-      checkStage(n, channelSlice(run.out.at("context." + std::to_string(l)), k * h, h), goldenImage(ref, "stage." + n),
-                 1e-5);
+  // RAFT-Stereo's seeded correlation spans about ±50, and U with it: the queries' softmax is
+  // sharp and amplifies corr_0's rounding (3e-6 of its range) to 1.2e-5 of F_sc's.
+  image("f_sc", "f_sc", base == "raft-stereo" ? 5e-5 : 1e-5);
+  // The context, level 0 after UG-SCA's injection: (cz, cr, cq) per level, or Selective-IGEV's
+  // attended features and spatial attention (3e-5: SwiftShader's tanh, as in its own test).
+  const int64_t h = run.cfg.hiddenDim();
+  const auto* raft = std::get_if<RaftStereoConfig>(&run.cfg.base);
+  const int64_t levels = raft ? raft->gruLevels : 3;
+  for (int64_t l = 0; l < levels; ++l) {
+    const std::string level = "context." + std::to_string(l);
+    if (base == "selective-igev") {
+      image(level + ".0", level + ".0", 3e-5);
+      image(level + ".1", level + ".1", 3e-5);
+      continue;
     }
+    for (int k = 0; k < 3; ++k) {
+      const std::string n = level + "." + std::to_string(k);
+      checkStage(n, channelSlice(run.out.at(level), k * h, h), goldenImage(ref, "stage." + n), 1e-5);
+    }
+  }
 
   // LU-KSS: the anchors (row-major pixel indices in the golden), each anchor's (s, t) per
   // iteration, and the aligned disparities.
@@ -122,7 +170,13 @@ void checkStages(const std::string& name) {
     }
   }
   const int iters = std::stoi(ref.metadataValue("iters"));
-  for (int k = 0; k < iters && ours == theirs; ++k) {
+  // Iterations before lukss_start are not aligned: no fit, and the reference records none.
+  const int start = static_cast<int>(run.cfg.modules.lukssStart);
+  for (int k = 0; k < std::min(start, iters); ++k) {
+    CHECK(run.out.count("lukss_fit_" + std::to_string(k)) == 0);
+    image("disp_iter_" + std::to_string(k), "disp_iter_" + std::to_string(k), 1e-4);
+  }
+  for (int k = start; k < iters && ours == theirs; ++k) {
     const HostTensor fit = run.out.at("lukss_fit_" + std::to_string(k));
     HostTensor s(Shape{1, 1, 1, static_cast<int64_t>(ours.size())}), t = s;
     for (size_t i = 0; i < ours.size(); ++i) {
@@ -138,6 +192,8 @@ void checkStages(const std::string& name) {
     image("disp_iter_" + std::to_string(k), "disp_iter_" + std::to_string(k), 1e-4);
   }
   image("disp_up", "disp_up", 1e-4);
+  // U at full resolution through the final disparity's upsampling weights, unscaled.
+  checkStage("uncertainty", run.out.at("uncertainty"), goldenImage(ref, "stage.uncertainty_up"), 1e-4);
   // The final disparity within 1e-3 px of the reference in fp32, as IGEV's.
   const Comparison final = compare(run.out.at("disparity"), goldenImage(ref, "stage.disp_up"), {1e-3, 0.0});
   MESSAGE("disparity: max abs " << final.maxAbs << " px");
@@ -147,6 +203,17 @@ void checkStages(const std::string& name) {
 }  // namespace
 
 TEST_CASE("CogStereo tiny matches the reference stage by stage") { checkStages("cogstereo-tiny_64x96"); }
+
+// The modules on the other bases (docs/models.md §7.7): Selective-IGEV's context features take
+// F_sc before its attentions; RAFT-Stereo's adapter reads its first lookup, at 1/4 and, for the
+// realtime configuration, at 1/8 with a factor-8 convex upsampling of U.
+TEST_CASE("CogStereo on Selective-IGEV matches the reference stage by stage") {
+  checkStages("cogstereo-selective-tiny_64x96");
+}
+TEST_CASE("CogStereo on RAFT-Stereo matches the reference stage by stage") { checkStages("cogstereo-raft-tiny_64x96"); }
+TEST_CASE("CogStereo on RAFT-Stereo realtime matches the reference stage by stage") {
+  checkStages("cogstereo-raft-realtime-tiny_64x96");
+}
 
 // The other side of every open choice: the DPT map at 1/4 as keys, two heads, the uncertainty
 // gate on the injection and knn means for the other pixels in LU-KSS; also IGEV's context

@@ -107,12 +107,17 @@ TEST_CASE("RAFT-Stereo gives bit-identical disparity across runs and LP_NUM_THRE
   std::filesystem::remove(weights);
 }
 
+// On IGEV and on RAFT-Stereo, whose adapter reads the correlation lookup and whose U goes
+// through the convex upsampling.
 TEST_CASE("CogStereo gives bit-identical disparity and uncertainty across runs and LP_NUM_THREADS=1 and 2") {
-  const std::string weights = seededFromGolden("cogstereo-tiny_64x96", "cogstereo");
-  const std::string one = digestWithThreads(1, "--cogstereo '" + weights + "'");
-  const std::string two = digestWithThreads(2, "--cogstereo '" + weights + "'");
-  REQUIRE(one.size() == 2 * 48 * 70 * 4);
-  CHECK(one == two);
-  CHECK(two == digestWithThreads(2, "--cogstereo '" + weights + "'"));
-  std::filesystem::remove(weights);
+  for (const char* golden : {"cogstereo-tiny_64x96", "cogstereo-raft-tiny_64x96"}) {
+    CAPTURE(golden);
+    const std::string weights = seededFromGolden(golden, "cogstereo");
+    const std::string one = digestWithThreads(1, "--cogstereo '" + weights + "'");
+    const std::string two = digestWithThreads(2, "--cogstereo '" + weights + "'");
+    REQUIRE(one.size() == 2 * 48 * 70 * 4);
+    CHECK(one == two);
+    CHECK(two == digestWithThreads(2, "--cogstereo '" + weights + "'"));
+    std::filesystem::remove(weights);
+  }
 }

@@ -56,21 +56,28 @@ TEST_CASE("StereoRunner runs IGEV at any size, reusing and evicting compiled siz
   fs::remove(weights);
 }
 
-TEST_CASE("StereoRunner runs CogStereo and returns its uncertainty") {
-  const std::string weights = tinyWeights("cogstereo-tiny_64x96", "cogstereo");
-  RunnerOptions options = twoIterations();
-  options.dav2InputSize = 56;
-  StereoRunner runner(context(), weights, options);
-  CHECK(runner.family() == "cogstereo");
-  CHECK(runner.hasUncertainty());
-  const Image8 left = patternImage(70, 48, 0), right = patternImage(70, 48, 2);
-  const StereoResult r = runner.run(left, right);
-  REQUIRE(r.uncertainty);
-  CogStereo direct(context(), weights, 48, 70, 2, 56);
-  const CogStereo::Result expected = direct.run(left, right);
-  CHECK(sameBits(r.disparity, expected.disparity));
-  CHECK(sameBits(*r.uncertainty, expected.uncertainty));
-  fs::remove(weights);
+// On each base, at a size every base pads: the uncertainty is cropped as the disparity is.
+TEST_CASE("StereoRunner runs CogStereo on every base and returns its uncertainty") {
+  for (const char* golden :
+       {"cogstereo-tiny_64x96", "cogstereo-selective-tiny_64x96", "cogstereo-raft-realtime-tiny_64x96"}) {
+    CAPTURE(golden);
+    const std::string weights = tinyWeights(golden, "cogstereo");
+    RunnerOptions options = twoIterations();
+    options.dav2InputSize = 56;
+    StereoRunner runner(context(), weights, options);
+    CHECK(runner.family() == "cogstereo");
+    CHECK(runner.hasUncertainty());
+    const Image8 left = patternImage(70, 48, 0), right = patternImage(70, 48, 2);
+    const StereoResult r = runner.run(left, right);
+    REQUIRE(r.uncertainty);
+    CHECK(r.uncertainty->shape == Shape{1, 1, 48, 70});
+    CHECK(allFinite(*r.uncertainty));
+    CogStereo direct(context(), weights, 48, 70, 2, 56);
+    const CogStereo::Result expected = direct.run(left, right);
+    CHECK(sameBits(r.disparity, expected.disparity));
+    CHECK(sameBits(*r.uncertainty, expected.uncertainty));
+    fs::remove(weights);
+  }
 }
 
 TEST_CASE("StereoRunner runs RAFT-Stereo at a size it pads, with each iteration's progress") {

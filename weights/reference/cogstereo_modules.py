@@ -4,7 +4,7 @@ docs/models.md §7. Every hyper-parameter the paper leaves open is a config fiel
   UncertaintyAdapter  two 3x3 convs with ReLU between, cost-volume logits -> log variance
   UGSCA               cross-attention: queries from the uncertainty map, keys and values from
                       Depth-Anything-V2 features; its output is injected once into the
-                      1/4-level GRU context through a zero-initialised conv (ControlNet style)
+                      finest GRU level's context through a zero-initialised conv (ControlNet style)
   LUKSS               per-iteration scale/shift alignment over low-uncertainty anchors
 """
 import math
@@ -27,6 +27,9 @@ class CogModulesConfig:
     knn_eps: float = 1.0              # inverse-distance weights 1 / (dist + eps), in 1/4-res pixels [open]
     ridge: float = 1e-4               # lambda of the centred least squares [open]
     non_anchor: str = "global"        # (s*, t*) for other pixels: "global" mean or "knn" mean [open]
+    # The first iteration (0-based) LU-KSS aligns. RAFT-Stereo's configs use 1: its iteration 0
+    # starts from disparity 0, to which a fit would pull every update back (s = t = 0). [open]
+    lukss_start: int = 0
 
 
 class UncertaintyAdapter(nn.Module):
@@ -43,18 +46,20 @@ class UncertaintyAdapter(nn.Module):
 
 class UGSCA(nn.Module):
     """F_sc = softmax(phi_q(Conv(U)) phi_k(F)^T / sqrt(d)) phi_v(F), and its injection
-    (dz, dr, dq) = split(ZeroConv3x3(F_sc)) into the 1/4-level context (cz, cr, cq)."""
+    split(ZeroConv3x3(F_sc)) into `parts` context tensors of context_dim channels each: IGEV's and
+    RAFT-Stereo's (cz, cr, cq) at the finest level, Selective-IGEV's one inp there."""
 
-    def __init__(self, feature_dim, dim, heads, context_dim):
+    def __init__(self, feature_dim, dim, heads, context_dim, parts=3):
         super().__init__()
         if dim % heads:
             raise ValueError(f"attention_dim {dim} is not divisible by attention_heads {heads}")
         self.heads = heads
+        self.parts = parts
         self.query_conv = nn.Conv2d(1, dim, 3, padding=1)
         self.query_proj = nn.Conv2d(dim, dim, 1)
         self.key_proj = nn.Linear(feature_dim, dim)
         self.value_proj = nn.Linear(feature_dim, dim)
-        self.inject = nn.Conv2d(dim, 3 * context_dim, 3, padding=1)
+        self.inject = nn.Conv2d(dim, parts * context_dim, 3, padding=1)
         nn.init.zeros_(self.inject.weight)  # IGEV's weights keep their meaning at initialisation
         nn.init.zeros_(self.inject.bias)
 
@@ -74,7 +79,7 @@ class UGSCA(nn.Module):
         return out.transpose(1, 2).reshape(1, d, h, w)
 
     def context_delta(self, f_sc):
-        return torch.chunk(self.inject(f_sc), 3, dim=1)
+        return torch.chunk(self.inject(f_sc), self.parts, dim=1)
 
 
 def quantile_linear(values, q):

@@ -23,8 +23,10 @@ record: a dict receiving intermediate tensors (h, w = H / 2^n_downsample, W / 2^
     disp_iter_{k}              Bx1xhxw     disparity (low-resolution pixels) after iteration k
     up_mask                    Bx(9*f*f)xhxw  the last iteration's mask logits (0.25 * conv)
     disp_up                    Bx1xHxW     the convex-upsampled disparity, full-resolution pixels
-hooks: on_context(level, cz, cr, cq) -> (cz, cr, cq) once per level; on_iteration(k, disp_new,
-disp_prev) -> disp after each update (low-resolution disparity); both optional.
+hooks: any object; each method is optional.
+    on_cost(corr_0)                    once, the first lookup (at disparity 0), before the context
+    on_context(level, cz, cr, cq) -> (cz, cr, cq)   once per level
+    on_iteration(k, disp_new, disp_prev) -> disp    after each update (low-resolution disparity)
 """
 from dataclasses import dataclass
 
@@ -310,23 +312,28 @@ class RAFTStereo(nn.Module):
         inp = [torch.relu(heads[1]) for heads in levels]
         keep("net", list(net))
         keep("inp", list(inp))
+
+        corr_fn = CorrelationPyramid(fmap_left, fmap_right, cfg.corr_levels, cfg.corr_radius)
+        keep("all_pairs_corr", corr_fn.all_pairs)
+        b, _, h, w = fmap_left.shape
+        x0 = torch.arange(w, dtype=left.dtype, device=left.device).view(1, 1, 1, w).expand(b, 1, h, w)
+        # The first lookup, at disparity 0, is RAFT-Stereo's cost volume: taken before the
+        # context so that a hook can read it first (CogStereo's Uncertainty Adapter).
+        corr_0 = corr_fn(x0)
+        keep("corr_0", corr_0)
+        hook("on_cost", corr_0)
+
         context = []
         for level, (x, conv) in enumerate(zip(inp, self.context_zqr_convs)):
             czrq = conv(x).split(cfg.hidden_dim, 1)
             context.append(tuple(hook("on_context", level, *czrq) or czrq))
         keep("context", list(context))
 
-        corr_fn = CorrelationPyramid(fmap_left, fmap_right, cfg.corr_levels, cfg.corr_radius)
-        keep("all_pairs_corr", corr_fn.all_pairs)
-        b, _, h, w = fmap_left.shape
-        x0 = torch.arange(w, dtype=left.dtype, device=left.device).view(1, 1, 1, w).expand(b, 1, h, w)
         x1 = x0.clone()  # coords1's x; its y stays coords0's, as the y flow is zeroed
         preds = []
         for k in range(iters):
             x1 = x1.detach()
-            corr = corr_fn(x1)
-            if k == 0:
-                keep("corr_0", corr)
+            corr = corr_0 if k == 0 else corr_fn(x1)
             flow = torch.cat((x1 - x0, torch.zeros_like(x0)), 1)
             if cfg.slow_fast_gru:
                 if cfg.n_gru_layers == 3:
@@ -340,6 +347,7 @@ class RAFTStereo(nn.Module):
             keep(f"disp_iter_{k}", x0 - x1)
             if k == iters - 1 or not test_mode:
                 preds.append(-convex_upsample(x1 - x0, up_mask, cfg.factor))
+        self.last_up_mask = up_mask  # the final prediction's (CogStereo upsamples U with it)
         keep("up_mask", up_mask)
         keep("disp_up", preds[-1])
         return preds[-1] if test_mode else preds

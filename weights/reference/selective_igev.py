@@ -11,7 +11,8 @@ IGEV-Stereo (igev.py) with another update loop, everything before it unchanged:
 Its state_dict has exactly the keys, order and shapes of the public checkpoint (weights/keys/
 selective_igev.txt) once `module.` is stripped. Usage, record and hooks as IGEVStereo's, except
 that `context` records per level (inp, att) and on_context is not called (its signature is
-IGEV's (cz, cr, cq)).
+IGEV's (cz, cr, cq)): on_context_input(level, inp) -> inp is, once per level, before the
+attentions (CogStereo adds its prior there).
 """
 import torch
 import torch.nn as nn
@@ -127,5 +128,7 @@ class SelectiveIGEV(IGEVStereo):
         self.cam = ChannelAttention(cfg.hidden_dim)
 
     def make_context(self, inp, hook):
+        replaced = [hook("on_context_input", level, x) for level, x in enumerate(inp)]
+        inp = [x if r is None else r for x, r in zip(inp, replaced)]
         enhanced = [self.cam(x) * x for x in inp]
         return [(x, self.sam(x)) for x in enhanced]

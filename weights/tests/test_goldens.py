@@ -19,11 +19,15 @@ class GoldensUpToDate(unittest.TestCase):
     def test_small_cases_regenerate_identically(self):
         with tempfile.TemporaryDirectory() as tmp:
             for case in ("igev-tiny_64x96", "dav2-tiny_56x84", "cogstereo-tiny_64x96", "cogstereo-demo-bundled_96x128",
-                         "raft-stereo-tiny_64x96", "raft-stereo-realtime-tiny_64x96", "selective-igev-tiny_64x96"):
+                         "raft-stereo-tiny_64x96", "raft-stereo-realtime-tiny_64x96", "selective-igev-tiny_64x96",
+                         "cogstereo-selective-tiny_64x96", "cogstereo-raft-tiny_64x96",
+                         "cogstereo-raft-realtime-tiny_64x96"):
                 with self.subTest(case=case):
                     fresh, fresh_meta = safetensors_io.load(make_goldens.generate(case, tmp))
                     committed, meta = safetensors_io.load(os.path.join(DATA, case + ".safetensors"))
-                    self.assertEqual(list(fresh), list(committed))
+                    # the same stages; their order in the file (the order the reference records
+                    # them) is no part of what the goldens promise
+                    self.assertEqual(sorted(fresh), sorted(committed))
                     for k in ("model", "config", "seed", "weights", "weight_keys"):
                         self.assertEqual(fresh_meta[k], meta[k], k)
                     for name, t in committed.items():

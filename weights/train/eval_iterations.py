@@ -53,6 +53,8 @@ def per_iteration(model, family, sample, iters, dav2_size, lukss):
     if family == "cogstereo":
         image = dav2_input(sample["left"], dav2_size)
         init, preds = model(left, right, image, iters=iters, test_mode=False, lukss=lukss)
+        if init is None:  # CogStereo on RAFT-Stereo, which starts from disparity 0
+            init = torch.zeros_like(preds[0])
     else:
         init, preds = model(left, right, iters=iters, test_mode=False)
     return [igev.unpad(d, pads)[0, 0].numpy() for d in [init] + preds]

@@ -6,6 +6,9 @@
   backbone (--freeze-bn 1); a backbone trained from scratch needs them to learn (--freeze-bn 0).
   Stage 2 starts from stage 1's export (--init).
 
+Any base (--model cogstereo-selective-*, cogstereo-raft-*: docs/models.md §7.7) trains the same way;
+RAFT-Stereo has no initial disparity, so its smooth-L1 term is 0.
+
 Objective (losses.py): smooth-L1 on the initial disparity + the gamma-weighted L1 over every
 iteration's aligned disparity + gradient_weight x the paper's ADDG gradient term (losses.py) on
 the last disparity, or on every iteration with the sequence's gamma weights
@@ -107,7 +110,9 @@ def loss_terms(model, sample, cfg):
     init, preds = model(left, right, dav2_image, iters=cfg.iters, test_mode=False)
     mask = losses.valid_mask(gt, cfg.max_disparity)
     u = model.uncertainty_full_res()
-    terms = {"init": losses.initial_disparity_loss(init, gt, mask),
+    # RAFT-Stereo has no initial disparity (init is None): its sequence loss stands alone.
+    no_init = torch.zeros((), device=device)
+    terms = {"init": no_init if init is None else losses.initial_disparity_loss(init, gt, mask),
              "sequence": losses.sequence_loss(preds, gt, mask, cfg.gamma),
              "gradient": gradient_term(preds, gt, mask, cfg),
              "nll": losses.uncertainty_nll(u, preds[-1], gt, mask)}
