@@ -84,10 +84,12 @@ TEST_CASE("a node's signature gives its tensors' shapes and the attributes that 
 
 TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compare sets two runs side by side") {
   const std::string weights = tinyWeights("igev-tiny_64x96", "igev");
-  const fs::path a = tmp("bench_a.json"), b = tmp("bench_b.json"), csv = tmp("bench.csv");
+  const fs::path a = tmp("bench_a.json"), b = tmp("bench_b.json"), csv = tmp("bench.csv"), svg = tmp("roofline.svg");
+  // One run with everything on (each run compiles cold and warm: 12 s of CI per run), and
+  // --compare set beside a copy of it.
   const std::string common =
       "bench model --weights '" + weights + "' --height 64 --width 96 --iters 2 --reps 3 --top 3";
-  Run r = cli(common + " --json '" + a.string() + "' --csv '" + csv.string() + "'");
+  Run r = cli(common + " --json '" + a.string() + "' --csv '" + csv.string() + "' --plot '" + svg.string() + "'");
   REQUIRE_MESSAGE(r.code == 0, r.err);
   CHECK(r.out.find("latency over 3 runs: min ") != std::string::npos);
   CHECK(r.out.find("compile: ") != std::string::npos);
@@ -142,17 +144,14 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
   CHECK(family == doctest::Approx(conv).epsilon(1e-4));
   CHECK(slurp(csv).rfind("node,op,signature,ms,gflop,gbytes,gflops,gbps\n", 0) == 0);
 
-  // With the roofline: the peaks are measured too, each family gets its share, and the plot is drawn.
-  const fs::path svg = tmp("roofline.svg");
-  r = cli(common + " --json '" + b.string() + "' --plot '" + svg.string() + "'");
-  REQUIRE_MESSAGE(r.code == 0, r.err);
+  // With the roofline (--plot implies it): the peaks are measured too, each family gets its
+  // share, and the plot is drawn.
   CHECK(r.out.find("roofline: min(") != std::string::npos);
-  const json::Value withRoof = json::parse(slurp(b));
-  CHECK(withRoof.find("peaks")->find("fp32_gflops")->find("median")->number > 0);
-  CHECK(withRoof.find("families")->array.at(0).find("roofline_fraction") != nullptr);
-  CHECK(v.find("peaks")->type == json::Value::Type::Null);
+  CHECK(v.find("peaks")->find("fp32_gflops")->find("median")->number > 0);
+  CHECK(v.find("families")->array.at(0).find("roofline_fraction") != nullptr);
   CHECK(slurp(svg).find("<circle") != std::string::npos);
   fs::remove(svg);
+  fs::copy_file(a, b, fs::copy_options::overwrite_existing);
   r = cli("bench --compare '" + a.string() + "' '" + b.string() + "'");
   REQUIRE_MESSAGE(r.code == 0, r.err);
   CHECK(r.out.find("[1] " + a.string() + ": igev-tiny @ ") != std::string::npos);
