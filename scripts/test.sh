@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every test on a fresh machine: install what is missing (SwiftShader too), check the C++
 # formatting, then
-#   1. build with GCC and run the whole ctest suite on lavapipe with the validation layer's
+#   1. build with GCC and run the whole ctest suite (but the local Slurm cluster's test, label
+#      slurm: README, Clusters) on lavapipe with the validation layer's
 #      synchronization checks on (a missing barrier, which lavapipe's in-order execution hides,
 #      fails the test that records it);
 #   2. the op and model tests again under the mobile device profile (lavapipe planning GPU
@@ -33,7 +34,8 @@ bash scripts/setup.sh --swiftshader
 bash scripts/check_format.sh
 CXX=g++ bash scripts/build.sh -DCOGSTEREO_WERROR=ON
 jobs=(--output-on-failure -j "$(nproc)")
-COGSTEREO_VALIDATION=sync ctest --test-dir build "${jobs[@]}"
+# The Slurm test starts daemons and needs setup.sh --slurm: README, Clusters, says how to run it.
+COGSTEREO_VALIDATION=sync ctest --test-dir build "${jobs[@]}" -LE slurm
 networks="^(IGEV-Stereo|Selective-IGEV|RAFT-Stereo|CogStereo) gives bit-identical"
 runners="^(Stereo|Mono)Runner|^the runners"
 COGSTEREO_DEVICE_PROFILE=mobile ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "$networks|$runners"
@@ -55,5 +57,10 @@ CXX=clang++ BUILD_DIR=build-clang TARGETS="cogstereo_ops_tests cogstereo_runtime
 # their last fill alone (COGSTEREO_TEST_FILLS=last): the forced storage-read variants and the
 # exact fill run the same host code on other shaders and data, checked in pass 1 (conv2d's cases
 # there: 21.1 s to 17.2 s).
-ASAN_OPTIONS=detect_leaks=1 COGSTEREO_TEST_READS=auto COGSTEREO_TEST_FILLS=last ctest --test-dir build-clang "${jobs[@]}" -L "ops|runtime" \
-  -E "^a Context with synchronization validation"
+# Lavapipe (Mesa 22.3.6-1+deb12u2) keeps a 128-byte block in a global it never frees; the loader
+# unloads the driver at vkDestroyInstance, so LeakSanitizer reported that block, "from an unknown
+# module", in every test (a bare vkCreateInstance and vkDestroyInstance leak it; the other ICDs
+# do not). Preloaded, the driver stays mapped and the block reachable: what is reported is ours.
+lavapipe=$(sed -n 's/.*"library_path": *"\([^"]*\)".*/\1/p' /usr/share/vulkan/icd.d/lvp_icd.*.json | head -n 1)
+LD_PRELOAD="$lavapipe" ASAN_OPTIONS=detect_leaks=1 COGSTEREO_TEST_READS=auto COGSTEREO_TEST_FILLS=last \
+  ctest --test-dir build-clang "${jobs[@]}" -L "ops|runtime" -E "^a Context with synchronization validation"
