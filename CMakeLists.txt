@@ -79,6 +79,7 @@ add_library(cogstereo
   runtime/io/pfm.cpp
   runtime/io/calib.cpp
   runtime/io/point_cloud.cpp
+  runtime/io/atomic_write.cpp
   runtime/models/cubic_resize.cpp
   runtime/models/dav2_host.cpp
   runtime/models/dav2.cpp
@@ -169,6 +170,7 @@ if(COGSTEREO_BUILD_TOOLS)
     runtime/eval/datasets.cpp
     runtime/eval/ground_truth.cpp
     runtime/eval/report.cpp
+    runtime/eval/shards.cpp
     runtime/eval/sgbm.cpp
     runtime/disparity_png/kitti_png.cpp
     runtime/disparity_png/opencv_read.cpp
@@ -192,6 +194,7 @@ if(COGSTEREO_BUILD_TOOLS)
     runtime/cli/stereo_command.cpp
     runtime/cli/stereo_model.cpp
     runtime/cli/stereo_pairs.cpp
+    runtime/cli/shard.cpp
     runtime/cli/progress_bar.cpp
     runtime/cli/run_timings.cpp
     runtime/cli/eval_command.cpp

@@ -19,6 +19,8 @@ packages=(
   python3-skimage python3-pil
   # the Python module (pybind11's headers and CMake package, Python's headers) and its tests
   pybind11-dev python3-dev python3-pytest
+  # the Kubernetes examples' check (tests/cluster/test_kubernetes_manifests.py)
+  python3-yaml
 )
 
 # --bench: also OpenBLAS, for the PyTorch side of the benchmarks (used through LD_LIBRARY_PATH
@@ -28,15 +30,18 @@ packages=(
 # --training: what weights/train/demo_recipe.sh trains the bundled model with: OpenBLAS, and
 # opencv-doc, whose example images become synthetic textures and whose Middlebury Aloe pair is
 # the real scene the model is checked on (weights/tools/sample_aloe.py).
+# --slurm: Slurm and munge, for the local cluster test (ctest -L slurm; docs/cluster.md).
 bench_packages=(libopenblas0-pthread)
 training_packages=(libopenblas0-pthread opencv-doc)
+slurm_packages=(slurm-wlm munge)
 swiftshader=0
 for arg in "$@"; do
   case "$arg" in
     --bench) packages+=("${bench_packages[@]}") ;;
     --swiftshader) swiftshader=1 ;;
     --training) packages+=("${training_packages[@]}") ;;
-    *) echo "setup: unknown option $arg (expected --bench, --swiftshader or --training)" >&2; exit 2 ;;
+    --slurm) packages+=("${slurm_packages[@]}") ;;
+    *) echo "setup: unknown option $arg (expected --bench, --swiftshader, --training or --slurm)" >&2; exit 2 ;;
   esac
 done
 place_swiftshader() {

@@ -66,9 +66,10 @@ cogstereo_test_family(models "models;slow")
 # and conformance tests the cogstereo command. The op and runtime families need neither, so the
 # sanitizer pass of scripts/test.sh builds no command.
 add_dependencies(cogstereo_models_tests graph_digest)
-# The command's progress bar is not in the library; its test compiles it in. The bench tests
-# check cogstereo_bench's statistics and reports directly.
-cogstereo_test_family(cli "cli;slow" ${CMAKE_SOURCE_DIR}/runtime/cli/progress_bar.cpp)
+# The command's progress bar and shard parser are not in the library; their tests compile them
+# in. The bench tests check cogstereo_bench's statistics and reports directly.
+cogstereo_test_family(cli "cli;slow" ${CMAKE_SOURCE_DIR}/runtime/cli/progress_bar.cpp
+                       ${CMAKE_SOURCE_DIR}/runtime/cli/shard.cpp)
 target_link_libraries(cogstereo_cli_tests PRIVATE cogstereo_bench)
 add_dependencies(cogstereo_cli_tests cogstereo_cli)
 cogstereo_test_family(conformance "conformance;slow")
@@ -118,3 +119,13 @@ add_test(NAME "an installed prefix builds and runs examples/consumer through CMa
          COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check_install.sh ${CMAKE_BINARY_DIR})
 set_tests_properties("an installed prefix builds and runs examples/consumer through CMake and pkg-config"
                      PROPERTIES LABELS "install;slow")
+
+# Clusters (docs/cluster.md): the Kubernetes examples' fields, in every run; and the Slurm job
+# array on a single-node Slurm the test starts and stops (tests/cluster/local_slurm.sh), label
+# "slurm", which scripts/test.sh leaves out: it needs scripts/setup.sh --slurm, root and a
+# minute or two.
+add_test(NAME cluster.kubernetes_manifests COMMAND /usr/bin/python3 -m unittest -v tests/cluster/test_kubernetes_manifests.py
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(cluster.kubernetes_manifests PROPERTIES LABELS "cluster")
+add_test(NAME cluster.local_slurm COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cluster/local_slurm.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(cluster.local_slurm PROPERTIES LABELS "cluster;slurm" TIMEOUT 900)

@@ -3,6 +3,7 @@
 // outputs (KITTI disparity, colour-mapped maps) are in cogstereo_tools (disparity_png.hpp).
 #include <cstdint>
 #include <optional>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -53,5 +54,10 @@ void checkStereoCamera(const StereoCamera& camera);
 // finite or <= 0 (or d + doffs <= 0) are skipped. Properties: float x y z, uchar red green blue.
 // Returns how many points were written.
 int64_t writePly(const std::string& path, const HostTensor& disparity, const Image8& left, const StereoCamera& camera);
+
+// Calls write(partial) with a hidden name beside `path` that keeps its extension (image writers
+// choose the format by it), then renames the result to `path`: a file that exists is complete,
+// however the writing process ended (a killed cluster task reruns over what it finished).
+void writeAtomically(const std::string& path, const std::function<void(const std::string& partial)>& write);
 
 }  // namespace cogstereo

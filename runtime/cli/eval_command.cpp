@@ -7,10 +7,12 @@
 
 #include "cli/commands.hpp"
 #include "cli/progress_bar.hpp"
+#include "cli/shard.hpp"
 #include "cli/stereo_model.hpp"
 #include "cogstereo/disparity_png.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/eval.hpp"
+#include "cogstereo/eval_shards.hpp"
 #include "cogstereo/igev.hpp"
 #include "cogstereo/io.hpp"
 
@@ -44,6 +46,25 @@ std::vector<EvalScene> scenesFromArgs(const Args& args) {
            args.get("mask").value_or(""), ""}};
 }
 
+// The table, CSV and JSON of a run, and its summary line.
+void report(const Args& args, const EvalRun& run, const std::string& what) {
+  std::fputs(formatEvalTable(run).c_str(), stdout);
+  if (auto p = args.get("csv")) writeEvalCsv(*p, run);
+  if (auto p = args.get("json")) writeEvalJson(*p, run);
+  std::fprintf(stderr, "eval: %s on %s, %zu scene(s)%s, %d iterations\n", run.model.c_str(), run.device.c_str(),
+               run.rows.size(), what.c_str(), run.iterations);
+}
+
+int mergeResults(const Args& args) {
+  for (const char* option : {"dataset", "root", "left", "right", "gt", "mask", "max-scenes", "shard", "results",
+                             "plots", "weights", "model", "iters"})
+    if (args.has(option))
+      throw UsageError{std::string("--merge combines finished shards' results: --") + option + " does not apply"};
+  const std::string dir = args.value("merge");
+  report(args, mergeEvalResults(dir), " merged from " + dir);
+  return 0;
+}
+
 }  // namespace
 
 int evalCommand(int argc, char** argv) {
@@ -62,14 +83,27 @@ int evalCommand(int argc, char** argv) {
       .option("mask", "M", "single-pair mode: mask0nocc.png (255 non-occluded, anything else occluded)")
       .option("csv", "F.csv", "also write the table as CSV")
       .option("json", "F.json", "also write the table as JSON, with per-scene timings")
-      .option("plots", "DIR", "write a panel PNG per scene: image, disparity, errors, uncertainty");
+      .option("plots", "DIR", "write a panel PNG per scene: image, disparity, errors, uncertainty")
+      .option("shard", "I/N",
+              "only scene i of the sorted list where i mod N = I (a cluster job array's task I of N);\n"
+              "needs --results")
+      .option("results", "DIR",
+              "keep each scene's result in DIR (scenes/, and shard-I-of-N.json once the shard is done); a scene\n"
+              "already there is not run again, so a killed shard reruns over what it finished")
+      .option("merge", "DIR",
+              "print and write (--csv, --json) the table of every shard's results in DIR, as one run's");
   addStereoModelOptions(args);
   addDeviceOptions(args);
   if (!args.parse(argc, argv, 2)) return 0;
+  if (args.has("merge")) return mergeResults(args);
   const StereoModelChoice choice = stereoModelChoice(args);
   const StereoModelKind& kind = choice.kind;
   const int iters = choice.iterations;
   const std::vector<EvalScene> scenes = scenesFromArgs(args);
+  const Shard shard = args.has("shard") ? parseShard(args.value("shard")) : Shard{};
+  if (args.has("shard") && !args.has("dataset")) throw UsageError{"--shard splits a --dataset's scenes"};
+  if (args.has("shard") && !args.has("results")) throw UsageError{"--shard needs --results DIR, which --merge reads"};
+  const std::optional<std::string> results = args.get("results");
 
   const std::optional<std::filesystem::path> plots = args.get("plots");
   if (plots) std::filesystem::create_directories(*plots);
@@ -77,8 +111,18 @@ int evalCommand(int argc, char** argv) {
   EvalRun run{args.get("dataset").value_or("pair"), kind.name, ctx.device().name, iters, {}};
   const std::unique_ptr<StereoModel> net = makeStereoModel(choice, ctx);  // compiles once per image size
   run.model = net->name();
+  const EvalRunKey key{run.benchmark, run.model, iters, scenes.size()};
+  size_t reused = 0;
   for (size_t i = 0; i < scenes.size(); ++i) {
+    if (!shard.owns(i)) continue;
     const EvalScene& s = scenes[i];
+    if (results) {
+      if (std::optional<EvalRow> done = readSceneRecord(sceneRecordPath(*results, i), key, i, s.name)) {
+        run.rows.push_back(std::move(*done));
+        ++reused;
+        continue;
+      }
+    }
     const Image8 left = readImage8(s.left), right = readImage8(s.right);
     checkStereoPair(left, right);
     const GroundTruth gt = loadGroundTruth(s);
@@ -96,6 +140,7 @@ int evalCommand(int argc, char** argv) {
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     run.rows.push_back({s.name, left.width, left.height, evaluateScene(out.disparity, gt.disparity, gt.mask), ms});
+    if (results) writeSceneRecord(sceneRecordPath(*results, i), key, run.device, i, run.rows.back());
     if (plots) {
       std::string file = s.name;
       std::replace(file.begin(), file.end(), '/', '_');
@@ -103,11 +148,12 @@ int evalCommand(int argc, char** argv) {
                        {left, out.disparity, gt.disparity, out.uncertainty, run.model + " on " + s.name});
     }
   }
-  std::fputs(formatEvalTable(run).c_str(), stdout);
-  if (auto p = args.get("csv")) writeEvalCsv(*p, run);
-  if (auto p = args.get("json")) writeEvalJson(*p, run);
-  std::fprintf(stderr, "eval: %s on %s, %zu scene(s), %d iterations\n", run.model.c_str(), run.device.c_str(),
-               scenes.size(), iters);
+  if (results)
+    writeShardSummary(shardSummaryPath(*results, shard.index, shard.count), key, run.device, shard.index, shard.count,
+                      run.rows.size() - reused, reused);
+  report(args, run,
+         args.has("shard") ? ", shard " + shard.str() + " (" + std::to_string(reused) + " from " + *results + ")"
+                           : std::string());
   return 0;
 }
 

@@ -3,17 +3,21 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <set>
 
 #include "cli/commands.hpp"
 #include "cli/progress_bar.hpp"
 #include "cli/run_timings.hpp"
+#include "cli/shard.hpp"
 #include "cli/stereo_model.hpp"
 #include "cli/stereo_pairs.hpp"
 #include "cogstereo/disparity_png.hpp"
 #include "cogstereo/error.hpp"
 #include "cogstereo/igev.hpp"
 #include "cogstereo/io.hpp"
+#include "weights/json.hpp"
 
 namespace cogstereo::cli {
 
@@ -71,17 +75,56 @@ OutputPaths batchOutputs(const Args& args, const std::string& name) {
   return to;
 }
 
+// Each file under another name first, renamed when whole: a file that exists is complete.
 void writeOutputs(const OutputPaths& to, const StereoResult& out, const Image8& left,
                   const std::optional<StereoCamera>& camera, const std::string& model) {
-  if (!to.pfm.empty()) writePfm(to.pfm, out.disparity);
-  if (!to.png.empty()) writeColorPng(to.png, out.disparity, ColourMap::Turbo, "px");
-  if (!to.kitti.empty()) writeKittiPng(to.kitti, out.disparity);
-  if (!to.ply.empty()) writePly(to.ply, out.disparity, left, *camera);
+  auto write = [](const std::string& path, const std::function<void(const std::string&)>& writer) {
+    if (!path.empty()) writeAtomically(path, writer);
+  };
+  write(to.pfm, [&](const std::string& p) { writePfm(p, out.disparity); });
+  write(to.png, [&](const std::string& p) { writeColorPng(p, out.disparity, ColourMap::Turbo, "px"); });
+  write(to.kitti, [&](const std::string& p) { writeKittiPng(p, out.disparity); });
+  write(to.ply, [&](const std::string& p) { writePly(p, out.disparity, left, *camera); });
   if (!to.uncertainty.empty()) {
     if (!out.uncertainty) throw Error(ErrorKind::Unsupported, "the " + model + " model returned no uncertainty");
-    writePfm(to.uncertainty, *out.uncertainty);
-    if (!to.uncertaintyPng.empty()) writeColorPng(to.uncertaintyPng, *out.uncertainty, ColourMap::Inferno, "log var");
+    write(to.uncertainty, [&](const std::string& p) { writePfm(p, *out.uncertainty); });
+    write(to.uncertaintyPng,
+          [&](const std::string& p) { writeColorPng(p, *out.uncertainty, ColourMap::Inferno, "log var"); });
   }
+}
+
+// Every output of the pair is there already (a rerun of a shard that was killed).
+bool outputsExist(const OutputPaths& to) {
+  for (const std::string* p : {&to.pfm, &to.png, &to.kitti, &to.ply, &to.uncertainty, &to.uncertaintyPng})
+    if (!p->empty() && !fs::exists(*p)) return false;
+  return true;
+}
+
+// What batch mode did with one pair of its shard.
+struct PairDone {
+  size_t index;
+  std::string name;
+  bool ran;  // false: its outputs were there already
+  double inferenceMs;
+};
+
+void writeBatchResults(const std::string& path, const std::string& model, const std::string& device, Shard shard,
+                       size_t total, const std::vector<PairDone>& done) {
+  std::string text = "{\"model\": " + json::quote(model) + ", \"device\": " + json::quote(device) +
+                     ", \"shard\": " + std::to_string(shard.index) + ", \"shards\": " + std::to_string(shard.count) +
+                     ", \"pairs_total\": " + std::to_string(total) + ",\n \"pairs\": [";
+  for (size_t i = 0; i < done.size(); ++i) {
+    char ms[32];
+    std::snprintf(ms, sizeof ms, "%.3f", done[i].inferenceMs);
+    text += std::string(i ? "," : "") + "\n  {\"index\": " + std::to_string(done[i].index) +
+            ", \"name\": " + json::quote(done[i].name) + ", \"ran\": " + (done[i].ran ? "true" : "false") +
+            ", \"inference_ms\": " + (done[i].ran ? std::string(ms) : "null") + "}";
+  }
+  writeAtomically(path, [&](const std::string& partial) {
+    std::ofstream f(partial, std::ios::trunc);
+    f << text << "\n ]}\n";
+    if (!f) throw Error(ErrorKind::Io, "cannot write '" + partial + "'");
+  });
 }
 
 struct Pair8 {
@@ -119,7 +162,11 @@ int stereoCommand(int argc, char** argv) {
       .option("doffs", "D", "x difference of the principal points, Middlebury's doffs (default 0)")
       .option("uncertainty", "U.pfm",
               "write the model's uncertainty map as PFM (models that have one); batch: DIR/<name>_uncertainty.pfm")
-      .option("json", "timings.json", "one pair: write the timings: load+compile, inference, per stage");
+      .option("json", "timings.json", "one pair: write the timings: load+compile, inference, per stage")
+      .option("shard", "I/N",
+              "batch: only pair i of the list (sorted folders) where i mod N = I, a cluster job array's task I\n"
+              "of N; pairs whose outputs all exist are not run again, so a killed shard reruns alone")
+      .option("results", "FILE.json", "batch: write what the run did (each pair run or skipped, and its time)");
   addStereoModelOptions(args);
   addDeviceOptions(args);
   if (!args.parse(argc, argv, 2)) return 0;
@@ -137,6 +184,10 @@ int stereoCommand(int argc, char** argv) {
   if (args.has("uncertainty") && !kind.hasUncertainty)
     throw UsageError{"--uncertainty: the " + kind.name + " model estimates no uncertainty (cogstereo does)"};
   if (batch && args.has("json")) throw UsageError{"--json writes one pair's timings; batch mode takes none"};
+  if (!batch && (args.has("shard") || args.has("results")))
+    throw UsageError{std::string("--") + (args.has("shard") ? "shard" : "results") +
+                     " applies to batch mode (--list, --left-dir)"};
+  const Shard shard = args.has("shard") ? parseShard(args.value("shard")) : Shard{};
   const std::optional<StereoCamera> camera = args.has("ply") ? std::optional(cameraFromArgs(args)) : std::nullopt;
 
   if (!batch) {
@@ -180,26 +231,42 @@ int stereoCommand(int argc, char** argv) {
   auto net = makeStereoModel(choice, ctx, 2);
   double compileMs = 0, inferenceMs = 0;
   std::set<std::pair<int, int>> sizes;
+  std::vector<PairDone> done;
   {
     ProgressBar bar("stereo " + std::to_string(pairs.size()) + " pairs");
     for (size_t i = 0; i < pairs.size(); ++i) {
+      if (!shard.owns(i)) continue;
+      const OutputPaths to = batchOutputs(args, pairs[i].name);
+      if (outputsExist(to)) {
+        done.push_back({i, pairs[i].name, false, 0.0});
+        continue;
+      }
       const Pair8 pair = readPair(pairs[i].left, pairs[i].right);
       const auto t0 = std::chrono::steady_clock::now();
       net->prepare(pair.left.height, pair.left.width);
       const auto t1 = std::chrono::steady_clock::now();
       const StereoResult out = net->run(pair.left, pair.right, [](int, int) {});
+      const double pairMs = ms(std::chrono::steady_clock::now() - t1).count();
       compileMs += ms(t1 - t0).count();
-      inferenceMs += ms(std::chrono::steady_clock::now() - t1).count();
+      inferenceMs += pairMs;
       sizes.insert({pair.left.width, pair.left.height});
-      writeOutputs(batchOutputs(args, pairs[i].name), out, pair.left, camera, net->name());
+      writeOutputs(to, out, pair.left, camera, net->name());
+      done.push_back({i, pairs[i].name, true, pairMs});
       bar.update(static_cast<int>(i + 1), static_cast<int>(pairs.size()));
     }
   }
+  size_t ran = 0;
+  for (const PairDone& d : done) ran += d.ran;
+  if (auto path = args.get("results"))
+    writeBatchResults(*path, net->name(), ctx.device().name, shard, pairs.size(), done);
+  std::string which = std::to_string(done.size()) + " pairs";
+  if (args.has("shard")) which += ", shard " + shard.str();
+  if (ran < done.size()) which += " (" + std::to_string(done.size() - ran) + " already done)";
   std::fprintf(stderr,
-               "stereo: %s on %s, %zu pairs of %zu image size(s), %d iterations, load+compile %.0f ms, "
-               "inference %.0f ms (%.0f ms a pair)\n",
-               net->name().c_str(), ctx.device().name.c_str(), pairs.size(), sizes.size(), iters, compileMs,
-               inferenceMs, inferenceMs / static_cast<double>(pairs.size()));
+               "stereo: %s on %s, %s of %zu image size(s), %d iterations, load+compile %.0f ms, inference %.0f ms "
+               "(%.0f ms a pair)\n",
+               net->name().c_str(), ctx.device().name.c_str(), which.c_str(), sizes.size(), iters, compileMs,
+               inferenceMs, ran ? inferenceMs / static_cast<double>(ran) : 0.0);
   return 0;
 }
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli_util.hpp"
+#include "middlebury_tree.hpp"
 #include "weights/json.hpp"
 #include "cogstereo/cogstereo_net.hpp"
 #include "cogstereo/disparity_png.hpp"
@@ -77,19 +78,7 @@ std::vector<std::string> csvRow(const std::string& scene, const std::string& reg
 
 constexpr int kW = 96, kH = 64;  // the tiny IGEV's golden size
 
-// Ground truth 3 px everywhere but the first row; mask: the first 4 columns occluded.
-void writeScene(const fs::path& dir, int shift) {
-  fs::create_directories(dir);
-  fs::copy_file(writePpm(kW, kH, "l.ppm", shift), dir / "im0.png",
-                fs::copy_options::overwrite_existing);  // read by content
-  fs::copy_file(writePpm(kW, kH, "r.ppm", shift + 3), dir / "im1.png", fs::copy_options::overwrite_existing);
-  HostTensor gt(Shape{1, 1, kH, kW}, 3.0f);
-  for (int x = 0; x < kW; ++x) gt.at(0, 0, 0, x) = std::numeric_limits<float>::infinity();
-  writePfm((dir / "disp0GT.pfm").string(), gt);
-  cv::Mat mask(kH, kW, CV_8UC1, cv::Scalar(255));
-  mask.colRange(0, 4).setTo(128);
-  REQUIRE(cv::imwrite((dir / "mask0nocc.png").string(), mask));
-}
+void writeScene(const fs::path& dir, int shift) { writeMiddleburyScene(dir, kW, kH, shift); }
 
 }  // namespace
 
