@@ -16,6 +16,9 @@ namespace cogstereo {
 // never mixed into this one.
 struct EvalRunKey {
   std::string dataset, model;
+  // What else decides the disparities: the weights file's name and size and the precision, or
+  // SGBM's settings (a retrained file of the same model is another run).
+  std::string setup;
   int iterations = 0;
   size_t scenes = 0;  // in the whole list, before sharding
 };

@@ -46,6 +46,15 @@ std::vector<EvalScene> scenesFromArgs(const Args& args) {
            args.get("mask").value_or(""), ""}};
 }
 
+// What decides the disparities beside the model's name, for the results records: a shard of
+// a run with another file or precision must not reuse them.
+std::string runSetup(const StereoModelChoice& c) {
+  if (c.kind.name == "sgbm") return "sgbm, " + std::to_string(c.sgbmDisparities) + " disparities";
+  const std::filesystem::path w(c.weights);
+  return w.filename().string() + " (" + std::to_string(std::filesystem::file_size(w)) + " bytes), " +
+         precisionName(c.precision);
+}
+
 // The table, CSV and JSON of a run, and its summary line.
 void report(const Args& args, const EvalRun& run, const std::string& what) {
   std::fputs(formatEvalTable(run).c_str(), stdout);
@@ -111,7 +120,7 @@ int evalCommand(int argc, char** argv) {
   EvalRun run{args.get("dataset").value_or("pair"), kind.name, ctx.device().name, iters, {}};
   const std::unique_ptr<StereoModel> net = makeStereoModel(choice, ctx);  // compiles once per image size
   run.model = net->name();
-  const EvalRunKey key{run.benchmark, run.model, iters, scenes.size()};
+  const EvalRunKey key{run.benchmark, run.model, runSetup(choice), iters, scenes.size()};
   size_t reused = 0;
   for (size_t i = 0; i < scenes.size(); ++i) {
     if (!shard.owns(i)) continue;

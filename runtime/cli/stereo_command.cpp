@@ -166,7 +166,9 @@ int stereoCommand(int argc, char** argv) {
       .option("shard", "I/N",
               "batch: only pair i of the list (sorted folders) where i mod N = I, a cluster job array's task I\n"
               "of N; pairs whose outputs all exist are not run again, so a killed shard reruns alone")
-      .option("results", "FILE.json", "batch: write what the run did (each pair run or skipped, and its time)");
+      .option("results", "FILE.json",
+              "batch: write what the run did (each pair run or skipped, and its time); with --shard the\n"
+              "default is shard-I-of-N.json in the --out folder (or the first output folder given)");
   addStereoModelOptions(args);
   addDeviceOptions(args);
   if (!args.parse(argc, argv, 2)) return 0;
@@ -257,8 +259,18 @@ int stereoCommand(int argc, char** argv) {
   }
   size_t ran = 0;
   for (const PairDone& d : done) ran += d.ran;
-  if (auto path = args.get("results"))
-    writeBatchResults(*path, net->name(), ctx.device().name, shard, pairs.size(), done);
+  // A shard always leaves its record: in --results, or beside its outputs.
+  std::optional<std::string> resultsPath = args.get("results");
+  if (!resultsPath && args.has("shard")) {
+    const char* folder = args.has("out")     ? "out"
+                         : args.has("kitti") ? "kitti"
+                         : args.has("ply")   ? "ply"
+                                             : "uncertainty";
+    resultsPath = (fs::path(args.value(folder)) /
+                   ("shard-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count) + ".json"))
+                      .string();
+  }
+  if (resultsPath) writeBatchResults(*resultsPath, net->name(), ctx.device().name, shard, pairs.size(), done);
   std::string which = std::to_string(done.size()) + " pairs";
   if (args.has("shard")) which += ", shard " + shard.str();
   if (ran < done.size()) which += " (" + std::to_string(done.size() - ran) + " already done)";

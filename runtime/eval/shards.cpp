@@ -34,8 +34,8 @@ std::string metricsJson(const DisparityMetrics& m) {
 
 std::string keyJson(const EvalRunKey& key, const std::string& device) {
   return "\"dataset\": " + json::quote(key.dataset) + ", \"model\": " + json::quote(key.model) +
-         ", \"device\": " + json::quote(device) + ", \"iterations\": " + std::to_string(key.iterations) +
-         ", \"scenes_total\": " + std::to_string(key.scenes);
+         ", \"setup\": " + json::quote(key.setup) + ", \"device\": " + json::quote(device) +
+         ", \"iterations\": " + std::to_string(key.iterations) + ", \"scenes_total\": " + std::to_string(key.scenes);
 }
 
 void writeText(const std::string& path, const std::string& text) {
@@ -96,15 +96,15 @@ DisparityMetrics metricsFrom(const json::Value& v, const std::string& path) {
 // An Error unless the file's run fields are key's.
 void requireKey(const Reader& r, const EvalRunKey& key) {
   const bool same = r.string("dataset") == key.dataset && r.string("model") == key.model &&
-                    r.integer("iterations") == key.iterations &&
+                    r.string("setup") == key.setup && r.integer("iterations") == key.iterations &&
                     r.integer("scenes_total") == static_cast<int64_t>(key.scenes);
   if (!same)
     throw Error(ErrorKind::InvalidArgument,
-                "'" + r.path + "' holds another run's results (" + r.string("model") + " on " + r.string("dataset") +
-                    ", " + std::to_string(r.integer("iterations")) + " iterations, " +
-                    std::to_string(r.integer("scenes_total")) + " scenes) than this one's (" + key.model + " on " +
-                    key.dataset + ", " + std::to_string(key.iterations) + " iterations, " + std::to_string(key.scenes) +
-                    " scenes): give another results directory");
+                "'" + r.path + "' holds another run's results (" + r.string("model") + ", " + r.string("setup") +
+                    ", on " + r.string("dataset") + ", " + std::to_string(r.integer("iterations")) + " iterations, " +
+                    std::to_string(r.integer("scenes_total")) + " scenes) than this one's (" + key.model + ", " +
+                    key.setup + ", on " + key.dataset + ", " + std::to_string(key.iterations) + " iterations, " +
+                    std::to_string(key.scenes) + " scenes): give another results directory");
 }
 
 }  // namespace
@@ -176,8 +176,8 @@ EvalRun mergeEvalResults(const std::string& dir) {
   // The first summary fixes the run; every other must be of the same run and shard count.
   const json::Value first = readJson(summaries.front());
   const Reader f{first, summaries.front()};
-  const EvalRunKey key{f.string("dataset"), f.string("model"), static_cast<int>(f.integer("iterations")),
-                       static_cast<size_t>(f.integer("scenes_total"))};
+  const EvalRunKey key{f.string("dataset"), f.string("model"), f.string("setup"),
+                       static_cast<int>(f.integer("iterations")), static_cast<size_t>(f.integer("scenes_total"))};
   const int64_t shards = f.integer("shards");
   std::set<int64_t> finished;
   std::set<std::string> devices;

@@ -72,6 +72,15 @@ TEST_CASE("cogstereo eval shards merge into one run's table, CSV and JSON, and a
   CHECK(r.code == 1);
   CHECK(r.err.find("holds another run's results") != std::string::npos);
   CHECK(r.err.find("give another results directory") != std::string::npos);
+  // Another weights file, even of the same model, is another run.
+  const std::string retrained = tmp("retrained.safetensors").string();
+  fs::copy_file(weights, retrained, fs::copy_options::overwrite_existing);
+  r = cli("eval --dataset middlebury --root '" + root.string() + "' --weights '" + retrained +
+          "' --iters 2 --shard 0/2 --results '" + results.string() + "'");
+  CHECK(r.code == 1);
+  CHECK(r.err.find("igev-tiny_64x96.safetensors (") != std::string::npos);  // the records' file
+  CHECK(r.err.find("retrained.safetensors (") != std::string::npos);        // this run's
+  fs::remove(retrained);
   r = cli(common + " --shard 0/2");
   CHECK(r.code == 2);
   CHECK(r.err.find("--shard needs --results DIR, which --merge reads") != std::string::npos);
@@ -129,6 +138,11 @@ TEST_CASE("cogstereo stereo --shard writes each pair once across shards and skip
   CHECK(summary.find("{\"index\": 1, \"name\": \"pair1\", \"ran\": false, \"inference_ms\": null}") !=
         std::string::npos);
   CHECK(summary.find("{\"index\": 3, \"name\": \"pair3\", \"ran\": true, \"inference_ms\": ") != std::string::npos);
+  // Without --results a shard leaves its record beside its outputs.
+  r = cli(common + "'" + out.string() + "' --shard 0/2");
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  CHECK(r.err.find("2 pairs, shard 0/2 (2 already done)") != std::string::npos);
+  CHECK(slurp(out / "shard-0-of-2.json").find("\"shard\": 0, \"shards\": 2, \"pairs_total\": 4") != std::string::npos);
   r = cli("stereo --model sgbm --left '" + (left / "pair0.ppm").string() + "' --right '" +
           (right / "pair0.ppm").string() + "' --out '" + (out / "x.pfm").string() + "' --shard 0/2");
   CHECK(r.code == 2);
