@@ -195,6 +195,7 @@ if(COGSTEREO_BUILD_TOOLS)
     runtime/cli/stereo_model.cpp
     runtime/cli/stereo_pairs.cpp
     runtime/cli/shard.cpp
+    runtime/cli/batch_results.cpp
     runtime/cli/progress_bar.cpp
     runtime/cli/run_timings.cpp
     runtime/cli/eval_command.cpp

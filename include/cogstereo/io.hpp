@@ -59,5 +59,7 @@ int64_t writePly(const std::string& path, const HostTensor& disparity, const Ima
 // choose the format by it), then renames the result to `path`: a file that exists is complete,
 // however the writing process ended (a killed cluster task reruns over what it finished).
 void writeAtomically(const std::string& path, const std::function<void(const std::string& partial)>& write);
+// `text` as the file `path`, through writeAtomically.
+void writeTextAtomically(const std::string& path, const std::string& text);
 
 }  // namespace cogstereo

@@ -3,10 +3,10 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <set>
 
+#include "cli/batch_results.hpp"
 #include "cli/commands.hpp"
 #include "cli/progress_bar.hpp"
 #include "cli/run_timings.hpp"
@@ -17,7 +17,6 @@
 #include "cogstereo/error.hpp"
 #include "cogstereo/igev.hpp"
 #include "cogstereo/io.hpp"
-#include "weights/json.hpp"
 
 namespace cogstereo::cli {
 
@@ -98,33 +97,6 @@ bool outputsExist(const OutputPaths& to) {
   for (const std::string* p : {&to.pfm, &to.png, &to.kitti, &to.ply, &to.uncertainty, &to.uncertaintyPng})
     if (!p->empty() && !fs::exists(*p)) return false;
   return true;
-}
-
-// What batch mode did with one pair of its shard.
-struct PairDone {
-  size_t index;
-  std::string name;
-  bool ran;  // false: its outputs were there already
-  double inferenceMs;
-};
-
-void writeBatchResults(const std::string& path, const std::string& model, const std::string& device, Shard shard,
-                       size_t total, const std::vector<PairDone>& done) {
-  std::string text = "{\"model\": " + json::quote(model) + ", \"device\": " + json::quote(device) +
-                     ", \"shard\": " + std::to_string(shard.index) + ", \"shards\": " + std::to_string(shard.count) +
-                     ", \"pairs_total\": " + std::to_string(total) + ",\n \"pairs\": [";
-  for (size_t i = 0; i < done.size(); ++i) {
-    char ms[32];
-    std::snprintf(ms, sizeof ms, "%.3f", done[i].inferenceMs);
-    text += std::string(i ? "," : "") + "\n  {\"index\": " + std::to_string(done[i].index) +
-            ", \"name\": " + json::quote(done[i].name) + ", \"ran\": " + (done[i].ran ? "true" : "false") +
-            ", \"inference_ms\": " + (done[i].ran ? std::string(ms) : "null") + "}";
-  }
-  writeAtomically(path, [&](const std::string& partial) {
-    std::ofstream f(partial, std::ios::trunc);
-    f << text << "\n ]}\n";
-    if (!f) throw Error(ErrorKind::Io, "cannot write '" + partial + "'");
-  });
 }
 
 struct Pair8 {

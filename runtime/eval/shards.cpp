@@ -38,14 +38,6 @@ std::string keyJson(const EvalRunKey& key, const std::string& device) {
          ", \"iterations\": " + std::to_string(key.iterations) + ", \"scenes_total\": " + std::to_string(key.scenes);
 }
 
-void writeText(const std::string& path, const std::string& text) {
-  writeAtomically(path, [&](const std::string& partial) {
-    std::ofstream f(partial, std::ios::trunc);
-    f << text;
-    if (!f) throw Error(ErrorKind::Io, "cannot write '" + partial + "'");
-  });
-}
-
 json::Value readJson(const std::string& path) {
   std::ifstream f(path);
   if (!f) throw Error(ErrorKind::Io, "cannot read '" + path + "'");
@@ -128,7 +120,7 @@ void writeSceneRecord(const std::string& path, const EvalRunKey& key, const std:
                      ",\n \"all\": " + metricsJson(row.metrics.all);
   if (row.metrics.nonOccluded) text += ",\n \"noc\": " + metricsJson(*row.metrics.nonOccluded);
   if (row.metrics.occluded) text += ",\n \"occ\": " + metricsJson(*row.metrics.occluded);
-  writeText(path, text + "}\n");
+  writeTextAtomically(path, text + "}\n");
 }
 
 std::optional<EvalRow> readSceneRecord(const std::string& path, const EvalRunKey& key, size_t index,
@@ -156,9 +148,9 @@ std::optional<EvalRow> readSceneRecord(const std::string& path, const EvalRunKey
 void writeShardSummary(const std::string& path, const EvalRunKey& key, const std::string& device, int shard, int shards,
                        size_t computed, size_t reused) {
   fs::create_directories(fs::path(path).parent_path());
-  writeText(path, "{" + keyJson(key, device) + ",\n \"shard\": " + std::to_string(shard) +
-                      ", \"shards\": " + std::to_string(shards) + ", \"computed\": " + std::to_string(computed) +
-                      ", \"reused\": " + std::to_string(reused) + "}\n");
+  writeTextAtomically(path, "{" + keyJson(key, device) + ",\n \"shard\": " + std::to_string(shard) + ", \"shards\": " +
+                                std::to_string(shards) + ", \"computed\": " + std::to_string(computed) +
+                                ", \"reused\": " + std::to_string(reused) + "}\n");
 }
 
 EvalRun mergeEvalResults(const std::string& dir) {

@@ -1,6 +1,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <system_error>
 
 #include "cogstereo/error.hpp"
@@ -30,6 +31,14 @@ void writeAtomically(const std::string& path, const std::function<void(const std
   }
   std::filesystem::rename(partial, target, ec);
   if (ec) throw Error(ErrorKind::Io, "cannot move '" + partial.string() + "' to '" + path + "': " + ec.message());
+}
+
+void writeTextAtomically(const std::string& path, const std::string& text) {
+  writeAtomically(path, [&](const std::string& partial) {
+    std::ofstream f(partial, std::ios::trunc);
+    f << text;
+    if (!f) throw Error(ErrorKind::Io, "cannot write '" + partial + "'");
+  });
 }
 
 }  // namespace cogstereo
