@@ -24,6 +24,7 @@ struct EvalRunKey {
 };
 
 std::string sceneRecordPath(const std::string& dir, size_t index);
+// Also where a `cogstereo stereo` shard leaves its summary when --results is not given.
 std::string shardSummaryPath(const std::string& dir, int shard, int shards);
 
 void writeSceneRecord(const std::string& path, const EvalRunKey& key, const std::string& device, size_t index,

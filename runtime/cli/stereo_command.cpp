@@ -15,6 +15,7 @@
 #include "cli/stereo_pairs.hpp"
 #include "cogstereo/disparity_png.hpp"
 #include "cogstereo/error.hpp"
+#include "cogstereo/eval_shards.hpp"
 #include "cogstereo/igev.hpp"
 #include "cogstereo/io.hpp"
 
@@ -238,9 +239,7 @@ int stereoCommand(int argc, char** argv) {
                          : args.has("kitti") ? "kitti"
                          : args.has("ply")   ? "ply"
                                              : "uncertainty";
-    resultsPath = (fs::path(args.value(folder)) /
-                   ("shard-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count) + ".json"))
-                      .string();
+    resultsPath = shardSummaryPath(args.value(folder), shard.index, shard.count);
   }
   if (resultsPath) writeBatchResults(*resultsPath, net->name(), ctx.device().name, shard, pairs.size(), done);
   std::string which = std::to_string(done.size()) + " pairs";

@@ -123,19 +123,21 @@ void writeSceneRecord(const std::string& path, const EvalRunKey& key, const std:
   writeTextAtomically(path, text + "}\n");
 }
 
-std::optional<EvalRow> readSceneRecord(const std::string& path, const EvalRunKey& key, size_t index,
-                                       const std::string& scene) {
-  if (!fs::exists(path)) return std::nullopt;
-  const json::Value v = readJson(path);
+namespace {
+
+// The row of the record v (read from path): scene `index` of key's run and, when `scene` is
+// given, named so.
+EvalRow rowOf(const json::Value& v, const std::string& path, const EvalRunKey& key, size_t index,
+              const std::string* scene) {
   const Reader r{v, path};
   requireKey(r, key);
-  if (r.integer("index") != static_cast<int64_t>(index) || r.string("scene") != scene)
+  if (r.integer("index") != static_cast<int64_t>(index) || (scene && r.string("scene") != *scene))
     throw Error(ErrorKind::InvalidArgument, "'" + path + "' holds scene " + std::to_string(r.integer("index")) + " '" +
                                                 r.string("scene") + "', expected scene " + std::to_string(index) +
-                                                " '" + scene +
-                                                "': the dataset changed, give another results directory");
+                                                (scene ? " '" + *scene + "'" : std::string()) +
+                                                ": the dataset changed, give another results directory");
   EvalRow row;
-  row.scene = scene;
+  row.scene = r.string("scene");
   row.width = r.integer("width");
   row.height = r.integer("height");
   row.inferenceMs = r.number("inference_ms");
@@ -143,6 +145,14 @@ std::optional<EvalRow> readSceneRecord(const std::string& path, const EvalRunKey
   if (const json::Value* noc = v.find("noc")) row.metrics.nonOccluded = metricsFrom(*noc, path);
   if (const json::Value* occ = v.find("occ")) row.metrics.occluded = metricsFrom(*occ, path);
   return row;
+}
+
+}  // namespace
+
+std::optional<EvalRow> readSceneRecord(const std::string& path, const EvalRunKey& key, size_t index,
+                                       const std::string& scene) {
+  if (!fs::exists(path)) return std::nullopt;
+  return rowOf(readJson(path), path, key, index, &scene);
 }
 
 void writeShardSummary(const std::string& path, const EvalRunKey& key, const std::string& device, int shard, int shards,
@@ -198,9 +208,7 @@ EvalRun mergeEvalResults(const std::string& dir) {
     if (!fs::exists(path))
       throw Error(ErrorKind::InvalidArgument, "'" + dir + "': scene " + std::to_string(i) + " has no record ('" + path +
                                                   "') though every shard finished");
-    const json::Value v = readJson(path);
-    std::optional<EvalRow> row = readSceneRecord(path, key, i, Reader{v, path}.string("scene"));
-    run.rows.push_back(std::move(*row));
+    run.rows.push_back(rowOf(readJson(path), path, key, i, nullptr));
   }
   return run;
 }

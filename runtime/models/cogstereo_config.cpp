@@ -89,23 +89,23 @@ CogStereoConfig CogStereoConfig::fromWeights(const WeightStore& weights) {
 CogStereoConfig CogStereoConfig::builtin(const std::string& name) {
   CogStereoConfig cfg;
   cfg.name = name;
-  // (name's part after "cogstereo-", base family, base config): the sized ones take "-vits",
-  // "-vitb" or "-vitl" after the part.
+  // The name's part after "cogstereo-" and its base: the sized ones take "vits", "vitb" or
+  // "vitl" after the part.
   struct Base {
     const char* part;
-    const char* family;
-    const char* config;
+    bool raft;           // RaftStereoConfig's, else IgevConfig's (Selective-IGEV's among them)
+    const char* config;  // the base's built-in name
   };
-  const Base sized[] = {{"", "igev", "igev"},
-                        {"selective-", "selective-igev", "selective-igev"},
-                        {"raft-", "raft-stereo", "raft-stereo"},
-                        {"raft-realtime-", "raft-stereo", "raft-stereo-realtime"}};
-  const Base tiny[] = {{"tiny", "igev", "igev-tiny"},
-                       {"selective-tiny", "selective-igev", "selective-igev-tiny"},
-                       {"raft-tiny", "raft-stereo", "raft-stereo-tiny"},
-                       {"raft-realtime-tiny", "raft-stereo", "raft-stereo-realtime-tiny"}};
+  const Base sized[] = {{"", false, "igev"},
+                        {"selective-", false, "selective-igev"},
+                        {"raft-", true, "raft-stereo"},
+                        {"raft-realtime-", true, "raft-stereo-realtime"}};
+  const Base tiny[] = {{"tiny", false, "igev-tiny"},
+                       {"selective-tiny", false, "selective-igev-tiny"},
+                       {"raft-tiny", true, "raft-stereo-tiny"},
+                       {"raft-realtime-tiny", true, "raft-stereo-realtime-tiny"}};
   auto setBase = [&](const Base& b) {
-    if (std::string(b.family) == "raft-stereo") {
+    if (b.raft) {
       cfg.base = RaftStereoConfig::builtin(b.config);
       cfg.modules.lukssStart = 1;  // RAFT-Stereo's iteration 0 starts from disparity 0
     } else {
