@@ -10,7 +10,11 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(COGSTEREO_BUILD_TESTS "Build the doctest suite" ON)
-option(COGSTEREO_BUILD_TOOLS "Build cogstereo_tools (needs OpenCV) and the cogstereo command" ON)
+option(COGSTEREO_BUILD_TOOLS "Build the cogstereo command (and cogstereo_tools with OpenCV)" ON)
+# Without OpenCV the command keeps devices, graph-demo, conformance and bench, and the tests keep
+# every op and model test and the runtime tests of the core library: what scripts/gpu_check.sh
+# builds on a GPU machine that has no OpenCV (README, On a GPU).
+option(COGSTEREO_WITH_OPENCV "Build cogstereo_tools and the commands and tests that need OpenCV" ON)
 
 find_package(Vulkan REQUIRED)
 find_package(Threads REQUIRED)
@@ -159,8 +163,13 @@ target_link_libraries(cogstereo_bench PUBLIC cogstereo)
 target_compile_options(cogstereo_bench PRIVATE ${COGSTEREO_WARNINGS})
 cogstereo_precompile(cogstereo_bench)
 
-if(COGSTEREO_BUILD_TOOLS)
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+if(COGSTEREO_BUILD_TOOLS AND COGSTEREO_WITH_OPENCV)
+  find_package(OpenCV COMPONENTS core imgproc imgcodecs calib3d)
+  if(NOT OpenCV_FOUND)
+    message(FATAL_ERROR "OpenCV (core, imgproc, imgcodecs, calib3d) was not found: install libopencv-dev "
+                        "(scripts/setup.sh), or configure with -DCOGSTEREO_WITH_OPENCV=OFF for a command "
+                        "without stereo, mono, eval and demo")
+  endif()
 
   # cogstereo_tools: what the command line, tests and benchmark scripts add on top, with OpenCV.
   # Evaluation (metrics, benchmark layouts, ground truth, reports), OpenCV's StereoSGBM baseline,
@@ -183,32 +192,41 @@ if(COGSTEREO_BUILD_TOOLS)
   target_include_directories(cogstereo_tools PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
   target_compile_options(cogstereo_tools PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP})
   cogstereo_precompile(cogstereo_tools)
+endif()
 
-  # The cogstereo command: the core library and the tools.
-  add_executable(cogstereo_cli
+if(COGSTEREO_BUILD_TOOLS)
+  # The cogstereo command: the core library, and the tools for the commands that read and write
+  # pictures and evaluate (stereo, mono, eval, demo), which a build without OpenCV lacks.
+  set(cli_sources
     runtime/cli/main.cpp
     runtime/cli/args.cpp
     runtime/cli/devices_command.cpp
     runtime/cli/graph_demo_command.cpp
-    runtime/cli/mono_command.cpp
-    runtime/cli/stereo_command.cpp
-    runtime/cli/stereo_model.cpp
-    runtime/cli/stereo_pairs.cpp
-    runtime/cli/shard.cpp
-    runtime/cli/batch_results.cpp
     runtime/cli/progress_bar.cpp
-    runtime/cli/run_timings.cpp
-    runtime/cli/eval_command.cpp
-    runtime/cli/demo_command.cpp
     runtime/cli/conformance_command.cpp
     runtime/cli/bench_command.cpp)
+  if(COGSTEREO_WITH_OPENCV)
+    list(APPEND cli_sources
+      runtime/cli/mono_command.cpp
+      runtime/cli/stereo_command.cpp
+      runtime/cli/stereo_model.cpp
+      runtime/cli/stereo_pairs.cpp
+      runtime/cli/shard.cpp
+      runtime/cli/batch_results.cpp
+      runtime/cli/run_timings.cpp
+      runtime/cli/eval_command.cpp
+      runtime/cli/demo_command.cpp)
+  endif()
+  add_executable(cogstereo_cli ${cli_sources})
   set_target_properties(cogstereo_cli PROPERTIES OUTPUT_NAME cogstereo)
   # The demo's defaults: the sample pair scripts/demo.sh lays out, and the bundled weights.
   target_compile_definitions(cogstereo_cli PRIVATE
     COGSTEREO_SAMPLE_DIR="${CMAKE_BINARY_DIR}/samples/motorcycle"
     COGSTEREO_BUNDLED_WEIGHTS="${CMAKE_SOURCE_DIR}/weights/bundled/cogstereo-demo.safetensors"
-    COGSTEREO_GOLDEN_DIR="${CMAKE_SOURCE_DIR}/tests/data")
-  target_link_libraries(cogstereo_cli PRIVATE cogstereo cogstereo_tools cogstereo_conformance cogstereo_bench)
+    COGSTEREO_GOLDEN_DIR="${CMAKE_SOURCE_DIR}/tests/data"
+    COGSTEREO_WITH_OPENCV=$<BOOL:${COGSTEREO_WITH_OPENCV}>)
+  target_link_libraries(cogstereo_cli PRIVATE cogstereo cogstereo_conformance cogstereo_bench
+                                              $<TARGET_NAME_IF_EXISTS:cogstereo_tools>)
   target_include_directories(cogstereo_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/runtime ${CMAKE_BINARY_DIR}/shaders)
   target_compile_options(cogstereo_cli PRIVATE ${COGSTEREO_WARNINGS})
   cogstereo_precompile(cogstereo_cli)
@@ -219,7 +237,7 @@ include(cmake/Install.cmake)
 
 if(COGSTEREO_BUILD_TESTS)
   if(NOT COGSTEREO_BUILD_TOOLS)
-    message(FATAL_ERROR "the tests need cogstereo_tools and OpenCV: COGSTEREO_BUILD_TESTS=ON needs COGSTEREO_BUILD_TOOLS=ON")
+    message(FATAL_ERROR "the tests run the cogstereo command: COGSTEREO_BUILD_TESTS=ON needs COGSTEREO_BUILD_TOOLS=ON")
   endif()
   enable_testing()
   add_subdirectory(tests)

@@ -34,14 +34,39 @@ labels=${GPU_CHECK_LABELS:-ops|models|runtime}
 
 fail() { echo "gpu_check: $*" >&2; exit 1; }
 
-if [ "${GPU_CHECK_SKIP_SETUP:-0}" != 1 ]; then
+build=${GPU_CHECK_BUILD_DIR:-build-gpu-check}
+# Without OpenCV: the check runs no command and no test that needs it, and a GPU machine may not
+# have it (CMakeLists.txt, COGSTEREO_WITH_OPENCV).
+cmake_args=(-DCOGSTEREO_WITH_OPENCV=OFF -DCOGSTEREO_BUILD_PYTHON=OFF)
+# The packages: where GPU_CHECK_DEPS holds them (scripts/setup.sh --gpu-deps, for a machine with
+# no network), unpacked into the build folder and used before the machine's own; else installed.
+deps=${GPU_CHECK_DEPS:-.gpu-deps}
+if compgen -G "$deps/*.deb" > /dev/null; then
+  mkdir -p "$build" && root=$(cd "$build" && pwd)/deps && rm -rf "$root" && mkdir -p "$root"
+  for f in "$deps"/*.deb; do dpkg-deb -x "$f" "$root" || fail "could not unpack $f"; done
+  lib=$root/usr/lib/x86_64-linux-gnu  # the packages are Debian's amd64 ones
+  export PATH="$root/usr/bin:$PATH" LD_LIBRARY_PATH="$lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+  export VK_LAYER_PATH="$root/usr/share/vulkan/explicit_layer.d"  # the validation layer the tests enable
+  cmake_args+=(-DCMAKE_PREFIX_PATH="$root/usr" -DVulkan_INCLUDE_DIR="$root/usr/include"
+               -DVulkan_LIBRARY="$lib/libvulkan.so" -DGLSLANG_VALIDATOR="$root/usr/bin/glslangValidator"
+               -DSTB_INCLUDE_DIR="$root/usr/include/stb")
+elif [ "${GPU_CHECK_SKIP_SETUP:-0}" != 1 ]; then
   bash scripts/setup.sh > "$out/setup.log" 2>&1 || fail "scripts/setup.sh failed: see $out/setup.log"
+fi
+command -v cmake > /dev/null && command -v "${CXX:-c++}" > /dev/null ||
+  fail "the build needs CMake and a C++20 compiler (${CXX:-c++}) on PATH"
+# Ninja where the machine has it (some have no make); a configured folder keeps its generator.
+if command -v ninja > /dev/null && [ ! -f "$build/CMakeCache.txt" ]; then cmake_args+=(-G Ninja); fi
+# A driver folder mounted where the loader does not look (as container hosts mount NVIDIA's).
+if [ -z "${VK_ICD_FILENAMES:-}${VK_DRIVER_FILES:-}" ] &&
+   ! compgen -G "/usr/share/vulkan/icd.d/*.json" > /dev/null && ! compgen -G "/etc/vulkan/icd.d/*.json" > /dev/null; then
+  icd=$(compgen -G "/usr/local/nvidia/share/vulkan/icd.d/*.json" | head -n 1 || true)
+  if [ -n "$icd" ]; then export VK_DRIVER_FILES=$icd; fi
 fi
 # Only what the check runs, the command and the three test programs, in a build folder of its
 # own by default, configured as scripts/build.sh configures build/.
-build=${GPU_CHECK_BUILD_DIR:-build-gpu-check}
 BUILD_DIR=$build TARGETS="cogstereo_cli cogstereo_ops_tests cogstereo_models_tests cogstereo_runtime_tests" \
-  bash scripts/build.sh > "$out/build.log" 2>&1 ||
+  bash scripts/build.sh "${cmake_args[@]}" > "$out/build.log" 2>&1 ||
   fail "the build failed: see $out/build.log"
 build_s=$(( $(date +%s) - start ))
 

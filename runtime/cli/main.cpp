@@ -28,11 +28,30 @@ struct Command {
   const char* name;
   int (*run)(int, char**);
 };
+
+#if !COGSTEREO_WITH_OPENCV
+// The commands that read and write pictures and evaluate need cogstereo_tools, which needs OpenCV.
+int withoutOpenCv(int, char** argv) {
+  std::fprintf(stderr,
+               "cogstereo %s: this cogstereo was built without OpenCV (-DCOGSTEREO_WITH_OPENCV=OFF), and %s "
+               "needs it for its pictures and evaluation; devices, graph-demo, conformance and bench work without "
+               "it. Build with libopencv-dev installed for the others.\n",
+               argv[1], argv[1]);
+  return 1;
+}
+namespace tools {
+constexpr auto monoCommand = withoutOpenCv, stereoCommand = withoutOpenCv, evalCommand = withoutOpenCv,
+               demoCommand = withoutOpenCv;
+}
+#else
+namespace tools = cogstereo::cli;
+#endif
+
 constexpr Command kCommands[] = {{"devices", cogstereo::cli::devicesCommand},
-                                 {"mono", cogstereo::cli::monoCommand},
-                                 {"stereo", cogstereo::cli::stereoCommand},
-                                 {"eval", cogstereo::cli::evalCommand},
-                                 {"demo", cogstereo::cli::demoCommand},
+                                 {"mono", tools::monoCommand},
+                                 {"stereo", tools::stereoCommand},
+                                 {"eval", tools::evalCommand},
+                                 {"demo", tools::demoCommand},
                                  {"graph-demo", cogstereo::cli::graphDemoCommand},
                                  {"conformance", cogstereo::cli::conformanceCommand},
                                  {"bench", cogstereo::cli::benchCommand}};
