@@ -39,9 +39,12 @@ target_link_libraries(seeded_weights PRIVATE cogstereo)
 set(runtime_tests_with_opencv test_colour_map.cpp test_cubic_resize.cpp test_eval_datasets.cpp
     test_eval_metrics.cpp test_image_decoders.cpp test_input_fuzz.cpp test_io_formats.cpp test_sgbm.cpp)
 
-# cogstereo_test_family(family labels [SOURCES extra...] [WITH_OPENCV test files...])
+# cogstereo_test_family(family labels [SOURCES extra...] [WITH_OPENCV test files...] [OPENCV])
+# Only the families marked OPENCV (runtime, cli) link cogstereo_tools and OpenCV, so an OpenCV
+# header in an op, model or conformance test fails the build that CI runs, as it would fail the
+# build without OpenCV that scripts/gpu_check.sh makes.
 function(cogstereo_test_family family labels)
-  cmake_parse_arguments(PARSE_ARGV 2 arg "" "" "SOURCES;WITH_OPENCV")
+  cmake_parse_arguments(PARSE_ARGV 2 arg "OPENCV" "" "SOURCES;WITH_OPENCV")
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${family}/test_*.cpp)
   if(NOT COGSTEREO_WITH_OPENCV)
     list(TRANSFORM arg_WITH_OPENCV PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/${family}/)
@@ -49,10 +52,12 @@ function(cogstereo_test_family family labels)
   endif()
   set(target cogstereo_${family}_tests)
   add_executable(${target} ${sources} ${arg_SOURCES})
-  # OpenCV writes the test images (PNG at 8 and 16 bit, JPEG, masks) that the readers take, and is
-  # what the core library's own image readers and cubic resize are compared with.
-  target_link_libraries(${target} PRIVATE cogstereo_test_main cogstereo $<TARGET_NAME_IF_EXISTS:cogstereo_tools>
-                                          ${OpenCV_LIBS})
+  target_link_libraries(${target} PRIVATE cogstereo_test_main cogstereo)
+  if(arg_OPENCV AND COGSTEREO_WITH_OPENCV)
+    # OpenCV writes the test images (PNG at 8 and 16 bit, JPEG, masks) that the readers take, and
+    # is what the core library's own image readers and cubic resize are compared with.
+    target_link_libraries(${target} PRIVATE cogstereo_tools ${OpenCV_LIBS})
+  endif()
   # The references in the tests must round like lavapipe: no fused multiply-add.
   target_compile_options(${target} PRIVATE ${COGSTEREO_WARNINGS} ${COGSTEREO_FP} ${COGSTEREO_TEST_OPTIMIZE})
   cogstereo_precompile(${target} <doctest/doctest.h>)
@@ -72,7 +77,7 @@ function(cogstereo_test_family family labels)
 endfunction()
 
 cogstereo_test_family(ops "ops")
-cogstereo_test_family(runtime "runtime" WITH_OPENCV ${runtime_tests_with_opencv})
+cogstereo_test_family(runtime "runtime" OPENCV WITH_OPENCV ${runtime_tests_with_opencv})
 cogstereo_test_family(models "models;slow")
 # What each family's tests run besides themselves: the determinism tests graph_digest, the command
 # and conformance tests the cogstereo command. The op and runtime families need neither, so the
@@ -82,7 +87,7 @@ add_dependencies(cogstereo_models_tests graph_digest)
 if(COGSTEREO_WITH_OPENCV)
   # The command's progress bar and shard parser are not in the library; their tests compile them
   # in. The bench tests check cogstereo_bench's statistics and reports directly.
-  cogstereo_test_family(cli "cli;slow" SOURCES ${CMAKE_SOURCE_DIR}/runtime/cli/progress_bar.cpp
+  cogstereo_test_family(cli "cli;slow" OPENCV SOURCES ${CMAKE_SOURCE_DIR}/runtime/cli/progress_bar.cpp
                          ${CMAKE_SOURCE_DIR}/runtime/cli/shard.cpp)
   target_link_libraries(cogstereo_cli_tests PRIVATE cogstereo_bench)
   add_dependencies(cogstereo_cli_tests cogstereo_cli)
