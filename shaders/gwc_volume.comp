@@ -58,29 +58,62 @@ void main() {
   // compiler treats 0 + x. Reads are unconditional at clamped positions; the values at
   // positions outside the row only reach outputs that are x < z zeros or not written.
   vec4 sum[XPI * DPI];
-  [[unroll]] for (int k = 0; k < CPG; ++k) {
-    const int c4 = g4 * CPG + k;
-    const bool present = c4 < p.c4s;  // texels past the input's channels read as zero
-    const int texel = row + min(c4, p.c4s - 1) * plane;
-    vec4 l[XPI];
-    [[unroll]] for (int a = 0; a < XPI; ++a) {
-      const vec4 read = LOAD4(L, texel + min(x0 + a, p.W - 1));
-      l[a] = present ? read : vec4(0.0);
-    }
-    vec4 r[SPAN];
-    [[unroll]] for (int m = 0; m < SPAN; ++m) {
-      const vec4 read = LOAD4(R, texel + clamp(first + m, 0, p.W - 1));
-      r[m] = present ? read : vec4(0.0);
-    }
-    // Local channel j = 4k + lane belongs to lane j / CPG of the output texel.
-    [[unroll]] for (int a = 0; a < XPI; ++a)
-      [[unroll]] for (int b = 0; b < DPI; ++b)
-        [[unroll]] for (int lane = 0; lane < 4; ++lane) {
-          const int j = 4 * k + lane;
-          const float product = l[a][lane] * r[a - b + DPI - 1][lane];
-          if (j % CPG == 0) sum[a * DPI + b][j / CPG] = product;
-          else sum[a * DPI + b][j / CPG] += product;
+  if (CPG % 4 == 0) {
+    // Each texel of the span then holds channels of one group alone, texel k of group k / (CPG / 4):
+    // a loop over a group's texels keeps that group's lane of the sums at a compile-time position
+    // without unrolling the whole span. The same sums in the same order as below, in a third of
+    // the code at CPG = 12, which is what lavapipe spends its pipeline creation on (385-483 ms
+    // for this shader alone, unrolled, at IGEV's CPG = 12).
+    [[unroll]] for (int i = 0; i < XPI * DPI; ++i) sum[i] = vec4(0.0);
+    [[unroll]] for (int g = 0; g < 4; ++g) {
+      [[dont_unroll]] for (int t = 0; t < CPG / 4; ++t) {
+        const int c4 = g4 * CPG + g * (CPG / 4) + t;
+        const bool present = c4 < p.c4s;  // texels past the input's channels read as zero
+        const int texel = row + min(c4, p.c4s - 1) * plane;
+        vec4 l[XPI];
+        [[unroll]] for (int a = 0; a < XPI; ++a) {
+          const vec4 read = LOAD4(L, texel + min(x0 + a, p.W - 1));
+          l[a] = present ? read : vec4(0.0);
         }
+        vec4 r[SPAN];
+        [[unroll]] for (int m = 0; m < SPAN; ++m) {
+          const vec4 read = LOAD4(R, texel + clamp(first + m, 0, p.W - 1));
+          r[m] = present ? read : vec4(0.0);
+        }
+        [[unroll]] for (int a = 0; a < XPI; ++a)
+          [[unroll]] for (int b = 0; b < DPI; ++b)
+            [[unroll]] for (int lane = 0; lane < 4; ++lane) {
+              const float product = l[a][lane] * r[a - b + DPI - 1][lane];
+              const float before = sum[a * DPI + b][g];
+              sum[a * DPI + b][g] = t == 0 && lane == 0 ? product : before + product;
+            }
+      }
+    }
+  } else {
+    [[unroll]] for (int k = 0; k < CPG; ++k) {
+      const int c4 = g4 * CPG + k;
+      const bool present = c4 < p.c4s;  // texels past the input's channels read as zero
+      const int texel = row + min(c4, p.c4s - 1) * plane;
+      vec4 l[XPI];
+      [[unroll]] for (int a = 0; a < XPI; ++a) {
+        const vec4 read = LOAD4(L, texel + min(x0 + a, p.W - 1));
+        l[a] = present ? read : vec4(0.0);
+      }
+      vec4 r[SPAN];
+      [[unroll]] for (int m = 0; m < SPAN; ++m) {
+        const vec4 read = LOAD4(R, texel + clamp(first + m, 0, p.W - 1));
+        r[m] = present ? read : vec4(0.0);
+      }
+      // Local channel j = 4k + lane belongs to lane j / CPG of the output texel.
+      [[unroll]] for (int a = 0; a < XPI; ++a)
+        [[unroll]] for (int b = 0; b < DPI; ++b)
+          [[unroll]] for (int lane = 0; lane < 4; ++lane) {
+            const int j = 4 * k + lane;
+            const float product = l[a][lane] * r[a - b + DPI - 1][lane];
+            if (j % CPG == 0) sum[a * DPI + b][j / CPG] = product;
+            else sum[a * DPI + b][j / CPG] += product;
+          }
+    }
   }
 
   const int outBase = (n * p.g4s + g4) * p.D * plane + y * p.W;

@@ -26,6 +26,7 @@ std::vector<KernelCase> kernelCasesGwcVolume() {
       gwcCase("batch 2, groups of 3, disparities > W", {2, 9, 3, 7}, 3, 10),
       gwcCase("one group of 7 channels, 1 disparity", {1, 7, 2, 5}, 1, 1),
       gwcCase("disparities not a multiple of the per-invocation run", {1, 16, 2, 13}, 4, 13),
+      gwcCase("groups of 8, 3 groups: whole texels per group and a padding lane", {1, 24, 3, 10}, 3, 6),
   };
 }
 
