@@ -37,6 +37,21 @@ layout(push_constant) uniform Push {
   int xBlocks;   // ceil(W / XPI)
 } p;
 
+// Input texel c4 at the block's positions: XPI left ones from x0 and SPAN right ones from first,
+// read at clamped positions; texels past the input's channels read as zero.
+void loadTexel(int c4, int row, int plane, int x0, int first, out vec4 l[XPI], out vec4 r[SPAN]) {
+  const bool present = c4 < p.c4s;
+  const int texel = row + min(c4, p.c4s - 1) * plane;
+  [[unroll]] for (int a = 0; a < XPI; ++a) {
+    const vec4 read = LOAD4(L, texel + min(x0 + a, p.W - 1));
+    l[a] = present ? read : vec4(0.0);
+  }
+  [[unroll]] for (int m = 0; m < SPAN; ++m) {
+    const vec4 read = LOAD4(R, texel + clamp(first + m, 0, p.W - 1));
+    r[m] = present ? read : vec4(0.0);
+  }
+}
+
 void main() {
   const int i = FOLDED_INVOCATION;
   if (i >= p.total) return;
@@ -64,46 +79,25 @@ void main() {
     // without unrolling the whole span. The same sums in the same order as below, in a third of
     // the code at CPG = 12, which is what lavapipe spends its pipeline creation on (385-483 ms
     // for this shader alone, unrolled, at IGEV's CPG = 12).
-    [[unroll]] for (int i = 0; i < XPI * DPI; ++i) sum[i] = vec4(0.0);
+    // Zeroed only so that the first product's select below reads a defined value.
+    [[unroll]] for (int e = 0; e < XPI * DPI; ++e) sum[e] = vec4(0.0);
     [[unroll]] for (int g = 0; g < 4; ++g) {
-      [[dont_unroll]] for (int t = 0; t < CPG / 4; ++t) {
-        const int c4 = g4 * CPG + g * (CPG / 4) + t;
-        const bool present = c4 < p.c4s;  // texels past the input's channels read as zero
-        const int texel = row + min(c4, p.c4s - 1) * plane;
-        vec4 l[XPI];
-        [[unroll]] for (int a = 0; a < XPI; ++a) {
-          const vec4 read = LOAD4(L, texel + min(x0 + a, p.W - 1));
-          l[a] = present ? read : vec4(0.0);
-        }
-        vec4 r[SPAN];
-        [[unroll]] for (int m = 0; m < SPAN; ++m) {
-          const vec4 read = LOAD4(R, texel + clamp(first + m, 0, p.W - 1));
-          r[m] = present ? read : vec4(0.0);
-        }
+      [[dont_unroll]] for (int gt = 0; gt < CPG / 4; ++gt) {
+        vec4 l[XPI], r[SPAN];
+        loadTexel(g4 * CPG + g * (CPG / 4) + gt, row, plane, x0, first, l, r);
         [[unroll]] for (int a = 0; a < XPI; ++a)
           [[unroll]] for (int b = 0; b < DPI; ++b)
             [[unroll]] for (int lane = 0; lane < 4; ++lane) {
               const float product = l[a][lane] * r[a - b + DPI - 1][lane];
               const float before = sum[a * DPI + b][g];
-              sum[a * DPI + b][g] = t == 0 && lane == 0 ? product : before + product;
+              sum[a * DPI + b][g] = gt == 0 && lane == 0 ? product : before + product;
             }
       }
     }
   } else {
     [[unroll]] for (int k = 0; k < CPG; ++k) {
-      const int c4 = g4 * CPG + k;
-      const bool present = c4 < p.c4s;  // texels past the input's channels read as zero
-      const int texel = row + min(c4, p.c4s - 1) * plane;
-      vec4 l[XPI];
-      [[unroll]] for (int a = 0; a < XPI; ++a) {
-        const vec4 read = LOAD4(L, texel + min(x0 + a, p.W - 1));
-        l[a] = present ? read : vec4(0.0);
-      }
-      vec4 r[SPAN];
-      [[unroll]] for (int m = 0; m < SPAN; ++m) {
-        const vec4 read = LOAD4(R, texel + clamp(first + m, 0, p.W - 1));
-        r[m] = present ? read : vec4(0.0);
-      }
+      vec4 l[XPI], r[SPAN];
+      loadTexel(g4 * CPG + k, row, plane, x0, first, l, r);
       // Local channel j = 4k + lane belongs to lane j / CPG of the output texel.
       [[unroll]] for (int a = 0; a < XPI; ++a)
         [[unroll]] for (int b = 0; b < DPI; ++b)
