@@ -52,6 +52,8 @@ add_library(cogstereo
   runtime/vk/shader_interface.cpp
   runtime/vk/shader_registry.cpp
   runtime/vk/handles.cpp
+  runtime/vk/logical_device.cpp
+  runtime/vk/mesa_cache.cpp
   runtime/graph/tensor.cpp
   runtime/graph/graph.cpp
   runtime/graph/node_signature.cpp
@@ -63,6 +65,7 @@ add_library(cogstereo
   runtime/graph/precision_plan.cpp
   runtime/graph/binding_limits.cpp
   runtime/graph/step_builder.cpp
+  runtime/graph/compile_ahead.cpp
   runtime/graph/command_buffer_plan.cpp
   runtime/graph/recording.cpp
   runtime/graph/executor.cpp

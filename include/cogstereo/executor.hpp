@@ -40,6 +40,10 @@ const char* precisionName(Precision p);  // "fp32", "fp16"
 struct CompileOptions {
   bool profile = false;  // timestamp queries around every node
   bool warmup = true;    // one small dispatch per pipeline at compile (lavapipe JITs at first use)
+  // Before the warm-up, helper devices compile the pipelines side by side, one per host thread
+  // (runtime/graph/compile_ahead.hpp); unset: one fewer than the host has threads on drivers
+  // that compile at first dispatch (lavapipe) with Mesa's shader cache on, else none; 0: none.
+  std::optional<unsigned> warmupHelpers;
   // Force the shared-memory kernels on or off; unset: DeviceInfo::preferSharedMemory().
   std::optional<bool> useSharedMemory;
   // Let wide pointwise layers run gemm_subgroup.comp where it can (a CPU device with 8-lane
@@ -74,6 +78,13 @@ struct SubmissionLayout {
   bool timeline = false;
   double budgetMs = 0.0;           // per command buffer; infinity: unbounded
   double longestEstimateMs = 0.0;  // the largest command buffer's estimated time
+};
+
+// What the warm-up's helper devices did (CompileOptions::warmupHelpers).
+struct WarmupHelpers {
+  unsigned devices = 0;  // that opened: none where no warm-up dispatch had to compile
+  size_t pipelines = 0;  // that they compiled; the warm-up compiled the rest itself
+  std::string failure;   // why a helper stopped early; empty when none did
 };
 
 // Where each intermediate tensor lives: tensors whose lifetimes do not overlap may share bytes.
@@ -130,10 +141,11 @@ class Executor {
   uint64_t weightBytes() const;
   size_t pipelineCount() const;
   const SubmissionLayout& submission() const;
+  const WarmupHelpers& warmupHelpers() const;
   // Where the constructor's time went, in order: planning the kernels (and preparing their
   // weights), the precision plan and binding checks, device memory, the weight upload, the
-  // pipelines (created on as many threads as the host has), the descriptor sets, the warm-up
-  // dispatches, recording.
+  // pipelines (created on as many threads as the host has), the descriptor sets, the helper
+  // devices' compile (where they run), the warm-up dispatches, recording.
   const std::vector<CompileStage>& compileStages() const;
   // The shaders the named node dispatches, in order ("copy" for a buffer copy); empty for an
   // unknown name. Shows which kernel a layer got on this device.

@@ -36,6 +36,7 @@ std::string settingsJson(const NetworkShape& shape, int warmup, int reps, const 
          ", \"winograd\": " + onOff(compile.winograd) +
          ", \"subgroup\": " + (compile.subgroupGemm ? "\"on\"" : "\"off\"") + ", \"command_buffer_ms\": " +
          (compile.commandBufferBudgetMs ? jsonNumber(*compile.commandBufferBudgetMs) : "\"auto\"") +
+         ", \"warmup_helpers\": " + (compile.warmupHelpers ? std::to_string(*compile.warmupHelpers) : "\"auto\"") +
          ", \"precision\": \"" + precisionName(compile.precision) + "\"}";
 }
 

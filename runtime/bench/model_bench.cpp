@@ -7,6 +7,7 @@
 
 #include "cogstereo/error.hpp"
 #include "vk/device_info.hpp"
+#include "vk/mesa_cache.hpp"
 
 namespace cogstereo::bench {
 
@@ -16,27 +17,6 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-
-// Points MESA_SHADER_CACHE_DIR at `dir` while alive (Mesa reads it when a device is created),
-// then restores what was there.
-class MesaCacheDir {
- public:
-  explicit MesaCacheDir(const fs::path& dir) {
-    if (const char* v = std::getenv("MESA_SHADER_CACHE_DIR")) before_ = v;
-    ::setenv("MESA_SHADER_CACHE_DIR", dir.c_str(), 1);
-  }
-  ~MesaCacheDir() {
-    if (before_)
-      ::setenv("MESA_SHADER_CACHE_DIR", before_->c_str(), 1);
-    else
-      ::unsetenv("MESA_SHADER_CACHE_DIR");
-  }
-  MesaCacheDir(const MesaCacheDir&) = delete;
-  MesaCacheDir& operator=(const MesaCacheDir&) = delete;
-
- private:
-  std::optional<std::string> before_;
-};
 
 // A network's compile by stage: what its constructor spent outside the executor (the weights
 // file, the graph), then the executor's stages.
@@ -113,7 +93,7 @@ ModelBenchResult benchModel(const ModelBenchOptions& o) {
   const fs::path pipelineCache = scratch.path / "pipeline-cache", mesaCache = scratch.path / "mesa-cache";
   fs::create_directories(pipelineCache);
   fs::create_directories(mesaCache);
-  const MesaCacheDir mesa(mesaCache);
+  const vk::ScopedMesaCacheDir mesa(mesaCache);
   ContextOptions contextOptions = o.context;
   contextOptions.pipelineCacheDir = pipelineCache.string();
   CompileOptions plain = o.compile;
@@ -124,6 +104,7 @@ ModelBenchResult benchModel(const ModelBenchOptions& o) {
     Network net(cold, w, o.shape, plain);
     r.compileColdMs = msSince(t0);
     r.compileColdStages = stagesOf(net.executor(), r.compileColdMs);
+    r.coldHelpers = net.executor().warmupHelpers();
   }  // writes the pipeline cache
   Context ctx(contextOptions);
   r.device = ctx.device().name;
@@ -132,6 +113,7 @@ ModelBenchResult benchModel(const ModelBenchOptions& o) {
   Network net(ctx, w, o.shape, plain);
   r.compileWarmMs = msSince(t0);
   r.compileWarmStages = stagesOf(net.executor(), r.compileWarmMs);
+  r.warmHelpers = net.executor().warmupHelpers();
   r.pipelines = net.executor().pipelineCount();
   r.submission = net.executor().submission();
 

@@ -45,11 +45,21 @@ std::string groupsJson(const std::vector<GroupTime>& groups, const char* key, co
   return j.str() + "]";
 }
 
-void printStages(std::FILE* out, const char* which, const std::vector<CompileStage>& stages) {
+void printStages(std::FILE* out, const char* which, const std::vector<CompileStage>& stages,
+                 const WarmupHelpers& helpers, size_t pipelines) {
   std::fprintf(out, "  %s, ms:", which);
   for (size_t i = 0; i < stages.size(); ++i)
     std::fprintf(out, "%s %s %.0f", i ? ";" : "", stages[i].name.c_str(), stages[i].ms);
+  if (helpers.devices)
+    std::fprintf(out, " (warm-up helpers: %u device%s compiled %zu of %zu pipelines%s%s)", helpers.devices,
+                 helpers.devices == 1 ? "" : "s", helpers.pipelines, pipelines,
+                 helpers.failure.empty() ? "" : "; one stopped: ", helpers.failure.c_str());
   std::fputc('\n', out);
+}
+
+std::string helpersJson(const WarmupHelpers& h) {
+  return "{\"devices\": " + std::to_string(h.devices) + ", \"pipelines\": " + std::to_string(h.pipelines) +
+         ", \"failure\": " + json::quote(h.failure) + "}";
 }
 
 std::string stagesJson(const std::vector<CompileStage>& stages) {
@@ -70,8 +80,8 @@ void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes) {
   if (const std::string w = spreadWarning(l, "latency"); !w.empty()) std::fprintf(out, "%s\n", w.c_str());
   std::fprintf(out, "compile: %.0f ms with cold caches, %.0f ms warm, %zu pipelines\n", r.compileColdMs,
                r.compileWarmMs, r.pipelines);
-  printStages(out, "cold", r.compileColdStages);
-  printStages(out, "warm", r.compileWarmStages);
+  printStages(out, "cold", r.compileColdStages, r.coldHelpers, r.pipelines);
+  printStages(out, "warm", r.compileWarmStages, r.warmHelpers, r.pipelines);
   const SubmissionLayout& s = r.submission;
   std::fprintf(
       out, "submission: %zu vkQueueSubmit per frame (%s), %zu command buffers, the longest estimated at %.0f ms",
@@ -193,6 +203,8 @@ std::string modelJson(const ModelBenchResult& r, const ModelBenchOptions& o) {
     << ", \"warm\": " << jsonNumber(r.compileWarmMs) << ", \"pipelines\": " << r.pipelines
     << ", \"cold_stages\": " << stagesJson(r.compileColdStages)
     << ", \"warm_stages\": " << stagesJson(r.compileWarmStages)
+    << ", \"cold_warmup_helpers\": " << helpersJson(r.coldHelpers)
+    << ", \"warm_warmup_helpers\": " << helpersJson(r.warmHelpers)
     << "},\n  \"submission\": {\"submits\": " << r.submission.submits
     << ", \"command_buffers\": " << r.submission.commandBuffers
     << ", \"timeline\": " << (r.submission.timeline ? "true" : "false")

@@ -51,6 +51,8 @@ void addNetworkOptions(Args& args) {
       .option("shared", "on|off", "force the shared-memory kernels on or off")
       .option("winograd", "on|off", "force Winograd 3x3 convolutions on or off")
       .option("subgroup", "on|off", "allow gemm_subgroup (default on)")
+      .option("warmup-helpers", "N",
+              "helper devices compiling pipelines beside the warm-up (default: host threads - 1 on lavapipe, else 0)")
       .option("command-buffer-ms", "MS",
               "the most estimated GPU time per command buffer (default 100 on GPUs, unbounded on CPU drivers)");
   addPrecisionOption(args);
@@ -73,6 +75,7 @@ CompileOptions compileSwitches(const Args& args) {
   c.winograd = onOff(args, "winograd");
   c.subgroupGemm = onOff(args, "subgroup").value_or(true);
   c.commandBufferBudgetMs = args.number("command-buffer-ms");
+  if (args.has("warmup-helpers")) c.warmupHelpers = static_cast<unsigned>(args.integer("warmup-helpers", 0, 0, 256));
   c.precision = precisionOption(args);
   if (c.commandBufferBudgetMs && *c.commandBufferBudgetMs <= 0)
     throw UsageError{"--command-buffer-ms must be a positive time, got " + *args.get("command-buffer-ms")};

@@ -11,6 +11,7 @@
 #include "cogstereo/error.hpp"
 #include "graph/binding_limits.hpp"
 #include "graph/command_buffer_plan.hpp"
+#include "graph/compile_ahead.hpp"
 #include "graph/constant_pool.hpp"
 #include "graph/device_memory.hpp"
 #include "graph/node_signature.hpp"
@@ -43,6 +44,7 @@ struct Executor::Impl {
   std::vector<NodeTiming> timings;
   std::vector<CompileStage> compileStages;
   SubmissionLayout submission;
+  WarmupHelpers helpers;
 
   graph::ConstantPool constants;
   graph::PrecisionPlan precision;
@@ -55,6 +57,7 @@ struct Executor::Impl {
   ~Impl() { ctx.settleIfLost(); }  // a lost run's command buffers and memory may still be in use
 
   void compile(const Graph& graph, const CompileOptions& options);
+  void warmUp(unsigned helperDevices);
   std::vector<ops::NodeKernels> planKernels(const Graph& graph, const CompileOptions& options, double budgetMs);
   void allocateMemory(const Graph& graph, const std::vector<ops::NodeKernels>& kernels);
   void packInputs(const std::map<std::string, HostTensor>& given) const;
@@ -131,10 +134,28 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   submission = {recording.spans().size(), recording.submitsPerFrame(), recording.timeline(), budgetMs, 0.0};
   for (const graph::CommandBufferSpan& span : recording.spans())
     submission.longestEstimateMs = std::max(submission.longestEstimateMs, span.estimatedMs);
-  if (options.warmup) recording.warmUp(ctx, steps.steps);
+  if (options.warmup) warmUp(options.warmupHelpers.value_or(graph::defaultAheadDevices(ctx.info)));
   clock.next("warm-up dispatches");
   recording.record(steps.steps, memory, options.poisonMemory);
   clock.next("recording");
+}
+
+// Each pipeline's first step dispatched once. With helper devices, those the graph's device
+// reaches first run one by one and the helpers compile the others, which then run together.
+void Executor::Impl::warmUp(unsigned helperDevices) {
+  const std::vector<graph::AheadDispatch>& first = steps.firstDispatches;
+  std::vector<size_t> rest;
+  if (helperDevices) {
+    const graph::AheadReport r = graph::compileAhead(ctx, first, helperDevices, [&](size_t i) {
+      const size_t step[1] = {first[i].step};
+      recording.warmUp(ctx, steps.steps, step);
+    });
+    helpers = {r.devices, r.byHelpers.size(), r.failure};
+    for (size_t i : r.byHelpers) rest.push_back(first[i].step);
+  } else {
+    for (const graph::AheadDispatch& d : first) rest.push_back(d.step);
+  }
+  if (!rest.empty()) recording.warmUp(ctx, steps.steps, rest);
 }
 
 // The weights' and activations' device memory. A graph larger than the heap is refused before
@@ -242,6 +263,7 @@ uint64_t Executor::weightBytes() const { return impl_->constants.bytes(); }
 const std::vector<CompileStage>& Executor::compileStages() const { return impl_->compileStages; }
 size_t Executor::pipelineCount() const { return impl_->steps.pipelines.size(); }
 const SubmissionLayout& Executor::submission() const { return impl_->submission; }
+const WarmupHelpers& Executor::warmupHelpers() const { return impl_->helpers; }
 
 std::vector<std::string> Executor::shadersOf(const std::string& node) const {
   std::vector<std::string> names;

@@ -1,7 +1,6 @@
 #include "graph/recording.hpp"
 
 #include <exception>
-#include <set>
 
 #include "vk/check.hpp"
 #include "vk/recorder.hpp"
@@ -28,12 +27,11 @@ Recording::Recording(VkDevice device, VkCommandPool commandPool, const Graph& gr
     for (size_t i = 0; i < segmentLabel_.size(); ++i) fences_.push_back(vk::createFence(device));
 }
 
-void Recording::warmUp(Context::Impl& ctx, const std::vector<Step>& steps) const {
-  std::set<const vk::Pipeline*> seen;
+void Recording::warmUp(Context::Impl& ctx, const std::vector<Step>& steps, std::span<const size_t> stepIndices) const {
   vk::Recorder rec(cmds_[0]);
   rec.begin();
-  for (const Step& s : steps) {
-    if (s.copy || !seen.insert(s.pipeline).second) continue;
+  for (const size_t i : stepIndices) {
+    const Step& s = steps.at(i);
     const uint32_t one[3] = {1, 1, 1};
     rec.dispatch(*s.pipeline, s.set, s.push.data(), one, s.reads, s.writes);
   }

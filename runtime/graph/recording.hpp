@@ -11,6 +11,7 @@
 // submission order on one queue; each one's end() barrier makes its writes visible to the
 // next, so tensors may cross them like any other dependency.
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -32,9 +33,10 @@ class Recording {
   Recording(VkDevice device, VkCommandPool commandPool, const Graph& graph, std::vector<CommandBufferSpan> spans,
             bool timestamps, bool timeline);
 
-  // One single-group dispatch per pipeline, submitted now: lavapipe compiles a pipeline at its
-  // first dispatch (30-150 ms), and that belongs in compile, not in run().
-  void warmUp(Context::Impl& ctx, const std::vector<Step>& steps) const;
+  // A single-group dispatch of each of the given steps, submitted now and waited for: lavapipe
+  // compiles a pipeline at its first dispatch (30-150 ms), and that belongs in compile, not in
+  // run(). The executor gives each pipeline's first step (graph/compile_ahead.hpp).
+  void warmUp(Context::Impl& ctx, const std::vector<Step>& steps, std::span<const size_t> stepIndices) const;
   // The first command buffer starts with the query reset, the NaN fill (poison) and the input
   // copies; the last one ends with the output copies.
   void record(const std::vector<Step>& steps, const DeviceMemory& memory, bool poison) const;

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "cogstereo/error.hpp"
+#include "vk/allocator.hpp"
 #include "vk/check.hpp"
 #include "vk/pipeline.hpp"
 #include "vk/shader_registry.hpp"
@@ -51,7 +52,9 @@ class StepBuilder {
     Step s;
     s.node = node;
     s.pipeline = &ctx_.pipelines->get(d.pipeline);
-    out_.pipelines.insert(s.pipeline);
+    AheadDispatch* first = nullptr;  // set when this is the pipeline's first dispatch
+    if (out_.pipelines.insert(s.pipeline).second)
+      first = &out_.firstDispatches.emplace_back(AheadDispatch{out_.steps.size(), &s.pipeline->desc, {}});
     s.push = d.push;
     std::copy(d.groups, d.groups + 3, s.groups);
     VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
@@ -59,31 +62,17 @@ class StepBuilder {
     ai.descriptorSetCount = 1;
     ai.pSetLayouts = &s.pipeline->setLayout;
     VK_CHECK(vkAllocateDescriptorSets(ctx_.device, &ai, &s.set));
-    const size_t n = d.bindings.size();
-    std::vector<VkWriteDescriptorSet> writes(n);
-    std::vector<VkDescriptorBufferInfo> bufferInfo(n);
-    std::vector<VkBufferView> viewInfo(n);
-    for (size_t b = 0; b < n; ++b) {
+    std::vector<vk::SetBinding> bindings;
+    for (size_t b = 0; b < d.bindings.size(); ++b) {
       const vk::BufferRange r = rangeOf(node, d.bindings[b]);
       checkAlignment(node, d, b, r);
       (d.bindings[b].write ? s.writes : s.reads).push_back(r);
-      writes[b] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-      writes[b].dstSet = s.set;
-      writes[b].dstBinding = static_cast<uint32_t>(b);
-      writes[b].descriptorCount = 1;
-      if (d.pipeline.bindings[b] == vk::BindingType::TexelBuffer) {
-        out_.views.push_back(
-            vk::createTexelView(ctx_.device, r, precision_.halfBinding(graph_, constants_, node, d.bindings[b])));
-        viewInfo[b] = out_.views.back().get();
-        writes[b].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-        writes[b].pTexelBufferView = &viewInfo[b];
-      } else {
-        bufferInfo[b] = {r.buffer, r.offset, r.size};
-        writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        writes[b].pBufferInfo = &bufferInfo[b];
-      }
+      const bool texel = d.pipeline.bindings[b] == vk::BindingType::TexelBuffer;
+      const bool half = texel && precision_.halfBinding(graph_, constants_, node, d.bindings[b]);
+      bindings.push_back({r, texel ? vk::texelFormat(half) : VK_FORMAT_UNDEFINED});
+      if (first) first->bindings.push_back({bindings.back(), ctx_.allocator->blockBytes(r.buffer)});
     }
-    vkUpdateDescriptorSets(ctx_.device, static_cast<uint32_t>(n), writes.data(), 0, nullptr);
+    vk::writeDescriptorSet(ctx_.device, s.set, bindings, out_.views);
     return s;
   }
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cogstereo/graph.hpp"
+#include "graph/compile_ahead.hpp"
 #include "graph/constant_pool.hpp"
 #include "graph/device_memory.hpp"
 #include "graph/precision_plan.hpp"
@@ -31,6 +32,7 @@ struct StepList {
   vk::DescriptorPool descriptors;
   std::vector<Step> steps;
   std::set<const vk::Pipeline*> pipelines;
+  std::vector<AheadDispatch> firstDispatches;  // each pipeline's first, for compileAhead
 };
 
 // One pass over every node's dispatches. Binding limits must have been checked already

@@ -157,10 +157,7 @@ void Allocator::destroyBlock(Block& b) {
 Allocation Allocator::allocate(VkDeviceSize size, MemoryUsage usage, const std::string& what) {
   if (size == 0) size = alignment_;
   size = alignUp(size, alignment_);
-  if (size > maxAllocation_)
-    throw Error(ErrorKind::OutOfMemory, what + " needs " + sizeText(size) +
-                                            " in one range but the device allows at most " + sizeText(maxAllocation_) +
-                                            " per allocation (maxMemoryAllocationSize)");
+  checkAllocationSize(size, what);
   std::lock_guard lock(mutex_);
   // Best fit over every block of this usage; a new block only when none has room.
   int bestBlock = -1;
@@ -200,6 +197,32 @@ Allocation Allocator::allocate(VkDeviceSize size, MemoryUsage usage, const std::
   a.mapped = b.mapped ? b.mapped + bestOffset : nullptr;
   a.block = bestBlock;
   return a;
+}
+
+void Allocator::checkAllocationSize(VkDeviceSize size, const std::string& what) const {
+  if (size > maxAllocation_)
+    throw Error(ErrorKind::OutOfMemory, what + " needs " + sizeText(size) +
+                                            " in one range but the device allows at most " + sizeText(maxAllocation_) +
+                                            " per allocation (maxMemoryAllocationSize)");
+}
+
+Allocation Allocator::allocateBlock(VkDeviceSize size, MemoryUsage usage, const std::string& what) {
+  checkAllocationSize(size, what);
+  std::lock_guard lock(mutex_);
+  VkResult refused = VK_SUCCESS;
+  const int index = createBlock(size, usage, refused);
+  if (index < 0) throwOutOfMemory(size, usage, what, refused);
+  Block& b = *blocks_[static_cast<size_t>(index)];
+  b.freeRanges.clear();
+  b.used = size;
+  return {b.buffer, 0, size, b.mapped, index};
+}
+
+VkDeviceSize Allocator::blockBytes(VkBuffer buffer) const {
+  std::lock_guard lock(mutex_);
+  for (const auto& b : blocks_)
+    if (b && b->buffer == buffer) return b->size;
+  return 0;
 }
 
 void Allocator::free(const Allocation& a) {

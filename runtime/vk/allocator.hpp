@@ -43,6 +43,11 @@ class Allocator {
   // heap, its size and limit, and what this allocator holds of it.
   Allocation allocate(VkDeviceSize size, MemoryUsage usage, const std::string& what);
   void free(const Allocation& a);
+  // A block of exactly size bytes, one VkBuffer of its own, returned as one range. The warm-up's
+  // helper devices mirror another device's blocks with these (graph/compile_ahead.hpp).
+  Allocation allocateBlock(VkDeviceSize size, MemoryUsage usage, const std::string& what);
+  // The size of the block whose buffer this is; 0 for a buffer of no block of this allocator.
+  VkDeviceSize blockBytes(VkBuffer buffer) const;
 
   VkDeviceSize alignment() const { return alignment_; }
   struct Stats {
@@ -70,6 +75,7 @@ class Allocator {
   // A new block's index, or -1 when the heap cannot give it: over the limit (refused stays
   // VK_SUCCESS) or refused by the driver (refused says how).
   int createBlock(VkDeviceSize size, MemoryUsage usage, VkResult& refused);
+  void checkAllocationSize(VkDeviceSize size, const std::string& what) const;  // within maxMemoryAllocationSize
   void destroyBlock(Block& b);
   uint32_t chooseMemoryType(uint32_t allowedTypes, MemoryUsage usage) const;
   uint32_t heapOf(MemoryUsage usage) const { return memory_.memoryTypes[memoryType_[int(usage)]].heapIndex; }

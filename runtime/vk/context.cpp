@@ -10,6 +10,7 @@
 #include "vk/device_choice.hpp"
 #include "vk/device_info.hpp"
 #include "vk/device_wait.hpp"
+#include "vk/logical_device.hpp"
 #include "vk/memory_limit.hpp"
 #include "vk/pipeline.hpp"
 #include "vk/pipeline_cache.hpp"
@@ -59,14 +60,6 @@ bool hasInstanceExtension(const char* name, const char* layer = nullptr) {
   vkEnumerateInstanceExtensionProperties(layer, &count, nullptr);
   std::vector<VkExtensionProperties> exts(count);
   vkEnumerateInstanceExtensionProperties(layer, &count, exts.data());
-  return std::any_of(exts.begin(), exts.end(), [&](const auto& e) { return std::strcmp(e.extensionName, name) == 0; });
-}
-
-bool hasDeviceExtension(VkPhysicalDevice physical, const char* name) {
-  uint32_t count = 0;
-  vkEnumerateDeviceExtensionProperties(physical, nullptr, &count, nullptr);
-  std::vector<VkExtensionProperties> exts(count);
-  vkEnumerateDeviceExtensionProperties(physical, nullptr, &count, exts.data());
   return std::any_of(exts.begin(), exts.end(), [&](const auto& e) { return std::strcmp(e.extensionName, name) == 0; });
 }
 
@@ -242,30 +235,7 @@ Context::Context(const ContextOptions& options) : impl_(std::make_unique<Impl>()
     throw Error(ErrorKind::Unsupported, "device '" + s.info.name + "' " + why);
   s.queueFamily = static_cast<uint32_t>(vk::computeQueueFamily(s.physical));
 
-  const float priority = 1.0f;
-  VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
-  qci.queueFamilyIndex = s.queueFamily;
-  qci.queueCount = 1;
-  qci.pQueuePriorities = &priority;
-  std::vector<const char*> extensions;
-  // The spec requires enabling it wherever it is offered (MoltenVK).
-  if (hasDeviceExtension(s.physical, "VK_KHR_portability_subset")) extensions.push_back("VK_KHR_portability_subset");
-  VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
-  dci.queueCreateInfoCount = 1;
-  dci.pQueueCreateInfos = &qci;
-  dci.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
-  dci.ppEnabledExtensionNames = extensions.data();
-  // Features DeviceInfo reads from Vulkan 1.2 devices only, where their structs are core, enabled
-  // where offered: fp16 arithmetic for shaders declaring Float16 (bench_fma16), timeline
-  // semaphores for run()'s one submission per frame.
-  VkPhysicalDeviceShaderFloat16Int8Features f16{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_FLOAT16_INT8_FEATURES};
-  f16.shaderFloat16 = VK_TRUE;
-  VkPhysicalDeviceTimelineSemaphoreFeatures timeline{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_TIMELINE_SEMAPHORE_FEATURES};
-  timeline.timelineSemaphore = VK_TRUE;
-  void* const timelineOrNone = s.info.timelineSemaphore ? &timeline : nullptr;
-  f16.pNext = timelineOrNone;
-  dci.pNext = s.info.shaderFloat16 ? static_cast<void*>(&f16) : timelineOrNone;
-  VK_CHECK(vkCreateDevice(s.physical, &dci, nullptr, &s.device));
+  s.device = vk::createLogicalDevice(s.physical, s.info, s.queueFamily);
   vkGetDeviceQueue(s.device, s.queueFamily, 0, &s.queue);
 
   const uint64_t memoryLimit = vk::effectiveMemoryLimit(options.deviceMemoryLimit);

@@ -49,15 +49,42 @@ Fence createFence(VkDevice device) {
   return {device, fence};
 }
 
-BufferView createTexelView(VkDevice device, const BufferRange& range, bool half) {
+VkFormat texelFormat(bool half) { return half ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R32G32B32A32_SFLOAT; }
+
+BufferView createTexelView(VkDevice device, const BufferRange& range, VkFormat format) {
   VkBufferViewCreateInfo ci{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
   ci.buffer = range.buffer;
-  ci.format = half ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R32G32B32A32_SFLOAT;
+  ci.format = format;
   ci.offset = range.offset;
   ci.range = range.size;
   VkBufferView view = VK_NULL_HANDLE;
   VK_CHECK(vkCreateBufferView(device, &ci, nullptr, &view));
   return {device, view};
+}
+
+void writeDescriptorSet(VkDevice device, VkDescriptorSet set, std::span<const SetBinding> bindings,
+                        std::vector<BufferView>& views) {
+  const size_t n = bindings.size();
+  std::vector<VkWriteDescriptorSet> writes(n, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET});
+  std::vector<VkDescriptorBufferInfo> bufferInfo(n);
+  std::vector<VkBufferView> viewInfo(n);
+  for (size_t b = 0; b < n; ++b) {
+    const BufferRange& r = bindings[b].range;
+    writes[b].dstSet = set;
+    writes[b].dstBinding = static_cast<uint32_t>(b);
+    writes[b].descriptorCount = 1;
+    if (bindings[b].texelFormat != VK_FORMAT_UNDEFINED) {
+      views.push_back(createTexelView(device, r, bindings[b].texelFormat));
+      viewInfo[b] = views.back().get();
+      writes[b].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+      writes[b].pTexelBufferView = &viewInfo[b];
+    } else {
+      bufferInfo[b] = {r.buffer, r.offset, r.size};
+      writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      writes[b].pBufferInfo = &bufferInfo[b];
+    }
+  }
+  vkUpdateDescriptorSets(device, static_cast<uint32_t>(n), writes.data(), 0, nullptr);
 }
 
 CommandBuffers::CommandBuffers(VkDevice device, VkCommandPool pool, uint32_t count)

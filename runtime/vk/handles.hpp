@@ -62,9 +62,21 @@ DescriptorPool createDescriptorPool(VkDevice device, uint32_t maxSets, std::span
 // Needs the timelineSemaphore feature enabled on the device.
 Semaphore createTimelineSemaphore(VkDevice device);
 Fence createFence(VkDevice device);
-// range as four floats per texel, the format every texel binding of ours reads.
-// A view of vec4 texels: R32G32B32A32_SFLOAT, or R16G16B16A16_SFLOAT for an fp16 tensor.
-BufferView createTexelView(VkDevice device, const BufferRange& range, bool half = false);
+// The format of every texel binding of ours, vec4 texels: R32G32B32A32_SFLOAT, or
+// R16G16B16A16_SFLOAT for an fp16 tensor.
+VkFormat texelFormat(bool half);
+BufferView createTexelView(VkDevice device, const BufferRange& range, VkFormat format = texelFormat(false));
+
+// One binding of a descriptor set: range through a texel view of texelFormat, or, with
+// VK_FORMAT_UNDEFINED, as a storage buffer.
+struct SetBinding {
+  BufferRange range;
+  VkFormat texelFormat = VK_FORMAT_UNDEFINED;
+};
+// Writes bindings 0..n-1 of set; the texel views they need are appended to views, which must
+// outlive the set's use.
+void writeDescriptorSet(VkDevice device, VkDescriptorSet set, std::span<const SetBinding> bindings,
+                        std::vector<BufferView>& views);
 
 // Primary command buffers allocated from one pool together, and freed together.
 class CommandBuffers {

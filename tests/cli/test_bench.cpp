@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <set>
+#include <thread>
 
 #include "bench/groups.hpp"
 #include "bench/kernel_bench.hpp"
@@ -108,6 +109,7 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
   CHECK(submission->find("command_buffers")->integer > 2);
   CHECK(submission->find("budget_ms")->type == json::Value::Type::Null);
   CHECK(v.find("settings")->find("command_buffer_ms")->string == "auto");
+  CHECK(v.find("settings")->find("warmup_helpers")->string == "auto");
   CHECK(v.find("kind")->string == "cogstereo bench model");
   CHECK(v.find("commit")->string.size() >= 7);
   CHECK(v.find("settings")->find("iterations")->integer == 2);
@@ -119,6 +121,16 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
   // Each compile's stages, in order, add up to it.
   const json::Value* compile = v.find("compile_ms");
   CHECK(compile->find("pipelines")->integer > 10);
+  // On lavapipe the cold compile's first dispatch compiles, which opens a helper device on each
+  // host thread but one (graph/compile_ahead.hpp).
+  const json::Value* coldHelpers = compile->find("cold_warmup_helpers");
+  CHECK(coldHelpers->find("pipelines")->integer <= compile->find("pipelines")->integer);
+  CHECK(coldHelpers->find("failure")->string.empty());
+  if (v.find("driver")->string.rfind("llvmpipe", 0) == 0 && std::thread::hardware_concurrency() >= 2) {
+    CHECK(coldHelpers->find("devices")->integer == std::thread::hardware_concurrency() - 1);
+    CHECK(r.out.find(" (warm-up helpers: " + std::to_string(std::thread::hardware_concurrency() - 1) + " device") !=
+          std::string::npos);
+  }
   for (const char* which : {"cold", "warm"}) {
     CAPTURE(which);
     std::vector<std::string> stageNames;
