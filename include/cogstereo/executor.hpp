@@ -87,6 +87,17 @@ struct WarmupHelpers {
   std::string failure;   // why a helper stopped early; empty when none did
 };
 
+// One of a graph's pipelines and what it cost to make (Executor::pipelineTimings).
+struct PipelineTiming {
+  std::string shader;
+  std::string key;        // shader, read path, specialization constants, binding types, push bytes
+  double createMs = 0.0;  // vkCreateComputePipelines, when the Context first made it
+  // Its warm-up dispatch, submit to fence, on the device that ran it: on lavapipe with a cold
+  // cache, its LLVM compile. 0 without a warm-up.
+  double firstDispatchMs = 0.0;
+  bool onHelper = false;  // run on a warm-up helper device (CompileOptions::warmupHelpers)
+};
+
 // Where each intermediate tensor lives: tensors whose lifetimes do not overlap may share bytes.
 struct MemoryPlan {
   struct Slot {
@@ -142,10 +153,12 @@ class Executor {
   size_t pipelineCount() const;
   const SubmissionLayout& submission() const;
   const WarmupHelpers& warmupHelpers() const;
+  // Every pipeline of the graph, in the order of their first dispatch.
+  const std::vector<PipelineTiming>& pipelineTimings() const;
   // Where the constructor's time went, in order: planning the kernels (and preparing their
   // weights), the precision plan and binding checks, device memory, the weight upload, the
-  // pipelines (created on as many threads as the host has), the descriptor sets, the helper
-  // devices' compile (where they run), the warm-up dispatches, recording.
+  // pipelines (created on as many threads as the host has), the descriptor sets, the warm-up
+  // dispatches (with the helper devices' compiles where they run), recording.
   const std::vector<CompileStage>& compileStages() const;
   // The shaders the named node dispatches, in order ("copy" for a buffer copy); empty for an
   // unknown name. Shows which kernel a layer got on this device.

@@ -105,6 +105,7 @@ ModelBenchResult benchModel(const ModelBenchOptions& o) {
     r.compileColdMs = msSince(t0);
     r.compileColdStages = stagesOf(net.executor(), r.compileColdMs);
     r.coldHelpers = net.executor().warmupHelpers();
+    r.coldPipelines = net.executor().pipelineTimings();
   }  // writes the pipeline cache
   Context ctx(contextOptions);
   r.device = ctx.device().name;
@@ -114,6 +115,7 @@ ModelBenchResult benchModel(const ModelBenchOptions& o) {
   r.compileWarmMs = msSince(t0);
   r.compileWarmStages = stagesOf(net.executor(), r.compileWarmMs);
   r.warmHelpers = net.executor().warmupHelpers();
+  r.warmPipelines = net.executor().pipelineTimings();
   r.pipelines = net.executor().pipelineCount();
   r.submission = net.executor().submission();
 

@@ -57,6 +57,30 @@ void printStages(std::FILE* out, const char* which, const std::vector<CompileSta
   std::fputc('\n', out);
 }
 
+// The pipelines that cost a compile most, creation and warm-up dispatch together.
+void printPipelines(std::FILE* out, const char* which, std::vector<PipelineTiming> pipelines, int top) {
+  const auto cost = [](const PipelineTiming& p) { return p.createMs + p.firstDispatchMs; };
+  std::sort(pipelines.begin(), pipelines.end(),
+            [&](const PipelineTiming& a, const PipelineTiming& b) { return cost(a) > cost(b); });
+  pipelines.resize(std::min<size_t>(pipelines.size(), static_cast<size_t>(std::max(0, top))));
+  if (pipelines.empty()) return;
+  std::fprintf(out, "  %s, the %zu costliest pipelines (ms: create + first dispatch):\n", which, pipelines.size());
+  for (const PipelineTiming& p : pipelines)
+    std::fprintf(out, "    %8.1f = %7.1f + %8.1f%s  %s\n", cost(p), p.createMs, p.firstDispatchMs,
+                 p.onHelper ? " (helper)" : "         ", p.key.c_str());
+}
+
+std::string pipelinesJson(const std::vector<PipelineTiming>& pipelines) {
+  std::string j = "[";
+  for (size_t i = 0; i < pipelines.size(); ++i) {
+    const PipelineTiming& p = pipelines[i];
+    j += std::string(i ? ", " : "") + "{\"shader\": " + json::quote(p.shader) + ", \"key\": " + json::quote(p.key) +
+         ", \"create_ms\": " + jsonNumber(p.createMs) + ", \"first_dispatch_ms\": " + jsonNumber(p.firstDispatchMs) +
+         ", \"on_helper\": " + (p.onHelper ? "true" : "false") + "}";
+  }
+  return j + "]";
+}
+
 std::string helpersJson(const WarmupHelpers& h) {
   return "{\"devices\": " + std::to_string(h.devices) + ", \"pipelines\": " + std::to_string(h.pipelines) +
          ", \"failure\": " + json::quote(h.failure) + "}";
@@ -82,6 +106,8 @@ void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes) {
                r.compileWarmMs, r.pipelines);
   printStages(out, "cold", r.compileColdStages, r.coldHelpers, r.pipelines);
   printStages(out, "warm", r.compileWarmStages, r.warmHelpers, r.pipelines);
+  printPipelines(out, "cold", r.coldPipelines, topNodes);
+  printPipelines(out, "warm", r.warmPipelines, topNodes);
   const SubmissionLayout& s = r.submission;
   std::fprintf(
       out, "submission: %zu vkQueueSubmit per frame (%s), %zu command buffers, the longest estimated at %.0f ms",
@@ -205,6 +231,8 @@ std::string modelJson(const ModelBenchResult& r, const ModelBenchOptions& o) {
     << ", \"warm_stages\": " << stagesJson(r.compileWarmStages)
     << ", \"cold_warmup_helpers\": " << helpersJson(r.coldHelpers)
     << ", \"warm_warmup_helpers\": " << helpersJson(r.warmHelpers)
+    << ", \"cold_pipelines\": " << pipelinesJson(r.coldPipelines)
+    << ", \"warm_pipelines\": " << pipelinesJson(r.warmPipelines)
     << "},\n  \"submission\": {\"submits\": " << r.submission.submits
     << ", \"command_buffers\": " << r.submission.commandBuffers
     << ", \"timeline\": " << (r.submission.timeline ? "true" : "false")

@@ -94,7 +94,7 @@ int modelBench(int argc, char** argv) {
               "cogstereo-vits|cogstereo-vitb|cogstereo-vitl (default igev)")
       .option("weights", "W.safetensors", "a converted weights file instead of seeded weights")
       .option("reps", "N", "timed runs (default 5)")
-      .option("top", "N", "slowest nodes listed (default 10)")
+      .option("top", "N", "slowest nodes, and costliest pipelines of each compile, listed (default 10)")
       .option("ab", "SWITCH",
               "same-run A/B instead: winograd, shared or subgroup on (A) and off (B), or fp16 (A) against fp32\n"
               "(B), runs alternated A, B, A, B...")

@@ -54,8 +54,9 @@ class HelperDevice {
     vkGetDeviceQueue(device_.get(), ctx.queueFamily, 0, &queue_);
   }
 
-  // Creates the pipeline here and dispatches it with no workgroups over mirrors of its bindings.
-  void compile(const AheadDispatch& d) {
+  // Creates the pipeline here and dispatches it with no workgroups over mirrors of its bindings;
+  // returns how long the dispatch took.
+  double compile(const AheadDispatch& d) {
     const VkDevice device = device_.get();
     const vk::Pipeline& p = pipelines_.get(*d.pipeline);
     uint32_t texel = 0, storage = 0;
@@ -83,7 +84,9 @@ class HelperDevice {
     rec.begin();
     rec.dispatch(p, set, push.data(), none, {}, {});
     rec.end();
+    const auto start = std::chrono::steady_clock::now();
     submitAndWait();
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   }
 
  private:
@@ -137,6 +140,7 @@ AheadReport compileAhead(const Context::Impl& ctx, const std::vector<AheadDispat
                          const std::function<void(size_t)>& onGraphDevice) {
   AheadReport report;
   const size_t n = dispatches.size();
+  report.dispatchMs.assign(n, 0.0);  // each index written by the one thread that took it
   std::atomic<size_t> next{0};
   std::atomic<unsigned> opened{0};
   std::mutex reportMutex;
@@ -146,7 +150,7 @@ AheadReport compileAhead(const Context::Impl& ctx, const std::vector<AheadDispat
       HelperDevice helper(ctx);
       ++opened;
       for (size_t i = next++; i < n; i = next++) {
-        helper.compile(dispatches[i]);
+        report.dispatchMs[i] = helper.compile(dispatches[i]);
         done.push_back(i);
       }
     } catch (const std::exception& e) {
@@ -169,7 +173,9 @@ AheadReport compileAhead(const Context::Impl& ctx, const std::vector<AheadDispat
     for (size_t i = onGraphDevice ? next++ : n; i < n; i = next++) {
       const auto start = std::chrono::steady_clock::now();
       onGraphDevice(i);
-      if (threads.empty() && std::chrono::steady_clock::now() - start > kCompiledDispatch) openHelpers();
+      const auto took = std::chrono::steady_clock::now() - start;
+      report.dispatchMs[i] = std::chrono::duration<double, std::milli>(took).count();
+      if (threads.empty() && took > kCompiledDispatch) openHelpers();
     }
   } catch (...) {
     failure = std::current_exception();

@@ -44,7 +44,10 @@ struct AheadDispatch {
 struct AheadReport {
   unsigned devices = 0;           // helper devices that opened
   std::vector<size_t> byHelpers;  // the dispatches they compiled, ascending
-  std::string failure;            // why the first helper that stopped early stopped; empty if none did
+  // Per dispatch, how long it took from submit to fence on whichever device ran it (0: none did).
+  // On lavapipe with a cold cache that is the pipeline's LLVM compile.
+  std::vector<double> dispatchMs;
+  std::string failure;  // why the first helper that stopped early stopped; empty if none did
 };
 
 // How many helper devices pay: one per host thread but the one the graph's device uses, on

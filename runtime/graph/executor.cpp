@@ -45,6 +45,7 @@ struct Executor::Impl {
   std::vector<CompileStage> compileStages;
   SubmissionLayout submission;
   WarmupHelpers helpers;
+  std::vector<PipelineTiming> pipelineTimings;
 
   graph::ConstantPool constants;
   graph::PrecisionPlan precision;
@@ -134,27 +135,31 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
   submission = {recording.spans().size(), recording.submitsPerFrame(), recording.timeline(), budgetMs, 0.0};
   for (const graph::CommandBufferSpan& span : recording.spans())
     submission.longestEstimateMs = std::max(submission.longestEstimateMs, span.estimatedMs);
+  for (const graph::AheadDispatch& d : steps.firstDispatches) {
+    const vk::Pipeline& p = *steps.steps[d.step].pipeline;
+    pipelineTimings.push_back({std::string(vk::shaderName(p.desc.shader)), p.desc.key(), p.createMs});
+  }
   if (options.warmup) warmUp(options.warmupHelpers.value_or(graph::defaultAheadDevices(ctx.info)));
   clock.next("warm-up dispatches");
   recording.record(steps.steps, memory, options.poisonMemory);
   clock.next("recording");
 }
 
-// Each pipeline's first step dispatched once. With helper devices, those the graph's device
-// reaches first run one by one and the helpers compile the others, which then run together.
+// Each pipeline's first step dispatched once, on its own, and timed. With helper devices, those
+// the graph's device does not reach first are compiled by the helpers and then run together.
 void Executor::Impl::warmUp(unsigned helperDevices) {
   const std::vector<graph::AheadDispatch>& first = steps.firstDispatches;
+  const graph::AheadReport r = graph::compileAhead(ctx, first, helperDevices, [&](size_t i) {
+    const size_t step[1] = {first[i].step};
+    recording.warmUp(ctx, steps.steps, step);
+  });
+  helpers = {r.devices, r.byHelpers.size(), r.failure};
   std::vector<size_t> rest;
-  if (helperDevices) {
-    const graph::AheadReport r = graph::compileAhead(ctx, first, helperDevices, [&](size_t i) {
-      const size_t step[1] = {first[i].step};
-      recording.warmUp(ctx, steps.steps, step);
-    });
-    helpers = {r.devices, r.byHelpers.size(), r.failure};
-    for (size_t i : r.byHelpers) rest.push_back(first[i].step);
-  } else {
-    for (const graph::AheadDispatch& d : first) rest.push_back(d.step);
+  for (size_t i : r.byHelpers) {
+    rest.push_back(first[i].step);
+    pipelineTimings[i].onHelper = true;
   }
+  for (size_t i = 0; i < first.size(); ++i) pipelineTimings[i].firstDispatchMs = r.dispatchMs[i];
   if (!rest.empty()) recording.warmUp(ctx, steps.steps, rest);
 }
 
@@ -264,6 +269,7 @@ const std::vector<CompileStage>& Executor::compileStages() const { return impl_-
 size_t Executor::pipelineCount() const { return impl_->steps.pipelines.size(); }
 const SubmissionLayout& Executor::submission() const { return impl_->submission; }
 const WarmupHelpers& Executor::warmupHelpers() const { return impl_->helpers; }
+const std::vector<PipelineTiming>& Executor::pipelineTimings() const { return impl_->pipelineTimings; }
 
 std::vector<std::string> Executor::shadersOf(const std::string& node) const {
   std::vector<std::string> names;

@@ -1,6 +1,7 @@
 #include "vk/pipeline.hpp"
 
 #include <atomic>
+#include <chrono>
 #include <exception>
 #include <set>
 #include <thread>
@@ -140,7 +141,9 @@ std::unique_ptr<Pipeline> PipelineRegistry::create(const PipelineDesc& desc) {
   cpci.stage.pName = "main";
   cpci.stage.pSpecializationInfo = &si;
   cpci.layout = p->layout;
+  const auto start = std::chrono::steady_clock::now();
   VkResult r = vkCreateComputePipelines(device_, cache_, 1, &cpci, nullptr, &p->pipeline);
+  p->createMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   if (r != VK_SUCCESS) {
     vkDestroyPipelineLayout(device_, p->layout, nullptr);
     vkDestroyDescriptorSetLayout(device_, p->setLayout, nullptr);

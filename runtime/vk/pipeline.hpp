@@ -32,6 +32,7 @@ struct Pipeline {
   VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkPipeline pipeline = VK_NULL_HANDLE;
+  double createMs = 0.0;  // what vkCreateComputePipelines took (lavapipe: SPIR-V to NIR, NIR's passes)
 };
 
 class PipelineRegistry {

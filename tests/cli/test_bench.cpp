@@ -123,6 +123,13 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
   CHECK(compile->find("pipelines")->integer > 10);
   // On lavapipe the cold compile's first dispatch compiles, which opens a helper device on each
   // host thread but one (graph/compile_ahead.hpp).
+  for (const char* which : {"cold_pipelines", "warm_pipelines"}) {
+    CAPTURE(which);
+    const std::vector<json::Value>& pipelines = compile->find(which)->array;
+    CHECK(static_cast<long long>(pipelines.size()) == compile->find("pipelines")->integer);
+    for (const json::Value& p : pipelines) CHECK(p.find("create_ms")->number > 0);
+  }
+  CHECK(r.out.find("  cold, the 3 costliest pipelines (ms: create + first dispatch):") != std::string::npos);
   const json::Value* coldHelpers = compile->find("cold_warmup_helpers");
   CHECK(coldHelpers->find("pipelines")->integer <= compile->find("pipelines")->integer);
   CHECK(coldHelpers->find("failure")->string.empty());

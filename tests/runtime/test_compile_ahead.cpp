@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <set>
 #include <thread>
 
 #include "graph/compile_ahead.hpp"
@@ -91,7 +92,7 @@ class FreshMesaCache {
   cogstereo::vk::ScopedMesaCacheDir scoped_;
 };
 
-// Convolutions of several shapes and an activation: a dozen pipelines or so.
+// Convolutions of four shapes and an activation: several pipelines.
 Graph severalKernels() {
   Graph g;
   TensorRef t = g.input("x", {1, 8, 20, 20});
@@ -124,8 +125,11 @@ TEST_CASE("warm-up helpers: a helper that fails stops, the others and the graph'
   cogstereo::vk::OwnedAllocation memory(*ctx.impl().allocator, 64 << 10, cogstereo::vk::MemoryUsage::Device, "test");
   const auto descs = copyPipelines(311, 8);
   std::vector<AheadDispatch> dispatches = dispatchesOf(descs, memory);
-  // A mirror no device can hold: the helper that takes dispatch 3 runs out of memory.
-  dispatches[3].bindings[0].blockBytes = 1ull << 60;
+  // A binding in a buffer of its own whose mirror no device can hold: the helper that takes
+  // dispatch 3 runs out of memory (a buffer already mirrored would not be mirrored again).
+  cogstereo::vk::Allocator& allocator = *ctx.impl().allocator;
+  const cogstereo::vk::Allocation own = allocator.allocateBlock(64 << 10, cogstereo::vk::MemoryUsage::Device, "test");
+  dispatches[3].bindings[0] = {{{own.buffer, 0, own.size}, dispatches[3].bindings[0].binding.texelFormat}, 1ull << 60};
   const cogstereo::graph::AheadReport alone =
       compileAhead(ctx.impl(), {dispatches.begin() + 3, dispatches.end()}, 1, {});
   CHECK(alone.devices == 1);
@@ -149,6 +153,7 @@ TEST_CASE("warm-up helpers: a helper that fails stops, the others and the graph'
   all.erase(std::remove(all.begin(), all.end(), size_t{3}), all.end());
   CHECK(all == std::vector<size_t>{0, 1, 2, 4, 5, 6, 7});
   CHECK(std::count(both.byHelpers.begin(), both.byHelpers.end(), size_t{3}) == 0);
+  allocator.free(own);
 }
 
 TEST_CASE(
@@ -181,6 +186,8 @@ TEST_CASE("warm-up helpers give the same bits, and on lavapipe the graph's devic
   struct Compiled {
     size_t cacheFiles = 0;
     WarmupHelpers helpers;
+    std::vector<PipelineTiming> pipelines;
+    size_t pipelineCount = 0;
     HostTensor y;
   };
   const auto compileWith = [&](unsigned helpers) {
@@ -189,13 +196,24 @@ TEST_CASE("warm-up helpers give the same bits, and on lavapipe the graph's devic
     CompileOptions o;
     o.warmupHelpers = helpers;
     Executor exec(ctx, g, o);
-    Compiled c{settledCacheFiles(cache.dir()), exec.warmupHelpers(), {}};
+    Compiled c{settledCacheFiles(cache.dir()), exec.warmupHelpers(), exec.pipelineTimings(), exec.pipelineCount(), {}};
     c.y = exec.run({{"x", x}}).at("y");
     return c;
   };
   const Compiled alone = compileWith(0), helped = compileWith(3);
   CHECK(alone.helpers.devices == 0);
   CHECK(helped.helpers.failure.empty());
+  // Every pipeline timed, each on the one device that ran its warm-up dispatch.
+  for (const Compiled* c : {&alone, &helped}) {
+    CHECK(c->pipelines.size() == c->pipelineCount);
+    CHECK(std::count_if(c->pipelines.begin(), c->pipelines.end(), [](const PipelineTiming& p) { return p.onHelper; }) ==
+          static_cast<long>(c->helpers.pipelines));
+    for (const PipelineTiming& p : c->pipelines) {
+      CHECK(p.createMs > 0);
+      CHECK(p.firstDispatchMs > 0);
+      CHECK(p.key.rfind(p.shader, 0) == 0);
+    }
+  }
   CHECK(sameBits(alone.y, helped.y));
   // Elsewhere no warm-up dispatch compiles (drivers compile at pipeline creation), so none opens.
   if (isLavapipe()) {
@@ -206,4 +224,24 @@ TEST_CASE("warm-up helpers give the same bits, and on lavapipe the graph's devic
     // takes the graph's device tens of milliseconds, time for the helpers to open and take some.
     CHECK(helped.helpers.pipelines > 0);
   }
+}
+
+TEST_CASE(
+    "pipeline timings: each pipeline once, in the order of first dispatch, and no dispatch time without a warm-up") {
+  CompileOptions o;
+  o.warmup = false;
+  Executor exec(context(), severalKernels(), o);
+  const std::vector<PipelineTiming>& timings = exec.pipelineTimings();
+  CHECK(timings.size() == exec.pipelineCount());
+  std::set<std::string> keys;
+  for (const PipelineTiming& p : timings) {
+    CHECK(keys.insert(p.key).second);
+    CHECK(p.createMs >= 0);  // 0 is possible: made by an earlier test's Executor on this Context
+    CHECK(p.firstDispatchMs == 0);
+    CHECK(!p.onHelper);
+  }
+  // The first pipeline dispatched is one of the first convolution's.
+  const std::vector<std::string> first = exec.shadersOf("conv2d_0");
+  REQUIRE(!first.empty());
+  CHECK(std::find(first.begin(), first.end(), timings.front().shader) != first.end());
 }
