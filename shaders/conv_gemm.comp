@@ -54,6 +54,7 @@ layout(push_constant) uniform Push {
   int weightSet;       // weight texels per batch entry; 0: one set for the whole batch
   // This dispatch's M tiles [tileBase, tileEnd): a long layer runs as several dispatches.
   int tileBase, tileEnd;
+  int act;  // the piecewise-linear activation when ACT is ACT_NONE (activation.glsl)
 } p;
 
 // A 1x1, stride-1, unpadded layer (every linear layer) never reads outside the input.
@@ -173,7 +174,7 @@ void main() {
       if (m >= p.M) continue;
       vec4 sum = acc[i][j] + bias;
       if (RESIDUAL) sum += LOAD4(R, rOff + n4 * p.M + m);
-      const vec4 v = activate(sum, ACT, p.alpha);
+      const vec4 v = activate(sum, ACT, p.act, p.alpha);
       STORE4(y, yOff + n4 * p.M + m, mix(vec4(0.0), v, real));
     }
   }

@@ -44,6 +44,7 @@ layout(push_constant) uniform Push {
   int outH, outW, cout, cout4;
   float alpha;
   int zFold;  // gl_WorkGroupID.z = (batch * SH * SW + phase) * zFold + f: pixel tiles beyond the x limit continue in f
+  int act;  // the piecewise-linear activation when ACT is ACT_NONE (activation.glsl)
 } p;
 
 const int LM = int(gl_WorkGroupSize.x);
@@ -186,7 +187,7 @@ void main() {
       if (tileM + i * pixelStep + pixelFirst >= M) continue;
       const int oy = ry - PH + SH * qyS[i];
       const int ox = rx - PW + SW * qxS[i];
-      const vec4 v = activate(acc[i][j] + bias, ACT, p.alpha);
+      const vec4 v = activate(acc[i][j] + bias, ACT, p.act, p.alpha);
       STORE4(y, yOff + n4 * outPlane + oy * p.outW + ox, mix(vec4(0.0), v, real));
     }
   }

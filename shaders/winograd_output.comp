@@ -24,6 +24,7 @@ layout(push_constant) uniform Push {
   int groupsX;
   float alpha;
   int resC4, resOff4;  // residual: vec4 channels in all, and the first one added
+  int act;  // the piecewise-linear activation when ACT is ACT_NONE (activation.glsl)
 } p;
 
 // One 1-D pass of A^T (F(4x4, 3x3)'s output transform): six values to four.
@@ -70,7 +71,7 @@ void main() {
       const int pix = oy * p.outW + ox;
       vec4 sum = o[i] + bias;
       if (RESIDUAL) sum += LOAD4(R, rBase + pix);
-      STORE4(y, yBase + pix, mix(vec4(0.0), activate(sum, ACT, p.alpha), real));
+      STORE4(y, yBase + pix, mix(vec4(0.0), activate(sum, ACT, p.act, p.alpha), real));
     }
   }
 }

@@ -9,6 +9,7 @@
 #include "ops/gemm_weights.hpp"
 #include "ops/conv_gemm_launch.hpp"
 #include "ops/dispatch_builder.hpp"
+#include "ops/fused_activation.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/gemm_tiles.hpp"
 #include "ops/layout.hpp"
@@ -218,7 +219,11 @@ std::vector<DispatchBuilder> convGemmDispatches(const ConvGemmShape& s, const Pl
       specifyShared(d, opt.useSharedMemory);
       d.push({{"tileBase", first}, {"tileEnd", end}});
     }
-    d.spec({{"ACT", static_cast<int>(s.act.kind)}, {"RESIDUAL", s.residual}});
+    if (block.subgroup)
+      d.spec({{"ACT", static_cast<int>(s.act.kind)}}).push({{"alpha", s.act.alpha}});
+    else
+      specifyActivation(d, s.act);
+    d.spec({{"RESIDUAL", s.residual}});
     // Pixel tiles beyond the device's x limit (65535 on many devices: 4 M pixels) fold into z.
     d.tiledGroups(end - first, ceilDiv(cout4, block.columns), s.batch, *opt.device)
         .push({{"inH", s.inH},
@@ -229,7 +234,6 @@ std::vector<DispatchBuilder> convGemmDispatches(const ConvGemmShape& s, const Pl
                {"cout", s.cout},
                {"cout4", cout4},
                {"M", M},
-               {"alpha", s.act.alpha},
                {"resC4", s.resC4},
                {"resOff4", s.resOff4},
                {"weightSet", s.weightSetTexels}});

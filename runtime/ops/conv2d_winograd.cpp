@@ -10,6 +10,7 @@
 
 #include "ops/conv_gemm_launch.hpp"
 #include "ops/dispatch_builder.hpp"
+#include "ops/fused_activation.hpp"
 #include "ops/layout.hpp"
 
 namespace cogstereo::ops {
@@ -126,8 +127,9 @@ NodeKernels planWinograd(const Graph& graph, const Graph::Node& node, std::vecto
                                .read(scratch(0))
                                .build());
 
-    k.dispatches.push_back(DispatchBuilder(vk::Shader::winograd_output, node.name)
-                               .spec({{"ACT", static_cast<int>(attrs.act.kind)}, {"RESIDUAL", attrs.hasResidual}})
+    DispatchBuilder out(vk::Shader::winograd_output, node.name);
+    k.dispatches.push_back(specifyActivation(out, attrs.act)
+                               .spec({{"RESIDUAL", attrs.hasResidual}})
                                .push({{"outH", y.h},
                                       {"outW", y.w},
                                       {"cout", y.c},
@@ -136,7 +138,6 @@ NodeKernels planWinograd(const Graph& graph, const Graph::Node& node, std::vecto
                                       {"tilesPerImage", tilesPerImage},
                                       {"tileBase", base},
                                       {"chunk", count},
-                                      {"alpha", attrs.act.alpha},
                                       {"resC4", resC4},
                                       {"resOff4", attrs.residualOffset / 4}})
                                .read(scratch(1))

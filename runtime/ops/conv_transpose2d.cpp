@@ -4,6 +4,7 @@
 
 #include "cogstereo/error.hpp"
 #include "ops/dispatch_builder.hpp"
+#include "ops/fused_activation.hpp"
 #include "ops/dispatch_limits.hpp"
 #include "ops/gemm_tiles.hpp"
 #include "ops/gemm_weights.hpp"
@@ -50,22 +51,15 @@ NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, con
   const int64_t mTiles = ceilDiv(maxPhasePixels, int64_t{tiles.LM} * tiles.TM);
   DispatchBuilder d(vk::Shader::conv_transpose_gemm, node.name);
   k.dispatches.push_back(
-      specifyShared(specifyTiles(bindConvOperands(node, d), tiles), opt.useSharedMemory)
-          .spec({{"KH", w.h},
-                 {"KW", w.w},
-                 {"SH", p.strideH},
-                 {"SW", p.strideW},
-                 {"PH", p.padH},
-                 {"PW", p.padW},
-                 {"ACT", static_cast<int>(attrs.act.kind)}})
+      specifyActivation(specifyShared(specifyTiles(bindConvOperands(node, d), tiles), opt.useSharedMemory), attrs.act)
+          .spec({{"KH", w.h}, {"KW", w.w}, {"SH", p.strideH}, {"SW", p.strideW}, {"PH", p.padH}, {"PW", p.padW}})
           .push({{"inH", x.h},
                  {"inW", x.w},
                  {"cin4", cin4},
                  {"outH", y.h},
                  {"outW", y.w},
                  {"cout", y.c},
-                 {"cout4", cout4},
-                 {"alpha", attrs.act.alpha}})
+                 {"cout4", cout4}})
           .tiledGroups(mTiles, ceilDiv(cout4, int64_t{tiles.LN} * tiles.TN4), y.n * phases, *opt.device)
           .build());
 

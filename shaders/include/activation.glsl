@@ -28,16 +28,29 @@ vec4 geluErf(vec4 x) {
   return 0.5 * x * erfcMinusU;
 }
 
-vec4 activate(vec4 v, int act, float alpha) {
+// The piecewise-linear activations, cheap enough to choose at run time: the GEMM kernels take
+// them as a push constant, one pipeline for all four (runtime/ops/fused_activation.hpp).
+vec4 activateLinear(vec4 v, int act, float alpha) {
   if (act == ACT_RELU) return max(v, vec4(0.0));
   if (act == ACT_RELU6) return clamp(v, vec4(0.0), vec4(6.0));
   if (act == ACT_LEAKY_RELU) return mix(v, v * alpha, lessThan(v, vec4(0.0)));
+  return v;
+}
+
+vec4 activate(vec4 v, int act, float alpha) {
+  if (act <= ACT_LEAKY_RELU) return activateLinear(v, act, alpha);
   if (act == ACT_SIGMOID) return 1.0 / (1.0 + exp(-v));
   // Clamped: some drivers evaluate tanh as a ratio of exponentials that overflows to NaN;
   // tanh(9) is 1 in fp32 already.
   if (act == ACT_TANH) return tanh(clamp(v, vec4(-9.0), vec4(9.0)));
   if (act == ACT_GELU) return geluErf(v);
   return v;
+}
+
+// act: ACT_NONE with the piecewise-linear code in linearAct (the GEMM kernels' push constant),
+// or any code, a specialization constant, with linearAct unused.
+vec4 activate(vec4 v, int act, int linearAct, float alpha) {
+  return act == ACT_NONE ? activateLinear(v, linearAct, alpha) : activate(v, act, alpha);
 }
 
 #endif
