@@ -40,7 +40,7 @@ const char* precisionName(Precision p);  // "fp32", "fp16"
 struct CompileOptions {
   bool profile = false;  // timestamp queries around every node
   bool warmup = true;    // one small dispatch per pipeline at compile (lavapipe JITs at first use)
-  // Before the warm-up, helper devices compile the pipelines side by side, one per host thread
+  // Helper devices that compile pipelines beside the graph's device during the warm-up
   // (runtime/graph/compile_ahead.hpp); unset: one fewer than the host has threads on drivers
   // that compile at first dispatch (lavapipe) with Mesa's shader cache on, else none; 0: none.
   std::optional<unsigned> warmupHelpers;
