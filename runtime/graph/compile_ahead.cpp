@@ -65,17 +65,9 @@ class HelperDevice {
       ++(b.binding.texelFormat != VK_FORMAT_UNDEFINED ? texel : storage);
       bindings.push_back({{mirror(b), b.binding.range.offset, b.binding.range.size}, b.binding.texelFormat});
     }
-    std::vector<VkDescriptorPoolSize> sizes;
-    if (texel) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, texel});
-    if (storage) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, storage});
     std::vector<vk::BufferView> views;  // declared before the pool: its set names these views
-    const vk::DescriptorPool pool = vk::createDescriptorPool(device, 1, sizes);
-    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    ai.descriptorPool = pool.get();
-    ai.descriptorSetCount = 1;
-    ai.pSetLayouts = &p.setLayout;
-    VkDescriptorSet set = VK_NULL_HANDLE;
-    VK_CHECK(vkAllocateDescriptorSets(device, &ai, &set));
+    const vk::DescriptorPool pool = vk::createDescriptorPool(device, 1, texel, storage);
+    const VkDescriptorSet set = vk::allocateDescriptorSet(device, pool.get(), p.setLayout);
     vk::writeDescriptorSet(device, set, bindings, views);
 
     const std::vector<uint32_t> push((p.desc.pushBytes + 3) / 4, 0u);
@@ -175,7 +167,7 @@ AheadReport compileAhead(const Context::Impl& ctx, const std::vector<AheadDispat
       onGraphDevice(i);
       const auto took = std::chrono::steady_clock::now() - start;
       report.dispatchMs[i] = std::chrono::duration<double, std::milli>(took).count();
-      if (threads.empty() && took > kCompiledDispatch) openHelpers();
+      if (helpers && threads.empty() && took > kCompiledDispatch) openHelpers();
     }
   } catch (...) {
     failure = std::current_exception();

@@ -4,7 +4,6 @@
 
 #include "cogstereo/error.hpp"
 #include "vk/allocator.hpp"
-#include "vk/check.hpp"
 #include "vk/pipeline.hpp"
 #include "vk/shader_registry.hpp"
 
@@ -21,10 +20,7 @@ vk::DescriptorPool createPoolFor(VkDevice device, const std::vector<ops::NodeKer
       for (vk::BindingType t : d.pipeline.bindings) ++(t == vk::BindingType::TexelBuffer ? texel : storage);
     }
   if (!sets) return {};
-  std::vector<VkDescriptorPoolSize> sizes;
-  if (texel) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, texel});
-  if (storage) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, storage});
-  return vk::createDescriptorPool(device, sets, sizes);
+  return vk::createDescriptorPool(device, sets, texel, storage);
 }
 
 class StepBuilder {
@@ -57,11 +53,7 @@ class StepBuilder {
       first = &out_.firstDispatches.emplace_back(AheadDispatch{out_.steps.size(), &s.pipeline->desc, {}});
     s.push = d.push;
     std::copy(d.groups, d.groups + 3, s.groups);
-    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    ai.descriptorPool = out_.descriptors.get();
-    ai.descriptorSetCount = 1;
-    ai.pSetLayouts = &s.pipeline->setLayout;
-    VK_CHECK(vkAllocateDescriptorSets(ctx_.device, &ai, &s.set));
+    s.set = vk::allocateDescriptorSet(ctx_.device, out_.descriptors.get(), s.pipeline->setLayout);
     std::vector<vk::SetBinding> bindings;
     for (size_t b = 0; b < d.bindings.size(); ++b) {
       const vk::BufferRange r = rangeOf(node, d.bindings[b]);

@@ -32,6 +32,23 @@ DescriptorPool createDescriptorPool(VkDevice device, uint32_t maxSets, std::span
   return {device, pool};
 }
 
+DescriptorPool createDescriptorPool(VkDevice device, uint32_t maxSets, uint32_t texel, uint32_t storage) {
+  std::vector<VkDescriptorPoolSize> sizes;
+  if (texel) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, texel});
+  if (storage) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, storage});
+  return createDescriptorPool(device, maxSets, sizes);
+}
+
+VkDescriptorSet allocateDescriptorSet(VkDevice device, VkDescriptorPool pool, VkDescriptorSetLayout layout) {
+  VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  ai.descriptorPool = pool;
+  ai.descriptorSetCount = 1;
+  ai.pSetLayouts = &layout;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  VK_CHECK(vkAllocateDescriptorSets(device, &ai, &set));
+  return set;
+}
+
 Semaphore createTimelineSemaphore(VkDevice device) {
   VkSemaphoreTypeCreateInfo type{VK_STRUCTURE_TYPE_SEMAPHORE_TYPE_CREATE_INFO};
   type.semaphoreType = VK_SEMAPHORE_TYPE_TIMELINE;

@@ -59,6 +59,9 @@ using Fence = DeviceObject<VkFence, vkDestroyFence>;
 CommandPool createCommandPool(VkDevice device, uint32_t queueFamily);
 QueryPool createTimestampQueries(VkDevice device, uint32_t count);
 DescriptorPool createDescriptorPool(VkDevice device, uint32_t maxSets, std::span<const VkDescriptorPoolSize> sizes);
+// Room for maxSets sets holding texel (uniform texel buffer) and storage descriptors in all.
+DescriptorPool createDescriptorPool(VkDevice device, uint32_t maxSets, uint32_t texel, uint32_t storage);
+VkDescriptorSet allocateDescriptorSet(VkDevice device, VkDescriptorPool pool, VkDescriptorSetLayout layout);
 // Needs the timelineSemaphore feature enabled on the device.
 Semaphore createTimelineSemaphore(VkDevice device);
 Fence createFence(VkDevice device);
