@@ -200,6 +200,55 @@ class DeterminismTest(unittest.TestCase):
                                for seed in range(20)), 5, "seeds should draw highlights")
 
 
+class CameraTest(unittest.TestCase):
+    def flat_scene(self):
+        """A flat grey background and, before it, a flat rectangle whose left edge lies at x = 15.1."""
+        def layer(disparity, shape, geometry, tint):
+            return synthetic.Layer((disparity, 0.0, 0.0), shape, geometry, 0, (1.0, 0.0, 0.0, 0.0),
+                                   tint=np.full(3, tint), contrast=0.0)
+        rectangle = dict(cx=25.1, cy=20.0, rx=10.0, ry=30.0, angle=0.0)
+        return synthetic.Scene(H, W, [layer(2.0, "background", {}, 0.5), layer(6.0, "rectangle", rectangle, 1.0)],
+                               np.ones((2, 3)), np.zeros(2), np.zeros(2))
+
+    def test_area_samples_mix_the_colours_at_an_edge_and_keep_the_centres_geometry(self):
+        scene = self.flat_scene()
+        point, d1, i1 = synthetic.render(scene, right=False)
+        area, d2, i2 = synthetic.render(scene, right=False, samples=2)
+        np.testing.assert_array_equal(d1, d2)
+        np.testing.assert_array_equal(i1, i2)
+        background, rectangle = point[0, 5], point[0, 20]
+        self.assertFalse(np.allclose(background, rectangle))
+        # Pixel 15's centre misses the rectangle; its samples at x = 14.75 and 15.25 straddle the edge.
+        np.testing.assert_array_equal(point[:, 15], np.broadcast_to(background, (H, 3)))
+        np.testing.assert_allclose(area[:, 15], np.broadcast_to((background + rectangle) / 2, (H, 3)))
+        np.testing.assert_allclose(area[:, 16:35], point[:, 16:35])
+        np.testing.assert_allclose(area[:, :15], point[:, :15])
+
+    def test_vignetting_darkens_the_corners_by_its_strength(self):
+        v = synthetic.vignetting(H, W, 0.3)
+        self.assertAlmostEqual(float(v.max()), 1.0, delta=0.01)
+        for corner in (v[0, 0], v[0, -1], v[-1, 0], v[-1, -1]):
+            self.assertAlmostEqual(float(corner), 0.7, places=6)
+
+    def test_jpeg_keeps_the_image_near_and_quality_zero_leaves_it_alone(self):
+        image = synthetic.generate(7, H, W, MAX_DISPARITY, photometric_effects=False)["left"]
+        self.assertIs(synthetic.jpeg(image, 0), image)
+        compressed = synthetic.jpeg(image, 60)
+        self.assertEqual((compressed.shape, compressed.dtype), (image.shape, image.dtype))
+        error = np.abs(compressed.astype(np.int64) - image).mean()
+        self.assertTrue(0 < error < 12, error)
+
+    def test_seeds_draw_cameras_that_differ_between_the_views(self):
+        scenes = [synthetic.random_scene(np.random.default_rng(seed), H, W, MAX_DISPARITY) for seed in range(20)]
+        blurs = np.array([s.blurs for s in scenes])
+        qualities = np.array([s.jpeg_qualities for s in scenes])
+        self.assertTrue(np.all(blurs[:, 0] != blurs[:, 1]))
+        self.assertTrue(np.all((0 <= blurs) & (blurs <= 1.2)))
+        self.assertTrue(all(0 <= s.vignettes.min() and s.vignettes.max() <= 0.35 for s in scenes))
+        self.assertTrue(0 < (qualities > 0).sum() < qualities.size, qualities)
+        self.assertTrue(np.all((qualities == 0) | ((50 <= qualities) & (qualities <= 95))))
+
+
 class CommandLineTest(unittest.TestCase):
     def test_writes_middlebury_files(self):
         with tempfile.TemporaryDirectory() as out:

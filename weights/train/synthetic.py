@@ -11,10 +11,16 @@ x_l = (x_r + a + c y) / (1 - b), the solution of x_r = x_l - d(x_l, y). Textures
 each layer's own (x_l, y) coordinates, so both views see the same surface point, and the
 nearest layer (largest disparity; on a tie the later layer) wins per pixel.
 
+The camera is modelled as real ones behave, each view on its own: a pixel integrates its
+area (2x2 samples), the lens blurs and darkens the corners (vignetting), exposure and colour
+balance differ (gain, gamma, bias), the sensor adds noise, and some views are JPEG-compressed.
+Point-sampled, sharp, clean views would let the network rely on detail that real cameras blur
+and compress away.
+
 Everything random comes from numpy.random.default_rng(seed), drawn in a fixed order, so a seed
-gives the same bytes on one machine (the texture list is what its packages ship); switching
-photometric effects (gamma, gain, bias, noise, highlights that move between the views) off leaves
-the scene itself unchanged.
+gives the same bytes on one machine (the texture list is what its packages ship); switching the
+photometric effects (the camera above, and highlights that move between the views) off renders
+the plain surfaces, point-sampled, and leaves the scene itself unchanged.
 
 CLI: /usr/bin/python3 -m weights.train.synthetic --out DIR --count N --seed S --size HxW
 writes DIR/seedNNNNNN/{im0.png, im1.png, disp0GT.pfm, mask0nocc.png}, a MiddEval3-like layout.
@@ -122,6 +128,9 @@ class Scene:
     noise_sigma: np.ndarray  # (2,): left and right Gaussian noise, grey levels
     gammas: np.ndarray = field(default_factory=lambda: np.ones(2))  # (2,): left and right gamma
     speculars: np.ndarray = field(default_factory=lambda: np.zeros((0, 5)))  # (n, 5): x, y, sigma, peak, shift
+    blurs: np.ndarray = field(default_factory=lambda: np.zeros(2))  # (2,): the lens's Gaussian sigma, px
+    vignettes: np.ndarray = field(default_factory=lambda: np.zeros(2))  # (2,): brightness lost in the corners
+    jpeg_qualities: np.ndarray = field(default_factory=lambda: np.zeros(2, dtype=int))  # (2,): 0 = not compressed
 
 
 def random_plane(rng, centre_disparity, margin, x0, y0, half_w, half_h, slanted, integer_disparity):
@@ -158,7 +167,9 @@ def random_surface(rng, plane, shape, geometry, height, width, weak):
     get little texture more often than objects do."""
     photo = textures.random_texture(rng)
     ph, pw = textures.texture(photo).shape[:2]
-    texture = (rng.uniform(0.4, 1.5), rng.uniform(0.0, 2 * np.pi), rng.uniform(0, pw), rng.uniform(0, ph))
+    # Up to 2.5 texels a pixel: fine detail, as a downsampled photograph has, which the 2x2
+    # area samples still resolve.
+    texture = (rng.uniform(0.4, 2.5), rng.uniform(0.0, 2 * np.pi), rng.uniform(0, pw), rng.uniform(0, ph))
     tint = rng.uniform(0.6, 1.2, size=3)
     contrast = float(np.exp(rng.uniform(np.log(0.03), 0.0))) if rng.uniform() < (0.7 if weak else 0.2) else 1.0
     gx, gy = rng.uniform(-0.3, 0.3, size=2)  # brightness changes by at most 0.6 across the frame
@@ -286,24 +297,41 @@ def random_scene(rng, height, width, max_disparity, layers=None, slanted=True, i
     speculars = np.stack([rng.uniform(0, width - 1, size=count), rng.uniform(0, height - 1, size=count),
                           rng.uniform(1.0, 0.06 * min(height, width) + 1.5, size=count),
                           rng.uniform(40.0, 160.0, size=count), rng.uniform(0.0, max_disparity, size=count)], axis=1)
+    # The two lenses focus and shade differently; a third of the views are JPEG-compressed.
+    blurs = rng.uniform(0.0, 1.2, size=2)
+    vignettes = rng.uniform(0.0, 0.35, size=2)
+    jpeg_qualities = np.where(rng.uniform(size=2) < 0.35, rng.integers(50, 96, size=2), 0)
     return Scene(height, width, scene_layers, gains, rng.uniform(-12.0, 12.0, size=2), rng.uniform(0.5, 3.0, size=2),
-                 gammas, speculars)
+                 gammas, speculars, blurs, vignettes, jpeg_qualities)
 
 
-def render(scene, right):
+def render(scene, right, samples=1):
     """Z-buffers the layers in one view: (RGB float HxWx3, left disparity of the visible point,
-    index of the visible layer)."""
+    index of the visible layer). The disparity and the layer are those at the pixel's centre; the
+    colour is the mean over samples x samples points spread over the pixel's area (1: its centre)."""
     ys, xs = np.mgrid[0:scene.height, 0:scene.width].astype(np.float64)
+    rgb, best, index = nearest_surface(scene, right, xs, ys, colour=samples == 1)
+    if samples > 1:
+        offsets = (np.arange(samples) + 0.5) / samples - 0.5
+        rgb = sum(nearest_surface(scene, right, xs + dx, ys + dy)[0] for dy in offsets for dx in offsets)
+        rgb /= samples * samples
+    return rgb, best, index
+
+
+def nearest_surface(scene, right, xs, ys, colour=True):
+    """At the points (xs, ys) of one view: the colour (None unless asked for), the left disparity
+    and the index of the nearest layer."""
     best = np.full(xs.shape, -np.inf)
     index = np.zeros(xs.shape, dtype=np.int16)
-    rgb = np.zeros(xs.shape + (3,))
+    rgb = np.zeros(xs.shape + (3,)) if colour else None
     for k, layer in enumerate(scene.layers):
         x_left = layer.left_abscissa(xs, ys) if right else xs
         d = layer.disparity(x_left, ys)
         wins = layer.covers(x_left, ys) & (d >= best)  # later layers win ties
         best[wins] = d[wins]
         index[wins] = k
-        rgb[wins] = layer.colour(x_left[wins], ys[wins])
+        if colour:
+            rgb[wins] = layer.colour(x_left[wins], ys[wins])
     return rgb, best, index
 
 
@@ -322,9 +350,12 @@ def occlusion(scene, disparity, index):
 
 
 def photometric(rgb, scene, view, noise):
-    """Gamma, gain, bias, specular highlights and Gaussian noise of one view, then rounding to
-    uint8; view None renders the plain surfaces."""
+    """Lens blur, vignetting, gamma, gain, bias, specular highlights and Gaussian noise of one
+    view, then rounding to uint8; view None renders the plain surfaces."""
     if view is not None:
+        if scene.blurs[view] > 0:
+            rgb = cv2.GaussianBlur(rgb, (0, 0), float(scene.blurs[view]), borderType=cv2.BORDER_REFLECT)
+        rgb = rgb * vignetting(scene.height, scene.width, scene.vignettes[view])[..., None]
         rgb = 255.0 * (np.clip(rgb, 0.0, 255.0) / 255.0) ** scene.gammas[view]
         rgb = rgb * scene.gains[view] + scene.biases[view] + noise * scene.noise_sigma[view]
         ys, xs = np.mgrid[0:scene.height, 0:scene.width].astype(np.float64)
@@ -332,6 +363,23 @@ def photometric(rgb, scene, view, noise):
             x = x - shift if view == 1 else x
             rgb = rgb + (peak * np.exp(-((xs - x) ** 2 + (ys - y) ** 2) / (2 * sigma * sigma)))[..., None]
     return np.clip(np.round(rgb), 0, 255).astype(np.uint8)
+
+
+def vignetting(height, width, strength):
+    """Brightness falling off with the squared distance from the centre, by `strength` in the corners."""
+    ys, xs = np.mgrid[0:height, 0:width].astype(np.float64)
+    r2 = ((xs - (width - 1) / 2) ** 2 + (ys - (height - 1) / 2) ** 2) / (((width - 1) / 2) ** 2 + ((height - 1) / 2) ** 2)
+    return 1.0 - strength * r2
+
+
+def jpeg(image, quality):
+    """The RGB uint8 image through a JPEG encoder and decoder at `quality` (0: unchanged)."""
+    if not quality:
+        return image
+    ok, data = cv2.imencode(".jpg", image[:, :, ::-1], [cv2.IMWRITE_JPEG_QUALITY, int(quality)])
+    if not ok:
+        raise RuntimeError(f"OpenCV could not JPEG-encode a {image.shape} image at quality {quality}")
+    return cv2.imdecode(data, cv2.IMREAD_COLOR)[:, :, ::-1]
 
 
 def generate(seed, height, width, max_disparity, layers=None, slanted=True, integer_disparity=False,
@@ -343,17 +391,20 @@ def generate(seed, height, width, max_disparity, layers=None, slanted=True, inte
     int16, the visible layer per pixel; scene: the Scene, for checks).
     layers: how many layers above the background (default: 3 to 8 from the seed).
     slanted=False gives fronto-parallel layers; integer_disparity also rounds their disparities.
-    photometric_effects=False renders the plain surfaces (no gamma, gain, bias, highlights or
-    noise) of the same scene. kind: see random_scene.
+    photometric_effects=False renders the plain surfaces of the same scene, one point a pixel (no
+    area sampling, blur, vignetting, gamma, gain, bias, highlights, noise or JPEG). kind: see
+    random_scene.
     """
     rng = np.random.default_rng(seed)
     scene = random_scene(rng, height, width, max_disparity, layers, slanted, integer_disparity, kind)
     noise = rng.normal(size=(2, height, width, 3))
-    left_rgb, disparity, layer_left = render(scene, right=False)
-    right_rgb, _, layer_right = render(scene, right=True)
+    samples = 2 if photometric_effects else 1
+    left_rgb, disparity, layer_left = render(scene, right=False, samples=samples)
+    right_rgb, _, layer_right = render(scene, right=True, samples=samples)
     views = (0, 1) if photometric_effects else (None, None)
-    return dict(left=photometric(left_rgb, scene, views[0], noise[0]),
-                right=photometric(right_rgb, scene, views[1], noise[1]),
+    qualities = scene.jpeg_qualities if photometric_effects else (0, 0)
+    return dict(left=jpeg(photometric(left_rgb, scene, views[0], noise[0]), qualities[0]),
+                right=jpeg(photometric(right_rgb, scene, views[1], noise[1]), qualities[1]),
                 disparity=disparity.astype(np.float32),
                 occlusion=occlusion(scene, disparity, layer_left),
                 layer_left=layer_left, layer_right=layer_right, scene=scene)
