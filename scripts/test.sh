@@ -16,7 +16,8 @@
 #      golden (every kernel case also runs its fp16 variant there); and the run-to-run checks but
 #      the whole-network ones (90 s there, and lavapipe's thread counts mean nothing to it); not
 #      the runners' tests, whose size cache and errors are no driver's business (80 s there);
-#      and the device-memory and device-loss tests, whose allocations and waits are the driver's;
+#      and the device-memory and device-loss tests, whose allocations and waits are the driver's,
+#      and the warm-up's default, which SwiftShader turns off (it compiles at pipeline creation);
 #   4. cogstereo conformance --quick, the driver suite as a driver's CI runs it, on lavapipe (its
 #      output bits held to tests/conformance/lavapipe.hashes; pass 3 runs its kernel cases and
 #      goldens on SwiftShader, more of them, all but its mobile-profile picks, whose GPU branches
@@ -42,7 +43,8 @@ COGSTEREO_DEVICE_PROFILE=mobile ctest --test-dir build "${jobs[@]}" -L "ops|mode
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" COGSTEREO_TEST_READS=auto COGSTEREO_TEST_FILLS=last \
   ctest --test-dir build "${jobs[@]}" -L "ops|models" \
   -E "$networks|$runners|^(IGEV|the bundled demo) in fp16|^(IGEV|RAFT-Stereo|RAFT-Stereo realtime|Selective-IGEV) tiny matches|^(IGEV|CogStereo) pads"
-VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" ctest --test-dir build "${jobs[@]}" -R "^device (memory|loss): "
+VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" ctest --test-dir build "${jobs[@]}" \
+  -R "^(device (memory|loss): |the warm-up runs by default)"
 build/cogstereo conformance --quick --hashes tests/conformance/lavapipe.hashes --out build/conformance/lavapipe
 # The Clang build carries AddressSanitizer and UndefinedBehaviorSanitizer (any report ends the
 # test with a failure; LeakSanitizer reports at exit). The Python module is left out: an

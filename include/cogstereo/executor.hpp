@@ -39,7 +39,10 @@ const char* precisionName(Precision p);  // "fp32", "fp16"
 
 struct CompileOptions {
   bool profile = false;  // timestamp queries around every node
-  bool warmup = true;    // one small dispatch per pipeline at compile (lavapipe JITs at first use)
+  // One dispatch per pipeline during the compile, for drivers that compile a pipeline's code at
+  // its first dispatch (lavapipe's LLVM JIT), so that the first run does not; unset: on those
+  // drivers only (vk::compilesAtFirstDispatch), the others compile at pipeline creation.
+  std::optional<bool> warmup;
   // Helper devices that compile pipelines beside the graph's device during the warm-up
   // (runtime/graph/compile_ahead.hpp); unset: one fewer than the host has threads on drivers
   // that compile at first dispatch (lavapipe) with Mesa's shader cache on, else none; 0: none.
@@ -80,11 +83,13 @@ struct SubmissionLayout {
   double longestEstimateMs = 0.0;  // the largest command buffer's estimated time
 };
 
-// What the warm-up's helper devices did (CompileOptions::warmupHelpers).
-struct WarmupHelpers {
-  unsigned devices = 0;  // that opened: none where no warm-up dispatch had to compile
-  size_t pipelines = 0;  // that they compiled; the warm-up compiled the rest itself
-  std::string failure;   // why a helper stopped early; empty when none did
+// What the compile's warm-up did (CompileOptions::warmup) and its helper devices
+// (CompileOptions::warmupHelpers).
+struct WarmupReport {
+  bool dispatched = false;  // whether the warm-up dispatches ran
+  unsigned devices = 0;     // helpers that opened: none where no warm-up dispatch had to compile
+  size_t pipelines = 0;     // that they compiled; the warm-up compiled the rest itself
+  std::string failure;      // why a helper stopped early; empty when none did
 };
 
 // One of a graph's pipelines and what it cost to make (Executor::pipelineTimings).
@@ -152,7 +157,7 @@ class Executor {
   uint64_t weightBytes() const;
   size_t pipelineCount() const;
   const SubmissionLayout& submission() const;
-  const WarmupHelpers& warmupHelpers() const;
+  const WarmupReport& warmup() const;
   // Every pipeline of the graph, in the order of their first dispatch.
   const std::vector<PipelineTiming>& pipelineTimings() const;
   // Where the constructor's time went, in order: planning the kernels (and preparing their

@@ -104,7 +104,7 @@ ModelBenchResult benchModel(const ModelBenchOptions& o) {
     Network net(cold, w, o.shape, plain);
     r.compileColdMs = msSince(t0);
     r.compileColdStages = stagesOf(net.executor(), r.compileColdMs);
-    r.coldHelpers = net.executor().warmupHelpers();
+    r.coldWarmup = net.executor().warmup();
     r.coldPipelines = net.executor().pipelineTimings();
   }  // writes the pipeline cache
   Context ctx(contextOptions);
@@ -114,7 +114,7 @@ ModelBenchResult benchModel(const ModelBenchOptions& o) {
   Network net(ctx, w, o.shape, plain);
   r.compileWarmMs = msSince(t0);
   r.compileWarmStages = stagesOf(net.executor(), r.compileWarmMs);
-  r.warmHelpers = net.executor().warmupHelpers();
+  r.warmWarmup = net.executor().warmup();
   r.warmPipelines = net.executor().pipelineTimings();
   r.pipelines = net.executor().pipelineCount();
   r.submission = net.executor().submission();

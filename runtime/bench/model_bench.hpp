@@ -32,7 +32,7 @@ struct ModelBenchResult {
   // Each compile by stage: reading the weights file and building the graph, then the
   // executor's own stages (Executor::compileStages).
   std::vector<CompileStage> compileColdStages, compileWarmStages;
-  WarmupHelpers coldHelpers, warmHelpers;                    // what the warm-up's helper devices did in each
+  WarmupReport coldWarmup, warmWarmup;                       // what the warm-up and its helpers did in each
   std::vector<PipelineTiming> coldPipelines, warmPipelines;  // each pipeline's cost in each
   size_t pipelines = 0;           // distinct pipelines the network compiles (lavapipe JITs each at its first dispatch)
   SubmissionLayout submission;    // how each frame is submitted

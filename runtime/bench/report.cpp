@@ -45,15 +45,16 @@ std::string groupsJson(const std::vector<GroupTime>& groups, const char* key, co
   return j.str() + "]";
 }
 
-void printStages(std::FILE* out, const char* which, const std::vector<CompileStage>& stages,
-                 const WarmupHelpers& helpers, size_t pipelines) {
+void printStages(std::FILE* out, const char* which, const std::vector<CompileStage>& stages, const WarmupReport& warmup,
+                 size_t pipelines) {
   std::fprintf(out, "  %s, ms:", which);
   for (size_t i = 0; i < stages.size(); ++i)
     std::fprintf(out, "%s %s %.0f", i ? ";" : "", stages[i].name.c_str(), stages[i].ms);
-  if (helpers.devices)
-    std::fprintf(out, " (warm-up helpers: %u device%s compiled %zu of %zu pipelines%s%s)", helpers.devices,
-                 helpers.devices == 1 ? "" : "s", helpers.pipelines, pipelines,
-                 helpers.failure.empty() ? "" : "; one stopped: ", helpers.failure.c_str());
+  if (!warmup.dispatched) std::fprintf(out, " (no warm-up dispatches: the driver compiles at pipeline creation)");
+  if (warmup.devices)
+    std::fprintf(out, " (warm-up helpers: %u device%s compiled %zu of %zu pipelines%s%s)", warmup.devices,
+                 warmup.devices == 1 ? "" : "s", warmup.pipelines, pipelines,
+                 warmup.failure.empty() ? "" : "; one stopped: ", warmup.failure.c_str());
   std::fputc('\n', out);
 }
 
@@ -81,7 +82,7 @@ std::string pipelinesJson(const std::vector<PipelineTiming>& pipelines) {
   return j + "]";
 }
 
-std::string helpersJson(const WarmupHelpers& h) {
+std::string helpersJson(const WarmupReport& h) {
   return "{\"devices\": " + std::to_string(h.devices) + ", \"pipelines\": " + std::to_string(h.pipelines) +
          ", \"failure\": " + json::quote(h.failure) + "}";
 }
@@ -104,8 +105,8 @@ void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes) {
   if (const std::string w = spreadWarning(l, "latency"); !w.empty()) std::fprintf(out, "%s\n", w.c_str());
   std::fprintf(out, "compile: %.0f ms with cold caches, %.0f ms warm, %zu pipelines\n", r.compileColdMs,
                r.compileWarmMs, r.pipelines);
-  printStages(out, "cold", r.compileColdStages, r.coldHelpers, r.pipelines);
-  printStages(out, "warm", r.compileWarmStages, r.warmHelpers, r.pipelines);
+  printStages(out, "cold", r.compileColdStages, r.coldWarmup, r.pipelines);
+  printStages(out, "warm", r.compileWarmStages, r.warmWarmup, r.pipelines);
   printPipelines(out, "cold", r.coldPipelines, topNodes);
   printPipelines(out, "warm", r.warmPipelines, topNodes);
   const SubmissionLayout& s = r.submission;
@@ -229,8 +230,10 @@ std::string modelJson(const ModelBenchResult& r, const ModelBenchOptions& o) {
     << ", \"warm\": " << jsonNumber(r.compileWarmMs) << ", \"pipelines\": " << r.pipelines
     << ", \"cold_stages\": " << stagesJson(r.compileColdStages)
     << ", \"warm_stages\": " << stagesJson(r.compileWarmStages)
-    << ", \"cold_warmup_helpers\": " << helpersJson(r.coldHelpers)
-    << ", \"warm_warmup_helpers\": " << helpersJson(r.warmHelpers)
+    << ", \"cold_warmup_dispatched\": " << (r.coldWarmup.dispatched ? "true" : "false")
+    << ", \"warm_warmup_dispatched\": " << (r.warmWarmup.dispatched ? "true" : "false")
+    << ", \"cold_warmup_helpers\": " << helpersJson(r.coldWarmup)
+    << ", \"warm_warmup_helpers\": " << helpersJson(r.warmWarmup)
     << ", \"cold_pipelines\": " << pipelinesJson(r.coldPipelines)
     << ", \"warm_pipelines\": " << pipelinesJson(r.warmPipelines)
     << "},\n  \"submission\": {\"submits\": " << r.submission.submits

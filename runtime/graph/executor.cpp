@@ -22,6 +22,7 @@
 #include "ops/ops.hpp"
 #include "vk/allocator.hpp"
 #include "vk/context_impl.hpp"
+#include "vk/device_info.hpp"
 #include "vk/device_profile.hpp"
 #include "vk/handles.hpp"
 #include "vk/shader_registry.hpp"
@@ -44,7 +45,7 @@ struct Executor::Impl {
   std::vector<NodeTiming> timings;
   std::vector<CompileStage> compileStages;
   SubmissionLayout submission;
-  WarmupHelpers helpers;
+  WarmupReport warmup;
   std::vector<PipelineTiming> pipelineTimings;
 
   graph::ConstantPool constants;
@@ -139,7 +140,8 @@ void Executor::Impl::compile(const Graph& graph, const CompileOptions& options) 
     const vk::Pipeline& p = *steps.steps[d.step].pipeline;
     pipelineTimings.push_back({std::string(vk::shaderName(p.desc.shader)), p.desc.key(), p.createMs});
   }
-  if (options.warmup) warmUp(options.warmupHelpers.value_or(graph::defaultAheadDevices(ctx.info)));
+  if (options.warmup.value_or(vk::compilesAtFirstDispatch(ctx.info)))
+    warmUp(options.warmupHelpers.value_or(graph::defaultAheadDevices(ctx.info)));
   clock.next("warm-up dispatches");
   recording.record(steps.steps, memory, options.poisonMemory);
   clock.next("recording");
@@ -153,7 +155,7 @@ void Executor::Impl::warmUp(unsigned helperDevices) {
     const size_t step[1] = {first[i].step};
     recording.warmUp(ctx, steps.steps, step);
   });
-  helpers = {r.devices, r.byHelpers.size(), r.failure};
+  warmup = {true, r.devices, r.byHelpers.size(), r.failure};
   std::vector<size_t> rest;
   for (size_t i : r.byHelpers) {
     rest.push_back(first[i].step);
@@ -268,7 +270,7 @@ uint64_t Executor::weightBytes() const { return impl_->constants.bytes(); }
 const std::vector<CompileStage>& Executor::compileStages() const { return impl_->compileStages; }
 size_t Executor::pipelineCount() const { return impl_->steps.pipelines.size(); }
 const SubmissionLayout& Executor::submission() const { return impl_->submission; }
-const WarmupHelpers& Executor::warmupHelpers() const { return impl_->helpers; }
+const WarmupReport& Executor::warmup() const { return impl_->warmup; }
 const std::vector<PipelineTiming>& Executor::pipelineTimings() const { return impl_->pipelineTimings; }
 
 std::vector<std::string> Executor::shadersOf(const std::string& node) const {

@@ -133,7 +133,13 @@ TEST_CASE("cogstereo bench model writes its results as JSON and CSV, and --compa
   const json::Value* coldHelpers = compile->find("cold_warmup_helpers");
   CHECK(coldHelpers->find("pipelines")->integer <= compile->find("pipelines")->integer);
   CHECK(coldHelpers->find("failure")->string.empty());
-  if (v.find("driver")->string.rfind("llvmpipe", 0) == 0 && std::thread::hardware_concurrency() >= 2) {
+  // The warm-up dispatches run on lavapipe alone: other drivers compile at pipeline creation.
+  const bool lavapipe = v.find("driver")->string.rfind("llvmpipe", 0) == 0;
+  for (const char* which : {"cold_warmup_dispatched", "warm_warmup_dispatched"})
+    CHECK(compile->find(which)->boolean == lavapipe);
+  CHECK((r.out.find(" (no warm-up dispatches: the driver compiles at pipeline creation)") == std::string::npos) ==
+        lavapipe);
+  if (lavapipe && std::thread::hardware_concurrency() >= 2) {
     CHECK(coldHelpers->find("devices")->integer == std::thread::hardware_concurrency() - 1);
     CHECK(r.out.find(" (warm-up helpers: " + std::to_string(std::thread::hardware_concurrency() - 1) + " device") !=
           std::string::npos);

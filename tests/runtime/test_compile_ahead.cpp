@@ -15,6 +15,7 @@
 #include "test_util.hpp"
 #include "vk/allocator.hpp"
 #include "vk/context_impl.hpp"
+#include "vk/device_info.hpp"
 #include "vk/handles.hpp"
 #include "vk/mesa_cache.hpp"
 
@@ -185,7 +186,7 @@ TEST_CASE("warm-up helpers give the same bits, and on lavapipe the graph's devic
   // graph's device alone leaves; a helper bound differently would compile a second variant.
   struct Compiled {
     size_t cacheFiles = 0;
-    WarmupHelpers helpers;
+    WarmupReport helpers;
     std::vector<PipelineTiming> pipelines;
     size_t pipelineCount = 0;
     HostTensor y;
@@ -194,9 +195,10 @@ TEST_CASE("warm-up helpers give the same bits, and on lavapipe the graph's devic
     FreshMesaCache cache("helpers" + std::to_string(helpers));
     Context ctx;
     CompileOptions o;
+    o.warmup = true;  // where the driver compiles at pipeline creation it would not run by itself
     o.warmupHelpers = helpers;
     Executor exec(ctx, g, o);
-    Compiled c{settledCacheFiles(cache.dir()), exec.warmupHelpers(), exec.pipelineTimings(), exec.pipelineCount(), {}};
+    Compiled c{settledCacheFiles(cache.dir()), exec.warmup(), exec.pipelineTimings(), exec.pipelineCount(), {}};
     c.y = exec.run({{"x", x}}).at("y");
     return c;
   };
@@ -244,4 +246,22 @@ TEST_CASE(
   const std::vector<std::string> first = exec.shadersOf("conv2d_0");
   REQUIRE(!first.empty());
   CHECK(std::find(first.begin(), first.end(), timings.front().shader) != first.end());
+}
+
+TEST_CASE("the warm-up runs by default only where the driver compiles at first dispatch, and changes no bits") {
+  const Graph g = severalKernels();
+  const HostTensor x = randomTensor({1, 8, 20, 20}, 9);
+  Context& ctx = context();
+  Executor byDriver(ctx, g);
+  CHECK(byDriver.warmup().dispatched == cogstereo::vk::compilesAtFirstDispatch(ctx.device()));
+  const HostTensor y = byDriver.run({{"x", x}}).at("y");
+  for (bool on : {false, true}) {
+    CAPTURE(on);
+    CompileOptions o;
+    o.warmup = on;
+    Executor exec(ctx, g, o);
+    CHECK(exec.warmup().dispatched == on);
+    for (const PipelineTiming& p : exec.pipelineTimings()) CHECK((p.firstDispatchMs > 0) == on);
+    CHECK(sameBits(exec.run({{"x", x}}).at("y"), y));
+  }
 }

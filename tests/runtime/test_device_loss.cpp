@@ -89,7 +89,10 @@ TEST_CASE("device loss: a wait past the GPU timeout is a DeviceLost error naming
 TEST_CASE("device loss: a compile whose warm-up loses the device fails with the same error") {
   Context ctx(validated());
   failWait(ctx, 1, VK_ERROR_DEVICE_LOST);
-  CHECK(has(deviceLostError([&] { Executor(ctx, markedChain(8)); }), "was lost while running the warm-up dispatches"));
+  // Where the driver compiles at pipeline creation the warm-up does not run unless asked for.
+  const CompileOptions warmUp{.warmup = true};
+  CHECK(has(deviceLostError([&] { Executor(ctx, markedChain(8), warmUp); }),
+            "was lost while running the warm-up dispatches"));
   CHECK(has(deviceLostError([&] { Executor(ctx, markedChain(8)); }), "was lost earlier"));
   CHECK(ctx.validationMessages().empty());
 }
