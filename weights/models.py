@@ -20,7 +20,10 @@ def family(name):
     raise KeyError(f"unknown model '{name}'; known models: {', '.join(names())}")
 
 
-def build(name):
+def build(name, config=None):
+    """The reference of model `name`. config: a converted file's metadata config (config_json's
+    text); a CogStereo then takes its modules' choices (theta, K, the non-anchor rule, ...) from
+    it, as the runtime does, and its base and DAv2 by the names it gives."""
     kind = family(name)
     if kind == "igev":
         return igev.IGEVStereo(igev.CONFIGS[name])
@@ -30,6 +33,8 @@ def build(name):
         return raft_stereo.RAFTStereo(raft_stereo.CONFIGS[name])
     if kind == "selective-igev":
         return selective_igev.SelectiveIGEV(selective_igev.CONFIGS[name])
+    if config is not None:
+        return cogstereo.CogStereo(cogstereo.CogStereoConfig.from_dict(json.loads(config)))
     return cogstereo.CogStereo(cogstereo.CONFIGS[name])
 
 

@@ -10,6 +10,7 @@ import numpy as np
 import torch
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+from weights import safetensors_io  # noqa: E402
 from weights.train import datasets, eval_iterations, train  # noqa: E402
 
 
@@ -47,6 +48,22 @@ class EvalIterationsTest(unittest.TestCase):
             self.assertTrue(np.isfinite(d).all())
         np.testing.assert_array_equal(aligned[0], plain[0])  # the initial disparity has no LU-KSS
         self.assertFalse(np.array_equal(aligned[1], plain[1]))
+
+    def test_the_file_s_lukss_choices_are_the_ones_evaluated(self):
+        # A file trained with other open choices than its name's config (docs/models.md §7.4)
+        # runs as its metadata says, as the runtime runs it.
+        tensors, metadata = safetensors_io.load(self.path)
+        config = json.loads(metadata["config"])
+        self.assertEqual(config["modules"]["non_anchor"], "global")
+        config["modules"]["non_anchor"] = "knn"
+        knn_path = os.path.join(self.dir.name, "knn.safetensors")
+        safetensors_io.save(knn_path, tensors, {**metadata, "config": json.dumps(config)})
+        (model, family), (knn_model, _) = eval_iterations.load(self.path), eval_iterations.load(knn_path)
+        self.assertEqual(knn_model.cfg.modules.non_anchor, "knn")
+        plain = eval_iterations.per_iteration(model, family, self.sample, 2, 56, lukss=True)
+        knn = eval_iterations.per_iteration(knn_model, family, self.sample, 2, 56, lukss=True)
+        np.testing.assert_array_equal(plain[0], knn[0])
+        self.assertFalse(np.array_equal(plain[2], knn[2]))
 
     def test_the_command_writes_a_table_per_set(self):
         out = os.path.join(self.dir.name, "iterations.json")

@@ -27,12 +27,12 @@ VALIDATION_SEED = 5_000_000
 
 
 def load(path):
-    """The reference model a converted file holds, in eval mode."""
+    """The reference model a converted file holds, configured as its metadata says, in eval mode."""
     _, metadata = safetensors_io.load(path)
     name = metadata.get("model")
     if not name:
         raise ValueError(f"'{path}' has no model name in its metadata: not a converted file?")
-    model = models.build(name)
+    model = models.build(name, metadata.get("config"))
     model.load_state_dict(convert.normalise_keys(convert.read_checkpoint(path)), strict=True)
     return model.eval(), models.family(name)
 
