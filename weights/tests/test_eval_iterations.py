@@ -65,15 +65,36 @@ class EvalIterationsTest(unittest.TestCase):
         np.testing.assert_array_equal(plain[0], knn[0])
         self.assertFalse(np.array_equal(plain[2], knn[2]))
 
+    def test_update_statistics_give_each_iteration_s_size_and_correlation(self):
+        model, family = eval_iterations.load(self.path)
+        rows = eval_iterations.update_statistics(model, family, [self.sample], 3, 56)
+        self.assertEqual(len(rows), 3)
+        for size, corr in rows:
+            self.assertGreater(size, 0)
+            self.assertLessEqual(abs(corr), 1.0)
+        # On a pair that has ground truth everywhere and needs no padding, the first row is the
+        # first iteration's disparity minus the initial one, over every pixel of the 1/4 grid.
+        sample = datasets.SyntheticStereo(1, 64, 96, 12, seed=5)[0]
+        record = {}
+        with torch.no_grad():
+            model(sample["left"][None], sample["right"][None], train.dav2_input(sample["left"], 56), iters=1,
+                  test_mode=False, record=record)
+        update = (record["disp_iter_0"] - record["init_disp"]).flatten()
+        error = (torch.nn.functional.avg_pool2d(sample["disparity"][None, None], 4) / 4 - record["init_disp"]).flatten()
+        (size, corr), = eval_iterations.update_statistics(model, family, [sample], 1, 56)
+        self.assertAlmostEqual(size, float(update.abs().mean()), places=6)
+        self.assertAlmostEqual(corr, float(np.corrcoef(update.numpy(), error.numpy())[0, 1]), places=6)
+
     def test_the_command_writes_a_table_per_set(self):
         out = os.path.join(self.dir.name, "iterations.json")
         code = eval_iterations.main(["--weights", self.path, "--iters", "2", "--synthetic", "2", "--size", "64x96",
-                                     "--synthetic-disparity", "12", "--dav2-size", "56", "--json", out])
+                                     "--synthetic-disparity", "12", "--dav2-size", "56", "--updates", "--json", out])
         self.assertEqual(code, 0)
         with open(out) as f:
             result = json.load(f)
         (table,) = result["results"].values()
-        self.assertEqual(set(table), {"lukss", "no-lukss"})
+        self.assertEqual(set(table), {"lukss", "no-lukss", "updates"})
+        self.assertEqual(len(table["updates"]), 2)
         self.assertEqual(len(table["lukss"]), 3)
 
 

@@ -4,12 +4,16 @@ LU-KSS and without it (CogStereo), on a fixed synthetic validation set and on Mi
 
   /usr/bin/python3 -m weights.train.eval_iterations --weights weights/bundled/cogstereo-demo.safetensors \\
       [--iters 32] [--synthetic 16 --size 96x224 --synthetic-disparity 72] [--middlebury build/samples] \\
-      [--dav2-size 518] [--json OUT.json]
+      [--dav2-size 518] [--updates] [--json OUT.json]
 
 The synthetic scenes are those of weights/train/synthetic.py with seeds from 5,000,000 on, which
 no training run here reaches (training step k sees seed k). Middlebury runs at the files' size,
 padded to multiples of 32 as the runtime pads. EPE and BP-2 are over every pixel with ground
 truth, as `cogstereo eval` counts them ("all").
+
+--updates also gives, per iteration, how large the GRU's updates are and how well they follow the
+error they should correct (update_statistics): a GRU that holds its initial estimate makes small
+updates unrelated to the error.
 """
 import argparse
 import json
@@ -17,6 +21,7 @@ import sys
 
 import numpy as np
 import torch
+import torch.nn.functional as F
 
 from .. import convert, models, safetensors_io
 from ..reference import igev
@@ -60,6 +65,38 @@ def per_iteration(model, family, sample, iters, dav2_size, lukss):
     return [igev.unpad(d, pads)[0, 0].numpy() for d in [init] + preds]
 
 
+@torch.no_grad()
+def update_statistics(model, family, samples, iters, dav2_size):
+    """Per iteration 1..iters: the mean |update| (the disparity after it minus the one before, LU-KSS
+    included, as the runtime runs it) and the correlation between the update and the error before
+    it (ground truth minus the earlier disparity), at the GRU's resolution and in its pixels, over
+    the blocks of pixels that all have ground truth, averaged over samples. An update that refines
+    is about as large as the error it corrects, and correlates with it."""
+    table = np.zeros((iters, 2))
+    for sample in samples:
+        left, pads = igev.pad_to_multiple(sample["left"][None], 32)
+        right, _ = igev.pad_to_multiple(sample["right"][None], 32)
+        record = {}
+        if family == "cogstereo":
+            model(left, right, dav2_input(sample["left"], dav2_size), iters=iters, test_mode=False, record=record)
+        else:
+            model(left, right, iters=iters, test_mode=False, record=record)
+        if "disp_iter_0" not in record:
+            raise ValueError(f"update_statistics: the {family} reference records no per-iteration disparity")
+        steps = [record[f"disp_iter_{k}"] for k in range(iters)]
+        previous = record.get("init_disp", torch.zeros_like(steps[0]))  # RAFT-Stereo starts from 0
+        factor = left.shape[-1] // steps[0].shape[-1]
+        gt = F.pad(sample["disparity"][None, None], pads, value=float("nan"))
+        known = torch.isfinite(gt) & (gt > 0)
+        whole = F.avg_pool2d(known.float(), factor) == 1
+        coarse_gt = F.avg_pool2d(torch.where(known, gt, torch.zeros_like(gt)), factor) / factor
+        for k, disparity in enumerate(steps):
+            update, error = (disparity - previous)[whole], (coarse_gt - previous)[whole]
+            table[k] += [float(update.abs().mean()), float(np.corrcoef(update.numpy(), error.numpy())[0, 1])]
+            previous = disparity
+    return (table / len(samples)).tolist()
+
+
 def evaluate(model, family, samples, iters, dav2_size, lukss):
     """Per prediction (initial, then iterations 1..iters): the mean EPE and BP-2 over samples."""
     table = np.zeros((iters + 1, 2))
@@ -90,6 +127,7 @@ def main(argv=None):
     p.add_argument("--middlebury", help="a Middlebury root (scene folders with im0, im1, disp0GT.pfm)")
     p.add_argument("--dav2-size", type=int, default=518, help="DAv2's short side (the runtime's default: 518)")
     p.add_argument("--threads", type=int, default=0, help="torch threads (0: PyTorch's default)")
+    p.add_argument("--updates", action="store_true", help="also the GRU updates' size and their correlation with the error")
     p.add_argument("--json", help="also write the tables here")
     a = p.parse_args(argv)
     if a.threads:
@@ -113,6 +151,12 @@ def main(argv=None):
     for title, samples in sets.items():
         results[title] = {n: evaluate(model, family, samples, a.iters, a.dav2_size, on) for n, on in variants.items()}
         print_table(title, results[title])
+        if a.updates:
+            updates = update_statistics(model, family, samples, a.iters, a.dav2_size)
+            results[title]["updates"] = updates
+            print("iteration   mean |update|   corr(update, error before)   (the GRU's resolution and pixels)")
+            for k, (size, corr) in enumerate(updates):
+                print(f"iter {k + 1:<7}{size:>14.3f}{corr:>29.2f}")
     if a.json:
         with open(a.json, "w") as f:
             json.dump({"weights": a.weights, "iters": a.iters, "dav2_size": a.dav2_size, "results": results}, f,
