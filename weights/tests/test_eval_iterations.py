@@ -67,7 +67,9 @@ class EvalIterationsTest(unittest.TestCase):
 
     def test_update_statistics_give_each_iteration_s_size_and_correlation(self):
         model, family = eval_iterations.load(self.path)
-        rows = eval_iterations.update_statistics(model, family, [self.sample], 3, 56)
+        record = {}
+        eval_iterations.per_iteration(model, family, self.sample, 3, 56, True, record)
+        rows = eval_iterations.update_statistics(record, self.sample, 3)
         self.assertEqual(len(rows), 3)
         for size, corr in rows:
             self.assertGreater(size, 0)
@@ -81,7 +83,9 @@ class EvalIterationsTest(unittest.TestCase):
                   test_mode=False, record=record)
         update = (record["disp_iter_0"] - record["init_disp"]).flatten()
         error = (torch.nn.functional.avg_pool2d(sample["disparity"][None, None], 4) / 4 - record["init_disp"]).flatten()
-        (size, corr), = eval_iterations.update_statistics(model, family, [sample], 1, 56)
+        run = {}
+        eval_iterations.per_iteration(model, family, sample, 1, 56, True, run)
+        (size, corr), = eval_iterations.update_statistics(run, sample, 1)
         self.assertAlmostEqual(size, float(update.abs().mean()), places=6)
         self.assertAlmostEqual(corr, float(np.corrcoef(update.numpy(), error.numpy())[0, 1]), places=6)
 

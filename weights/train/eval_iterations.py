@@ -50,60 +50,60 @@ def errors(pred, gt):
 
 
 @torch.no_grad()
-def per_iteration(model, family, sample, iters, dav2_size, lukss):
+def per_iteration(model, family, sample, iters, dav2_size, lukss, record=None):
     """The full-resolution disparity of the initial estimate and of each iteration, cropped to the
-    sample's size."""
+    sample's size; `record`, when given, receives the reference's intermediate tensors."""
     left, pads = igev.pad_to_multiple(sample["left"][None], 32)
     right, _ = igev.pad_to_multiple(sample["right"][None], 32)
     if family == "cogstereo":
         image = dav2_input(sample["left"], dav2_size)
-        init, preds = model(left, right, image, iters=iters, test_mode=False, lukss=lukss)
+        init, preds = model(left, right, image, iters=iters, test_mode=False, record=record, lukss=lukss)
         if init is None:  # CogStereo on RAFT-Stereo, which starts from disparity 0
             init = torch.zeros_like(preds[0])
     else:
-        init, preds = model(left, right, iters=iters, test_mode=False)
+        init, preds = model(left, right, iters=iters, test_mode=False, record=record)
     return [igev.unpad(d, pads)[0, 0].numpy() for d in [init] + preds]
 
 
-@torch.no_grad()
-def update_statistics(model, family, samples, iters, dav2_size):
-    """Per iteration 1..iters: the mean |update| (the disparity after it minus the one before, LU-KSS
-    included, as the runtime runs it) and the correlation between the update and the error before
-    it (ground truth minus the earlier disparity), at the GRU's resolution and in its pixels, over
-    the blocks of pixels that all have ground truth, averaged over samples. An update that refines
-    is about as large as the error it corrects, and correlates with it."""
-    table = np.zeros((iters, 2))
-    for sample in samples:
-        left, pads = igev.pad_to_multiple(sample["left"][None], 32)
-        right, _ = igev.pad_to_multiple(sample["right"][None], 32)
-        record = {}
-        if family == "cogstereo":
-            model(left, right, dav2_input(sample["left"], dav2_size), iters=iters, test_mode=False, record=record)
-        else:
-            model(left, right, iters=iters, test_mode=False, record=record)
-        if "disp_iter_0" not in record:
-            raise ValueError(f"update_statistics: the {family} reference records no per-iteration disparity")
-        steps = [record[f"disp_iter_{k}"] for k in range(iters)]
-        previous = record.get("init_disp", torch.zeros_like(steps[0]))  # RAFT-Stereo starts from 0
-        factor = left.shape[-1] // steps[0].shape[-1]
-        gt = F.pad(sample["disparity"][None, None], pads, value=float("nan"))
-        known = torch.isfinite(gt) & (gt > 0)
-        whole = F.avg_pool2d(known.float(), factor) == 1
-        coarse_gt = F.avg_pool2d(torch.where(known, gt, torch.zeros_like(gt)), factor) / factor
-        for k, disparity in enumerate(steps):
-            update, error = (disparity - previous)[whole], (coarse_gt - previous)[whole]
-            table[k] += [float(update.abs().mean()), float(np.corrcoef(update.numpy(), error.numpy())[0, 1])]
-            previous = disparity
-    return (table / len(samples)).tolist()
+def update_statistics(record, sample, iters):
+    """From one run's record (per_iteration's), per iteration 1..iters: the mean |update| (the
+    disparity after it minus the one before, LU-KSS included, as the runtime runs it) and the
+    correlation between the update and the error before it (ground truth minus the earlier
+    disparity), at the GRU's resolution and in its pixels, over the blocks of pixels that all have
+    ground truth. An update that refines is about as large as the error it corrects, and
+    correlates with it."""
+    if "disp_iter_0" not in record:
+        raise ValueError("update_statistics: the reference recorded no per-iteration disparity")
+    steps = [record[f"disp_iter_{k}"] for k in range(iters)]
+    previous = record.get("init_disp", torch.zeros_like(steps[0]))  # RAFT-Stereo starts from 0
+    _, pads = igev.pad_to_multiple(sample["left"][None], 32)
+    gt = F.pad(sample["disparity"][None, None], pads, value=float("nan"))
+    factor = gt.shape[-1] // steps[0].shape[-1]
+    known = torch.isfinite(gt) & (gt > 0)
+    whole = F.avg_pool2d(known.float(), factor) == 1
+    coarse_gt = F.avg_pool2d(torch.where(known, gt, torch.zeros_like(gt)), factor) / factor
+    rows = []
+    for disparity in steps:
+        update, error = (disparity - previous)[whole], (coarse_gt - previous)[whole]
+        rows.append([float(update.abs().mean()), float(np.corrcoef(update.numpy(), error.numpy())[0, 1])])
+        previous = disparity
+    return rows
 
 
-def evaluate(model, family, samples, iters, dav2_size, lukss):
-    """Per prediction (initial, then iterations 1..iters): the mean EPE and BP-2 over samples."""
+def evaluate(model, family, samples, iters, dav2_size, lukss, updates=None):
+    """Per prediction (initial, then iterations 1..iters): the mean EPE and BP-2 over samples.
+    updates: a list that receives, from the same runs, update_statistics averaged over samples."""
     table = np.zeros((iters + 1, 2))
+    moves = np.zeros((iters, 2))
     for sample in samples:
         gt = sample["disparity"].numpy()
-        for k, pred in enumerate(per_iteration(model, family, sample, iters, dav2_size, lukss)):
+        record = {} if updates is not None else None
+        for k, pred in enumerate(per_iteration(model, family, sample, iters, dav2_size, lukss, record)):
             table[k] += errors(pred, gt)
+        if updates is not None:
+            moves += update_statistics(record, sample, iters)
+    if updates is not None:
+        updates.extend((moves / len(samples)).tolist())
     return (table / len(samples)).tolist()
 
 
@@ -149,10 +149,12 @@ def main(argv=None):
         return 1
     results = {}
     for title, samples in sets.items():
-        results[title] = {n: evaluate(model, family, samples, a.iters, a.dav2_size, on) for n, on in variants.items()}
+        # The updates come from the first variant's runs: LU-KSS on, as the runtime runs it.
+        updates = [] if a.updates else None
+        results[title] = {n: evaluate(model, family, samples, a.iters, a.dav2_size, on, updates if i == 0 else None)
+                          for i, (n, on) in enumerate(variants.items())}
         print_table(title, results[title])
         if a.updates:
-            updates = update_statistics(model, family, samples, a.iters, a.dav2_size)
             results[title]["updates"] = updates
             print("iteration   mean |update|   corr(update, error before)   (the GRU's resolution and pixels)")
             for k, (size, corr) in enumerate(updates):
