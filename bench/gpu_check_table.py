@@ -16,7 +16,9 @@ def row(path):
     with open(path) as f:
         b = json.load(f)
     s, lat, mem = b["settings"], b["latency_ms"], b["memory_bytes"]
-    return (f"| {b['model']} | {s['height']}x{s['width']} | {s['precision']} | {lat['median']:.1f} | "
+    # fp16 on a GPU with shaderFloat16 computes its convolutions in fp16 too (fp16_arithmetic).
+    precision = s["precision"] + (" (fp16 arithmetic)" if b.get("fp16_arithmetic") else "")
+    return (f"| {b['model']} | {s['height']}x{s['width']} | {precision} | {lat['median']:.1f} | "
             f"{lat['min']:.1f}-{lat['max']:.1f} | {b['compile_ms']['cold'] / 1000:.2f} | "
             f"{b['compile_ms']['warm'] / 1000:.2f} | {mib(mem['weights'])} + {mib(mem['activations'])} |")
 

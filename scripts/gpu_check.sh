@@ -4,7 +4,8 @@
 #   1. cogstereo conformance --quick (the driver suite's selection: every op family and model),
 #   2. the op, model and runtime tests (ctest -L "ops|models|runtime") on that device,
 #   3. cogstereo bench model for DAv2-S, IGEV and CogStereo-S at 480x640 and 375x1242, in fp32
-#      and fp16 (seeded weights, 32 GRU iterations),
+#      and fp16 (seeded weights, 32 GRU iterations; fp16 also computes the convolutions in fp16
+#      where the GPU has shaderFloat16, which the table's precision column says),
 # and prints one table: each step's result, and per benchmark the median latency with its range,
 # cold and warm compile and device memory. OUT gets the table as markdown (table.md), every
 # benchmark's JSON and each step's log.

@@ -31,9 +31,10 @@ enum class TensorReads { Auto, TexelBuffers, StorageBuffers };
 enum class DeviceProfile { None, Desktop, Mobile };
 
 // How tensors are stored between kernels. FP16: weights and activations as fp16 texels (half
-// the device memory and traffic), arithmetic still fp32 inside each kernel; the graph's inputs
-// and outputs, tensors pinned by Graph::keepFp32 and bindings that hold indices, coordinates
-// or disparities keep fp32 (runtime/graph/precision_plan.hpp).
+// the device memory and traffic); the graph's inputs and outputs, tensors pinned by
+// Graph::keepFp32 and bindings that hold indices, coordinates or disparities keep fp32
+// (runtime/graph/precision_plan.hpp). Arithmetic stays fp32 inside each kernel except where
+// CompileOptions::fp16Arithmetic puts the GEMM convolutions on fp16.
 enum class Precision { FP32, FP16 };
 const char* precisionName(Precision p);  // "fp32", "fp16"
 
@@ -71,6 +72,13 @@ struct CompileOptions {
   // unset: 100 ms on GPUs, unbounded on CPU drivers (runtime/graph/command_buffer_plan.hpp).
   std::optional<double> commandBufferBudgetMs;
   Precision precision = Precision::FP32;
+  // Under Precision::FP16, the GEMM convolutions and linear layers (conv_gemm) multiply and sum
+  // in fp16 registers (conv_gemm_f16.comp), their bias, residual and activation in fp32: half the
+  // registers and, on GPUs with packed fp16 ALUs, twice the rate. Unset: on GPUs (and under a
+  // device profile) that enable shaderFloat16; CPU drivers have no fp16 ALUs (lavapipe runs it
+  // at a quarter of its fp32 rate). true where the device lacks shaderFloat16, or under
+  // Precision::FP32, is an error.
+  std::optional<bool> fp16Arithmetic;
 };
 
 // How run() submits a frame (runtime/graph/recording.hpp).
@@ -165,6 +173,8 @@ class Executor {
   // pipelines (created on as many threads as the host has), the descriptor sets, the warm-up
   // dispatches (with the helper devices' compiles where they run), recording.
   const std::vector<CompileStage>& compileStages() const;
+  // Whether the GEMM convolutions compute in fp16 (CompileOptions::fp16Arithmetic, resolved).
+  bool fp16Arithmetic() const;
   // The shaders the named node dispatches, in order ("copy" for a buffer copy); empty for an
   // unknown name. Shows which kernel a layer got on this device.
   std::vector<std::string> shadersOf(const std::string& node) const;

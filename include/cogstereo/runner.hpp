@@ -25,6 +25,7 @@ struct RunnerOptions {
   ContextOptions context;  // the device, validation, pipeline cache (when the runner makes its Context)
   int iterations = 32;     // stereo: GRU refinement iterations
   Precision precision = Precision::FP32;
+  std::optional<bool> fp16Arithmetic;  // CompileOptions::fp16Arithmetic (unset: on GPUs with shaderFloat16)
   int64_t dav2InputSize = 518;  // the short side Depth-Anything-V2 sees (a multiple of 14): Mono, CogStereo's prior
   // Image sizes kept compiled at once; a new size past this evicts the least recently used one
   // (each holds its own device memory).

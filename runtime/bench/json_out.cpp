@@ -37,7 +37,8 @@ std::string settingsJson(const NetworkShape& shape, int warmup, int reps, const 
          ", \"subgroup\": " + (compile.subgroupGemm ? "\"on\"" : "\"off\"") + ", \"command_buffer_ms\": " +
          (compile.commandBufferBudgetMs ? jsonNumber(*compile.commandBufferBudgetMs) : "\"auto\"") +
          ", \"warmup_helpers\": " + (compile.warmupHelpers ? std::to_string(*compile.warmupHelpers) : "\"auto\"") +
-         ", \"precision\": \"" + precisionName(compile.precision) + "\"}";
+         ", \"precision\": \"" + precisionName(compile.precision) +
+         "\", \"fp16_arithmetic\": " + onOff(compile.fp16Arithmetic) + "}";
 }
 
 std::string csvField(const std::string& s) {

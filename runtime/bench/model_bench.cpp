@@ -54,9 +54,13 @@ AbResult benchModelAb(const ModelBenchOptions& o, const std::string& switchName)
   } else if (switchName == "fp16") {
     a.precision = Precision::FP16;
     b.precision = Precision::FP32;
+  } else if (switchName == "fp16-arithmetic") {
+    a.precision = b.precision = Precision::FP16;
+    a.fp16Arithmetic = true;
+    b.fp16Arithmetic = false;
   } else {
     throw Error(ErrorKind::InvalidArgument,
-                "A/B switch '" + switchName + "' is not one of winograd, shared, subgroup, fp16");
+                "A/B switch '" + switchName + "' is not one of winograd, shared, subgroup, fp16, fp16-arithmetic");
   }
   Context ctx(o.context);
   AbResult r{w.model, ctx.device().name, vk::driverDescription(ctx.device()), switchName, {}, {}, {}, {}, {}};
@@ -118,6 +122,7 @@ ModelBenchResult benchModel(const ModelBenchOptions& o) {
   r.warmPipelines = net.executor().pipelineTimings();
   r.pipelines = net.executor().pipelineCount();
   r.submission = net.executor().submission();
+  r.fp16Arithmetic = net.executor().fp16Arithmetic();
 
   for (int i = 0; i < o.warmup; ++i) net.run();
   const auto loop = Clock::now();

@@ -117,6 +117,7 @@ void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes) {
     std::fprintf(out, " (budget %.0f ms)\n", s.budgetMs);
   else
     std::fprintf(out, " (no budget on a CPU driver)\n");
+  if (r.fp16Arithmetic) std::fprintf(out, "fp16 arithmetic: the GEMM convolutions ran conv_gemm_f16\n");
   std::fprintf(out, "device memory: activations %.1f MiB (%.1f MiB unaliased) + weights %.1f MiB\n",
                mib(r.activationBytes), mib(r.unaliasedActivationBytes), mib(r.weightBytes));
   if (r.nodes.empty()) {
@@ -241,7 +242,8 @@ std::string modelJson(const ModelBenchResult& r, const ModelBenchOptions& o) {
     << ", \"timeline\": " << (r.submission.timeline ? "true" : "false")
     << ", \"budget_ms\": " << jsonNumber(r.submission.budgetMs)
     << ", \"longest_estimate_ms\": " << jsonNumber(r.submission.longestEstimateMs)
-    << "},\n  \"memory_bytes\": {\"activations\": " << r.activationBytes
+    << "},\n  \"fp16_arithmetic\": " << (r.fp16Arithmetic ? "true" : "false")
+    << ",\n  \"memory_bytes\": {\"activations\": " << r.activationBytes
     << ", \"activations_unaliased\": " << r.unaliasedActivationBytes << ", \"weights\": " << r.weightBytes
     << "},\n  \"peaks\": " << (r.peaks ? peaksJson(*r.peaks, r.device, r.driver) : "null") << ",\n  \"families\": ";
   j << groupsJson(familyTimes(r.nodes), "op", r.peaks)

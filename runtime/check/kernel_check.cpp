@@ -10,6 +10,7 @@
 #include "ops/reference.hpp"
 #include "vk/device_info.hpp"
 #include "vk/device_profile.hpp"
+#include "vk/shader_registry.hpp"
 
 namespace cogstereo::check {
 
@@ -36,8 +37,11 @@ HostTensor roundedToHalf(HostTensor t) {
   return t;
 }
 
-// What an fp16 run is held to: the case's rtol and fp16OfRange of each output's range.
-Rule fp16Rule(const KernelCase& kc) { return {{kc.fp16OfRange, kc.rule.tolerance.rtol}, true, false, false}; }
+// What an fp16 run is held to: the case's rtol and fp16OfRange (fp16ArithmeticOfRange with fp16
+// arithmetic) of each output's range.
+Rule fp16Rule(const KernelCase& kc, bool arithmetic) {
+  return {{arithmetic ? kc.fp16ArithmeticOfRange : kc.fp16OfRange, kc.rule.tolerance.rtol}, true, false, false};
+}
 
 // The per-run checks of one case under one fill and variant; "" when all hold.
 std::string failures(const CaseGraph& cg, const Rule& rule, bool roundsLikeRef,
@@ -129,12 +133,28 @@ std::vector<Variant> variantsOf(const KernelCase& kc, Fill fill) {
   if (fill != kc.fills.back()) return all;
   Variant fp16{"fp16", kc.variants.front().options, kc.variants.front().unsupported};
   fp16.options.precision = Precision::FP16;
+  fp16.options.fp16Arithmetic = false;  // fp16 storage alone, under a GPU profile as well
   const auto first = fp16.unsupported;
   fp16.unsupported = [first](const DeviceInfo& device) -> std::string {
     if (!device.rgba16fUniformTexelBuffer) return "the device cannot read R16G16B16A16_SFLOAT texel buffers";
     return first ? first(device) : "";
   };
+  const auto fp16Unsupported = fp16.unsupported;
   all.push_back(std::move(fp16));
+  if (!kc.fp16Arithmetic) return all;
+  for (const Variant& v : kc.variants) {
+    Variant arith{"fp16 arithmetic, " + v.name, v.options, {}};
+    arith.options.precision = Precision::FP16;
+    arith.options.fp16Arithmetic = true;
+    const auto first = v.unsupported;
+    arith.unsupported = [first, fp16Unsupported](const DeviceInfo& device) -> std::string {
+      if (!device.shaderFloat16) return "the device has no shaderFloat16";
+      if (!vk::shaderBuilt(vk::Shader::conv_gemm_f16)) return "this build's glslang could not compile conv_gemm_f16";
+      if (const std::string why = fp16Unsupported(device); !why.empty()) return why;
+      return first ? first(device) : "";
+    };
+    all.push_back(std::move(arith));
+  }
   return all;
 }
 
@@ -169,8 +189,8 @@ CaseResult runKernelVariant(Context& context, const KernelCase& kc, const Prepar
     const bool fp16 = options.precision == Precision::FP16;
     if (fp16 != (cg.precision() == Precision::FP16))
       throw Error(ErrorKind::InvalidArgument, "the fill was prepared for another precision than the variant's");
-    r.detail =
-        failures(cg, fp16 ? fp16Rule(kc) : kc.rule, roundsLikeReference(context.device()), prepared.want, got, r.worst);
+    r.detail = failures(cg, fp16 ? fp16Rule(kc, options.fp16Arithmetic.value_or(false)) : kc.rule,
+                        roundsLikeReference(context.device()), prepared.want, got, r.worst);
     r.passed = r.detail.empty();
   } catch (const Error& e) {
     if (e.kind() == ErrorKind::Unsupported)

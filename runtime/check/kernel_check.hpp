@@ -90,11 +90,20 @@ struct KernelCase {
   // stores (scratch, prepared layouts). Every case passes the default on lavapipe and
   // SwiftShader; the largest absolute error of the full conformance run is 0.0077.
   double fp16OfRange = 1.0 / 256;
+  // The case's kernels have an fp16-arithmetic twin (conv_gemm_f16): it runs too, under the
+  // fp16 variant's fill, held to fp16ArithmeticOfRange instead of fp16OfRange. Its sums round
+  // to fp16 at each of their K steps, by up to 2^-11 of the partial sum, a random walk over
+  // sqrt(K) of them: about 1/256 of the range at the cases' largest K (147, 384), so the
+  // bound is twice the storage's.
+  bool fp16Arithmetic = false;
+  double fp16ArithmeticOfRange = 1.0 / 128;
 };
 
 // The variants a fill runs: the case's, and under its last fill (random data where it has them:
 // fp16 rounds exact data's large sums anyway) "fp16" too, the first variant's options with
-// Precision::FP16 (skipped on a device that cannot read fp16 texel buffers).
+// Precision::FP16 (skipped on a device that cannot read fp16 texel buffers), and for a case
+// with KernelCase::fp16Arithmetic "fp16 arithmetic, NAME" for each of its variants (skipped
+// without shaderFloat16).
 std::vector<Variant> variantsOf(const KernelCase& kernelCase, Fill fill);
 
 // The variants the shared-memory kernels need: forced off, then on, over base.

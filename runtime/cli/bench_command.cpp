@@ -77,6 +77,7 @@ CompileOptions compileSwitches(const Args& args) {
   c.commandBufferBudgetMs = args.number("command-buffer-ms");
   if (args.has("warmup-helpers")) c.warmupHelpers = static_cast<unsigned>(args.integer("warmup-helpers", 0, 0, 256));
   c.precision = precisionOption(args);
+  c.fp16Arithmetic = fp16ArithmeticOption(args);
   if (c.commandBufferBudgetMs && *c.commandBufferBudgetMs <= 0)
     throw UsageError{"--command-buffer-ms must be a positive time, got " + *args.get("command-buffer-ms")};
   return c;
@@ -96,8 +97,8 @@ int modelBench(int argc, char** argv) {
       .option("reps", "N", "timed runs (default 5)")
       .option("top", "N", "slowest nodes, and costliest pipelines of each compile, listed (default 10)")
       .option("ab", "SWITCH",
-              "same-run A/B instead: winograd, shared or subgroup on (A) and off (B), or fp16 (A) against fp32\n"
-              "(B), runs alternated A, B, A, B...")
+              "same-run A/B instead: winograd, shared, subgroup or fp16-arithmetic (under fp16) on (A) and off\n"
+              "(B), or fp16 (A) against fp32 (B), runs alternated A, B, A, B...")
       .flag("roofline", "also measure the device's peaks and give each op family's share of the roofline")
       .option("plot", "FILE.svg",
               "draw the roofline with every node as a point and the op families' time (implies --roofline)")
@@ -115,7 +116,8 @@ int modelBench(int argc, char** argv) {
   o.context = contextOptions(args);
   o.peaks = args.has("roofline") || args.has("plot");
   if (auto ab = args.get("ab")) {
-    for (const char* other : {"shared", "winograd", "subgroup", "precision", "roofline", "plot", "csv"})
+    for (const char* other :
+         {"shared", "winograd", "subgroup", "precision", "fp16-arithmetic", "roofline", "plot", "csv"})
       if (args.has(other))
         throw UsageError{std::string("--ab ") + *ab + " runs two builds: --" + other + " does not apply"};
     const bench::AbResult r = bench::benchModelAb(o, *ab);

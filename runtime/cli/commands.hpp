@@ -18,8 +18,10 @@ int stereoCommand(int argc, char** argv);
 // --device and --validation, shared by every command that opens a device.
 void addDeviceOptions(Args& args);
 ContextOptions contextOptions(const Args& args);
-// --precision fp32|fp16 (CompileOptions::precision), for every command that compiles a network.
+// --precision fp32|fp16 (CompileOptions::precision) and --fp16-arithmetic on|off
+// (CompileOptions::fp16Arithmetic), for every command that compiles a network.
 void addPrecisionOption(Args& args);
 Precision precisionOption(const Args& args);
+std::optional<bool> fp16ArithmeticOption(const Args& args);
 
 }  // namespace cogstereo::cli

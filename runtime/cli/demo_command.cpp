@@ -53,6 +53,7 @@ int demoCommand(int argc, char** argv) {
   RunnerOptions options;
   options.iterations = iters;
   options.precision = precisionOption(args);
+  options.fp16Arithmetic = fp16ArithmeticOption(args);
   StereoRunner net(ctx, weights, options);
   net.prepare(left.height, left.width);
   const auto t1 = std::chrono::steady_clock::now();

@@ -71,7 +71,19 @@ void addDeviceOptions(Args& args) {
 void addPrecisionOption(Args& args) {
   args.option("precision", "fp32|fp16",
               "how weights and activations are stored between kernels (default fp32); fp16 halves their\n"
-              "device memory, arithmetic stays fp32");
+              "device memory, and on GPUs with shaderFloat16 the convolutions compute in fp16 as well")
+      .option("fp16-arithmetic", "on|off",
+              "with --precision fp16: the convolutions in fp16 (on) or fp32 (off); default on where the\n"
+              "device is a GPU with shaderFloat16");
+}
+
+std::optional<bool> fp16ArithmeticOption(const Args& args) {
+  const auto v = args.get("fp16-arithmetic");
+  if (!v) return std::nullopt;
+  if (precisionOption(args) != Precision::FP16) throw UsageError{"--fp16-arithmetic applies to --precision fp16"};
+  if (*v == "on") return true;
+  if (*v == "off") return false;
+  throw UsageError{"--fp16-arithmetic must be on or off, got '" + *v + "'"};
 }
 
 Precision precisionOption(const Args& args) {

@@ -47,12 +47,13 @@ std::vector<EvalScene> scenesFromArgs(const Args& args) {
 }
 
 // What decides the disparities beside the model's name, for the results records: a shard of
-// a run with another file or precision must not reuse them.
+// a run with another file, precision or fp16-arithmetic choice must not reuse them.
 std::string runSetup(const StereoModelChoice& c) {
   if (c.kind.name == "sgbm") return "sgbm, " + std::to_string(c.sgbmDisparities) + " disparities";
   const std::filesystem::path w(c.weights);
   return w.filename().string() + " (" + std::to_string(std::filesystem::file_size(w)) + " bytes), " +
-         precisionName(c.precision);
+         precisionName(c.precision) +
+         (c.fp16Arithmetic ? std::string(*c.fp16Arithmetic ? ", fp16 arithmetic on" : ", fp16 arithmetic off") : "");
 }
 
 // The table, CSV and JSON of a run, and its summary line.

@@ -46,6 +46,7 @@ int graphDemoCommand(int argc, char** argv) {
   CompileOptions copt;
   copt.profile = true;
   copt.precision = precisionOption(args);
+  copt.fp16Arithmetic = fp16ArithmeticOption(args);
   Executor exec(ctx, g, copt);
   const HostTensor image = randomTensor({1, 3, 64, 96}, rng, 1.0f);
   const HostTensor a = exec.run({{"image", image}}).at("features");

@@ -21,6 +21,7 @@ int monoCommand(int argc, char** argv) {
   if (!args.parse(argc, argv, 2)) return 0;
   RunnerOptions options;
   options.precision = precisionOption(args);
+  options.fp16Arithmetic = fp16ArithmeticOption(args);
   const long long inputSize = args.integer("input-size", 518, 14, 8190);
   if (inputSize % 14)
     throw UsageError{"--input-size must be a multiple of 14 (the patch size), got " + std::to_string(inputSize)};

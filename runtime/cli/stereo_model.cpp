@@ -83,6 +83,7 @@ StereoModelChoice stereoModelChoice(const Args& args) {
   if (!sgbm && args.has("sgbm-disparities")) throw UsageError{"--sgbm-disparities applies to --model sgbm only"};
   if (sgbm && args.has("precision")) throw UsageError{"--precision applies to the networks, not --model sgbm"};
   choice.precision = precisionOption(args);
+  choice.fp16Arithmetic = fp16ArithmeticOption(args);
   choice.sgbmDisparities = static_cast<int>(args.integer("sgbm-disparities", 64, 16, 1 << 14));
   if (choice.sgbmDisparities % 16)
     throw UsageError{"--sgbm-disparities must be a multiple of 16, got " + std::to_string(choice.sgbmDisparities)};
@@ -94,6 +95,7 @@ std::unique_ptr<StereoModel> makeStereoModel(const StereoModelChoice& choice, Co
   RunnerOptions options;
   options.iterations = choice.iterations;
   options.precision = choice.precision;
+  options.fp16Arithmetic = choice.fp16Arithmetic;
   options.maxCompiledSizes = keepSizes;
   auto model = std::make_unique<NetworkModel>(context, choice.weights, options);
   if (model->family() != choice.kind.name)

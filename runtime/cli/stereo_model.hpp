@@ -42,6 +42,7 @@ struct StereoModelChoice {
   std::string weights;
   int iterations = 32;
   Precision precision = Precision::FP32;
+  std::optional<bool> fp16Arithmetic;
   int sgbmDisparities = 64;  // --model sgbm only
 };
 StereoModelChoice stereoModelChoice(const Args& args);

@@ -47,6 +47,7 @@ struct Executor::Impl {
   SubmissionLayout submission;
   WarmupReport warmup;
   std::vector<PipelineTiming> pipelineTimings;
+  bool fp16Arithmetic = false;  // CompileOptions::fp16Arithmetic, resolved
 
   graph::ConstantPool constants;
   graph::PrecisionPlan precision;
@@ -198,6 +199,7 @@ std::vector<ops::NodeKernels> Executor::Impl::planKernels(const Graph& graph, co
   popt.winograd = options.winograd;
   popt.maxScratchBytes = options.maxArenaBytes;
   popt.precision = options.precision;
+  popt.fp16Arithmetic = fp16Arithmetic = graph::fp16Arithmetic(options, device);
   // A layer longer than the command-buffer budget is split over several dispatches, so that the
   // command-buffer plan can keep each piece within it.
   if (std::isfinite(budgetMs)) popt.maxDispatchGflop = budgetMs * graph::assumedRate(device.type).gflops * 1e-3;
@@ -268,6 +270,7 @@ const MemoryPlan& Executor::memoryPlan() const { return impl_->memory.plan; }
 const std::vector<NodeTiming>& Executor::lastTimings() const { return impl_->timings; }
 uint64_t Executor::weightBytes() const { return impl_->constants.bytes(); }
 const std::vector<CompileStage>& Executor::compileStages() const { return impl_->compileStages; }
+bool Executor::fp16Arithmetic() const { return impl_->fp16Arithmetic; }
 size_t Executor::pipelineCount() const { return impl_->steps.pipelines.size(); }
 const SubmissionLayout& Executor::submission() const { return impl_->submission; }
 const WarmupReport& Executor::warmup() const { return impl_->warmup; }

@@ -130,4 +130,19 @@ PrecisionPlan planPrecision(const Graph& graph, std::vector<ops::NodeKernels>& k
   return plan;
 }
 
+bool fp16Arithmetic(const CompileOptions& options, const DeviceInfo& device) {
+  const bool built = vk::shaderBuilt(vk::Shader::conv_gemm_f16);
+  if (!options.fp16Arithmetic)
+    return options.precision == Precision::FP16 && device.shaderFloat16 && built && !device.isCpu();
+  if (!*options.fp16Arithmetic) return false;
+  if (options.precision != Precision::FP16)
+    throw Error(ErrorKind::InvalidArgument, "fp16 arithmetic computes on fp16 storage: it needs precision fp16, not " +
+                                                std::string(precisionName(options.precision)));
+  if (!device.shaderFloat16)
+    throw Error(ErrorKind::Unsupported,
+                "fp16 arithmetic needs the shaderFloat16 feature, which " + device.name + " does not offer");
+  if (!built) throw Error(ErrorKind::Unsupported, "this build's glslang could not compile conv_gemm_f16");
+  return true;
+}
+
 }  // namespace cogstereo::graph

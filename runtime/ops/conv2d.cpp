@@ -200,7 +200,13 @@ std::vector<DispatchBuilder> convGemmDispatches(const ConvGemmShape& s, const Pl
   if (block.subgroup) parts = 1;  // Winograd's batched GEMM on a CPU driver: never split
   std::vector<DispatchBuilder> out;
   for (int64_t part = 0; part < parts; ++part) {
-    DispatchBuilder d(block.subgroup ? vk::Shader::gemm_subgroup : vk::Shader::conv_gemm, node);
+    // Winograd's batched GEMM (a weight set per batch entry) keeps fp32 arithmetic, as its tiles
+    // keep fp32 storage: its transforms amplify rounding.
+    const bool half = opt.fp16Arithmetic && s.weightSetTexels == 0;
+    DispatchBuilder d(block.subgroup ? vk::Shader::gemm_subgroup
+                      : half         ? vk::Shader::conv_gemm_f16
+                                     : vk::Shader::conv_gemm,
+                      node);
     const int64_t first = mTiles * part / parts, end = mTiles * (part + 1) / parts;
     if (block.subgroup) {
       const SubgroupGemmTiles t = subgroupGemmTiles();

@@ -55,7 +55,8 @@ CompileOptions exactPath() {
 KernelCase exactCase(std::string name, Conv c, Residual r = {}) {
   return {.name = std::move(name),
           .build = [=](CaseGraph& cg) { buildConv(cg, c, r); },
-          .variants = sharedMemoryVariants(exactPath())};
+          .variants = sharedMemoryVariants(exactPath()),
+          .fp16Arithmetic = c.p.groups == 1};  // conv_gemm's twin; grouped layers run conv_direct
 }
 
 // Winograd's transforms scale by up to 8 per dimension: the rule is a tolerance scaled to the
@@ -97,12 +98,14 @@ std::vector<KernelCase> linearCases(int64_t batch, int64_t m, int64_t k, int64_t
   return {{.name = "linear " + size,
            .build = build({}),
            .fills = {Fill::Exact},
-           .variants = sharedMemoryVariants(exactPath())},
+           .variants = sharedMemoryVariants(exactPath()),
+           .fp16Arithmetic = true},
           {.name = "linear " + size + ", GELU",
            .build = build({Activation::GELU}),
            .rule = {.equalWithoutFma = false},
            .fills = {Fill::Random},
-           .variants = sharedMemoryVariants(exactPath())}};
+           .variants = sharedMemoryVariants(exactPath()),
+           .fp16Arithmetic = true}};
 }
 
 }  // namespace

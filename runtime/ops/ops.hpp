@@ -68,6 +68,7 @@ struct PlanOptions {
   // tiles, with the same sums. 0: no bound.
   double maxDispatchGflop = 0.0;
   Precision precision = Precision::FP32;  // CompileOptions::precision
+  bool fp16Arithmetic = false;            // CompileOptions::fp16Arithmetic, resolved for the device
 };
 
 // How many dispatches a layer of `gflop` needs under options.maxDispatchGflop, at most `tiles`.

@@ -56,10 +56,13 @@ Precision precisionOf(const std::string& name) {
 }
 
 RunnerOptions runnerOptions(const std::optional<std::string>& device, const std::string& precision,
-                            int64_t dav2InputSize) {
+                            const std::optional<bool>& fp16Arithmetic, int64_t dav2InputSize) {
   RunnerOptions options;
   if (device) options.context.device = *device;
   options.precision = precisionOf(precision);
+  if (fp16Arithmetic && options.precision != Precision::FP16)
+    throw py::value_error("fp16_arithmetic applies to precision='fp16', got precision='" + precision + "'");
+  options.fp16Arithmetic = fp16Arithmetic;
   options.dav2InputSize = dav2InputSize;
   return options;
 }
@@ -141,13 +144,14 @@ PYBIND11_MODULE(cogstereo, m) {
       "IGEV-Stereo, RAFT-Stereo or CogStereo, whichever the weights file holds, compiled once per image "
       "size (the last two sizes are kept).")
       .def(py::init([](const std::string& weights, const std::optional<std::string>& device,
-                       const std::optional<int>& iters, const std::string& precision, int64_t dav2InputSize) {
-             RunnerOptions options = runnerOptions(device, precision, dav2InputSize);
+                       const std::optional<int>& iters, const std::string& precision, int64_t dav2InputSize,
+                       const std::optional<bool>& fp16Arithmetic) {
+             RunnerOptions options = runnerOptions(device, precision, fp16Arithmetic, dav2InputSize);
              if (iters) options.iterations = *iters;
              return openRunner<StereoRunner>(weights, options);
            }),
            py::arg("weights"), py::arg("device") = py::none(), py::arg("iters") = py::none(),
-           py::arg("precision") = "fp32", py::arg("dav2_input_size") = 518)
+           py::arg("precision") = "fp32", py::arg("dav2_input_size") = 518, py::arg("fp16_arithmetic") = py::none())
       .def(
           "run",
           [](StereoRunner& runner, const py::handle& left, const py::handle& right) {
@@ -174,11 +178,11 @@ PYBIND11_MODULE(cogstereo, m) {
   py::class_<MonoRunner>(m, "Mono",
                          "Depth-Anything-V2 ViT-S/B/L: relative inverse depth, compiled once per image size.")
       .def(py::init([](const std::string& weights, const std::optional<std::string>& device, int64_t inputSize,
-                       const std::string& precision) {
-             return openRunner<MonoRunner>(weights, runnerOptions(device, precision, inputSize));
+                       const std::string& precision, const std::optional<bool>& fp16Arithmetic) {
+             return openRunner<MonoRunner>(weights, runnerOptions(device, precision, fp16Arithmetic, inputSize));
            }),
            py::arg("weights"), py::arg("device") = py::none(), py::arg("input_size") = 518,
-           py::arg("precision") = "fp32")
+           py::arg("precision") = "fp32", py::arg("fp16_arithmetic") = py::none())
       .def(
           "run",
           [](MonoRunner& runner, const py::handle& image) {

@@ -32,6 +32,7 @@ DepthAnythingV2& MonoRunner::compiled(int height, int width) {
   return compiled_->get(height, width, [&] {
     CompileOptions compile;
     compile.precision = options_.precision;
+    compile.fp16Arithmetic = options_.fp16Arithmetic;
     return std::make_unique<DepthAnythingV2>(*context_, weightsPath_, height, width, options_.dav2InputSize, compile);
   });
 }

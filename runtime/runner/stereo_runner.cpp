@@ -70,6 +70,7 @@ detail::StereoNet& StereoRunner::compiled(int height, int width) {
   return compiled_->get(height, width, [&] {
     CompileOptions compile;
     compile.precision = options_.precision;
+    compile.fp16Arithmetic = options_.fp16Arithmetic;
     if (family_ == "igev" || family_ == "selective-igev")
       return std::make_unique<detail::StereoNet>(
           std::make_unique<IgevStereo>(*context_, weightsPath_, height, width, options_.iterations, compile));

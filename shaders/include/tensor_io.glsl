@@ -17,8 +17,25 @@
 // fp32. A binding whose values must keep fp32 (indices, coordinates, disparities, LU-KSS keys)
 // is declared TENSOR_IN_F32 / TENSOR_OUT_F32: it has no such constant, and a tensor any
 // kernel binds that way keeps fp32.
+//
+// Arithmetic: a kernel written with ARITH4 for its operands and sums (conv_gemm) computes in
+// fp32, or in fp16 in an fp16-arithmetic twin, a shader that enables
+// GL_EXT_shader_explicit_arithmetic_types_float16, defines TENSOR_ARITH_FP16 and includes the
+// kernel's body (conv_gemm_f16.comp). The runtime plans a twin only where the device enables
+// shaderFloat16 (CompileOptions::fp16Arithmetic).
 #ifndef COGSTEREO_TENSOR_IO_GLSL
 #define COGSTEREO_TENSOR_IO_GLSL
+
+// TO_ARITH4 / FROM_ARITH4 convert a vec4 to the arithmetic type and back: no code in fp32.
+#ifdef TENSOR_ARITH_FP16
+#define ARITH4 f16vec4
+#define TO_ARITH4(v) f16vec4(v)
+#define FROM_ARITH4(v) vec4(v)
+#else
+#define ARITH4 vec4
+#define TO_ARITH4(v) (v)
+#define FROM_ARITH4(v) (v)
+#endif
 
 #define TENSOR_HALF_FLAG(binding_, name) layout(constant_id = 20 + binding_) const bool name##_HALF = false
 

@@ -95,6 +95,31 @@ TEST_CASE("cogstereo stereo --model raft-stereo and selective-igev run those net
   for (const auto& p : {left, right, pfm}) fs::remove(p);
 }
 
+TEST_CASE(
+    "cogstereo stereo --precision fp16 --fp16-arithmetic on runs the convolutions in fp16, where the device can") {
+  const std::string left = writePpm(70, 48, "left.ppm"), right = writePpm(70, 48, "right.ppm");
+  const std::string weights = tinyWeights("igev-tiny_64x96", "igev"), pfm = tmp("disp.pfm").string();
+  const std::string common =
+      "stereo --left '" + left + "' --right '" + right + "' --weights '" + weights + "' --out '" + pfm + "' --iters 2";
+  const Run r = cli(common + " --precision fp16 --fp16-arithmetic on");
+  if (context().device().shaderFloat16) {
+    REQUIRE_MESSAGE(r.code == 0, r.err);
+    const RunnerOptions half{.iterations = 2, .precision = Precision::FP16, .fp16Arithmetic = true};
+    CHECK(sameBits(readPfm(pfm),
+                   StereoRunner(context(), weights, half).run(readImage8(left), readImage8(right)).disparity));
+  } else {  // SwiftShader
+    CHECK(r.code == 1);
+    CHECK(r.err.find("fp16 arithmetic needs the shaderFloat16 feature") != std::string::npos);
+  }
+  Run wrong = cli(common + " --fp16-arithmetic on");
+  CHECK(wrong.code == 2);
+  CHECK(wrong.err.find("--fp16-arithmetic applies to --precision fp16") != std::string::npos);
+  wrong = cli(common + " --precision fp16 --fp16-arithmetic yes");
+  CHECK(wrong.code == 2);
+  CHECK(wrong.err.find("--fp16-arithmetic must be on or off, got 'yes'") != std::string::npos);
+  for (const auto& p : {left, right, weights, pfm}) fs::remove(p);
+}
+
 TEST_CASE("cogstereo stereo errors name the problem") {
   const std::string left = writePpm(64, 48, "left.ppm"), right = writePpm(60, 48, "right.ppm");
   const std::string small = writePpm(30, 20, "small.ppm");

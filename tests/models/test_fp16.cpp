@@ -1,8 +1,9 @@
 // fp16 storage (CompileOptions::precision = FP16) on the models' goldens: the error it adds to
-// each output, measured against the reference and bounded here, and the device memory it saves.
-// Arithmetic stays fp32, so the error is the rounding of stored weights and activations. The
-// bounds are about 2.5 times what lavapipe measured (in the comments), the stated fractions of
-// the reference's range.
+// each output, measured against the reference and bounded here, and the device memory it saves;
+// then the same with fp16 arithmetic in the GEMM convolutions (CompileOptions::fp16Arithmetic).
+// With fp32 arithmetic the error is the rounding of stored weights and activations. The bounds
+// are about 2.5 times what lavapipe measured (in the comments), the stated fractions of the
+// reference's range.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -43,28 +44,47 @@ double meanAbsError(const HostTensor& a, const HostTensor& b) {
   return sum / static_cast<double>(a.data.size());
 }
 
-// The fp16 run's error against the reference, as fractions of the reference's range: its
-// largest (maxOfRange) and its mean (meanOfRange). Weights and activations take about half the
-// device memory (not exactly: graph inputs, outputs and pinned tensors keep fp32).
+// Bounds on an fp16 run's error against the reference, as fractions of the reference's range:
+// its largest and its mean.
+struct Bounds {
+  double maxOfRange, meanOfRange;
+};
+
+// One fp16 run's error against the reference, checked against `bounds`.
+void checkError(const std::string& what, const HostTensor& ours, const HostTensor& reference, Bounds bounds) {
+  const double range = rangeOf(reference);
+  const Comparison e = compare(ours, reference, {bounds.maxOfRange * range, 0.0});
+  const double mean = meanAbsError(ours, reference);
+  MESSAGE(what << " (range " << range << "): max abs error " << e.maxAbs << " (" << e.maxAbs / range
+               << " of the range), mean " << mean << " (" << mean / range << ")");
+  CHECK(allFinite(ours));
+  CHECK_MESSAGE(e.violations == 0, e.str());
+  CHECK(mean <= bounds.meanOfRange * range);
+}
+
+// fp16 storage, then fp16 storage with fp16 arithmetic (CompileOptions::fp16Arithmetic, where
+// the device has shaderFloat16), each against its bounds. Weights and activations take about
+// half the device memory (not exactly: graph inputs, outputs and pinned tensors keep fp32).
 void checkFp16(const std::string& what, const Graph& g, const std::map<std::string, HostTensor>& inputs,
-               const std::string& output, const HostTensor& reference, double maxOfRange, double meanOfRange) {
+               const std::string& output, const HostTensor& reference, Bounds storage, Bounds arithmetic) {
   CompileOptions o = poisoned();
   o.precision = Precision::FP16;
-  Executor exec(context(), g, o);
-  const HostTensor ours = exec.run(inputs).at(output);
-  const double range = rangeOf(reference);
-  const Comparison e16 = compare(ours, reference, {maxOfRange * range, 0.0});
-  const double mean16 = meanAbsError(ours, reference);
+  o.fp16Arithmetic = false;
+  checkError(what + " " + output + ", fp16 storage", Executor(context(), g, o).run(inputs).at(output), reference,
+             storage);
   const Footprint fp32 = footprint(g, Precision::FP32), fp16 = footprint(g, Precision::FP16);
-  MESSAGE(what << " " << output << " (range " << range << "): fp16 max abs error " << e16.maxAbs << " ("
-               << e16.maxAbs / range << " of the range), mean " << mean16 << " (" << mean16 / range << "); activations "
-               << fp32.activationBytes << " -> " << fp16.activationBytes << " bytes, weights " << fp32.weightBytes
-               << " -> " << fp16.weightBytes);
-  CHECK(allFinite(ours));
-  CHECK_MESSAGE(e16.violations == 0, e16.str());
-  CHECK(mean16 <= meanOfRange * range);
+  MESSAGE(what << ": activations " << fp32.activationBytes << " -> " << fp16.activationBytes << " bytes, weights "
+               << fp32.weightBytes << " -> " << fp16.weightBytes);
   CHECK(fp16.weightBytes <= fp32.weightBytes * 0.55);
   CHECK(fp16.activationBytes <= fp32.activationBytes * 0.55);
+  if (!context().device().shaderFloat16) {
+    MESSAGE(what << ": fp16 arithmetic not run: " << context().device().name << " has no shaderFloat16");
+    return;
+  }
+  o.fp16Arithmetic = true;
+  Executor half(context(), g, o);
+  REQUIRE(half.fp16Arithmetic());
+  checkError(what + " " + output + ", fp16 arithmetic", half.run(inputs).at(output), reference, arithmetic);
 }
 
 }  // namespace
@@ -77,7 +97,8 @@ TEST_CASE("IGEV in fp16 storage stays near the reference's disparity with half t
   const Graph g =
       buildIgevGraph(weights, IgevConfig::fromWeights(weights), left.shape.h, left.shape.w, {.iterations = iters});
   checkFp16("IGEV", g, {{"left", igevNormalize(left)}, {"right", igevNormalize(right)}}, "disparity",
-            goldenImage(golden.store, "stage.disp_up"), 6e-4, 6e-5);  // measured 2.3e-4, 2.3e-5
+            goldenImage(golden.store, "stage.disp_up"), {6e-4, 6e-5},  // measured 2.3e-4, 2.3e-5
+            {2.6e-3, 4.8e-4});                                         // measured 1.04e-3, 1.9e-4
 }
 
 TEST_CASE("DAv2 ViT-S in fp16 storage stays near the reference's depth with half the memory") {
@@ -90,8 +111,9 @@ TEST_CASE("DAv2 ViT-S in fp16 storage stays near the reference's depth with half
   const Graph g = buildDav2Graph(weights, Dav2Config::fromWeights(weights), inShape.h, inShape.w, raw->shape[0],
                                  raw->shape[1], false);
   checkFp16("DAv2-S", g, {{"image", stage(golden.store, "input.dav2", inShape)}}, "depth",
-            stage(golden.store, "stage.depth_resized", Shape{1, 1, raw->shape[0], raw->shape[1]}), 6e-3,
-            3e-4);  // measured 2.4e-3, 1.1e-4
+            stage(golden.store, "stage.depth_resized", Shape{1, 1, raw->shape[0], raw->shape[1]}),
+            {6e-3, 3e-4},       // measured 2.4e-3, 1.1e-4
+            {4.8e-2, 2.6e-3});  // measured 1.93e-2, 1.05e-3: the ViT's 1536-long sums
 }
 
 TEST_CASE("the bundled demo in fp16 storage stays near the reference's disparity") {
@@ -103,7 +125,8 @@ TEST_CASE("the bundled demo in fp16 storage stays near the reference's disparity
   const Graph g = buildCogStereoGraph(weights, CogStereoConfig::fromWeights(weights), left.shape.h, left.shape.w,
                                       dav2.shape.h, dav2.shape.w, {.iterations = iters});
   checkFp16("CogStereo demo", g, {{"left", igevNormalize(left)}, {"right", igevNormalize(right)}, {"dav2", dav2}},
-            "disparity", goldenImage(ref, "stage.disp_up"), 1.5e-2, 4e-4);
+            "disparity", goldenImage(ref, "stage.disp_up"), {1.5e-2, 4e-4},
+            {2.8e-2, 1.6e-3});  // fp16 arithmetic: measured 1.10e-2, 6.4e-4
   // Measured 7.7e-3 and 1.2e-4 on the weights bundled 2026-12-25, whose GRU iterations make real
   // updates (the earlier file's, 1.3e-3 and 1.8e-4, barely moved the disparity): 64 of 12288
   // pixels lie above 3e-3 of the range. Not yet traced to the op that adds it.

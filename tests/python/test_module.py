@@ -39,6 +39,21 @@ def test_stereo_gives_the_bits_of_the_command(seeded, tmp_path):
     assert np.array_equal(cogstereo.read_image(str(tmp_path / "l.png")), left)
 
 
+def test_stereo_in_fp16_arithmetic_gives_the_bits_of_the_command(seeded, tmp_path):
+    weights = seeded("igev-tiny_64x96", "igev")
+    left, right = pattern(48, 70), pattern(48, 70, 3)
+    cv2.imwrite(str(tmp_path / "l.png"), left[:, :, ::-1])
+    cv2.imwrite(str(tmp_path / "r.png"), right[:, :, ::-1])
+    code, err = cli("stereo", "--left", tmp_path / "l.png", "--right", tmp_path / "r.png", "--weights", weights,
+                    "--iters", 2, "--out", tmp_path / "d.pfm", "--precision", "fp16", "--fp16-arithmetic", "on")
+    assert code == 0, err
+    half = cogstereo.Stereo(weights, iters=2, precision="fp16", fp16_arithmetic=True).run(left, right)["disparity"]
+    assert np.array_equal(half.view(np.uint32), read_pfm(tmp_path / "d.pfm").view(np.uint32))
+    storage = cogstereo.Stereo(weights, iters=2, precision="fp16", fp16_arithmetic=False).run(left, right)["disparity"]
+    assert not np.array_equal(half, storage)  # the sums did round to fp16
+    assert np.abs(half - storage).max() < 1e-2 * np.abs(storage).max()
+
+
 def test_stereo_returns_cogstereos_uncertainty(seeded):
     stereo = cogstereo.Stereo(seeded("cogstereo-tiny_64x96", "cogstereo"), iters=1, dav2_input_size=56)
     assert stereo.has_uncertainty
@@ -116,6 +131,8 @@ def test_bad_input_raises_value_error_with_the_runtimes_message(seeded):
         cogstereo.Stereo(seeded("igev-tiny_64x96", "igev"), iters=0)
     with pytest.raises(ValueError, match="precision must be 'fp32' or 'fp16', got 'fp64'"):
         cogstereo.Stereo(seeded("igev-tiny_64x96", "igev"), precision="fp64")
+    with pytest.raises(ValueError, match="fp16_arithmetic applies to precision='fp16', got precision='fp32'"):
+        cogstereo.Stereo(seeded("igev-tiny_64x96", "igev"), fp16_arithmetic=True)
     with pytest.raises(ValueError, match="dav2InputSize is 50; expected a positive multiple of 14"):
         cogstereo.Mono(seeded("dav2-tiny_56x84", "dav2"), input_size=50)
     with pytest.raises(ValueError, match="image must have dtype uint8"):
