@@ -173,6 +173,7 @@ namespace {
 // Pixels and vec4 channels of one workgroup, as the chosen kernel tiles them.
 struct GemmBlock {
   bool subgroup;
+  bool half;  // conv_gemm_f16
   int64_t rows, columns;
   GemmTiles tiles;  // conv_gemm's
 };
@@ -181,10 +182,13 @@ GemmBlock gemmBlock(const ConvGemmShape& s, const PlanOptions& opt) {
   const int64_t cout4 = ceilDiv(s.cout, 4);
   if (useSubgroupGemm(s, cout4, opt)) {
     const SubgroupGemmTiles t = subgroupGemmTiles();
-    return {true, int64_t{t.SG} * t.TMS, int64_t{t.SG} * t.TN4, {}};
+    return {true, false, int64_t{t.SG} * t.TMS, int64_t{t.SG} * t.TN4, {}};
   }
-  const GemmTiles t = gemmTiles(cout4, *opt.device, opt.useSharedMemory);
-  return {false, int64_t{t.LM} * t.TM, int64_t{t.LN} * t.TN4, t};
+  // Winograd's batched GEMM (a weight set per batch entry) keeps fp32 arithmetic, as its tiles
+  // keep fp32 storage: its transforms amplify rounding.
+  const bool half = opt.fp16Arithmetic && s.weightSetTexels == 0;
+  const GemmTiles t = gemmTiles(cout4, *opt.device, opt.useSharedMemory, half);
+  return {false, half, int64_t{t.LM} * t.TM, int64_t{t.LN} * t.TN4, t};
 }
 }  // namespace
 
@@ -200,11 +204,8 @@ std::vector<DispatchBuilder> convGemmDispatches(const ConvGemmShape& s, const Pl
   if (block.subgroup) parts = 1;  // Winograd's batched GEMM on a CPU driver: never split
   std::vector<DispatchBuilder> out;
   for (int64_t part = 0; part < parts; ++part) {
-    // Winograd's batched GEMM (a weight set per batch entry) keeps fp32 arithmetic, as its tiles
-    // keep fp32 storage: its transforms amplify rounding.
-    const bool half = opt.fp16Arithmetic && s.weightSetTexels == 0;
     DispatchBuilder d(block.subgroup ? vk::Shader::gemm_subgroup
-                      : half         ? vk::Shader::conv_gemm_f16
+                      : block.half   ? vk::Shader::conv_gemm_f16
                                      : vk::Shader::conv_gemm,
                       node);
     const int64_t first = mTiles * part / parts, end = mTiles * (part + 1) / parts;

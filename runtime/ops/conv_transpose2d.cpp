@@ -43,7 +43,7 @@ NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, con
   const int64_t cin4 = channels4(x), cout4 = channels4(y);
   NodeKernels k = gemmConvConstants(graph, node, true, attrs.hasBias);
 
-  const GemmTiles tiles = gemmTiles(cout4, *opt.device, opt.useSharedMemory);
+  const GemmTiles tiles = gemmTiles(cout4, *opt.device, opt.useSharedMemory, false);
   // Pixel tiles cover the largest phase (phases differ by at most one row and column); tiles
   // beyond the device's x limit fold into z.
   const int64_t phases = int64_t{p.strideH} * p.strideW;

@@ -42,7 +42,7 @@ NodeKernels planConvTranspose3d(const Graph& graph, const Graph::Node& node, con
   const int64_t cin4 = channels4(x), cout4 = channels4(y);
   NodeKernels k = gemmConvConstants(graph, node, true, attrs.hasBias);
 
-  const GemmTiles tiles = gemmTiles(cout4, *opt.device, opt.useSharedMemory);
+  const GemmTiles tiles = gemmTiles(cout4, *opt.device, opt.useSharedMemory, false);
   // Voxel tiles cover the largest phase (phases differ by at most one index per axis); tiles
   // beyond the device's x limit fold into z.
   const int64_t s = p.stride;

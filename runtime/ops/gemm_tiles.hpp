@@ -19,12 +19,18 @@ inline DispatchBuilder& specifyTiles(DispatchBuilder& d, const GemmTiles& t) {
   return d.spec({{"local_size_x", t.LM}, {"local_size_y", t.LN}, {"TM", t.TM}, {"TN4", t.TN4}});
 }
 
-inline GemmTiles gemmTiles(int64_t cout4, const DeviceInfo& device) {
+// Bytes of one accumulator or shared-memory texel: a vec4, or an f16vec4 in a kernel's
+// fp16-arithmetic twin (conv_gemm_f16).
+inline uint32_t texelBytes(bool half) { return half ? 8 : 16; }
+
+// The tiles without shared memory: the register blocking and the workgroup.
+inline GemmTiles registerTiles(int64_t cout4, const DeviceInfo& device, bool half) {
   GemmTiles t{1, 1, 8, 4};
   // Narrow layers would waste most of a 128-channel tile.
   t.TN4 = static_cast<uint32_t>(std::min<int64_t>(4, cout4));
-  // Accumulators per invocation, TM x TN4 vec4: 128 floats (8 x 4 x 4), 64 on a phone GPU.
-  if (device.smallRegisterFile) t.TM = std::max<uint32_t>(1, std::min<uint32_t>(8, 16 / t.TN4));
+  // Accumulators per invocation, TM x TN4 texels: at most 512 bytes (8 x 4 vec4, 128 floats),
+  // 256 on a phone GPU: there fp32 holds 4 pixels, the fp16 twin the whole 8.
+  if (device.smallRegisterFile) t.TM = std::max<uint32_t>(1, std::min<uint32_t>(8, 256 / (t.TN4 * texelBytes(half))));
   // Channel blocks only as many as the layer is wide. lavapipe runs x in its 8 SIMD lanes and
   // gains nothing from more (16 costs on the 3x3 conv); GPUs get 64-invocation workgroups.
   while (t.LN < 8 && t.LN * t.TN4 < cout4) t.LN *= 2;
@@ -37,17 +43,19 @@ constexpr uint32_t kSharedBK4 = 4;
 
 // Their sA and sB tiles stay within the device's shared memory by halving the pixel block count
 // (LM), down to 8.
-inline GemmTiles fitSharedTiles(GemmTiles t, const DeviceInfo& device) {
+inline GemmTiles fitSharedTiles(GemmTiles t, const DeviceInfo& device, bool half) {
   const auto bytes = [&] {
-    return (uint64_t(t.LM) * t.TM * kSharedBK4 + uint64_t(kSharedBK4) * 4 * t.LN * t.TN4) * 16;
+    return (uint64_t(t.LM) * t.TM * kSharedBK4 + uint64_t(kSharedBK4) * 4 * t.LN * t.TN4) * texelBytes(half);
   };
   while (t.LM > 8 && bytes() > device.maxComputeSharedMemorySize) t.LM /= 2;
   return t;
 }
 
-// The tiles of a GEMM kernel with or without its shared-memory path.
-inline GemmTiles gemmTiles(int64_t cout4, const DeviceInfo& device, bool shared) {
-  return shared ? fitSharedTiles(gemmTiles(cout4, device), device) : gemmTiles(cout4, device);
+// The tiles of a GEMM kernel with or without its shared-memory path, in fp32 or (half) its
+// fp16-arithmetic twin.
+inline GemmTiles gemmTiles(int64_t cout4, const DeviceInfo& device, bool shared, bool half) {
+  const GemmTiles t = registerTiles(cout4, device, half);
+  return shared ? fitSharedTiles(t, device, half) : t;
 }
 
 // The constants that pick the shared-memory path: USE_SHARED and its BK4.

@@ -81,12 +81,15 @@ TEST_CASE(
   Graph g;
   g.conv2d(g.input("x", {1, 64, 16, 16}), g.constant("w", HostTensor({16, 64, 3, 3})), std::nullopt,
            {.padH = 1, .padW = 1});
-  const auto gemm = [&](DeviceProfile profile) {
+  const auto gemm = [&](DeviceProfile profile, bool half = false) {
     const DeviceInfo dev = cogstereo::vk::profiledDevice(context().device(), profile);
     cogstereo::ops::PlanOptions o{&dev, dev.preferSharedMemory()};
     o.winograd = false;
+    o.precision = half ? Precision::FP16 : Precision::FP32;
+    o.fp16Arithmetic = half;
     const auto k = cogstereo::ops::planNode(g, 0, o);
-    REQUIRE(k.dispatches[0].pipeline.shader == cogstereo::vk::Shader::conv_gemm);
+    REQUIRE(k.dispatches[0].pipeline.shader ==
+            (half ? cogstereo::vk::Shader::conv_gemm_f16 : cogstereo::vk::Shader::conv_gemm));
     return k.dispatches[0];
   };
   const auto cpu = gemm(DeviceProfile::None), desktop = gemm(DeviceProfile::Desktop),
@@ -97,10 +100,10 @@ TEST_CASE(
   // they fit the profile's shared memory: 32 KiB under desktop (lavapipe's own limit is the
   // smaller), 16 KiB under mobile, where each invocation holds 4 pixels, not 8 (64 accumulator
   // floats for a phone's register file).
-  const auto sharedBytes = [](const cogstereo::ops::KernelDispatch& d) {
+  const auto sharedBytes = [](const cogstereo::ops::KernelDispatch& d, int texelBytes = 16) {
     return (specValue(d, "local_size_x") * specValue(d, "TM") * specValue(d, "BK4") +
             specValue(d, "BK4") * 4 * specValue(d, "local_size_y") * specValue(d, "TN4")) *
-           16;
+           texelBytes;
   };
   CHECK(specValue(desktop, "USE_SHARED") == 1);
   CHECK(specValue(mobile, "USE_SHARED") == 1);
@@ -110,4 +113,11 @@ TEST_CASE(
   CHECK(specValue(mobile, "TM") == 4);
   CHECK(sharedBytes(desktop) <= 32768);
   CHECK(sharedBytes(mobile) <= 16384);
+  // The fp16 twin's accumulators and staged texels take half the bytes: a phone holds its 8
+  // pixels, in shared tiles of 8-byte texels shrunk to fit 16 KiB.
+  const auto mobileHalf = gemm(DeviceProfile::Mobile, true);
+  CHECK(specValue(mobileHalf, "TM") == 8);
+  CHECK(specValue(mobileHalf, "local_size_x") == 32);
+  CHECK(sharedBytes(mobileHalf, 8) <= 16384);
+  CHECK(sharedBytes(mobileHalf, 8) > 8192);  // twice the fp32 pixels in the same bytes
 }

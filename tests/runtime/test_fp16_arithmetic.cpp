@@ -30,7 +30,8 @@ struct ConvGraph {
     const TensorRef x = g.input("x", {1, 16, 12, 12});
     const TensorRef a = g.conv2d(x, g.constant("a.w", randomTensor({16, 16, 3, 3}, 1, -0.2f, 0.2f)), std::nullopt,
                                  {.padH = 1, .padW = 1}, {Activation::ReLU}, "a");
-    g.output("y", g.conv2d(a, g.constant("b.w", randomTensor({8, 16, 1, 1}, 2, -0.3f, 0.3f)), std::nullopt, {}, {}, "b"));
+    g.output("y",
+             g.conv2d(a, g.constant("b.w", randomTensor({8, 16, 1, 1}, 2, -0.3f, 0.3f)), std::nullopt, {}, {}, "b"));
   }
 };
 
@@ -41,7 +42,9 @@ bool runsHalf(const Executor& exec, const std::string& node) {
 
 }  // namespace
 
-TEST_CASE("fp16 arithmetic is chosen on GPUs with shaderFloat16 under fp16 storage, and refused by name where it cannot run") {
+TEST_CASE(
+    "fp16 arithmetic is chosen on GPUs with shaderFloat16 under fp16 storage, and refused by name where it cannot "
+    "run") {
   const bool built = cogstereo::vk::shaderBuilt(cogstereo::vk::Shader::conv_gemm_f16);
   DeviceInfo gpu = context().device();
   gpu.type = DeviceType::DiscreteGpu;
