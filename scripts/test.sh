@@ -9,6 +9,8 @@
 #      kernels within a phone's limits: 65536-texel buffers, 16 KiB shared memory, 128
 #      invocations, 256-byte offsets), but the whole networks' thread-count checks and the
 #      runners' tests: host code that pass 1 runs and the profile does not change (80 s of CPU);
+#      and the models' fp16-arithmetic goldens (150 s of CPU there): every GEMM op's kernel
+#      cases run the fp16 twins' shared-memory paths in this pass, and pass 1 the goldens;
 #   3. the op and model tests on SwiftShader, the second Vulkan driver: every op's kernel cases
 #      with the reads it chooses under their last (random) fill; the model goldens of every
 #      checkpoint configuration and of CogStereo, not the tiny twins of the first (they run the
@@ -39,7 +41,7 @@ jobs=(--output-on-failure -j "$(nproc)")
 COGSTEREO_VALIDATION=sync ctest --test-dir build "${jobs[@]}" -LE slurm
 networks="^(IGEV-Stereo|Selective-IGEV|RAFT-Stereo|CogStereo) gives bit-identical"
 runners="^(Stereo|Mono)Runner|^the runners"
-COGSTEREO_DEVICE_PROFILE=mobile ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "$networks|$runners"
+COGSTEREO_DEVICE_PROFILE=mobile ctest --test-dir build "${jobs[@]}" -L "ops|models" -E "$networks|$runners|in fp16 arithmetic"
 VK_ICD_FILENAMES="$(bash scripts/swiftshader.sh)" COGSTEREO_TEST_READS=auto COGSTEREO_TEST_FILLS=last \
   ctest --test-dir build "${jobs[@]}" -L "ops|models" \
   -E "$networks|$runners|^(IGEV|the bundled demo) in fp16|^(IGEV|RAFT-Stereo|RAFT-Stereo realtime|Selective-IGEV) tiny matches|^(IGEV|CogStereo) pads"

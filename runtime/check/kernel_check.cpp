@@ -118,6 +118,8 @@ std::vector<Variant> sharedMemoryVariants(CompileOptions base) {
   return {{"direct", direct}, {"shared", shared}};
 }
 
+double fp16SumOfRange(int64_t k) { return std::max(1.0 / 128, 2.0 * std::sqrt(static_cast<double>(k)) * 0x1p-11); }
+
 bool roundsLikeReference(const DeviceInfo& device) { return vk::isLavapipe(device); }
 
 std::string runLabel(const KernelCase& kc, Fill fill, const Variant& v, TensorReads reads) {

@@ -90,14 +90,18 @@ struct KernelCase {
   // stores (scratch, prepared layouts). Every case passes the default on lavapipe and
   // SwiftShader; the largest absolute error of the full conformance run is 0.0077.
   double fp16OfRange = 1.0 / 256;
-  // The case's kernels have an fp16-arithmetic twin (conv_gemm_f16): it runs too, under the
-  // fp16 variant's fill, held to fp16ArithmeticOfRange instead of fp16OfRange. Its sums round
-  // to fp16 at each of their K steps, by up to 2^-11 of the partial sum, a random walk over
-  // sqrt(K) of them: about 1/256 of the range at the cases' largest K (147, 384), so the
-  // bound is twice the storage's.
+  // The case's kernels have an fp16-arithmetic twin (conv_gemm_f16 and the other GEMMs'): it
+  // runs too, under the fp16 variant's fill, held to fp16ArithmeticOfRange instead of
+  // fp16OfRange (fp16SumOfRange of the case's sum length).
   bool fp16Arithmetic = false;
   double fp16ArithmeticOfRange = 1.0 / 128;
 };
+
+// What fp16 sums of k products are held to, as a fraction of the output's range: each of
+// their k additions rounds to fp16, by up to 2^-11 of the partial sum, a random walk of about
+// sqrt(k) such steps; twice that, and never under 1/128. (The largest measured on lavapipe,
+// k = 384: 0.0084 of the range, against 0.019.)
+double fp16SumOfRange(int64_t k);
 
 // The variants a fill runs: the case's, and under its last fill (random data where it has them:
 // fp16 rounds exact data's large sums anyway) "fp16" too, the first variant's options with

@@ -56,7 +56,8 @@ KernelCase exactCase(std::string name, Conv c, Residual r = {}) {
   return {.name = std::move(name),
           .build = [=](CaseGraph& cg) { buildConv(cg, c, r); },
           .variants = sharedMemoryVariants(exactPath()),
-          .fp16Arithmetic = c.p.groups == 1};  // conv_gemm's twin; grouped layers run conv_direct
+          .fp16Arithmetic = c.p.groups == 1,  // conv_gemm's twin; grouped layers run conv_direct
+          .fp16ArithmeticOfRange = fp16SumOfRange(c.x.c / c.p.groups * c.kh * c.kw)};
 }
 
 // Winograd's transforms scale by up to 8 per dimension: the rule is a tolerance scaled to the
@@ -99,13 +100,15 @@ std::vector<KernelCase> linearCases(int64_t batch, int64_t m, int64_t k, int64_t
            .build = build({}),
            .fills = {Fill::Exact},
            .variants = sharedMemoryVariants(exactPath()),
-           .fp16Arithmetic = true},
+           .fp16Arithmetic = true,
+           .fp16ArithmeticOfRange = fp16SumOfRange(k)},
           {.name = "linear " + size + ", GELU",
            .build = build({Activation::GELU}),
            .rule = {.equalWithoutFma = false},
            .fills = {Fill::Random},
            .variants = sharedMemoryVariants(exactPath()),
-           .fp16Arithmetic = true}};
+           .fp16Arithmetic = true,
+           .fp16ArithmeticOfRange = fp16SumOfRange(k)}};
 }
 
 }  // namespace

@@ -51,9 +51,13 @@ NodeKernels planConv3d(const Graph& graph, const Graph::Node& node, const PlanOp
   // GPUs stage the operands in shared memory (conv3d_gemm's USE_SHARED) whatever the width;
   // conv3d_rows is a CPU driver's kernel.
   const bool shared = opt.useSharedMemory;
-  const GemmTiles tiles = gemmTiles(cout4, *opt.device, shared, false);
   const bool rows = !shared && cin4 <= kRowsMaxCin4 && w.w > 1;
-  DispatchBuilder d(rows ? vk::Shader::conv3d_rows : vk::Shader::conv3d_gemm, node.name);
+  const bool half = opt.fp16Arithmetic && !rows;  // conv3d_gemm's fp16 twin; conv3d_rows has none
+  const GemmTiles tiles = gemmTiles(cout4, *opt.device, shared, half);
+  DispatchBuilder d(rows   ? vk::Shader::conv3d_rows
+                    : half ? vk::Shader::conv3d_gemm_f16
+                           : vk::Shader::conv3d_gemm,
+                    node.name);
   specifyTiles(bindConvOperands(node, d), tiles)
       .spec({{"KD", w.d},
              {"KH", w.h},

@@ -43,13 +43,14 @@ NodeKernels planConvTranspose2d(const Graph& graph, const Graph::Node& node, con
   const int64_t cin4 = channels4(x), cout4 = channels4(y);
   NodeKernels k = gemmConvConstants(graph, node, true, attrs.hasBias);
 
-  const GemmTiles tiles = gemmTiles(cout4, *opt.device, opt.useSharedMemory, false);
+  const GemmTiles tiles = gemmTiles(cout4, *opt.device, opt.useSharedMemory, opt.fp16Arithmetic);
   // Pixel tiles cover the largest phase (phases differ by at most one row and column); tiles
   // beyond the device's x limit fold into z.
   const int64_t phases = int64_t{p.strideH} * p.strideW;
   const int64_t maxPhasePixels = ceilDiv(y.h, p.strideH) * ceilDiv(y.w, p.strideW);
   const int64_t mTiles = ceilDiv(maxPhasePixels, int64_t{tiles.LM} * tiles.TM);
-  DispatchBuilder d(vk::Shader::conv_transpose_gemm, node.name);
+  DispatchBuilder d(opt.fp16Arithmetic ? vk::Shader::conv_transpose_gemm_f16 : vk::Shader::conv_transpose_gemm,
+                    node.name);
   k.dispatches.push_back(
       specifyActivation(specifyShared(specifyTiles(bindConvOperands(node, d), tiles), opt.useSharedMemory), attrs.act)
           .spec({{"KH", w.h}, {"KW", w.w}, {"SH", p.strideH}, {"SW", p.strideW}, {"PH", p.padH}, {"PW", p.padW}})

@@ -18,7 +18,9 @@ KernelCase convTCase(std::string name, Shape x, int cout, int kh, int kw, ConvTr
                 if (bias) b = cg.constant("b", {1, cout, 1, 1});
                 cg.output("y", cg.graph.convTranspose2d(in, w, b, p, act));
               },
-          .variants = sharedMemoryVariants({})};
+          .variants = sharedMemoryVariants({}),
+          .fp16Arithmetic = true,
+          .fp16ArithmeticOfRange = fp16SumOfRange(x.c * kh * kw)};
 }
 
 }  // namespace

@@ -42,14 +42,15 @@ NodeKernels planConvTranspose3d(const Graph& graph, const Graph::Node& node, con
   const int64_t cin4 = channels4(x), cout4 = channels4(y);
   NodeKernels k = gemmConvConstants(graph, node, true, attrs.hasBias);
 
-  const GemmTiles tiles = gemmTiles(cout4, *opt.device, opt.useSharedMemory, false);
+  const GemmTiles tiles = gemmTiles(cout4, *opt.device, opt.useSharedMemory, opt.fp16Arithmetic);
   // Voxel tiles cover the largest phase (phases differ by at most one index per axis); tiles
   // beyond the device's x limit fold into z.
   const int64_t s = p.stride;
   const int64_t phases = s * s * s;
   const int64_t maxPhaseVoxels = ceilDiv(y.d, s) * ceilDiv(y.h, s) * ceilDiv(y.w, s);
   const int64_t mTiles = ceilDiv(maxPhaseVoxels, int64_t{tiles.LM} * tiles.TM);
-  DispatchBuilder d(vk::Shader::conv_transpose3d_gemm, node.name);
+  DispatchBuilder d(opt.fp16Arithmetic ? vk::Shader::conv_transpose3d_gemm_f16 : vk::Shader::conv_transpose3d_gemm,
+                    node.name);
   k.dispatches.push_back(
       specifyShared(specifyTiles(bindConvOperands(node, d), tiles), opt.useSharedMemory)
           .spec({{"KD", w.d},

@@ -23,7 +23,9 @@ KernelCase transposedCase(std::string name, Shape x, int cout, int k, Conv3dPara
                 if (bias) b = cg.constant("b", {1, cout, 1, 1});
                 cg.output("y", cg.graph.convTranspose3d(in, w, b, p, act));
               },
-          .variants = sharedMemoryVariants({})};
+          .variants = sharedMemoryVariants({}),
+          .fp16Arithmetic = true,
+          .fp16ArithmeticOfRange = fp16SumOfRange(x.c * k * k * k)};
 }
 
 }  // namespace

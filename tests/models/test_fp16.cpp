@@ -50,84 +50,121 @@ struct Bounds {
   double maxOfRange, meanOfRange;
 };
 
-// One fp16 run's error against the reference, checked against `bounds`.
-void checkError(const std::string& what, const HostTensor& ours, const HostTensor& reference, Bounds bounds) {
-  const double range = rangeOf(reference);
-  const Comparison e = compare(ours, reference, {bounds.maxOfRange * range, 0.0});
-  const double mean = meanAbsError(ours, reference);
-  MESSAGE(what << " (range " << range << "): max abs error " << e.maxAbs << " (" << e.maxAbs / range
-               << " of the range), mean " << mean << " (" << mean / range << ")");
-  CHECK(allFinite(ours));
-  CHECK_MESSAGE(e.violations == 0, e.str());
-  CHECK(mean <= bounds.meanOfRange * range);
-}
+// A model's golden: its graph, inputs, and the reference's output.
+struct ModelGolden {
+  std::string what, output;
+  Graph graph;
+  std::map<std::string, HostTensor> inputs;
+  HostTensor reference;
+};
 
-// fp16 storage, then fp16 storage with fp16 arithmetic (CompileOptions::fp16Arithmetic, where
-// the device has shaderFloat16), each against its bounds. Weights and activations take about
-// half the device memory (not exactly: graph inputs, outputs and pinned tensors keep fp32).
-void checkFp16(const std::string& what, const Graph& g, const std::map<std::string, HostTensor>& inputs,
-               const std::string& output, const HostTensor& reference, Bounds storage, Bounds arithmetic) {
-  CompileOptions o = poisoned();
-  o.precision = Precision::FP16;
-  o.fp16Arithmetic = false;
-  checkError(what + " " + output + ", fp16 storage", Executor(context(), g, o).run(inputs).at(output), reference,
-             storage);
-  const Footprint fp32 = footprint(g, Precision::FP32), fp16 = footprint(g, Precision::FP16);
-  MESSAGE(what << ": activations " << fp32.activationBytes << " -> " << fp16.activationBytes << " bytes, weights "
-               << fp32.weightBytes << " -> " << fp16.weightBytes);
-  CHECK(fp16.weightBytes <= fp32.weightBytes * 0.55);
-  CHECK(fp16.activationBytes <= fp32.activationBytes * 0.55);
-  if (!context().device().shaderFloat16) {
-    MESSAGE(what << ": fp16 arithmetic not run: " << context().device().name << " has no shaderFloat16");
-    return;
-  }
-  o.fp16Arithmetic = true;
-  Executor half(context(), g, o);
-  REQUIRE(half.fp16Arithmetic());
-  checkError(what + " " + output + ", fp16 arithmetic", half.run(inputs).at(output), reference, arithmetic);
-}
-
-}  // namespace
-
-TEST_CASE("IGEV in fp16 storage stays near the reference's disparity with half the memory") {
+ModelGolden igevGolden() {
   const Golden golden = loadGolden("igev_64x96", "igev");
   const WeightStore weights(golden.weightsPath);
   const int iters = std::stoi(golden.store.metadataValue("iters"));
   const HostTensor left = goldenImage(golden.store, "input.left"), right = goldenImage(golden.store, "input.right");
-  const Graph g =
-      buildIgevGraph(weights, IgevConfig::fromWeights(weights), left.shape.h, left.shape.w, {.iterations = iters});
-  checkFp16("IGEV", g, {{"left", igevNormalize(left)}, {"right", igevNormalize(right)}}, "disparity",
-            goldenImage(golden.store, "stage.disp_up"), {6e-4, 6e-5},  // measured 2.3e-4, 2.3e-5
-            {2.6e-3, 4.8e-4});                                         // measured 1.04e-3, 1.9e-4
+  return {"IGEV",
+          "disparity",
+          buildIgevGraph(weights, IgevConfig::fromWeights(weights), left.shape.h, left.shape.w, {.iterations = iters}),
+          {{"left", igevNormalize(left)}, {"right", igevNormalize(right)}},
+          goldenImage(golden.store, "stage.disp_up")};
 }
 
-TEST_CASE("DAv2 ViT-S in fp16 storage stays near the reference's depth with half the memory") {
+ModelGolden dav2Golden() {
   Golden golden = loadGolden("dav2-vits_60x80", "dav2");
   const WeightStore weights(golden.weightsPath);
   const WeightInfo* in = golden.store.find("input.dav2");
   const WeightInfo* raw = golden.store.find("input.image_bgr");
   REQUIRE((in && raw));
   const Shape inShape{in->shape[0], in->shape[1], in->shape[2], in->shape[3]};
-  const Graph g = buildDav2Graph(weights, Dav2Config::fromWeights(weights), inShape.h, inShape.w, raw->shape[0],
-                                 raw->shape[1], false);
-  checkFp16("DAv2-S", g, {{"image", stage(golden.store, "input.dav2", inShape)}}, "depth",
-            stage(golden.store, "stage.depth_resized", Shape{1, 1, raw->shape[0], raw->shape[1]}),
-            {6e-3, 3e-4},       // measured 2.4e-3, 1.1e-4
-            {4.8e-2, 2.6e-3});  // measured 1.93e-2, 1.05e-3: the ViT's 1536-long sums
+  return {"DAv2-S",
+          "depth",
+          buildDav2Graph(weights, Dav2Config::fromWeights(weights), inShape.h, inShape.w, raw->shape[0], raw->shape[1],
+                         false),
+          {{"image", stage(golden.store, "input.dav2", inShape)}},
+          stage(golden.store, "stage.depth_resized", Shape{1, 1, raw->shape[0], raw->shape[1]})};
 }
 
-TEST_CASE("the bundled demo in fp16 storage stays near the reference's disparity") {
+ModelGolden demoGolden() {
   const WeightStore ref(std::string(COGSTEREO_TEST_DATA) + "/cogstereo-demo-bundled_96x128.safetensors");
   const WeightStore weights(COGSTEREO_TEST_BUNDLED_WEIGHTS);
   const int iters = std::stoi(ref.metadataValue("iters"));
   const HostTensor left = goldenImage(ref, "input.left"), right = goldenImage(ref, "input.right");
   const HostTensor dav2 = goldenImage(ref, "input.dav2");
-  const Graph g = buildCogStereoGraph(weights, CogStereoConfig::fromWeights(weights), left.shape.h, left.shape.w,
-                                      dav2.shape.h, dav2.shape.w, {.iterations = iters});
-  checkFp16("CogStereo demo", g, {{"left", igevNormalize(left)}, {"right", igevNormalize(right)}, {"dav2", dav2}},
-            "disparity", goldenImage(ref, "stage.disp_up"), {1.5e-2, 4e-4},
-            {2.8e-2, 1.6e-3});  // fp16 arithmetic: measured 1.10e-2, 6.4e-4
+  return {"CogStereo demo",
+          "disparity",
+          buildCogStereoGraph(weights, CogStereoConfig::fromWeights(weights), left.shape.h, left.shape.w, dav2.shape.h,
+                              dav2.shape.w, {.iterations = iters}),
+          {{"left", igevNormalize(left)}, {"right", igevNormalize(right)}, {"dav2", dav2}},
+          goldenImage(ref, "stage.disp_up")};
+}
+
+// One fp16 run's error against the reference, checked against `bounds`.
+void checkError(const ModelGolden& m, const std::string& how, const CompileOptions& options, Bounds bounds) {
+  const HostTensor ours = Executor(context(), m.graph, options).run(m.inputs).at(m.output);
+  const double range = rangeOf(m.reference);
+  const Comparison e = compare(ours, m.reference, {bounds.maxOfRange * range, 0.0});
+  const double mean = meanAbsError(ours, m.reference);
+  MESSAGE(m.what << " " << m.output << ", " << how << " (range " << range << "): max abs error " << e.maxAbs << " ("
+                 << e.maxAbs / range << " of the range), mean " << mean << " (" << mean / range << ")");
+  CHECK(allFinite(ours));
+  CHECK_MESSAGE(e.violations == 0, e.str());
+  CHECK(mean <= bounds.meanOfRange * range);
+}
+
+CompileOptions fp16(bool arithmetic) {
+  CompileOptions o = poisoned();
+  o.precision = Precision::FP16;
+  o.fp16Arithmetic = arithmetic;
+  return o;
+}
+
+// fp16 storage within its bounds, with about half the device memory for weights and
+// activations (not exactly: graph inputs, outputs and pinned tensors keep fp32).
+void checkStorage(const ModelGolden& m, Bounds bounds) {
+  checkError(m, "fp16 storage", fp16(false), bounds);
+  const Footprint fp32 = footprint(m.graph, Precision::FP32), fp16 = footprint(m.graph, Precision::FP16);
+  MESSAGE(m.what << ": activations " << fp32.activationBytes << " -> " << fp16.activationBytes << " bytes, weights "
+                 << fp32.weightBytes << " -> " << fp16.weightBytes);
+  CHECK(fp16.weightBytes <= fp32.weightBytes * 0.55);
+  CHECK(fp16.activationBytes <= fp32.activationBytes * 0.55);
+}
+
+// fp16 arithmetic (forced on) within its bounds; on a device without shaderFloat16 (SwiftShader)
+// asking for it must be refused by name instead.
+void checkArithmetic(const ModelGolden& m, Bounds bounds) {
+  if (!context().device().shaderFloat16) {
+    CHECK_THROWS_WITH(Executor(context(), m.graph, fp16(true)), doctest::Contains("needs the shaderFloat16 feature"));
+    return;
+  }
+  checkError(m, "fp16 arithmetic", fp16(true), bounds);
+}
+
+}  // namespace
+
+TEST_CASE("IGEV in fp16 storage stays near the reference's disparity with half the memory") {
+  checkStorage(igevGolden(), {6e-4, 6e-5});  // measured 2.3e-4, 2.3e-5
+}
+
+TEST_CASE("IGEV in fp16 arithmetic stays near the reference's disparity") {
+  checkArithmetic(igevGolden(), {4e-3, 5e-4});  // measured 1.59e-3, 2.0e-4
+}
+
+TEST_CASE("DAv2 ViT-S in fp16 storage stays near the reference's depth with half the memory") {
+  checkStorage(dav2Golden(), {6e-3, 3e-4});  // measured 2.4e-3, 1.1e-4
+}
+
+TEST_CASE("DAv2 ViT-S in fp16 arithmetic stays near the reference's depth") {
+  checkArithmetic(dav2Golden(), {5e-2, 2.6e-3});  // measured 2.00e-2, 1.05e-3: the ViT's 1536-long sums
+}
+
+TEST_CASE("the bundled demo in fp16 storage stays near the reference's disparity") {
   // Measured 7.7e-3 and 1.2e-4 on the weights bundled 2026-12-25, whose GRU iterations make real
   // updates (the earlier file's, 1.3e-3 and 1.8e-4, barely moved the disparity): 64 of 12288
   // pixels lie above 3e-3 of the range. Not yet traced to the op that adds it.
+  checkStorage(demoGolden(), {1.5e-2, 4e-4});
+}
+
+TEST_CASE("the bundled demo in fp16 arithmetic stays near the reference's disparity") {
+  checkArithmetic(demoGolden(), {3.8e-2, 7e-4});  // measured 1.51e-2, 2.8e-4
 }

@@ -102,6 +102,33 @@ TEST_CASE("under a GPU profile fp16 storage computes the GEMM convolutions in fp
   CHECK_FALSE(sameBits(half, halfStorage));  // the sums did round to fp16
 }
 
+TEST_CASE("under a GPU profile every GEMM convolution runs its fp16 twin: 3-D and transposed as well") {
+  Graph g;
+  const auto volume = [](int64_t n, int64_t c, int64_t d, int64_t h, int64_t w) {
+    return Shape{.n = n, .c = c, .h = h, .w = w, .d = d};
+  };
+  const TensorRef x = g.input("x", volume(1, 8, 4, 6, 6));
+  const TensorRef c3 =
+      g.conv3d(x, g.constant("c3.w", randomTensor(volume(8, 8, 3, 3, 3), 1)), std::nullopt, {.pad = 1}, {}, "conv3d");
+  const TensorRef t3 = g.convTranspose3d(c3, g.constant("t3.w", randomTensor(volume(8, 4, 4, 4, 4), 2)), std::nullopt,
+                                         {.stride = 2, .pad = 1}, {}, "transposed3d");
+  g.output("volume", t3);
+  const TensorRef image = g.input("image", {1, 8, 6, 6});
+  g.output("image_up", g.convTranspose2d(image, g.constant("t2.w", randomTensor({8, 4, 4, 4}, 3)), std::nullopt,
+                                         {.strideH = 2, .strideW = 2, .padH = 1, .padW = 1}, {}, "transposed2d"));
+  CompileOptions o = fp16(std::nullopt);
+  o.deviceProfile = DeviceProfile::Desktop;
+  Executor exec(context(), g, o);
+  const bool twins = context().device().shaderFloat16;  // SwiftShader: none, fp16 storage alone
+  CHECK(exec.fp16Arithmetic() == twins);
+  for (const auto& [node, shader] :
+       {std::pair{"conv3d", "conv3d_gemm"}, std::pair{"transposed3d", "conv_transpose3d_gemm"},
+        std::pair{"transposed2d", "conv_transpose_gemm"}}) {
+    CAPTURE(node);
+    CHECK(exec.shadersOf(node) == std::vector<std::string>{std::string(shader) + (twins ? "_f16" : "")});
+  }
+}
+
 TEST_CASE("Winograd's batched GEMM keeps fp32 arithmetic when fp16 arithmetic is asked for") {
   const ConvGraph c;
   CompileOptions o = fp16(true);
