@@ -72,9 +72,10 @@ struct CompileOptions {
   // unset: 100 ms on GPUs, unbounded on CPU drivers (runtime/graph/command_buffer_plan.hpp).
   std::optional<double> commandBufferBudgetMs;
   Precision precision = Precision::FP32;
-  // Under Precision::FP16, the GEMM convolutions and linear layers (conv_gemm) multiply and sum
-  // in fp16 registers (conv_gemm_f16.comp), their bias, residual and activation in fp32: half the
-  // registers and, on GPUs with packed fp16 ALUs, twice the rate. Unset: on GPUs (and under a
+  // Under Precision::FP16, the GEMM kernels (2-D, 3-D and transposed convolutions, linear
+  // layers) multiply and sum in fp16 registers (their twins conv_gemm_f16.comp, conv3d_gemm_f16,
+  // conv_transpose_gemm_f16, conv_transpose3d_gemm_f16), their bias, residual and activation in
+  // fp32: half the registers and, on GPUs with packed fp16 ALUs, twice the rate. Unset: on GPUs (and under a
   // device profile) that enable shaderFloat16; CPU drivers have no fp16 ALUs (lavapipe runs it
   // at a quarter of its fp32 rate). true where the device lacks shaderFloat16, or under
   // Precision::FP32, is an error.

@@ -36,7 +36,7 @@ struct ModelBenchResult {
   std::vector<PipelineTiming> coldPipelines, warmPipelines;  // each pipeline's cost in each
   size_t pipelines = 0;           // distinct pipelines the network compiles (lavapipe JITs each at its first dispatch)
   SubmissionLayout submission;    // how each frame is submitted
-  bool fp16Arithmetic = false;    // the GEMM convolutions ran conv_gemm_f16 (CompileOptions::fp16Arithmetic)
+  bool fp16Arithmetic = false;    // the GEMM convolutions ran their fp16 twins (CompileOptions::fp16Arithmetic)
   std::vector<double> latencyMs;  // each timed run, in order
   Summary latency;
   double runsPerSecond = 0;  // the timed runs back to back

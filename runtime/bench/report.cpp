@@ -117,7 +117,7 @@ void printModel(std::FILE* out, const ModelBenchResult& r, int topNodes) {
     std::fprintf(out, " (budget %.0f ms)\n", s.budgetMs);
   else
     std::fprintf(out, " (no budget on a CPU driver)\n");
-  if (r.fp16Arithmetic) std::fprintf(out, "fp16 arithmetic: the GEMM convolutions ran conv_gemm_f16\n");
+  if (r.fp16Arithmetic) std::fprintf(out, "fp16 arithmetic: the GEMM convolutions ran their fp16 twins\n");
   std::fprintf(out, "device memory: activations %.1f MiB (%.1f MiB unaliased) + weights %.1f MiB\n",
                mib(r.activationBytes), mib(r.unaliasedActivationBytes), mib(r.weightBytes));
   if (r.nodes.empty()) {

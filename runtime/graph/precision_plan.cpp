@@ -141,7 +141,8 @@ bool fp16Arithmetic(const CompileOptions& options, const DeviceInfo& device) {
   if (!device.shaderFloat16)
     throw Error(ErrorKind::Unsupported,
                 "fp16 arithmetic needs the shaderFloat16 feature, which " + device.name + " does not offer");
-  if (!built) throw Error(ErrorKind::Unsupported, "this build's glslang could not compile conv_gemm_f16");
+  if (!built)
+    throw Error(ErrorKind::Unsupported, "this build's glslang could not compile the fp16 twins (conv_gemm_f16)");
   return true;
 }
 

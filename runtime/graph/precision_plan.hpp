@@ -34,8 +34,9 @@ PrecisionPlan planPrecision(const Graph& graph, std::vector<ops::NodeKernels>& k
                             Precision precision, const DeviceInfo& device);
 
 // CompileOptions::fp16Arithmetic for the planned device: whether the GEMM convolutions run
-// conv_gemm_f16. Throws InvalidArgument when it is asked for under Precision::FP32, Unsupported
-// when the device lacks shaderFloat16 or this build lacks the shader.
+// their fp16 twins (conv_gemm_f16 and the others). Throws InvalidArgument when it is asked for
+// under Precision::FP32, Unsupported when the device lacks shaderFloat16 or this build lacks
+// the twins.
 bool fp16Arithmetic(const CompileOptions& options, const DeviceInfo& device);
 
 }  // namespace cogstereo::graph

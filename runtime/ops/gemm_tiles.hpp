@@ -20,7 +20,7 @@ inline DispatchBuilder& specifyTiles(DispatchBuilder& d, const GemmTiles& t) {
 }
 
 // Bytes of one accumulator or shared-memory texel: a vec4, or an f16vec4 in a kernel's
-// fp16-arithmetic twin (conv_gemm_f16).
+// fp16-arithmetic twin (conv_gemm_f16 and the other GEMMs').
 inline uint32_t texelBytes(bool half) { return half ? 8 : 16; }
 
 // The tiles without shared memory: the register blocking and the workgroup.

@@ -121,11 +121,13 @@ TEST_CASE("under a GPU profile every GEMM convolution runs its fp16 twin: 3-D an
   Executor exec(context(), g, o);
   const bool twins = context().device().shaderFloat16;  // SwiftShader: none, fp16 storage alone
   CHECK(exec.fp16Arithmetic() == twins);
-  for (const auto& [node, shader] :
-       {std::pair{"conv3d", "conv3d_gemm"}, std::pair{"transposed3d", "conv_transpose3d_gemm"},
-        std::pair{"transposed2d", "conv_transpose_gemm"}}) {
-    CAPTURE(node);
-    CHECK(exec.shadersOf(node) == std::vector<std::string>{std::string(shader) + (twins ? "_f16" : "")});
+  // Not a structured binding: Clang before 16 cannot capture one (CAPTURE is a lambda).
+  for (const std::pair<std::string, std::string>& kernel :
+       {std::pair<std::string, std::string>{"conv3d", "conv3d_gemm"},
+        {"transposed3d", "conv_transpose3d_gemm"},
+        {"transposed2d", "conv_transpose_gemm"}}) {
+    CAPTURE(kernel.first);
+    CHECK(exec.shadersOf(kernel.first) == std::vector<std::string>{kernel.second + (twins ? "_f16" : "")});
   }
 }
 
