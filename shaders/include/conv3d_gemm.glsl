@@ -1,8 +1,3 @@
-// Conv3d over NC4DHW4 volumes as an implicit GEMM: the body of conv3d_gemm.comp and of its
-// fp16-arithmetic twin conv3d_gemm_f16.comp, which define the extensions it needs and include it.
-// The products and sums are ARITH4 (shaders/include/tensor_io.glsl): vec4, or f16vec4 in the twin,
-// where the bias and activation still run in fp32.
-//
 // Conv3d over NC4DHW4 volumes as an implicit GEMM, bias and activation fused.
 //
 // GEMM view: rows m = output voxels ((oz * outH + oy) * outW + ox), columns n = output
@@ -15,6 +10,11 @@
 // USE_SHARED (GPUs) stages BK4 texels of k per tap in shared memory, laid out as conv_gemm.comp's:
 // an invocation's TM voxels are LM apart, so neighbouring invocations read neighbouring sA
 // entries and fill and store neighbouring voxels.
+//
+// The body of conv3d_gemm.comp and of its fp16-arithmetic twin conv3d_gemm_f16.comp, which define
+// the extensions it needs and include it. The products and sums are ARITH4
+// (shaders/include/tensor_io.glsl): vec4, or f16vec4 in the twin, where the bias and activation
+// still run in fp32.
 #ifndef COGSTEREO_CONV3D_GEMM_GLSL
 #define COGSTEREO_CONV3D_GEMM_GLSL
 #include "activation.glsl"

@@ -1,8 +1,3 @@
-// ConvTranspose3d as stride-cubed implicit GEMMs: the body of conv_transpose3d_gemm.comp and of its
-// fp16-arithmetic twin conv_transpose3d_gemm_f16.comp, which define the extensions it needs and
-// include it. The products and sums are ARITH4 (shaders/include/tensor_io.glsl): vec4, or f16vec4
-// in the twin, where the bias and activation still run in fp32.
-//
 // ConvTranspose3d over NC4DHW4 volumes as implicit GEMMs, one per output phase (the sub-voxel
 // decomposition of conv_transpose_gemm.comp, in three axes), bias and activation fused.
 //
@@ -20,6 +15,11 @@
 // USE_SHARED (GPUs) stages BK4 texels of k per tap in shared memory, laid out as conv_gemm.comp's:
 // an invocation's TM voxels are LM apart, so neighbouring invocations read neighbouring sA
 // entries and fill and store neighbouring voxels. Same sums in the same order.
+//
+// The body of conv_transpose3d_gemm.comp and of its fp16-arithmetic twin
+// conv_transpose3d_gemm_f16.comp, which define the extensions it needs and include it. The products
+// and sums are ARITH4 (shaders/include/tensor_io.glsl): vec4, or f16vec4 in the twin, where the
+// bias and activation still run in fp32.
 #ifndef COGSTEREO_CONV_TRANSPOSE3D_GEMM_GLSL
 #define COGSTEREO_CONV_TRANSPOSE3D_GEMM_GLSL
 #include "activation.glsl"

@@ -1,8 +1,3 @@
-// ConvTranspose2d as stride-squared implicit GEMMs: the body of conv_transpose_gemm.comp and of its
-// fp16-arithmetic twin conv_transpose_gemm_f16.comp, which define the extensions it needs and
-// include it. The products and sums are ARITH4 (shaders/include/tensor_io.glsl): vec4, or f16vec4
-// in the twin, where the bias and activation still run in fp32.
-//
 // ConvTranspose2d (groups = 1) over NC4HW4 tensors as implicit GEMMs, one per output phase
 // (the sub-pixel decomposition), bias and activation fused.
 //
@@ -20,6 +15,11 @@
 // USE_SHARED (GPUs) stages BK4 texels of k per tap in shared memory, laid out as conv_gemm.comp's:
 // an invocation's TM pixels are LM apart, so neighbouring invocations read neighbouring sA
 // entries and fill and store neighbouring pixels. Same sums in the same order.
+//
+// The body of conv_transpose_gemm.comp and of its fp16-arithmetic twin
+// conv_transpose_gemm_f16.comp, which define the extensions it needs and include it. The products
+// and sums are ARITH4 (shaders/include/tensor_io.glsl): vec4, or f16vec4 in the twin, where the
+// bias and activation still run in fp32.
 #ifndef COGSTEREO_CONV_TRANSPOSE_GEMM_GLSL
 #define COGSTEREO_CONV_TRANSPOSE_GEMM_GLSL
 #include "activation.glsl"
