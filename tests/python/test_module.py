@@ -19,14 +19,21 @@ def test_devices_lists_what_the_loader_sees():
     assert cogstereo.__version__.count(".") == 2
 
 
-def test_stereo_gives_the_bits_of_the_command(seeded, tmp_path):
-    weights = seeded("igev-tiny_64x96", "igev")
+def stereo_command(weights, tmp_path, *options):
+    """The pair both stereo tests run, written as PNGs; `cogstereo stereo` on them at 2 iterations
+    with `options`, its disparity in tmp_path/d.pfm. Returns the pair as RGB arrays."""
     left, right = pattern(48, 70), pattern(48, 70, 3)
     cv2.imwrite(str(tmp_path / "l.png"), left[:, :, ::-1])  # OpenCV writes BGR
     cv2.imwrite(str(tmp_path / "r.png"), right[:, :, ::-1])
     code, err = cli("stereo", "--left", tmp_path / "l.png", "--right", tmp_path / "r.png", "--weights", weights,
-                    "--iters", 2, "--out", tmp_path / "d.pfm")
+                    "--iters", 2, "--out", tmp_path / "d.pfm", *options)
     assert code == 0, err
+    return left, right
+
+
+def test_stereo_gives_the_bits_of_the_command(seeded, tmp_path):
+    weights = seeded("igev-tiny_64x96", "igev")
+    left, right = stereo_command(weights, tmp_path)
     stereo = cogstereo.Stereo(weights, iters=2)
     assert (stereo.family, stereo.name, stereo.has_uncertainty, stereo.iterations) == ("igev", "igev-tiny", False, 2)
     out = stereo.run(left, right)
@@ -41,12 +48,7 @@ def test_stereo_gives_the_bits_of_the_command(seeded, tmp_path):
 
 def test_stereo_in_fp16_arithmetic_gives_the_bits_of_the_command(seeded, tmp_path):
     weights = seeded("igev-tiny_64x96", "igev")
-    left, right = pattern(48, 70), pattern(48, 70, 3)
-    cv2.imwrite(str(tmp_path / "l.png"), left[:, :, ::-1])
-    cv2.imwrite(str(tmp_path / "r.png"), right[:, :, ::-1])
-    code, err = cli("stereo", "--left", tmp_path / "l.png", "--right", tmp_path / "r.png", "--weights", weights,
-                    "--iters", 2, "--out", tmp_path / "d.pfm", "--precision", "fp16", "--fp16-arithmetic", "on")
-    assert code == 0, err
+    left, right = stereo_command(weights, tmp_path, "--precision", "fp16", "--fp16-arithmetic", "on")
     half = cogstereo.Stereo(weights, iters=2, precision="fp16", fp16_arithmetic=True).run(left, right)["disparity"]
     assert np.array_equal(half.view(np.uint32), read_pfm(tmp_path / "d.pfm").view(np.uint32))
     storage = cogstereo.Stereo(weights, iters=2, precision="fp16", fp16_arithmetic=False).run(left, right)["disparity"]
